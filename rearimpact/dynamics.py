@@ -11,18 +11,20 @@ that the integrator can accumulate their work alongside the motion (the energy b
 
 Pinocchio's Python accessors (``data.oMi[j].rotation``, ``data.v[j].vector``,
 ``fext[j].vector``) return numpy views of the C++ storage, which does not move once
-``data`` and ``fext`` exist. The dynamics keeps those views for the element bodies, so
-that one kernel call gathers their kinematics and another writes their wrenches.
+``data`` and ``fext`` exist and holds the joints one after the other. The dynamics keeps
+one array over each of those vectors (:func:`storage_view`), so that one kernel call
+gathers every joint's kinematics and another writes every joint's wrench.
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
 
-from rearimpact.forces.base import BodyKinematics, ForceElement, kernel
+from rearimpact.forces.base import BodyKinematics, ElementGroup, ForceElement, kernel
 from rearimpact.pulses import Pulse
 
 STANDARD_GRAVITY = 9.80665  # [m/s^2]
@@ -32,78 +34,81 @@ _GRAVITY.flags.writeable = False
 
 @kernel
 def _gather(
-    rotations: tuple[np.ndarray, ...],
-    translations: tuple[np.ndarray, ...],
-    velocities: tuple[np.ndarray, ...],
+    placements: np.ndarray,
+    velocities: np.ndarray,
     rotation: np.ndarray,
     position: np.ndarray,
     linear: np.ndarray,
     angular: np.ndarray,
 ) -> None:
-    """Fill the :class:`BodyKinematics` arrays from Pinocchio's per-body views.
+    """Fill the :class:`BodyKinematics` arrays of every joint from Pinocchio's storage.
 
     Args:
-        rotations: per body, the view of ``data.oMi[j].rotation``.
-        translations: per body, the view of ``data.oMi[j].translation`` [m].
-        velocities: per body, the view of ``data.v[j].vector`` (local linear [m/s], angular
-            [rad/s]).
+        placements: (n, 12) ``data.oMi``: rotation (column-major) then translation [m].
+        velocities: (n, 6) ``data.v``: local linear [m/s] and angular [rad/s] velocity.
         rotation: (n, 3, 3) output, B1 <- joint frame.
         position: (n, 3) output [m].
         linear: (n, 3) output, B1 axes [m/s].
         angular: (n, 3) output, B1 axes [rad/s].
     """
-    for s in range(len(rotations)):
-        r, p, v = rotations[s], translations[s], velocities[s]
+    for s in range(len(placements)):
+        m, v = placements[s], velocities[s]
         for i in range(3):
-            position[s, i] = p[i]
-            linear[s, i] = r[i, 0] * v[0] + r[i, 1] * v[1] + r[i, 2] * v[2]
-            angular[s, i] = r[i, 0] * v[3] + r[i, 1] * v[4] + r[i, 2] * v[5]
+            position[s, i] = m[9 + i]
+            linear[s, i] = m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2]
+            angular[s, i] = m[i] * v[3] + m[3 + i] * v[4] + m[6 + i] * v[5]
             for k in range(3):
-                rotation[s, i, k] = r[i, k]
+                rotation[s, i, k] = m[3 * k + i]
 
 
 @kernel
-def _write_wrenches(
-    slots: tuple[np.ndarray, ...],
-    forces: tuple[np.ndarray, ...],
-    points: tuple[np.ndarray, ...],
-    rotation: np.ndarray,
-    position: np.ndarray,
-    wrenches: tuple[np.ndarray, ...],
-) -> None:
-    """Sum point forces per body into joint-local wrenches, written into ``fext`` views.
+def _write_wrenches(wrench: np.ndarray, rotation: np.ndarray, fext: np.ndarray) -> None:
+    """Rotate B1 wrenches about each joint origin into joint axes, into ``fext``.
 
     Args:
-        slots: per contribution, the (k,) body slot of each force.
-        forces: per contribution, the (k, 3) forces in B1 axes [N].
-        points: per contribution, the (k, 3) B1 points of application [m].
-        rotation: (n, 3, 3) B1 <- joint frame per slot.
-        position: (n, 3) joint-frame origin per slot in B1 [m].
-        wrenches: per slot, the view of ``fext[j].vector`` (force [N], moment [N·m] about
-            the joint origin, joint axes).
+        wrench: (n, 6) force [N] and moment about the joint origin [N·m], B1 axes.
+        rotation: (n, 3, 3) B1 <- joint frame.
+        fext: (n, 6) Pinocchio's external forces, joint axes; overwritten.
     """
-    world = np.zeros((len(wrenches), 6))
-    for e in range(len(slots)):
-        for k in range(len(slots[e])):
-            s, f, p = slots[e][k], forces[e][k], points[e][k]
-            r0, r1, r2 = p[0] - position[s, 0], p[1] - position[s, 1], p[2] - position[s, 2]
-            world[s, 0] += f[0]
-            world[s, 1] += f[1]
-            world[s, 2] += f[2]
-            world[s, 3] += r1 * f[2] - r2 * f[1]
-            world[s, 4] += r2 * f[0] - r0 * f[2]
-            world[s, 5] += r0 * f[1] - r1 * f[0]
-    for s in range(len(wrenches)):
-        out = wrenches[s]
-        out[:] = 0.0
+    for s in range(len(wrench)):
         for i in range(3):
+            f = m = 0.0
             for j in range(3):
-                out[i] += rotation[s, j, i] * world[s, j]
-                out[3 + i] += rotation[s, j, i] * world[s, 3 + j]
+                f += rotation[s, j, i] * wrench[s, j]
+                m += rotation[s, j, i] * wrench[s, 3 + j]
+            fext[s, i] = f
+            fext[s, 3 + i] = m
+
+
+def storage_view(items, columns: int) -> np.ndarray:
+    """Return one (n, columns) array over a Pinocchio vector of fixed-size objects.
+
+    ``items`` are numpy views of consecutive elements of one C++ ``std::vector`` (e.g.
+    ``[data.v[j].vector for j in ...]``). Pinocchio 4 stores such vectors contiguously,
+    ``columns`` doubles apart; that is checked, so a different layout fails loudly here
+    rather than reading wrong memory.
+
+    Raises:
+        RuntimeError: the elements are not ``columns`` doubles apart.
+    """
+    addresses = np.array([x.__array_interface__["data"][0] for x in items])
+    if np.any(np.diff(addresses) != 8 * columns):
+        raise RuntimeError(
+            f"Pinocchio storage is not contiguous ({np.diff(addresses).tolist()} bytes apart, "
+            f"expected {8 * columns}); this Pinocchio build is not supported"
+        )
+    return np.lib.stride_tricks.as_strided(items[0], shape=(len(items), columns),
+                                           strides=(8 * columns, 8))
 
 
 class OccupantDynamics:
     """Occupant model, force elements and pulse: the ODE the integrators advance.
+
+    The elements' history states form one flat ``memory`` array, each element's
+    :meth:`~rearimpact.forces.base.ForceElement.initial_memory` after the other.
+    Consecutive elements of one type are evaluated as the type groups them
+    (:meth:`~rearimpact.forces.base.ForceElement.group`). The body slots of
+    :class:`BodyKinematics` are the Pinocchio joint ids.
 
     Args:
         model: Pinocchio occupant model (free-flyer root). It is copied.
@@ -121,60 +126,87 @@ class OccupantDynamics:
     ) -> None:
         self.model = pin.Model(model)
         self.data = self.model.createData()
-        self.elements = tuple(elements)
         self.pulse = pulse
         self.gravity = np.array(gravity, dtype=float)
         self.mass = float(pin.computeTotalMass(self.model))
-        self.body_ids = np.array(sorted({b for e in self.elements for b in e.bodies}), dtype=int)
-        bodies = [int(b) for b in self.body_ids]
-        slots = {b: s for s, b in enumerate(bodies)}
-        for element in self.elements:
+        n = self.model.njoints
+        slots = {j: j for j in range(n)}
+        for element in elements:
             element.bind(slots)
+        self.groups: list[ElementGroup] = []
+        for kind, run in itertools.groupby(elements, key=type):
+            self.groups.extend(kind.group(list(run)))
+        self.elements = tuple(e for g in self.groups for e in g.elements)
+        self._initial = [e.initial_memory() for e in self.elements]
+        self.channel_names = tuple(name for e in self.elements for name in e.channel_names)
+        self._plan = []
+        memory_at = power_at = channel_at = 0
+        for group in self.groups:
+            size = sum(len(self._initial[self.elements.index(e)]) for e in group.elements)
+            channels = sum(len(e.channel_names) for e in group.elements)
+            self._plan.append((group, slice(memory_at, memory_at + size),
+                               slice(power_at, power_at + len(group.elements)),
+                               slice(channel_at, channel_at + channels)))
+            memory_at += size
+            power_at += len(group.elements)
+            channel_at += channels
         self.fext = pin.StdVec_Force()
-        for _ in range(self.model.njoints):
+        for _ in range(n):
             self.fext.append(pin.Force.Zero())
-        self._rotations = tuple(self.data.oMi[j].rotation for j in bodies)
-        self._translations = tuple(self.data.oMi[j].translation for j in bodies)
-        self._velocities = tuple(self.data.v[j].vector for j in bodies)
-        self._wrenches = tuple(self.fext[j].vector for j in bodies)
+        self.placements = storage_view([self.data.oMi[j].rotation for j in range(n)], 12)
+        self.velocities = storage_view([self.data.v[j].vector for j in range(n)], 6)
+        self.accelerations = storage_view([self.data.a[j].vector for j in range(n)], 6)
+        """Views of ``data.oMi`` (njoints, 12), ``data.v`` and ``data.a`` (njoints, 6)."""
+        self._fext = storage_view([self.fext[j].vector for j in range(n)], 6)
+        self.kin = BodyKinematics(0.0, pin.neutral(self.model), np.zeros(self.model.nv),
+                                  np.arange(n), np.zeros((n, 3, 3)), np.zeros((n, 3)),
+                                  np.zeros((n, 3)), np.zeros((n, 3)))
+        """The kinematics of the last evaluation (overwritten by the next)."""
+        self._wrench = np.zeros((n, 6))
+        self._tau = np.zeros(self.model.nv)
         self._vcom = self.data.vcom[0]
         self._field = self.model.gravity.linear
         self._field[:] = self.gravity
-        self._zero_tau = np.zeros(self.model.nv)
 
     @property
     def n_power(self) -> int:
         """Number of power channels: one per element, then the pulse."""
         return len(self.elements) + 1
 
-    def initial_memory(self) -> list[np.ndarray]:
-        """Return every element's history state at the start of a run."""
-        return [e.initial_memory() for e in self.elements]
+    def initial_memory(self) -> np.ndarray:
+        """Return every element's history state at the start of a run, concatenated."""
+        return np.concatenate([np.zeros(0), *self._initial])
 
     def kinematics(self, t: float, q: np.ndarray, v: np.ndarray) -> BodyKinematics:
-        """Run forward kinematics and gather the element bodies' B1 kinematics."""
+        """Run forward kinematics; return :attr:`kin`, every joint's B1 kinematics."""
         pin.forwardKinematics(self.model, self.data, q, v)
-        n = len(self.body_ids)
-        rotation, position = np.empty((n, 3, 3)), np.empty((n, 3))
-        linear, angular = np.empty((n, 3)), np.empty((n, 3))
-        if n:
-            _gather(
-                self._rotations,
-                self._translations,
-                self._velocities,
-                rotation,
-                position,
-                linear,
-                angular,
-            )
-        return BodyKinematics(t, q, v, self.body_ids, rotation, position, linear, angular)
+        kin = self.kin
+        _gather(self.placements, self.velocities, kin.rotation, kin.position, kin.linear,
+                kin.angular)
+        kin.t, kin.q, kin.v = t, q, v
+        return kin
 
-    def advance_memory(self, kin: BodyKinematics, memory: list[np.ndarray]) -> list[np.ndarray]:
-        """Return every element's history after an accepted step ending in ``kin``."""
-        return [e.advance_memory(kin, m) for e, m in zip(self.elements, memory, strict=True)]
+    def advance_memory(self, memory: np.ndarray) -> np.ndarray:
+        """Return the history after an accepted step ending in the last evaluated state."""
+        new = memory.copy()
+        for group, at, _, _ in self._plan:
+            if at.stop > at.start:
+                new[at] = group.advance_memory(self.kin, memory[at])
+        return new
+
+    def record(self, memory: np.ndarray, channels: np.ndarray, stored: np.ndarray) -> None:
+        """Write the channels and stored energies [J] of the last evaluated state.
+
+        Args:
+            memory: the memory that evaluation used.
+            channels: (len(channel_names),) output, in :attr:`channel_names` order.
+            stored: (len(elements),) output.
+        """
+        for group, at, power_at, channel_at in self._plan:
+            group.record(self.kin, memory[at], channels[channel_at], stored[power_at])
 
     def evaluate(
-        self, t: float, q: np.ndarray, v: np.ndarray, memory: list[np.ndarray]
+        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
         """Return the generalised acceleration and the power of each element and the pulse.
 
@@ -189,27 +221,13 @@ class OccupantDynamics:
             the power of the fictitious force -m·a(t)·x̂ in B1.
         """
         kin = self.kinematics(t, q, v)
-        tau = self._zero_tau
+        wrench, tau = self._wrench, self._tau
+        wrench[:] = 0.0
+        tau[:] = 0.0
         power = np.empty(self.n_power)
-        slots, forces, points = [], [], []
-        for i, (element, mem) in enumerate(zip(self.elements, memory, strict=True)):
-            c = element.evaluate(kin, mem)
-            if c.tau is not None:
-                tau = tau + c.tau
-            if len(c.slots):
-                slots.append(c.slots)
-                forces.append(c.forces)
-                points.append(c.points)
-            power[i] = c.power(v)
-        if slots:
-            _write_wrenches(
-                tuple(slots),
-                tuple(forces),
-                tuple(points),
-                kin.rotation,
-                kin.position,
-                self._wrenches,
-            )
+        for group, at, power_at, _ in self._plan:
+            group.apply(kin, memory[at], wrench, tau, power[power_at])
+        _write_wrenches(wrench, kin.rotation, self._fext)
         sled = self.pulse.acceleration(t)
         self._field[0] = self.gravity[0] - sled
         pin.centerOfMass(self.model, self.data, pin.KinematicLevel.VELOCITY, False)

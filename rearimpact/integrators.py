@@ -125,7 +125,7 @@ class Trajectory:
         v: (n, nv) generalised velocities.
         work: (n, n_power) work done on the occupant since t0 by each element and, in the
             last column, by the pulse's fictitious force [J].
-        memory: element history states valid at each sample.
+        memory: (n, m) element history states valid at each sample.
         n_rhs: right-hand-side evaluations.
         n_steps: accepted steps.
         n_rejected: rejected steps (adaptive only).
@@ -135,7 +135,7 @@ class Trajectory:
     q: np.ndarray
     v: np.ndarray
     work: np.ndarray
-    memory: list[list[np.ndarray]] = field(repr=False)
+    memory: np.ndarray = field(repr=False)
     n_rhs: int
     n_steps: int
     n_rejected: int
@@ -240,7 +240,7 @@ def integrate(
     q0: np.ndarray,
     v0: np.ndarray,
     sample_times: np.ndarray,
-    memory: list[np.ndarray] | None = None,
+    memory: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Integrate from ``sample_times[0]`` to ``sample_times[-1]``, sampling at each time.
@@ -273,7 +273,8 @@ def integrate(
     out_q = np.empty((n, model.nq))
     out_v = np.empty((n, model.nv))
     out_z = np.empty((n, dynamics.n_power))
-    out_memory: list[list[np.ndarray]] = [memory] * n
+    out_memory = np.empty((n, len(memory)))
+    out_memory[0] = memory
     out_q[0], out_v[0], out_z[0] = q, v, z
     next_sample = 1
     breakpoints = sorted(b for b in (0.0, dynamics.pulse.duration) if t < b < t_end)
@@ -309,10 +310,8 @@ def integrate(
             h = min(settings.max_step, h_try * factor)
         t1 = t + h_try
         stepper.check(t1, q1, v1)
-        kin = dynamics.kinematics(t1, q1, v1)
-        new_memory = dynamics.advance_memory(kin, memory)
-        changed = any(not np.array_equal(a, b) for a, b in zip(new_memory, memory, strict=True))
-        end = last if (last is not None and not changed) else stepper.rhs(t1, q1, v1, new_memory)
+        end = last if last is not None else stepper.rhs(t1, q1, v1, memory)
+        new_memory = dynamics.advance_memory(memory)
         rate1 = None
         while next_sample < n and sample_times[next_sample] <= t1 + 1e-12:
             theta = (sample_times[next_sample] - t) / h_try

@@ -1,13 +1,16 @@
 """Turn an integrated trajectory into a :class:`~rearimpact.result.Result`.
 
-For each sample the right-hand side is evaluated once more to get the accelerations,
-Pinocchio's forward kinematics gives every joint frame's placement, spatial velocity and
-acceleration, and the element channels and stored energies are read. Joint-centre and
-mass-centre kinematics are then computed for all samples at once with numpy. One RNEA
-per sample gives the section loads (:mod:`rearimpact.section_forces`).
+For each sample the right-hand side is evaluated once more to get the accelerations (and,
+from the same evaluation, the element channels and stored energies); Pinocchio's forward
+kinematics gives every joint frame's placement, spatial velocity and acceleration, copied
+in one piece from its storage. Joint-centre and mass-centre kinematics and the kinetic and
+potential energies are then computed for all samples at once with numpy. One RNEA per
+sample gives the section loads (:mod:`rearimpact.section_forces`).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 import pinocchio as pin
@@ -47,6 +50,7 @@ def record(
     trajectory: Trajectory,
     link_of_joint: dict[int, str],
     metadata: dict,
+    progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Build the result of a run.
 
@@ -55,50 +59,45 @@ def record(
         trajectory: sampled states.
         link_of_joint: link name carried by each moving joint (1 .. njoints-1).
         metadata: facts to store with the result.
+        progress: called with the fraction of samples recorded, now and then.
     """
     model, data = dynamics.model, dynamics.data
     n, nb = len(trajectory.time), model.njoints - 1
     acc = np.empty((n, model.nv))
-    rotation = np.empty((n, nb, 3, 3))
-    position = np.empty((n, nb, 3))
-    velocity = np.empty((n, nb, 6))
-    acceleration = np.empty((n, nb, 6))
-    kinetic = np.empty(n)
-    potential = np.empty(n)
+    placements = np.empty((n, nb + 1, 12))
+    velocity = np.empty((n, nb + 1, 6))
+    acceleration = np.empty((n, nb + 1, 6))
     stored = np.empty((n, len(dynamics.elements)))
+    element_rows = np.empty((n, len(dynamics.channel_names)))
     sections = SectionForces(model)
     loads = np.empty((n, len(sections), 6))
-    element_channels: dict[str, np.ndarray] = {}
+    every = max(n // 100, 1)
     for k, (t, q, v, memory) in enumerate(
         zip(trajectory.time, trajectory.q, trajectory.v, trajectory.memory, strict=True)
     ):
-        kin = dynamics.kinematics(t, q, v)
-        for i, (element, mem) in enumerate(zip(dynamics.elements, memory, strict=True)):
-            stored[k, i] = element.stored_energy(kin, mem)
-            for name, value in element.channels(kin, mem).items():
-                element_channels.setdefault(name, np.empty(n))[k] = value
         acc[k] = dynamics.evaluate(t, q, v, memory)[0]
+        dynamics.record(memory, element_rows[k], stored[k])
         pin.forwardKinematics(model, data, q, v, acc[k])
-        for b in range(nb):
-            h = data.oMi[b + 1].homogeneous
-            rotation[k, b] = h[:3, :3]
-            position[k, b] = h[:3, 3]
-            velocity[k, b] = data.v[b + 1].vector
-            acceleration[k, b] = data.a[b + 1].vector
+        placements[k] = dynamics.placements
+        velocity[k] = dynamics.velocities
+        acceleration[k] = dynamics.accelerations
         loads[k] = sections.evaluate(model, data, q, v, acc[k], dynamics.fext)
-        kinetic[k] = pin.computeKineticEnergy(model, data, q, v)
-        potential[k] = -dynamics.mass * dynamics.gravity @ pin.centerOfMass(model, data, q, False)
+        if progress is not None and k % every == 0:
+            progress(k / n)
+    rotation = placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
+    position = placements[:, 1:, 9:]
+    velocity, acceleration = velocity[:, 1:], acceleration[:, 1:]
     zero = np.zeros((nb, 3))
     levers = np.array([model.inertias[b + 1].lever for b in range(nb)])
+    masses = np.array([model.inertias[b + 1].mass for b in range(nb)])
+    spatial = np.array([model.inertias[b + 1].matrix() for b in range(nb)])
     joint_pva = _point_kinematics(rotation, position, velocity, acceleration, zero)
     com_pva = _point_kinematics(rotation, position, velocity, acceleration, levers)
-    sled = np.column_stack(
-        [
-            [dynamics.pulse.displacement(t) for t in trajectory.time],
-            [dynamics.pulse.velocity(t) for t in trajectory.time],
-            [dynamics.pulse.acceleration(t) for t in trajectory.time],
-        ]
-    )
+    kinetic = 0.5 * np.einsum("tbi,bij,tbj->t", velocity, spatial, velocity)
+    potential = -np.einsum("b,tbi,i->t", masses, com_pva[0], dynamics.gravity)
+    pulse = dynamics.pulse
+    sled = np.array([(pulse.displacement(t), pulse.velocity(t), pulse.acceleration(t))
+                     for t in trajectory.time], dtype=float).reshape(n, 3)
     element_work = trajectory.work[:, :-1]
     elastic = stored - stored[0]
     dissipated = -element_work - elastic
@@ -112,6 +111,8 @@ def record(
         "pulse_work": pulse_work,
         "residual": mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work,
     }
+    element_channels = dict(zip(dynamics.channel_names, np.ascontiguousarray(element_rows.T),
+                                strict=True))
     for i, element in enumerate(dynamics.elements):
         element_channels[f"{element.name}_dissipated_J"] = dissipated[:, i]
     element_channels.update(sections.channels(loads))
@@ -129,7 +130,7 @@ def record(
         com_position=com_pva[0],
         com_velocity=com_pva[1],
         com_acceleration=com_pva[2],
-        body_rotation=rotation,
+        body_rotation=np.ascontiguousarray(rotation),
         sled=sled,
         channels=element_channels,
         energy=energy,

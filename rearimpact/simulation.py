@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from rearimpact import __version__
 from rearimpact.dynamics import OccupantDynamics
-from rearimpact.exceptions import ModelError, ScenarioError
+from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
 from rearimpact.forces.belt import Belt, BeltPoint
 from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
@@ -217,7 +217,9 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     return Simulation(scenario, occupant, planes, elements, q)
 
 
-def _settle(sim: Simulation) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+def _settle(
+    sim: Simulation, progress: Callable[[str, float], None] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Let the occupant come to rest in the seat; return q, v and the element memory.
 
     The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
@@ -230,39 +232,68 @@ def _settle(sim: Simulation) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
     q, v = sim.q_initial, np.zeros(dynamics.model.nv)
     memory = dynamics.initial_memory()
     if sim.scenario.settle_time > 0:
-        traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v,
-                         np.array([0.0, sim.scenario.settle_time]), memory)
+        duration = sim.scenario.settle_time
+        traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v, np.array([0.0, duration]), memory,
+                         None if progress is None else lambda t: progress("settling", t / duration))
         q, v, memory = traj.q[-1], traj.v[-1], traj.memory[-1]
-    return q, v, memory[:-1]
+    return q, v, memory
+
+
+ENERGY_TOLERANCE = 0.01
+"""Largest energy-balance residual a run may end with, as a fraction of the pulse work."""
+
+
+def check_energy(result: Result, step: float) -> None:
+    """Refuse a run whose energy balance does not close.
+
+    The residual (kinetic + potential + elastic + dissipated energy change minus the
+    pulse's work) is an integration error: the motion and the work quadratures disagree.
+    Its largest magnitude must stay within :data:`ENERGY_TOLERANCE` of the largest pulse
+    work (at least 1 J, for runs with no pulse).
+
+    Raises:
+        SimulationError: naming the residual and suggesting a smaller step.
+    """
+    residual = float(np.max(np.abs(result.energy["residual"])))
+    scale = max(float(np.max(np.abs(result.energy["pulse_work"]))), 1.0)
+    if not residual <= ENERGY_TOLERANCE * scale:
+        raise SimulationError(
+            f"{result.metadata.get('scenario', 'run')}: the energy balance does not close: "
+            f"residual {residual:.4g} J is {100 * residual / scale:.3g} % of the pulse work "
+            f"{scale:.4g} J (allowed {100 * ENERGY_TOLERANCE:g} %); the step {step:g} s is "
+            "too coarse for this run: use a smaller [integrator] step or tolerance"
+        )
 
 
 def simulate(
     scenario: Scenario | Simulation,
-    progress: Callable[[float], None] | None = None,
+    progress: Callable[[str, float], None] | None = None,
 ) -> Result:
     """Run a scenario (or a built simulation) and return its result.
 
     Args:
         scenario: what to run.
-        progress: called with the simulated time [s] after each step of the pulse phase.
+        progress: called as ``progress(phase, fraction)`` now and then, ``phase`` one of
+            ``"settling"``, ``"event"``, ``"recording"`` and ``fraction`` in [0, 1].
 
     Raises:
-        RearImpactError: bad input (ScenarioError, ModelError) or divergence
-            (SimulationError).
+        RearImpactError: bad input (ScenarioError, ModelError), divergence or an energy
+            balance that does not close (SimulationError).
     """
     sim = scenario if isinstance(scenario, Simulation) else build(scenario)
     sc = sim.scenario
-    q0, v0, memory = _settle(sim)
-    dynamics = sim.dynamics(sc.pulse)
     n = int(round(sc.duration / sc.output_interval))
     if abs(n * sc.output_interval - sc.duration) > 1e-9 * sc.duration:
         raise ScenarioError(
             f"{sc.path}: simulation.duration = {sc.duration} is not a whole number of "
             f"output_interval = {sc.output_interval}"
         )
+    q0, v0, memory = _settle(sim, progress)
+    dynamics = sim.dynamics(sc.pulse)
     times = np.linspace(0.0, sc.duration, n + 1)
-    traj: Trajectory = integrate(dynamics, sc.integrator, q0, v0,
-                                 times, memory, progress)
+    traj: Trajectory = integrate(
+        dynamics, sc.integrator, q0, v0, times, memory,
+        None if progress is None else lambda t: progress("event", t / sc.duration))
     metadata = {
         "rearimpact_version": __version__,
         "scenario": str(sc.path),
@@ -279,7 +310,9 @@ def simulate(
         "settle_time_s": sc.settle_time,
         "elements": [e.name for e in sim.elements],
     }
-    result = record(dynamics, traj, sim.link_of_joint, metadata)
+    result = record(dynamics, traj, sim.link_of_joint, metadata,
+                    None if progress is None else lambda f: progress("recording", f))
+    check_energy(result, sc.integrator.step)
     if "pelvis" in result.body_names:
         result.channels["pelvis_ramp_mm"] = 1e3 * pelvis_ramp(result, sc.seat)
     return result

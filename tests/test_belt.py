@@ -96,8 +96,8 @@ def test_unloading_factor_blends_on_elongation_rate():
     belt = straight(BeltLaw(slack=0.1, unloading=0.5))
     assert tension(belt, 1.21, vx=-0.1) == pytest.approx(7_000.0, rel=RTOL)
     assert tension(belt, 1.21, vx=0.0) == pytest.approx(7_000.0, rel=RTOL)
-    assert tension(belt, 1.21, vx=0.0005) == pytest.approx(10_500.0, rel=RTOL)
-    assert tension(belt, 1.21, vx=0.01) == pytest.approx(14_000.0, rel=RTOL)
+    assert tension(belt, 1.21, vx=0.025) == pytest.approx(10_500.0, rel=RTOL)
+    assert tension(belt, 1.21, vx=0.05) == pytest.approx(14_000.0, rel=RTOL)
     # 0.5 · ½ · 1.4e5 · 1.1 · 0.1²
     assert belt.stored_energy(kin_for([1.21, 0, 0]), np.zeros(0)) == pytest.approx(
         385.0, rel=RTOL

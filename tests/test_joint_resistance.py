@@ -105,16 +105,16 @@ def test_revolute_spring_damper_stop(theta: float, rate: float, expected: float)
     assert revolute_moment(theta, rate) == pytest.approx(expected, abs=1e-12)
 
 
-# Stop excess 0.2 rad -> loading stop moment 4 N·m; e_stop = 0.4, rate band 0.01 rad/s.
+# Stop excess 0.2 rad -> loading stop moment 4 N·m; e_stop = 0.4, rate band 0.5 rad/s.
 @pytest.mark.parametrize(
     ("theta", "rate", "factor"),
     [
         (0.6, 1.0, 1.0),  # excess growing: loading
         (0.6, -1.0, 0.6),  # excess shrinking: unloading, 1 - e_stop
         (0.6, 0.0, 0.8),  # at rest: middle of the blend
-        (0.6, 0.005, 0.9),  # a quarter of the way from the loading end
+        (0.6, 0.25, 0.9),  # a quarter of the way from the loading end
         (-0.7, 1.0, 0.6),  # lower stop, moving back toward neutral: unloading
-        (-0.7, -0.02, 1.0),  # lower stop, beyond the band: loading
+        (-0.7, -1.0, 1.0),  # lower stop, beyond the band: loading
     ],
 )
 def test_stop_dissipation_factor(theta: float, rate: float, factor: float) -> None:
@@ -291,7 +291,7 @@ def test_spherical_stop_unloads_on_the_rotation_vector_rate() -> None:
     model, q0, element = spherical_element([(side, flex, side)], seed=12)
     iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
     theta = np.array([0.6, 0.8, 0.6])
-    theta_rate = np.array([-2.0, -0.1, 0.0])  # y excess 0.3 rad, shrinking: unloading
+    theta_rate = np.array([-20.0, -1.0, 0.0])  # y excess 0.3 rad, shrinking: unloading
     q, v = q0.copy(), np.zeros(model.nv)
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(theta))
     v[iv : iv + 3] = pin.Jexp3(theta) @ theta_rate

@@ -120,9 +120,9 @@ def test_damping_only_while_loading_and_blended():
     assert normal_force(element, z=0.09, vz=0.5, memory=[0.01]) == pytest.approx(
         213.708, rel=RTOL
     )
-    # half of v_switch = 0.5 mm/s: w = 0.5, 0.5·485.7 + 0.5·213.708 + 0.5·200·0.0005
-    fz = normal_force(element, z=0.09, vz=-0.0005, memory=[0.01])
-    assert fz == pytest.approx(349.754, rel=RTOL)
+    # half of v_switch = 25 mm/s: w = 0.5, 0.5·485.7 + 0.5·213.708 + 0.5·200·0.025
+    fz = normal_force(element, z=0.09, vz=-0.025, memory=[0.01])
+    assert fz == pytest.approx(352.204, rel=RTOL)
     # at rest: pure unloading curve
     assert normal_force(element, z=0.09, vz=0.0, memory=[0.01]) == pytest.approx(
         213.708, rel=RTOL

@@ -91,12 +91,48 @@ def rigid_velocities(
     return out
 
 
+@kernel
+def add_point_forces(
+    slots: np.ndarray,
+    forces: np.ndarray,
+    points: np.ndarray,
+    velocities: np.ndarray,
+    position: np.ndarray,
+    wrench: np.ndarray,
+) -> float:
+    """Add point forces to per-slot B1 wrenches; return the power they deliver [W].
+
+    Args:
+        slots: (k,) slot of the body each force acts on.
+        forces: (k, 3) forces in B1 axes [N].
+        points: (k, 3) B1 points of application [m].
+        velocities: (k, 3) B1 velocities of those body points [m/s].
+        position: (n, 3) joint-frame origin of each slot in B1 [m].
+        wrench: (n, 6) accumulated force [N] and moment about the slot's joint-frame
+            origin [N·m], B1 axes; updated in place.
+    """
+    power = 0.0
+    for k in range(len(slots)):
+        s, f, p, v = slots[k], forces[k], points[k], velocities[k]
+        r0, r1, r2 = p[0] - position[s, 0], p[1] - position[s, 1], p[2] - position[s, 2]
+        wrench[s, 0] += f[0]
+        wrench[s, 1] += f[1]
+        wrench[s, 2] += f[2]
+        wrench[s, 3] += r1 * f[2] - r2 * f[1]
+        wrench[s, 4] += r2 * f[0] - r0 * f[2]
+        wrench[s, 5] += r0 * f[1] - r1 * f[0]
+        power += f[0] * v[0] + f[1] * v[1] + f[2] * v[2]
+    return power
+
+
 @dataclass
 class BodyKinematics:
     """Kinematics of the bodies the force elements need, in the vehicle frame B1.
 
     Row ``s`` ("slot" ``s``) of each array belongs to the Pinocchio joint
-    ``joint_ids[s]``; an element learns its slots in :meth:`ForceElement.bind`.
+    ``joint_ids[s]``; an element learns its slots in :meth:`ForceElement.bind`. In a
+    simulation the slots are the Pinocchio joint ids themselves (row 0 the universe) and
+    the arrays are the simulator's, overwritten at every evaluation.
 
     Attributes:
         t: time [s].
@@ -174,7 +210,20 @@ class ForceElement(ABC):
     """One physical force element (a joint set, a contact plane, a belt).
 
     Subclasses set ``name`` (unique in a scenario; channel names start with it) and
-    ``bodies`` (Pinocchio joint ids whose kinematics they read or load).
+    ``bodies`` (Pinocchio joint ids whose kinematics they read or load), and implement
+    :meth:`evaluate`, :meth:`stored_energy`, :meth:`channels` and
+    :attr:`channel_names`. That is all an element needs; the simulator's hot path calls
+    :meth:`apply` and :meth:`record`, whose defaults go through those methods. The
+    shipped elements override the two with one compiled kernel call each, and
+    :meth:`group` lets a type evaluate all its instances in one call.
+
+    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first;
+    then, at the same state and before any other evaluation, possibly
+    :meth:`advance_memory` (at the end of an accepted step) or :meth:`record` (at an
+    output sample). Both may reuse what :meth:`apply` computed. The force an element
+    applies at the end state of a step must not depend on whether it is given the memory
+    before or after :meth:`advance_memory` of that step (true of a running maximum used
+    as ``max(memory, current)``), so the simulator never evaluates a state twice.
     """
 
     name: str
@@ -207,3 +256,97 @@ class ForceElement(ABC):
     @abstractmethod
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
         """Return output channels, named ``<name>_<quantity>_<unit>`` (e.g. ``lap_force_N``)."""
+
+    @property
+    @abstractmethod
+    def channel_names(self) -> tuple[str, ...]:
+        """Names of :meth:`channels`, in the order :meth:`record` writes them."""
+
+    def apply(
+        self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray, tau: np.ndarray
+    ) -> float:
+        """Add this element's loads to ``wrench`` and ``tau``; return its power [W].
+
+        Args:
+            kin: the state.
+            memory: the element's history (read-only).
+            wrench: (n, 6) per-slot B1 force [N] and moment about the slot's joint-frame
+                origin [N·m]; updated in place.
+            tau: (nv,) generalised forces; updated in place.
+        """
+        c = self.evaluate(kin, memory)
+        power = 0.0
+        if len(c.slots):
+            power += add_point_forces(c.slots, c.forces, c.points, c.point_velocities,
+                                      kin.position, wrench)
+        if c.tau is not None:
+            tau += c.tau
+            power += float(np.dot(c.tau, kin.v))
+        return power
+
+    def record(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> float:
+        """Write :meth:`channels` into ``out`` (in :attr:`channel_names` order).
+
+        Returns:
+            The stored energy [J].
+        """
+        values = self.channels(kin, memory)
+        out[:] = [values[name] for name in self.channel_names]
+        return self.stored_energy(kin, memory)
+
+    @classmethod
+    def group(cls, elements: list[ForceElement]) -> list[ElementGroup]:
+        """Return how the simulator evaluates ``elements`` (all of this type, in order).
+
+        The default evaluates each on its own (:class:`SingleElement`). A type may return
+        groups that each evaluate a run of consecutive elements in one call (see
+        :class:`~rearimpact.forces.plane_contact.PlaneContact`).
+        """
+        return [SingleElement(e) for e in elements]
+
+
+class ElementGroup(ABC):
+    """Consecutive force elements evaluated together, memories and powers concatenated.
+
+    ``memory`` holds the elements' memories one after the other, ``power`` gets one entry
+    per element; the call order is that of :class:`ForceElement`.
+
+    Attributes:
+        elements: the elements, in order.
+    """
+
+    elements: tuple[ForceElement, ...]
+
+    @abstractmethod
+    def apply(self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray,
+              tau: np.ndarray, power: np.ndarray) -> None:
+        """Add the elements' loads to ``wrench`` and ``tau``; write their powers [W]."""
+
+    @abstractmethod
+    def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
+        """Return the memories after an accepted step ending in ``kin``."""
+
+    @abstractmethod
+    def record(self, kin: BodyKinematics, memory: np.ndarray, channels: np.ndarray,
+               stored: np.ndarray) -> None:
+        """Write the elements' channels (concatenated) and stored energies [J]."""
+
+
+class SingleElement(ElementGroup):
+    """One element on its own."""
+
+    def __init__(self, element: ForceElement) -> None:
+        self.elements = (element,)
+        self.element = element
+
+    def apply(self, kin, memory, wrench, tau, power) -> None:
+        """See :meth:`ForceElement.apply`."""
+        power[0] = self.element.apply(kin, memory, wrench, tau)
+
+    def advance_memory(self, kin, memory) -> np.ndarray:
+        """See :meth:`ForceElement.advance_memory`."""
+        return self.element.advance_memory(kin, memory)
+
+    def record(self, kin, memory, channels, stored) -> None:
+        """See :meth:`ForceElement.record`."""
+        stored[0] = self.element.record(kin, memory, channels)

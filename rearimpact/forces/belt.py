@@ -16,9 +16,11 @@ import numpy as np
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
+    EMPTY,
     BodyKinematics,
     Contribution,
     ForceElement,
+    add_point_forces,
     kernel,
     rigid_points,
     rigid_velocities,
@@ -54,14 +56,15 @@ class BeltLaw:
         damping: damping on the elongation rate while taut [N·s/m]; 0 by default, the paper
             modelling belts as springs.
         unloading: fraction of the elastic tension kept while the belt shortens [-].
-        v_switch: elongation rate over which unloading blends into loading [m/s].
+        v_switch: elongation rate over which unloading blends into loading [m/s]; the
+            same 50 mm/s band as the plane contact's, for the same reason.
     """
 
     k_strain: float = DEFAULT_K_STRAIN
     slack: float = 0.0
     damping: float = 0.0
     unloading: float = 1.0
-    v_switch: float = 1e-3
+    v_switch: float = 5e-2
 
     def __post_init__(self) -> None:
         owner = "belt law"
@@ -117,7 +120,9 @@ def _belt_kernel(
     rows: np.ndarray,
     law: np.ndarray,
     rest_length: float,
-) -> tuple[float, float, np.ndarray]:
+    vectors: np.ndarray,
+    wrench: np.ndarray,
+) -> tuple[float, float, float]:
     """Evaluate the belt (see :class:`Belt` and :class:`BeltLaw`).
 
     Args:
@@ -131,14 +136,16 @@ def _belt_kernel(
         rows: (k,) path index of each body-fixed point.
         law: ``(k_strain, unloading, damping, v_switch)`` in SI units.
         rest_length: ``L0`` [m].
+        vectors: (3, k, 3) output: the force [N], B1 position [m] and velocity [m/s] of
+            each body-fixed point; overwritten.
+        wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the webbing
+            forces are added.
 
     Returns:
-        ``(tension, length, vectors)``: tension [N], path length ``L`` [m], and
-        ``vectors`` (3, k, 3) holding the force [N], B1 position [m] and velocity [m/s] of
-        each body-fixed point.
+        ``(tension, length, power)``: tension [N], path length ``L`` [m] and the power of
+        the webbing forces [W].
     """
     k_strain, unloading, damping, v_switch = law
-    vectors = np.empty((3, len(slots), 3))
     forces, body, body_vel = vectors[0], vectors[1], vectors[2]
     body[:] = rigid_points(rotation, position, slots, local)
     body_vel[:] = rigid_velocities(linear, angular, position, slots, body)
@@ -171,7 +178,8 @@ def _belt_kernel(
             forces[i] += tension * unit[r]
         if r > 0:
             forces[i] -= tension * unit[r - 1]
-    return tension, length, vectors
+    power = add_point_forces(slots, forces, body, body_vel, position, wrench)
+    return tension, length, power
 
 
 class Belt(ForceElement):
@@ -241,6 +249,7 @@ class Belt(ForceElement):
         self._explicit = initial_length is not None
         self._initial = None if initial_length is None else float(initial_length)
         self._keys = (f"{name}_force_N", f"{name}_length_m", f"{name}_strain")
+        self._vectors = np.zeros((3, len(rows), 3))
 
     @property
     def rest_length(self) -> float:
@@ -275,35 +284,49 @@ class Belt(ForceElement):
             self._initial = float(lengths.sum())
         return self._initial
 
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Tension [N], path length [m] and strain [-] (see :meth:`channels`)."""
+        return self._keys
+
+    def apply(self, kin, memory, wrench, tau) -> float:
+        """Add the webbing forces to ``wrench``; return their power [W]."""
+        self._tension, self._path_length, power = self._state(kin, wrench)
+        return power
+
+    def record(self, kin, memory, out) -> float:
+        """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
+        l0 = self.rest_length
+        strain = self._path_length / l0 - 1.0
+        out[:] = (self._tension, self._path_length, strain)
+        return 0.5 * self.law.unloading * self.law.k_strain * l0 * max(strain, 0.0) ** 2
+
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the webbing force at each body-fixed point."""
-        return Contribution.point_forces(self._point_slots, self._state(kin)[2])
+        self._state(kin, np.zeros((len(kin.position), 6)))
+        return Contribution.point_forces(self._point_slots, self._vectors.copy())
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return ``unloading·½·k_strain·L0·e²`` while taut, else 0 [J]."""
-        l0 = self.rest_length
-        e = max(self._length(kin) / l0 - 1.0, 0.0)
-        return 0.5 * self.law.unloading * self.law.k_strain * l0 * e * e
+        return self._evaluated_record(kin)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
         """Return tension [N], path length [m] and strain [-] (negative while slack)."""
-        tension, length, _ = self._state(kin)
-        return {
-            self._keys[0]: tension,
-            self._keys[1]: length,
-            self._keys[2]: length / self.rest_length - 1.0,
-        }
+        return dict(zip(self._keys, self._evaluated_record(kin)[0].tolist(), strict=True))
+
+    def _evaluated_record(self, kin: BodyKinematics) -> tuple[np.ndarray, float]:
+        """Evaluate at ``kin`` and return the channel row and the stored energy [J]."""
+        self.apply(kin, EMPTY, np.zeros((len(kin.position), 6)), None)
+        out = np.empty(3)
+        return out, self.record(kin, EMPTY, out)
 
     def _world_points(self, kin: BodyKinematics) -> np.ndarray:
         points = self._fixed.copy()
         points[self._rows] = kin.points(self._point_slots, self._local)
         return points
 
-    def _length(self, kin: BodyKinematics) -> float:
-        return float(np.linalg.norm(np.diff(self._world_points(kin), axis=0), axis=1).sum())
-
-    def _state(self, kin: BodyKinematics) -> tuple[float, float, np.ndarray]:
-        """Return :func:`_belt_kernel`'s tension, length and body-point vectors."""
+    def _state(self, kin: BodyKinematics, wrench: np.ndarray) -> tuple[float, float, float]:
+        """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``."""
         return _belt_kernel(
             kin.rotation,
             kin.position,
@@ -315,4 +338,6 @@ class Belt(ForceElement):
             self._rows,
             self._law,
             self.rest_length,
+            self._vectors,
+            wrench,
         )

@@ -33,7 +33,14 @@ import pinocchio as pin
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement, kernel
 
-STOP_RATE_BAND = 0.01  # [rad/s]
+STOP_RATE_BAND = 0.5  # [rad/s]
+"""Excess rate over which a stop's gain blends from loading to unloading [rad/s].
+
+Narrow in angle: a joint reversing in its stop at excess ``δ`` and frequency ``ω`` spends
+``STOP_RATE_BAND²/(2ω²δ)`` of rotation in the band, 0.04 mrad for ``δ`` = 0.1 rad and
+``ω`` = 25 rad/s, against neck rotation rates of 10-50 rad/s in a rear impact. The
+earlier 0.01 rad/s was far below the rate change of one integration step, a switch that
+fixed-step integration resolved differently at every step size."""
 DEFAULT_JOINTS_FILE = Path(__file__).resolve().parents[1] / "data" / "joints.toml"
 JOINT_AXES: dict[str, int] = {
     "lumbar": 3,
@@ -197,7 +204,9 @@ def _joint_kernel(
     stop_q_offset: np.ndarray,
     v_index: np.ndarray,
     laws: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+    axes: np.ndarray,
+    tau: np.ndarray,
+) -> float:
     """Evaluate the joint resistance (see :class:`JointResistance`).
 
     Args:
@@ -211,12 +220,13 @@ def _joint_kernel(
         v_index: (n_axes,) index in ``v`` of each axis.
         laws: (9, n_axes) rows ``k1, k3, c, lower, upper, k_stop`` and the stop gains at
             rest, unloading and per excess rate, in SI units.
+        axes: (3, n_axes) output: the angle ``θ`` from the neutral posture [rad], the
+            angle from the anatomical reference [rad] and the resisting generalised force
+            [N·m] per axis; overwritten.
+        tau: (nv,) generalised forces; the joint moments [N·m] are added.
 
     Returns:
-        ``(axes, tau)``: ``axes`` (3, n_axes) holds the angle ``θ`` from the neutral
-        posture [rad], the angle from the anatomical reference [rad] and the resisting
-        generalised force [N·m] per axis; ``tau`` (nv,) the joint moments as generalised
-        forces [N·m].
+        The power of the joint moments [W].
     """
     k1, k3, c, lower, upper, k_stop, ks_rest, ks_unload, ks_per_rate = laws
     n_spherical = len(quat_rows)
@@ -235,15 +245,15 @@ def _joint_kernel(
             k_stop[a],
         )
         stop[a] = gain * excess * abs(excess)
-    axes = np.empty((3, n_axes))
     axes[0] = theta
     axes[1] = anatomical
     axes[2] = (_jr_inverse(theta, coef, elastic, -1.0, n_spherical)
                + _jr_inverse(anatomical, stop_coef, stop, -1.0, n_spherical) + c * omega)
-    tau = np.zeros(len(v))
+    power = 0.0
     for a in range(n_axes):
-        tau[v_index[a]] = -axes[2, a]
-    return axes, tau
+        tau[v_index[a]] -= axes[2, a]
+        power -= axes[2, a] * omega[a]
+    return power
 
 
 class JointResistance(ForceElement):
@@ -376,10 +386,12 @@ class JointResistance(ForceElement):
         self._axis_names = [f"{n}.{axis}" for n in names[: len(spherical)] for axis in "xyz"]
         self._axis_names += names[len(spherical) :]
         self._flexion_axes = np.r_[3 * np.arange(len(spherical)) + 1, np.arange(n_sph_axes, n_axes)]
-        self._channel_angles = [
+        angles = [
             f"{n}_{axis}_deg" for n in names[: len(spherical)] for axis in SPHERICAL_AXIS_NAMES
         ] + [f"{n}_flexion_deg" for n in names[len(spherical) :]]
-        self._channel_moments = [f"{n}_flexion_moment_Nm" for n in names]
+        self._channel_names = tuple(angles) + tuple(
+            f"{n}_flexion_moment_Nm" for n in names)
+        self.axes = np.zeros((3, n_axes))
 
     def _reference_rows(
         self, model: pin.Model, spherical: list[int], config: np.ndarray, label: str
@@ -398,11 +410,11 @@ class JointResistance(ForceElement):
             rows[i, 3] = left[3]
         return rows
 
-    def _resistance(self, kin: BodyKinematics) -> tuple[np.ndarray, np.ndarray]:
-        """Return :func:`_joint_kernel`'s per-axis angles and resistance, and ``tau``."""
+    def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
+        """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
         return _joint_kernel(
             kin.q, kin.v, self._quat_rows, self._stop_quat_rows, self._q_index, self._q_offset,
-            self._stop_q_offset, self._v_index, self._laws,
+            self._stop_q_offset, self._v_index, self._laws, self.axes, tau,
         )
 
     def _stop_excess(self, anatomical: np.ndarray) -> np.ndarray:
@@ -426,10 +438,34 @@ class JointResistance(ForceElement):
             for a in bad
         ]
 
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Joint angles [deg], then flexion-axis moments [N·m] (see :meth:`channels`)."""
+        return self._channel_names
+
+    def apply(self, kin, memory, wrench, tau) -> float:
+        """Add the joint moments to ``tau``; return their power [W]."""
+        return self._resistance(kin, tau)
+
+    def record(self, kin, memory, out) -> float:
+        """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
+        theta, anatomical, resistance = self.axes
+        n = len(theta)
+        out[:n] = np.degrees(theta)
+        out[n:] = -resistance[self._flexion_axes]
+        t2 = theta * theta
+        excess = np.abs(self._stop_excess(anatomical))
+        return float(
+            t2.dot(0.5 * self._k1 + 0.25 * self._k3 * t2)
+            + (excess * excess * excess).dot(self._k_stop) / 3.0
+        )
+
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the joint moments as generalised forces ``tau`` (nv,) [N·m]."""
+        tau = np.zeros(len(kin.v))
+        self._resistance(kin, tau)
         return Contribution(
-            tau=self._resistance(kin)[1],
+            tau=tau,
             slots=_EMPTY_SLOTS,
             forces=_EMPTY_VECTORS,
             points=_EMPTY_VECTORS,
@@ -438,13 +474,7 @@ class JointResistance(ForceElement):
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return ``V`` [J]: elastic plus stop potential on the loading curve."""
-        theta, anatomical, _ = self._resistance(kin)[0]
-        t2 = theta * theta
-        excess = np.abs(self._stop_excess(anatomical))
-        return float(
-            t2.dot(0.5 * self._k1 + 0.25 * self._k3 * t2)
-            + (excess * excess * excess).dot(self._k_stop) / 3.0
-        )
+        return self._evaluated_record(kin, memory)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
         """Return joint angles [deg] and flexion-axis moments [N·m], named by joint.
@@ -455,11 +485,14 @@ class JointResistance(ForceElement):
         ``<joint>_flexion_moment_Nm``, the moment the joint applies to the child about
         its y axis (elastic, stop and damping).
         """
-        (theta, _, resistance), _ = self._resistance(kin)
-        out = dict(zip(self._channel_angles, np.degrees(theta).tolist(), strict=True))
-        moments = (-resistance[self._flexion_axes]).tolist()
-        out.update(zip(self._channel_moments, moments, strict=True))
-        return out
+        out = self._evaluated_record(kin, memory)[0]
+        return dict(zip(self._channel_names, out.tolist(), strict=True))
+
+    def _evaluated_record(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, float]:
+        """Evaluate at ``kin`` and return the channel row and the stored energy [J]."""
+        self._resistance(kin, np.zeros(len(kin.v)))
+        out = np.empty(len(self._channel_names))
+        return out, self.record(kin, memory, out)
 
 
 def _axis_law_from_table(table: Any, where: str) -> AxisLaw:

@@ -28,10 +28,9 @@ from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
     Contribution,
+    ElementGroup,
     ForceElement,
     kernel,
-    rigid_points,
-    rigid_velocities,
 )
 
 DEFAULT_CONTACT_DAMPING = 200.0  # [N·s/m]
@@ -66,7 +65,16 @@ class ContactLaw:
         c: damping while loading [N·s/m]. Not given by Huang; the default 200 N·s/m is
             about 10 % of critical for a 20 kg segment on ``K0`` (2·0.1·sqrt(48 570·20)),
             a calibration parameter.
-        v_switch: approach speed over which unloading blends into loading [m/s].
+        v_switch: approach speed over which unloading blends into loading [m/s]. The
+            default 50 mm/s is narrow in displacement, not only in speed: a sphere
+            reversing from penetration depth ``A`` at contact frequency ``ω`` (so
+            deceleration ``ω²A``) spends only ``v_switch²/(2ω²A)`` of travel inside the
+            band, 25 µm for ``A`` = 20 mm and ``ω`` = 50 rad/s (a 20 kg segment on
+            ``K0``), against impact approach speeds of 1-5 m/s; so the loops of Eqs 4-5
+            are met outside a sliver of each reversal. A band much narrower than the
+            speed change of one integration step (1 mm/s earlier) turns the switch into a
+            step discontinuity that fixed-step integration samples differently at every
+            step size (forces and criteria moved by 5 % when the step was quartered).
         v_slip: sliding speed regularising Coulomb friction [m/s].
     """
 
@@ -76,7 +84,7 @@ class ContactLaw:
     E: float
     mu: float
     c: float = DEFAULT_CONTACT_DAMPING
-    v_switch: float = 1e-3
+    v_switch: float = 5e-2
     v_slip: float = 1e-2
 
     def __post_init__(self) -> None:
@@ -173,86 +181,178 @@ class Plane:
         return np.cross(self.normal, self.u)
 
 
+_PLANE_COLUMNS = 24
+"""Row layout of a packed plane: origin, normal, u, v (3 each), half_u, half_v, taper,
+then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, v_slip²``."""
+_OUT_COLUMNS = 13
+"""Row layout of a sphere's output: ``Xp`` [m], edge weight [-], ``Fn`` [N], unweighted
+unloading-curve energy [J], then force [N], contact point [m] and the body point's
+velocity [m/s] in B1 (3 each)."""
+
+
 @kernel
 def _contact_kernel(
     rotation: np.ndarray,
     position: np.ndarray,
     linear: np.ndarray,
     angular: np.ndarray,
-    slots: np.ndarray,
-    centers: np.ndarray,
-    radii: np.ndarray,
-    frame: np.ndarray,
-    extent: np.ndarray,
-    law: np.ndarray,
+    index: np.ndarray,
+    geometry: np.ndarray,
+    planes: np.ndarray,
     memory: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """Evaluate the contact law of every sphere (see :class:`PlaneContact`).
+    out: np.ndarray,
+    wrench: np.ndarray,
+    power: np.ndarray,
+) -> None:
+    """Evaluate the contact law of every sphere on its plane (see :class:`PlaneContact`).
 
     Args:
         rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
         position: (n, 3) :attr:`BodyKinematics.position` [m].
         linear: (n, 3) :attr:`BodyKinematics.linear` [m/s].
         angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
-        slots: (k,) body slot of each sphere.
-        centers: (k, 3) sphere centres in their body joint frames [m].
-        radii: (k,) sphere radii [m].
-        frame: (4, 3) plane origin [m], normal, u and v.
-        extent: ``(half_u, half_v, taper)`` [m].
-        law: ``(K0, K1, S, H, 1 - H, mu, c, v_switch, v_slip²)`` in SI units.
+        index: (k, 2) body slot and plane row of each sphere.
+        geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
+        planes: (P, 24) packed planes (:data:`_PLANE_COLUMNS`), SI units.
         memory: (k,) maximum penetration of the last accepted step [m].
-
-    Returns:
-        ``(spheres, vectors)``: ``spheres`` (4, k) holds rows penetration ``Xp`` [m], edge
-        weight [-], normal force ``Fn`` [N] and unweighted unloading-curve energy [J];
-        ``vectors`` (3, k, 3) holds the force [N], contact point [m] and the body point's
-        velocity [m/s], in B1.
+        out: (k, 13) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
+        wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
+            forces are added.
+        power: (P,) power of each plane's forces [W], overwritten.
     """
-    k0, k1, s_lin, h, one_minus_h, mu, c, v_switch, v_slip2 = law
-    half_u, half_v, taper = extent
-    origin, n, u, v = frame[0], frame[1], frame[2], frame[3]
-    count = len(slots)
-    centres = rigid_points(rotation, position, slots, centers)
-    spheres = np.zeros((4, count))
-    xp, weight, fn, energy = spheres[0], spheres[1], spheres[2], spheres[3]
-    vectors = np.empty((3, count, 3))
-    forces, points, velocities = vectors[0], vectors[1], vectors[2]
-    load = np.empty(count)
-    unload = np.empty(count)
-    for j in range(count):
-        rel = (centres[j, 0] - origin[0], centres[j, 1] - origin[1], centres[j, 2] - origin[2])
-        margin_u = half_u - abs(rel[0] * u[0] + rel[1] * u[1] + rel[2] * u[2])
-        margin_v = half_v - abs(rel[0] * v[0] + rel[1] * v[1] + rel[2] * v[2])
+    power[:] = 0.0
+    for j in range(len(index)):
+        s = index[j, 0]
+        pl = planes[index[j, 1]]
+        radius = geometry[j, 3]
+        centre = np.empty(3)
+        for i in range(3):
+            centre[i] = position[s, i] + (
+                rotation[s, i, 0] * geometry[j, 0]
+                + rotation[s, i, 1] * geometry[j, 1]
+                + rotation[s, i, 2] * geometry[j, 2]
+            )
+        rel0, rel1, rel2 = centre[0] - pl[0], centre[1] - pl[1], centre[2] - pl[2]
+        margin_u = pl[12] - abs(rel0 * pl[6] + rel1 * pl[7] + rel2 * pl[8])
+        margin_v = pl[13] - abs(rel0 * pl[9] + rel1 * pl[10] + rel2 * pl[11])
+        taper = pl[14]
         if taper == 0.0:
-            weight[j] = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
+            weight = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
         else:
             su = min(max(margin_u / taper, 0.0), 1.0)
             sv = min(max(margin_v / taper, 0.0), 1.0)
-            weight[j] = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
-        if weight[j] > 0.0:
-            xp[j] = max(radii[j] - (rel[0] * n[0] + rel[1] * n[1] + rel[2] * n[2]), 0.0)
-        smax = max(memory[j], xp[j])
-        over = max(xp[j] - s_lin, 0.0)
+            weight = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
+        xp = 0.0
+        if weight > 0.0:
+            xp = max(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0)
+        k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
+        mu, c, v_switch, v_slip2 = pl[20], pl[21], pl[22], pl[23]
+        smax = max(memory[j], xp)
+        over = max(xp - s_lin, 0.0)
         span = smax - s_lin
         rho = over / max(span, _TINY)
         cubic = (one_minus_h * k0 * smax + k1 * span * span) * rho**3
-        load[j] = k0 * xp[j] + k1 * over * over
-        unload[j] = h * k0 * xp[j] + cubic
-        energy[j] = 0.5 * h * k0 * xp[j] * xp[j] + 0.25 * cubic * over
+        load = k0 * xp + k1 * over * over
+        unload = h * k0 * xp + cubic
+        row = out[j]
+        row[0] = xp
+        row[1] = weight
+        row[3] = 0.5 * h * k0 * xp * xp + 0.25 * cubic * over
         for i in range(3):
-            points[j, i] = centres[j, i] - (radii[j] - 0.5 * xp[j]) * n[i]
-    velocities[:] = rigid_velocities(linear, angular, position, slots, points)
-    for j in range(count):
-        vel = velocities[j]
-        vn = -(vel[0] * n[0] + vel[1] * n[1] + vel[2] * n[2])
-        vt = (vel[0] + vn * n[0], vel[1] + vn * n[1], vel[2] + vn * n[2])
+            row[7 + i] = centre[i] - (radius - 0.5 * xp) * pl[3 + i]
+        r0 = row[7] - position[s, 0]
+        r1 = row[8] - position[s, 1]
+        r2 = row[9] - position[s, 2]
+        w0, w1, w2 = angular[s, 0], angular[s, 1], angular[s, 2]
+        row[10] = linear[s, 0] + (w1 * r2 - w2 * r1)
+        row[11] = linear[s, 1] + (w2 * r0 - w0 * r2)
+        row[12] = linear[s, 2] + (w0 * r1 - w1 * r0)
+        vn = -(row[10] * pl[3] + row[11] * pl[4] + row[12] * pl[5])
+        vt0, vt1, vt2 = row[10] + vn * pl[3], row[11] + vn * pl[4], row[12] + vn * pl[5]
         w = min(max(vn / v_switch, 0.0), 1.0)
-        damping = c * vn if xp[j] > 0.0 else 0.0
-        fn[j] = weight[j] * (unload[j] + w * (load[j] - unload[j] + damping))
-        friction = mu * fn[j] / np.sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2] + v_slip2)
-        for i in range(3):
-            forces[j, i] = fn[j] * n[i] - friction * vt[i]
-    return spheres, vectors
+        damping = c * vn if xp > 0.0 else 0.0
+        fn = weight * (unload + w * (load - unload + damping))
+        row[2] = fn
+        friction = mu * fn / np.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2 + v_slip2)
+        row[4] = fn * pl[3] - friction * vt0
+        row[5] = fn * pl[4] - friction * vt1
+        row[6] = fn * pl[5] - friction * vt2
+        wrench[s, 0] += row[4]
+        wrench[s, 1] += row[5]
+        wrench[s, 2] += row[6]
+        wrench[s, 3] += r1 * row[6] - r2 * row[5]
+        wrench[s, 4] += r2 * row[4] - r0 * row[6]
+        wrench[s, 5] += r0 * row[5] - r1 * row[4]
+        power[index[j, 1]] += row[4] * row[10] + row[5] * row[11] + row[6] * row[12]
+
+
+@kernel
+def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
+                      stored: np.ndarray) -> None:
+    """Reduce :func:`_contact_kernel`'s output to each plane's channels and energy.
+
+    Args:
+        out: (k, 13) per-sphere output.
+        ranges: (P, 2) first and one-past-last sphere of each plane.
+        channels: per plane, ``resultant [N], summed normal [N], max Xp [m]`` then the
+            force magnitude of each of its spheres [N]; overwritten.
+        stored: (P,) weighted unloading-curve energy of each plane [J]; overwritten.
+    """
+    c = 0
+    for p in range(len(ranges)):
+        f0 = f1 = f2 = normal = energy = 0.0
+        deepest = 0.0
+        for j in range(ranges[p, 0], ranges[p, 1]):
+            f0 += out[j, 4]
+            f1 += out[j, 5]
+            f2 += out[j, 6]
+            normal += out[j, 2]
+            deepest = max(deepest, out[j, 0])
+            energy += out[j, 1] * out[j, 3]
+        channels[c] = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+        channels[c + 1] = normal
+        channels[c + 2] = deepest
+        c += 3
+        for j in range(ranges[p, 0], ranges[p, 1]):
+            channels[c] = np.sqrt(out[j, 4] ** 2 + out[j, 5] ** 2 + out[j, 6] ** 2)
+            c += 1
+        stored[p] = energy
+
+
+class PlaneContactGroup(ElementGroup):
+    """Consecutive :class:`PlaneContact` elements evaluated in one kernel call.
+
+    The spheres of all planes are packed into one table; the memories (one ``Smax`` per
+    sphere) and the channels follow the elements' order.
+    """
+
+    def __init__(self, elements: Sequence[PlaneContact]) -> None:
+        self.elements = tuple(elements)
+        self._index = np.concatenate(
+            [np.column_stack([e.sphere_slots, np.full(len(e.radii), p)])
+             for p, e in enumerate(self.elements)]
+        ).astype(np.int64)
+        self._geometry = np.concatenate(
+            [np.column_stack([e.centers, e.radii]) for e in self.elements]
+        )
+        self._planes = np.array([e.packed_plane for e in self.elements])
+        ends = np.cumsum([len(e.radii) for e in self.elements])
+        self._ranges = np.column_stack([ends - [len(e.radii) for e in self.elements], ends])
+        self.out = np.zeros((len(self._index), _OUT_COLUMNS))
+        self.n_channels = sum(len(e.channel_names) for e in self.elements)
+
+    def apply(self, kin, memory, wrench, tau, power) -> None:
+        """Evaluate every sphere; add the forces to ``wrench``, write each plane's power."""
+        _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._index,
+                        self._geometry, self._planes, memory, self.out, wrench, power)
+
+    def advance_memory(self, kin, memory) -> np.ndarray:
+        """Return ``max(Smax, Xp)`` per sphere [m] from the last :meth:`apply`."""
+        return np.maximum(memory, self.out[:, 0])
+
+    def record(self, kin, memory, channels, stored) -> None:
+        """Write each plane's channels and stored energy from the last :meth:`apply`."""
+        _contact_channels(self.out, self._ranges, channels, stored)
 
 
 class PlaneContact(ForceElement):
@@ -350,18 +450,31 @@ class PlaneContact(ForceElement):
         self.centers = ctr
         self.radii = rad
         self.sphere_names = names
-        self._frame = np.array([plane.origin, plane.normal, plane.u, plane.v])
-        self._extent = np.array([plane.half_u, plane.half_v, plane.taper])
-        self._law = np.array(
-            [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch, law.v_slip**2]
-        )
-        self._keys = (f"{name}_force_N", f"{name}_normal_force_N", f"{name}_max_penetration_m")
-        self._sphere_keys = tuple(f"{name}_{s}_force_N" for s in names)
+        self.packed_plane = np.concatenate([
+            plane.origin, plane.normal, plane.u, plane.v,
+            [plane.half_u, plane.half_v, plane.taper],
+            [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
+             law.v_slip**2],
+        ])
+        self._names = (f"{name}_force_N", f"{name}_normal_force_N",
+                       f"{name}_max_penetration_m",
+                       *(f"{name}_{s}_force_N" for s in names))
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Resultant [N], summed normal [N], max ``Xp`` [m], then each sphere's force [N]."""
+        return self._names
+
+    @classmethod
+    def group(cls, elements):
+        """Evaluate consecutive plane contacts together (one :class:`PlaneContactGroup`)."""
+        return [PlaneContactGroup(elements)]
 
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the body slots and map each sphere to its body's slot."""
         super().bind(slots)
-        self._sphere_slots = self.slots[self._body_index]
+        self.sphere_slots = self.slots[self._body_index]
+        self._alone = PlaneContactGroup([self])
 
     def initial_memory(self) -> np.ndarray:
         """Return zero maximum penetration for every sphere [m]."""
@@ -369,11 +482,13 @@ class PlaneContact(ForceElement):
 
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return ``max(Smax, Xp)`` per sphere [m]."""
-        return np.maximum(memory, self._contact(kin, memory)[0][0])
+        return np.maximum(memory, self._contact(kin, memory)[:, 0])
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the contact forces at the contact points, one row per sphere."""
-        return Contribution.point_forces(self._sphere_slots, self._contact(kin, memory)[1])
+        out = self._contact(kin, memory)
+        return Contribution(slots=self.sphere_slots, forces=out[:, 4:7], points=out[:, 7:10],
+                            point_velocities=out[:, 10:13])
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return ``∫0^Xp F_unload(x; Smax) dx`` summed over the spheres [J].
@@ -384,32 +499,21 @@ class PlaneContact(ForceElement):
         exactly ``dV/dXp``. Loading beyond ``S`` dissipates even with ``E = 0``, since the
         unloading cubic lies below the loading parabola for ``Xp < Smax``.
         """
-        _, weight, _, energy = self._contact(kin, memory)[0]
-        return float(weight @ energy)
+        return self._reduced(kin, memory)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
         """Return the resultant [N], summed normal [N] and per-sphere [N] forces, max Xp [m]."""
-        (xp, _, fn, _), (forces, _, _) = self._contact(kin, memory)
-        out = {
-            self._keys[0]: float(np.linalg.norm(forces.sum(axis=0))),
-            self._keys[1]: float(fn.sum()),
-            self._keys[2]: float(xp.max()),
-        }
-        out.update(zip(self._sphere_keys, np.linalg.norm(forces, axis=1).tolist(), strict=True))
-        return out
+        return dict(zip(self._names, self._reduced(kin, memory)[0].tolist(), strict=True))
 
-    def _contact(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return :func:`_contact_kernel`'s per-sphere scalars and vectors."""
-        return _contact_kernel(
-            kin.rotation,
-            kin.position,
-            kin.linear,
-            kin.angular,
-            self._sphere_slots,
-            self.centers,
-            self.radii,
-            self._frame,
-            self._extent,
-            self._law,
-            memory,
-        )
+    def _contact(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
+        """Return :func:`_contact_kernel`'s per-sphere output for this element alone."""
+        wrench = np.zeros((len(kin.position), 6))
+        self._alone.apply(kin, memory, wrench, None, np.zeros(1))
+        return self._alone.out.copy()
+
+    def _reduced(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, float]:
+        """Return the channel values and the stored energy [J] in state ``kin``."""
+        self._contact(kin, memory)
+        channels, stored = np.empty(len(self._names)), np.empty(1)
+        self._alone.record(kin, memory, channels, stored)
+        return channels, float(stored[0])

@@ -31,6 +31,13 @@ class SettlingDamper(ForceElement):
         mass_matrix = pin.crba(model, model.createData(), q)
         self.coefficients = np.diag(mass_matrix) / time_constant
 
+    channel_names = ()
+
+    def apply(self, kin, memory, wrench, tau) -> float:
+        """Add ``-c ⊙ v`` to ``tau``; return its power ``-Σ c·v²`` [W]."""
+        tau -= self.coefficients * kin.v
+        return -float(self.coefficients @ (kin.v * kin.v))
+
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return ``tau = -c ⊙ v``."""
         return Contribution(tau=-self.coefficients * kin.v)
