@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import lfilter, lfilter_zi
 
 from rearimpact.exceptions import ChannelError
 
@@ -109,6 +108,8 @@ def cfc_filter(signal: np.ndarray, dt: float, cfc: int) -> np.ndarray:
     padded = np.concatenate(
         (2.0 * x[0] - x[n_pad:0:-1], x, 2.0 * x[-1] - x[-2 : -n_pad - 2 : -1]), axis=0
     )
+    from scipy.signal import lfilter, lfilter_zi  # here: scipy.signal takes 0.3-0.7 s to import
+
     zi = lfilter_zi(b, a).reshape((2,) + (1,) * (x.ndim - 1))
     forward, _ = lfilter(b, a, padded, axis=0, zi=zi * padded[0])
     backward, _ = lfilter(b, a, forward[::-1], axis=0, zi=zi * forward[-1])

@@ -18,13 +18,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-import yourdfpy
 from lxml import etree
 
 from rearimpact.exceptions import ModelError
+
+if TYPE_CHECKING:  # imported by load_occupant: yourdfpy loads trimesh, about 0.5-1 s
+    import yourdfpy
 
 MOVING_TYPES = ("spherical", "revolute", "continuous")
 ALLOWED_TYPES = (*MOVING_TYPES, "fixed")
@@ -249,6 +252,8 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     Raises:
         ModelError: the file is missing, unreadable or breaks a convention.
     """
+    import yourdfpy
+
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: occupant URDF not found")

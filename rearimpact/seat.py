@@ -37,7 +37,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import brentq
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.plane_contact import Plane
@@ -241,6 +240,8 @@ def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Postur
 
         if gap(0.0) <= 0.0:
             continue
+        from scipy.optimize import brentq  # here: scipy.optimize takes 0.2-0.5 s to import
+
         phi = recline if gap(recline) > 0.0 else brentq(gap, 0.0, recline, xtol=1e-10)
         _set_rotation(occupant.model, q, joint, np.array([0.0, phi, 0.0]))
         if elbow in names and elbow not in posture.rotations:

@@ -58,7 +58,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.stats import qmc
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.scenario import Scenario, scenario_from_data
@@ -309,6 +308,8 @@ def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
         if not ok:
             raise table.fail(f"parameters.{key}", span,
                              "allowed: [low, high], two numbers with low < high")
+    from scipy.stats import qmc  # here: scipy.stats takes about 0.3 s to import
+
     keys = tuple(ranges)
     unit = qmc.LatinHypercube(d=len(keys), seed=counts["seed"]).random(counts["samples"])
     lows, highs = zip(*ranges.values(), strict=True)

@@ -1,0 +1,83 @@
+"""Start-up: the package and the command line import no heavy module before it is needed.
+
+Each check runs a fresh interpreter and lists the heavy modules it ended up importing.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import subprocess
+import sys
+
+import pytest
+
+import rearimpact
+
+HEAVY = ("pinocchio", "numba", "matplotlib", "meshcat", "yourdfpy", "trimesh", "scipy",
+         "tqdm")
+
+
+def imported_after(code: str) -> list[str]:
+    """Run ``code`` in a new interpreter; return the modules of HEAVY it imported."""
+    probe = (f"import sys\n{code}\n"
+             f"print('imported:' + ','.join(m for m in {HEAVY!r} if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    last = proc.stdout.splitlines()[-1]
+    assert last.startswith("imported:"), proc.stdout
+    return [m for m in last.removeprefix("imported:").split(",") if m]
+
+
+def test_import_rearimpact_loads_no_heavy_module():
+    assert imported_after("import rearimpact") == []
+
+
+@pytest.mark.parametrize("argv", [
+    ["--help"], ["run", "--help"], ["sweep", "--help"], [],
+    ["run", "no/such/scenario.toml"], ["calibrate", "--fit", "bogus"],
+    ["reproduce", "--workers", "0"],
+])
+def test_cli_help_and_argument_errors_load_no_heavy_module(argv):
+    code = ("from rearimpact.cli import main\n"
+            f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, 2)\n"
+            "else:\n    raise AssertionError('no SystemExit')")
+    assert imported_after(code) == []
+
+
+def test_simulation_module_defers_the_urdf_filter_and_plot_libraries():
+    """yourdfpy (trimesh), scipy.signal/stats/optimize and matplotlib load when used."""
+    code = "import rearimpact.simulation"
+    probe = (f"import sys\n{code}\nprint(','.join(m for m in ('yourdfpy', 'trimesh', "
+             "'scipy.signal', 'scipy.stats', 'scipy.optimize', 'matplotlib', 'meshcat', "
+             "'tqdm') if m in sys.modules))")
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == ""
+
+
+def test_version_comes_from_the_package_metadata():
+    assert rearimpact.__version__ == importlib.metadata.version("rearimpact")
+
+
+def test_public_names_load_on_first_use():
+    import rearimpact.occupant
+    import rearimpact.result
+    import rearimpact.scenario
+    import rearimpact.simulation
+
+    assert rearimpact.simulate is rearimpact.simulation.simulate
+    assert rearimpact.build is rearimpact.simulation.build
+    assert rearimpact.load_scenario is rearimpact.scenario.load_scenario
+    assert rearimpact.Scenario is rearimpact.scenario.Scenario
+    assert rearimpact.Result is rearimpact.result.Result
+    assert rearimpact.load_occupant is rearimpact.occupant.load_occupant
+    assert set(rearimpact.__all__) <= set(dir(rearimpact))
+    with pytest.raises(AttributeError, match="has no attribute 'no_such_name'"):
+        rearimpact.no_such_name  # noqa: B018
+
+
+def test_submodules_load_on_attribute_access_as_when_imported_eagerly():
+    code = "import rearimpact\nassert callable(rearimpact.filters.cfc_filter)"
+    assert "scipy" not in imported_after(code)
