@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
+from rearimpact.exceptions import RearImpactError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.integrators import IntegratorSettings
 from rearimpact.reproduce import PAPER_MAXIMA
@@ -114,12 +115,26 @@ class Calibration:
         return self.model[case] - PAPER_MAXIMA[case]
 
 
+def _stage_cap(max_evaluations: int) -> int:
+    return max(1, max_evaluations // 2)
+
+
+def evaluation_budget(max_evaluations: int = 30) -> int:
+    """Return the most evaluations :func:`calibrate` makes with ``max_evaluations``.
+
+    Each stage's solver evaluations are capped at half of ``max_evaluations``; each may be
+    followed by a finite-difference Jacobian of one evaluation per parameter.
+    """
+    return 2 * _stage_cap(max_evaluations) * (1 + len(PARAMETERS))
+
+
 def calibrate(
     scenario_dir: Path,
     fitted: Sequence[str] = FITTED,
     workers: int | None = None,
     max_evaluations: int = 30,
     log: Callable[[str], None] | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
 ) -> Calibration:
     """Fit :data:`PARAMETERS` to the paper maxima of the ``fitted`` cases (Σ r², then Σ r⁴).
 
@@ -130,17 +145,38 @@ def calibrate(
         max_evaluations: cap on the solver's function evaluations, half per stage
             (scipy does not count those of its finite-difference Jacobians).
         log: receives one line per evaluation.
+        progress: called after each evaluation with the evaluations so far, the
+            :func:`evaluation_budget` and that evaluation's worst residual (the one of
+            largest magnitude, model minus paper [deg]).
+
+    Raises:
+        RearImpactError: a case's run failed (e.g. a SimulationError: divergence, or an
+            energy balance off by more than 1 %); the one-line message names the case and
+            the parameter values.
     """
     cases = {name: Path(scenario_dir) / f"{name}.toml" for name in PAPER_MAXIMA}
     lower = np.array([p.lower for p in PARAMETERS])
     upper = np.array([p.upper for p in PARAMETERS])
     scale = upper - lower
+    budget = evaluation_budget(max_evaluations)
     evaluations = 0
     with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
 
         def maxima(values: np.ndarray, names: Sequence[str]) -> dict[str, float]:
-            peaks = pool.map(_run, [(cases[n], tuple(values)) for n in names])
-            return dict(zip(names, peaks, strict=True))
+            futures = [pool.submit(_run, (cases[n], tuple(values))) for n in names]
+            peaks: dict[str, float] = {}
+            for name, future in zip(names, futures, strict=True):
+                try:
+                    peaks[name] = future.result()
+                except Exception as exc:
+                    for other in futures:
+                        other.cancel()
+                    named = ", ".join(f"{p.name} = {v:.4g}"
+                                      for p, v in zip(PARAMETERS, values, strict=True))
+                    message = " ".join(f"{type(exc).__name__}: {exc}".split())
+                    raise RearImpactError(f"calibrate: case {name} ({cases[name]}) failed "
+                                          f"with {named}: {message}") from exc
+            return peaks
 
         def residuals(u: np.ndarray) -> np.ndarray:
             nonlocal evaluations
@@ -151,6 +187,8 @@ def calibrate(
             if log:
                 log(f"evaluation {evaluations}: {np.round(values, 4).tolist()} -> "
                     f"residuals {np.round(res, 2).tolist()} deg")
+            if progress:
+                progress(evaluations, budget, float(res[np.argmax(np.abs(res))]))
             return res
 
         def quartic(u: np.ndarray) -> np.ndarray:
@@ -158,7 +196,7 @@ def calibrate(
             return res * np.abs(res)
 
         start = (np.array([p.start for p in PARAMETERS]) - lower) / scale
-        stage_cap = max(1, max_evaluations // 2)
+        stage_cap = _stage_cap(max_evaluations)
         stage = least_squares(residuals, start, bounds=(0.0, 1.0), diff_step=0.05,
                               max_nfev=stage_cap)
         fit = least_squares(quartic, stage.x, bounds=(0.0, 1.0), diff_step=0.05,

@@ -1,7 +1,10 @@
 """The ``rearimpact`` command line.
 
-Every user error (bad scenario, bad URDF, divergence) prints one line on stderr and exits
-with status 2; nothing is written for a run that did not finish.
+Every user error (bad scenario, bad URDF, divergence, energy balance) prints one line on
+stderr and exits with status 2; nothing is written for a run that did not finish. The
+long commands draw a progress bar on stderr when it is a terminal
+(:mod:`rearimpact.progress`). Parsing the arguments imports no simulation module, so
+``--help`` and argument errors answer at once.
 """
 
 from __future__ import annotations
@@ -13,8 +16,6 @@ import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-
-import numpy as np
 
 from rearimpact.exceptions import RearImpactError
 
@@ -31,33 +32,10 @@ def _existing_file(text: str) -> Path:
     return path
 
 
-class _ProgressBar:
-    """A one-line progress bar on a terminal (nothing when stderr is not a terminal)."""
-
-    def __init__(self, total: float, label: str) -> None:
-        self.total, self.label = total, label
-        self.enabled = sys.stderr.isatty()
-        self.start = time.perf_counter()
-        self.last = -1
-
-    def __call__(self, t: float) -> None:
-        if not self.enabled:
-            return
-        percent = int(100 * t / self.total)
-        if percent != self.last:
-            self.last = percent
-            bar = "#" * (percent // 4)
-            elapsed = time.perf_counter() - self.start
-            sys.stderr.write(f"\r{self.label} [{bar:<25}] {percent:3d}% {elapsed:5.1f} s")
-            sys.stderr.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-
-
 def summary_lines(result) -> list[str]:
     """Return the short run summary: pulse, peaks of the standard channels, energy."""
+    import numpy as np
+
     meta = result.metadata
     lines = [f"pulse: {meta['pulse']}"]
     forces = tuple(f"{element}_force_N" for element in meta.get("elements", ()))
@@ -79,16 +57,18 @@ def summary_lines(result) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rearimpact.progress import PhaseProgress
     from rearimpact.scenario import load_scenario
     from rearimpact.simulation import build, simulate
 
     scenario = load_scenario(args.scenario)
     sim = build(scenario, args.occupant)
     out = Path(args.out) if args.out else Path("out") / scenario.name
-    bar = _ProgressBar(scenario.duration, scenario.name)
+    bar = PhaseProgress(scenario.name, duration=scenario.duration)
     start = time.perf_counter()
     try:
         result = simulate(sim, progress=bar)
+        bar.finish()
     finally:
         bar.close()
     wall = time.perf_counter() - start
@@ -129,12 +109,14 @@ def _positive_float(text: str) -> float:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from rearimpact.reproduce import reproduce
+    from rearimpact.progress import Bar
+    from rearimpact.reproduce import RUNS, reproduce
 
     start = time.perf_counter()
-    out = reproduce(Path(args.out), Path(args.scenarios), workers=args.workers,
-                    log=lambda line: print(line, file=sys.stderr, flush=True),
-                    validation_dir=Path(args.validation))
+    with Bar(len(RUNS), "reproduce", unit="run") as bar:
+        out = reproduce(Path(args.out), Path(args.scenarios), workers=args.workers,
+                        log=bar.write, validation_dir=Path(args.validation),
+                        progress=lambda done, total: bar.update())
     wall = time.perf_counter() - start
     print((out / "summary.md").read_text(encoding="utf-8"))
     print(f"wrote Figs 6-15, summary.md and summary.csv to {out} in {wall:.1f} s wall time")
@@ -164,14 +146,25 @@ def _scale(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from rearimpact.calibration import FITTED, calibrate, write_joint_set, write_report
+    from rearimpact.calibration import (
+        FITTED,
+        calibrate,
+        evaluation_budget,
+        write_joint_set,
+        write_report,
+    )
     from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
+    from rearimpact.progress import Bar
 
     out = Path(args.out)
     start = time.perf_counter()
-    result = calibrate(Path(args.scenarios), fitted=args.fit or FITTED, workers=args.workers,
-                       max_evaluations=args.max_evaluations,
-                       log=lambda line: print(line, file=sys.stderr, flush=True))
+    with Bar(evaluation_budget(args.max_evaluations), "calibrate", unit="evaluation") as bar:
+        result = calibrate(
+            Path(args.scenarios), fitted=args.fit or FITTED, workers=args.workers,
+            max_evaluations=args.max_evaluations, log=bar.write,
+            progress=lambda done, budget, worst: bar.update(
+                postfix=f"worst residual {worst:+.2f} deg"),
+        )
     out.mkdir(parents=True, exist_ok=True)
     write_joint_set(result, DEFAULT_JOINTS_FILE, out / "joints_calibrated.toml")
     write_report(result, out / "calibration.toml")

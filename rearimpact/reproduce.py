@@ -20,7 +20,7 @@ import csv
 import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -173,7 +173,8 @@ def _simulate_one(path: Path, overrides: dict | None) -> Run:
 
 
 def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | None = None,
-            log: Callable[[str], None] | None = None) -> dict[str, Run]:
+            log: Callable[[str], None] | None = None,
+            progress: Callable[[int, int], None] | None = None) -> dict[str, Run]:
     """Run every scenario of :data:`RUNS` in parallel processes.
 
     Args:
@@ -181,13 +182,16 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
         workers: number of processes (default: ``os.cpu_count()``).
         overrides: Scenario fields replaced in every run (e.g. a shorter ``duration``).
         log: called with one line as each run finishes.
+        progress: called with (runs done, runs in all) as each run finishes.
 
     Returns:
         The runs by scenario name, in :data:`RUNS` order.
 
     Raises:
         ScenarioError: a scenario file is missing.
-        RearImpactError: a run failed; the message names its scenario.
+        RearImpactError: a run failed (e.g. a SimulationError: divergence, or an energy
+            balance off by more than 1 %); the one-line message names its scenario, the
+            first in :data:`RUNS` order of those that failed.
     """
     paths = {name: Path(scenario_dir) / f"{name}.toml" for name in RUNS}
     missing = [str(p) for p in paths.values() if not p.is_file()]
@@ -196,18 +200,23 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
                             f"{', '.join(missing)}")
     runs: dict[str, Run] = {}
     with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
-        futures = {name: pool.submit(_simulate_one, path, overrides)
+        futures = {pool.submit(_simulate_one, path, overrides): name
                    for name, path in paths.items()}
-        for name, future in futures.items():
-            try:
-                runs[name] = future.result()
-            except Exception as exc:
+        for future in as_completed(futures):
+            if future.exception() is not None:
                 pool.shutdown(wait=True, cancel_futures=True)
+                name, exc = next((futures[f], f.exception()) for f in futures
+                                 if not f.cancelled() and f.exception() is not None)
+                message = " ".join(f"{type(exc).__name__}: {exc}".split())
                 raise RearImpactError(f"reproduce: scenario {name} ({paths[name]}) failed: "
-                                      f"{type(exc).__name__}: {exc}") from exc
+                                      f"{message}") from exc
+            name = futures[future]
+            runs[name] = future.result()
             if log is not None:
                 log(f"{name}: done in {runs[name].wall:.1f} s")
-    return runs
+            if progress is not None:
+                progress(len(runs), len(paths))
+    return {name: runs[name] for name in RUNS}
 
 
 def plot_figure(spec: FigureSpec, runs: dict[str, Run], path: Path,
@@ -336,7 +345,8 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
 def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
               overrides: dict | None = None,
               log: Callable[[str], None] | None = None,
-              validation_dir: Path | None = None) -> Path:
+              validation_dir: Path | None = None,
+              progress: Callable[[int, int], None] | None = None) -> Path:
     """Run the paper's twelve scenarios and write Figs 6-15 and the summary.
 
     Args:
@@ -348,17 +358,18 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
         log: called with one line as each run finishes.
         validation_dir: folder of digitised curves (see :mod:`rearimpact.validation`),
             overlaid on their figures and rated in the summary.
+        progress: called with (runs done, runs in all) as each run finishes.
 
     Returns:
         ``out_dir``.
 
     Raises:
         ScenarioError: a scenario file is missing.
-        RearImpactError: a run failed; the message names its scenario.
+        RearImpactError: a run failed; the one-line message names its scenario.
     """
     curves = read_curves(validation_dir) if validation_dir else []
     check_curves(curves)
-    runs = run_all(scenario_dir, workers, overrides, log)
+    runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     for spec in FIGURES:

@@ -13,8 +13,8 @@ optional ``distributed`` package), so both take the same path. Output directory:
 - ``<metric>_vs_<key>.png`` for each metric and varied key, and ``<metric>_heatmap.png``
   for a two-key grid (:func:`plot_sweep`).
 
-A case that fails (bad value, divergence, missing channel) is recorded with its error and
-the sweep goes on.
+A case that fails (bad value, divergence, an energy balance that does not close, missing
+channel: any exception of its run) is recorded with its error and the sweep goes on.
 """
 
 from __future__ import annotations
@@ -22,7 +22,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import sys
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
@@ -34,6 +33,7 @@ from typing import TextIO
 import numpy as np
 
 from rearimpact.exceptions import RearImpactError, ScenarioError
+from rearimpact.progress import Bar
 from rearimpact.study import Case, Metric, Study, Value, load_study
 
 TABLE = "results.csv"
@@ -220,8 +220,8 @@ class SweepSummary:
         return lines
 
 
-class ProgressBar:
-    """A one-line progress bar with ETA on a terminal; one line per case otherwise.
+class SweepProgress:
+    """The sweep's progress on stderr: a bar on a terminal, one log line per case otherwise.
 
     Args:
         total: cases to run in this call.
@@ -229,8 +229,8 @@ class ProgressBar:
     """
 
     def __init__(self, total: int, stream: TextIO | None = None) -> None:
-        self.total, self.stream = total, stream or sys.stderr
-        self.tty = self.stream.isatty()
+        self.total = total
+        self.bar = Bar(total, "sweep", unit="case", stream=stream)
         self.start = time.perf_counter()
         self.done = self.failed = 0
 
@@ -238,19 +238,18 @@ class ProgressBar:
         """Account one finished case."""
         self.done += 1
         self.failed += not outcome.ok
+        if self.bar.enabled:
+            self.bar.update(postfix=f"{self.failed} failed")
+            return
         elapsed = time.perf_counter() - self.start
         eta = elapsed / self.done * (self.total - self.done)
-        status = f"{self.done}/{self.total} cases, {self.failed} failed, " \
-                 f"{elapsed:.0f} s elapsed, ETA {eta:.0f} s"
-        if self.tty:
-            bar = "#" * (25 * self.done // max(self.total, 1))
-            self.stream.write(f"\r[{bar:<25}] {status}")
-            if self.done == self.total:
-                self.stream.write("\n")
-        else:
-            state = "ok" if outcome.ok else f"failed: {outcome.error}"
-            self.stream.write(f"{case.id} {state} ({outcome.wall:.1f} s); {status}\n")
-        self.stream.flush()
+        state = "ok" if outcome.ok else f"failed: {outcome.error}"
+        self.bar.write(f"{case.id} {state} ({outcome.wall:.1f} s); {self.done}/{self.total} "
+                       f"cases, {self.failed} failed, {elapsed:.0f} s elapsed, ETA {eta:.0f} s")
+
+    def close(self) -> None:
+        """End the bar's line."""
+        self.bar.close()
 
 
 def run_sweep(
@@ -489,7 +488,7 @@ def run_study(
         resume: continue the table in ``out``.
         save_results: also save each case's full result.
         plot: draw the PNG plots once the sweep ends.
-        progress: show the progress bar on stderr.
+        progress: show the progress on stderr (:class:`SweepProgress`).
         retry_failed: with ``resume``, run the table's failed cases again.
 
     Returns:
@@ -500,10 +499,15 @@ def run_study(
     status = header(study).index("status")
     recorded = sum(not retry_failed or row[status] == "ok"
                    for row in _recorded(study, table).values()) if resume and table.exists() else 0
-    bar = ProgressBar(len(study.cases) - recorded) if progress else None
+    bar = SweepProgress(len(study.cases) - recorded) if progress else None
     context = dask_executor(scheduler) if scheduler else local_executor(workers)
-    with context as executor:
-        summary = run_sweep(study, Path(out), executor, resume, save_results, bar, retry_failed)
+    try:
+        with context as executor:
+            summary = run_sweep(study, Path(out), executor, resume, save_results, bar,
+                                retry_failed)
+    finally:
+        if bar is not None:
+            bar.close()
     if plot:
         plot_sweep(study, Path(out))
     return summary

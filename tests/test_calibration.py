@@ -1,5 +1,9 @@
 """The calibration pipeline, and that the shipped calibrated set is what it claims."""
 
+import contextlib
+import io
+import re
+import sys
 import tomllib
 from pathlib import Path
 
@@ -7,6 +11,8 @@ import numpy as np
 import pytest
 
 import rearimpact.calibration as calibration
+from rearimpact.cli import main
+from rearimpact.exceptions import RearImpactError, SimulationError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.reproduce import PAPER_MAXIMA
 
@@ -84,3 +90,86 @@ def test_fit_starts_from_the_literature_set_whatever_the_scenario_names(tmp_path
         path.write_text(base.replace("[occupant]\n", f'[occupant]\njoints = "{joints}"\n'))
         peaks.append(calibration.peak_rotation(path, (0.13, 0.7, 35.0, 0.8)))
     assert peaks[0] == peaks[1]
+
+
+def test_progress_reports_each_evaluation_of_the_budget_and_the_worst_residual(monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", synthetic_peak)
+    calls, lines = [], []
+    result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=10, log=lines.append,
+                                   progress=lambda *args: calls.append(args))
+    budget = calibration.evaluation_budget(10)
+    assert budget == 2 * 5 * (1 + len(calibration.PARAMETERS))
+    assert [c[:2] for c in calls] == [(k, budget) for k in range(1, result.evaluations + 1)]
+    assert 1 < result.evaluations <= budget
+    assert len(lines) == len(calls)
+    for line, (_, _, worst) in zip(lines, calls, strict=True):
+        residuals = [float(r) for r in line.split("residuals [")[1].split("]")[0].split(",")]
+        expected = max(residuals, key=abs)
+        # 0.005 deg: the log rounds the residuals to 0.01 deg
+        assert worst == pytest.approx(expected, abs=0.005), line
+    assert abs(calls[-1][2]) < abs(calls[0][2])
+
+
+class PeakResult:
+    def channel(self, name):
+        assert name == "head_chest_rotation_deg"
+        return np.array([0.0, 20.0, 10.0])
+
+
+ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+
+
+@pytest.fixture
+def energy_failure(monkeypatch):
+    """headrest_22deg fails its energy balance; the other cases peak at 20 deg at once.
+
+    ``simulate`` is replaced where peak_rotation looks it up; the pool forks after this.
+    """
+
+    def simulate(sim):
+        if sim.scenario.name == "headrest_22deg":
+            raise SimulationError(f"{sim.scenario.path}: {ENERGY_MESSAGE}")
+        return PeakResult()
+
+    monkeypatch.setattr(calibration, "simulate", simulate)
+
+
+def test_energy_balance_failure_fails_naming_the_case(energy_failure):
+    with pytest.raises(RearImpactError) as info:
+        calibration.calibrate(SCENARIOS, workers=1, max_evaluations=2)
+    message = str(info.value)
+    path = SCENARIOS / "headrest_22deg.toml"
+    assert message.startswith(f"calibrate: case headrest_22deg ({path}) failed with backset "
+                              "= 0.136, neck_extension_scale = 0.5, ")
+    assert message.endswith(f": SimulationError: {path}: {ENERGY_MESSAGE}")
+    assert "\n" not in message
+
+
+def test_cli_energy_balance_failure_is_one_error_line(tmp_path, capsys, energy_failure):
+    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
+                   "--max-evaluations", "2", "--out", str(tmp_path / "out")])
+    assert status == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and err[0].startswith("rearimpact: error: calibrate: case "
+                                               "headrest_22deg ("), err
+    assert not (tmp_path / "out").exists()
+
+
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_cli_draws_evaluations_of_the_budget_on_a_terminal(tmp_path, monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", synthetic_peak)
+    monkeypatch.setattr(sys, "stderr", FakeTTY())
+    with contextlib.redirect_stdout(io.StringIO()):
+        status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
+                       "--max-evaluations", "4", "--out", str(tmp_path / "out")])
+    assert status == 0
+    text = sys.stderr.getvalue()
+    bars = [part for part in text.split("\r") if part.startswith("calibrate:")]
+    evaluations = len(re.findall(r"evaluation \d+: ", text))
+    assert bars and f"{evaluations}/{calibration.evaluation_budget(4)}" in bars[-1], bars[-1:]
+    assert "worst residual " in bars[-1] and bars[-1].endswith(" deg]\n"), bars[-1]

@@ -12,6 +12,7 @@ import csv
 import io
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -228,3 +229,42 @@ def test_console_script_exits_2_on_bad_scenario(tmp_path):
         "allowed: one of rk4, dopri5"
     ]
     assert not (tmp_path / "out").exists()
+
+
+ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+
+
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_energy_balance_failure_exits_2_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    def simulate(sim, progress=None):
+        raise rearimpact.SimulationError(f"{sim.scenario.path}: {ENERGY_MESSAGE}")
+
+    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    path = write(tmp_path, SHORT)
+    out = tmp_path / "out"
+    status = main(["run", str(path), "--out", str(out)])
+    message = assert_clean_failure(tmp_path, out, status, capsys.readouterr())
+    assert message == f"{path.resolve()}: {ENERGY_MESSAGE}"
+
+
+def test_run_draws_a_bar_per_phase_on_a_terminal(tmp_path, monkeypatch):
+    def simulate(sim, progress=None):
+        for phase in ("settling", "event", "recording"):
+            for fraction in (0.0, 0.5, 1.0):
+                progress(phase, fraction)
+        raise rearimpact.SimulationError(ENERGY_MESSAGE)
+
+    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(sys, "stderr", FakeTTY())
+    status = main(["run", str(write(tmp_path, SHORT)), "--out", str(tmp_path / "out")])
+    text = sys.stderr.getvalue()
+    assert status == 2
+    lines = [line.split("\r")[-1] for line in text.rstrip("\n").split("\n")]
+    assert [line.split("|")[0] for line in lines[:3]] == [
+        f"viano_22deg {phase}: 100%" for phase in ("settling", "event", "recording")]
+    assert lines[3:] == [f"rearimpact: error: {ENERGY_MESSAGE}"]

@@ -1,16 +1,30 @@
 """The paper-reproduction command: figures, summary files and error reporting."""
 
 import csv
+import io
 import re
 import shutil
 import struct
+import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
+import rearimpact.injury
+import rearimpact.simulation
 from rearimpact.cli import main
-from rearimpact.exceptions import RearImpactError, ScenarioError
-from rearimpact.reproduce import CHANNELS, DPI, FIGSIZE, FIGURES, PAPER_MAXIMA, RUNS, reproduce
+from rearimpact.exceptions import RearImpactError, ScenarioError, SimulationError
+from rearimpact.reproduce import (
+    CHANNELS,
+    DPI,
+    FIGSIZE,
+    FIGURES,
+    PAPER_MAXIMA,
+    RUNS,
+    reproduce,
+    run_all,
+)
 
 SCENARIOS = Path(__file__).parents[1] / "scenarios"
 SHORT = dict(duration=0.02, settle_time=0.02, output_interval=1e-3)
@@ -90,3 +104,82 @@ def test_cli_reports_missing_scenario_directory(tmp_path, capsys):
     assert main(["reproduce", "--out", str(tmp_path / "out"),
                  "--scenarios", str(tmp_path)]) == 2
     assert "reproduce needs scenario files" in capsys.readouterr().err
+
+
+ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+
+
+class FakeResult:
+    """Zero channels over 20 ms: enough for the summary, no simulation."""
+
+    def __init__(self, scenario):
+        self.time = np.linspace(0.0, 0.02, 3)
+
+    def channel(self, name):
+        return np.zeros_like(self.time)
+
+
+class NoCriteria:
+    def as_dict(self):
+        return {}
+
+
+@pytest.fixture
+def fake_runs(monkeypatch):
+    """Replace simulate (dv_6.4 fails its energy balance) and the injury criteria.
+
+    The pool forks after this, so its workers run the fakes.
+    """
+
+    def simulate(scenario):
+        if scenario.name == "dv_6.4":
+            raise SimulationError(f"{scenario.path}: {ENERGY_MESSAGE}")
+        return FakeResult(scenario)
+
+    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.injury, "injury_criteria", lambda result: NoCriteria())
+
+
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_energy_balance_failure_is_one_error_line_naming_the_scenario(tmp_path, capsys,
+                                                                     fake_runs):
+    status = main(["reproduce", "--out", str(tmp_path / "out"), "--scenarios", str(SCENARIOS),
+                   "--workers", "1", "--validation", str(tmp_path / "none")])
+    assert status == 2
+    err = capsys.readouterr().err.splitlines()
+    errors = [line for line in err if line.startswith("rearimpact: error:")]
+    path = SCENARIOS / "dv_6.4.toml"
+    assert errors == [f"rearimpact: error: reproduce: scenario dv_6.4 ({path}) failed: "
+                      f"SimulationError: {path.resolve()}: {ENERGY_MESSAGE}"]
+    assert err[-1] == errors[0]
+    assert all(line.endswith(" s") and ": done in " in line for line in err[:-1]), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_run_all_reports_k_of_n_as_runs_finish(monkeypatch, fake_runs):
+    monkeypatch.setattr(rearimpact.simulation, "simulate", FakeResult)
+    calls, lines = [], []
+    runs = run_all(SCENARIOS, workers=2, log=lines.append,
+                   progress=lambda done, total: calls.append((done, total)))
+    assert list(runs) == list(RUNS)
+    assert calls == [(k, len(RUNS)) for k in range(1, len(RUNS) + 1)]
+    assert sorted(line.split(":")[0] for line in lines) == sorted(RUNS)
+
+
+def test_cli_draws_runs_done_of_twelve_on_a_terminal(tmp_path, monkeypatch, fake_runs):
+    monkeypatch.setattr(sys, "stderr", FakeTTY())
+    status = main(["reproduce", "--out", str(tmp_path / "out"), "--scenarios", str(SCENARIOS),
+                   "--workers", "1", "--validation", str(tmp_path / "none")])
+    assert status == 2
+    text = sys.stderr.getvalue()
+    done = text.count(": done in ")
+    assert 1 <= done < len(RUNS)
+    bars = [part for part in text.split("\r") if part.startswith("reproduce:")]
+    assert bars and f"{done}/{len(RUNS)}" in bars[-1], bars[-1:]
+    assert text.rstrip("\n").split("\n")[-1].startswith("rearimpact: error: reproduce: "
+                                                        "scenario dv_6.4")

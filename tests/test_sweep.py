@@ -9,6 +9,7 @@ run four real 20 ms cases (after 20 ms of settling) through ``rearimpact sweep``
 from __future__ import annotations
 
 import csv
+import io
 import math
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -24,6 +25,7 @@ from rearimpact.study import load_study
 from rearimpact.sweep import (
     TABLE,
     CaseTask,
+    SweepProgress,
     header,
     plot_sweep,
     read_table,
@@ -223,3 +225,53 @@ def test_cli_unknown_key_is_one_error_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "unknown scenario key seat.recline (valid keys of [seat]" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+
+
+def test_energy_balance_failure_is_a_failed_case_and_the_sweep_goes_on(tmp_path, monkeypatch,
+                                                                       capsys):
+    def simulate(scenario):
+        if scenario.seat.backset == 0.1:
+            raise SimulationError(f"{scenario.path}: {ENERGY_MESSAGE}")
+        return FakeResult(scenario)
+
+    # the local pool forks after this, so its workers run the patched simulate
+    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    path = write_study(tmp_path, "[9.0, 22.0]", '[[metrics]]\nchannel = "fake_deg"\n')
+    assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
+    table = {r["case"]: r for r in rows(tmp_path / "out")}
+    assert [table[c]["status"] for c in sorted(table)] == ["ok", "failed", "ok", "failed"]
+    for case in ("case_0001", "case_0003"):
+        assert table[case]["error"].startswith("SimulationError: ")
+        assert table[case]["error"].endswith(ENERGY_MESSAGE)
+        assert table[case]["fake_deg_max"] == ""
+    assert float(table["case_0002"]["fake_deg_max"]) == pytest.approx(22.0, rel=1e-12)
+    captured = capsys.readouterr()
+    assert "2 of 4 ok, 2 failed" in captured.out
+    assert f"failed case_0001, case_0003: SimulationError: {BASE}: {ENERGY_MESSAGE}" \
+        in captured.out
+    # stderr is not a terminal: one log line per case, no bar
+    log = captured.err.splitlines()
+    assert len(log) == 4 and sum("failed: SimulationError" in line for line in log) == 2, log
+    assert all(" cases, " in line and "\r" not in line for line in log), log
+
+
+class FakeTTY(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_is_a_bar_of_cases_on_a_terminal(tmp_path, fake):
+    study = load_study(write_study(tmp_path, "[9.0, 35.0]",
+                                   '[[metrics]]\nchannel = "fake_deg"\n'))
+    stream = FakeTTY()
+    progress = SweepProgress(len(study.cases), stream)
+    with ThreadPoolExecutor(2) as pool:
+        run_sweep(study, tmp_path / "out", pool, on_case=progress)
+    progress.close()
+    last = stream.getvalue().rstrip("\n").split("\r")[-1]
+    assert last.startswith("sweep: 100%") and "4/4" in last and "1 failed" in last, last
+    assert "case_0000" not in stream.getvalue()
