@@ -1,7 +1,7 @@
 """Cost of one right-hand-side evaluation for the 50th-percentile male occupant.
 
 Prints µs per call of ``OccupantDynamics.evaluate`` with no force elements and with the
-viano_22deg element set, of each element's ``evaluate``, the first call (numba compile or
+viano_22deg element set, of each element group's ``apply``, the first call (numba compile or
 cache load) and the peak memory. Each figure is the best of several repeats, since other
 load on the machine only ever adds time. The state is the scenario's initial posture
 lowered by 2 cm and moved back by 1 cm, so that the seat pan, seatback and floor
@@ -20,7 +20,6 @@ import numpy as np
 
 import rearimpact
 from rearimpact.dynamics import OccupantDynamics
-from rearimpact.forces.belt import Belt
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "viano_22deg.toml"
@@ -45,10 +44,6 @@ def main() -> None:
 
     bare = OccupantDynamics(model, [], scenario.pulse)
     dyn = sim.dynamics(scenario.pulse)
-    kin0 = dyn.kinematics(0.0, sim.q_initial, np.zeros(model.nv))
-    for element in dyn.elements:
-        if isinstance(element, Belt):
-            element.set_initial_length(kin0)
     memory = dyn.initial_memory()
 
     start = time.perf_counter()
@@ -56,23 +51,26 @@ def main() -> None:
     first = (time.perf_counter() - start) * 1e3
     bare.evaluate(T, q, v, bare.initial_memory())
 
-    kin = dyn.kinematics(T, q, v)
+    dyn.evaluate(T, q, v, memory)
     loaded = sum(
-        int(np.any(c.forces != 0.0))
-        for c in (e.evaluate(kin, m) for e, m in zip(dyn.elements, memory, strict=True))
-    )
+        int(np.any(g.out[:, 2] > 0.0)) for g in dyn.groups if hasattr(g, "out"))
     print(f"model {URDF.name}: nq = {model.nq}, nv = {model.nv}, {model.njoints - 1} joints")
-    print(
-        f"scenario {SCENARIO.name}: {len(dyn.elements)} elements on "
-        f"{len(dyn.body_ids)} bodies, {loaded} applying point forces in the test state"
-    )
+    print(f"scenario {SCENARIO.name}: {len(dyn.elements)} elements in {len(dyn.groups)} "
+          f"groups, {loaded} contact group(s) loaded in the test state")
     print(f"first evaluate (compile or cache load): {first:9.1f} ms")
-    print(f"RHS, no force elements:  {best_us(lambda: bare.evaluate(T, q, v, [])):9.2f} µs")
+    print(f"RHS, no force elements:  {best_us(lambda: bare.evaluate(T, q, v, np.zeros(0))):9.2f} µs")
     print(f"RHS, viano_22deg:        {best_us(lambda: dyn.evaluate(T, q, v, memory)):9.2f} µs")
     print(f"  kinematics gather:     {best_us(lambda: dyn.kinematics(T, q, v)):9.2f} µs")
-    for element, mem in zip(dyn.elements, memory, strict=True):
-        us = best_us(lambda e=element, m=mem: e.evaluate(kin, m))
-        print(f"  {element.name + ' evaluate:':23s}{us:9.2f} µs")
+    kin = dyn.kinematics(T, q, v)
+    state = dyn.initial_state()
+    wrench, tau = np.zeros((model.njoints, 6)), np.zeros(model.nv)
+    rates = np.zeros(dyn.n_states + dyn.n_power)
+    for group, at, power_at, _, state_at in dyn._plan:
+        def call(g=group, m=memory[at], s=state[state_at], p=rates[power_at],
+                 r=rates[state_at]):
+            g.apply(kin, m, s, wrench, tau, p, r)
+        names = "+".join(e.name for e in group.elements)
+        print(f"  {names + ':':23s}{best_us(call):9.2f} µs")
 
     tracemalloc.start()
     for _ in range(CALLS):

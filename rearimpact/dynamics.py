@@ -138,18 +138,22 @@ class OccupantDynamics:
             self.groups.extend(kind.group(list(run)))
         self.elements = tuple(e for g in self.groups for e in g.elements)
         self._initial = [e.initial_memory() for e in self.elements]
+        self._initial_states = [g.initial_state() for g in self.groups]
+        self.n_states = sum(len(x) for x in self._initial_states)
         self.channel_names = tuple(name for e in self.elements for name in e.channel_names)
         self._plan = []
-        memory_at = power_at = channel_at = 0
-        for group in self.groups:
+        memory_at = power_at = channel_at = state_at = 0
+        for group, state in zip(self.groups, self._initial_states, strict=True):
             size = sum(len(self._initial[self.elements.index(e)]) for e in group.elements)
             channels = sum(len(e.channel_names) for e in group.elements)
             self._plan.append((group, slice(memory_at, memory_at + size),
                                slice(power_at, power_at + len(group.elements)),
-                               slice(channel_at, channel_at + channels)))
+                               slice(channel_at, channel_at + channels),
+                               slice(state_at, state_at + len(state))))
             memory_at += size
             power_at += len(group.elements)
             channel_at += channels
+            state_at += len(state)
         self.fext = pin.StdVec_Force()
         for _ in range(n):
             self.fext.append(pin.Force.Zero())
@@ -177,6 +181,10 @@ class OccupantDynamics:
         """Return every element's history state at the start of a run, concatenated."""
         return np.concatenate([np.zeros(0), *self._initial])
 
+    def initial_state(self) -> np.ndarray:
+        """Return every group's continuous states at the start of a run, concatenated."""
+        return np.concatenate([np.zeros(0), *self._initial_states])
+
     def kinematics(self, t: float, q: np.ndarray, v: np.ndarray) -> BodyKinematics:
         """Run forward kinematics; return :attr:`kin`, every joint's B1 kinematics."""
         pin.forwardKinematics(self.model, self.data, q, v)
@@ -189,7 +197,7 @@ class OccupantDynamics:
     def advance_memory(self, memory: np.ndarray) -> np.ndarray:
         """Return the history after an accepted step ending in the last evaluated state."""
         new = memory.copy()
-        for group, at, _, _ in self._plan:
+        for group, at, _, _, _ in self._plan:
             if at.stop > at.start:
                 new[at] = group.advance_memory(self.kin, memory[at])
         return new
@@ -202,35 +210,43 @@ class OccupantDynamics:
             channels: (len(channel_names),) output, in :attr:`channel_names` order.
             stored: (len(elements),) output.
         """
-        for group, at, power_at, channel_at in self._plan:
+        for group, at, power_at, channel_at, _ in self._plan:
             group.record(self.kin, memory[at], channels[channel_at], stored[power_at])
 
     def evaluate(
-        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray
+        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray,
+        z: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Return the generalised acceleration and the power of each element and the pulse.
+        """Return the generalised acceleration and the rates of the extra states.
 
         Args:
             t: time [s].
             q: configuration.
             v: generalised velocity.
             memory: element history states (unchanged).
+            z: the extra states: the continuous element states (:meth:`initial_state`),
+                then anything else (the integrator's work quadratures, ignored here);
+                ``None`` for the initial states.
 
         Returns:
-            ``(a, power)``: ``a`` (nv,) and ``power`` (n_power,) [W], the last entry being
-            the power of the fictitious force -m·a(t)·x̂ in B1.
+            ``(a, rates)``: ``a`` (nv,); ``rates`` (n_states + n_power,) holds the rates of
+            the element states, then the power of each element and, last, of the
+            fictitious force -m·a(t)·x̂ in B1 [W].
         """
         kin = self.kinematics(t, q, v)
         wrench, tau = self._wrench, self._tau
         wrench[:] = 0.0
         tau[:] = 0.0
-        power = np.empty(self.n_power)
-        for group, at, power_at, _ in self._plan:
-            group.apply(kin, memory[at], wrench, tau, power[power_at])
+        state = self.initial_state() if z is None else z
+        rates = np.empty(self.n_states + self.n_power)
+        power = rates[self.n_states:]
+        for group, at, power_at, _, state_at in self._plan:
+            group.apply(kin, memory[at], state[state_at], wrench, tau, power[power_at],
+                        rates[state_at])
         _write_wrenches(wrench, kin.rotation, self._fext)
         sled = self.pulse.acceleration(t)
         self._field[0] = self.gravity[0] - sled
         pin.centerOfMass(self.model, self.data, pin.KinematicLevel.VELOCITY, False)
         power[-1] = -self.mass * sled * self._vcom[0]
         a = pin.aba(self.model, self.data, q, v, tau, self.fext)
-        return a, power
+        return a, rates

@@ -89,7 +89,7 @@ class IntegratorSettings:
     """
 
     method: str = "rk4"
-    step: float = 1e-4
+    step: float = 4e-4
     rtol: float = 1e-5
     atol: float = 1e-7
     max_step: float = 2e-3
@@ -125,6 +125,7 @@ class Trajectory:
         v: (n, nv) generalised velocities.
         work: (n, n_power) work done on the occupant since t0 by each element and, in the
             last column, by the pulse's fictitious force [J].
+        state: (n, n_states) the elements' continuous states (e.g. friction bristles).
         memory: (n, m) element history states valid at each sample.
         n_rhs: right-hand-side evaluations.
         n_steps: accepted steps.
@@ -135,6 +136,7 @@ class Trajectory:
     q: np.ndarray
     v: np.ndarray
     work: np.ndarray
+    state: np.ndarray
     memory: np.ndarray = field(repr=False)
     n_rhs: int
     n_steps: int
@@ -165,9 +167,9 @@ class _Stepper:
         scale = 0.5 * dynamics.mass * (abs(pulse.delta_v) + 10.0) ** 2
         self.energy_limit = 100.0 * scale
 
-    def rhs(self, t, q, v, memory):
+    def rhs(self, t, q, v, memory, z):
         self.n_rhs += 1
-        return self.dyn.evaluate(t, q, v, memory)
+        return self.dyn.evaluate(t, q, v, memory, z)
 
     def tangent_rate(self, q0: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Return δ̇ = J(q0, δ)⁻¹·v at q = integrate(q0, δ).
@@ -193,8 +195,9 @@ class _Stepper:
             ai = tab.a[i, :i]
             delta = h * (ai @ kq[:i])
             vi = v0 + h * (ai @ kv[:i])
+            zi = z0 + h * (ai @ kz[:i])
             qi = pin.integrate(self.model, q0, delta)
-            kv[i], kz[i] = self.rhs(t + tab.c[i] * h, qi, vi, memory)
+            kv[i], kz[i] = self.rhs(t + tab.c[i] * h, qi, vi, memory, zi)
             kq[i] = self.tangent_rate(q0, qi, vi)
         delta = h * (tab.b @ kq)
         v1 = v0 + h * (tab.b @ kv)
@@ -241,6 +244,7 @@ def integrate(
     v0: np.ndarray,
     sample_times: np.ndarray,
     memory: np.ndarray | None = None,
+    state: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Integrate from ``sample_times[0]`` to ``sample_times[-1]``, sampling at each time.
@@ -252,6 +256,7 @@ def integrate(
         v0: initial generalised velocity.
         sample_times: increasing output times [s]; the first is the start time.
         memory: element history at the start (default: each element's initial memory).
+        state: element continuous states at the start (default: their initial states).
         progress: called with the time reached after each accepted step.
 
     Returns:
@@ -268,11 +273,13 @@ def integrate(
     t = float(sample_times[0])
     t_end = float(sample_times[-1])
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
-    z = np.zeros(dynamics.n_power)
+    state = dynamics.initial_state() if state is None else state
+    n_states = len(state)
+    z = np.concatenate([state, np.zeros(dynamics.n_power)])
     n = len(sample_times)
     out_q = np.empty((n, model.nq))
     out_v = np.empty((n, model.nv))
-    out_z = np.empty((n, dynamics.n_power))
+    out_z = np.empty((n, len(z)))
     out_memory = np.empty((n, len(memory)))
     out_memory[0] = memory
     out_q[0], out_v[0], out_z[0] = q, v, z
@@ -280,7 +287,7 @@ def integrate(
     breakpoints = sorted(b for b in (0.0, dynamics.pulse.duration) if t < b < t_end)
     adaptive = tab.b_err is not None
     h = settings.step
-    first = stepper.rhs(t, q, v, memory)
+    first = stepper.rhs(t, q, v, memory, z)
     n_steps = n_rejected = 0
     while next_sample < n:
         limit = min([t_end, *[b for b in breakpoints if b > t + 1e-15]])
@@ -310,7 +317,7 @@ def integrate(
             h = min(settings.max_step, h_try * factor)
         t1 = t + h_try
         stepper.check(t1, q1, v1)
-        end = last if last is not None else stepper.rhs(t1, q1, v1, memory)
+        end = last if last is not None else stepper.rhs(t1, q1, v1, memory, z1)
         new_memory = dynamics.advance_memory(memory)
         rate1 = None
         while next_sample < n and sample_times[next_sample] <= t1 + 1e-12:
@@ -328,5 +335,6 @@ def integrate(
         if progress is not None:
             progress(t)
     return Trajectory(
-        sample_times, out_q, out_v, out_z, out_memory, stepper.n_rhs, n_steps, n_rejected
+        sample_times, out_q, out_v, out_z[:, n_states:], out_z[:, :n_states], out_memory,
+        stepper.n_rhs, n_steps, n_rejected
     )

@@ -72,10 +72,11 @@ def record(
     sections = SectionForces(model)
     loads = np.empty((n, len(sections), 6))
     every = max(n // 100, 1)
-    for k, (t, q, v, memory) in enumerate(
-        zip(trajectory.time, trajectory.q, trajectory.v, trajectory.memory, strict=True)
-    ):
-        acc[k] = dynamics.evaluate(t, q, v, memory)[0]
+    for k, (t, q, v, memory, state) in enumerate(zip(
+        trajectory.time, trajectory.q, trajectory.v, trajectory.memory, trajectory.state,
+        strict=True,
+    )):
+        acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
         dynamics.record(memory, element_rows[k], stored[k])
         pin.forwardKinematics(model, data, q, v, acc[k])
         placements[k] = dynamics.placements

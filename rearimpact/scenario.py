@@ -31,7 +31,7 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
 
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
-    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch v_slip
+    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch slip_distance
     links = ["pelvis", "thigh_left", "thigh_right"]
 
     [belts.lap]
@@ -89,7 +89,7 @@ LAW_RANGES: dict[str, dict] = {
     "mu": {},
     "c": {"unit": "N s/m"},
     "v_switch": {"lo_open": True, "unit": "m/s"},
-    "v_slip": {"lo_open": True, "unit": "m/s"},
+    "slip_distance": {"lo_open": True, "unit": "m"},
 }
 """Allowed values of each contact-law key (lower bound 0), as :class:`ContactLaw` checks."""
 

@@ -49,11 +49,11 @@ from rearimpact.seat import (
     sphere_centres,
 )
 
-SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=2e-4)
-"""Settling needs rest, not accuracy: RK4 at 0.2 ms reaches the same settled state as
-DOPRI5 at rtol 1e-4 (pelvis within 0.1 mm, later peak head-chest rotation within 0.01°)
-in a third of the time; the adaptive method keeps rejecting steps at the contact
-loading/unloading switch."""
+SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=5e-4)
+"""Settling needs rest, not accuracy: RK4 at 0.5 ms reaches the same settled state as at
+0.2 ms (later peak head-chest rotation of headrest_22deg equal to 1e-4°) in a quarter of
+the time; 1 ms is unstable (the stiffest contact and stop modes). The adaptive method
+keeps rejecting steps at the contact loading/unloading switch."""
 
 
 @dataclass(frozen=True)
@@ -219,8 +219,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
 
 def _settle(
     sim: Simulation, progress: Callable[[str, float], None] | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Let the occupant come to rest in the seat; return q, v and the element memory.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Let the occupant come to rest in the seat; return q, v, the element memory and states.
 
     The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
     occupant reaches static equilibrium. The small residual velocities are kept (the
@@ -230,39 +230,63 @@ def _settle(
     damper = SettlingDamper(sim.occupant.model, sim.q_initial)
     dynamics = OccupantDynamics(sim.occupant.model, [*sim.elements, damper], _RestPulse())
     q, v = sim.q_initial, np.zeros(dynamics.model.nv)
-    memory = dynamics.initial_memory()
+    memory, state = dynamics.initial_memory(), dynamics.initial_state()
     if sim.scenario.settle_time > 0:
         duration = sim.scenario.settle_time
         traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v, np.array([0.0, duration]), memory,
-                         None if progress is None else lambda t: progress("settling", t / duration))
-        q, v, memory = traj.q[-1], traj.v[-1], traj.memory[-1]
-    return q, v, memory
+                         progress=None if progress is None
+                         else lambda t: progress("settling", t / duration))
+        q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
+    return q, v, memory, state
 
 
 ENERGY_TOLERANCE = 0.01
 """Largest energy-balance residual a run may end with, as a fraction of the pulse work."""
+BRISTLE_SLACK = 0.5
+"""Smallest allowed dip of an element's dissipated energy [J]: the friction bristles'
+load-dependent stick energy, ``½·mu·δ·ΔFn`` = 0.65 mJ per newton of normal-load rise at
+the default law, about 0.5 J for a seatback loaded by 800 N while the bristles are
+deflected."""
 
 
 def check_energy(result: Result, step: float) -> None:
-    """Refuse a run whose energy balance does not close.
+    """Refuse a run whose energy balance does not close or whose elements create energy.
 
     The residual (kinetic + potential + elastic + dissipated energy change minus the
     pulse's work) is an integration error: the motion and the work quadratures disagree.
     Its largest magnitude must stay within :data:`ENERGY_TOLERANCE` of the largest pulse
-    work (at least 1 J, for runs with no pulse).
+    work (at least 1 J, for runs with no pulse). Each element's dissipated energy must not
+    fall below its running maximum by more than that or :data:`BRISTLE_SLACK`, whichever
+    is larger: a passive element only dissipates (the friction bristles' load-dependent
+    stick stiffness allows small dips; see
+    :class:`~rearimpact.forces.plane_contact.ContactLaw`).
 
     Raises:
-        SimulationError: naming the residual and suggesting a smaller step.
+        SimulationError: naming the residual or the element, and suggesting a smaller step.
     """
     residual = float(np.max(np.abs(result.energy["residual"])))
     scale = max(float(np.max(np.abs(result.energy["pulse_work"]))), 1.0)
-    if not residual <= ENERGY_TOLERANCE * scale:
+    allowed = ENERGY_TOLERANCE * scale
+    where = result.metadata.get("scenario", "run")
+    if not residual <= allowed:
         raise SimulationError(
-            f"{result.metadata.get('scenario', 'run')}: the energy balance does not close: "
-            f"residual {residual:.4g} J is {100 * residual / scale:.3g} % of the pulse work "
-            f"{scale:.4g} J (allowed {100 * ENERGY_TOLERANCE:g} %); the step {step:g} s is "
-            "too coarse for this run: use a smaller [integrator] step or tolerance"
+            f"{where}: the energy balance does not close: residual {residual:.4g} J is "
+            f"{100 * residual / scale:.3g} % of the pulse work {scale:.4g} J (allowed "
+            f"{100 * ENERGY_TOLERANCE:g} %); the step {step:g} s is too coarse for this run: "
+            "use a smaller [integrator] step or tolerance"
         )
+    slack = max(allowed, BRISTLE_SLACK)
+    for name in result.metadata.get("elements", ()):
+        dissipated = result.channels.get(f"{name}_dissipated_J")
+        if dissipated is None:
+            continue
+        dip = float(np.max(np.maximum.accumulate(dissipated) - dissipated))
+        if not dip <= slack:
+            raise SimulationError(
+                f"{where}: element '{name}' gave back {dip:.4g} J of the energy it had "
+                f"dissipated (allowed {slack:.4g} J): its law creates energy, or the step "
+                f"{step:g} s is too coarse: use a smaller [integrator] step"
+            )
 
 
 def simulate(
@@ -288,11 +312,11 @@ def simulate(
             f"{sc.path}: simulation.duration = {sc.duration} is not a whole number of "
             f"output_interval = {sc.output_interval}"
         )
-    q0, v0, memory = _settle(sim, progress)
+    q0, v0, memory, state = _settle(sim, progress)
     dynamics = sim.dynamics(sc.pulse)
     times = np.linspace(0.0, sc.duration, n + 1)
     traj: Trajectory = integrate(
-        dynamics, sc.integrator, q0, v0, times, memory,
+        dynamics, sc.integrator, q0, v0, times, memory, state,
         None if progress is None else lambda t: progress("event", t / sc.duration))
     metadata = {
         "rearimpact_version": __version__,

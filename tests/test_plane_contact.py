@@ -12,7 +12,14 @@ import pytest
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import BodyKinematics
-from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw, Plane, PlaneContact
+from rearimpact.forces.plane_contact import (
+    SEAT_PAN,
+    SEATBACK,
+    ContactLaw,
+    Plane,
+    PlaneContact,
+    PlaneContactGroup,
+)
 
 RTOL = 1e-12
 SPRING = dataclasses.replace(SEAT_PAN, c=0.0, mu=0.0)
@@ -138,20 +145,60 @@ def test_normal_force_never_negative():
 
 
 def test_friction_opposes_sliding_with_coulomb_magnitude():
+    # evaluated alone, the bristles are in their steady sliding state: Coulomb exactly
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
     out = element.evaluate(kin_for([0, 0, 0.09], linear=[2.0, 0, -0.1]), np.zeros(1))
     fx, fy, fz = out.forces[0]
     assert fz == pytest.approx(485.7, rel=RTOL)
     assert fy == 0.0
-    # regularisation error v_slip²/(2|Δvt|²) = 1.25e-5 relative at 2 m/s
-    assert fx < 0.0
-    assert fx == pytest.approx(-0.65 * 485.7, rel=2e-5)
+    assert fx == pytest.approx(-0.65 * 485.7, rel=RTOL)
 
 
-def test_friction_at_slip_speed_is_coulomb_over_sqrt2():
+def group_of(element):
+    return PlaneContactGroup([element])
+
+
+def bristle(element, kin, state):
+    """Force and bristle rate of one sphere with the bristle state ``state``."""
+    group = group_of(element)
+    wrench, power, rate = np.zeros((1, 6)), np.zeros(1), np.zeros(3)
+    group.apply(kin, np.zeros(1), np.asarray(state, dtype=float), wrench, None, power, rate)
+    return group.out[0, 4:7].copy(), rate, group.out[0, 13]
+
+
+def test_bristle_force_and_rate():
+    """F_t = -mu·Fn·s_t and ds/dt = (Δvt - |Δvt|·s)/δ, by hand (δ = 2 mm)."""
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
-    out = element.evaluate(kin_for([0, 0, 0.09], linear=[0, -0.01, -0.1]), np.zeros(1))
-    assert out.forces[0, 1] == pytest.approx(0.65 * 485.7 / np.sqrt(2.0), rel=RTOL)
+    # sliding at 0.3 m/s along -y with the bristle half deflected along +x
+    force, rate, energy = bristle(element, kin_for([0, 0, 0.09], linear=[0, -0.3, -0.1]),
+                                  [0.5, 0.0, 0.0])
+    assert force == pytest.approx([-0.5 * 0.65 * 485.7, 0.0, 485.7], rel=RTOL)
+    assert rate == pytest.approx([-0.3 * 0.5 / 0.002, -0.3 / 0.002, 0.0], rel=RTOL)
+    # elastic energy of the presliding spring mu·Fn/δ at deflection δ·|s|: ½·mu·Fn·δ·|s|²
+    assert energy == pytest.approx(0.5 * 0.65 * 485.7 * 0.002 * 0.25, rel=RTOL)
+
+
+def test_bristle_sticks_at_rest_and_saturates_at_coulomb():
+    element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
+    # not sliding (pressing in at 0.1 m/s), the bristle keeps its deflection: a static
+    # friction force, no rate
+    force, rate, _ = bristle(element, kin_for([0, 0, 0.09], linear=[0, 0, -0.1]),
+                             [0.0, 0.4, 0.0])
+    assert force[1] == pytest.approx(-0.4 * 0.65 * 485.7, rel=RTOL)
+    assert np.all(rate == 0.0)
+    # in steady sliding s = Δvt/|Δvt| is a fixed point: Coulomb's force, no rate
+    force, rate, _ = bristle(element, kin_for([0, 0, 0.09], linear=[0.6, 0.8, -0.1]),
+                             [0.6, 0.8, 0.0])
+    assert force[:2] == pytest.approx([-0.6 * 0.65 * 485.7, -0.8 * 0.65 * 485.7], rel=RTOL)
+    assert rate == pytest.approx([0.0, 0.0, 0.0], abs=1e-12)
+
+
+def test_bristle_normal_component_carries_no_force():
+    element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
+    force, _, energy = bristle(element, kin_for([0, 0, 0.09], linear=[0, 0, -0.1]),
+                               [0.0, 0.0, 0.7])
+    assert force == pytest.approx([0.0, 0.0, 485.7], rel=RTOL)
+    assert energy == 0.0
 
 
 def test_rolling_sphere_has_no_friction():
@@ -185,14 +232,14 @@ def test_taper_fades_force_near_border():
 
 def test_force_acts_at_contact_point_with_moment():
     # body origin (0, 0, 0.29), sphere centre (0.05, 0, -0.2) in the body: Xp = 0.01,
-    # p = (0.05, 0, -0.005); F = (-0.65·485.7/sqrt(1.0001), 0, 485.7);
-    # moment about the origin: My = 0.295·315.6892159 - 0.05·485.7
+    # p = (0.05, 0, -0.005); F = (-0.65·485.7, 0, 485.7) (Coulomb, steady sliding);
+    # moment about the origin: My = 0.295·315.705 - 0.05·485.7
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0), center=(0.05, 0.0, -0.2))
     out = element.evaluate(kin_for([0, 0, 0.29], linear=[1.0, 0, -0.1]), np.zeros(1))
     assert out.points[0] == pytest.approx([0.05, 0.0, -0.005], abs=1e-15)
-    assert out.forces[0] == pytest.approx([-315.68921593379, 0.0, 485.7], rel=1e-12)
+    assert out.forces[0] == pytest.approx([-315.705, 0.0, 485.7], rel=1e-12)
     moment = np.cross(out.points[0] - [0, 0, 0.29], out.forces[0])
-    assert moment == pytest.approx([0.0, 68.843318700470, 0.0], rel=1e-12, abs=1e-12)
+    assert moment == pytest.approx([0.0, 68.847975, 0.0], rel=1e-12, abs=1e-12)
 
 
 def test_spheres_on_two_bodies_use_their_own_slots():
@@ -285,7 +332,7 @@ def test_table_2_constants():
 @pytest.mark.parametrize(
     "changes",
     [{"K0": 0.0}, {"K1": -1.0}, {"S": 0.0}, {"E": 1.0}, {"E": -0.1}, {"mu": -0.1},
-     {"c": -1.0}, {"v_switch": 0.0}, {"v_slip": 0.0}, {"K0": float("nan")}],
+     {"c": -1.0}, {"v_switch": 0.0}, {"slip_distance": 0.0}, {"K0": float("nan")}],
 )
 def test_contact_law_rejects_bad_values(changes):
     with pytest.raises(ScenarioError, match=next(iter(changes))):

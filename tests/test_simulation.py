@@ -11,7 +11,9 @@ from models import ConstantPulse
 import rearimpact
 from rearimpact.dynamics import OccupantDynamics
 from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
-from rearimpact.forces.plane_contact import ContactLaw, Plane, PlaneContact
+from rearimpact.forces.base import BodyKinematics
+from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
+from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.integrators import IntegratorSettings, integrate
 from rearimpact.occupant import load_occupant
 from rearimpact.recording import record
@@ -53,12 +55,13 @@ def test_viano_22_completes_300_ms_with_closed_energy_balance(viano_22):
     r = viano_22
     assert r.time[-1] == pytest.approx(0.3)
     pulse_work = r.energy["pulse_work"][-1]
-    # the residual checks the work-energy theorem of the integration: RK4 at 0.1 ms keeps it
+    # the residual checks the work-energy theorem of the integration: RK4 at 0.4 ms keeps it
     # below 0.1 % of the work the pulse puts in
     assert np.max(np.abs(r.energy["residual"])) < 1e-3 * pulse_work
-    # every element's dissipation is non-negative (tolerance: integration error, 0.1 J)
+    # every element's dissipation is non-negative (tolerance: the friction bristles'
+    # load-dependent stick energy, simulation.BRISTLE_SLACK)
     for name in r.metadata["elements"]:
-        assert r.channel(f"{name}_dissipated_J").min() > -0.1, name
+        assert r.channel(f"{name}_dissipated_J").min() > -0.5, name
 
 
 def test_viano_22_starts_at_rest(viano_22):
@@ -122,3 +125,80 @@ def test_conservative_elements_close_the_energy_balance():
     # RK4 at 0.1 ms: the balance closes to 1e-6 of the energy exchanged
     assert np.max(np.abs(r.energy["residual"])) < 1e-6 * scale
     assert np.max(np.abs(r.energy["dissipated"])) < 1e-6 * scale
+
+
+def _short(name="viano_22deg", **changes):
+    return rearimpact.load_scenario(ROOT / f"scenarios/{name}.toml").replace(
+        duration=0.1, settle_time=0.0, **changes)
+
+
+class _AntiDamper(SettlingDamper):
+    """A damper with the wrong sign: it pushes every coordinate along its velocity."""
+
+    def apply(self, kin, memory, wrench, tau) -> float:
+        tau += self.coefficients * kin.v
+        return float(self.coefficients @ (kin.v * kin.v))
+
+
+def test_energy_generating_element_is_refused():
+    """An element whose dissipated energy falls (it creates energy) ends the run."""
+    sim = rearimpact.build(_short())
+    sim.elements.append(_AntiDamper(sim.occupant.model, sim.q_initial, time_constant=1.0))
+    sim.elements[-1].name = "anti_damper"
+    with pytest.raises(rearimpact.SimulationError, match="element 'anti_damper' gave back"):
+        rearimpact.simulate(sim)
+
+
+def _cycle_dissipation(law):
+    """Dissipated energy [J] of one sphere pressed 30 mm into a plane and released.
+
+    The sphere's height follows a prescribed cosine; the element's work is integrated by
+    the trapezoidal rule on 4 001 points, so the dissipated energy -W - ΔV is exact to
+    ~1e-6 of the loop energy.
+    """
+    element = PlaneContact("pan", Plane((0, 0, 0), (0, 0, 1), (1, 0, 0), 1.0, 1.0), law, [1],
+                           [[0, 0, 0]], [0.1], ["s"])
+    element.bind({1: 0})
+    t = np.linspace(0.0, 0.1, 4001)
+    z = 0.1 - 0.015 * (1 - np.cos(2 * np.pi * t / 0.1))
+    vz = -0.015 * 2 * np.pi / 0.1 * np.sin(2 * np.pi * t / 0.1)
+    memory, power, stored = element.initial_memory(), [], []
+    for zk, vk in zip(z, vz, strict=True):
+        kin = BodyKinematics(0.0, np.zeros(0), np.zeros(0), np.array([1]), np.eye(3)[None],
+                             np.array([[0.0, 0.0, zk]]), np.array([[0.0, 0.0, vk]]),
+                             np.zeros((1, 3)))
+        power.append(element.evaluate(kin, memory).forces[0, 2] * vk)
+        stored.append(element.stored_energy(kin, memory))
+        memory = element.advance_memory(kin, memory)
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (np.array(power[1:]) + power[:-1])
+                                            * np.diff(t))])
+    return -work - (np.array(stored) - stored[0])
+
+
+def test_contact_cycle_dissipates_and_an_h_above_one_would_be_caught():
+    """The shipped law only dissipates over a load-unload cycle; H = 1.5 creates energy.
+
+    ``ContactLaw`` refuses E < 0 (H > 1), so the bad law is made by bypassing the check,
+    as a programming error in a law would.
+    """
+    good = _cycle_dissipation(dataclasses.replace(SEAT_PAN, mu=0.0))
+    assert np.all(np.diff(good) > -1e-6) and good[-1] > 1.0
+    bad_law = dataclasses.replace(SEAT_PAN, mu=0.0)
+    object.__setattr__(bad_law, "E", -0.5)
+    bad = _cycle_dissipation(bad_law)
+    assert np.min(np.diff(bad)) < -1e-3
+
+
+def test_coarse_step_is_refused_naming_the_residual():
+    """RK4 at 5 ms cannot follow the contacts: the balance does not close."""
+    scenario = _short(integrator=IntegratorSettings("rk4", 5e-3), output_interval=5e-3)
+    with pytest.raises(rearimpact.SimulationError) as info:
+        rearimpact.simulate(scenario)
+    message = str(info.value)
+    assert "smaller" in message and ("residual" in message or "diverged" in message)
+
+
+def test_shipped_step_closes_the_balance_with_teeth_to_spare():
+    result = rearimpact.simulate(_short())
+    residual = np.max(np.abs(result.energy["residual"]))
+    assert residual < 0.1 * 0.01 * np.max(np.abs(result.energy["pulse_work"]))

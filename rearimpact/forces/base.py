@@ -309,7 +309,9 @@ class ElementGroup(ABC):
     """Consecutive force elements evaluated together, memories and powers concatenated.
 
     ``memory`` holds the elements' memories one after the other, ``power`` gets one entry
-    per element; the call order is that of :class:`ForceElement`.
+    per element; the call order is that of :class:`ForceElement`. A group may also own
+    continuous states (``state``, e.g. friction bristles) that the integrator advances
+    with the motion, from the rates :meth:`apply` writes.
 
     Attributes:
         elements: the elements, in order.
@@ -317,10 +319,15 @@ class ElementGroup(ABC):
 
     elements: tuple[ForceElement, ...]
 
+    def initial_state(self) -> np.ndarray:
+        """Return the continuous states at the start of a run (default: none)."""
+        return EMPTY
+
     @abstractmethod
-    def apply(self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray,
-              tau: np.ndarray, power: np.ndarray) -> None:
-        """Add the elements' loads to ``wrench`` and ``tau``; write their powers [W]."""
+    def apply(self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray,
+              wrench: np.ndarray, tau: np.ndarray, power: np.ndarray,
+              rate: np.ndarray) -> None:
+        """Add the loads to ``wrench`` and ``tau``; write the powers [W] and state rates."""
 
     @abstractmethod
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
@@ -339,7 +346,7 @@ class SingleElement(ElementGroup):
         self.elements = (element,)
         self.element = element
 
-    def apply(self, kin, memory, wrench, tau, power) -> None:
+    def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """See :meth:`ForceElement.apply`."""
         power[0] = self.element.apply(kin, memory, wrench, tau)
 

@@ -12,7 +12,7 @@ The paper prints the bracket as ``(S - Xp)``, a sign typo: only ``(Xp - S)`` mak
 unloading curve meet the loading curve at ``Xp = Smax``, which is what Eq 7 is built for
 (``K0·Smax + K1·(Smax - S)²`` on both). Loading adds the damping force ``c·Δvn`` of Eq 1;
 the force acts at the contact point together with Coulomb friction ``mu·Fn`` opposite the
-sliding velocity (Eq 2), which is the paper's force at the mass centre plus the moment
+sliding velocity (Eq 2, with sticking; see :class:`ContactLaw`), which is the paper's force at the mass centre plus the moment
 ``r × Fs`` of Eq 3.
 """
 
@@ -53,8 +53,22 @@ class ContactLaw:
     ``w = clip(Δvn / v_switch, 0, 1)`` and ``Fn = F_unload + w·(F_load - F_unload + c·Δvn)``.
     The blend is one-sided (pure unloading for ``Δvn <= 0``) so that the element never
     returns more energy than :meth:`PlaneContact.stored_energy` holds: at rest a sphere
-    sits on the unloading curve. Friction is regularised as
-    ``F_t = -mu·Fn·Δvt / sqrt(|Δvt|² + v_slip²)``, Coulomb's law for ``|Δvt| >> v_slip``.
+    sits on the unloading curve.
+
+    Friction is Coulomb's ``mu·Fn`` (Eq 2) with sticking, through a bristle state ``s``
+    per sphere (a LuGre-type model without Stribeck effect): ``F_t = -mu·Fn·s_t`` (``s_t``
+    the tangential part) and ``ds/dt = (Δvt - |Δvt|·s)/δ``, ``δ`` the slip distance. In
+    steady sliding ``s = Δvt/|Δvt|``, Coulomb's law exactly; a sphere that stops sliding
+    keeps its bristle deflection, a static friction force up to ``mu·Fn``, held by a
+    presliding spring of stiffness ``mu·Fn/δ`` that stores ``½·mu·Fn·δ·|s_t|²``. The
+    integrator advances ``s`` with the motion. The earlier regularisation
+    ``-mu·Fn·Δvt/sqrt(|Δvt|² + v_slip²)`` behaves at rest like a damper of ``mu·Fn/v_slip``
+    (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a 0.1 ms step: the
+    floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
+    bounds the stiffness (1000 1/s at 2 m/s sliding) and the floor force is converged at
+    0.4 ms. A load-dependent stick stiffness makes the stored energy depend on ``Fn``:
+    raising ``Fn`` under a deflected bristle adds up to ``½·mu·ΔFn·δ·|s_t|²`` of elastic
+    energy without work, so the friction's dissipated energy can dip by that much.
 
     Attributes:
         K0: linear stiffness [N/m].
@@ -75,7 +89,10 @@ class ContactLaw:
             speed change of one integration step (1 mm/s earlier) turns the switch into a
             step discontinuity that fixed-step integration samples differently at every
             step size (forces and criteria moved by 5 % when the step was quartered).
-        v_slip: sliding speed regularising Coulomb friction [m/s].
+        slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
+            default 2 mm is an assumption (padding and clothing shear before the body
+            slides), small enough to leave the six paper maxima within the band they
+            were calibrated to and large enough to keep the bristle rate resolvable.
     """
 
     K0: float
@@ -85,7 +102,7 @@ class ContactLaw:
     mu: float
     c: float = DEFAULT_CONTACT_DAMPING
     v_switch: float = 5e-2
-    v_slip: float = 1e-2
+    slip_distance: float = 2e-3
 
     def __post_init__(self) -> None:
         owner = "contact law"
@@ -96,7 +113,8 @@ class ContactLaw:
         _require(owner, "mu", self.mu, self.mu >= 0.0, ">= 0")
         _require(owner, "c", self.c, self.c >= 0.0, ">= 0 [N·s/m]")
         _require(owner, "v_switch", self.v_switch, self.v_switch > 0.0, "> 0 [m/s]")
-        _require(owner, "v_slip", self.v_slip, self.v_slip > 0.0, "> 0 [m/s]")
+        _require(owner, "slip_distance", self.slip_distance, self.slip_distance > 0.0,
+                 "> 0 [m]")
 
     @property
     def H(self) -> float:  # noqa: N802
@@ -183,11 +201,11 @@ class Plane:
 
 _PLANE_COLUMNS = 24
 """Row layout of a packed plane: origin, normal, u, v (3 each), half_u, half_v, taper,
-then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, v_slip²``."""
-_OUT_COLUMNS = 13
+then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, slip_distance``."""
+_OUT_COLUMNS = 14
 """Row layout of a sphere's output: ``Xp`` [m], edge weight [-], ``Fn`` [N], unweighted
 unloading-curve energy [J], then force [N], contact point [m] and the body point's
-velocity [m/s] in B1 (3 each)."""
+velocity [m/s] in B1 (3 each), then the friction bristles' elastic energy [J]."""
 
 
 @kernel
@@ -200,9 +218,12 @@ def _contact_kernel(
     geometry: np.ndarray,
     planes: np.ndarray,
     memory: np.ndarray,
+    state: np.ndarray,
+    steady: bool,
     out: np.ndarray,
     wrench: np.ndarray,
     power: np.ndarray,
+    rate: np.ndarray,
 ) -> None:
     """Evaluate the contact law of every sphere on its plane (see :class:`PlaneContact`).
 
@@ -215,10 +236,14 @@ def _contact_kernel(
         geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
         planes: (P, 24) packed planes (:data:`_PLANE_COLUMNS`), SI units.
         memory: (k,) maximum penetration of the last accepted step [m].
-        out: (k, 13) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
+        state: (k, 3) friction bristle state ``s`` of each sphere [-], B1 axes.
+        steady: take every bristle in its steady sliding state ``s = Δvt/|Δvt|``
+            (Coulomb's law) instead of ``state``.
+        out: (k, 14) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
             forces are added.
         power: (P,) power of each plane's forces [W], overwritten.
+        rate: (k, 3) ``ds/dt`` of each bristle state [1/s], overwritten.
     """
     power[:] = 0.0
     for j in range(len(index)):
@@ -246,7 +271,7 @@ def _contact_kernel(
         if weight > 0.0:
             xp = max(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0)
         k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
-        mu, c, v_switch, v_slip2 = pl[20], pl[21], pl[22], pl[23]
+        mu, c, v_switch, slip = pl[20], pl[21], pl[22], pl[23]
         smax = max(memory[j], xp)
         over = max(xp - s_lin, 0.0)
         span = smax - s_lin
@@ -273,10 +298,22 @@ def _contact_kernel(
         damping = c * vn if xp > 0.0 else 0.0
         fn = weight * (unload + w * (load - unload + damping))
         row[2] = fn
-        friction = mu * fn / np.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2 + v_slip2)
-        row[4] = fn * pl[3] - friction * vt0
-        row[5] = fn * pl[4] - friction * vt1
-        row[6] = fn * pl[5] - friction * vt2
+        speed = np.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
+        if steady:
+            scale = 1.0 / speed if speed > 0.0 else 0.0
+            s0, s1, s2 = vt0 * scale, vt1 * scale, vt2 * scale
+        else:
+            s0, s1, s2 = state[j, 0], state[j, 1], state[j, 2]
+        rate[j, 0] = (vt0 - speed * s0) / slip
+        rate[j, 1] = (vt1 - speed * s1) / slip
+        rate[j, 2] = (vt2 - speed * s2) / slip
+        sn = s0 * pl[3] + s1 * pl[4] + s2 * pl[5]
+        s0, s1, s2 = s0 - sn * pl[3], s1 - sn * pl[4], s2 - sn * pl[5]
+        friction = mu * fn
+        row[13] = 0.5 * friction * slip * (s0 * s0 + s1 * s1 + s2 * s2)
+        row[4] = fn * pl[3] - friction * s0
+        row[5] = fn * pl[4] - friction * s1
+        row[6] = fn * pl[5] - friction * s2
         wrench[s, 0] += row[4]
         wrench[s, 1] += row[5]
         wrench[s, 2] += row[6]
@@ -308,7 +345,7 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
             f2 += out[j, 6]
             normal += out[j, 2]
             deepest = max(deepest, out[j, 0])
-            energy += out[j, 1] * out[j, 3]
+            energy += out[j, 1] * out[j, 3] + out[j, 13]
         channels[c] = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
         channels[c + 1] = normal
         channels[c + 2] = deepest
@@ -339,12 +376,18 @@ class PlaneContactGroup(ElementGroup):
         ends = np.cumsum([len(e.radii) for e in self.elements])
         self._ranges = np.column_stack([ends - [len(e.radii) for e in self.elements], ends])
         self.out = np.zeros((len(self._index), _OUT_COLUMNS))
-        self.n_channels = sum(len(e.channel_names) for e in self.elements)
+        self.steady = False
+        """Evaluate with the bristles in their steady sliding state (Coulomb's law)."""
 
-    def apply(self, kin, memory, wrench, tau, power) -> None:
-        """Evaluate every sphere; add the forces to ``wrench``, write each plane's power."""
+    def initial_state(self) -> np.ndarray:
+        """Return relaxed friction bristles, ``s = 0`` for every sphere."""
+        return np.zeros(3 * len(self._index))
+
+    def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
+        """Evaluate every sphere; add the forces to ``wrench``, write powers and rates."""
         _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._index,
-                        self._geometry, self._planes, memory, self.out, wrench, power)
+                        self._geometry, self._planes, memory, state.reshape(-1, 3),
+                        self.steady, self.out, wrench, power, rate.reshape(-1, 3))
 
     def advance_memory(self, kin, memory) -> np.ndarray:
         """Return ``max(Smax, Xp)`` per sphere [m] from the last :meth:`apply`."""
@@ -454,7 +497,7 @@ class PlaneContact(ForceElement):
             plane.origin, plane.normal, plane.u, plane.v,
             [plane.half_u, plane.half_v, plane.taper],
             [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
-             law.v_slip**2],
+             law.slip_distance],
         ])
         self._names = (f"{name}_force_N", f"{name}_normal_force_N",
                        f"{name}_max_penetration_m",
@@ -475,6 +518,7 @@ class PlaneContact(ForceElement):
         super().bind(slots)
         self.sphere_slots = self.slots[self._body_index]
         self._alone = PlaneContactGroup([self])
+        self._alone.steady = True
 
     def initial_memory(self) -> np.ndarray:
         """Return zero maximum penetration for every sphere [m]."""
@@ -508,7 +552,8 @@ class PlaneContact(ForceElement):
     def _contact(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return :func:`_contact_kernel`'s per-sphere output for this element alone."""
         wrench = np.zeros((len(kin.position), 6))
-        self._alone.apply(kin, memory, wrench, None, np.zeros(1))
+        state, rate = self._alone.initial_state(), np.empty(3 * len(self.radii))
+        self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)
         return self._alone.out.copy()
 
     def _reduced(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, float]:
