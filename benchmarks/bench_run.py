@@ -1,61 +1,89 @@
-"""Wall time of a full scenario, phase by phase, and its step-size convergence.
+"""Wall time of one shipped run, phase by phase, and the convergence of what it reports.
 
-Prints, for scenarios/viano_22deg.toml (300 ms event): the settling, pulse-integration and
-recording wall times with RK4 at several steps and with the adaptive method; RHS
-evaluations; and the peak head-to-chest rotation at dt and dt/4 (the convergence check:
-target within 0.1 deg). Run: ``python benchmarks/bench_run.py``.
+For scenarios/viano_22deg.toml as shipped (settling, 300 ms event, every channel recorded
+at 10 kHz) prints the best of several in-process runs (numba warm) of each phase: build,
+settle, integrate, record, criteria and write; then ``rearimpact.simulate`` as a whole.
+Last it runs the scenario at a quarter of its step and prints the worst deviation of every
+figure the run summary prints (:mod:`rearimpact.convergence`).
+
+Run from the repository root: ``python benchmarks/bench_run.py [SCENARIO]``.
 """
 
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
 import rearimpact
-from rearimpact.integrators import IntegratorSettings, integrate
+from rearimpact.convergence import compare, refined, reported_figures, worst
+from rearimpact.injury import injury_criteria
 from rearimpact.recording import record
-from rearimpact.simulation import _settle
+from rearimpact.simulation import _settle, check_energy
 
 ROOT = Path(__file__).resolve().parent.parent
+REPEATS = 5
 
 
-def run(scenario, settings):
+def phases(scenario) -> dict[str, float]:
+    """Return the wall time [s] of each phase of one run."""
+    times = {}
+    t = time.perf_counter()
     sim = rearimpact.build(scenario)
-    t0 = time.perf_counter()
-    q0, v0, memory = _settle(sim)
-    t1 = time.perf_counter()
+    times["build"] = time.perf_counter() - t
+    t = time.perf_counter()
+    q0, v0, memory, state = _settle(sim)
+    times["settle"] = time.perf_counter() - t
+    t = time.perf_counter()
     dyn = sim.dynamics(scenario.pulse)
-    times = np.linspace(0.0, scenario.duration, int(round(scenario.duration / 1e-4)) + 1)
-    traj = integrate(dyn, settings, q0, v0, times, memory)
-    t2 = time.perf_counter()
-    result = record(dyn, traj, sim.link_of_joint, {})
-    t3 = time.perf_counter()
-    peak = float(np.max(result.channel("head_chest_rotation_deg")))
-    return dict(settle=t1 - t0, pulse=t2 - t1, record=t3 - t2, rhs=traj.n_rhs,
-                steps=traj.n_steps, rejected=traj.n_rejected, peak=peak)
+    n = int(round(scenario.duration / scenario.output_interval))
+    traj = rearimpact.integrators.integrate(dyn, scenario.integrator, q0, v0,
+                                            np.linspace(0.0, scenario.duration, n + 1),
+                                            memory, state)
+    times["integrate"] = time.perf_counter() - t
+    t = time.perf_counter()
+    result = record(dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]})
+    check_energy(result, scenario.integrator.step)
+    times["record"] = time.perf_counter() - t
+    t = time.perf_counter()
+    injury_criteria(result)
+    times["criteria"] = time.perf_counter() - t
+    with tempfile.TemporaryDirectory() as out:
+        t = time.perf_counter()
+        result.save(out)
+        times["write"] = time.perf_counter() - t
+    return times
 
 
 def main() -> None:
-    scenario = rearimpact.load_scenario(ROOT / "scenarios/viano_22deg.toml")
-    cases = [("rk4 dt=4e-4", IntegratorSettings("rk4", 4e-4)),
-             ("rk4 dt=2e-4", IntegratorSettings("rk4", 2e-4)),
-             ("rk4 dt=1e-4", IntegratorSettings("rk4", 1e-4)),
-             ("rk4 dt=2.5e-5", IntegratorSettings("rk4", 2.5e-5)),
-             ("dopri5 rtol=1e-4", IntegratorSettings("dopri5", 1e-4, rtol=1e-4, atol=1e-6)),
-             ("dopri5 rtol=1e-5", IntegratorSettings("dopri5", 1e-4, rtol=1e-5, atol=1e-7))]
-    print(f"{'case':<18} {'settle s':>9} {'300 ms s':>9} {'record s':>9} {'RHS':>7} "
-          f"{'us/RHS':>7} {'steps':>6} {'rej':>4} {'peak head-chest deg':>20}")
-    results = {}
-    for label, settings in cases:
-        r = run(scenario, settings)
-        results[label] = r
-        print(f"{label:<18} {r['settle']:9.2f} {r['pulse']:9.2f} {r['record']:9.2f} "
-              f"{r['rhs']:7d} {1e6 * r['pulse'] / r['rhs']:7.1f} {r['steps']:6d} "
-              f"{r['rejected']:4d} {r['peak']:20.3f}")
-    reference = results["rk4 dt=2.5e-5"]["peak"]
-    for label, r in results.items():
-        print(f"convergence {label:<18}: peak differs from the dt=2.5e-5 reference by "
-              f"{r['peak'] - reference:+.3f} deg")
+    path = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "scenarios/viano_22deg.toml"
+    scenario = rearimpact.load_scenario(path)
+    rearimpact.simulate(scenario)  # compile / load the numba cache
+    runs = [phases(scenario) for _ in range(REPEATS)]
+    print(f"{scenario.name}: {scenario.integrator.method} step {scenario.integrator.step:g} s, "
+          f"{scenario.duration * 1e3:.0f} ms event, output every {scenario.output_interval:g} s; "
+          f"best of {REPEATS} in-process runs")
+    for phase in runs[0]:
+        print(f"  {phase:<10} {min(r[phase] for r in runs):7.3f} s")
+    best = min(sum(r[p] for p in ("settle", "integrate", "record")) for r in runs)
+    print(f"  settle + integrate + record: {best:.3f} s")
+    walls = []
+    for _ in range(REPEATS):
+        t = time.perf_counter()
+        coarse = rearimpact.simulate(scenario)
+        walls.append(time.perf_counter() - t)
+    print(f"rearimpact.simulate(): best {min(walls):.3f} s, median {np.median(walls):.3f} s "
+          f"({coarse.metadata['rhs_evaluations']} RHS in the event)")
+    fine_scenario = refined(scenario)
+    fine = rearimpact.simulate(fine_scenario)
+    deviations = compare(reported_figures(coarse), reported_figures(fine))
+    failed = [d for d in deviations if not d.ok]
+    w = worst(deviations)
+    print(f"convergence against step {fine_scenario.integrator.step:g} s: "
+          f"{len(deviations) - len(failed)} of {len(deviations)} figures within 1 % "
+          f"(rotations 0.1°); worst {w.name}: {w.coarse:.4g} vs {w.fine:.4g} "
+          f"({100 * w.ratio:.0f} % of its allowance)")
 
 
 if __name__ == "__main__":

@@ -81,7 +81,7 @@ BAD_SCENARIOS = {
         "the seat_pan contact needs a link named 'tail'",
     ),
     "divergence": (
-        SHORT.replace("step = 1e-4", "step = 1e-2")
+        SHORT.replace("step = 4e-4", "step = 1e-2")
         .replace(LAP, f"[contact.seatback]\nK0 = 1e9\n\n{LAP}"),
         "integration diverged",
     ),
