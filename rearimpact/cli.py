@@ -64,7 +64,7 @@ def _run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario)
     sim = build(scenario, args.occupant)
     out = Path(args.out) if args.out else Path("out") / scenario.name
-    bar = PhaseProgress(scenario.name, duration=scenario.duration)
+    bar = PhaseProgress(scenario.name)
     start = time.perf_counter()
     try:
         result = simulate(sim, progress=bar)

@@ -100,28 +100,20 @@ class PhaseProgress:
 
     Args:
         label: e.g. the scenario name.
-        duration: the event's length [s], for the engine's earlier callback
-            ``progress(t)`` with the simulated time ``t`` of the event (shown as the event
-            phase); unused with ``(phase, fraction)``.
         stream: where to draw (default: ``sys.stderr`` when made).
     """
 
-    def __init__(self, label: str, duration: float | None = None,
-                 stream: TextIO | None = None) -> None:
-        self.label, self.duration = label, duration
+    def __init__(self, label: str, stream: TextIO | None = None) -> None:
+        self.label = label
         self.stream = sys.stderr if stream is None else stream
         self.enabled = is_terminal(self.stream)
         self.phase: str | None = None
         self._bar: Bar | None = None
 
-    def __call__(self, phase: str | float, fraction: float | None = None) -> None:
+    def __call__(self, phase: str, fraction: float) -> None:
         """Show ``fraction`` of ``phase`` done."""
         if not self.enabled:
             return
-        if fraction is None:  # the earlier contract, progress(t), during the event only
-            if not self.duration:
-                raise TypeError("PhaseProgress needs (phase, fraction), or a duration for (t)")
-            phase, fraction = "event", float(phase) / self.duration
         if phase != self.phase:
             self.finish()
             self.phase = str(phase)

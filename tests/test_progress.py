@@ -20,7 +20,7 @@ def test_nothing_is_drawn_on_a_stream_that_is_not_a_terminal():
         assert not bar.enabled
         bar.update()
         bar.update(2, postfix="worst residual +1.00 deg")
-    phases = PhaseProgress("viano_22deg", duration=0.3, stream=stream)
+    phases = PhaseProgress("viano_22deg", stream=stream)
     phases("settling", 0.5)
     phases("event", 1.0)
     phases.close()
@@ -84,14 +84,6 @@ def test_phase_progress_clamps_fractions_and_never_moves_back():
     progress("event", 1.7)
     progress.close()
     assert stream.getvalue().split("\r")[-1].startswith("run event: 100%")
-
-
-def test_phase_progress_takes_the_earlier_time_callback_as_the_event():
-    stream = FakeTTY()
-    progress = PhaseProgress("viano_22deg", duration=0.3, stream=stream)
-    progress(0.15)
-    progress.close()
-    assert stream.getvalue().split("\r")[-1].startswith("viano_22deg event:  50%")
 
 
 def test_closed_or_plain_objects_are_not_terminals():
