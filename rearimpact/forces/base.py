@@ -92,6 +92,30 @@ def rigid_velocities(
 
 
 @kernel
+def add_point_force(wrench: np.ndarray, slot: int, position: np.ndarray, point: np.ndarray,
+                    force: np.ndarray) -> None:
+    """Add one B1 force [N] at a B1 ``point`` [m] to the wrench of ``slot``.
+
+    Args:
+        wrench: (n, 6) per-slot force [N] and moment about the slot's joint-frame origin
+            [N·m], B1 axes; updated in place.
+        slot: the body slot the force acts on.
+        position: (n, 3) joint-frame origin of each slot in B1 [m].
+        point: (3,) point of application [m].
+        force: (3,) force [N].
+    """
+    r0 = point[0] - position[slot, 0]
+    r1 = point[1] - position[slot, 1]
+    r2 = point[2] - position[slot, 2]
+    wrench[slot, 0] += force[0]
+    wrench[slot, 1] += force[1]
+    wrench[slot, 2] += force[2]
+    wrench[slot, 3] += r1 * force[2] - r2 * force[1]
+    wrench[slot, 4] += r2 * force[0] - r0 * force[2]
+    wrench[slot, 5] += r0 * force[1] - r1 * force[0]
+
+
+@kernel
 def add_point_forces(
     slots: np.ndarray,
     forces: np.ndarray,
@@ -113,14 +137,8 @@ def add_point_forces(
     """
     power = 0.0
     for k in range(len(slots)):
-        s, f, p, v = slots[k], forces[k], points[k], velocities[k]
-        r0, r1, r2 = p[0] - position[s, 0], p[1] - position[s, 1], p[2] - position[s, 2]
-        wrench[s, 0] += f[0]
-        wrench[s, 1] += f[1]
-        wrench[s, 2] += f[2]
-        wrench[s, 3] += r1 * f[2] - r2 * f[1]
-        wrench[s, 4] += r2 * f[0] - r0 * f[2]
-        wrench[s, 5] += r0 * f[1] - r1 * f[0]
+        f, v = forces[k], velocities[k]
+        add_point_force(wrench, slots[k], position, points[k], f)
         power += f[0] * v[0] + f[1] * v[1] + f[2] * v[2]
     return power
 

@@ -30,6 +30,7 @@ from rearimpact.forces.base import (
     Contribution,
     ElementGroup,
     ForceElement,
+    add_point_force,
     kernel,
 )
 
@@ -314,12 +315,7 @@ def _contact_kernel(
         row[4] = fn * pl[3] - friction * s0
         row[5] = fn * pl[4] - friction * s1
         row[6] = fn * pl[5] - friction * s2
-        wrench[s, 0] += row[4]
-        wrench[s, 1] += row[5]
-        wrench[s, 2] += row[6]
-        wrench[s, 3] += r1 * row[6] - r2 * row[5]
-        wrench[s, 4] += r2 * row[4] - r0 * row[6]
-        wrench[s, 5] += r0 * row[5] - r1 * row[4]
+        add_point_force(wrench, s, position, row[7:10], row[4:7])
         power[index[j, 1]] += row[4] * row[10] + row[5] * row[11] + row[6] * row[12]
 
 
