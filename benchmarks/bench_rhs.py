@@ -20,6 +20,7 @@ import numpy as np
 
 import rearimpact
 from rearimpact.dynamics import OccupantDynamics
+from rearimpact.forces.plane_contact import PlaneContactGroup
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "viano_22deg.toml"
@@ -53,7 +54,7 @@ def main() -> None:
 
     dyn.evaluate(T, q, v, memory)
     loaded = sum(
-        int(np.any(g.out[:, 2] > 0.0)) for g in dyn.groups if hasattr(g, "out"))
+        int(np.any(g.out[:, 2] > 0.0)) for g in dyn.groups if isinstance(g, PlaneContactGroup))
     print(f"model {URDF.name}: nq = {model.nq}, nv = {model.nv}, {model.njoints - 1} joints")
     print(f"scenario {SCENARIO.name}: {len(dyn.elements)} elements in {len(dyn.groups)} "
           f"groups, {loaded} contact group(s) loaded in the test state")

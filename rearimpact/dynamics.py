@@ -138,13 +138,14 @@ class OccupantDynamics:
             self.groups.extend(kind.group(list(run)))
         self.elements = tuple(e for g in self.groups for e in g.elements)
         self._initial = [e.initial_memory() for e in self.elements]
+        sizes = iter([len(m) for m in self._initial])
         self._initial_states = [g.initial_state() for g in self.groups]
         self.n_states = sum(len(x) for x in self._initial_states)
         self.channel_names = tuple(name for e in self.elements for name in e.channel_names)
         self._plan = []
         memory_at = power_at = channel_at = state_at = 0
         for group, state in zip(self.groups, self._initial_states, strict=True):
-            size = sum(len(self._initial[self.elements.index(e)]) for e in group.elements)
+            size = sum(next(sizes) for _ in group.elements)
             channels = sum(len(e.channel_names) for e in group.elements)
             self._plan.append((group, slice(memory_at, memory_at + size),
                                slice(power_at, power_at + len(group.elements)),

@@ -276,10 +276,8 @@ def check_energy(result: Result, step: float) -> None:
             "use a smaller [integrator] step or tolerance"
         )
     slack = max(allowed, BRISTLE_SLACK)
-    for name in result.metadata.get("elements", ()):
-        dissipated = result.channels.get(f"{name}_dissipated_J")
-        if dissipated is None:
-            continue
+    for name in result.metadata["elements"]:
+        dissipated = result.channels[f"{name}_dissipated_J"]
         dip = float(np.max(np.maximum.accumulate(dissipated) - dissipated))
         if not dip <= slack:
             raise SimulationError(

@@ -357,10 +357,17 @@ class PlaneContactGroup(ElementGroup):
 
     The spheres of all planes are packed into one table; the memories (one ``Smax`` per
     sphere) and the channels follow the elements' order.
+
+
+    Args:
+        elements: the contacts, in order.
+        steady: evaluate with the bristles in their steady sliding state (Coulomb's law)
+            instead of the integrated state, as a single element evaluated on its own is.
     """
 
-    def __init__(self, elements: Sequence[PlaneContact]) -> None:
+    def __init__(self, elements: Sequence[PlaneContact], steady: bool = False) -> None:
         self.elements = tuple(elements)
+        self.steady = steady
         self._index = np.concatenate(
             [np.column_stack([e.sphere_slots, np.full(len(e.radii), p)])
              for p, e in enumerate(self.elements)]
@@ -372,8 +379,6 @@ class PlaneContactGroup(ElementGroup):
         ends = np.cumsum([len(e.radii) for e in self.elements])
         self._ranges = np.column_stack([ends - [len(e.radii) for e in self.elements], ends])
         self.out = np.zeros((len(self._index), _OUT_COLUMNS))
-        self.steady = False
-        """Evaluate with the bristles in their steady sliding state (Coulomb's law)."""
 
     def initial_state(self) -> np.ndarray:
         """Return relaxed friction bristles, ``s = 0`` for every sphere."""
@@ -513,8 +518,7 @@ class PlaneContact(ForceElement):
         """Learn the body slots and map each sphere to its body's slot."""
         super().bind(slots)
         self.sphere_slots = self.slots[self._body_index]
-        self._alone = PlaneContactGroup([self])
-        self._alone.steady = True
+        self._alone = PlaneContactGroup([self], steady=True)
 
     def initial_memory(self) -> np.ndarray:
         """Return zero maximum penetration for every sphere [m]."""

@@ -33,11 +33,6 @@ class SettlingDamper(ForceElement):
 
     channel_names = ()
 
-    def apply(self, kin, memory, wrench, tau) -> float:
-        """Add ``-c ⊙ v`` to ``tau``; return its power ``-Σ c·v²`` [W]."""
-        tau -= self.coefficients * kin.v
-        return -float(self.coefficients @ (kin.v * kin.v))
-
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return ``tau = -c ⊙ v``."""
         return Contribution(tau=-self.coefficients * kin.v)
