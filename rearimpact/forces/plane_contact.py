@@ -66,8 +66,8 @@ class ContactLaw:
     ``-mu·Fn·Δvt/sqrt(|Δvt|² + v_slip²)`` behaves at rest like a damper of ``mu·Fn/v_slip``
     (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a 0.1 ms step: the
     floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
-    bounds the stiffness (1000 1/s at 2 m/s sliding) and the floor force is converged at
-    0.4 ms. A load-dependent stick stiffness makes the stored energy depend on ``Fn``:
+    bounds the stiffness (1000 1/s at 2 m/s sliding) and the viano_22deg floor force agrees
+    within 0.5 % between 0.4 and 0.1 ms steps. A load-dependent stick stiffness makes the stored energy depend on ``Fn``:
     raising ``Fn`` under a deflected bristle adds up to ``½·mu·ΔFn·δ·|s_t|²`` of elastic
     energy without work, so the friction's dissipated energy can dip by that much.
 
@@ -92,8 +92,9 @@ class ContactLaw:
             step size (forces and criteria moved by 5 % when the step was quartered).
         slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
             default 2 mm is an assumption (padding and clothing shear before the body
-            slides), small enough to leave the six paper maxima within the band they
-            were calibrated to and large enough to keep the bristle rate resolvable.
+            slides), large enough to keep the bristle rate resolvable at a 0.4 ms step.
+            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm); the
+            shipped calibration was fitted with 2 mm.
     """
 
     K0: float
