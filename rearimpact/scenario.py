@@ -31,7 +31,7 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
 
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
-    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch slip_distance
+    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch slip_distance damping_depth
     links = ["pelvis", "thigh_left", "thigh_right"]
 
     [belts.lap]
@@ -90,6 +90,7 @@ LAW_RANGES: dict[str, dict] = {
     "c": {"unit": "N s/m"},
     "v_switch": {"lo_open": True, "unit": "m/s"},
     "slip_distance": {"lo_open": True, "unit": "m"},
+    "damping_depth": {"lo_open": True, "unit": "m"},
 }
 """Allowed values of each contact-law key (lower bound 0), as :class:`ContactLaw` checks."""
 

@@ -286,9 +286,12 @@ def test_every_criterion_in_degrees_is_judged_as_a_rotation(short_run):
 
 
 @pytest.mark.slow
-def test_worst_paper_scenario_is_converged_at_the_shipped_step(scenario):
-    """no_headrest_09deg at the shipped RK4 step against a quarter of it (issue: NIC 5 %)."""
-    deviations = check(scenario)
+@pytest.mark.parametrize("name", ["no_headrest_09deg", "dv_6.4"])
+def test_paper_scenario_is_converged_at_the_shipped_step(name):
+    """A paper run at the shipped RK4 step against a quarter of it: no_headrest_09deg had
+    NIC 5 % apart at the old 0.1 ms step; dv_6.4 had HIC15 2.1 % apart (a head striking
+    the headrest at 4 m/s) before the contact damping built up over ``damping_depth``."""
+    deviations = check(ROOT / "scenarios" / f"{name}.toml")
     failed = [d for d in deviations if not d.ok]
     w = worst(deviations)
     assert not failed, (

@@ -136,6 +136,17 @@ def test_damping_only_while_loading_and_blended():
     )
 
 
+def test_damping_builds_up_over_damping_depth():
+    # depth 5 mm: at Xp = 2 mm only 2/5 of c·Δvn acts; from 5 mm on, all of it
+    element = contact(law=dataclasses.replace(SPRING, c=200.0, damping_depth=0.005))
+    # Xp = 0.002, approaching at 4 m/s: 48 570·0.002 + 200·4·0.4
+    assert normal_force(element, z=0.098, vz=-4.0) == pytest.approx(97.14 + 320.0, rel=RTOL)
+    # Xp = 0.008 beyond the depth: 48 570·0.008 + 200·4
+    assert normal_force(element, z=0.092, vz=-4.0) == pytest.approx(388.56 + 800.0, rel=RTOL)
+    # first touch carries no damping force: the normal force starts from zero
+    assert normal_force(element, z=0.1 - 1e-9, vz=-4.0) == pytest.approx(0.0, abs=1e-3)
+
+
 def test_normal_force_never_negative():
     element = contact(law=dataclasses.replace(SEAT_PAN, c=5_000.0))
     for z in (0.0999, 0.09, 0.05, 0.0):

@@ -10,7 +10,8 @@ Huang's hysteretic law, loading on Eq 4 and unloading on Eq 5 with ``K2`` from E
 
 The paper prints the bracket as ``(S - Xp)``, a sign typo: only ``(Xp - S)`` makes the
 unloading curve meet the loading curve at ``Xp = Smax``, which is what Eq 7 is built for
-(``K0·Smax + K1·(Smax - S)²`` on both). Loading adds the damping force ``c·Δvn`` of Eq 1;
+(``K0·Smax + K1·(Smax - S)²`` on both). Loading adds the damping force ``c·Δvn`` of Eq 1,
+built up over the first ``damping_depth`` of penetration (see :class:`ContactLaw`);
 the force acts at the contact point together with Coulomb friction ``mu·Fn`` opposite the
 sliding velocity (Eq 2, with sticking; see :class:`ContactLaw`), which is the paper's force at the mass centre plus the moment
 ``r × Fs`` of Eq 3.
@@ -51,7 +52,8 @@ class ContactLaw:
 
     Loading versus unloading is decided by the sign of the approach speed ``Δvn`` as in
     the paper, but blended to avoid chattering at rest: the loading weight is
-    ``w = clip(Δvn / v_switch, 0, 1)`` and ``Fn = F_unload + w·(F_load - F_unload + c·Δvn)``.
+    ``w = clip(Δvn / v_switch, 0, 1)`` and
+    ``Fn = F_unload + w·(F_load - F_unload + c·Δvn·min(Xp / damping_depth, 1))``.
     The blend is one-sided (pure unloading for ``Δvn <= 0``) so that the element never
     returns more energy than :meth:`PlaneContact.stored_energy` holds: at rest a sphere
     sits on the unloading curve.
@@ -93,8 +95,20 @@ class ContactLaw:
         slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
             default 2 mm is an assumption (padding and clothing shear before the body
             slides), large enough to keep the bristle rate resolvable at a 0.4 ms step.
-            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm); the
+            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm, measured before the damping ramp); the
             shipped calibration was fitted with 2 mm.
+        damping_depth: penetration over which the loading damping builds up linearly
+            from zero to ``c·Δvn`` [m]. Eq 1 read literally puts the full ``c·Δvn`` on at
+            first touch: a head meeting the headrest at 4 m/s takes 800 N at zero
+            deformation, a force step that fixed-step integration places differently at
+            every step size (HIC15 moved 2 % and peak loads 1-2.4 % from a 0.4 to a
+            0.1 ms step in 7 of the 15 shipped scenarios). A foam's viscous force grows
+            with the contact area from zero, as in Hunt and Crossley's (1975) damping
+            proportional to penetration; the default 5 mm (a quarter of the seat pan's
+            ``S``) puts the ramp over 1-5 ms of a 1-5 m/s approach, resolved by the
+            0.4 ms step. It moved the six maxima of Figs 14-15 by at most 0.7 deg
+            (headrest runs) and converged every shipped scenario (worst figure 13 % of
+            the 1 % allowance).
     """
 
     K0: float
@@ -105,6 +119,7 @@ class ContactLaw:
     c: float = DEFAULT_CONTACT_DAMPING
     v_switch: float = 5e-2
     slip_distance: float = 2e-3
+    damping_depth: float = 5e-3
 
     def __post_init__(self) -> None:
         owner = "contact law"
@@ -116,6 +131,8 @@ class ContactLaw:
         _require(owner, "c", self.c, self.c >= 0.0, ">= 0 [N·s/m]")
         _require(owner, "v_switch", self.v_switch, self.v_switch > 0.0, "> 0 [m/s]")
         _require(owner, "slip_distance", self.slip_distance, self.slip_distance > 0.0,
+                 "> 0 [m]")
+        _require(owner, "damping_depth", self.damping_depth, self.damping_depth > 0.0,
                  "> 0 [m]")
 
     @property
@@ -201,9 +218,9 @@ class Plane:
         return np.cross(self.normal, self.u)
 
 
-_PLANE_COLUMNS = 24
+_PLANE_COLUMNS = 25
 """Row layout of a packed plane: origin, normal, u, v (3 each), half_u, half_v, taper,
-then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, slip_distance``."""
+then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, slip_distance, damping_depth``."""
 _OUT_COLUMNS = 14
 """Row layout of a sphere's output: ``Xp`` [m], edge weight [-], ``Fn`` [N], unweighted
 unloading-curve energy [J], then force [N], contact point [m] and the body point's
@@ -236,7 +253,7 @@ def _contact_kernel(
         angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
         index: (k, 2) body slot and plane row of each sphere.
         geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
-        planes: (P, 24) packed planes (:data:`_PLANE_COLUMNS`), SI units.
+        planes: (P, 25) packed planes (:data:`_PLANE_COLUMNS`), SI units.
         memory: (k,) maximum penetration of the last accepted step [m].
         state: (k, 3) friction bristle state ``s`` of each sphere [-], B1 axes.
         steady: take every bristle in its steady sliding state ``s = Δvt/|Δvt|``
@@ -273,7 +290,7 @@ def _contact_kernel(
         if weight > 0.0:
             xp = max(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0)
         k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
-        mu, c, v_switch, slip = pl[20], pl[21], pl[22], pl[23]
+        mu, c, v_switch, slip, depth = pl[20], pl[21], pl[22], pl[23], pl[24]
         smax = max(memory[j], xp)
         over = max(xp - s_lin, 0.0)
         span = smax - s_lin
@@ -297,7 +314,7 @@ def _contact_kernel(
         vn = -(row[10] * pl[3] + row[11] * pl[4] + row[12] * pl[5])
         vt0, vt1, vt2 = row[10] + vn * pl[3], row[11] + vn * pl[4], row[12] + vn * pl[5]
         w = min(max(vn / v_switch, 0.0), 1.0)
-        damping = c * vn if xp > 0.0 else 0.0
+        damping = c * vn * min(xp / depth, 1.0)
         fn = weight * (unload + w * (load - unload + damping))
         row[2] = fn
         speed = np.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
@@ -499,7 +516,7 @@ class PlaneContact(ForceElement):
             plane.origin, plane.normal, plane.u, plane.v,
             [plane.half_u, plane.half_v, plane.taper],
             [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
-             law.slip_distance],
+             law.slip_distance, law.damping_depth],
         ])
         self._names = (f"{name}_force_N", f"{name}_normal_force_N",
                        f"{name}_max_penetration_m",
