@@ -59,7 +59,8 @@ def main() -> None:
     print(f"scenario {SCENARIO.name}: {len(dyn.elements)} elements in {len(dyn.groups)} "
           f"groups, {loaded} contact group(s) loaded in the test state")
     print(f"first evaluate (compile or cache load): {first:9.1f} ms")
-    print(f"RHS, no force elements:  {best_us(lambda: bare.evaluate(T, q, v, np.zeros(0))):9.2f} µs")
+    bare_us = best_us(lambda: bare.evaluate(T, q, v, np.zeros(0)))
+    print(f"RHS, no force elements:  {bare_us:9.2f} µs")
     print(f"RHS, viano_22deg:        {best_us(lambda: dyn.evaluate(T, q, v, memory)):9.2f} µs")
     print(f"  kinematics gather:     {best_us(lambda: dyn.kinematics(T, q, v)):9.2f} µs")
     kin = dyn.kinematics(T, q, v)

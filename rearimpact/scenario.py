@@ -31,7 +31,8 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
 
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
-    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch slip_distance damping_depth
+    K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch
+                                            # slip_distance damping_depth
     links = ["pelvis", "thigh_left", "thigh_right"]
 
     [belts.lap]

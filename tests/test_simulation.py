@@ -10,8 +10,8 @@ from models import ConstantPulse
 
 import rearimpact
 from rearimpact.dynamics import OccupantDynamics
-from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
 from rearimpact.forces.base import BodyKinematics
+from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.integrators import IntegratorSettings, integrate

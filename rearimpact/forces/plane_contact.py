@@ -13,8 +13,8 @@ unloading curve meet the loading curve at ``Xp = Smax``, which is what Eq 7 is b
 (``K0·Smax + K1·(Smax - S)²`` on both). Loading adds the damping force ``c·Δvn`` of Eq 1,
 built up over the first ``damping_depth`` of penetration (see :class:`ContactLaw`);
 the force acts at the contact point together with Coulomb friction ``mu·Fn`` opposite the
-sliding velocity (Eq 2, with sticking; see :class:`ContactLaw`), which is the paper's force at the mass centre plus the moment
-``r × Fs`` of Eq 3.
+sliding velocity (Eq 2, with sticking; see :class:`ContactLaw`), which is the paper's
+force at the mass centre plus the moment ``r × Fs`` of Eq 3.
 """
 
 from __future__ import annotations
@@ -69,8 +69,8 @@ class ContactLaw:
     (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a 0.1 ms step: the
     floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
     bounds the stiffness (1000 1/s at 2 m/s sliding) and the viano_22deg floor force agrees
-    within 0.5 % between 0.4 and 0.1 ms steps. A load-dependent stick stiffness makes the stored energy depend on ``Fn``:
-    raising ``Fn`` under a deflected bristle adds up to ``½·mu·ΔFn·δ·|s_t|²`` of elastic
+    within 0.5 % between 0.4 and 0.1 ms steps. A load-dependent stick stiffness makes the
+    stored energy depend on ``Fn``: raising ``Fn`` under a deflected bristle adds up to ``½·mu·ΔFn·δ·|s_t|²`` of elastic
     energy without work, so the friction's dissipated energy can dip by that much.
 
     Attributes:
@@ -95,8 +95,9 @@ class ContactLaw:
         slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
             default 2 mm is an assumption (padding and clothing shear before the body
             slides), large enough to keep the bristle rate resolvable at a 0.4 ms step.
-            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm, measured before the damping ramp); the
-            shipped calibration was fitted with 2 mm.
+            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm,
+            measured before the damping ramp); the shipped calibration was fitted with
+            2 mm.
         damping_depth: penetration over which the loading damping builds up linearly
             from zero to ``c·Δvn`` [m]. Eq 1 read literally puts the full ``c·Δvn`` on at
             first touch: a head meeting the headrest at 4 m/s takes 800 N at zero
