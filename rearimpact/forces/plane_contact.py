@@ -70,8 +70,9 @@ class ContactLaw:
     floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
     bounds the stiffness (1000 1/s at 2 m/s sliding) and the viano_22deg floor force agrees
     within 0.5 % between 0.4 and 0.1 ms steps. A load-dependent stick stiffness makes the
-    stored energy depend on ``Fn``: raising ``Fn`` under a deflected bristle adds up to ``½·mu·ΔFn·δ·|s_t|²`` of elastic
-    energy without work, so the friction's dissipated energy can dip by that much.
+    stored energy depend on ``Fn``: raising ``Fn`` under a deflected bristle adds up to
+    ``½·mu·ΔFn·δ·|s_t|²`` of elastic energy without work, so the friction's dissipated
+    energy can dip by that much.
 
     Attributes:
         K0: linear stiffness [N/m].
