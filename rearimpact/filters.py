@@ -18,6 +18,7 @@ The factor 2.0775 places the -3 dB point of the forward-backward pair at
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -108,12 +109,54 @@ def cfc_filter(signal: np.ndarray, dt: float, cfc: int) -> np.ndarray:
     padded = np.concatenate(
         (2.0 * x[0] - x[n_pad:0:-1], x, 2.0 * x[-1] - x[-2 : -n_pad - 2 : -1]), axis=0
     )
-    from scipy.signal import lfilter, lfilter_zi  # here: scipy.signal takes 0.3-0.7 s to import
+    columns = padded.reshape(len(padded), -1)
+    stage = _compiled_stage()
+    forward = stage(b, a, columns)
+    backward = stage(b, a, np.ascontiguousarray(forward[::-1]))
+    return backward[::-1][n_pad : n_pad + x.shape[0]].reshape(x.shape)
 
-    zi = lfilter_zi(b, a).reshape((2,) + (1,) * (x.ndim - 1))
-    forward, _ = lfilter(b, a, padded, axis=0, zi=zi * padded[0])
-    backward, _ = lfilter(b, a, forward[::-1], axis=0, zi=zi * forward[-1])
-    return backward[::-1][n_pad : n_pad + x.shape[0]].copy()
+
+@functools.cache
+def _compiled_stage():
+    """Return :func:`_stage` compiled with numba, imported here (0.3 s) on first use."""
+    from rearimpact.forces.base import kernel
+
+    return kernel(_stage)
+
+
+def _stage(b: np.ndarray, a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Run one 2-pole stage down each column of ``x``, started in its first sample's steady state.
+
+    The recursion is ``scipy.signal.lfilter``'s transposed direct form II, with the initial
+    state ``lfilter_zi(b, a) * x[0]`` (the state a constant input ``x[0]`` holds). Written
+    here instead of calling scipy because ``scipy.signal`` takes 0.3-1 s to import, more
+    than a whole run's criteria; tests/test_filters.py checks it against an independent
+    filter to round-off.
+
+    Args:
+        b: ``[a0, a1, a2]`` (:func:`j211_coefficients`).
+        a: ``[1, -b1, -b2]``.
+        x: (n, m) samples, one channel per column.
+
+    Returns:
+        (n, m) filtered samples.
+    """
+    n, m = x.shape
+    y = np.empty((n, m))
+    # steady state of the transposed form for a unit input: (I - A) zi = b[1:] - a[1:] b[0]
+    gain = (b[0] + b[1] + b[2]) / (a[0] + a[1] + a[2])
+    zi1 = b[2] - a[2] * gain
+    zi0 = b[1] - a[1] * gain + zi1
+    for j in range(m):
+        z0 = zi0 * x[0, j]
+        z1 = zi1 * x[0, j]
+        for i in range(n):
+            xi = x[i, j]
+            yi = b[0] * xi + z0
+            z0 = b[1] * xi - a[1] * yi + z1
+            z1 = b[2] * xi - a[2] * yi
+            y[i, j] = yi
+    return y
 
 
 def _check_class_and_step(dt: float, cfc: int) -> None:
