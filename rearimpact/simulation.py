@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from rearimpact import __version__
+from rearimpact import __version__, settled_states
 from rearimpact.dynamics import OccupantDynamics
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
@@ -225,18 +225,28 @@ def _settle(
     The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
     occupant reaches static equilibrium. The small residual velocities are kept (the
     hysteretic contacts hold the weight on a slowly creeping branch, so zeroing them would
-    itself start a transient); the contact memory (Smax) carries into t = 0.
+    itself start a transient); the contact memory (Smax) carries into t = 0. A state
+    settled before with the same model, elements, posture and settling time is reused
+    (:mod:`rearimpact.settled_states`).
     """
+    duration = sim.scenario.settle_time
+    key = settled_states.settling_key(sim.occupant.model, sim.elements, sim.q_initial,
+                                      duration, SETTLE_INTEGRATOR)
+    settled = settled_states.lookup(key) if duration > 0 else None
+    if settled is not None:
+        if progress is not None:
+            progress("settling", 1.0)
+        return settled
     damper = SettlingDamper(sim.occupant.model, sim.q_initial)
     dynamics = OccupantDynamics(sim.occupant.model, [*sim.elements, damper], _RestPulse())
     q, v = sim.q_initial, np.zeros(dynamics.model.nv)
     memory, state = dynamics.initial_memory(), dynamics.initial_state()
-    if sim.scenario.settle_time > 0:
-        duration = sim.scenario.settle_time
+    if duration > 0:
         traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v, np.array([0.0, duration]), memory,
                          progress=None if progress is None
                          else lambda t: progress("settling", t / duration))
         q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
+        settled_states.store(key, q, v, memory, state)
     return q, v, memory, state
 
 
