@@ -1,11 +1,11 @@
 """Turn an integrated trajectory into a :class:`~rearimpact.result.Result`.
 
 For each sample the right-hand side is evaluated once more to get the accelerations (and,
-from the same evaluation, the element channels and stored energies); Pinocchio's forward
-kinematics gives every joint frame's placement, spatial velocity and acceleration, copied
-in one piece from its storage. Joint-centre and mass-centre kinematics and the kinetic and
-potential energies are then computed for all samples at once with numpy. One RNEA per
-sample gives the section loads (:mod:`rearimpact.section_forces`).
+from the same evaluation, the element channels and stored energies). One RNEA per sample
+gives the section loads (:mod:`rearimpact.section_forces`) and, on the way, every joint
+frame's placement, spatial velocity and acceleration, copied in one piece from Pinocchio's
+storage. Joint-centre and mass-centre kinematics and the kinetic and potential energies
+are then computed for all samples at once with numpy.
 """
 
 from __future__ import annotations
@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-import pinocchio as pin
 
 from rearimpact.dynamics import OccupantDynamics
 from rearimpact.injury import criteria_channels
@@ -78,11 +77,10 @@ def record(
     )):
         acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
         dynamics.record(memory, element_rows[k], stored[k])
-        pin.forwardKinematics(model, data, q, v, acc[k])
+        loads[k] = sections.evaluate(model, data, q, v, acc[k], dynamics.fext)
         placements[k] = dynamics.placements
         velocity[k] = dynamics.velocities
         acceleration[k] = dynamics.accelerations
-        loads[k] = sections.evaluate(model, data, q, v, acc[k], dynamics.fext)
         if progress is not None and k % every == 0:
             progress(k / n)
     rotation = placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
