@@ -2,13 +2,16 @@
 
 For scenarios/viano_22deg.toml as shipped (settling, 300 ms event, every channel recorded
 at 10 kHz) prints the best of several in-process runs (numba warm) of each phase: build,
-settle, integrate, record, criteria and write; then ``rearimpact.simulate`` as a whole.
+settle (computed, then reused from memory: :mod:`rearimpact.settled_states`; the disk
+cache is off here), integrate, record, criteria and write; then ``rearimpact.simulate``
+as a whole, with settling computed and reused.
 Last it runs the scenario at a quarter of its step and prints the worst deviation of every
 figure the run summary prints (:mod:`rearimpact.convergence`).
 
 Run from the repository root: ``python benchmarks/bench_run.py [SCENARIO]``.
 """
 
+import os
 import sys
 import tempfile
 import time
@@ -17,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 import rearimpact
+from rearimpact import settled_states
 from rearimpact.convergence import compare, refined, reported_figures, worst
 from rearimpact.injury import injury_criteria
 from rearimpact.recording import record
@@ -27,14 +31,18 @@ REPEATS = 5
 
 
 def phases(scenario) -> dict[str, float]:
-    """Return the wall time [s] of each phase of one run."""
+    """Return the wall time [s] of each phase of one run, settling computed and reused."""
     times = {}
     t = time.perf_counter()
     sim = rearimpact.build(scenario)
     times["build"] = time.perf_counter() - t
+    settled_states._memory.clear()
+    t = time.perf_counter()
+    _settle(sim)
+    times["settle"] = time.perf_counter() - t
     t = time.perf_counter()
     q0, v0, memory, state = _settle(sim)
-    times["settle"] = time.perf_counter() - t
+    times["settle reused"] = time.perf_counter() - t
     t = time.perf_counter()
     dyn = sim.dynamics(scenario.pulse)
     n = int(round(scenario.duration / scenario.output_interval))
@@ -57,6 +65,7 @@ def phases(scenario) -> dict[str, float]:
 
 
 def main() -> None:
+    os.environ[settled_states.CACHE_ENV] = "off"  # reuse in memory only, measured apart
     path = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "scenarios/viano_22deg.toml"
     scenario = rearimpact.load_scenario(path)
     rearimpact.simulate(scenario)  # compile / load the numba cache
@@ -68,13 +77,17 @@ def main() -> None:
         print(f"  {phase:<10} {min(r[phase] for r in runs):7.3f} s")
     best = min(sum(r[p] for p in ("settle", "integrate", "record")) for r in runs)
     print(f"  settle + integrate + record: {best:.3f} s")
-    walls = []
-    for _ in range(REPEATS):
-        t = time.perf_counter()
-        coarse = rearimpact.simulate(scenario)
-        walls.append(time.perf_counter() - t)
-    print(f"rearimpact.simulate(): best {min(walls):.3f} s, median {np.median(walls):.3f} s "
-          f"({coarse.metadata['rhs_evaluations']} RHS in the event)")
+    for reuse in (False, True):
+        walls = []
+        for _ in range(REPEATS):
+            if not reuse:
+                settled_states._memory.clear()
+            t = time.perf_counter()
+            coarse = rearimpact.simulate(scenario)
+            walls.append(time.perf_counter() - t)
+        print(f"rearimpact.simulate(), settling {'reused' if reuse else 'computed'}: best "
+              f"{min(walls):.3f} s, median {np.median(walls):.3f} s "
+              f"({coarse.metadata['rhs_evaluations']} RHS in the event)")
     fine_scenario = refined(scenario)
     fine = rearimpact.simulate(fine_scenario)
     deviations = compare(reported_figures(coarse), reported_figures(fine))

@@ -6,9 +6,11 @@ the pulse, the event's integrator or the recording. Runs that share those (a swe
 ΔV or pulse shape, a repeated run, the paper scenarios rerun by ``reproduce``) can start
 from the same settled state, so it is kept in memory and in a cache directory and reused.
 
-The key is a SHA-256 digest of everything settling reads: the pickled model and elements
-(hashed, never unpickled), the posed configuration, the settling time and integrator, the
-versions of rearimpact's source files and of the numerical libraries. Settling is
+The key is a SHA-256 digest of everything settling reads: the occupant URDF, the joint
+laws, the seat, posture, contact and belt records of the scenario (pickled to be hashed,
+never unpickled), the settling time and integrator, rearimpact's source and data files
+and the versions of the numerical libraries. The built model, posture and elements follow
+from these. Settling is
 deterministic, so a reused state is bit-identical to a recomputed one and so are the
 results. The cache directory is ``$REARIMPACT_CACHE_DIR`` or ``~/.cache/rearimpact``
 (``$XDG_CACHE_HOME/rearimpact``); ``REARIMPACT_CACHE_DIR=off`` keeps states in memory
@@ -25,6 +27,7 @@ import pickle
 import tempfile
 import zipfile
 from collections import OrderedDict
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -62,20 +65,19 @@ def _code_digest() -> bytes:
     return digest.digest()
 
 
-def settling_key(model, elements, q_initial: np.ndarray, settle_time: float,
-                 integrator) -> str:
+def settling_key(occupant: bytes, joint_laws: Mapping, setup: tuple) -> str:
     """Return the cache key of a settling run (hex SHA-256).
 
     Args:
-        model: the occupant's ``pin.Model``.
-        elements: the force elements settling runs with (before its damper is added).
-        q_initial: the posed configuration.
-        settle_time: settling duration [s].
-        integrator: the settling :class:`~rearimpact.integrators.IntegratorSettings`.
+        occupant: the occupant URDF's bytes.
+        joint_laws: the joint laws by joint name.
+        setup: everything else settling reads from the scenario (records that pickle
+            deterministically: seat, posture, contacts, belts, settling time and
+            integrator).
     """
     digest = hashlib.sha256(_code_digest())
-    digest.update(pickle.dumps((model, list(elements), np.asarray(q_initial, dtype=float),
-                                float(settle_time), integrator), protocol=5))
+    digest.update(hashlib.sha256(occupant).digest())
+    digest.update(pickle.dumps((sorted(joint_laws.items()), setup), protocol=5))
     return digest.hexdigest()
 
 

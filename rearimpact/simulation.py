@@ -89,6 +89,7 @@ class Simulation:
         elements: the force elements.
         q_initial: the posed configuration before settling; belt rest lengths are
             measured in it.
+        joint_laws: the joint laws the joint resistance was built with.
     """
 
     scenario: Scenario
@@ -96,6 +97,14 @@ class Simulation:
     planes: dict[str, Plane]
     elements: list[ForceElement]
     q_initial: np.ndarray
+    joint_laws: dict[str, JointLaw]
+
+    def settling_key(self) -> str:
+        """Return the key its settled state is kept under (:mod:`rearimpact.settled_states`)."""
+        sc = self.scenario
+        return settled_states.settling_key(
+            self.occupant.path.read_bytes(), self.joint_laws,
+            (sc.seat, sc.posture, sc.contacts, sc.belts, sc.settle_time, SETTLE_INTEGRATOR))
 
     @property
     def link_of_joint(self) -> dict[int, str]:
@@ -121,7 +130,7 @@ class Simulation:
             if isinstance(e, JointResistance) else e
             for e in self.elements
         ]
-        return dataclasses.replace(self, elements=elements)
+        return dataclasses.replace(self, elements=elements, joint_laws=dict(laws))
 
 
 def _joint_resistance(
@@ -186,9 +195,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     q = place_in_seat(occupant, q, scenario.seat, scenario.contacts["seat_pan"].links, trunk)
     q = rest_arms(occupant, q, scenario.seat, scenario.posture)
     planes = _planes(scenario, occupant, q)
-    elements: list[ForceElement] = [
-        _joint_resistance(scenario, occupant, load_joint_laws(scenario.joints), q)
-    ]
+    laws = load_joint_laws(scenario.joints)
+    elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
     for name, plane in planes.items():
         spec = scenario.contacts[name]
         spheres = occupant.spheres_on(spec.links)
@@ -214,7 +222,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     for element in elements:
         if isinstance(element, Belt):
             element.set_initial_length(kin)
-    return Simulation(scenario, occupant, planes, elements, q)
+    return Simulation(scenario, occupant, planes, elements, q, laws)
 
 
 def _settle(
@@ -230,8 +238,7 @@ def _settle(
     (:mod:`rearimpact.settled_states`).
     """
     duration = sim.scenario.settle_time
-    key = settled_states.settling_key(sim.occupant.model, sim.elements, sim.q_initial,
-                                      duration, SETTLE_INTEGRATOR)
+    key = sim.settling_key()
     settled = settled_states.lookup(key) if duration > 0 else None
     if settled is not None:
         if progress is not None:

@@ -44,8 +44,7 @@ def settling_runs(monkeypatch):
 
 
 def key_of(sim):
-    return settled_states.settling_key(sim.occupant.model, sim.elements, sim.q_initial,
-                                       sim.scenario.settle_time, simulation.SETTLE_INTEGRATOR)
+    return sim.settling_key()
 
 
 def test_a_reused_state_gives_the_identical_result_without_settling_again(cache, settling_runs):
@@ -92,14 +91,33 @@ def test_everything_settling_reads_changes_the_key():
         assert key_of(other) != base, what
 
 
+def test_running_does_not_change_the_key():
+    # the elements keep scratch buffers; the key must come from the inputs only
+    sim = rearimpact.build(rearimpact.load_scenario(SCENARIO).replace(**SHORT))
+    before = key_of(sim)
+    rearimpact.simulate(sim)
+    assert key_of(sim) == before
+    assert key_of(sim.with_joint_laws(sim.joint_laws)) == before
+
+
+def test_an_edited_urdf_at_the_same_path_changes_the_key(tmp_path):
+    urdf = tmp_path / "occupant.urdf"
+    text = (ROOT / "urdf" / "occupant_50m.urdf").read_text()
+    urdf.write_text(text)
+    scenario = rearimpact.load_scenario(SCENARIO).replace(occupant=urdf, **SHORT)
+    before = key_of(rearimpact.build(scenario))
+    assert text.count('<mass value="4.22566" />') == 1  # the head
+    urdf.write_text(text.replace('<mass value="4.22566" />', '<mass value="4.3" />'))
+    assert key_of(rearimpact.build(scenario)) != before
+
+
 def test_the_key_is_the_same_in_another_process():
     scenario = rearimpact.load_scenario(SCENARIO).replace(**SHORT)
     code = (
-        "import rearimpact; from rearimpact import settled_states, simulation\n"
+        "import rearimpact\n"
         f"sim = rearimpact.build(rearimpact.load_scenario({str(SCENARIO)!r}).replace("
         "duration=0.01, settle_time=0.05))\n"
-        "print(settled_states.settling_key(sim.occupant.model, sim.elements, sim.q_initial, "
-        "sim.scenario.settle_time, simulation.SETTLE_INTEGRATOR))\n"
+        "print(sim.settling_key())\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True).stdout.strip()
