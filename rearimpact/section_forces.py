@@ -26,6 +26,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.dynamics import storage_view
 from rearimpact.exceptions import ModelError
 
 __all__ = [
@@ -68,6 +69,9 @@ class SectionForces:
             )
         self.joints = tuple(j for j in joints if j in names)
         self.joint_ids = tuple(names.index(j) for j in self.joints)
+        self._ids = np.array(self.joint_ids, dtype=np.intp)
+        self._data: pin.Data | None = None
+        self._f = np.zeros((0, 6))
         if any(j <= 1 for j in self.joint_ids):
             raise ModelError(
                 f"section joints {list(self.joints)} include the root or universe; a section "
@@ -105,8 +109,14 @@ class SectionForces:
             distal subtree, in the distal body's J211 axes.
         """
         pin.rnea(model, data, q, v, a, fext)
-        out = np.array([data.f[j].vector for j in self.joint_ids]).reshape(-1, 6)
-        return out * _SIGNS
+        return self._subtree_wrenches(data)[self._ids] * _SIGNS
+
+    def _subtree_wrenches(self, data: pin.Data) -> np.ndarray:
+        """Return an (njoints, 6) view of ``data.f``, made once per ``data``."""
+        if data is not self._data:
+            self._data = data
+            self._f = storage_view([data.f[j].vector for j in range(len(data.f))], 6)
+        return self._f
 
     def channels(self, wrenches: np.ndarray) -> dict[str, np.ndarray]:
         """Name the columns of stacked wrenches ``(n, k, 6)`` as channels.
