@@ -1,7 +1,7 @@
 """Load an occupant URDF (with spherical joints) into a Pinocchio model.
 
 urdfdom, behind ``pin.buildModelFromUrdf``, rejects ``type="spherical"``, so the file is
-parsed with yourdfpy and the ``pin.Model`` is built joint by joint:
+read by :mod:`rearimpact.urdf_reader` and the ``pin.Model`` is built joint by joint:
 
 - the root link gets a free-flyer joint named ``root`` (the floating pelvis);
 - ``spherical`` -> ``pin.JointModelSpherical``; ``revolute``/``continuous`` ->
@@ -18,16 +18,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
-from lxml import etree
 
 from rearimpact.exceptions import ModelError
-
-if TYPE_CHECKING:  # imported by load_occupant: yourdfpy loads trimesh, about 0.5-1 s
-    import yourdfpy
+from rearimpact.urdf_reader import Joint, Link, Robot, Visual, read_urdf
 
 MOVING_TYPES = ("spherical", "revolute", "continuous")
 ALLOWED_TYPES = (*MOVING_TYPES, "fixed")
@@ -86,6 +82,7 @@ class Occupant:
         link_placement: 4x4 pose of each link frame in its joint frame.
         spheres: collision spheres, in file order.
         visuals: visual primitives, in file order.
+        fixed_joints: names of the file's ``fixed`` joints (merged, so not in ``model``).
     """
 
     path: Path
@@ -95,6 +92,7 @@ class Occupant:
     link_placement: dict[str, np.ndarray]
     spheres: tuple[ContactSphere, ...]
     visuals: tuple[VisualShape, ...]
+    fixed_joints: frozenset[str]
 
     @property
     def mass(self) -> float:
@@ -115,32 +113,34 @@ class Occupant:
         return tuple(s for s in self.spheres if s.link in links)
 
 
+MAX_MASS = 1000.0
+"""Largest link mass [kg]."""
+MAX_SPHERE_RADIUS = 0.5
+"""Largest contact-sphere radius [m]: the widest body segment is about 0.5 m across."""
+DEFAULT_RGBA = (0.8, 0.7, 0.6, 1.0)
+"""Colour of a visual without an inline ``<material><color>``."""
+
+
 def _fail(path: Path, what: str) -> ModelError:
     return ModelError(f"{path}: {what}")
-
-
-def _origin(matrix: np.ndarray | None) -> np.ndarray:
-    return np.eye(4) if matrix is None else np.asarray(matrix, dtype=float)
 
 
 def _se3(matrix: np.ndarray) -> pin.SE3:
     return pin.SE3(matrix[:3, :3].copy(), matrix[:3, 3].copy())
 
 
-def _link_inertia(path: Path, link: yourdfpy.Link) -> pin.Inertia:
+def _link_inertia(path: Path, link: Link) -> pin.Inertia:
     """Return the link's spatial inertia in the link frame, validated."""
-    if link.inertial is None or link.inertial.mass is None:
+    if link.inertial is None:
         raise _fail(path, f"link '{link.name}' has no <inertial> mass; every moving link needs one")
-    mass = float(link.inertial.mass)
-    if not np.isfinite(mass) or mass <= 0.0:
-        raise _fail(path, f"link '{link.name}' has mass {mass}; it must be > 0 [kg]")
-    origin = _origin(link.inertial.origin)
+    mass = link.inertial.mass
+    if not 0.0 < mass <= MAX_MASS:
+        raise _fail(path, f"link '{link.name}' has mass {mass}; allowed: (0, {MAX_MASS:g}] [kg]")
+    origin = link.inertial.origin
     rotation = origin[:3, :3]
-    inertia = rotation @ np.asarray(link.inertial.inertia, dtype=float) @ rotation.T
-    if not np.allclose(inertia, inertia.T):
-        raise _fail(path, f"link '{link.name}' inertia is not symmetric")
+    inertia = rotation @ link.inertial.inertia @ rotation.T
     principal = np.linalg.eigvalsh(inertia)
-    if principal[0] <= 0.0 or not np.all(np.isfinite(principal)):
+    if principal[0] <= 0.0:
         raise _fail(
             path,
             f"link '{link.name}' inertia is not positive definite "
@@ -156,7 +156,7 @@ def _link_inertia(path: Path, link: yourdfpy.Link) -> pin.Inertia:
     return pin.Inertia(mass, origin[:3, 3].copy(), inertia)
 
 
-def _check_tree(path: Path, robot: yourdfpy.Robot) -> str:
+def _check_tree(path: Path, robot: Robot) -> str:
     """Validate names and tree structure; return the root link name."""
     link_names = [link.name for link in robot.links]
     joint_names = [joint.name for joint in robot.joints]
@@ -166,8 +166,8 @@ def _check_tree(path: Path, robot: yourdfpy.Robot) -> str:
             if name in seen:
                 raise _fail(path, f"duplicate {kind} name '{name}'; names must be unique")
             seen.add(name)
-    collision_names = [c.name for link in robot.links for c in link.collisions]
-    dup = {n for n in collision_names if n is not None and collision_names.count(n) > 1}
+    collision_names = [s.name for link in robot.links for s in link.spheres]
+    dup = {n for n in collision_names if collision_names.count(n) > 1}
     if dup:
         raise _fail(path, f"duplicate collision names {sorted(dup)}; names must be unique")
     links = set(link_names)
@@ -210,32 +210,19 @@ def _check_tree(path: Path, robot: yourdfpy.Robot) -> str:
     return roots[0]
 
 
-def _joint_model(path: Path, joint: yourdfpy.Joint) -> pin.JointModel:
+def _joint_model(path: Path, joint: Joint) -> pin.JointModel:
     if joint.type == "spherical":
         return pin.JointModelSpherical()
-    axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
-    norm = np.linalg.norm(axis)
-    if not np.isfinite(norm) or norm < 1e-9:
-        raise _fail(path, f"joint '{joint.name}' has axis {axis.tolist()}; it must be non-zero")
-    return pin.JointModelRevoluteUnaligned(axis / norm)
+    norm = np.linalg.norm(joint.axis)
+    if norm < 1e-9:
+        raise _fail(path, f"joint '{joint.name}' has axis {joint.axis.tolist()}; it must be "
+                    "non-zero")
+    return pin.JointModelRevoluteUnaligned(joint.axis / norm)
 
 
-def _visual_shape(link: str, joint_id: int, pose: np.ndarray, visual) -> VisualShape | None:
-    geometry = visual.geometry
-    rgba = (0.8, 0.7, 0.6, 1.0)
-    if visual.material is not None and visual.material.color is not None:
-        rgba = tuple(float(c) for c in visual.material.color.rgba)
-    origin = pose @ _origin(visual.origin)
-    if geometry.box is not None:
-        return VisualShape(
-            link, joint_id, origin, "box", tuple(map(float, geometry.box.size)), rgba
-        )
-    if geometry.cylinder is not None:
-        size = (float(geometry.cylinder.radius), float(geometry.cylinder.length))
-        return VisualShape(link, joint_id, origin, "cylinder", size, rgba)
-    if geometry.sphere is not None:
-        return VisualShape(link, joint_id, origin, "sphere", (float(geometry.sphere.radius),), rgba)
-    return None
+def _visual_shape(link: str, joint_id: int, pose: np.ndarray, visual: Visual) -> VisualShape:
+    return VisualShape(link, joint_id, pose @ visual.origin, visual.kind, visual.size,
+                       visual.rgba or DEFAULT_RGBA)
 
 
 def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
@@ -252,21 +239,13 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     Raises:
         ModelError: the file is missing, unreadable or breaks a convention.
     """
-    import yourdfpy
-
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: occupant URDF not found")
-    try:
-        etree.parse(str(path))
-        robot = yourdfpy.URDF.load(
-            str(path), build_scene_graph=False, load_meshes=False
-        ).robot
-    except Exception as exc:  # yourdfpy raises lxml and its own errors alike
-        raise ModelError(f"{path}: cannot parse URDF ({exc})") from None
+    robot = read_urdf(path)
     root = _check_tree(path, robot)
     links = {link.name: link for link in robot.links}
-    joints_from: dict[str, list[yourdfpy.Joint]] = {}
+    joints_from: dict[str, list[Joint]] = {}
     for joint in robot.joints:
         joints_from.setdefault(joint.parent, []).append(joint)
 
@@ -282,37 +261,24 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
         link = links[link_name]
         link_joint[link_name] = joint_id
         link_placement[link_name] = pose
-        if link is links[root] or link.inertial is not None:
+        if link_name == root or link.inertial is not None:
             model.appendBodyToJoint(joint_id, _link_inertia(path, link), _se3(pose))
         link_frame[link_name] = model.addBodyFrame(link_name, joint_id, _se3(pose), parent_frame)
-        for collision in link.collisions:
-            if collision.geometry.sphere is None:
-                raise _fail(
-                    path,
-                    f"collision '{collision.name}' of link '{link_name}' is not a sphere; "
-                    "contact primitives must be <sphere>",
-                )
-            if not collision.name:
-                raise _fail(path, f"a collision of link '{link_name}' has no name; name it")
-            radius = float(collision.geometry.sphere.radius)
-            if not radius > 0.0:
-                raise _fail(
-                    path, f"collision '{collision.name}' has radius {radius}; it must be > 0"
-                )
-            centre = (pose @ _origin(collision.origin))[:3, 3].copy()
+        for sphere in link.spheres:
+            if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
+                raise _fail(path, f"collision '{sphere.name}' of link '{link_name}' has radius "
+                            f"{sphere.radius}; allowed: (0, {MAX_SPHERE_RADIUS:g}] [m]")
+            centre = (pose @ sphere.origin)[:3, 3].copy()
             frame = pin.Frame(
-                f"{link_name}/{collision.name}",
+                f"{link_name}/{sphere.name}",
                 joint_id,
                 link_frame[link_name],
                 pin.SE3(np.eye(3), centre),
                 pin.FrameType.OP_FRAME,
             )
             model.addFrame(frame)
-            spheres.append(ContactSphere(collision.name, link_name, joint_id, centre, radius))
-        for visual in link.visuals:
-            shape = _visual_shape(link_name, joint_id, pose, visual)
-            if shape is not None:
-                visuals.append(shape)
+            spheres.append(ContactSphere(sphere.name, link_name, joint_id, centre, sphere.radius))
+        visuals.extend(_visual_shape(link_name, joint_id, pose, v) for v in link.visuals)
 
     if floating:
         root_joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
@@ -320,24 +286,27 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     else:
         attach(root, 0, np.eye(4), 0)
 
-    def build_below(parent: str) -> None:
-        for joint in joints_from.get(parent, []):
-            pose = link_placement[parent] @ _origin(joint.origin)
-            if joint.type == "fixed":
-                attach(joint.child, link_joint[parent], pose, link_frame[parent])
-            else:
-                if links[joint.child].inertial is None:
-                    raise _fail(
-                        path, f"link '{joint.child}' has no <inertial> mass; moving links need one"
-                    )
-                jid = model.addJoint(
-                    link_joint[parent], _joint_model(path, joint), _se3(pose), joint.name
+    pending = list(reversed(joints_from.get(root, [])))  # depth first, in file order
+    while pending:
+        joint = pending.pop()
+        parent = joint.parent
+        pose = link_placement[parent] @ joint.origin
+        if joint.type == "fixed":
+            attach(joint.child, link_joint[parent], pose, link_frame[parent])
+        else:
+            if links[joint.child].inertial is None:
+                raise _fail(
+                    path, f"link '{joint.child}' has no <inertial> mass; moving links need one"
                 )
-                attach(joint.child, jid, np.eye(4), model.addJointFrame(jid, link_frame[parent]))
-            build_below(joint.child)
+            jid = model.addJoint(
+                link_joint[parent], _joint_model(path, joint), _se3(pose), joint.name
+            )
+            attach(joint.child, jid, np.eye(4), model.addJointFrame(jid, link_frame[parent]))
+        pending.extend(reversed(joints_from.get(joint.child, [])))
 
-    build_below(root)
     order = {link.name: i for i, link in enumerate(robot.links)}
     spheres.sort(key=lambda s: order[s.link])
     visuals.sort(key=lambda v: order[v.link])
-    return Occupant(path, root, model, link_joint, link_placement, tuple(spheres), tuple(visuals))
+    fixed = frozenset(j.name for j in robot.joints if j.type == "fixed")
+    return Occupant(path, root, model, link_joint, link_placement, tuple(spheres),
+                    tuple(visuals), fixed)
