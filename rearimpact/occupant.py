@@ -112,6 +112,21 @@ class Occupant:
         """Return the collision spheres that belong to any of ``links``."""
         return tuple(s for s in self.spheres if s.link in links)
 
+    def contact_spheres(self, links: tuple[str, ...], purpose: str) -> tuple[ContactSphere, ...]:
+        """Return the spheres on ``links``, each of which must exist and carry one.
+
+        Raises:
+            ModelError: a link is missing or has no collision sphere, named with ``purpose``.
+        """
+        for link in links:
+            self.joint_id(link, purpose)
+            if not self.spheres_on((link,)):
+                raise ModelError(
+                    f"{self.path}: {purpose} uses link '{link}', which has no collision "
+                    f"sphere; links with spheres: {sorted({s.link for s in self.spheres})}"
+                )
+        return self.spheres_on(links)
+
 
 MAX_MASS = 1000.0
 """Largest link mass [kg]."""
@@ -135,7 +150,8 @@ def _link_inertia(path: Path, link: Link) -> pin.Inertia:
         raise _fail(path, f"link '{link.name}' has no <inertial> mass; every moving link needs one")
     mass = link.inertial.mass
     if not 0.0 < mass <= MAX_MASS:
-        raise _fail(path, f"link '{link.name}' has mass {mass}; allowed: (0, {MAX_MASS:g}] [kg]")
+        raise _fail(path, f"link '{link.name}' has mass {mass}; it must be > 0 [kg] and at "
+                    f"most {MAX_MASS:g}")
     origin = link.inertial.origin
     rotation = origin[:3, :3]
     inertia = rotation @ link.inertial.inertia @ rotation.T
@@ -266,8 +282,9 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
         link_frame[link_name] = model.addBodyFrame(link_name, joint_id, _se3(pose), parent_frame)
         for sphere in link.spheres:
             if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
-                raise _fail(path, f"collision '{sphere.name}' of link '{link_name}' has radius "
-                            f"{sphere.radius}; allowed: (0, {MAX_SPHERE_RADIUS:g}] [m]")
+                raise _fail(path, f"collision '{sphere.name}' has radius {sphere.radius}; it "
+                            f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
+                            f"'{link_name}')")
             centre = (pose @ sphere.origin)[:3, 3].copy()
             frame = pin.Frame(
                 f"{link_name}/{sphere.name}",

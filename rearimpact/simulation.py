@@ -136,6 +136,12 @@ def _joint_resistance(
         ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
             more than the joint's range of motion).
     """
+    fixed = sorted(set(laws) & occupant.fixed_joints)
+    if fixed:
+        raise ModelError(
+            f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
+            "(a fixed joint has no motion to resist); remove the laws or make the joints move"
+        )
     element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
     violations = element.stop_violations(q)
     if violations:
@@ -147,29 +153,21 @@ def _joint_resistance(
     return element
 
 
-def _require_links(occupant: Occupant, links, purpose: str) -> None:
-    for link in links:
-        occupant.joint_id(link, purpose)
-
-
 def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, Plane]:
     seat = scenario.seat
     planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
     if seat.headrest:
         links = scenario.contacts["headrest"].links
-        _require_links(occupant, links, "the headrest contact")
+        occupant.contact_spheres(links, "the headrest contact")
         centres, radii = sphere_centres(occupant, q, links)
-        if len(radii) == 0:
-            raise ModelError(f"{occupant.path}: links {list(links)} have no collision spheres "
-                             "for the headrest contact")
         head_back = float(np.min(centres @ seatback_normal(seat) - radii))
         planes["headrest"] = headrest_plane(seat, head_back)
     floor_links = scenario.contacts["floor"].links
-    _require_links(occupant, floor_links, "the floor contact")
+    occupant.contact_spheres(floor_links, "the floor contact")
     height = seat.floor_height
     if height is None:
         centres, radii = sphere_centres(occupant, q, floor_links)
-        height = float(np.min(centres[:, 2] - radii)) if len(radii) else -0.5
+        height = float(np.min(centres[:, 2] - radii))
     planes["floor"] = floor_plane(height)
     return planes
 
@@ -179,10 +177,16 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     occupant = load_occupant(occupant_path or scenario.occupant)
     model = occupant.model
     for name in ("seat_pan", "seatback"):
-        _require_links(occupant, scenario.contacts[name].links, f"the {name} contact")
+        occupant.contact_spheres(scenario.contacts[name].links, f"the {name} contact")
     q = posed_configuration(occupant, scenario.seat, scenario.posture)
     arms = {link for link, _ in ARMS.values()}
     trunk = tuple(link for link in scenario.contacts["seatback"].links if link not in arms)
+    if not trunk:
+        raise ScenarioError(
+            f"{scenario.path}: [contact.seatback] links = "
+            f"{list(scenario.contacts['seatback'].links)}; the seat places the occupant by its "
+            f"trunk: name a link other than {' and '.join(sorted(arms))}"
+        )
     q = place_in_seat(occupant, q, scenario.seat, scenario.contacts["seat_pan"].links, trunk)
     q = rest_arms(occupant, q, scenario.seat, scenario.posture)
     planes = _planes(scenario, occupant, q)
@@ -192,9 +196,6 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     for name, plane in planes.items():
         spec = scenario.contacts[name]
         spheres = occupant.spheres_on(spec.links)
-        if not spheres:
-            raise ModelError(f"{occupant.path}: links {list(spec.links)} have no collision "
-                             f"spheres for the {name} contact")
         elements.append(PlaneContact(
             name, plane, spec.law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
