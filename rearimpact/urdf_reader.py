@@ -187,9 +187,13 @@ class _Reader:
         return found[0] if found else None
 
     def name(self, element: etree._Element, where: str, attribute: str = "name") -> str:
+        """Return a name attribute: present, not blank, printable (no line breaks)."""
         value = element.get(attribute)
         if not value or not value.strip():
             raise self.fail(where, f"missing or empty '{attribute}' attribute")
+        if not value.isprintable():
+            raise self.fail(where, f"'{attribute}' attribute {value[:80]!r} has a control "
+                            "character or line break; allowed: printable text")
         return value
 
     def numbers(self, element: etree._Element, attribute: str, count: int, where: str,
@@ -263,9 +267,9 @@ class _Reader:
         return shapes[0]
 
     def sphere(self, collision: etree._Element, link: str) -> Sphere:
-        name = collision.get("name")
-        if not name:
+        if not collision.get("name"):
             raise ModelError(f"{self.path}: a collision of link '{link}' has no name; name it")
+        name = self.name(collision, f"a collision of link '{link}'")
         where = f"collision '{name}' of link '{link}'"
         shape = self.geometry(collision, where)
         if shape.tag != "sphere":
@@ -312,7 +316,8 @@ class _Reader:
             ends.append(self.name(end, f"{where} <{tag}>", "link"))
         axis_element = self.only(element, "axis", where)
         axis = np.array([1.0, 0.0, 0.0]) if axis_element is None else np.array(
-            self.numbers(axis_element, "xyz", 3, f"{where} <axis>", "1 0 0", unit="-"))
+            self.numbers(axis_element, "xyz", 3, f"{where} <axis>", "1 0 0", -1.0, 1.0,
+                         unit="-"))
         return Joint(name, kind, *ends, self.origin(element, where, rotation=False), axis)
 
     def robot(self) -> Robot:
