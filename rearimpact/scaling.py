@@ -46,9 +46,12 @@ from rearimpact.anthropometry import REFERENCE, TABLES, Anthropometry, fmt, urdf
 from rearimpact.exceptions import ModelError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, AxisLaw, load_joint_laws
 from rearimpact.occupant import Occupant, load_occupant
+from rearimpact.urdf_reader import parse_xml
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 _LENGTH_ATTRIBUTES = {"sphere": ("radius",), "cylinder": ("radius", "length"), "box": ("size",)}
+_ORIGINS = ("joint/origin", "link/inertial/origin", "link/collision/origin", "link/visual/origin")
+"""The origins the occupant model reads (:mod:`rearimpact.urdf_reader`): the ones scaled."""
 
 
 @dataclass(frozen=True)
@@ -278,20 +281,20 @@ def scale_urdf(source: str | Path, stature: float, mass: float) -> tuple[str, Sc
     source = Path(source)
     ref = measure(load_occupant(source))
     f = factors(stature, mass, ref.stature, ref.mass)
-    tree = etree.parse(str(source))
+    tree = parse_xml(source)
     root = tree.getroot()
-    for element in root.iter("origin"):
-        if "xyz" in element.attrib:
-            xyz = [float(x) * f.length for x in element.get("xyz").split()]
-            element.set("xyz", fmt(*xyz))
-    for tag, attributes in _LENGTH_ATTRIBUTES.items():
-        for element in root.iter(tag):
-            for key in attributes:
-                values = [float(x) * f.length for x in element.get(key).split()]
-                element.set(key, fmt(*values))
-    for element in root.iter("mass"):
+    for path in _ORIGINS:
+        for element in root.iterfind(path):
+            if "xyz" in element.attrib:
+                xyz = [float(x) * f.length for x in element.get("xyz").split()]
+                element.set("xyz", fmt(*xyz))
+    for element in root.iterfind("link/*/geometry/*"):
+        for key in _LENGTH_ATTRIBUTES.get(element.tag, ()):
+            values = [float(x) * f.length for x in element.get(key).split()]
+            element.set(key, fmt(*values))
+    for element in root.iterfind("link/inertial/mass"):
         element.set("value", f"{float(element.get('value')) * f.mass:.5f}")
-    for element in root.iter("inertia"):
+    for element in root.iterfind("link/inertial/inertia"):
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
             element.set(key, f"{float(element.get(key, '0')) * f.inertia:.5e}")
     root.insert(0, etree.Comment(

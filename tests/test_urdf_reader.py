@@ -283,3 +283,17 @@ def test_bad_urdf_is_refused_on_one_line_naming_file_and_element(tmp_path, case)
     assert message.startswith(f"{path}: "), message
     assert "\n" not in message
     assert expected in message
+
+
+def test_scale_from_touches_only_what_the_model_reads(tmp_path):
+    """Elements the reader ignores (here a simulator block) are copied, not scaled or parsed.
+
+    Before, every ``<origin>`` and ``<sphere>`` anywhere was scaled, so this file raised a
+    ValueError (``float('a')``) from ``rearimpact scale --from``.
+    """
+    extra = '<gazebo><origin xyz="a b c"/><sphere/></gazebo>'
+    source = tmp_path / "with_gazebo.urdf"
+    source.write_text(TEXT_50M.replace("</robot>", f"{extra}\n</robot>"))
+    text, factors = scale_urdf(source, 1.9, 95.0)
+    assert extra in text
+    assert factors.length != 1.0
