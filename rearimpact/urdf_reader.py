@@ -204,8 +204,8 @@ class _Reader:
         where = f"{where} {attribute}"
         if raw is None:
             raise self.fail(where, "missing")
-        allowed = (f"allowed: {count} finite number{'s' if count > 1 else ''} in "
-                   f"{'(' if lo_open else '['}{lo:g}, {hi:g}] [{unit}]")
+        bounds = f" in {'(' if lo_open else '['}{lo:g}, {hi:g}]" if math.isfinite(hi) else ""
+        allowed = f"allowed: {count} finite number{'s' if count > 1 else ''}{bounds} [{unit}]"
         try:
             values = [float(x) for x in raw.split()]
         except ValueError:
