@@ -107,7 +107,8 @@ def test_seeds_include_the_shipped_files_and_the_corpus():
     assert {"occupant_50m.urdf", "small_chain.urdf", "truncated.urdf"} <= set(SEED_TEXT)
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=150, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(seed=st.sampled_from(sorted(SEED_TEXT)), mutations=st.lists(MUTATION, min_size=1,
                                                                     max_size=3))
 def test_mutated_urdf_loads_or_is_refused_on_one_line(folder, seed, mutations):
