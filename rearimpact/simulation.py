@@ -158,12 +158,10 @@ def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, 
     planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
     if seat.headrest:
         links = scenario.contacts["headrest"].links
-        occupant.contact_spheres(links, "the headrest contact")
         centres, radii = sphere_centres(occupant, q, links)
         head_back = float(np.min(centres @ seatback_normal(seat) - radii))
         planes["headrest"] = headrest_plane(seat, head_back)
     floor_links = scenario.contacts["floor"].links
-    occupant.contact_spheres(floor_links, "the floor contact")
     height = seat.floor_height
     if height is None:
         centres, radii = sphere_centres(occupant, q, floor_links)
@@ -176,7 +174,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     """Build the simulation of ``scenario`` (optionally with another occupant URDF)."""
     occupant = load_occupant(occupant_path or scenario.occupant)
     model = occupant.model
-    for name in ("seat_pan", "seatback"):
+    headrest = ("headrest",) if scenario.seat.headrest else ()
+    for name in ("seat_pan", "seatback", "floor", *headrest):
         occupant.contact_spheres(scenario.contacts[name].links, f"the {name} contact")
     q = posed_configuration(occupant, scenario.seat, scenario.posture)
     arms = {link for link, _ in ARMS.values()}
