@@ -34,6 +34,7 @@ vertically they would pass through a reclined seatback. A settling phase (see
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -141,8 +142,21 @@ def _set_rotation(model: pin.Model, q: np.ndarray, joint: str, rotvec: np.ndarra
         q[i] += float(model.joints[j].extract().axis @ rotvec)
 
 
-def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture) -> np.ndarray:
-    """Return the initial configuration before the pelvis is placed against the seat."""
+def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
+                        source: Path | None = None) -> np.ndarray:
+    """Return the initial configuration before the pelvis is placed against the seat.
+
+    Args:
+        occupant: the occupant to pose.
+        seat: the seat it sits in.
+        posture: head level and the joint rotations added.
+        source: the scenario file ``posture`` comes from, named in errors.
+
+    Raises:
+        ScenarioError: a ``posture`` joint the occupant does not have, or a rotation of
+            the wrong length for its joint.
+    """
+    where = "" if source is None else f"{source}: "
     model = occupant.model
     q = pin.neutral(model)
     back = np.radians(seat.back_angle_deg)
@@ -160,13 +174,13 @@ def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture) ->
     for joint, values in posture.rotations.items():
         if joint not in names or joint == "root":
             raise ScenarioError(
-                f"posture.{joint}: the occupant {occupant.path} has no such joint; "
+                f"{where}posture.{joint}: the occupant {occupant.path} has no such joint; "
                 f"its joints are {', '.join(list(model.names)[2:])}"
             )
         expected = 3 if model.nvs[model.getJointId(joint)] == 3 else 1
         if len(values) != expected:
             raise ScenarioError(
-                f"posture.{joint} = {list(values)}; joint '{joint}' needs "
+                f"{where}posture.{joint} = {list(values)}; joint '{joint}' needs "
                 f"{'a rotation vector of 3 numbers' if expected == 3 else 'one angle'} [deg]"
             )
         rotvec = np.radians(values) if expected == 3 else np.array([0.0, np.radians(values[0]), 0])

@@ -177,7 +177,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     headrest = ("headrest",) if scenario.seat.headrest else ()
     for name in ("seat_pan", "seatback", "floor", *headrest):
         occupant.contact_spheres(scenario.contacts[name].links, f"the {name} contact")
-    q = posed_configuration(occupant, scenario.seat, scenario.posture)
+    q = posed_configuration(occupant, scenario.seat, scenario.posture, scenario.path)
     arms = {link for link, _ in ARMS.values()}
     trunk = tuple(link for link in scenario.contacts["seatback"].links if link not in arms)
     if not trunk:

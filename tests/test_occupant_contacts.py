@@ -1,7 +1,8 @@
 """Contacts and joint laws that do not fit the occupant: exit 2 on one line, before simulating.
 
 Each case ran before (a ValueError from an empty reduction while placing the occupant in
-the seat, or exit 0 with a seat pan that carried only the sacrum sphere) or named no file.
+the seat, or exit 0 with a seat pan that carried only the sacrum sphere) or named no file
+(the joint law of a fixed joint, the posture errors).
 The runs are 5 ms long with no settling; the error comes before the first step.
 """
 
@@ -54,6 +55,17 @@ CASES = {
         FIVE_MS, TEXT_50M.replace('<joint name="knee_left" type="revolute">',
                                   '<joint name="knee_left" type="fixed">'),
         "joints_calibrated.toml: joint law(s) for ['knee_left'], which {urdf} makes fixed"),
+    "posture_joint_not_in_urdf": (
+        FIVE_MS.replace("[posture]\n", "[posture]\ntail = 5.0\n"), None,
+        "{scenario}: posture.tail: the occupant {urdf} has no such joint"),
+    "posture_of_a_fixed_joint": (
+        FIVE_MS.replace("[posture]\n", "[posture]\nknee_left = 5.0\n"),
+        TEXT_50M.replace('<joint name="knee_left" type="revolute">',
+                         '<joint name="knee_left" type="fixed">'),
+        "{scenario}: posture.knee_left: the occupant {urdf} has no such joint"),
+    "posture_vector_for_a_hinge": (
+        FIVE_MS.replace("[posture]\n", "[posture]\nknee_left = [1.0, 2.0, 3.0]\n"), None,
+        "{scenario}: posture.knee_left = [1.0, 2.0, 3.0]; joint 'knee_left' needs one angle"),
     "nan_joint_origin": (
         FIVE_MS, re.sub(r'(<joint name="shoulder_left".*?<origin xyz=")[^"]*', r"\1nan 0 0",
                         TEXT_50M, count=1, flags=re.S),
@@ -63,15 +75,16 @@ CASES = {
 
 @pytest.mark.parametrize("case", CASES)
 def test_unfit_occupant_exits_2_on_one_line(tmp_path, capsys, case):
-    scenario, urdf_text, expected = CASES[case]
-    argv = ["run", str(write(tmp_path, scenario)), "--out", str(tmp_path / "out")]
+    text, urdf_text, expected = CASES[case]
+    scenario_path = write(tmp_path, text).resolve()
+    argv = ["run", str(scenario_path), "--out", str(tmp_path / "out")]
     urdf = URDF
     if urdf_text is not None:
         urdf = write(tmp_path, urdf_text, "edited.urdf").resolve()
         argv += ["--occupant", str(urdf)]
     status = main(argv)
     message = assert_clean_failure(tmp_path, tmp_path / "out", status, capsys.readouterr())
-    assert expected.format(urdf=urdf) in message
+    assert expected.format(urdf=urdf, scenario=scenario_path) in message
 
 
 def test_default_contacts_of_the_50m_still_run(tmp_path, capsys):
