@@ -42,14 +42,21 @@ between ``[low, high]`` of each key::
 
 Keys are dotted scenario keys (``seat.backset``, ``pulse.delta_v``, ``belts.lap.slack``,
 ``occupant.urdf``), quoted or written as TOML dotted keys. A key must be one the scenario
-parser reads for the base scenario (a posture joint or a belt must already be in it); file
-paths among the values are relative to the base scenario file, as they are inside it. The
-values of each case are checked when the case runs: a bad value fails that case only.
+parser reads for the base scenario (a posture joint or a belt must already be in it), and
+name a value, not a table (``seat.backset``, not ``seat``); file paths among the values are
+relative to the base scenario file, as they are inside it. Every number must be finite
+(within the range of a float). The values of each case are checked when the case runs: a
+bad value fails that case only. A design has at most :data:`MAX_CASES` cases.
+
+The metrics are checked by :func:`check_metrics` against a short run of the first valid
+case (:data:`PROBE_SAMPLES` samples, no settling), before a sweep runs any case: a channel
+or criterion that run does not produce is refused, naming the ones it does.
 """
 
 from __future__ import annotations
 
 import copy
+import difflib
 import itertools
 import math
 import re
@@ -65,6 +72,12 @@ from rearimpact.toml_reader import Table, read_toml
 
 DESIGNS = ("grid", "list", "lhs")
 STATS = ("max", "min", "absmax")
+MAX_CASES = 100_000
+"""Most cases a design may have."""
+PROBE_SAMPLES = 20
+"""Output samples of the short run that names the channels and criteria (:func:`check_metrics`)."""
+PROBE_STEP = 1e-4
+"""Integrator step (RK4) and output interval of that run [s]."""
 
 Value = bool | int | float | str
 
@@ -219,11 +232,30 @@ def _walk(root: _Asked, key: str) -> tuple[_Asked, int]:
     return node, len(parts) - 1
 
 
+def _table_at(root: _Asked, key: str, base: Path) -> _Asked | None:
+    """Return the table ``key`` names (an existing one, or one the parser accepts), or None."""
+    node, _ = _walk(root, key)
+    leaf = key.split(".")[-1]
+    value = dict.get(node, leaf)
+    if value is not None:
+        return value if isinstance(value, _Asked) else None
+    probe = _Asked({})
+    dict.__setitem__(node, leaf, probe)
+    try:
+        scenario_from_data(root, base)
+    except ScenarioError:
+        return None
+    finally:
+        dict.__delitem__(node, leaf)
+    return probe
+
+
 def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -> None:
-    """Raise unless every dotted key is one the scenario parser reads for ``base_data``.
+    """Raise unless every dotted key is a value the scenario parser reads for ``base_data``.
 
     Raises:
-        ScenarioError: one message naming every unknown key and the valid keys of its table.
+        ScenarioError: one message naming every unknown key and the valid keys of its table,
+            or a key that names a table rather than a value in it.
     """
     root = _Asked(base_data)
     scenario_from_data(root, base)
@@ -252,11 +284,35 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
             f"{study_path}: unknown scenario key{'s' if len(unknown) > 1 else ''} "
             f"{'; '.join(unknown)}; base scenario {base}"
         )
+    for key in keys:
+        table = _table_at(root, key, base)
+        if table is not None:
+            inside = ", ".join(f"{key}.{k}" for k in table.asked) or "(none)"
+            raise ScenarioError(f"{study_path}: scenario key {key} names the table [{key}] of "
+                                f"base scenario {base}, not a value; allowed: a key inside it: "
+                                f"{inside}")
+
+
+def _finite(value: Any) -> bool:
+    """False for a number that is not finite or lies beyond the floats; True otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return True
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def _bad_number(value: Any) -> Any:
+    """Return the first non-finite number in ``value`` (nested lists and tables), or None."""
+    items = value.values() if isinstance(value, dict) else value
+    if isinstance(value, dict | list):
+        return next((bad for bad in map(_bad_number, items) if bad is not None), None)
+    return None if _finite(value) else value
 
 
 def _scalar(value: Any) -> bool:
-    return isinstance(value, bool | str) or (
-        isinstance(value, int | float) and math.isfinite(value))
+    return isinstance(value, bool | str) or (isinstance(value, int | float) and _finite(value))
 
 
 def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
@@ -267,8 +323,12 @@ def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
         ok = isinstance(values, list) and values and all(map(_scalar, values))
         if not ok or len(set(map(repr, values))) != len(values):
             raise table.fail(f"parameters.{key}", values,
-                             "allowed: a non-empty list of distinct numbers, strings or booleans")
+                             "allowed: a non-empty list of distinct finite numbers, strings or "
+                             "booleans")
     keys = tuple(params)
+    if math.prod(map(len, params.values())) > MAX_CASES:
+        raise table.fail("parameters", {k: len(v) for k, v in params.items()},
+                         f"(values per key) allowed: at most {MAX_CASES} cases in all")
     return keys, [dict(zip(keys, combo, strict=True))
                   for combo in itertools.product(*params.values())]
 
@@ -287,27 +347,27 @@ def _list(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
         bad = [k for k, v in case.items() if not _scalar(v)]
         if bad:
             raise table.fail(f"cases[{i}].{bad[0]}", case[bad[0]],
-                             "allowed: a number, string or boolean")
+                             "allowed: a finite number, string or boolean")
     return keys, [{k: c[k] for k in keys} for c in cases]
 
 
 def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     counts = {}
-    for name, lo in (("samples", 1), ("seed", 0)):
+    for name, lo, hi in (("samples", 1, MAX_CASES), ("seed", 0, 2**32 - 1)):
         value = table.raw(name)
-        if not isinstance(value, int) or isinstance(value, bool) or value < lo:
-            raise table.fail(name, value, f"allowed: an integer >= {lo}")
+        if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
+            raise table.fail(name, value, f"allowed: an integer >= {lo} and <= {hi}")
         counts[name] = value
     ranges = flatten(table.raw("parameters"))
     if not ranges:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
     for key, span in ranges.items():
         ok = (isinstance(span, list) and len(span) == 2 and all(
-            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
+            isinstance(x, int | float) and not isinstance(x, bool) and _finite(x)
             for x in span) and span[0] < span[1])
         if not ok:
             raise table.fail(f"parameters.{key}", span,
-                             "allowed: [low, high], two numbers with low < high")
+                             "allowed: [low, high], two finite numbers with low < high")
     from scipy.stats import qmc  # here: scipy.stats takes about 0.3 s to import
 
     keys = tuple(ranges)
@@ -339,6 +399,15 @@ def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
     return tuple(metrics)
 
 
+def _read(path: Path) -> dict:
+    """:func:`read_toml`, refusing a file that is not UTF-8 in one line."""
+    try:
+        return read_toml(path)
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.object[exc.start]:#04x} at "
+                            f"offset {exc.start}); allowed: a UTF-8 TOML file") from None
+
+
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file and its base scenario; generate the cases.
 
@@ -347,11 +416,14 @@ def load_study(path: str | Path) -> Study:
             scenario keys are all named in one message with the valid keys of their table.
     """
     path = Path(path).resolve()
-    top = Table(path, "", read_toml(path))
+    top = Table(path, "", _read(path))
     name = top.string("name", path.stem)
     description = top.string("description", "")
     base = top.file("base")
     fixed = flatten(top.table("fixed", {}).data)
+    for key, value in fixed.items():
+        if _bad_number(value) is not None:
+            raise top.fail(f"fixed.{key}", value, "allowed: finite numbers (within the floats)")
     design = top.table("design")
     kind = design.string("type", choices=DESIGNS)
     keys, values = {"grid": _grid, "list": _list, "lhs": _lhs}[kind](design)
@@ -362,7 +434,54 @@ def load_study(path: str | Path) -> Study:
     if clash:
         raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
                        "allowed: a key the design does not vary")
-    base_data = read_toml(base)
+    base_data = _read(base)
     check_keys(path, base_data, base, [*fixed, *keys])
     cases = tuple(Case(i, v) for i, v in enumerate(values))
     return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)
+
+
+def _probe(study: Study):
+    """Run the first valid case for :data:`PROBE_SAMPLES` samples; None if none is valid."""
+    from rearimpact import simulation
+
+    short = {"simulation.duration": PROBE_SAMPLES * PROBE_STEP, "simulation.settle_time": 0.0,
+             "simulation.output_interval": PROBE_STEP}
+    for case in study.cases:
+        data = with_overrides(study.case_data(case), short)
+        data["integrator"] = {"method": "rk4", "step": PROBE_STEP}
+        try:
+            scenario = scenario_from_data(data, study.base)
+        except ScenarioError:
+            continue
+        return simulation.simulate(scenario)
+    return None
+
+
+def check_metrics(study: Study) -> None:
+    """Raise unless every metric names a channel or criterion a short run of the study makes.
+
+    The run is the first case whose values the scenario parser accepts, for
+    :data:`PROBE_SAMPLES` samples of :data:`PROBE_STEP` with no settling (its channels and
+    criteria names do not depend on the duration). With no valid case, nothing is checked:
+    every case then fails with its own message.
+
+    Raises:
+        ScenarioError: naming the metric, close matches and every name that is allowed.
+        RearImpactError: the short run failed (that case's scenario diverges at once).
+    """
+    result = _probe(study)
+    if result is None:
+        return
+    criteria = None
+    if any(m.criterion for m in study.metrics):
+        found = result.injury_criteria()
+        criteria = [*found.values, *found.unavailable]
+    for m in study.metrics:
+        kind, name, known = (("channel", m.channel, sorted(result.channels)) if m.channel
+                             else ("criterion", m.criterion, criteria))
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=3)
+            hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+            raise ScenarioError(
+                f"{study.path}: [[metrics]] {kind} = {name!r} is not a {kind} of "
+                f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")

@@ -15,6 +15,14 @@ optional ``distributed`` package), so both take the same path. Output directory:
 
 A case that fails (bad value, divergence, an energy balance that does not close, missing
 channel: any exception of its run) is recorded with its error and the sweep goes on.
+
+Before the first case runs, the study's metrics are checked against a short run of the
+base scenario (:func:`~rearimpact.study.check_metrics`) and the output directory is
+locked (:mod:`rearimpact.dir_lock`) for the whole sweep, so that a second sweep on it is
+refused naming the first. Local workers end when the sweep process dies
+(:mod:`rearimpact.pool`); a Dask cluster that has had no worker for
+:data:`LOST_WORKER_GRACE` ends the sweep with an error (the rows so far stay, for
+``--resume``).
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,14 +40,21 @@ from typing import TextIO
 
 import numpy as np
 
+from rearimpact.dir_lock import locked
 from rearimpact.exceptions import RearImpactError, ScenarioError
+from rearimpact.pool import process_pool
 from rearimpact.progress import Bar
-from rearimpact.study import Case, Metric, Study, Value, load_study
+from rearimpact.study import Case, Metric, Study, Value, check_metrics, load_study
 
 TABLE = "results.csv"
 CASES = "cases"
 FIGSIZE = (6.4, 4.8)  # [in]
 DPI = 150
+POLL_INTERVAL = 1.0
+"""How often a sweep waiting for its cases checks the executor is still able to run them [s]."""
+LOST_WORKER_GRACE = 30.0
+"""How long a Dask cluster may have no worker before the sweep gives up [s] (a nanny
+restarts a dead worker within a few seconds)."""
 
 
 @dataclass(frozen=True)
@@ -146,12 +161,20 @@ def _row(study: Study, outcome: CaseOutcome) -> list[str]:
 
 
 def read_table(path: Path) -> tuple[list[str], list[list[str]]]:
-    """Return the header and rows of a results table, dropping a partly written last row."""
-    with path.open(encoding="utf-8", newline="") as handle:
-        text = handle.read()
-    if text and not text.endswith("\n"):
-        text = text[: text.rfind("\n") + 1]
-    rows = list(csv.reader(text.splitlines(keepends=True)))
+    """Return the header and rows of a results table, dropping a partly written last row.
+
+    Raises:
+        ScenarioError: the file is not UTF-8 CSV text.
+    """
+    try:
+        with path.open(encoding="utf-8", newline="") as handle:
+            text = handle.read()
+        if text and not text.endswith("\n"):
+            text = text[: text.rfind("\n") + 1]
+        rows = list(csv.reader(text.splitlines(keepends=True)))
+    except (UnicodeDecodeError, csv.Error) as exc:
+        raise ScenarioError(f"{path}: not a results table ({exc}); allowed: the UTF-8 CSV "
+                            "table written by rearimpact sweep") from None
     return (rows[0], rows[1:]) if rows else ([], [])
 
 
@@ -181,6 +204,15 @@ def _recorded(study: Study, path: Path) -> dict[int, list[str]]:
                                 "repeated); allowed: a table written by the same study")
         recorded[case.index] = row
     return recorded
+
+
+def _measured(study: Study, path: Path) -> bool:
+    """True when ``path`` is a table of ``study`` holding a finished case."""
+    if not path.exists():
+        return False
+    columns, rows = read_table(path)
+    return columns == header(study) and any(
+        len(row) == len(columns) and row[columns.index("status")] == "ok" for row in rows)
 
 
 @dataclass(frozen=True)
@@ -224,14 +256,22 @@ class SweepProgress:
     """The sweep's progress on stderr: a bar on a terminal, one log line per case otherwise.
 
     Args:
-        total: cases to run in this call.
+        total: cases to run in this call; None to give it later to :meth:`start` (as
+            :func:`run_sweep` does once it has read the table).
         stream: where to write (default ``sys.stderr``).
     """
 
-    def __init__(self, total: int, stream: TextIO | None = None) -> None:
+    def __init__(self, total: int | None = None, stream: TextIO | None = None) -> None:
+        self.stream = stream
+        self.bar: Bar | None = None
+        if total is not None:
+            self.start(total)
+
+    def start(self, total: int) -> None:
+        """Begin the bar over ``total`` cases."""
         self.total = total
-        self.bar = Bar(total, "sweep", unit="case", stream=stream)
-        self.start = time.perf_counter()
+        self.bar = Bar(total, "sweep", unit="case", stream=self.stream)
+        self.started = time.perf_counter()
         self.done = self.failed = 0
 
     def __call__(self, case: Case, outcome: CaseOutcome) -> None:
@@ -241,7 +281,7 @@ class SweepProgress:
         if self.bar.enabled:
             self.bar.update(postfix=f"{self.failed} failed")
             return
-        elapsed = time.perf_counter() - self.start
+        elapsed = time.perf_counter() - self.started
         eta = elapsed / self.done * (self.total - self.done)
         state = "ok" if outcome.ok else f"failed: {outcome.error}"
         self.bar.write(f"{case.id} {state} ({outcome.wall:.1f} s); {self.done}/{self.total} "
@@ -249,7 +289,15 @@ class SweepProgress:
 
     def close(self) -> None:
         """End the bar's line."""
-        self.bar.close()
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _stopped(study: Study, table: Path, recorded: dict, exc: Exception) -> RearImpactError:
+    """The error ending a sweep whose executor failed; the rows so far stay for resume."""
+    reason = " ".join(f"{type(exc).__name__}: {exc}".split())
+    return RearImpactError(f"sweep of {study.path} stopped: {reason}; {len(recorded)} cases "
+                           f"are in {table}; run again with --resume")
 
 
 def run_sweep(
@@ -260,104 +308,183 @@ def run_sweep(
     save_results: bool = False,
     on_case: Callable[[Case, CaseOutcome], None] | None = None,
     retry_failed: bool = False,
+    on_start: Callable[[int], None] | None = None,
+    plot: bool = False,
 ) -> SweepSummary:
     """Run every case of ``study`` not yet in ``out``'s table, streaming rows to it.
+
+    The metrics are checked first (:func:`~rearimpact.study.check_metrics`), unless
+    ``resume`` finds a finished case of this study in the table (its metrics were
+    measured); then ``out`` is locked until the function returns.
 
     Args:
         study: the study.
         out: output directory (created if needed).
         executor: runs :func:`run_case`; e.g. from :func:`local_executor` or
-            :func:`dask_executor`.
+            :func:`dask_executor`. If it has a ``check()`` method (:class:`DaskExecutor`),
+            that is called every :data:`POLL_INTERVAL` while no case finishes and may
+            raise to stop the sweep.
         resume: continue the table in ``out`` (its finished and failed cases are skipped).
         save_results: also save each case's full result under ``out/cases/<case id>``.
         on_case: called in the calling process after each case's row is on disk.
         retry_failed: with ``resume``, run the table's failed cases again.
+        on_start: called with the number of cases to run, before the first is submitted.
+        plot: draw the PNG plots (:func:`plot_sweep`) once every case is in.
 
     Returns:
         The summary; ``failed`` lists every failed case of the table.
 
     Raises:
-        ScenarioError: ``out`` holds a table and ``resume`` is false, or the table was
-            written by another study.
-        RearImpactError: the executor failed (e.g. a worker process died); the rows
-            written so far stay, so the sweep can be resumed.
+        ScenarioError: a metric names no channel or criterion of the base scenario, ``out``
+            holds a table and ``resume`` is false, or the table was written by another
+            study.
+        DirectoryLocked: another sweep holds ``out``.
+        RearImpactError: the executor failed (e.g. a worker process died, a Dask cluster
+            lost its workers); the rows written so far stay, so the sweep can be resumed.
     """
     start = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    table = out / TABLE
-    columns = header(study)
-    recorded: dict[int, list[str]] = {}
-    if table.exists():
-        if not resume:
-            raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
-                                "another --out")
-        recorded = _recorded(study, table)
-    status = columns.index("status")
-    if retry_failed:
-        recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
-    _write_table(table, columns, list(recorded.values()))
-    pending = [case for case in study.cases if case.index not in recorded]
-    ran: list[int] = []
-    case_wall = 0.0
-    with table.open("a", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        futures = [executor.submit(run_case, CaseTask(
-            case.index, study.base, study.case_data(case), study.metrics,
-            out / CASES / case.id if save_results else None)) for case in pending]
-        try:
-            for future in as_completed(futures):
-                try:
-                    outcome: CaseOutcome = future.result()
-                except Exception as exc:
-                    raise RearImpactError(
-                        f"sweep of {study.path} stopped: {type(exc).__name__}: {exc}; "
-                        f"{len(recorded)} cases are in {table}; run again with --resume"
-                    ) from exc
-                row = _row(study, outcome)
-                writer.writerow(row)
-                handle.flush()
-                os.fsync(handle.fileno())
-                recorded[outcome.index] = row
-                ran.append(outcome.index)
-                case_wall += outcome.wall
-                if on_case is not None:
-                    on_case(study.cases[outcome.index], outcome)
-        finally:
-            for future in futures:
-                future.cancel()
-    _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
+    if not (resume and _measured(study, Path(out) / TABLE)):
+        check_metrics(study)
+    with locked(Path(out)) as out:
+        table = out / TABLE
+        columns = header(study)
+        recorded: dict[int, list[str]] = {}
+        if table.exists():
+            if not resume:
+                raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
+                                    "another --out")
+            recorded = _recorded(study, table)
+        status = columns.index("status")
+        if retry_failed:
+            recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
+        _write_table(table, columns, list(recorded.values()))
+        pending = [case for case in study.cases if case.index not in recorded]
+        if on_start is not None:
+            on_start(len(pending))
+        ran: list[int] = []
+        case_wall = 0.0
+        check = getattr(executor, "check", None)
+        with table.open("a", newline="", encoding="utf-8") as handle:
+            writer = csv.writer(handle)
+            futures: set[Future] = {executor.submit(run_case, CaseTask(
+                case.index, study.base, study.case_data(case), study.metrics,
+                out / CASES / case.id if save_results else None)) for case in pending}
+            waiting = set(futures)
+            try:
+                while waiting:
+                    done, waiting = wait(waiting, POLL_INTERVAL, FIRST_COMPLETED)
+                    try:
+                        if not done and check is not None:
+                            check()
+                        outcomes: list[CaseOutcome] = [future.result() for future in done]
+                    except Exception as exc:
+                        raise _stopped(study, table, recorded, exc) from exc
+                    for outcome in outcomes:
+                        row = _row(study, outcome)
+                        writer.writerow(row)
+                        handle.flush()
+                        os.fsync(handle.fileno())
+                        recorded[outcome.index] = row
+                        ran.append(outcome.index)
+                        case_wall += outcome.wall
+                        if on_case is not None:
+                            on_case(study.cases[outcome.index], outcome)
+            finally:
+                for future in futures:
+                    future.cancel()
+        _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
+        if plot:
+            plot_sweep(study, out)
     failed = {row[0]: row[-1] for _, row in sorted(recorded.items()) if row[status] != "ok"}
     return SweepSummary(table, len(study.cases), len(study.cases) - len(pending), tuple(ran),
                         failed, time.perf_counter() - start, case_wall)
 
 
 def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
-    """A process pool of ``workers`` processes (default: the number of CPUs)."""
-    return ProcessPoolExecutor(max_workers=workers or os.cpu_count())
+    """A process pool of ``workers`` processes (default: the number of CPUs).
+
+    Its workers end when the sweep process dies (:func:`rearimpact.pool.process_pool`).
+    """
+    return process_pool(workers)
+
+
+class DaskExecutor(Executor):
+    """A Dask client's ``concurrent.futures`` executor that notices a cluster with no worker.
+
+    Args:
+        client: a connected ``distributed.Client``.
+    """
+
+    def __init__(self, client) -> None:
+        self.client = client
+        self.executor = client.get_executor(pure=False)
+        self.without_workers_since: float | None = None
+
+    def submit(self, fn, /, *args, **kwargs) -> Future:
+        """Run ``fn(*args, **kwargs)`` on the cluster."""
+        return self.executor.submit(fn, *args, **kwargs)
+
+    def check(self) -> None:
+        """Raise once the cluster has had no worker for :data:`LOST_WORKER_GRACE`.
+
+        Raises:
+            RearImpactError: no worker for that long, or the scheduler is unreachable.
+        """
+        try:
+            workers = len(self.client.scheduler_info()["workers"])
+        except (OSError, TimeoutError) as exc:
+            raise RearImpactError(f"lost the Dask scheduler {self.client.scheduler.address}: "
+                                  f"{exc}") from None
+        now = time.monotonic()
+        if workers:
+            self.without_workers_since = None
+            return
+        if self.without_workers_since is None:
+            self.without_workers_since = now
+        if now - self.without_workers_since >= LOST_WORKER_GRACE:
+            raise RearImpactError(f"the Dask cluster at {self.client.scheduler.address} has "
+                                  f"had no worker for {LOST_WORKER_GRACE:g} s (its workers "
+                                  "died or left); start workers on it")
+
+
+def check_scheduler_address(address: str) -> None:
+    """Raise unless ``address`` is a Dask scheduler address such as ``tcp://host:8786``.
+
+    Raises:
+        RearImpactError: ``distributed`` is not installed, or the address is malformed.
+    """
+    try:
+        from distributed.comm import get_address_host_port
+    except ImportError:
+        raise RearImpactError("--scheduler needs the optional 'distributed' package: "
+                              "pip install 'rearimpact[dask]'") from None
+    try:
+        get_address_host_port(address)
+    except ValueError as exc:
+        raise RearImpactError(f"--scheduler {address!r}: {exc}; allowed: an address such as "
+                              "tcp://127.0.0.1:8786 or tcp://[::1]:8786") from None
 
 
 @contextmanager
-def dask_executor(address: str) -> Iterator[Executor]:
-    """Connect to a running Dask scheduler; yield its ``concurrent.futures`` executor.
+def dask_executor(address: str) -> Iterator[DaskExecutor]:
+    """Connect to a running Dask scheduler; yield its executor.
 
     Args:
         address: the scheduler, e.g. ``tcp://127.0.0.1:8786``.
 
     Raises:
-        RearImpactError: ``distributed`` is not installed, or the scheduler is unreachable.
+        RearImpactError: ``distributed`` is not installed, the address is malformed or
+            the scheduler is unreachable.
     """
-    try:
-        from distributed import Client
-    except ImportError:
-        raise RearImpactError("--scheduler needs the optional 'distributed' package: "
-                              "pip install 'rearimpact[dask]'") from None
+    check_scheduler_address(address)
+    from distributed import Client
+
     try:
         client = Client(address, timeout="10s")
     except (OSError, TimeoutError) as exc:
         raise RearImpactError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     try:
-        yield client.get_executor(pure=False)
+        yield DaskExecutor(client)
     finally:
         client.close()
 
@@ -495,19 +622,12 @@ def run_study(
         The sweep's summary.
     """
     study = load_study(study_path)
-    table = Path(out) / TABLE
-    status = header(study).index("status")
-    recorded = sum(not retry_failed or row[status] == "ok"
-                   for row in _recorded(study, table).values()) if resume and table.exists() else 0
-    bar = SweepProgress(len(study.cases) - recorded) if progress else None
+    bar = SweepProgress() if progress else None
     context = dask_executor(scheduler) if scheduler else local_executor(workers)
     try:
         with context as executor:
-            summary = run_sweep(study, Path(out), executor, resume, save_results, bar,
-                                retry_failed)
+            return run_sweep(study, Path(out), executor, resume, save_results, bar,
+                             retry_failed, bar and bar.start, plot)
     finally:
         if bar is not None:
             bar.close()
-    if plot:
-        plot_sweep(study, Path(out))
-    return summary

@@ -1,0 +1,98 @@
+"""An exclusive, advisory lock on an output directory, held by one process at a time.
+
+The lock is an operating-system lock (``flock`` on POSIX, ``msvcrt.locking`` on Windows)
+on the hidden file :data:`LOCK_FILE` in the directory, which records the holder (process
+id, host and start time) so that a refused process can name it. The kernel drops the lock
+when its holder dies, even by SIGKILL, so a stale file never blocks a later run; the file
+is removed when the lock is released (on Windows, where an open file cannot be removed,
+it stays). No result reader looks at dot-files.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from pathlib import Path
+
+from rearimpact.exceptions import RearImpactError
+
+LOCK_FILE = ".rearimpact.lock"
+
+try:
+    import fcntl
+
+    def _try_lock(fd: int) -> bool:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return False
+        return True
+
+except ImportError:  # Windows
+    import msvcrt
+
+    def _try_lock(fd: int) -> bool:
+        try:
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        except OSError:
+            return False
+        return True
+
+
+class DirectoryLocked(RearImpactError):
+    """Another process holds the lock of the directory."""
+
+
+def _open_locked(path: Path, what: str) -> int:
+    """Open and lock ``path``, retrying if the holder removed it in between; return its fd."""
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        if not _try_lock(fd):
+            with os.fdopen(fd, encoding="utf-8", errors="replace") as handle:
+                holder = " ".join(handle.read().split()) or "a process that is starting"
+            raise DirectoryLocked(f"{path.parent}: in use by another {what} ({holder}); "
+                                  f"allowed: wait for it to end, or another --out")
+        try:
+            same = os.path.samestat(os.fstat(fd), os.stat(path))
+        except FileNotFoundError:
+            same = False
+        if same:
+            return fd
+        os.close(fd)
+
+
+@contextmanager
+def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
+    """Create ``directory`` if needed and hold its lock for the ``with`` block.
+
+    Args:
+        directory: the output directory.
+        what: the kind of run, for the refusal message.
+
+    Raises:
+        DirectoryLocked: another process holds the lock; the message names it.
+        RearImpactError: the directory cannot be created or written.
+    """
+    directory = Path(directory)
+    path = directory / LOCK_FILE
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        fd = _open_locked(path, what)
+    except DirectoryLocked:
+        raise
+    except OSError as exc:
+        raise RearImpactError(f"--out {directory}: cannot use it as an output directory "
+                              f"({exc.strerror or exc}); allowed: a writable directory "
+                              "path") from None
+    try:
+        os.ftruncate(fd, 0)
+        stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+        os.write(fd, f"pid {os.getpid()} on {socket.gethostname()} since {stamp}\n".encode())
+        yield directory
+    finally:
+        with suppress(OSError):
+            path.unlink()
+        os.close(fd)

@@ -1,0 +1,38 @@
+"""Process pools whose workers exit when the process that started them dies.
+
+A :class:`~concurrent.futures.ProcessPoolExecutor` worker whose parent is killed (SIGKILL,
+out of memory) is not told: it keeps taking the queued work, writing files, and then
+blocks forever. The workers of :func:`process_pool` run a daemon thread that polls their
+parent process id and ends the worker (``os._exit``) within :data:`POLL_INTERVAL` of the
+parent's death, when the orphan is re-parented. Portable: it needs no signal or ``prctl``.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+POLL_INTERVAL = 0.2
+"""How often a worker checks its parent is alive [s]."""
+ORPHAN_EXIT_STATUS = 70
+"""Exit status of a worker that ended because its parent died."""
+
+
+def _watch(parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(POLL_INTERVAL)
+    os._exit(ORPHAN_EXIT_STATUS)
+
+
+def _start_watchdog() -> None:
+    """Worker initializer: end this process once its current parent is gone."""
+    threading.Thread(target=_watch, args=(os.getppid(),), name="orphan-watchdog",
+                     daemon=True).start()
+
+
+def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
+    """A pool of ``workers`` processes (default: the number of CPUs) that die with it."""
+    return ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
+                               initializer=_start_watchdog)
