@@ -3,7 +3,9 @@
 The lock is an operating-system lock (``flock`` on POSIX, ``msvcrt.locking`` on Windows)
 on the hidden file :data:`LOCK_FILE` in the directory, which records the holder (process
 id, host and start time) so that a refused process can name it. The kernel drops the lock
-when its holder dies, even by SIGKILL, so a stale file never blocks a later run; the file
+when its holder dies, even by SIGKILL, so a stale file never blocks a later run (a forked
+child, such as a pool worker, closes its copy of the lock at once, so that it cannot keep
+the lock of a dead parent); the file
 is removed when the lock is released (on Windows, where an open file cannot be removed,
 it stays). No result reader looks at dot-files.
 """
@@ -40,6 +42,20 @@ except ImportError:  # Windows
         except OSError:
             return False
         return True
+
+
+_held: set[int] = set()
+"""File descriptors of the locks this process holds."""
+
+
+def _close_inherited() -> None:
+    for fd in _held:
+        os.close(fd)
+    _held.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_close_inherited)
 
 
 class DirectoryLocked(RearImpactError):
@@ -87,6 +103,7 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
         raise RearImpactError(f"--out {directory}: cannot use it as an output directory "
                               f"({exc.strerror or exc}); allowed: a writable directory "
                               "path") from None
+    _held.add(fd)
     try:
         os.ftruncate(fd, 0)
         stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
@@ -95,4 +112,5 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
     finally:
         with suppress(OSError):
             path.unlink()
+        _held.discard(fd)
         os.close(fd)

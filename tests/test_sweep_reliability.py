@@ -1,0 +1,187 @@
+"""Sweeps that are interrupted, overlap or lose their workers end cleanly, in one line.
+
+Real short runs of scenarios/headrest_22deg.toml (no settling) through the ``rearimpact``
+command line, most in a subprocess so that they can be killed. Waits poll with generous
+deadlines (the machine is shared); no test asserts a wall-clock time.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+import rearimpact.sweep
+from rearimpact.cli import main
+from rearimpact.dir_lock import LOCK_FILE, locked
+from rearimpact.sweep import TABLE, read_table
+
+ROOT = Path(__file__).resolve().parents[1]
+BASE = ROOT / "scenarios" / "headrest_22deg.toml"
+METRIC = '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
+
+
+def write_study(tmp_path: Path, fixed: str, parameters: str, metrics: str = METRIC) -> Path:
+    path = tmp_path / "study.toml"
+    path.write_text(f'name = "r"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
+                    f'"simulation.settle_time" = 0.0\n"simulation.output_interval" = 1e-3\n'
+                    f'{fixed}[design]\ntype = "grid"\n[design.parameters]\n{parameters}'
+                    f'{metrics}')
+    return path
+
+
+SHORT = '"simulation.duration" = 0.005\n'
+TWO = '"seat.backset" = [0.1, 0.14]\n'
+SLOW = '"simulation.duration" = 0.1\n"integrator.step" = 2e-5\n'
+"""A case of a second or two: 5000 RK4 steps."""
+
+
+def sweep_process(study: Path, out: Path, *options: str) -> subprocess.Popen:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.Popen([sys.executable, "-m", "rearimpact.cli", "sweep", str(study),
+                             "--out", str(out), *options], env=env, cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(condition, timeout: float, what: str) -> None:
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{what}: not within {timeout} s")
+        time.sleep(0.05)
+
+
+def one_error_line(stderr: str) -> str:
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), stderr
+    return lines[0]
+
+
+def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
+    study = write_study(tmp_path, SHORT, TWO)
+    out = tmp_path / "out"
+    with locked(out):  # this test process is the first sweep
+        second = sweep_process(study, out, "--workers", "1", "--resume")
+        _, err = second.communicate(timeout=300)
+        assert second.returncode == 2, err
+        line = one_error_line(err)
+        assert f"{out}: in use by another sweep (pid {os.getpid()} on " \
+               f"{socket.gethostname()} since " in line
+        assert not (out / TABLE).exists()
+    assert not (out / LOCK_FILE).exists()
+    # the lock is gone with its holder: the same sweep now runs, and leaves no lock file
+    assert main(["sweep", str(study), "--out", str(out), "--workers", "1"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [TABLE]
+
+
+def test_lock_of_a_killed_sweep_does_not_block(tmp_path):
+    study = write_study(tmp_path, SLOW, TWO)
+    out = tmp_path / "out"
+    first = sweep_process(study, out, "--workers", "1")
+    try:
+        wait_for(lambda: (out / TABLE).exists(), 300, "the first sweep's table")
+        assert (out / LOCK_FILE).read_text().startswith(f"pid {first.pid} on ")
+    finally:
+        first.kill()
+        first.wait()
+    assert main(["sweep", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 0
+    columns, rows = read_table(out / TABLE)
+    assert [row[0] for row in rows] == ["case_0000", "case_0001"]
+    assert all(row[columns.index("status")] == "ok" for row in rows)
+
+
+def children(pid: int) -> set[int]:
+    """Living processes whose parent is ``pid`` (from /proc)."""
+    found = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == pid and fields[0] != "Z":
+            found.add(int(stat.parent.name))
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_workers_of_a_killed_sweep_exit_and_write_nothing_more(tmp_path):
+    study = write_study(tmp_path, SLOW, '"seat.backset" = [0.1, 0.11, 0.12, 0.13, 0.14, 0.15, '
+                        '0.16, 0.17]\n')
+    out = tmp_path / "out"
+    sweep = sweep_process(study, out, "--workers", "2", "--save-results")
+    try:
+        wait_for(lambda: (out / TABLE).exists() and len(read_table(out / TABLE)[1]) >= 1,
+                 300, "the first finished case")
+        workers = children(sweep.pid)
+        assert len(workers) == 2, workers
+    finally:
+        sweep.send_signal(signal.SIGKILL)
+        sweep.wait()
+    try:
+        # 10 s: the workers poll their parent every 0.2 s but a busy machine may slow them
+        wait_for(lambda: not any(map(alive, workers)), 10, f"workers {workers} to exit")
+    finally:
+        for pid in filter(alive, workers):
+            os.kill(pid, signal.SIGKILL)
+    written = sorted((out / "cases").iterdir()) if (out / "cases").exists() else []
+    time.sleep(3.0)  # a worker left running would finish a 1-2 s case by now
+    assert (sorted((out / "cases").iterdir()) if (out / "cases").exists() else []) == written
+    assert len(written) < 8
+
+
+def test_malformed_scheduler_address_is_one_line_before_anything_runs(tmp_path, capsys):
+    study = write_study(tmp_path, SHORT, TWO)
+    for address in ("not a url", "tcp://[::1"):
+        out = tmp_path / "out"
+        assert main(["sweep", str(study), "--out", str(out), "--scheduler", address]) == 2
+        line = one_error_line(capsys.readouterr().err)
+        assert f"--scheduler {address!r}: " in line and "allowed: an address such as" in line
+        assert not out.exists()
+
+
+def test_dask_sweep_whose_only_worker_dies_ends_with_one_line(tmp_path, capsys, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setattr(rearimpact.sweep, "LOST_WORKER_GRACE", 3.0)
+    study = write_study(tmp_path, SLOW, TWO)
+    out = tmp_path / "out"
+    with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
+                                  processes=True) as cluster, \
+            distributed.Client(cluster.scheduler_address) as client:
+        env = {**os.environ, "PYTHONPATH": str(ROOT)}
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_worker", cluster.scheduler_address,
+             "--no-nanny", "--nthreads", "1", "--no-dashboard"],
+            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        try:
+            client.wait_for_workers(1, timeout=120)
+            status: list[int] = []
+            thread = threading.Thread(daemon=True, target=lambda: status.append(main(
+                ["sweep", str(study), "--out", str(out), "--scheduler",
+                 cluster.scheduler_address])))
+            thread.start()
+            wait_for(lambda: any(client.processing().values()), 300, "a case on the worker")
+        finally:
+            worker.kill()
+            worker.wait()
+        # the grace (3 s), polling and the scheduler noticing the lost connection
+        thread.join(timeout=120)
+        assert not thread.is_alive(), "the sweep hangs after its only worker died"
+    assert status == [2]
+    line = one_error_line(capsys.readouterr().err)
+    assert "has had no worker for 3 s" in line and "run again with --resume" in line
+    assert read_table(out / TABLE)[1] == []
