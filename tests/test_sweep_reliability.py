@@ -185,3 +185,14 @@ def test_dask_sweep_whose_only_worker_dies_ends_with_one_line(tmp_path, capsys, 
     line = one_error_line(capsys.readouterr().err)
     assert "has had no worker for 3 s" in line and "run again with --resume" in line
     assert read_table(out / TABLE)[1] == []
+
+
+def test_unusable_out_is_one_line_before_any_case(tmp_path, capsys):
+    study = write_study(tmp_path, SHORT, TWO)
+    afile = tmp_path / "afile"
+    afile.write_text("not a directory")
+    for out in (afile, afile / "out"):
+        assert main(["sweep", str(study), "--out", str(out), "--workers", "1"]) == 2
+        line = one_error_line(capsys.readouterr().err)
+        assert f"--out {out}: cannot use it as an output directory (" in line, line
+    assert afile.read_text() == "not a directory"
