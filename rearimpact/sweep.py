@@ -16,8 +16,8 @@ optional ``distributed`` package), so both take the same path. Output directory:
 A case that fails (bad value, divergence, an energy balance that does not close, missing
 channel: any exception of its run) is recorded with its error and the sweep goes on.
 
-Before the first case runs, the study's metrics are checked against a short run of the
-base scenario (:func:`~rearimpact.study.check_metrics`) and the output directory is
+Before the first case runs, the study's metrics are checked against a short run of its
+first valid case (:func:`~rearimpact.study.check_metrics`) and the output directory is
 locked (:mod:`rearimpact.dir_lock`) for the whole sweep, so that a second sweep on it is
 refused naming the first. Local workers end when the sweep process dies
 (:mod:`rearimpact.pool`); a Dask cluster that has had no worker for
@@ -366,9 +366,9 @@ def run_sweep(
         check = getattr(executor, "check", None)
         with table.open("a", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
-            futures: set[Future] = {executor.submit(run_case, CaseTask(
+            futures = [executor.submit(run_case, CaseTask(
                 case.index, study.base, study.case_data(case), study.metrics,
-                out / CASES / case.id if save_results else None)) for case in pending}
+                out / CASES / case.id if save_results else None)) for case in pending]
             waiting = set(futures)
             try:
                 while waiting:
