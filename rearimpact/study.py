@@ -66,7 +66,7 @@ from typing import Any
 
 import numpy as np
 
-from rearimpact.exceptions import ScenarioError
+from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.scenario import Scenario, scenario_from_data
 from rearimpact.toml_reader import Table, read_toml
 
@@ -243,7 +243,7 @@ def _table_at(root: _Asked, key: str, base: Path) -> _Asked | None:
     dict.__setitem__(node, leaf, probe)
     try:
         scenario_from_data(root, base)
-    except ScenarioError:
+    except RearImpactError:
         return None
     finally:
         dict.__delitem__(node, leaf)

@@ -81,19 +81,29 @@ def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == [TABLE]
 
 
-def test_lock_of_a_killed_sweep_does_not_block(tmp_path):
-    study = write_study(tmp_path, SLOW, TWO)
+EIGHT = '"seat.backset" = [0.1, 0.11, 0.12, 0.13, 0.14, 0.15, 0.16, 0.17]\n'
+
+
+def test_sweep_running_on_out_refuses_another_and_its_lock_dies_with_it(tmp_path, capsys):
+    study = write_study(tmp_path, SLOW, EIGHT)
     out = tmp_path / "out"
     first = sweep_process(study, out, "--workers", "1")
     try:
         wait_for(lambda: (out / TABLE).exists(), 300, "the first sweep's table")
         assert (out / LOCK_FILE).read_text().startswith(f"pid {first.pid} on ")
+        # the second sweep needs a few seconds to start; the first has 8 cases of 1-2 s
+        assert main(["sweep", str(study), "--out", str(out), "--workers", "1",
+                     "--resume"]) == 2
+        line = one_error_line(capsys.readouterr().err)
+        assert f"{out}: in use by another sweep (pid {first.pid} on " in line, line
+        assert first.poll() is None, "the first sweep ended before the second was refused"
     finally:
         first.kill()
         first.wait()
+    # resume after SIGKILL: every case once, sorted
     assert main(["sweep", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 0
     columns, rows = read_table(out / TABLE)
-    assert [row[0] for row in rows] == ["case_0000", "case_0001"]
+    assert [row[0] for row in rows] == [f"case_{i:04d}" for i in range(8)]
     assert all(row[columns.index("status")] == "ok" for row in rows)
 
 
@@ -120,8 +130,7 @@ def alive(pid: int) -> bool:
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 def test_workers_of_a_killed_sweep_exit_and_write_nothing_more(tmp_path):
-    study = write_study(tmp_path, SLOW, '"seat.backset" = [0.1, 0.11, 0.12, 0.13, 0.14, 0.15, '
-                        '0.16, 0.17]\n')
+    study = write_study(tmp_path, SLOW, EIGHT)
     out = tmp_path / "out"
     sweep = sweep_process(study, out, "--workers", "2", "--save-results")
     try:
