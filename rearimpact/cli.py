@@ -10,9 +10,7 @@ long commands draw a progress bar on stderr when it is a terminal
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -57,13 +55,16 @@ def summary_lines(result) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rearimpact.outputs import output_directory
     from rearimpact.progress import PhaseProgress
+    from rearimpact.result import Result
     from rearimpact.scenario import load_scenario
     from rearimpact.simulation import build, simulate
 
     scenario = load_scenario(args.scenario)
-    sim = build(scenario, args.occupant)
     out = Path(args.out) if args.out else Path("out") / scenario.name
+    Result.check_target(output_directory(out.parent, "--out") / out.name, "--out")
+    sim = build(scenario, args.occupant)
     bar = PhaseProgress(scenario.name)
     start = time.perf_counter()
     try:
@@ -72,15 +73,7 @@ def _run(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     wall = time.perf_counter() - start
-    staging = Path(tempfile.mkdtemp(prefix=".rearimpact-", dir=out.parent
-                                    if out.parent.exists() else None))
-    try:
-        result.save(staging)
-        out.mkdir(parents=True, exist_ok=True)
-        for name in ("result.npz", "channels.csv"):
-            shutil.move(staging / name, out / name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    result.save(out)
     print(f"{scenario.name}: simulated {scenario.duration * 1e3:.0f} ms in {wall:.2f} s")
     for line in summary_lines(result):
         print(line)

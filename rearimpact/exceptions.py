@@ -23,3 +23,11 @@ class SimulationError(RearImpactError):
 
 class ChannelError(RearImpactError):
     """A time history is unusable for the requested operation (criterion, filter, export)."""
+
+
+class ResultError(RearImpactError):
+    """A saved result file is unreadable, incomplete or inconsistent."""
+
+
+class OutputError(RearImpactError):
+    """An output location cannot be written (an existing file, a read-only folder...)."""

@@ -9,13 +9,18 @@ Accelerations are kinematic (gravity is not subtracted as an accelerometer would
 from __future__ import annotations
 
 import csv
+import io
 import json
+import zipfile
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import orjson
 
-from rearimpact.exceptions import RearImpactError
+from rearimpact.exceptions import RearImpactError, ResultError
+from rearimpact.outputs import check_target, replace_directory
 
 FRAMES = ("B1", "R")
 ARRAY_FIELDS = (
@@ -34,6 +39,12 @@ ARRAY_FIELDS = (
     "body_rotation",
     "sled",
 )
+RESULT_FILE = "result.npz"
+CSV_FILE = "channels.csv"
+NAME_KEYS = ("body_names", "joint_names", "channels_names", "energy_names")
+REQUIRED_KEYS = (*ARRAY_FIELDS, "channels_names", "channels_values", "energy_names",
+                 "energy_values", "metadata")
+TARGET_ALLOWED = "a new or empty directory, or one holding an older result"
 
 
 @dataclass(frozen=True)
@@ -154,9 +165,17 @@ class Result:
         )
 
     def save(self, directory: str | Path) -> Path:
-        """Write ``result.npz`` and ``channels.csv`` into ``directory`` (created if needed)."""
-        directory = Path(directory)
-        directory.mkdir(parents=True, exist_ok=True)
+        """Write ``result.npz`` and ``channels.csv`` as the whole of ``directory``.
+
+        The files are written into a temporary sibling directory that then replaces
+        ``directory`` (:func:`~rearimpact.outputs.replace_directory`): a failure leaves an
+        older result there untouched, and a re-run leaves no file of the older one. The
+        arrays are stored uncompressed (about 15 MB for 3 001 samples of every channel).
+
+        Raises:
+            OutputError: ``directory`` is a file, a non-empty directory that holds no
+                saved result, or not writable.
+        """
         arrays = {key: getattr(self, key) for key in ARRAY_FIELDS}
         arrays["body_names"] = np.asarray(self.body_names, dtype=str)
         arrays["joint_names"] = np.asarray(self.joint_names, dtype=str)
@@ -169,34 +188,117 @@ class Result:
                 else np.zeros((0, len(self.time)))
             )
         arrays["metadata"] = np.asarray(json.dumps(self.metadata))
-        tmp = directory / "result.tmp.npz"
-        np.savez_compressed(tmp, **arrays)
-        tmp.replace(directory / "result.npz")
-        self.write_csv(directory / "channels.csv")
-        return directory
+
+        def write(staging: Path) -> None:
+            np.savez(staging / RESULT_FILE, **arrays)
+            self.write_csv(staging / CSV_FILE)
+
+        return replace_directory(directory, write, _holds_result, "result directory",
+                                 TARGET_ALLOWED)
+
+    @staticmethod
+    def check_target(directory: str | Path, option: str = "result directory") -> Path:
+        """Check before a run that :meth:`save` may write ``directory``; return it absolute.
+
+        Raises:
+            OutputError: as :meth:`save` would, naming ``option``.
+        """
+        return check_target(directory, _holds_result, option, TARGET_ALLOWED)
 
     def write_csv(self, path: Path) -> None:
-        """Write ``time_s`` then every channel and energy term (``energy_<term>_J``) as CSV."""
+        """Write ``time_s`` then every channel and energy term (``energy_<term>_J``) as CSV.
+
+        Every number is written in its shortest form that reads back to the same float64
+        (``repr``-like; exponents as ``1e-7``), so the CSV holds the values exactly.
+        """
         columns = {"time_s": self.time, **self.channels}
         columns.update({f"energy_{k}_J": v for k, v in self.energy.items()})
+        header = io.StringIO()
+        csv.writer(header).writerow(columns)
+        table = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
         tmp = path.with_suffix(".tmp")
         with tmp.open("w", newline="") as handle:
-            writer = csv.writer(handle)
-            writer.writerow(columns)
-            writer.writerows(np.column_stack(list(columns.values())).tolist())
+            handle.write(header.getvalue())
+            handle.write(_csv_rows(table))
         tmp.replace(path)
 
     @classmethod
     def load(cls, directory: str | Path) -> Result:
-        """Reload a saved result through the validating constructor."""
-        path = Path(directory) / "result.npz"
+        """Reload a saved result through the validating constructor.
+
+        Raises:
+            ResultError: no ``result.npz``, or one that is not a readable zip of arrays,
+                lacks a key, holds a key of the wrong type or shape, or holds metadata
+                that is not a JSON object; the message names the file and the problem.
+        """
+        path = Path(directory) / RESULT_FILE
         if not path.is_file():
-            raise RearImpactError(f"{path}: no saved result here")
-        with np.load(path, allow_pickle=False) as z:
-            kwargs = {key: z[key] for key in ARRAY_FIELDS}
-            for group in ("channels", "energy"):
-                kwargs[group] = dict(
-                    zip(z[f"{group}_names"].tolist(), z[f"{group}_values"], strict=True)
-                )
-            kwargs["metadata"] = json.loads(str(z["metadata"]))
-        return cls(**kwargs)
+            raise ResultError(f"{path}: no saved result here")
+        z = _read_npz(path)
+        missing = [key for key in REQUIRED_KEYS if key not in z]
+        if missing:
+            raise ResultError(f"{path}: not a complete result: missing {', '.join(missing)}")
+        kwargs = {key: _checked(path, key, z[key]) for key in ARRAY_FIELDS}
+        for group in ("channels", "energy"):
+            names = _checked(path, f"{group}_names", z[f"{group}_names"])
+            values = _checked(path, f"{group}_values", z[f"{group}_values"])
+            if values.ndim != 2 or len(values) != len(names):
+                raise ResultError(f"{path}: {group}_values has shape {values.shape}; expected "
+                                  f"({len(names)}, samples) for {len(names)} names")
+            kwargs[group] = dict(zip(names.tolist(), values, strict=True))
+        kwargs["metadata"] = _metadata(path, z["metadata"])
+        try:
+            return cls(**kwargs)
+        except RearImpactError as exc:
+            raise ResultError(f"{path}: {exc}") from None
+
+
+
+def _holds_result(directory: Path) -> bool:
+    return (directory / RESULT_FILE).is_file()
+
+
+def _csv_rows(table: np.ndarray) -> str:
+    """Return the CSV lines of a 2-D float table, shortest round-trip numbers."""
+    if np.isfinite(table).all():
+        text = orjson.dumps(np.ascontiguousarray(table), option=orjson.OPT_SERIALIZE_NUMPY)
+        return text.decode("ascii")[2:-2].replace("],[", "\r\n") + "\r\n"
+    return "".join(",".join(map(repr, row)) + "\r\n" for row in table.tolist())
+
+
+def _read_npz(path: Path) -> dict[str, np.ndarray]:
+    """Read every array of an ``.npz`` (no pickles), or raise naming what is wrong."""
+    try:
+        z = np.load(path, allow_pickle=False)
+        if not isinstance(z, np.lib.npyio.NpzFile):
+            raise ResultError(f"{path}: holds a single array, not a saved result")
+        with z:
+            return {key: z[key] for key in z.files}
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ResultError(f"{path}: not a readable result file ({reason})") from None
+
+
+def _checked(path: Path, key: str, array: np.ndarray) -> np.ndarray:
+    """Check the element type of a stored array: text for names, real numbers otherwise."""
+    if key in NAME_KEYS:
+        if array.dtype.kind != "U" or array.ndim != 1:
+            raise ResultError(f"{path}: {key} holds {array.dtype} of shape {array.shape}; "
+                              "expected a 1-D array of text")
+    elif array.dtype.kind not in "fiu":
+        raise ResultError(f"{path}: {key} holds {array.dtype}; expected real numbers")
+    return array
+
+
+def _metadata(path: Path, array: np.ndarray) -> dict:
+    if array.dtype.kind != "U" or array.ndim != 0:
+        raise ResultError(f"{path}: metadata holds {array.dtype} of shape {array.shape}; "
+                          "expected JSON text")
+    try:
+        metadata = json.loads(str(array))
+    except ValueError as exc:
+        raise ResultError(f"{path}: metadata is not valid JSON ({exc})") from None
+    if not isinstance(metadata, dict):
+        raise ResultError(f"{path}: metadata is {type(metadata).__name__}; expected a JSON "
+                          "object")
+    return metadata
