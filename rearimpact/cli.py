@@ -88,7 +88,7 @@ def _run(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from rearimpact.playback import view
 
-    return view(args.result_dir, args.speed, args.html, args.open)
+    return view(args.result_dir, args.speed, args.html, args.open, args.host)
 
 
 def _positive_float(text: str) -> float:
@@ -117,10 +117,11 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rearimpact.iso_mme import read_iso_mme, write_iso_mme
+    from rearimpact.iso_mme import check_export_target, read_iso_mme, write_iso_mme
     from rearimpact.result import Result
 
-    mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme)
+    check_export_target(args.iso_mme, "--iso-mme")
+    mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme, "--iso-mme")
     count = len(read_iso_mme(mme.parent).channels)
     print(f"wrote {count} channels in the ISO-MME layout: {mme}")
     return 0
@@ -173,8 +174,10 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from rearimpact.outputs import output_directory
     from rearimpact.sweep import run_study
 
+    output_directory(args.out, "--out", create=False)
     summary = run_study(args.study, args.out, args.workers, args.scheduler,
                         args.resume or args.retry_failed, args.save_results, args.plot,
                         retry_failed=args.retry_failed)
@@ -229,6 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
     vie.add_argument("--html", metavar="FILE", help="write one self-contained HTML file "
                      "instead of starting a server")
     vie.add_argument("--open", action="store_true", help="open it in the default browser")
+    vie.add_argument("--host", default="127.0.0.1", help="address the live viewer listens "
+                     "on (default 127.0.0.1, this machine only; another address warns)")
     vie.set_defaults(handler=_view)
     rep = sub.add_parser("reproduce", help="run the paper's scenarios; write Figs 6-15 and a "
                          "summary")

@@ -9,10 +9,18 @@ characters other than letters, digits, ``-`` and ``_`` replaced by ``_``)::
                              per line (implicit time base: first sample and interval)
 
 Channel codes follow ISO/TS 13499 (16 characters): test object ``1`` and seat position
-``1`` (vehicle 1, front left) for the occupant, ``10`` for the sled; fine location 3
-``VH`` (50th percentile human male); filter class ``0`` (unfiltered: the simulated
-channels are exported as computed, to be filtered in the reader's tool as each criterion
-requires). Units are SI. Axes: the head accelerations and the section loads are in the
+``1`` (vehicle 1, front left) for the occupant, ``10`` for the sled; fine location 3 of
+the occupant's channels names the human model simulated (:func:`occupant_code`): ``VH``
+50th percentile human male, ``VF`` 5th percentile human female, ``VM`` 95th percentile
+human male, ``00`` (not defined) for a scaled or custom occupant or a result that does
+not record its occupant; the test-object text says the same with the measured stature
+and mass. Filter class ``0`` (unfiltered: the simulated channels are exported as
+computed, to be filtered in the reader's tool as each criterion requires).
+
+The export is written whole into a temporary sibling directory and renamed onto the
+target (:func:`~rearimpact.outputs.replace_directory`); the target must be new or an
+empty directory (checked before anything is written), and a failure (a non-finite
+channel) leaves nothing behind. Units are SI. Axes: the head accelerations and the section loads are in the
 body's SAE J211 local axes (x forward, y right, z down; loads on the distal part); T1 and
 sled accelerations are along the vehicle's x axis. Accelerations are kinematic (no 1 g
 gravity offset).
@@ -20,6 +28,7 @@ gravity offset).
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,15 +36,19 @@ from pathlib import Path
 import numpy as np
 
 from rearimpact.exceptions import ChannelError, RearImpactError
+from rearimpact.outputs import check_target, replace_directory
 from rearimpact.result import Result
 
 __all__ = [
+    "DUMMY_CODES",
     "EDITION",
     "ISO_MME_CHANNELS",
     "IsoMmeChannel",
     "IsoMmeSpec",
     "IsoMmeTest",
+    "check_export_target",
     "iso_test_name",
+    "occupant_code",
     "read_iso_mme",
     "write_iso_mme",
 ]
@@ -43,6 +56,16 @@ __all__ = [
 EDITION = "1.6"
 SLED_CHANNEL = "sled_acceleration"
 _KEY_WIDTH = 28
+DUMMY_FIELD = slice(10, 12)
+"""Fine location 3 of a channel code, which names the dummy or human model."""
+DUMMY_CODES: dict[str, tuple[str, str]] = {
+    "50M": ("VH", "50th percentile human male"),
+    "05F": ("VF", "5th percentile human female"),
+    "95M": ("VM", "95th percentile human male"),
+}
+"""ISO/TS 13499 fine location 3 and its description for each shipped reference occupant
+(keys of :data:`rearimpact.provenance.REFERENCES`)."""
+ALLOWED_TARGET = "a new or empty directory"
 
 
 @dataclass(frozen=True)
@@ -90,7 +113,8 @@ ISO_MME_CHANNELS: tuple[IsoMmeSpec, ...] = (
                "vehicle"),
     IsoMmeSpec("10SLED000000ACX0", SLED_CHANNEL, "SLED ACCELERATION X", "m/(s*s)", "vehicle"),
 )
-"""Exported channels; those the result lacks are left out."""
+"""Exported channels, coded for the 50th percentile male (``VH``; :func:`occupant_code`
+gives the dummy field of another occupant); those the result lacks are left out."""
 
 
 @dataclass(frozen=True)
@@ -141,27 +165,71 @@ def _uniform_step(t: np.ndarray) -> float:
     return dt
 
 
-def write_iso_mme(result: Result, out_dir: str | Path) -> Path:
+def occupant_code(result: Result) -> tuple[str, str]:
+    """Return the dummy field (fine location 3) and test-object text of the occupant.
+
+    Taken from ``result.metadata["occupant_description"]``
+    (:func:`rearimpact.provenance.occupant_description`): a shipped reference occupant
+    has its ISO/TS 13499 human-model code; any other, or a result that does not record
+    its occupant, ``00`` (not defined).
+    """
+    occupant = result.metadata.get("occupant_description")
+    if not occupant:
+        return "00", "human multibody model (the result does not record which occupant)"
+    if occupant.get("reference") in DUMMY_CODES:
+        code, text = DUMMY_CODES[occupant["reference"]]
+        return code, f"{text} multibody model"
+    size = (f"stature {occupant['stature_m']:.3f} m, " if occupant.get("stature_m") else "")
+    return "00", (f"human multibody model, {size}mass {occupant['mass_kg']:.1f} kg "
+                  f"({Path(occupant['urdf']).name}; no ISO/TS 13499 size code)")
+
+
+def check_export_target(out_dir: str | Path, option: str = "ISO-MME directory") -> Path:
+    """Check before exporting that ``out_dir`` is new or empty and writable.
+
+    Raises:
+        OutputError: naming ``option``, the path and what is allowed.
+    """
+    return check_target(out_dir, _never, option, ALLOWED_TARGET)
+
+
+def _never(directory: Path) -> bool:
+    return False
+
+
+def write_iso_mme(result: Result, out_dir: str | Path,
+                  option: str = "ISO-MME directory") -> Path:
     """Write the result's crash-test channels in the ISO-MME layout.
 
     Args:
         result: a simulation result with a uniform time base.
-        out_dir: directory to write into (created if needed).
+        out_dir: directory to create, or an empty one; written whole or not at all.
+        option: how messages name ``out_dir``.
 
     Returns:
         The path of the ``.mme`` file.
 
     Raises:
-        ChannelError: non-uniform time base, or none of :data:`ISO_MME_CHANNELS` present.
+        ChannelError: non-uniform time base, or a non-finite sample in an exported
+            channel; nothing is written.
+        OutputError: ``out_dir`` is a file, a non-empty directory or not writable.
     """
+    check_export_target(out_dir, option)
     t = np.asarray(result.time, dtype=float)
     dt = _uniform_step(t)
-    columns = [(s, result.sled[:, 2] if s.channel == SLED_CHANNEL else result.channels[s.channel])
-               for s in ISO_MME_CHANNELS
-               if s.channel == SLED_CHANNEL or s.channel in result.channels]
+    dummy, occupant = occupant_code(result)
+    columns = []
+    for spec in ISO_MME_CHANNELS:
+        if spec.channel != SLED_CHANNEL and spec.channel not in result.channels:
+            continue
+        values = np.asarray(result.sled[:, 2] if spec.channel == SLED_CHANNEL
+                            else result.channels[spec.channel], dtype=float)
+        if not np.isfinite(values).all():
+            raise ChannelError(f"ISO-MME export: channel {spec.channel} has non-finite samples")
+        if spec.code[DUMMY_FIELD] == "VH":
+            spec = dataclasses.replace(spec, code=spec.code[:10] + dummy + spec.code[12:])
+        columns.append((spec, values))
     name = iso_test_name(result)
-    out = Path(out_dir)
-    (out / "Channel").mkdir(parents=True, exist_ok=True)
     meta = result.metadata
     mme = [
         _line("Data format edition number", EDITION),
@@ -170,20 +238,17 @@ def write_iso_mme(result: Result, out_dir: str | Path) -> Path:
         _line("Title", f"rearimpact simulation {name}"),
         _line("Type of the test", "Sled test, rear impact (simulation)"),
         _line("Number of test objects", 1),
-        _line("Name of test object 1", "50th percentile human male multibody model"),
+        _line("Name of test object 1", occupant),
         _line("Comments", f"scenario {meta.get('scenario', 'NOVALUE')}; pulse "
                           f"{meta.get('pulse', 'NOVALUE')}; rearimpact "
                           f"{meta.get('rearimpact_version', 'NOVALUE')}"),
     ]
-    (out / f"{name}.mme").write_text("\n".join(mme) + "\n", encoding="utf-8")
     chn = [_line("Instrumentation standard", "ISO 6487"),
            _line("Number of channels", len(columns))]
-    for k, (spec, values) in enumerate(columns, start=1):
+    files = {f"{name}.mme": mme}
+    for k, (spec, x) in enumerate(columns, start=1):
         chn.append(_line(f"Name of channel {k:03d}", f"{spec.code} / {spec.name}"))
-        x = np.asarray(values, dtype=float)
-        if not np.isfinite(x).all():
-            raise ChannelError(f"ISO-MME export: channel {spec.channel} has non-finite samples")
-        header = [
+        files[f"Channel/{name}.{k:03d}"] = [
             _line("Name of the channel", spec.name),
             _line("Channel code", spec.code),
             _line("Unit", spec.unit),
@@ -200,12 +265,16 @@ def write_iso_mme(result: Result, out_dir: str | Path) -> Path:
             _line("Time of maximum value", _number(t[int(np.argmax(x))])),
             _line("First global minimum value", _number(x.min())),
             _line("Time of minimum value", _number(t[int(np.argmin(x))])),
+            *map(_number, x),
         ]
-        body = "\n".join(map(_number, x))
-        (out / "Channel" / f"{name}.{k:03d}").write_text(
-            "\n".join(header) + "\n" + body + "\n", encoding="utf-8")
-    (out / "Channel" / f"{name}.chn").write_text("\n".join(chn) + "\n", encoding="utf-8")
-    return out / f"{name}.mme"
+    files[f"Channel/{name}.chn"] = chn
+
+    def write(staging: Path) -> None:
+        (staging / "Channel").mkdir()
+        for relative, lines in files.items():
+            (staging / relative).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+    return replace_directory(out_dir, write, _never, option, ALLOWED_TARGET) / f"{name}.mme"
 
 
 def _header(lines: list[str], path: Path) -> tuple[dict[str, str], int]:

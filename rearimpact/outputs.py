@@ -32,16 +32,25 @@ def _blocking_file(path: Path) -> Path | None:
     return None
 
 
-def _creatable(path: Path, option: str) -> None:
-    """Create the directory ``path`` (and its parents) and check it can take new files."""
+def _creatable(path: Path, option: str, create: bool = True) -> None:
+    """Check that the directory ``path`` is or can become a writable directory.
+
+    With ``create``, make it (and its parents) and try a file in it; without, check that
+    its nearest existing ancestor is a writable directory.
+    """
     blocker = _blocking_file(path)
     if blocker is not None:
         where = "is" if blocker == path else f"lies under {blocker}, which is"
         raise OutputError(f"{option} {path}: {where} an existing file; allowed: a directory "
                           "or a path that can be created")
     try:
-        path.mkdir(parents=True, exist_ok=True)
-        tempfile.TemporaryFile(dir=path).close()
+        if create:
+            path.mkdir(parents=True, exist_ok=True)
+            tempfile.TemporaryFile(dir=path).close()
+        else:
+            existing = next(p for p in (path, *path.parents) if p.exists())
+            if not os.access(existing, os.W_OK | os.X_OK):
+                raise PermissionError(f"{existing} is not writable")
     except OSError as exc:
         raise OutputError(f"{option} {path}: cannot write there ({exc.strerror or exc}); "
                           "allowed: a writable location") from None
@@ -53,14 +62,14 @@ def _umask() -> int:
     return mask
 
 
-def output_directory(path: str | Path, option: str = "--out") -> Path:
-    """Check that ``path`` is or can become a writable directory, and create it.
+def output_directory(path: str | Path, option: str = "--out", create: bool = True) -> Path:
+    """Check that ``path`` is or can become a writable directory; create it if asked.
 
     Raises:
         OutputError: naming ``option``, the path and what is allowed.
     """
     path = Path(path).absolute()
-    _creatable(path, option)
+    _creatable(path, option, create)
     return path
 
 

@@ -6,7 +6,7 @@ translucent panels at their real size and angle, the belts, and the overlays (co
 force arrows, head mass-centre path), plus one Meshcat animation that moves them. Everything
 is drawn in the vehicle frame B1. :func:`write_html` packs the scene with Meshcat's
 browser viewer into one HTML file that needs no server and no network; :func:`serve`
-sends it to a Meshcat server on 127.0.0.1. The browser-side parts and the Meshcat tree
+sends it to a Meshcat server whose web page listens on 127.0.0.1 unless told otherwise. The browser-side parts and the Meshcat tree
 layout are described in ``viz/README.md``.
 
 Meshcat is imported only here, so the rest of the package runs without it.
@@ -17,26 +17,33 @@ from __future__ import annotations
 import base64
 import contextlib
 import io
+import ipaddress
 import json
 import signal
+import subprocess
 import sys
+import tempfile
 import time
 import webbrowser
 from dataclasses import dataclass
+from html import escape
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from rearimpact.drawing import Drawing, drawing_of
 from rearimpact.exceptions import RearImpactError
-from rearimpact.occupant import Occupant, VisualShape
+from rearimpact.occupant import VisualShape
+from rearimpact.outputs import output_file
 from rearimpact.result import Result
 
 if TYPE_CHECKING:
     from rearimpact.simulation import Simulation
 
 ROOT = "/meshcat"
+LOOPBACK = "127.0.0.1"  # where the live viewer's web page listens unless told otherwise
 FRAME_STEP = 1e-3  # [s] of simulated time between animation frames
 ARROW_SCALE = 2e-4  # [m/N] contact arrow length per newton
 ARROW_RADIUS = 0.012  # [m] at the tail
@@ -207,17 +214,6 @@ class _Builder:
             tuple(p for p in path.split("/") if p))))
 
 
-def _simulation_of(result: Result) -> Simulation:
-    from rearimpact.scenario import load_scenario
-    from rearimpact.simulation import build
-
-    scenario = result.metadata.get("scenario")
-    if not scenario:
-        raise RearImpactError("the result's metadata names no scenario; pass the simulation")
-    occupant = result.metadata.get("occupant")
-    return build(load_scenario(scenario), Path(occupant) if occupant else None)
-
-
 def build_scene(
     result: Result,
     simulation: Simulation | None = None,
@@ -229,8 +225,8 @@ def build_scene(
     Args:
         result: the saved run.
         simulation: the :class:`~rearimpact.simulation.Simulation` it came from (seat
-            planes, belts, contacts, occupant); rebuilt from ``result.metadata``'s
-            scenario and occupant paths when ``None``.
+            planes, belts, contacts, occupant); when ``None``, the drawing geometry the
+            result carries (:mod:`rearimpact.drawing`): no scenario file is read.
         speed: playback speed factor, 1 = real time (a 0.3 s event at 0.05 lasts 6 s).
         frame_step: simulated time between animation frames [s], rounded to a whole
             number of result samples; three.js interpolates between frames.
@@ -239,20 +235,20 @@ def build_scene(
         The scene; animation frame ``k`` shows result sample ``k * stride``.
 
     Raises:
-        RearImpactError: a non-positive speed or frame step, or a result that does not
-            match the simulation's occupant.
+        RearImpactError: a non-positive speed or frame step, a result that carries no
+            drawing (saved by an older rearimpact), or one that does not match the
+            simulation's occupant.
     """
     for key, value in (("speed", speed), ("frame_step", frame_step)):
         if not (np.isfinite(value) and value > 0):
             raise RearImpactError(f"playback {key} = {value!r} is not allowed; it must be > 0")
     mc = _meshcat()
-    sim = simulation if simulation is not None else _simulation_of(result)
-    occupant: Occupant = sim.occupant
-    nb = occupant.model.njoints - 1
+    drawing = drawing_of(simulation) if simulation is not None else Drawing.of_result(result)
+    nb = drawing.bodies
     if len(result.body_names) != nb:
         raise RearImpactError(
-            f"the result has {len(result.body_names)} bodies but occupant "
-            f"{occupant.path} has {nb} moving joints"
+            f"the result has {len(result.body_names)} bodies but its drawing has {nb} "
+            "moving bodies"
         )
     index = _frame_indices(result, frame_step)
     times = result.time[index]
@@ -264,13 +260,13 @@ def build_scene(
 
     for b, body in enumerate(result.body_names):
         builder.animate(f"occupant/{body}", origin[:, b], quaternion[:, b])
-    for k, shape in enumerate(occupant.visuals):
+    for k, shape in enumerate(drawing.visuals):
         geometry, pose = shape_geometry(shape)
         body = result.body_names[shape.joint_id - 1]
         builder.add(f"occupant/{body}/{k:02d}_{shape.link}_{shape.kind}", geometry, shape.rgba,
                     pose)
 
-    for name, plane in sim.planes.items():
+    for name, plane in drawing.planes.items():
         frame = np.eye(4)
         frame[:3, :3] = np.column_stack((plane.u, plane.v, plane.normal))
         frame[:3, 3] = plane.origin - 0.5 * PANEL_THICKNESS * plane.normal
@@ -278,8 +274,8 @@ def build_scene(
         builder.add(f"seat/{name}", mc.geometry.Box(size),
                     PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame)
 
-    _add_belts(builder, result, sim, index, rotation, origin)
-    _add_contact_arrows(builder, result, sim, index, rotation, origin)
+    _add_belts(builder, result, drawing, index, rotation, origin)
+    _add_contact_arrows(builder, result, drawing, index, rotation, origin)
     _add_head_path(builder, result, index)
 
     builder.set_property("/Grid", "visible", False)
@@ -303,21 +299,19 @@ def _world(rotation: np.ndarray, origin: np.ndarray, joint: int, local: np.ndarr
     return np.einsum("mij,j->mi", rotation[:, joint - 1], local) + origin[:, joint - 1]
 
 
-def _add_belts(builder: _Builder, result, sim, index, rotation, origin) -> None:
-    from rearimpact.forces.belt import Belt
-
-    for belt in (e for e in sim.elements if isinstance(e, Belt)):
+def _add_belts(builder: _Builder, result, drawing: Drawing, index, rotation, origin) -> None:
+    for belt, path in drawing.belts:
         points = [
             np.broadcast_to(p.position, (len(index), 3)) if p.body is None
             else _world(rotation, origin, p.body, p.position)
-            for p in belt.path
+            for p in path
         ]
-        channel = f"{belt.name}_force_N"
+        channel = f"{belt}_force_N"
         force = result.channels[channel][index] if channel in result.channels else 0.0
         thick = np.broadcast_to(1.0 + np.asarray(force) / BELT_FORCE_SCALE, (len(index),))
         geometry = builder.mc.geometry.Cylinder(1.0, BELT_RADIUS)
         for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
-            name = f"belts/{belt.name}/{k}"
+            name = f"belts/{belt}/{k}"
             builder.add(name, geometry, (0.15, 0.15, 0.15, 1.0))
             span = b - a
             length = np.linalg.norm(span, axis=1)
@@ -325,27 +319,26 @@ def _add_belts(builder: _Builder, result, sim, index, rotation, origin) -> None:
                             np.column_stack((thick, length, thick)))
 
 
-def _add_contact_arrows(builder: _Builder, result, sim, index, rotation, origin) -> None:
-    from rearimpact.forces.plane_contact import PlaneContact
-
-    spheres = {s.name: s for s in sim.occupant.spheres}
+def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, index, rotation,
+                        origin) -> None:
     geometry = builder.mc.geometry.Cylinder(1.0, radiusTop=0.0, radiusBottom=ARROW_RADIUS)
     tip = np.eye(4)
     tip[1, 3] = -0.5
-    for contact in (e for e in sim.elements if isinstance(e, PlaneContact)):
-        n = contact.plane.normal
+    for contact, sphere_names in drawing.contacts:
+        plane = drawing.planes[contact]
+        n = plane.normal
         quaternion = np.broadcast_to(_y_towards(n[None]), (len(index), 4))
-        for name in contact.sphere_names:
-            channel = f"{contact.name}_{name}_force_N"
+        for name in sphere_names:
+            channel = f"{contact}_{name}_force_N"
             if channel not in result.channels:
                 continue
-            sphere = spheres[name]
+            sphere = drawing.spheres[name]
             centre = _world(rotation, origin, sphere.joint_id, sphere.center)
-            depth = sphere.radius - (centre - contact.plane.origin) @ n
+            depth = sphere.radius - (centre - plane.origin) @ n
             point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
             length = np.maximum(ARROW_SCALE * result.channels[channel][index], 1e-6)
             ones = np.ones_like(length)
-            path = f"overlays/contact_forces/{contact.name}/{name}"
+            path = f"overlays/contact_forces/{contact}/{name}"
             builder.add(f"{path}/arrow", geometry, (0.85, 0.1, 0.1, 1.0), tip)
             builder.animate(path, point, quaternion, np.column_stack((ones, length, ones)))
 
@@ -371,7 +364,12 @@ def _packed(command) -> bytes:
 
 
 def html(scene: Scene) -> str:
-    """Return the self-contained HTML page of a scene (Meshcat viewer, scene, seek hook)."""
+    """Return the self-contained HTML page of a scene (Meshcat viewer, scene, seek hook).
+
+    The run name (from the scenario) is HTML-escaped in the title; every other
+    scenario-derived string (link, belt and contact names in the Meshcat paths) travels
+    inside the base64 command messages, which hold no markup.
+    """
     mc = _meshcat()
     viewer_js = (Path(mc.viewer_assets_path()) / "dist" / "main.min.js").read_text("utf-8")
     messages = json.dumps([base64.b64encode(_packed(c)).decode("ascii") for c in scene.commands])
@@ -379,7 +377,7 @@ def html(scene: Scene) -> str:
                        "duration": scene.duration, "frames": len(scene.frame_times)})
     return f"""<!DOCTYPE html>
 <html>
-<head><meta charset="utf-8"><title>{scene.name} - rearimpact</title>
+<head><meta charset="utf-8"><title>{escape(scene.name)} - rearimpact</title>
 <style>body {{margin: 0;}} #meshcat-pane {{width: 100vw; height: 100vh; overflow: hidden;}}
 </style></head>
 <body>
@@ -408,20 +406,17 @@ def write_html(scene: Scene, path: str | Path) -> Path:
 
 @dataclass
 class LiveViewer:
-    """A Meshcat server on 127.0.0.1 showing a scene.
+    """A Meshcat server (:mod:`rearimpact.meshcat_server`) showing a scene.
 
     Attributes:
         url: the viewer's web address.
+        process: the server's ``subprocess.Popen``.
         visualizer: the ``meshcat.Visualizer`` connected to the server.
     """
 
     url: str
+    process: subprocess.Popen
     visualizer: object
-
-    @property
-    def process(self):
-        """The server's ``subprocess.Popen``."""
-        return self.visualizer.window.server_proc
 
     def close(self) -> None:
         """Stop the server process."""
@@ -436,21 +431,58 @@ class LiveViewer:
         self.close()
 
 
-def serve(scene: Scene) -> LiveViewer:
-    """Start a Meshcat server on 127.0.0.1 and send it the scene.
+def is_loopback(host: str) -> bool:
+    """Whether ``host`` is ``localhost`` or a loopback address (127.0.0.0/8, ::1)."""
+    if host == "localhost":
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
+def _start_server(host: str) -> tuple[subprocess.Popen, str]:
+    """Start :mod:`rearimpact.meshcat_server` on ``host``; return it and its ZeroMQ URL."""
+    log = tempfile.TemporaryFile("w+")
+    process = subprocess.Popen([sys.executable, "-u", "-m", "rearimpact.meshcat_server", host],
+                               stdout=subprocess.PIPE, stderr=log, text=True)
+    urls = {}
+    for line in process.stdout:
+        key, _, value = line.strip().partition("=")
+        urls[key] = value
+        if key == "web_url":
+            return process, urls["zmq_url"]
+    process.wait(timeout=10)
+    log.seek(0)
+    last = ([line for line in log.read().splitlines() if line.strip()] or ["no message"])[-1]
+    raise RearImpactError(f"--host {host}: the viewer server could not listen there ({last})")
+
+
+def serve(scene: Scene, host: str = LOOPBACK) -> LiveViewer:
+    """Start a Meshcat server whose web page listens on ``host`` and send it the scene.
 
     A browser that opens the URL (now or later) receives the whole scene and starts the
-    animation; Meshcat's "Animations" panel plays, pauses, scrubs and rescales time.
+    animation; Meshcat's "Animations" panel plays, pauses, scrubs and rescales time. A
+    ``host`` other than a loopback address prints a warning: every machine that reaches
+    it can watch.
+
+    Raises:
+        RearImpactError: the server could not listen on ``host``.
     """
     mc = _meshcat()
-    with contextlib.redirect_stdout(io.StringIO()):
-        visualizer = mc.Visualizer()
-    viewer = LiveViewer(visualizer.url(), visualizer)
+    if not is_loopback(host):
+        print(f"rearimpact: warning: the viewer listens on {host}, not on loopback: anyone "
+              "who can reach this machine there can open it", file=sys.stderr, flush=True)
+    process, zmq_url = _start_server(host)
     try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            visualizer = mc.Visualizer(zmq_url=zmq_url)
+        viewer = LiveViewer(visualizer.url(), process, visualizer)
         for command in scene.commands:
             visualizer.window.send(command)
     except BaseException:
-        viewer.close()
+        process.terminate()
+        process.wait(timeout=10)
         raise
     return viewer
 
@@ -460,18 +492,29 @@ def view(
     speed: float = 1.0,
     html_path: str | Path | None = None,
     open_browser: bool = False,
+    host: str = LOOPBACK,
 ) -> int:
     """Play a saved result: write ``html_path``, or serve it until interrupted.
+
+    Only the result is read (its drawing geometry, :mod:`rearimpact.drawing`), never
+    its scenario or URDF file.
 
     Args:
         result_dir: directory holding ``result.npz``.
         speed: playback speed factor, 1 = real time.
         html_path: write this self-contained HTML file instead of starting a server.
         open_browser: open the page in the default browser.
+        host: address the live viewer's web server listens on (default loopback).
 
     Returns:
         Exit status 0.
+
+    Raises:
+        RearImpactError: an unusable ``html_path`` (checked first), a corrupt result or
+            one without drawing geometry, or a server that cannot listen on ``host``.
     """
+    if html_path is not None:
+        html_path = output_file(html_path, "--html")
     scene = build_scene(Result.load(result_dir), speed=speed)
     if html_path is not None:
         path = write_html(scene, html_path)
@@ -481,7 +524,7 @@ def view(
             webbrowser.open(path.resolve().as_uri())
         return 0
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
-    with serve(scene) as viewer:
+    with serve(scene, host) as viewer:
         print(f"playback of {scene.name}: {len(scene.frame_times)} frames, "
               f"{scene.duration:.2f} s at speed {speed:g}", flush=True)
         print(viewer.url, flush=True)

@@ -22,6 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact import __version__
+from rearimpact.drawing import drawing_of
 from rearimpact.dynamics import OccupantDynamics
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
@@ -31,6 +32,7 @@ from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.integrators import IntegratorSettings, Trajectory, integrate
 from rearimpact.occupant import Occupant, load_occupant
+from rearimpact.provenance import occupant_description, scenario_json
 from rearimpact.pulses import Pulse
 from rearimpact.recording import record
 from rearimpact.result import Result
@@ -331,6 +333,9 @@ def simulate(
         "rejected_steps": traj.n_rejected,
         "settle_time_s": sc.settle_time,
         "elements": [e.name for e in sim.elements],
+        "scenario_resolved": scenario_json(sc),
+        "occupant_description": occupant_description(sim.occupant),
+        "drawing": drawing_of(sim).to_json(),
     }
     result = record(dynamics, traj, sim.link_of_joint, metadata,
                     None if progress is None else lambda f: progress("recording", f))

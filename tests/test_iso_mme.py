@@ -35,7 +35,10 @@ def test_round_trip(tmp_path):
     assert (tmp_path / "iso" / "Channel" / "synthetic.chn").is_file()
     test = read_iso_mme(tmp_path / "iso")
     assert test.info["Data format edition number"] == "1.6"
-    exported = {s.code: s for s in ISO_MME_CHANNELS
+    # the synthetic result records no occupant: its channels carry dummy field 00 (not
+    # defined) where the 50th-male table says VH; the sled and head restraint keep theirs
+    exported = {s.code.replace("VH", "00") if s.code[10:12] == "VH" else s.code: s
+                for s in ISO_MME_CHANNELS
                 if s.channel in result.channels or s.channel == "sled_acceleration"}
     assert set(test.channels) == set(exported)
     for code, channel in test.channels.items():
