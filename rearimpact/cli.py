@@ -55,7 +55,6 @@ def summary_lines(result) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rearimpact.outputs import output_directory
     from rearimpact.progress import PhaseProgress
     from rearimpact.result import Result
     from rearimpact.scenario import load_scenario
@@ -63,7 +62,7 @@ def _run(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / scenario.name
-    Result.check_target(output_directory(out.parent, "--out") / out.name, "--out")
+    Result.check_target(out, "--out")
     sim = build(scenario, args.occupant)
     bar = PhaseProgress(scenario.name)
     start = time.perf_counter()
@@ -174,10 +173,10 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from rearimpact.outputs import output_directory
+    from rearimpact.outputs import check_directory
     from rearimpact.sweep import run_study
 
-    output_directory(args.out, "--out", create=False)
+    check_directory(args.out, "--out")
     summary = run_study(args.study, args.out, args.workers, args.scheduler,
                         args.resume or args.retry_failed, args.save_results, args.plot,
                         retry_failed=args.retry_failed)

@@ -1,7 +1,7 @@
 """Output locations: checked before the long work starts, filled atomically.
 
-A command that writes files checks its output location first (:func:`output_directory`,
-:func:`output_file`), so that a bad ``--out`` (an existing file, a path under a file, a
+A command that writes files checks its output location first (:func:`check_target`,
+:func:`check_directory`, :func:`output_file`), so that a bad ``--out`` (an existing file, a path under a file, a
 read-only folder) is one line and exit 2 before anything is simulated.
 
 A result directory or an ISO-MME export is written whole into a temporary sibling
@@ -14,6 +14,7 @@ before.
 from __future__ import annotations
 
 import os
+import secrets
 import shutil
 import tempfile
 from collections.abc import Callable
@@ -32,44 +33,51 @@ def _blocking_file(path: Path) -> Path | None:
     return None
 
 
-def _creatable(path: Path, option: str, create: bool = True) -> None:
-    """Check that the directory ``path`` is or can become a writable directory.
-
-    With ``create``, make it (and its parents) and try a file in it; without, check that
-    its nearest existing ancestor is a writable directory.
-    """
+def _refuse_file(path: Path, option: str, shown: Path, allowed: str) -> None:
+    """Raise if ``path`` or one of its ancestors is an existing non-directory."""
     blocker = _blocking_file(path)
     if blocker is not None:
-        where = "is" if blocker == path else f"lies under {blocker}, which is"
-        raise OutputError(f"{option} {path}: {where} an existing file; allowed: a directory "
-                          "or a path that can be created")
+        where = "is" if blocker == shown else f"lies under {blocker}, which is"
+        raise OutputError(f"{option} {shown}: {where} an existing file; allowed: {allowed}")
+
+
+def _creatable(path: Path, option: str, create: bool = True, shown: Path | None = None,
+               allowed: str = "a directory or a path that can be created") -> None:
+    """Check that the directory ``path`` is or can become a writable directory.
+
+    With ``create``, make it (and its parents) and try a file in it; without, make and
+    remove a probe directory in its nearest existing ancestor. Messages name ``shown``
+    (default ``path``).
+    """
+    shown = path if shown is None else shown
+    _refuse_file(path, option, shown, allowed)
     try:
         if create:
             path.mkdir(parents=True, exist_ok=True)
             tempfile.TemporaryFile(dir=path).close()
         else:
             existing = next(p for p in (path, *path.parents) if p.exists())
-            if not os.access(existing, os.W_OK | os.X_OK):
-                raise PermissionError(f"{existing} is not writable")
+            os.rmdir(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=existing))
     except OSError as exc:
-        raise OutputError(f"{option} {path}: cannot write there ({exc.strerror or exc}); "
+        raise OutputError(f"{option} {shown}: cannot write there ({exc.strerror or exc}); "
                           "allowed: a writable location") from None
 
 
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
+def _sibling(target: Path, tag: str) -> Path:
+    """Create a new empty directory beside ``target`` (mode as ``mkdir`` gives)."""
+    path = target.parent / f"{STAGING_PREFIX}{tag}-{secrets.token_hex(4)}"
+    path.mkdir()
+    return path
 
 
-def output_directory(path: str | Path, option: str = "--out", create: bool = True) -> Path:
-    """Check that ``path`` is or can become a writable directory; create it if asked.
+def check_directory(path: str | Path, option: str = "--out") -> Path:
+    """Check, creating nothing, that ``path`` is or can become a writable directory.
 
     Raises:
         OutputError: naming ``option``, the path and what is allowed.
     """
     path = Path(path).absolute()
-    _creatable(path, option, create)
+    _creatable(path, option, create=False)
     return path
 
 
@@ -82,7 +90,7 @@ def output_file(path: str | Path, option: str) -> Path:
     path = Path(path).absolute()
     if path.is_dir():
         raise OutputError(f"{option} {path}: is a directory; allowed: a file name")
-    _creatable(path.parent, option)
+    _creatable(path.parent, option, shown=path, allowed="a file name in a directory")
     if path.exists() and not os.access(path, os.W_OK):
         raise OutputError(f"{option} {path}: the file is read-only; allowed: a writable file")
     return path
@@ -108,11 +116,10 @@ def check_target(
             refuses, or its folder is not writable.
     """
     target = Path(target).absolute()
+    _refuse_file(target, option, target, allowed)
     if target.is_dir() and any(target.iterdir()) and not replaceable(target):
         raise OutputError(f"{option} {target}: is a non-empty directory; allowed: {allowed}")
-    _creatable(target.parent, option)
-    if target.exists() and not target.is_dir():
-        raise OutputError(f"{option} {target}: is an existing file; allowed: {allowed}")
+    _creatable(target.parent, option, shown=target, allowed=allowed)
     return target
 
 
@@ -138,16 +145,13 @@ def replace_directory(
             while writing or renaming.
     """
     target = check_target(target, replaceable, option, allowed)
-    staging = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}{target.name}-",
-                                    dir=target.parent))
-    os.chmod(staging, 0o777 & ~_umask())
+    staging = _sibling(target, target.name)
     aside: Path | None = None
     try:
         try:
             write(staging)
             if target.exists():
-                aside = Path(tempfile.mkdtemp(prefix=f"{STAGING_PREFIX}old-",
-                                              dir=target.parent))
+                aside = _sibling(target, "old")
                 os.replace(target, aside / "old")
             try:
                 os.replace(staging, target)
