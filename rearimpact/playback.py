@@ -20,6 +20,7 @@ import io
 import ipaddress
 import json
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -441,6 +442,18 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def _check_host(host: str) -> None:
+    """Bind a throw-away socket on ``host``, or raise naming why the viewer cannot."""
+    try:
+        family, kind, _, _, address = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind) as probe:
+            probe.bind(address)
+    except OSError as exc:
+        raise RearImpactError(f"--host {host}: the viewer cannot listen there "
+                              f"({exc.strerror or exc}); allowed: a name or address of this "
+                              "machine, e.g. 127.0.0.1") from None
+
+
 def _start_server(host: str) -> tuple[subprocess.Popen, str]:
     """Start :mod:`rearimpact.meshcat_server` on ``host``; return it and its ZeroMQ URL."""
     log = tempfile.TemporaryFile("w+")
@@ -467,9 +480,11 @@ def serve(scene: Scene, host: str = LOOPBACK) -> LiveViewer:
     it can watch.
 
     Raises:
-        RearImpactError: the server could not listen on ``host``.
+        RearImpactError: ``host`` is not an address of this machine, or the server
+            could not start there.
     """
     mc = _meshcat()
+    _check_host(host)
     if not is_loopback(host):
         print(f"rearimpact: warning: the viewer listens on {host}, not on loopback: anyone "
               "who can reach this machine there can open it", file=sys.stderr, flush=True)
