@@ -20,9 +20,11 @@ computed, to be filtered in the reader's tool as each criterion requires).
 The export is written whole into a temporary sibling directory and renamed onto the
 target (:func:`~rearimpact.outputs.replace_directory`); the target must be new or an
 empty directory (checked before anything is written), and a failure (a non-finite
-channel) leaves nothing behind. Units are SI. Axes: the head accelerations and the section loads are in the
-body's SAE J211 local axes (x forward, y right, z down; loads on the distal part); T1 and
-sled accelerations are along the vehicle's x axis. Accelerations are kinematic (no 1 g
+channel) leaves nothing behind.
+
+Units are SI. Axes: the head accelerations and the section loads are in the body's SAE
+J211 local axes (x forward, y right, z down; loads on the distal part); T1 and sled
+accelerations are along the vehicle's x axis. Accelerations are kinematic (no 1 g
 gravity offset).
 """
 

@@ -1,8 +1,9 @@
 """Output locations: checked before the long work starts, filled atomically.
 
 A command that writes files checks its output location first (:func:`check_target`,
-:func:`check_directory`, :func:`output_file`), so that a bad ``--out`` (an existing file, a path under a file, a
-read-only folder) is one line and exit 2 before anything is simulated.
+:func:`check_directory`, :func:`output_file`), so that a bad ``--out`` (an existing file,
+a path under a file, a read-only folder) is one line and exit 2 before anything is
+simulated.
 
 A result directory or an ISO-MME export is written whole into a temporary sibling
 directory (``.rearimpact-<name>-*``, on the same file system) and renamed onto the target
@@ -135,7 +136,9 @@ def replace_directory(
     Args:
         target: the directory to produce.
         write: called with the staging directory; it writes every file of the target.
-        replaceable, option, allowed: as for :func:`check_target`, which runs first.
+        replaceable: as for :func:`check_target`, which runs first.
+        option: as for :func:`check_target`.
+        allowed: as for :func:`check_target`.
 
     Returns:
         ``target``, absolute.

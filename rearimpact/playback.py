@@ -6,10 +6,11 @@ translucent panels at their real size and angle, the belts, and the overlays (co
 force arrows, head mass-centre path), plus one Meshcat animation that moves them. Everything
 is drawn in the vehicle frame B1. :func:`write_html` packs the scene with Meshcat's
 browser viewer into one HTML file that needs no server and no network; :func:`serve`
-sends it to a Meshcat server whose web page listens on 127.0.0.1 unless told otherwise. The browser-side parts and the Meshcat tree
-layout are described in ``viz/README.md``.
+sends it to a Meshcat server whose web page listens on 127.0.0.1 unless told otherwise.
+The browser-side parts and the Meshcat tree layout are described in ``viz/README.md``.
 
-Meshcat is imported only here, so the rest of the package runs without it.
+Meshcat is imported only here and in the server process (:mod:`rearimpact.meshcat_server`),
+so the rest of the package runs without it.
 """
 
 from __future__ import annotations
@@ -525,11 +526,13 @@ def view(
         Exit status 0.
 
     Raises:
-        RearImpactError: an unusable ``html_path`` (checked first), a corrupt result or
-            one without drawing geometry, or a server that cannot listen on ``host``.
+        RearImpactError: an unusable ``html_path`` or ``host`` (checked first), a
+            corrupt result or one without drawing geometry.
     """
     if html_path is not None:
         html_path = output_file(html_path, "--html")
+    else:
+        _check_host(host)
     scene = build_scene(Result.load(result_dir), speed=speed)
     if html_path is not None:
         path = write_html(scene, html_path)
