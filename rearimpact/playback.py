@@ -457,19 +457,21 @@ def _check_host(host: str) -> None:
 
 def _start_server(host: str) -> tuple[subprocess.Popen, str]:
     """Start :mod:`rearimpact.meshcat_server` on ``host``; return it and its ZeroMQ URL."""
-    log = tempfile.TemporaryFile("w+")
-    process = subprocess.Popen([sys.executable, "-u", "-m", "rearimpact.meshcat_server", host],
-                               stdout=subprocess.PIPE, stderr=log, text=True)
-    urls = {}
-    for line in process.stdout:
-        key, _, value = line.strip().partition("=")
-        urls[key] = value
-        if key == "web_url":
-            return process, urls["zmq_url"]
-    process.wait(timeout=10)
-    log.seek(0)
-    last = ([line for line in log.read().splitlines() if line.strip()] or ["no message"])[-1]
-    raise RearImpactError(f"--host {host}: the viewer server could not listen there ({last})")
+    with tempfile.TemporaryFile("w+") as log:
+        process = subprocess.Popen(
+            [sys.executable, "-u", "-m", "rearimpact.meshcat_server", host],
+            stdout=subprocess.PIPE, stderr=log, text=True)
+        urls = {}
+        for line in process.stdout:
+            key, _, value = line.strip().partition("=")
+            urls[key] = value
+            if key == "web_url":
+                return process, urls["zmq_url"]
+        process.wait(timeout=10)
+        log.seek(0)
+        lines = [line for line in log.read().splitlines() if line.strip()] or ["no message"]
+    raise RearImpactError(f"--host {host}: the viewer server could not start there "
+                          f"({lines[-1]})")
 
 
 def serve(scene: Scene, host: str = LOOPBACK) -> LiveViewer:

@@ -253,7 +253,6 @@ class Result:
             raise ResultError(f"{path}: {exc}") from None
 
 
-
 def _holds_result(directory: Path) -> bool:
     return (directory / RESULT_FILE).is_file()
 

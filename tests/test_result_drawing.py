@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import html.parser
+import json
 import shutil
 import urllib.request
 from pathlib import Path
@@ -91,7 +92,10 @@ def test_a_sweep_case_is_drawn_with_its_own_seatback(tmp_path):
     assert main(["sweep", str(study), "--out", str(out), "--save-results",
                  "--workers", "1"]) == 0
     (case,) = (out / "cases").iterdir()
-    scene = playback.build_scene(Result.load(case))
+    loaded = Result.load(case)
+    resolved = json.loads(loaded.metadata["scenario_resolved"])
+    assert resolved["seat"]["back_angle_deg"] == 14.9 and resolved["duration"] == 0.005
+    scene = playback.build_scene(loaded)
     normal = _seatback_normal(scene)
     np.testing.assert_allclose(normal, _normal_at(14.9), atol=1e-12)
     assert not np.allclose(normal, _normal_at(22.0), atol=1e-3), "base scenario's seatback"
