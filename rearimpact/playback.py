@@ -39,7 +39,7 @@ from rearimpact.drawing import Drawing, drawing_of
 from rearimpact.exceptions import RearImpactError
 from rearimpact.occupant import VisualShape
 from rearimpact.outputs import output_file
-from rearimpact.result import Result
+from rearimpact.result import RESULT_FILE, Result
 
 if TYPE_CHECKING:
     from rearimpact.simulation import Simulation
@@ -218,7 +218,7 @@ class _Builder:
 
 def build_scene(
     result: Result,
-    simulation: Simulation | None = None,
+    simulation: Simulation | Drawing | None = None,
     speed: float = 1.0,
     frame_step: float = FRAME_STEP,
 ) -> Scene:
@@ -227,8 +227,9 @@ def build_scene(
     Args:
         result: the saved run.
         simulation: the :class:`~rearimpact.simulation.Simulation` it came from (seat
-            planes, belts, contacts, occupant); when ``None``, the drawing geometry the
-            result carries (:mod:`rearimpact.drawing`): no scenario file is read.
+            planes, belts, contacts, occupant), or a :class:`~rearimpact.drawing.Drawing`;
+            when ``None``, the drawing the result carries (:mod:`rearimpact.drawing`): no
+            scenario file is read.
         speed: playback speed factor, 1 = real time (a 0.3 s event at 0.05 lasts 6 s).
         frame_step: simulated time between animation frames [s], rounded to a whole
             number of result samples; three.js interpolates between frames.
@@ -245,7 +246,10 @@ def build_scene(
         if not (np.isfinite(value) and value > 0):
             raise RearImpactError(f"playback {key} = {value!r} is not allowed; it must be > 0")
     mc = _meshcat()
-    drawing = drawing_of(simulation) if simulation is not None else Drawing.of_result(result)
+    if simulation is None:
+        drawing = Drawing.of_result(result)
+    else:
+        drawing = simulation if isinstance(simulation, Drawing) else drawing_of(simulation)
     nb = drawing.bodies
     if len(result.body_names) != nb:
         raise RearImpactError(
@@ -535,7 +539,9 @@ def view(
         html_path = output_file(html_path, "--html")
     else:
         _check_host(host)
-    scene = build_scene(Result.load(result_dir), speed=speed)
+    result = Result.load(result_dir)
+    drawing = Drawing.of_result(result, str(Path(result_dir) / RESULT_FILE))
+    scene = build_scene(result, drawing, speed=speed)
     if html_path is not None:
         path = write_html(scene, html_path)
         print(f"wrote {path} ({len(scene.frame_times)} frames, {scene.duration:.2f} s at "

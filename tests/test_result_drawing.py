@@ -108,8 +108,19 @@ def test_an_old_result_without_drawing_is_refused(tiny_run, tmp_path, capsys):
     assert main(["view", str(tmp_path / "old"), "--html", str(tmp_path / "p.html")]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "carries no drawing geometry" in err[0], err
+    assert err[0].startswith(f"rearimpact: error: {tmp_path / 'old' / 'result.npz'}: ")
     assert "re-run its scenario" in err[0]
     assert not (tmp_path / "p.html").exists()
+
+
+def test_a_malformed_drawing_is_one_line(tiny_run, tmp_path, capsys):
+    result = Result.load(tiny_run)
+    broken = {**result.metadata["drawing"], "planes": {"seatback": {"origin": [0, 0]}}}
+    dataclasses.replace(result, metadata={**result.metadata, "drawing": broken}).save(
+        tmp_path / "broken")
+    assert main(["view", str(tmp_path / "broken"), "--html", str(tmp_path / "p.html")]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "malformed drawing geometry in the metadata" in err[0], err
 
 
 class _Title(html.parser.HTMLParser):

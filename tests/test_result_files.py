@@ -227,3 +227,12 @@ def test_csv_writes_non_finite_numbers_as_python_does(tmp_path):
     assert column[1:4] == ["nan", "inf", "-inf"]
     np.testing.assert_array_equal(np.array(column, dtype=float), odd)
 
+
+
+def test_an_older_compressed_result_still_loads(saved, tmp_path):
+    # results written before the uncompressed format: same keys, deflated members
+    old = tmp_path / "old"
+    old.mkdir()
+    np.savez_compressed(old / "result.npz", **_arrays(saved))
+    loaded = Result.load(old)
+    np.testing.assert_array_equal(loaded.time, Result.load(saved.parent).time)
