@@ -10,9 +10,7 @@ long commands draw a progress bar on stderr when it is a terminal
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -58,12 +56,14 @@ def summary_lines(result) -> list[str]:
 
 def _run(args: argparse.Namespace) -> int:
     from rearimpact.progress import PhaseProgress
+    from rearimpact.result import Result
     from rearimpact.scenario import load_scenario
     from rearimpact.simulation import build, simulate
 
     scenario = load_scenario(args.scenario)
-    sim = build(scenario, args.occupant)
     out = Path(args.out) if args.out else Path("out") / scenario.name
+    Result.check_target(out, "--out")
+    sim = build(scenario, args.occupant)
     bar = PhaseProgress(scenario.name)
     start = time.perf_counter()
     try:
@@ -72,15 +72,7 @@ def _run(args: argparse.Namespace) -> int:
     finally:
         bar.close()
     wall = time.perf_counter() - start
-    staging = Path(tempfile.mkdtemp(prefix=".rearimpact-", dir=out.parent
-                                    if out.parent.exists() else None))
-    try:
-        result.save(staging)
-        out.mkdir(parents=True, exist_ok=True)
-        for name in ("result.npz", "channels.csv"):
-            shutil.move(staging / name, out / name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+    result.save(out)
     print(f"{scenario.name}: simulated {scenario.duration * 1e3:.0f} ms in {wall:.2f} s")
     for line in summary_lines(result):
         print(line)
@@ -95,7 +87,7 @@ def _run(args: argparse.Namespace) -> int:
 def _view(args: argparse.Namespace) -> int:
     from rearimpact.playback import view
 
-    return view(args.result_dir, args.speed, args.html, args.open)
+    return view(args.result_dir, args.speed, args.html, args.open, args.host)
 
 
 def _positive_float(text: str) -> float:
@@ -124,10 +116,11 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rearimpact.iso_mme import read_iso_mme, write_iso_mme
+    from rearimpact.iso_mme import check_export_target, read_iso_mme, write_iso_mme
     from rearimpact.result import Result
 
-    mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme)
+    check_export_target(args.iso_mme, "--iso-mme")
+    mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme, "--iso-mme")
     count = len(read_iso_mme(mme.parent).channels)
     print(f"wrote {count} channels in the ISO-MME layout: {mme}")
     return 0
@@ -180,8 +173,10 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from rearimpact.outputs import check_directory
     from rearimpact.sweep import run_study
 
+    check_directory(args.out, "--out")
     summary = run_study(args.study, args.out, args.workers, args.scheduler,
                         args.resume or args.retry_failed, args.save_results, args.plot,
                         retry_failed=args.retry_failed)
@@ -236,6 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
     vie.add_argument("--html", metavar="FILE", help="write one self-contained HTML file "
                      "instead of starting a server")
     vie.add_argument("--open", action="store_true", help="open it in the default browser")
+    vie.add_argument("--host", default="127.0.0.1", help="address the live viewer listens "
+                     "on (default 127.0.0.1, this machine only; another address warns)")
     vie.set_defaults(handler=_view)
     rep = sub.add_parser("reproduce", help="run the paper's scenarios; write Figs 6-15 and a "
                          "summary")
