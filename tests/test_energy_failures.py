@@ -1,9 +1,10 @@
 """A run whose energy balance does not close is a failure in run, sweep, calibrate, reproduce.
 
-Provoked for real, not by a stand-in: RK4 at its largest allowed step, 10 ms, over a 10 ms
-run without settling leaves a residual of 2-5 % of the pulse work in every paper scenario
-(the check allows 1 %; measured on this commit). The same runs at 5 ms close the balance,
-so the sweep has one case of each.
+Provoked for real, not by a stand-in: RK4 at its largest allowed step, 10 ms, over a 40 ms
+run without settling leaves a residual above the allowed 1 % of the pulse work in every
+shipped scenario (3.2 % in headrest_22deg; none diverges first; measured 2026-12-16 with
+the contact damping built up over 5 mm). headrest_22deg at 5 ms closes the balance
+(residual 0.03 J), so the sweep has one case of each.
 """
 
 from __future__ import annotations
@@ -22,14 +23,14 @@ from rearimpact.sweep import TABLE, read_table
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 BASE = SCENARIOS / "headrest_22deg.toml"
-COARSE = dict(duration=0.01, output_interval=0.01, settle_time=0.0,
+COARSE = dict(duration=0.04, output_interval=0.01, settle_time=0.0,
               integrator=IntegratorSettings("rk4", 0.01))
 ENERGY = "the energy balance does not close: residual "
 
 
 def test_cli_run_exits_2_in_one_line_and_writes_nothing(tmp_path, capsys):
     text = BASE.read_text().replace('"../urdf/', f'"{(ROOT / "urdf").as_posix()}/')
-    for old, new in (("duration = 0.3", "duration = 0.01"),
+    for old, new in (("duration = 0.3", "duration = 0.04"),
                      ("output_interval = 1e-4", "output_interval = 0.01"),
                      ("settle_time = 0.4", "settle_time = 0.0"), ("step = 4e-4", "step = 0.01")):
         assert old in text
@@ -46,7 +47,7 @@ def test_cli_run_exits_2_in_one_line_and_writes_nothing(tmp_path, capsys):
 def test_sweep_records_the_case_as_failed_and_goes_on(tmp_path, capsys):
     study = tmp_path / "study.toml"
     study.write_text(f'name = "e"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
-                     '"simulation.duration" = 0.01\n"simulation.output_interval" = 0.01\n'
+                     '"simulation.duration" = 0.04\n"simulation.output_interval" = 0.01\n'
                      '"simulation.settle_time" = 0.0\n[design]\ntype = "grid"\n'
                      '[design.parameters]\n"integrator.step" = [0.01, 0.005]\n'
                      '[[metrics]]\nchannel = "head_chest_rotation_deg"\n')
