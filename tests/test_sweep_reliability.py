@@ -203,5 +203,6 @@ def test_unusable_out_is_one_line_before_any_case(tmp_path, capsys):
     for out in (afile, afile / "out"):
         assert main(["sweep", str(study), "--out", str(out), "--workers", "1"]) == 2
         line = one_error_line(capsys.readouterr().err)
-        assert f"--out {out}: cannot use it as an output directory (" in line, line
+        assert line.startswith(f"rearimpact: error: --out {out}: "), line
+        assert "allowed: a directory or a path that can be created" in line, line
     assert afile.read_text() == "not a directory"
