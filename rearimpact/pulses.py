@@ -11,6 +11,23 @@ Shapes: :class:`HalfSine`, :class:`Triangle`, :class:`Trapezoid` (piecewise line
 :func:`make_pulse` builds an analytic shape from any two of peak [g], duration [s] and
 ΔV [m/s].
 
+Physical ranges (:data:`PULSE_LIMITS`), checked for every pulse on the values given and
+on the ones derived from them (a ΔV and a peak give the duration):
+
+- peak acceleration: 0 < peak <= 100 g. Vehicle crash pulses, rear and frontal, peak
+  below about 50 g; beyond 100 g the occupant model (joint and contact laws fitted to
+  4-10 g sled tests) is far outside anything it represents. A tabulated pulse may dip
+  below zero (rebound, ringing of a measured sled pulse); its largest magnitude is
+  bounded.
+- duration: 1 ms <= duration <= 1 s. Crash pulses last 50-200 ms; a pulse under 1 ms is
+  a blow the 0.1-0.4 ms integrator steps do not resolve, one over 1 s is braking, not an
+  impact.
+- ΔV: 0 < ΔV <= 30 m/s (108 km/h), along +x. Rear-impact ΔV rarely exceeds 15 m/s;
+  30 m/s covers any survivable car crash. A tabulated pulse whose net ΔV is negative
+  decelerates the vehicle, a frontal impact: the model has no restraint in front of the
+  occupant (no steering wheel, dashboard or shoulder belt, only a lap belt), so it is
+  refused (ΔV = 0, an all-zero table, is allowed).
+
 Standard whiplash sled pulses (:func:`euroncap_low`, :func:`euroncap_medium`,
 :func:`euroncap_high`) come with a corridor (lower and upper acceleration bounds versus
 time) and :func:`in_corridor` checks a pulse against one. Several of their numbers could
@@ -20,6 +37,7 @@ not be confirmed from a published source; see each function.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from abc import ABC, abstractmethod
 from bisect import bisect_right
@@ -33,10 +51,49 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from rearimpact.exceptions import ScenarioError
+from rearimpact.toml_reader import decode_text, read_bytes, show
 
 G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
 DATA_DIR = Path(__file__).parent / "data" / "pulses"
+
+
+class Limit(NamedTuple):
+    """Allowed values of a pulse quantity: ``lo <= x <= hi`` (``lo < x`` if ``lo_open``)."""
+
+    lo: float
+    hi: float
+    unit: str
+    lo_open: bool = False
+
+    def span(self, closed: bool = False) -> str:
+        """The interval as text, e.g. ``(0, 100] g`` (``[0, 100] g`` if ``closed``)."""
+        left = "(" if self.lo_open and not closed else "["
+        return f"{left}{self.lo:g}, {self.hi:g}] {self.unit}"
+
+
+PULSE_LIMITS: dict[str, Limit] = {
+    "peak_g": Limit(0.0, 100.0, "g", lo_open=True),
+    "duration": Limit(1e-3, 1.0, "s"),
+    "delta_v": Limit(0.0, 30.0, "m/s", lo_open=True),
+}
+"""Physical range of each pulse quantity (see the module docstring for why)."""
+
+
+def _check_physical(owner: str, **values: float) -> None:
+    """Raise unless each of peak_g [g], duration [s], delta_v [m/s] given is within its limit.
+
+    The lower ends are closed here: a derived quantity (or a tabulated pulse) may be zero.
+    """
+    for key, value in values.items():
+        limit = PULSE_LIMITS[key]
+        if not (math.isfinite(value) and limit.lo <= value <= limit.hi):
+            frontal = (" (a net deceleration: a frontal impact, which the model does not cover)"
+                       if key == "delta_v" and value < 0 else "")
+            raise ScenarioError(
+                f"{owner}: {key} = {value:.4g} {limit.unit} is not allowed{frontal}; "
+                f"allowed: {limit.span(closed=True)}"
+            )
 
 
 def _check_number(owner: str, key: str, value: object, unit: str, *, zero_ok: bool) -> float:
@@ -87,6 +144,11 @@ class Pulse(ABC):
     def peak(self) -> float:
         """Largest acceleration of the pulse [m/s²]."""
 
+    @property
+    def extreme(self) -> float:
+        """Signed acceleration of largest magnitude [m/s²] (negative: the vehicle slows)."""
+        return self.peak
+
     @abstractmethod
     def acceleration(self, t: float) -> float:
         """Return the vehicle acceleration [m/s²] at time ``t`` [s] (scalar, fast)."""
@@ -104,10 +166,10 @@ class Pulse(ABC):
         """Return the vehicle displacement [m] along +x at ``t`` [s], zero at ``t = 0``."""
 
     def describe(self) -> str:
-        """Return one line: shape, peak [g], duration [ms] and ΔV [m/s] and [km/h]."""
+        """Return one line: shape, signed peak [g], duration [ms] and ΔV [m/s] and [km/h]."""
         dv = self.delta_v
         return (
-            f"{self.shape}: peak {self.peak / G:.2f} g, duration {self.duration * 1e3:.1f} ms, "
+            f"{self.shape}: peak {self.extreme / G:.2f} g, duration {self.duration * 1e3:.1f} ms, "
             f"delta-V {dv:.2f} m/s ({dv / KMH:.1f} km/h)"
         )
 
@@ -128,6 +190,8 @@ class HalfSine(Pulse):
     def __post_init__(self) -> None:
         _check_positive("HalfSine", "peak_accel", self.peak_accel, "m/s²")
         _check_positive("HalfSine", "pulse_duration", self.pulse_duration, "s")
+        _check_physical("HalfSine", peak_g=self.peak / G, duration=self.duration,
+                        delta_v=self.delta_v)
 
     @property
     def duration(self) -> float:
@@ -221,6 +285,12 @@ class _PiecewiseLinear(Pulse):
         """Largest knot acceleration [m/s²]."""
         return float(self._knots.a.max())
 
+    @property
+    def extreme(self) -> float:
+        """Knot acceleration of largest magnitude, with its sign [m/s²]."""
+        a = self._knots.a
+        return float(a[np.argmax(np.abs(a))])
+
     def acceleration(self, t: float) -> float:
         """Return the vehicle acceleration [m/s²] at time ``t`` [s]."""
         k = self._knots
@@ -287,6 +357,8 @@ class Triangle(_PiecewiseLinear):
                 f"Triangle: peak_fraction = {self.peak_fraction!r} is not allowed; "
                 "it must be in [0, 1]"
             )
+        _check_physical("Triangle", peak_g=self.peak_accel / G, duration=self.pulse_duration)
+        _check_physical("Triangle", delta_v=self.delta_v)
 
     def _knot_values(self) -> tuple[np.ndarray, np.ndarray]:
         big_t, a, f = self.pulse_duration, self.peak_accel, self.peak_fraction
@@ -322,6 +394,9 @@ class Trapezoid(_PiecewiseLinear):
             raise ScenarioError(
                 "Trapezoid: rise + plateau + fall = 0 is not allowed; it must be > 0 [s]"
             )
+        _check_physical("Trapezoid", peak_g=self.peak_accel / G,
+                        duration=self.rise + self.plateau + self.fall)
+        _check_physical("Trapezoid", delta_v=self.delta_v)
 
     def _knot_values(self) -> tuple[np.ndarray, np.ndarray]:
         a = self.peak_accel
@@ -361,10 +436,30 @@ def _check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[s
         )
 
 
+def _check_peak(
+    where: str, name: str, values: np.ndarray, labels: Sequence[str], unit: str
+) -> None:
+    """Raise unless every sample's magnitude is within the peak limit (``unit``: g or m/s²)."""
+    hi_g = PULSE_LIMITS["peak_g"].hi
+    hi = hi_g if unit == "g" else hi_g * G
+    bad = np.flatnonzero(np.abs(values) > hi)
+    if bad.size:
+        i = bad[0]
+        in_g = "" if unit == "g" else f" ({hi_g:g} g)"
+        raise ScenarioError(
+            f"{where}: {labels[i]}: {name} = {float(values[i])!r} is not allowed; allowed: "
+            f"a magnitude <= {hi:g} {unit}{in_g}"
+        )
+
+
 def _read_csv(
     path: str | Path, required: tuple[str, ...], one_of: tuple[str, ...] = ()
 ) -> tuple[dict[str, np.ndarray], list[str]]:
     """Read numeric columns of a CSV file with a header row; lines starting '#' are comments.
+
+    The file is UTF-8 (a byte-order mark is accepted); each line is one row (a quoted
+    field does not span lines); a field holds at most :func:`csv.field_size_limit`
+    characters (131 072).
 
     Returns the columns in ``required`` and the single present column of ``one_of`` (if
     given), and a "line N" label per data row. Other columns are ignored.
@@ -372,20 +467,27 @@ def _read_csv(
     path = Path(path)
     if not path.is_file():
         raise ScenarioError(f"pulse file {path}: does not exist or is not a file")
-    with path.open(newline="", encoding="utf-8") as f:
-        lines = [(n, line) for n, line in enumerate(f, start=1) if line.strip()]
-    lines = [(n, line) for n, line in lines if not line.lstrip().startswith("#")]
+    text = decode_text(path, read_bytes(path))
+    lines = [(n, line) for n, line in enumerate(io.StringIO(text, newline=""), start=1)
+             if line.strip() and not line.lstrip().startswith("#")]
     if not lines:
         raise ScenarioError(
             f"pulse file {path}: has no header row; expected columns {required + one_of}"
         )
-    rows = list(csv.reader(line for _, line in lines))
+    rows = []
+    for n, line in lines:
+        try:
+            rows.extend(csv.reader([line]))
+        except csv.Error as exc:
+            raise ScenarioError(f"pulse file {path}: line {n}: not a CSV row ({exc})") from None
     header = [name.strip() for name in rows[0]]
     allowed = ", ".join(required) + (f" and one of {', '.join(one_of)}" if one_of else "")
     missing = [name for name in required if name not in header]
     present = [name for name in one_of if name in header]
     if missing or (one_of and len(present) != 1):
-        raise ScenarioError(f"pulse file {path}: header has columns {header}; it needs {allowed}")
+        raise ScenarioError(
+            f"pulse file {path}: header has columns {show(header)}; it needs {allowed}"
+        )
     names = list(required) + present
     index = {name: header.index(name) for name in names}
     values: dict[str, list[float]] = {name: [] for name in names}
@@ -398,7 +500,7 @@ def _read_csv(
                 values[name].append(float(cell))
             except ValueError:
                 raise ScenarioError(
-                    f"pulse file {path}: line {n}: column {name} = {cell!r} is not a number"
+                    f"pulse file {path}: line {n}: column {name} = {show(cell)} is not a number"
                 ) from None
         labels.append(f"line {n}")
     return {name: np.array(v, dtype=float) for name, v in values.items()}, labels
@@ -409,8 +511,9 @@ class Tabulated(_PiecewiseLinear):
     """Samples of the acceleration, linearly interpolated; zero outside the sampled span.
 
     Attributes:
-        time: (n,) sample times [s], strictly increasing, first >= 0, n >= 2.
-        accel: (n,) vehicle acceleration at those times [m/s²].
+        time: (n,) sample times [s], strictly increasing, first >= 0, last <= 1 s, n >= 2.
+        accel: (n,) vehicle acceleration at those times [m/s²], each of magnitude <= 100 g;
+            the net ΔV must be in [0, 30] m/s (see :data:`PULSE_LIMITS`).
         source: where the samples came from (a file name), used in error messages.
     """
 
@@ -430,10 +533,13 @@ class Tabulated(_PiecewiseLinear):
                 f"{where}: first time_s = {float(time[0])!r} is not allowed; the pulse starts at "
                 "t >= 0, so shift the table"
             )
+        _check_physical(where, duration=float(time[-1]))
+        _check_peak(where, "accel", accel, labels, "m/s²")
         time.flags.writeable = False
         accel.flags.writeable = False
         object.__setattr__(self, "time", time)
         object.__setattr__(self, "accel", accel)
+        _check_physical(where, delta_v=self.delta_v)
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Tabulated:
@@ -442,10 +548,13 @@ class Tabulated(_PiecewiseLinear):
         Format: optional comment lines starting with ``#`` (provenance), then a header
         row naming ``time_s`` [s] and exactly one of ``accel_g`` [g] or ``accel_m_s2``
         [m/s²]; one sample per row; other columns are ignored. Times must be strictly
-        increasing and start at >= 0; at least 2 rows.
+        increasing and start at >= 0; at least 2 rows; the ranges of :data:`PULSE_LIMITS`.
         """
         columns, labels = _read_csv(path, ("time_s",), ("accel_g", "accel_m_s2"))
         _check_series(f"pulse file {path}", columns, labels)
+        name = "accel_g" if "accel_g" in columns else "accel_m_s2"
+        _check_peak(f"pulse file {path}", name, columns[name], labels,
+                    "g" if name == "accel_g" else "m/s²")
         accel = columns["accel_g"] * G if "accel_g" in columns else columns["accel_m_s2"]
         return cls(columns["time_s"], accel, source=str(path))
 
@@ -490,9 +599,10 @@ def make_pulse(
 
     Args:
         shape: ``"half_sine"``, ``"triangle"`` or ``"trapezoid"``.
-        peak_g: peak acceleration [g] (g = 9.80665 m/s²).
-        duration: pulse duration [s].
-        delta_v: velocity change [m/s].
+        peak_g: peak acceleration [g] (g = 9.80665 m/s²), in (0, 100].
+        duration: pulse duration [s], in [0.001, 1].
+        delta_v: velocity change [m/s], in (0, 30]. The third quantity, derived from the
+            two given, must be within its range too (:data:`PULSE_LIMITS`).
         **shape_params: ``triangle``: ``peak_fraction`` (time of the peak over the
             duration, default 0.5); ``trapezoid``: ``rise_fraction`` and
             ``fall_fraction`` (required, each in [0, 1], sum <= 1; the plateau is the rest).
@@ -516,8 +626,8 @@ def make_pulse(
             f"{owner}: give exactly two of peak_g, duration, delta_v; got "
             f"{', '.join(given) if given else 'none'}"
         )
-    units = {"peak_g": "g", "duration": "s", "delta_v": "m/s"}
-    values = {k: _check_positive(owner, k, v, units[k]) for k, v in given.items()}
+    values = {k: _check_positive(owner, k, v, PULSE_LIMITS[k].unit) for k, v in given.items()}
+    _check_physical(owner, **values)
     spec = _SHAPES[shape]
     unknown = sorted(set(shape_params) - set(spec.params))
     if unknown:
@@ -545,6 +655,10 @@ def make_pulse(
     else:
         dur = values["duration"]
         peak = values["delta_v"] / (k * dur)
+    derived = {"peak_g": peak / G, "duration": dur, "delta_v": k * peak * dur}
+    (key,) = set(derived) - set(values)
+    _check_physical(f"{owner} with {', '.join(f'{k} = {v:g}' for k, v in values.items())}",
+                    **{key: derived[key]})
     return spec.build(peak, dur, params)
 
 

@@ -52,11 +52,12 @@ from pathlib import Path
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw
+from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
 from rearimpact.integrators import METHODS, IntegratorSettings
-from rearimpact.pulses import STANDARD_PULSES, Pulse, Tabulated, make_pulse
+from rearimpact.pulses import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.seat import Posture, SeatSpec
-from rearimpact.toml_reader import Table, read_toml
+from rearimpact.toml_reader import NAME_RULE, Table, is_name, located, read_toml
 
 DATA = Path(__file__).parent / "data"
 JOINT_SETS = {
@@ -152,18 +153,16 @@ def _pulse(table: Table) -> Pulse:
         path = table.file("file")
         table.done()
         return Tabulated.from_csv(path)
-    spec = {k: table.number(k, None, lo=0.0, lo_open=True)
-            for k in ("peak_g", "duration", "delta_v")}
+    spec = {k: table.number(k, None, lim.lo, lim.hi, lo_open=lim.lo_open, unit=lim.unit)
+            for k, lim in PULSE_LIMITS.items()}
     params = {k: table.number(k, None, lo=0.0, hi=1.0)
               for k in ("peak_fraction", "rise_fraction", "fall_fraction")}
     table.done()
-    try:
+    with located(table.path, "[pulse]"):
         return make_pulse(
             shape, **{k: v for k, v in spec.items() if v is not None},
             **{k: v for k, v in params.items() if v is not None},
         )
-    except ScenarioError as exc:
-        raise ScenarioError(f"{table.path}: [pulse] {exc}") from None
 
 
 def _seat(table: Table) -> SeatSpec:
@@ -196,6 +195,8 @@ def _posture(table: Table) -> Posture:
     rotations = {}
     for joint in [k for k in table.data if k != "head_level"]:
         value = table.raw(joint)
+        if not is_name(joint):
+            raise table.fail(joint, value, f"allowed: keys that are joint names ({NAME_RULE})")
         if isinstance(value, int | float) and not isinstance(value, bool):
             rotations[joint] = (table.number(joint, lo=-180.0, hi=180.0, unit="deg"),)
         else:
@@ -211,13 +212,11 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
         values = {key: sub.number(key, getattr(default_law, key), 0.0, **limits)
                   for key, limits in LAW_RANGES.items()}
         links = sub.raw("links", list(default_links))
-        if not (isinstance(links, list) and links and all(isinstance(x, str) for x in links)):
-            raise sub.fail("links", links, "allowed: a non-empty list of link names")
+        if not (isinstance(links, list) and links and all(map(is_name, links))):
+            raise sub.fail("links", links, f"allowed: a non-empty list of link names ({NAME_RULE})")
         sub.done()
-        try:
+        with located(table.path, f"[contact.{name}]"):
             out[name] = ContactSpec(ContactLaw(**values), tuple(links))
-        except ScenarioError as exc:
-            raise ScenarioError(f"{table.path}: [contact.{name}] {exc}") from None
     table.done()
     return out
 
@@ -226,6 +225,9 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
     belts = []
     for name in list(table.data):
         sub = table.table(name)
+        if not is_name(name):
+            raise ScenarioError(f"{table.path}: belt {sub.prefix}: allowed: a belt name of "
+                                f"{NAME_RULE} (it names the belt's channels)")
         d = BeltLaw()
         values = {
             "k_strain": sub.number("k_strain", d.k_strain, 0.0, lo_open=True, unit="N"),
@@ -242,13 +244,14 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
             if "anchor" in point.data:
                 points.append(BeltPointSpec(point.vector("anchor")))
             else:
-                link = point.string("link")
+                link = point.name("link")
                 points.append(BeltPointSpec(point.vector("point"), link))
             point.done()
         if all(p.link is None for p in points):
             raise sub.fail("path", raw_path, "allowed: at least one point on a link")
         sub.done()
-        belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))
+        with located(table.path, f"[belts.{name}]"):
+            belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))
     table.done()
     return tuple(belts)
 
@@ -276,7 +279,11 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     """
     path = Path(path).resolve()
     top = Table(path, "", data)
-    name = top.string("name", path.stem)
+    name = top.raw("name", path.stem)
+    if not is_name(name):
+        stem = "" if "name" in data else " (not given: the file stem); set name = \"...\""
+        raise top.fail("name", name, f"allowed: a name of {NAME_RULE}, as it names the output "
+                       f"folder{stem}")
     description = top.string("description", "")
     occ = top.table("occupant")
     urdf = occ.file("urdf")
@@ -284,6 +291,9 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     joints = JOINT_SETS.get(joints_key)
     if joints is None:
         joints = occ.file("joints")
+    if not load_joint_laws(joints):
+        raise occ.fail("joints", joints_key, f"allowed: a joints file with a table per joint "
+                       f"(see {JOINT_SETS['literature']}); {joints} has none")
     occ.done()
     sim = top.table("simulation", {})
     duration = sim.number("duration", 0.3, 0.0, 5.0, lo_open=True, unit="s")
@@ -292,14 +302,16 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     sim.done()
     integ = top.table("integrator", {})
     d = IntegratorSettings()
-    settings = IntegratorSettings(
-        method=integ.string("method", d.method, METHODS),
-        step=integ.number("step", d.step, 0.0, 0.01, lo_open=True, unit="s"),
-        rtol=integ.number("rtol", d.rtol, 0.0, 0.1, lo_open=True),
-        atol=integ.number("atol", d.atol, 0.0, 0.1, lo_open=True),
-        max_step=integ.number("max_step", d.max_step, 0.0, 0.05, lo_open=True, unit="s"),
-        min_step=integ.number("min_step", d.min_step, 0.0, 1e-3, lo_open=True, unit="s"),
-    )
+    values = {
+        "method": integ.string("method", d.method, METHODS),
+        "step": integ.number("step", d.step, 0.0, 0.01, lo_open=True, unit="s"),
+        "rtol": integ.number("rtol", d.rtol, 0.0, 0.1, lo_open=True),
+        "atol": integ.number("atol", d.atol, 0.0, 0.1, lo_open=True),
+        "max_step": integ.number("max_step", d.max_step, 0.0, 0.05, lo_open=True, unit="s"),
+        "min_step": integ.number("min_step", d.min_step, 0.0, 1e-3, lo_open=True, unit="s"),
+    }
+    with located(path):
+        settings = IntegratorSettings(**values)
     integ.done()
     pulse = _pulse(top.table("pulse"))
     seat = _seat(top.table("seat", {}))

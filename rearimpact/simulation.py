@@ -48,6 +48,7 @@ from rearimpact.seat import (
     seatback_normal,
     sphere_centres,
 )
+from rearimpact.toml_reader import located
 
 SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=5e-4)
 """Settling needs rest, not accuracy: RK4 at 0.5 ms reaches the same settled state as at
@@ -136,7 +137,8 @@ def _joint_resistance(
         ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
             more than the joint's range of motion).
     """
-    element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
+    with located(scenario.joints):
+        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -180,7 +182,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     model = occupant.model
     for name in ("seat_pan", "seatback"):
         _require_links(occupant, scenario.contacts[name].links, f"the {name} contact")
-    q = posed_configuration(occupant, scenario.seat, scenario.posture)
+    with located(scenario.path):
+        q = posed_configuration(occupant, scenario.seat, scenario.posture)
     arms = {link for link, _ in ARMS.values()}
     trunk = tuple(link for link in scenario.contacts["seatback"].links if link not in arms)
     q = place_in_seat(occupant, q, scenario.seat, scenario.contacts["seat_pan"].links, trunk)
@@ -213,7 +216,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     kin = rest.kinematics(0.0, q, np.zeros(model.nv))
     for element in elements:
         if isinstance(element, Belt):
-            element.set_initial_length(kin)
+            with located(scenario.path):
+                element.set_initial_length(kin)
     return Simulation(scenario, occupant, planes, elements, q)
 
 

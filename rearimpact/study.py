@@ -51,7 +51,6 @@ from __future__ import annotations
 
 import copy
 import itertools
-import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,7 +60,7 @@ import numpy as np
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.scenario import Scenario, scenario_from_data
-from rearimpact.toml_reader import Table, read_toml
+from rearimpact.toml_reader import Table, is_number, read_toml
 
 DESIGNS = ("grid", "list", "lhs")
 STATS = ("max", "min", "absmax")
@@ -255,8 +254,7 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
 
 
 def _scalar(value: Any) -> bool:
-    return isinstance(value, bool | str) or (
-        isinstance(value, int | float) and math.isfinite(value))
+    return isinstance(value, bool | str) or is_number(value)
 
 
 def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
@@ -302,9 +300,8 @@ def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     if not ranges:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
     for key, span in ranges.items():
-        ok = (isinstance(span, list) and len(span) == 2 and all(
-            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
-            for x in span) and span[0] < span[1])
+        ok = (isinstance(span, list) and len(span) == 2 and all(map(is_number, span))
+              and span[0] < span[1])
         if not ok:
             raise table.fail(f"parameters.{key}", span,
                              "allowed: [low, high], two numbers with low < high")

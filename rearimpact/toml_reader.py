@@ -1,26 +1,124 @@
-"""Strict reading of TOML tables: every key checked, every error naming file and key."""
+"""Strict reading of TOML tables: every key checked, every error naming file and key.
+
+Also the checks every input reader shares: :func:`is_number` (a real number that is finite
+as a float: a 400-digit TOML integer is not), :func:`decode_text` (UTF-8, an optional
+byte-order mark accepted), :func:`show` (a value as it appears in a one-line message),
+:data:`NAME_RULE` (plain names) and :func:`located` (prefix an error with its file).
+"""
 
 from __future__ import annotations
 
 import math
+import re
 import tomllib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 from rearimpact.exceptions import ScenarioError
 
 MISSING = object()
+BOM = "\ufeff"
+MAX_DEPTH = 16
+"""Deepest nesting of arrays and tables accepted in a TOML file (a scenario needs 4)."""
+NAME_RULE = "letters, digits, _ - . (not starting with '.'), at most 100 characters"
+_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")
+_SHOWN = 60
 
 
-def read_toml(path: Path) -> dict[str, Any]:
-    """Parse a TOML file, turning I/O and syntax errors into ScenarioError."""
+def is_number(value: Any) -> bool:
+    """Return whether ``value`` is an int or float (not a bool) that is finite as a float."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    try:
+        return math.isfinite(value)
+    except OverflowError:
+        return False
+
+
+def is_name(value: Any) -> bool:
+    """Return whether ``value`` is a plain name (see :data:`NAME_RULE`): safe as a file name."""
+    return isinstance(value, str) and _NAME.fullmatch(value) is not None
+
+
+def show(value: Any) -> str:
+    """Return ``repr(value)`` on one line, shortened to about 60 characters."""
+    text = repr(value)
+    if len(text) <= _SHOWN:
+        return text
+    return f"{text[:_SHOWN - 20]}...{text[-8:]} ({len(text)} characters)"
+
+
+def decode_text(path: Path, data: bytes) -> str:
+    """Decode a file's bytes as UTF-8, dropping a leading byte-order mark.
+
+    Raises:
+        ScenarioError: the bytes are not UTF-8; names the line and the offending byte.
+    """
+    try:
+        return data.decode("utf-8").removeprefix(BOM)
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise ScenarioError(
+            f"{path}: line {line}: byte 0x{data[exc.start]:02x} is not UTF-8 text; "
+            "allowed: a UTF-8 file"
+        ) from None
+
+
+def read_bytes(path: Path) -> bytes:
+    """Return the bytes of ``path``; a missing or unreadable file is a ScenarioError."""
     if not path.is_file():
         raise ScenarioError(f"{path}: file not found")
     try:
-        with path.open("rb") as handle:
-            return tomllib.load(handle)
+        return path.read_bytes()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read ({exc.strerror})") from None
+
+
+def _depth(data: Any) -> int:
+    """Return the nesting depth of arrays and tables in ``data`` (iteratively)."""
+    deepest, stack = 0, [(data, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict | list):
+            deepest = max(deepest, depth + 1)
+            if deepest > MAX_DEPTH:
+                return deepest
+            stack.extend((x, depth + 1) for x in (node.values() if isinstance(node, dict)
+                                                    else node))
+    return deepest
+
+
+def read_toml(path: Path) -> dict[str, Any]:
+    """Parse a UTF-8 TOML file (a byte-order mark is accepted) into its tables.
+
+    Raises:
+        ScenarioError: missing or unreadable file, not UTF-8, not TOML, or arrays and
+            tables nested deeper than :data:`MAX_DEPTH`.
+    """
+    text = decode_text(path, read_bytes(path))
+    too_deep = ScenarioError(f"{path}: arrays or tables nested deeper than {MAX_DEPTH} "
+                             "levels; allowed: the scenario layout (rearimpact/scenario.py)")
+    try:
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{path}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise too_deep from None
+    if _depth(data) > MAX_DEPTH:
+        raise too_deep
+    return data
+
+
+@contextmanager
+def located(where: Path | str, section: str = "") -> Iterator[None]:
+    """Prefix a ScenarioError raised in the block with ``where`` (and ``section``)."""
+    try:
+        yield
+    except ScenarioError as exc:
+        prefix = f"{where}: {section} " if section else f"{where}: "
+        raise ScenarioError(f"{prefix}{exc}") from None
 
 
 class Table:
@@ -34,24 +132,30 @@ class Table:
 
     def __init__(self, path: Path, prefix: str, data: Any) -> None:
         if not isinstance(data, dict):
-            raise ScenarioError(f"{path}: '{prefix}' must be a table, got {data!r}")
+            raise ScenarioError(f"{path}: '{prefix}' must be a table, got {show(data)}")
         self.path, self.prefix, self.data = path, prefix, data
         self.allowed: list[str] = []
 
     def key(self, name: str) -> str:
-        """Dotted key name for messages."""
-        return f"{self.prefix}.{name}" if self.prefix else name
+        """Dotted key name for messages (quoted if it holds unprintable characters)."""
+        key = f"{self.prefix}.{name}" if self.prefix else name
+        return key if key.isprintable() and len(key) <= _SHOWN else show(key)
+
+    def quoted(self, name: str) -> str:
+        """Dotted key name in quotes for messages."""
+        key = self.key(name)
+        return key if key.startswith(("'", '"')) else f"'{key}'"
 
     def fail(self, name: str, value: Any, allowed: str) -> ScenarioError:
         """Return the error for a bad value of ``name``."""
-        return ScenarioError(f"{self.path}: {self.key(name)} = {value!r}; {allowed}")
+        return ScenarioError(f"{self.path}: {self.key(name)} = {show(value)}; {allowed}")
 
     def _get(self, name: str, default: Any) -> Any:
         self.allowed.append(name)
         if name in self.data:
             return self.data[name]
         if default is MISSING:
-            raise ScenarioError(f"{self.path}: missing key '{self.key(name)}'")
+            raise ScenarioError(f"{self.path}: missing key {self.quoted(name)}")
         return default
 
     def number(
@@ -65,8 +169,7 @@ class Table:
         left = "(" if lo_open or math.isinf(lo) else "["
         right = ")" if hi_open or math.isinf(hi) else "]"
         span = f"{left}{lo:g}, {hi:g}{right}" + (f" [{unit}]" if unit else "")
-        real = isinstance(value, int | float) and not isinstance(value, bool)
-        ok = real and math.isfinite(value) and lo <= value <= hi and not (
+        ok = is_number(value) and lo <= value <= hi and not (
             (lo_open and value == lo) or (hi_open and value == hi)
         )
         if not ok:
@@ -93,13 +196,17 @@ class Table:
     def vector(self, name: str, default: Any = MISSING, length: int = 3) -> tuple[float, ...]:
         """Read a list of ``length`` numbers."""
         value = self._get(name, default)
-        ok = isinstance(value, list) and len(value) == length and all(
-            isinstance(x, int | float) and not isinstance(x, bool) and math.isfinite(x)
-            for x in value
-        )
+        ok = isinstance(value, list) and len(value) == length and all(map(is_number, value))
         if not ok:
             raise self.fail(name, value, f"allowed: a list of {length} numbers")
         return tuple(float(x) for x in value)
+
+    def name(self, name: str, default: Any = MISSING) -> str:
+        """Read a plain name (see :data:`NAME_RULE`)."""
+        value = self._get(name, default)
+        if not is_name(value):
+            raise self.fail(name, value, f"allowed: a name of {NAME_RULE}")
+        return value
 
     def file(self, name: str, default: Any = MISSING) -> Path | None:
         """Read a path relative to the file's folder; it must exist."""
@@ -125,6 +232,6 @@ class Table:
         unknown = [k for k in self.data if k not in self.allowed]
         if unknown:
             raise ScenarioError(
-                f"{self.path}: unknown key '{self.key(unknown[0])}'; allowed here: "
+                f"{self.path}: unknown key {self.quoted(unknown[0])}; allowed here: "
                 f"{', '.join(self.allowed) or '(none)'}"
             )

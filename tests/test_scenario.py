@@ -108,7 +108,7 @@ BAD_VALUES = {
     ),
     "negative pulse duration": (
         edit("peak_g = 10.0", "duration = -0.1"),
-        ("pulse.duration = -0.1", "allowed: a number in (0, inf)"),
+        ("pulse.duration = -0.1", "allowed: a number in [0.001, 1] [s]"),
     ),
     "output interval above duration": (
         edit("duration = 0.3", "duration = 0.005").replace(

@@ -22,7 +22,6 @@ for each of the two rotation vectors, so that the joints do exactly the work ``â
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
@@ -32,6 +31,7 @@ import pinocchio as pin
 
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement, kernel
+from rearimpact.toml_reader import read_toml
 
 STOP_RATE_BAND = 0.5  # [rad/s]
 """Excess rate over which a stop's gain blends from loading to unloading [rad/s].
@@ -533,10 +533,9 @@ def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
     """
     path = Path(DEFAULT_JOINTS_FILE if path is None else path)
     try:
-        with path.open("rb") as fh:
-            data = tomllib.load(fh)
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ScenarioError(f"{path}: cannot read joint laws: {exc}") from None
+        data = read_toml(path)
+    except ScenarioError as exc:
+        raise ScenarioError(f"cannot read joint laws: {exc}") from None
     laws: dict[str, JointLaw] = {}
     for joint, table in data.items():
         where = f"{path} [{joint}]"
