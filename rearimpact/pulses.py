@@ -78,6 +78,8 @@ PULSE_LIMITS: dict[str, Limit] = {
     "delta_v": Limit(0.0, 30.0, "m/s", lo_open=True),
 }
 """Physical range of each pulse quantity (see the module docstring for why)."""
+MIN_TIME_STEP = 1e-6
+"""Smallest step between the times of a sampled pulse or corridor [s]."""
 
 
 def _check_physical(owner: str, **values: float) -> None:
@@ -413,7 +415,11 @@ class Trapezoid(_PiecewiseLinear):
 
 
 def _check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[str]) -> None:
-    """Check a sampled series: >= 2 rows, finite values, strictly increasing ``time_s``."""
+    """Check a sampled series: >= 2 rows, finite values, ``time_s`` increasing by >= 1 µs.
+
+    The 1 µs floor (1 MHz sampling; crash data is sampled at 10-100 kHz) keeps the slopes
+    between samples finite: 100 g over a denormal time step would overflow.
+    """
     time = columns["time_s"]
     if time.ndim != 1 or any(c.shape != time.shape for c in columns.values()):
         shapes = ", ".join(f"{k} {c.shape}" for k, c in columns.items())
@@ -427,12 +433,13 @@ def _check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[s
             raise ScenarioError(
                 f"{where}: {labels[i]}: {name} = {float(values[i])!r} is not a finite number"
             )
-    steps = np.flatnonzero(np.diff(time) <= 0.0)
+    steps = np.flatnonzero(~(np.diff(time) >= MIN_TIME_STEP))
     if steps.size:
         i = steps[0] + 1
         raise ScenarioError(
             f"{where}: {labels[i]}: time_s = {float(time[i])!r} is not greater than the previous "
-            f"time {float(time[i - 1])!r}; time_s must be strictly increasing"
+            f"time {float(time[i - 1])!r} by {MIN_TIME_STEP:g} s or more; time_s must be "
+            "strictly increasing"
         )
 
 
