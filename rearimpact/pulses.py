@@ -51,7 +51,7 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.toml_reader import decode_text, read_bytes, show
+from rearimpact.toml_reader import decode_text, is_file, printable, read_bytes, show
 
 G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
@@ -472,8 +472,8 @@ def _read_csv(
     given), and a "line N" label per data row. Other columns are ignored.
     """
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"pulse file {path}: does not exist or is not a file")
+    if not is_file(path):
+        raise ScenarioError(f"pulse file {printable(path)}: does not exist or is not a file")
     text = decode_text(path, read_bytes(path))
     lines = [(n, line) for n, line in enumerate(io.StringIO(text, newline=""), start=1)
              if line.strip() and not line.lstrip().startswith("#")]

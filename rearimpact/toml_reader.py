@@ -2,13 +2,15 @@
 
 Also the checks every input reader shares: :func:`is_number` (a real number that is finite
 as a float: a 400-digit TOML integer is not), :func:`decode_text` (UTF-8, an optional
-byte-order mark accepted), :func:`show` (a value as it appears in a one-line message),
+byte-order mark accepted), :func:`show` and :func:`printable` (a value or a path as it appears in a one-line
+message),
 :data:`NAME_RULE` (plain names) and :func:`located` (prefix an error with its file).
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
 import tomllib
 from collections.abc import Iterator
@@ -50,6 +52,12 @@ def show(value: Any) -> str:
     return f"{text[:_SHOWN - 20]}...{text[-8:]} ({len(text)} characters)"
 
 
+def printable(text: Any) -> str:
+    """Return ``str(text)``, or its ``repr`` if it holds line breaks or other unprintables."""
+    text = str(text)
+    return text if text.isprintable() else repr(text)
+
+
 def decode_text(path: Path, data: bytes) -> str:
     """Decode a file's bytes as UTF-8, dropping a leading byte-order mark.
 
@@ -66,9 +74,17 @@ def decode_text(path: Path, data: bytes) -> str:
         ) from None
 
 
+def is_file(path: Path) -> bool:
+    """Return whether ``path`` is a file; False, not an error, for an impossible name."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def read_bytes(path: Path) -> bytes:
     """Return the bytes of ``path``; a missing or unreadable file is a ScenarioError."""
-    if not path.is_file():
+    if not is_file(path):
         raise ScenarioError(f"{path}: file not found")
     try:
         return path.read_bytes()
@@ -213,10 +229,10 @@ class Table:
         value = self.string(name, default)
         if value is None:
             return None
-        path = (self.path.parent / value).resolve()
-        if not path.is_file():
-            raise self.fail(name, value, f"allowed: an existing file (looked for {path})")
-        return path
+        path = Path(os.path.abspath(self.path.parent / value))
+        if not is_file(path):
+            raise self.fail(name, value, f"allowed: an existing file (looked for {printable(path)})")
+        return path.resolve()
 
     def table(self, name: str, default: Any = MISSING) -> Table:
         """Read a sub-table (``{}`` when absent and ``default`` is not MISSING)."""

@@ -1,0 +1,258 @@
+"""Property-based tests of the input readers: any input loads or fails on one line.
+
+For any mutation of the seed scenarios (tests/corpus/scenario/) and seed pulse tables
+(tests/corpus/pulse/), :func:`load_scenario` and :meth:`Tabulated.from_csv` either return
+a valid object or raise a :class:`RearImpactError` whose message is one line; any other
+exception or a numpy warning (overflow, NaN) fails the test. A few generated scenarios go
+through ``rearimpact run`` (5 ms, no settling): the exit status is 0 with both result files
+or 2 with one error line and nothing written.
+
+Mutations act on the parsed tables (a value replaced, a key removed or added, then written
+back as TOML) and on the bytes (inserted, deleted, a byte-order mark, a truncation). The
+runs are derandomized so CI sees the same examples every time.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import tempfile
+import tomllib
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from rearimpact.cli import main
+from rearimpact.exceptions import RearImpactError
+from rearimpact.pulses import G, PULSE_LIMITS, Tabulated
+from rearimpact.scenario import load_scenario
+from rearimpact.toml_reader import is_name
+
+ROOT = Path(__file__).resolve().parents[1]
+CORPUS = ROOT / "tests" / "corpus"
+SEEDS = {
+    path.name: path.read_text()
+    .replace('"../../../urdf/', f'"{(ROOT / "urdf").as_posix()}/')
+    .replace('"../pulse/', f'"{(CORPUS / "pulse").as_posix()}/')
+    for path in sorted((CORPUS / "scenario").glob("*.toml"))
+}
+PULSE_SEEDS = {path.name: path.read_bytes() for path in sorted((CORPUS / "pulse").glob("*.csv"))}
+FUZZ = settings(max_examples=200, deadline=None, derandomize=True, database=None,
+                suppress_health_check=[HealthCheck.too_slow])
+WORK = Path(tempfile.mkdtemp(prefix="rearimpact-fuzz-"))
+
+pytestmark = pytest.mark.filterwarnings("error")
+
+
+def test_seeds_are_valid():
+    assert len(SEEDS) >= 3 and len(PULSE_SEEDS) >= 3
+    for name, text in SEEDS.items():
+        load_scenario(write(text.encode(), name))
+    for name, data in PULSE_SEEDS.items():
+        Tabulated.from_csv(write(data, name))
+
+
+def write(data: bytes, name: str = "case.toml") -> Path:
+    path = WORK / name
+    path.write_bytes(data)
+    return path
+
+
+def toml_value(value) -> str:
+    """Write one value as inline TOML (tables as inline tables)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, int | float):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value)
+    if isinstance(value, list):
+        return "[" + ", ".join(map(toml_value, value)) + "]"
+    return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
+
+
+def toml_document(data: dict) -> str:
+    return "".join(f"{json.dumps(k)} = {toml_value(v)}\n" for k, v in data.items())
+
+
+def paths(node, prefix=()):
+    """Every path (keys and indices) to a value inside the parsed tables."""
+    items = node.items() if isinstance(node, dict) else enumerate(node)
+    for key, value in items:
+        yield (*prefix, key)
+        if isinstance(value, dict | list):
+            yield from paths(value, (*prefix, key))
+
+
+TEXT = st.text(st.characters(exclude_categories=["Cs"]), max_size=12)
+KEYS = st.sampled_from(["name", "shape", "file", "peak_g", "duration", "delta_v", "links",
+                        "joints", "urdf", "path", "anchor", "link", "point", "method",
+                        "head_level", "knee_left", "neck", "K0", "x"]) | TEXT
+LEAVES = (
+    st.integers() | st.integers(10**300, 10**500).map(lambda n: n * (-1) ** n)
+    | st.floats() | st.booleans() | TEXT
+    | st.sampled_from(["table", "half_sine", "triangle", "trapezoid", "euroncap_low", "rk4",
+                       "dopri5", "literature", "calibrated", "pelvis", "head", "../x", "/",
+                       ".", "..", "sled.csv", "viano.toml"])
+)
+VALUES = st.recursive(
+    LEAVES,
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(KEYS, inner, max_size=3),
+    max_leaves=8,
+)
+
+
+@st.composite
+def table_mutations(draw) -> bytes:
+    """A seed scenario with one to three values replaced, removed or added."""
+    data = tomllib.loads(SEEDS[draw(st.sampled_from(sorted(SEEDS)))])
+    for _ in range(draw(st.integers(1, 3))):
+        where = list(paths(data))
+        *parents, key = draw(st.sampled_from(where)) if where else ("x",)
+        node = data
+        for part in parents:
+            node = node[part]
+        action = draw(st.sampled_from(["replace", "remove", "add"]))
+        if action == "add" and isinstance(node, dict):
+            node[draw(KEYS)] = draw(VALUES)
+        elif action == "remove" and isinstance(node, dict):
+            del node[key]
+        else:
+            node[key] = draw(VALUES)
+    return toml_document(data).encode()
+
+
+@st.composite
+def byte_mutations(draw, seeds: dict[str, bytes]) -> bytes:
+    """A seed file's bytes with a few bytes inserted, deleted or replaced, or a BOM."""
+    data = bytearray(seeds[draw(st.sampled_from(sorted(seeds)))])
+    for _ in range(draw(st.integers(1, 3))):
+        at = draw(st.integers(0, len(data)))
+        action = draw(st.sampled_from(["insert", "delete", "truncate", "bom", "nest"]))
+        if action == "insert":
+            data[at:at] = draw(st.binary(min_size=1, max_size=6) | st.sampled_from(
+                [b"\xff", b"\xc3", b"\x00", b'"', b"\r", b"\n", b"#", b",", b"1e308", b"-"]))
+        elif action == "delete":
+            del data[at:at + draw(st.integers(1, 8))]
+        elif action == "truncate":
+            del data[at:]
+        elif action == "bom":
+            data[0:0] = b"\xef\xbb\xbf"
+        else:
+            depth = draw(st.integers(1, 1500))
+            data[at:at] = b"[" * depth + b"]" * depth
+    return bytes(data)
+
+
+def loads_or_one_line(load, path: Path):
+    """Return what ``load(path)`` returns, or None after checking its one-line error."""
+    try:
+        return load(path)
+    except RearImpactError as exc:
+        message = str(exc)
+        assert message and len(message.splitlines()) == 1, repr(message)
+        return None
+
+
+def check_pulse(pulse) -> None:
+    assert PULSE_LIMITS["duration"].lo <= pulse.duration <= PULSE_LIMITS["duration"].hi
+    assert abs(pulse.extreme) <= PULSE_LIMITS["peak_g"].hi * G
+    assert 0.0 <= pulse.delta_v <= PULSE_LIMITS["delta_v"].hi
+    assert math.isfinite(pulse.displacement(2.0))
+
+
+@FUZZ
+@given(table_mutations())
+def test_mutated_scenario_tables_load_or_fail_on_one_line(data):
+    scenario = loads_or_one_line(load_scenario, write(data))
+    if scenario is not None:
+        assert is_name(scenario.name)
+        check_pulse(scenario.pulse)
+
+
+@FUZZ
+@given(byte_mutations({name: text.encode() for name, text in SEEDS.items()}))
+def test_mutated_scenario_bytes_load_or_fail_on_one_line(data):
+    scenario = loads_or_one_line(load_scenario, write(data))
+    if scenario is not None:
+        check_pulse(scenario.pulse)
+
+
+CELLS = (
+    st.floats().map(repr) | st.integers(-10**500, 10**500).map(str) | TEXT
+    | st.sampled_from(["", "nan", "-inf", "1e308", "-1e-320", "0x10", "1_000", '"1"', "1,2",
+                       "\ufefftime_s", "time_s", "accel_g", "accel_m_s2", "1" * 131_073])
+)
+
+
+@st.composite
+def csv_mutations(draw) -> bytes:
+    """A seed pulse table with cells replaced, rows added or removed, or bytes changed."""
+    if draw(st.booleans()):
+        return draw(byte_mutations(PULSE_SEEDS))
+    lines = PULSE_SEEDS[draw(st.sampled_from(sorted(PULSE_SEEDS)))].decode().splitlines()
+    rows = [line.split(",") for line in lines]
+    for _ in range(draw(st.integers(1, 4))):
+        i = draw(st.integers(0, len(rows) - 1)) if rows else 0
+        action = draw(st.sampled_from(["cell", "cell", "row", "drop"]))
+        if action == "cell" and rows:
+            rows[i][draw(st.integers(0, len(rows[i]) - 1))] = draw(CELLS)
+        elif action == "row":
+            rows.insert(i, draw(st.lists(CELLS, min_size=1, max_size=3)))
+        elif rows:
+            del rows[i]
+    return "\n".join(",".join(row) for row in rows).encode("utf-8", "surrogatepass")
+
+
+@FUZZ
+@given(csv_mutations())
+def test_mutated_pulse_tables_load_or_fail_on_one_line(data):
+    pulse = loads_or_one_line(Tabulated.from_csv, write(data, "pulse.csv"))
+    if pulse is not None:
+        check_pulse(pulse)
+
+
+SHORT = (SEEDS["viano.toml"].replace("duration = 0.3", "duration = 0.005")
+         .replace("settle_time = 0.4", "settle_time = 0.0"))
+NEAR_VALID = {
+    ("pulse", "peak_g"): st.floats(-5.0, 150.0),
+    ("pulse", "delta_v"): st.floats(-1.0, 40.0) | st.just(1e308),
+    ("seat", "back_angle_deg"): st.floats(-10.0, 70.0),
+    ("integrator", "step"): st.sampled_from([1e-4, 4e-4, 1e-3, 1e-2, 0.0]),
+    ("posture", "head_level"): st.floats(-0.5, 1.5) | st.booleans(),
+    ("name", ): st.sampled_from(["ok_name", "../up", "a/b", ".x"]),
+}
+
+
+@settings(max_examples=8, deadline=None, derandomize=True, database=None)
+@given(st.dictionaries(st.sampled_from(sorted(NEAR_VALID)), st.none(), min_size=1, max_size=3)
+       .flatmap(lambda keys: st.fixed_dictionaries({k: NEAR_VALID[k] for k in keys})))
+def test_cli_run_exits_0_or_2_and_writes_all_or_nothing(changes):
+    data = tomllib.loads(SHORT)
+    for (*tables, key), value in changes.items():
+        node = data
+        for table in tables:
+            node = node[table]
+        node[key] = value
+    case = Path(tempfile.mkdtemp(dir=WORK))
+    path = case / "scenario.toml"
+    path.write_text(toml_document(data))
+    out = case / "out"
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        status = main(["run", str(path), "--out", str(out)])
+    written = sorted(p.name for p in out.glob("*")) if out.exists() else []
+    assert not list(case.glob(".rearimpact-*")), "staging directory left behind"
+    if status == 0:
+        assert written == ["channels.csv", "result.npz"], written
+    else:
+        assert status == 2, (status, stderr.getvalue())
+        lines = stderr.getvalue().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), lines
+        assert written == [], written
