@@ -1,10 +1,14 @@
 """Strict reading of TOML tables: every key checked, every error naming file and key.
 
-Also the checks every input reader shares: :func:`is_number` (a real number that is finite
-as a float: a 400-digit TOML integer is not), :func:`decode_text` (UTF-8, an optional
-byte-order mark accepted), :func:`show` and :func:`printable` (a value or a path as it appears in a one-line
-message),
-:data:`NAME_RULE` (plain names) and :func:`located` (prefix an error with its file).
+Also the checks every input reader shares (the study and pulse readers use them too):
+
+- :func:`is_number`: a real number that is finite as a float (a 400-digit TOML integer
+  is not; ``math.isfinite`` raises OverflowError on it);
+- :func:`is_name` / :data:`NAME_RULE`: a plain name, safe as a file name;
+- :func:`read_bytes`, :func:`decode_text`: a file's bytes as UTF-8 text, a byte-order mark
+  accepted;
+- :func:`show`, :func:`printable`: a value or a path as it appears in a one-line message;
+- :func:`located`: prefix an error with its file.
 """
 
 from __future__ import annotations
@@ -231,7 +235,8 @@ class Table:
             return None
         path = Path(os.path.abspath(self.path.parent / value))
         if not is_file(path):
-            raise self.fail(name, value, f"allowed: an existing file (looked for {printable(path)})")
+            raise self.fail(name, value,
+                            f"allowed: an existing file (looked for {printable(path)})")
         return path.resolve()
 
     def table(self, name: str, default: Any = MISSING) -> Table:

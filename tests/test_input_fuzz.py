@@ -28,7 +28,7 @@ from hypothesis import strategies as st
 
 from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError
-from rearimpact.pulses import G, PULSE_LIMITS, Tabulated
+from rearimpact.pulses import PULSE_LIMITS, G, Tabulated
 from rearimpact.scenario import load_scenario
 from rearimpact.toml_reader import is_name
 
@@ -71,14 +71,20 @@ def toml_value(value) -> str:
     if isinstance(value, int | float):
         return repr(value)
     if isinstance(value, str):
-        return json.dumps(value)
+        return json.dumps(value, ensure_ascii=False)
     if isinstance(value, list):
         return "[" + ", ".join(map(toml_value, value)) + "]"
-    return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
+    return "{" + ", ".join(f"{toml_value(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
 
 
 def toml_document(data: dict) -> str:
-    return "".join(f"{json.dumps(k)} = {toml_value(v)}\n" for k, v in data.items())
+    return "".join(f"{toml_value(k)} = {toml_value(v)}\n" for k, v in data.items())
+
+
+def lookup(data, path):
+    for part in path:
+        data = data[part]
+    return data
 
 
 def paths(node, prefix=()):
@@ -95,17 +101,18 @@ KEYS = st.sampled_from(["name", "shape", "file", "peak_g", "duration", "delta_v"
                         "joints", "urdf", "path", "anchor", "link", "point", "method",
                         "head_level", "knee_left", "neck", "K0", "x"]) | TEXT
 LEAVES = (
-    st.integers() | st.integers(10**300, 10**500).map(lambda n: n * (-1) ** n)
+    st.integers() | st.integers(300, 500).map(lambda d: 3 * 10**d * (-1) ** d)
     | st.floats() | st.booleans() | TEXT
     | st.sampled_from(["table", "half_sine", "triangle", "trapezoid", "euroncap_low", "rk4",
                        "dopri5", "literature", "calibrated", "pelvis", "head", "../x", "/",
                        ".", "..", "sled.csv", "viano.toml"])
 )
-VALUES = st.recursive(
+VALUES = LEAVES | LEAVES | st.recursive(
     LEAVES,
     lambda inner: st.lists(inner, max_size=4) | st.dictionaries(KEYS, inner, max_size=3),
     max_leaves=8,
 )
+"""Mostly single values (a number where a number belongs tests its range), some nested."""
 
 
 @st.composite
@@ -114,6 +121,9 @@ def table_mutations(draw) -> bytes:
     data = tomllib.loads(SEEDS[draw(st.sampled_from(sorted(SEEDS)))])
     for _ in range(draw(st.integers(1, 3))):
         where = list(paths(data))
+        leaves = [p for p in where if not isinstance(lookup(data, p), dict | list)]
+        if leaves and draw(st.integers(0, 3)):
+            where = leaves
         *parents, key = draw(st.sampled_from(where)) if where else ("x",)
         node = data
         for part in parents:
@@ -185,7 +195,7 @@ def test_mutated_scenario_bytes_load_or_fail_on_one_line(data):
 
 
 CELLS = (
-    st.floats().map(repr) | st.integers(-10**500, 10**500).map(str) | TEXT
+    st.floats().map(repr) | st.integers(300, 500).map(lambda d: str(-(10**d))) | TEXT
     | st.sampled_from(["", "nan", "-inf", "1e308", "-1e-320", "0x10", "1_000", '"1"', "1,2",
                        "\ufefftime_s", "time_s", "accel_g", "accel_m_s2", "1" * 131_073])
 )
