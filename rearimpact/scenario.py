@@ -2,7 +2,7 @@
 
 Layout (every key optional unless marked; paths relative to the scenario file)::
 
-    name = "viano_22deg"            # default: the file stem
+    name = "viano_22deg"            # default: the file stem; letters, digits, _ - .
     description = "..."
 
     [occupant]
@@ -20,8 +20,8 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
 
     [pulse]                                 # required
     shape = "half_sine"   # triangle, trapezoid, table, euroncap_low/medium/high
-    peak_g = 10.0         # exactly two of peak_g [g], duration [s], delta_v [m/s]
-    delta_v = 4.2
+    peak_g = 10.0         # exactly two of peak_g (0, 100] [g], duration [0.001, 1] [s],
+    delta_v = 4.2         # delta_v (0, 30] [m/s]; the derived third must be in range too
 
     [seat]                                  # see SeatSpec
     back_angle_deg = 22.0
@@ -41,7 +41,10 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
 Any unknown key, wrong type or out-of-range value raises ScenarioError naming the file,
-the key, the value and what is allowed.
+the key, the value and what is allowed. ``name`` (it names the output folder), belt
+names, link names and posture joint keys are plain names
+(:data:`~rearimpact.toml_reader.NAME_RULE`); the pulse ranges and the directions the model
+supports are in :mod:`rearimpact.pulses` and ``scenarios/README.md``.
 """
 
 from __future__ import annotations
