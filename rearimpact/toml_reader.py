@@ -31,6 +31,7 @@ MAX_DEPTH = 16
 NAME_RULE = "letters, digits, _ - . (not starting with '.'), at most 100 characters"
 _NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")
 _SHOWN = 60
+_KEY_SHOWN = 200
 
 
 def is_number(value: Any) -> bool:
@@ -157,9 +158,9 @@ class Table:
         self.allowed: list[str] = []
 
     def key(self, name: str) -> str:
-        """Dotted key name for messages (quoted if it holds unprintable characters)."""
+        """Dotted key name for messages (quoted and shortened if unprintable or very long)."""
         key = f"{self.prefix}.{name}" if self.prefix else name
-        return key if key.isprintable() and len(key) <= _SHOWN else show(key)
+        return key if key.isprintable() and len(key) <= _KEY_SHOWN else show(key)
 
     def quoted(self, name: str) -> str:
         """Dotted key name in quotes for messages."""

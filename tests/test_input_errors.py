@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -154,6 +156,20 @@ def test_cli_refuses_a_delta_v_of_1e308_before_simulating(tmp_path, capsys):
 
 
 # --- tracebacks turned into one line (issue item 3) -------------------------------------
+
+@pytest.mark.parametrize("content", [
+    edit("[occupant]", "x = " + "[" * 3000 + "]" * 3000 + "\n[occupant]").encode(),
+    b"\xff\xfe" + BASE.encode("utf-16-le"),
+], ids=["deep nesting", "UTF-16"])
+def test_console_prints_one_line_not_a_traceback(tmp_path, content):
+    path = write(tmp_path, content)
+    proc = subprocess.run([sys.executable, "-m", "rearimpact.cli", "run", str(path), "--out",
+                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr
+    assert len(proc.stderr.splitlines()) == 1, proc.stderr
+    assert proc.stderr.startswith(f"rearimpact: error: {path.resolve()}: ")
+    assert not (tmp_path / "out").exists()
+
 
 HUGE_NUMBERS = {
     "simulation.duration": ("duration = 0.3", f"duration = {BIG}"),
