@@ -44,14 +44,13 @@ from bisect import bisect_right
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
-from numbers import Real
 from pathlib import Path
 from typing import ClassVar, NamedTuple
 
 import numpy as np
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.toml_reader import decode_text, is_file, printable, read_bytes, show
+from rearimpact.toml_reader import decode_text, is_file, is_number, printable, read_bytes, show
 
 G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
@@ -100,9 +99,9 @@ def _check_physical(owner: str, **values: float) -> None:
 
 def _check_number(owner: str, key: str, value: object, unit: str, *, zero_ok: bool) -> float:
     """Return ``value`` as a float if it is a finite real number > 0 (or >= 0 if ``zero_ok``)."""
-    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value):
+    if not is_number(value):
         raise ScenarioError(
-            f"{owner}: {key} = {value!r} is not allowed; give a finite number [{unit}]"
+            f"{owner}: {key} = {show(value)} is not allowed; give a finite number [{unit}]"
         )
     value = float(value)
     if value < 0 or (value == 0 and not zero_ok):
@@ -664,8 +663,8 @@ def make_pulse(
         peak = values["delta_v"] / (k * dur)
     derived = {"peak_g": peak / G, "duration": dur, "delta_v": k * peak * dur}
     (key,) = set(derived) - set(values)
-    _check_physical(f"{owner} with {', '.join(f'{k} = {v:g}' for k, v in values.items())}",
-                    **{key: derived[key]})
+    given_text = ", ".join(f"{name} = {value:g}" for name, value in values.items())
+    _check_physical(f"{owner} with {given_text}", **{key: derived[key]})
     return spec.build(peak, dur, params)
 
 

@@ -19,6 +19,7 @@ import re
 import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager
+from numbers import Real
 from pathlib import Path
 from typing import Any
 
@@ -35,8 +36,8 @@ _KEY_SHOWN = 200
 
 
 def is_number(value: Any) -> bool:
-    """Return whether ``value`` is an int or float (not a bool) that is finite as a float."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
+    """Return whether ``value`` is a real number (not a bool) that is finite as a float."""
+    if isinstance(value, bool) or not isinstance(value, Real):
         return False
     try:
         return math.isfinite(value)

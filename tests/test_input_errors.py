@@ -338,3 +338,8 @@ def test_shipped_scenarios_still_load():
         scenario = load_scenario(path)
         assert re.fullmatch(r"[\w.-]+", scenario.name)
         assert math.isfinite(scenario.pulse.delta_v) and 0 < scenario.pulse.delta_v <= 30
+
+
+def test_pulse_api_refuses_a_400_digit_integer():
+    with pytest.raises(ScenarioError, match="peak_g = 1000.*is not allowed; give a finite number"):
+        make_pulse("half_sine", peak_g=int(BIG), duration=0.1)
