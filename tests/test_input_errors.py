@@ -343,3 +343,11 @@ def test_shipped_scenarios_still_load():
 def test_pulse_api_refuses_a_400_digit_integer():
     with pytest.raises(ScenarioError, match="peak_g = 1000.*is not allowed; give a finite number"):
         make_pulse("half_sine", peak_g=int(BIG), duration=0.1)
+
+
+def test_scale_with_a_400_digit_mass_is_one_line(tmp_path, capsys):
+    # Regression guard: this already held on cfc37c4 (argparse reads the digits as inf).
+    out = tmp_path / "me.urdf"
+    assert main(["scale", "--stature", "1.75", "--mass", BIG, "-o", str(out)]) == 2
+    one_line(capsys.readouterr().err.strip(), "rearimpact: error: ", "mass = inf")
+    assert not out.exists()

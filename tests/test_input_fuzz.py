@@ -18,6 +18,7 @@ import contextlib
 import io
 import json
 import math
+import shutil
 import tempfile
 import tomllib
 from pathlib import Path
@@ -46,6 +47,12 @@ FUZZ = settings(max_examples=200, deadline=None, derandomize=True, database=None
 WORK = Path(tempfile.mkdtemp(prefix="rearimpact-fuzz-"))
 
 pytestmark = pytest.mark.filterwarnings("error")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _remove_work_folder():
+    yield
+    shutil.rmtree(WORK, ignore_errors=True)
 
 
 def test_seeds_are_valid():
