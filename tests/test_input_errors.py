@@ -1,8 +1,10 @@
 """Bad scenario, joints, pulse and study input: one line naming the file, key and what is allowed.
 
 Each case reproduces a defect of issue 13 (a traceback, a silent nonsense run or a message
-that names no file) and checks the ScenarioError that replaces it. Variants start from the
-seed scenario tests/corpus/scenario/viano.toml written next to the test's files.
+that names no file) and checks the ScenarioError that replaces it; they fail on cfc37c4.
+Three guards check what already held and must keep holding: plain names and the shipped
+scenarios load, and ``scale --mass`` with a 400-digit number is one line. Variants start
+from the seed scenario tests/corpus/scenario/viano.toml written next to the test's files.
 """
 
 from __future__ import annotations
@@ -105,7 +107,7 @@ def test_rebound_table_reports_the_signed_extreme():
     pulse = Tabulated(np.array([0.0, 0.04, 0.08, 0.09, 0.1]),
                       np.array([0.0, 10.0, 0.0, -15.0, 0.0]) * G)
     assert pulse.delta_v > 0
-    assert pulse.extreme == pytest.approx(-15 * G, rel=1e-15)
+    assert pulse.extreme == -15 * G  # the stored sample itself: exact
     assert pulse.describe().startswith("tabulated: peak -15.00 g,")
 
 
@@ -231,7 +233,7 @@ def test_non_utf8_pulse_csv(tmp_path):
 
 def test_pulse_csv_with_byte_order_mark_loads(tmp_path):
     pulse = load_scenario(table_scenario(tmp_path, BOM + PULSE.encode())).pulse
-    assert pulse.peak == pytest.approx(10 * G, rel=1e-15)
+    assert pulse.peak == 10 * G  # the 10 g sample times G, as from_csv computes it: exact
 
 
 @pytest.mark.parametrize("text, parts", [
