@@ -50,6 +50,7 @@ from rearimpact.seat import (
     seatback_normal,
     sphere_centres,
 )
+from rearimpact.toml_reader import located
 
 SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=5e-4)
 """Settling needs rest, not accuracy: RK4 at 0.5 ms reaches the same settled state as at
@@ -153,7 +154,8 @@ def _joint_resistance(
             f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
             "(a fixed joint has no motion to resist); remove the laws or make the joints move"
         )
-    element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
+    with located(scenario.joints):
+        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -223,7 +225,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     kin = rest.kinematics(0.0, q, np.zeros(model.nv))
     for element in elements:
         if isinstance(element, Belt):
-            element.set_initial_length(kin)
+            with located(scenario.path):
+                element.set_initial_length(kin)
     return Simulation(scenario, occupant, planes, elements, q, laws)
 
 

@@ -68,7 +68,7 @@ import numpy as np
 
 from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.scenario import Scenario, scenario_from_data
-from rearimpact.toml_reader import Table, read_toml
+from rearimpact.toml_reader import Table, is_number, read_toml
 
 DESIGNS = ("grid", "list", "lhs")
 STATS = ("max", "min", "absmax")
@@ -295,12 +295,7 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
 
 def _finite(value: Any) -> bool:
     """False for a number that is not finite or lies beyond the floats; True otherwise."""
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        return True
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
+    return isinstance(value, bool) or not isinstance(value, int | float) or is_number(value)
 
 
 def _bad_number(value: Any) -> Any:
@@ -312,7 +307,7 @@ def _bad_number(value: Any) -> Any:
 
 
 def _scalar(value: Any) -> bool:
-    return isinstance(value, bool | str) or (isinstance(value, int | float) and _finite(value))
+    return isinstance(value, bool | str) or is_number(value)
 
 
 def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
@@ -362,9 +357,8 @@ def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     if not ranges:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
     for key, span in ranges.items():
-        ok = (isinstance(span, list) and len(span) == 2 and all(
-            isinstance(x, int | float) and not isinstance(x, bool) and _finite(x)
-            for x in span) and span[0] < span[1])
+        ok = (isinstance(span, list) and len(span) == 2 and all(map(is_number, span))
+              and span[0] < span[1])
         if not ok:
             raise table.fail(f"parameters.{key}", span,
                              "allowed: [low, high], two finite numbers with low < high")
