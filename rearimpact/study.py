@@ -393,15 +393,6 @@ def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
     return tuple(metrics)
 
 
-def _read(path: Path) -> dict:
-    """:func:`read_toml`, refusing a file that is not UTF-8 in one line."""
-    try:
-        return read_toml(path)
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.object[exc.start]:#04x} at "
-                            f"offset {exc.start}); allowed: a UTF-8 TOML file") from None
-
-
 def load_study(path: str | Path) -> Study:
     """Read and validate a study file and its base scenario; generate the cases.
 
@@ -410,7 +401,7 @@ def load_study(path: str | Path) -> Study:
             scenario keys are all named in one message with the valid keys of their table.
     """
     path = Path(path).resolve()
-    top = Table(path, "", _read(path))
+    top = Table(path, "", read_toml(path))
     name = top.string("name", path.stem)
     description = top.string("description", "")
     base = top.file("base")
@@ -428,7 +419,7 @@ def load_study(path: str | Path) -> Study:
     if clash:
         raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
                        "allowed: a key the design does not vary")
-    base_data = _read(base)
+    base_data = read_toml(base)
     check_keys(path, base_data, base, [*fixed, *keys])
     cases = tuple(Case(i, v) for i, v in enumerate(values))
     return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)

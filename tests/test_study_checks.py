@@ -139,12 +139,12 @@ def test_design_with_too_many_cases_is_refused(tmp_path):
 def test_non_utf8_study_or_base_is_one_line(tmp_path):
     path = tmp_path / "study.toml"
     path.write_bytes(f"{HEAD}{GRID}{METRIC}".encode() + b'# caf\xe9\n')
-    with pytest.raises(ScenarioError, match=r"study.toml: not UTF-8 text \(byte 0xe9 at "):
+    with pytest.raises(ScenarioError, match=r"study.toml: line 9: byte 0xe9 is not UTF-8 text"):
         load_study(path)
     base = tmp_path / "base.toml"
     base.write_bytes(BASE.read_bytes() + b"# \xff\n")
     path.write_text(f'base = "base.toml"\n{GRID}{METRIC}')
-    with pytest.raises(ScenarioError, match=r"base.toml: not UTF-8 text \(byte 0xff at "):
+    with pytest.raises(ScenarioError, match=r"base.toml: line \d+: byte 0xff is not UTF-8 text"):
         load_study(path)
 
 
