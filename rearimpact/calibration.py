@@ -30,9 +30,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import math
-import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,6 +40,7 @@ from scipy.optimize import least_squares
 from rearimpact.exceptions import RearImpactError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.integrators import IntegratorSettings
+from rearimpact.pool import process_pool
 from rearimpact.reproduce import PAPER_MAXIMA
 from rearimpact.scenario import load_scenario
 from rearimpact.simulation import build, simulate
@@ -160,7 +159,7 @@ def calibrate(
     scale = upper - lower
     budget = evaluation_budget(max_evaluations)
     evaluations = 0
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+    with process_pool(workers) as pool:
 
         def maxima(values: np.ndarray, names: Sequence[str]) -> dict[str, float]:
             futures = [pool.submit(_run, (cases[n], tuple(values))) for n in names]

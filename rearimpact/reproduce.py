@@ -17,16 +17,16 @@ in numbers; Figs 6-13 are for visual comparison with the paper's plots.
 from __future__ import annotations
 
 import csv
-import os
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rearimpact.exceptions import ChannelError, RearImpactError, ScenarioError
+from rearimpact.pool import process_pool
 from rearimpact.validation import ValidationCurve, compare, read_curves
 
 CHANNELS = (
@@ -199,7 +199,7 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
         raise ScenarioError(f"reproduce needs scenario files missing from {scenario_dir}: "
                             f"{', '.join(missing)}")
     runs: dict[str, Run] = {}
-    with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+    with process_pool(workers) as pool:
         futures = {pool.submit(_simulate_one, path, overrides): name
                    for name, path in paths.items()}
         for future in as_completed(futures):

@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from processes import alive, children, wait_for
 
 import rearimpact.sweep
 from rearimpact.cli import main
@@ -48,14 +49,6 @@ def sweep_process(study: Path, out: Path, *options: str) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "rearimpact.cli", "sweep", str(study),
                              "--out", str(out), *options], env=env, cwd=ROOT,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-
-
-def wait_for(condition, timeout: float, what: str) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"{what}: not within {timeout} s")
-        time.sleep(0.05)
 
 
 def one_error_line(stderr: str) -> str:
@@ -105,27 +98,6 @@ def test_sweep_running_on_out_refuses_another_and_its_lock_dies_with_it(tmp_path
     columns, rows = read_table(out / TABLE)
     assert [row[0] for row in rows] == [f"case_{i:04d}" for i in range(8)]
     assert all(row[columns.index("status")] == "ok" for row in rows)
-
-
-def children(pid: int) -> set[int]:
-    """Living processes whose parent is ``pid`` (from /proc)."""
-    found = set()
-    for stat in Path("/proc").glob("[0-9]*/stat"):
-        try:
-            fields = stat.read_text().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if int(fields[1]) == pid and fields[0] != "Z":
-            found.add(int(stat.parent.name))
-    return found
-
-
-def alive(pid: int) -> bool:
-    try:
-        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
-    except OSError:
-        return False
-    return state != "Z"
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")

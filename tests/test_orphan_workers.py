@@ -1,0 +1,42 @@
+"""The worker processes of reproduce and calibrate exit when their parent is SIGKILLed.
+
+A plain ProcessPoolExecutor's workers outlive a killed parent, take the queued runs and
+then block forever (about 220 MB each); :func:`rearimpact.pool.process_pool` workers poll
+their parent. The sweep's own test is in test_sweep_reliability.py.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from processes import alive, children, wait_for
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+@pytest.mark.parametrize("command", [
+    ["reproduce", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
+    ["calibrate", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
+])
+def test_workers_exit_when_the_parent_is_killed(tmp_path, command):
+    process = subprocess.Popen(
+        [sys.executable, "-m", "rearimpact.cli", *command, "--out", str(tmp_path / "out")],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        wait_for(lambda: len(children(process.pid)) == 2, 120, "two worker processes")
+        workers = children(process.pid)
+    finally:
+        process.send_signal(signal.SIGKILL)
+        process.wait()
+    try:
+        # 10 s: the workers poll their parent every 0.2 s but a busy machine may slow them
+        wait_for(lambda: not any(map(alive, workers)), 10, f"workers {workers} to exit")
+    finally:
+        for pid in filter(alive, workers):
+            os.kill(pid, signal.SIGKILL)
