@@ -307,6 +307,15 @@ def scale_urdf(source: str | Path, stature: float, mass: float) -> tuple[str, Sc
     return '<?xml version="1.0"?>\n' + etree.tostring(tree, encoding="unicode") + "\n", f
 
 
+STATURE_RANGE = (0.5, 2.5)
+"""Standing heights :func:`write_scaled` accepts [m]: about a one-year-old to the tallest
+adults; the de Leva proportions are adults', so far from 1.5-2.0 m the model is coarse."""
+MASS_RANGE = (10.0, 300.0)
+"""Body masses :func:`write_scaled` accepts [kg]."""
+SITTING_HEIGHT_RANGE = (0.25, 1.4)
+"""Erect sitting heights :func:`write_scaled` accepts [m]."""
+
+
 def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None = None,
                  sitting_height: float | None = None,
                  source: str | Path | None = None) -> tuple[Path, Path]:
@@ -324,8 +333,15 @@ def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None =
         (URDF path, joints TOML path).
 
     Raises:
-        ModelError: bad dimensions, an unusable ``source``, or options that conflict.
+        ModelError: dimensions outside :data:`STATURE_RANGE`, :data:`MASS_RANGE` or
+            :data:`SITTING_HEIGHT_RANGE`, an unusable ``source``, or options that conflict.
     """
+    for name, value, (low, high), unit in (
+            ("stature", stature, STATURE_RANGE, "m"), ("mass", mass, MASS_RANGE, "kg"),
+            ("sitting height", sitting_height, SITTING_HEIGHT_RANGE, "m")):
+        if value is not None and not low <= value <= high:
+            raise ModelError(f"{name} = {value:g} {unit} is not allowed; allowed: a human "
+                             f"{name} from {low:g} to {high:g} {unit}")
     out = Path(out)
     joints = out.with_name(f"{out.stem}.joints.toml")
     if source is not None:

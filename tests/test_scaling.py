@@ -139,9 +139,11 @@ def test_female_table_is_used_for_female_occupants():
 
 
 @pytest.mark.parametrize(("stature", "mass", "message"), [
-    (-1.7, 70.0, "stature = -1.7: must be a finite number > 0"),
-    (1.7, 0.0, "mass = 0.0: must be a finite number > 0"),
-    (float("nan"), 70.0, "stature = nan"),
+    (-1.7, 70.0, "stature = -1.7 m is not allowed; allowed: a human stature from 0.5 to 2.5 m"),
+    (1.7, 0.0, "mass = 0 kg is not allowed; allowed: a human mass from 10 to 300 kg"),
+    (float("nan"), 70.0, "stature = nan m"),
+    (0.3, 70.0, "stature = 0.3 m"),
+    (1.7, 1e300, "mass = 1e[+]300 kg"),
 ])
 def test_bad_scale_inputs_are_rejected(tmp_path, stature, mass, message):
     with pytest.raises(ModelError, match=message.replace("(", r"\(")):
@@ -154,9 +156,10 @@ def test_bad_scale_factor_is_rejected():
         ScaleFactors(-1.0, 1.0)
 
 
-def test_tiny_stature_gives_a_non_physical_model_and_no_file(tmp_path):
+def test_a_squat_heavy_occupant_gives_a_non_physical_model_and_no_file(tmp_path):
+    # in range each, but 300 kg on 0.5 m makes the head's inertia non-positive-definite
     with pytest.raises(ModelError, match="give a non-physical model, not written"):
-        write_scaled(tmp_path / "o.urdf", 0.3, 70.0)
+        write_scaled(tmp_path / "o.urdf", 0.5, 300.0)
     assert not (tmp_path / "o.urdf").exists()
 
 
@@ -203,4 +206,19 @@ def test_cli_scale_writes_urdf_and_joint_laws(tmp_path, capsys):
     assert load_occupant(out).mass == pytest.approx(90.0, rel=5e-3)
     assert load_joint_laws(tmp_path / "tall.joints.toml").keys() == load_joint_laws().keys()
     assert main(["scale", "--stature", "-1", "--mass", "90", "-o", str(out)]) == 2
-    assert "stature = -1.0: must be a finite number > 0" in capsys.readouterr().err
+    assert "stature = -1 m is not allowed" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option, value", [
+    ("--mass", "1e300"), ("--mass", "nan"), ("--mass", "5"), ("--stature", "1e300"),
+    ("--stature", "-1.8"), ("--sitting-height", "inf")])
+def test_scale_refuses_a_non_human_size_in_one_line(tmp_path, capsys, option, value):
+    from rearimpact.cli import main
+
+    args = {"--stature": "1.8", "--mass": "80", option: value}
+    out = tmp_path / "me.urdf"
+    assert main(["scale", *(x for kv in args.items() for x in kv), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    name = option[2:].replace("-", " ")
+    assert len(err) == 1 and f"{name} = " in err[0] and "allowed: a human" in err[0], err
+    assert not out.exists()
