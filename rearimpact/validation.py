@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from rearimpact.exceptions import ChannelError
+from rearimpact.toml_reader import decode_text, read_bytes
 
 HEADER_KEYS = ("source", "figure", "scenario", "channel", "units", "digitiser")
 RATING_DT = 1e-4
@@ -64,8 +65,7 @@ class ValidationCurve:
 def read_curve(path: Path) -> ValidationCurve:
     """Read and validate one validation CSV (format in the module docstring)."""
     header: dict[str, str] = {}
-    with path.open(newline="") as handle:
-        lines = handle.read().splitlines()
+    lines = decode_text(path, read_bytes(path)).splitlines()
     body_start = 0
     for k, line in enumerate(lines):
         if not line.startswith("#"):
@@ -78,13 +78,16 @@ def read_curve(path: Path) -> ValidationCurve:
         raise ChannelError(f"{path}: header lacks {missing}; every curve needs "
                            f"'# key: value' lines for {', '.join(HEADER_KEYS)}")
     reader = csv.reader(lines[body_start:])
-    columns = next(reader, None)
+    try:
+        columns = next(reader, None)
+    except csv.Error as exc:
+        raise ChannelError(f"{path}: the header row is not CSV ({exc})") from None
     if columns != ["time_s", "value"]:
         raise ChannelError(f"{path}: columns {columns}; expected time_s,value")
-    rows = list(reader)
     try:
+        rows = list(reader)
         data = np.array([[float(a), float(b)] for a, b in rows])
-    except ValueError as exc:
+    except (ValueError, csv.Error) as exc:
         raise ChannelError(f"{path}: a row is not two numbers ({exc})") from None
     if len(data) < 2 or not np.all(np.isfinite(data)) or np.any(np.diff(data[:, 0]) <= 0):
         raise ChannelError(f"{path}: needs at least 2 finite rows with strictly increasing "
