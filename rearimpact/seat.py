@@ -33,6 +33,7 @@ vertically they would pass through a reclined seatback. A settling phase (see
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -229,6 +230,24 @@ ARMS = {"shoulder_left": ("upper_arm_left", "elbow_left"),
 seatback, and the elbow joint that keeps the forearm's direction meanwhile."""
 
 
+def bisect_root(f: Callable[[float], float], low: float, high: float, xtol: float) -> float:
+    """Return a root of ``f`` in ``[low, high]`` within ``xtol``, by bisection.
+
+    ``f(low)`` and ``f(high)`` must have opposite signs (or one be zero). Used instead of
+    ``scipy.optimize.brentq`` because importing scipy.optimize costs 0.2-0.5 s of every
+    run's start-up, and posing needs only a few tens of evaluations.
+    """
+    f_low = f(low)
+    while high - low > xtol:
+        mid = 0.5 * (low + high)
+        f_mid = f(mid)
+        if (f_mid > 0.0) == (f_low > 0.0):
+            low, f_low = mid, f_mid
+        else:
+            high = mid
+    return 0.5 * (low + high)
+
+
 def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Posture) -> np.ndarray:
     """Swing each upper arm back (shoulder extension) toward vertical onto the seatback.
 
@@ -254,9 +273,7 @@ def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Postur
 
         if gap(0.0) <= 0.0:
             continue
-        from scipy.optimize import brentq  # here: scipy.optimize takes 0.2-0.5 s to import
-
-        phi = recline if gap(recline) > 0.0 else brentq(gap, 0.0, recline, xtol=1e-10)
+        phi = recline if gap(recline) > 0.0 else bisect_root(gap, 0.0, recline, 1e-10)
         _set_rotation(occupant.model, q, joint, np.array([0.0, phi, 0.0]))
         if elbow in names and elbow not in posture.rotations:
             _set_rotation(occupant.model, q, elbow, np.array([0.0, -phi, 0.0]))

@@ -118,3 +118,14 @@ def test_arms_set_in_the_posture_are_left_alone():
     right = q[model.idx_qs[model.getJointId("shoulder_right")]:][:4]
     np.testing.assert_allclose(left, [0.0, 0.0, 0.0, 1.0], atol=1e-15)
     assert right[1] > 0.0  # the right arm was swung back onto the seatback
+
+
+@pytest.mark.parametrize("f, low, high, root", [
+    (lambda x: np.cos(x) - 0.5, 0.0, 2.0, np.pi / 3),   # decreasing through the root
+    (lambda x: x**3 - 2.0, 0.0, 2.0, 2.0 ** (1 / 3)),   # increasing
+    (lambda x: x - 1.0, 0.0, 1.0, 1.0),                  # root at an end
+])
+def test_bisect_root_finds_the_closed_form_root(f, low, high, root):
+    from rearimpact.seat import bisect_root
+
+    assert bisect_root(f, low, high, 1e-10) == pytest.approx(root, abs=1e-10)
