@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from rearimpact._version import __version__
 from rearimpact.exceptions import RearImpactError
 
 SUMMARY_CHANNELS = (
@@ -220,6 +221,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="rearimpact", description="Simulate a seated occupant in a rear-end impact."
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     run = sub.add_parser("run", help="run one scenario file")
     run.add_argument("scenario", type=_existing_file, help="scenario TOML file")
