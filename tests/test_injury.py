@@ -9,8 +9,6 @@ by hand.
 from __future__ import annotations
 
 import math
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -180,12 +178,13 @@ def test_low_sample_rate_is_named_for_the_cfc_1000_criteria():
     assert "NIC" in c.values
 
 
-def test_result_offers_its_criteria(tmp_path):
-    import rearimpact
-    from rearimpact.injury import injury_criteria
-
-    root = Path(__file__).resolve().parent.parent
-    scenario = rearimpact.load_scenario(root / "scenarios/headrest_22deg.toml").replace(
-        duration=0.02, settle_time=0.02)
-    result = rearimpact.simulate(scenario)
-    assert result.injury_criteria().as_dict() == injury_criteria(result).as_dict()
+def test_result_method_gives_the_analytic_hic_and_passes_strict_on():
+    """``Result.injury_criteria`` answers the closed form (HIC of a constant 30 g, see
+    above: round-off only) and refuses a NaN channel when asked to be strict."""
+    r = synthetic(constant_head_g=30.0)
+    assert r.injury_criteria().values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5,
+                                                                      rel=1e-9)
+    r.channels["upper_neck_fx_N"][50] = np.nan
+    assert "Nkm" in r.injury_criteria().unavailable
+    with pytest.raises(ChannelError, match="upper_neck_fx_N"):
+        r.injury_criteria(strict=True)
