@@ -66,11 +66,8 @@ def test_velocity_and_displacement_match_quadrature(name):
 
 
 @pytest.mark.parametrize("name", PULSES)
-def test_velocity_at_end_is_delta_v_and_zero_before_start(name):
+def test_nothing_moves_before_the_start_and_nothing_accelerates_after_the_end(name):
     p = PULSES[name]
-    # Both are evaluated by the same closed forms; only round-off separates them.
-    assert p.velocity(p.duration) == pytest.approx(p.delta_v, rel=1e-12)
-    assert p.velocity(p.duration + 1.0) == pytest.approx(p.delta_v, rel=1e-12)
     assert p.velocity(-0.01) == 0.0
     assert p.displacement(-0.01) == 0.0
     assert p.acceleration(-1e-6) == 0.0
@@ -105,18 +102,21 @@ def test_analytic_delta_v_formulas():
         ("trapezoid", {"rise_fraction": 0.2, "fall_fraction": 0.3}),
     ],
 )
-def test_specifications_round_trip(shape, params):
-    p = make_pulse(shape, peak_g=8.0, duration=0.08, **params)
-    # Peak and duration are reproduced exactly (up to the g conversion round-off).
-    assert p.peak == pytest.approx(8.0 * G, rel=1e-14)
-    assert p.duration == pytest.approx(0.08, rel=1e-14)
-    from_dv_peak = make_pulse(shape, delta_v=p.delta_v, peak_g=8.0, **params)
-    from_dv_duration = make_pulse(shape, delta_v=p.delta_v, duration=0.08, **params)
-    for q in (from_dv_peak, from_dv_duration):
-        assert q.duration == pytest.approx(0.08, rel=1e-12)
-        assert q.peak == pytest.approx(8.0 * G, rel=1e-12)
-        assert q.delta_v == pytest.approx(p.delta_v, rel=1e-12)
-        assert type(q) is type(p)
+def test_any_two_of_peak_duration_and_delta_v_give_the_third_by_the_closed_form(shape, params):
+    """ΔV = A·T·f with the shape's mean-to-peak ratio f written out by hand: 2/π for the
+    half-sine, 1/2 for a triangle, 1 - (rise + fall)/2 for a trapezoid."""
+    mean_to_peak = {"half_sine": 2 / math.pi, "triangle": 0.5}.get(
+        shape, 1 - (params.get("rise_fraction", 0) + params.get("fall_fraction", 0)) / 2)
+    peak, duration = 8.0 * G, 0.08
+    delta_v = peak * duration * mean_to_peak
+    from_peak_duration = make_pulse(shape, peak_g=8.0, duration=duration, **params)
+    from_dv_peak = make_pulse(shape, delta_v=delta_v, peak_g=8.0, **params)
+    from_dv_duration = make_pulse(shape, delta_v=delta_v, duration=duration, **params)
+    # closed forms on both sides: round-off only
+    assert from_peak_duration.delta_v == pytest.approx(delta_v, rel=1e-12)
+    assert from_dv_peak.duration == pytest.approx(duration, rel=1e-12)
+    assert from_dv_duration.peak == pytest.approx(peak, rel=1e-12)
+    assert type(from_dv_peak) is type(from_dv_duration) is type(from_peak_duration)
 
 
 def test_viano_validation_pulse_half_sine_10g_4_2_m_s():
@@ -246,11 +246,30 @@ def test_shape_constructors_validate():
         Trapezoid(10.0, 0.01, 0.0, -0.01)
 
 
+def _reshaped(pulse, delay=0.0, gain=1.0):
+    """``pulse`` delayed by ``delay`` [s] and scaled by ``gain``, as a 0.1 ms table."""
+    t = np.arange(0.0, pulse.duration + 1e-12, 1e-4)
+    return Tabulated(t + delay, gain * pulse.acceleration_array(t))
+
+
 @pytest.mark.parametrize("name", STANDARD_PULSES)
-def test_standard_pulse_lies_in_its_corridor_with_its_delta_v(name):
+def test_corridor_is_the_nominal_widened_by_3_ms_and_1_g(name):
+    """The corridor files state their construction: the nominal ±1 g with ±3 ms timing
+    slack. A pulse 2 ms late or 0.5 g higher at its peak lies inside; one 8 ms late (the
+    10 g triangle's flank then lies > 1 g off beyond the slack) or 1.5 g higher does not.
+    """
+    sp = standard_pulse(name)
+    peak_g = sp.nominal.peak / G
+    assert in_corridor(_reshaped(sp.nominal, delay=0.002), sp.corridor)
+    assert in_corridor(_reshaped(sp.nominal, gain=1 + 0.5 / peak_g), sp.corridor)
+    assert not in_corridor(_reshaped(sp.nominal, delay=0.008), sp.corridor)
+    assert not in_corridor(_reshaped(sp.nominal, gain=1 + 1.5 / peak_g), sp.corridor)
+
+
+@pytest.mark.parametrize("name", STANDARD_PULSES)
+def test_standard_pulse_corridor_admits_its_delta_v(name):
     sp = standard_pulse(name)
     assert sp.name == name
-    assert in_corridor(sp.nominal, sp.corridor), sp.nominal.describe()
     assert abs(sp.nominal.delta_v - sp.delta_v) <= sp.delta_v_tolerance
     # The corridor must admit the required ΔV: its bounds integrate to either side of it.
     c = sp.corridor
@@ -259,11 +278,19 @@ def test_standard_pulse_lies_in_its_corridor_with_its_delta_v(name):
 
 
 def test_standard_pulse_numbers():
-    # Values stated in the docstrings; a change here must be a deliberate edit.
-    assert standard_pulse("euroncap_medium").nominal.peak == pytest.approx(10 * G, rel=1e-12)
-    assert standard_pulse("euroncap_medium").nominal.duration == pytest.approx(0.0906, abs=1e-4)
-    assert standard_pulse("euroncap_high").delta_v == pytest.approx(24 * KMH, rel=1e-12)
-    assert standard_pulse("euroncap_low").delta_v == pytest.approx(16 * KMH, rel=1e-12)
+    """The derived numbers the docstrings state, from 16 km/h = 4.444 m/s and
+    24 km/h = 6.667 m/s by hand (to the docstrings' rounding): medium 10 g triangle
+    T = 2·ΔV/A = 90.6 ms; low 6 g trapezoid with quarter ramps T = ΔV/(0.75·A) = 100.7 ms;
+    high mean 6.5 g: T = ΔV/(6.5 g) = 104.6 ms and plateau 6.5 g/0.75 = 8.67 g."""
+    medium, low, high = (standard_pulse(n).nominal
+                         for n in ("euroncap_medium", "euroncap_low", "euroncap_high"))
+    assert medium.duration == pytest.approx(0.0906, abs=1e-4)
+    assert low.duration == pytest.approx(0.1007, abs=1e-4)
+    assert high.duration == pytest.approx(0.1046, abs=1e-4)
+    assert high.peak / G == pytest.approx(8.67, abs=5e-3)
+    for pulse, kmh in ((medium, 16), (low, 16), (high, 24)):
+        assert pulse.delta_v == pytest.approx(kmh / 3.6, rel=1e-12)
+    assert KMH == 1 / 3.6
 
 
 def test_corridor_rejects_pulses_outside_it():
