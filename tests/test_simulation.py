@@ -66,10 +66,14 @@ def test_viano_22_completes_300_ms_with_closed_energy_balance(viano_22):
 
 def test_viano_22_starts_at_rest(viano_22):
     r = viano_22
+    # the 400 ms settling leaves the occupant still: before the pulse has built up (2 ms,
+    # 0.9 g) no rotation has moved 0.015 deg (0.009 deg measured; 50 ms of settling leaves
+    # the neck moving 0.026 deg in that time)
     for name in ("chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg"):
-        assert r.channel(name)[0] == 0.0
-    # settling leaves the occupant in static equilibrium: head and chest feel < 0.05 g
-    # before the pulse has built up (the first 1 ms: the pulse itself is < 0.5 g then)
+        assert np.abs(r.channel(name)[r.time <= 2e-3]).max() < 0.015, name
+    # static equilibrium: head and chest feel < 0.05 g at t = 0 (50 ms of settling leaves
+    # 0.16 g on the chest); in the first 1 ms the head stays below 0.5 g, the pulse itself
+    # reaching 0.47 g then
     early = r.time <= 1e-3
     assert r.channel("head_accel_g")[early].max() < 0.5
     assert r.channel("chest_accel_g")[0] < 0.05
