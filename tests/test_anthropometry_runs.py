@@ -86,7 +86,8 @@ def test_occupant_is_placed_in_the_seat_with_feet_on_the_floor(runs, occupant, s
 
 
 def test_taller_occupant_head_sits_higher_and_rotates_less_into_the_headrest(runs):
-    """The headrest face is put the same 50 mm backset behind every head.
+    """The headrest face is put the same backset (140 mm, headrest_22deg.toml) behind every
+    head.
 
     Geometry: the taller the occupant, the higher its head up the (same) seatback. Dynamics:
     closing the same backset takes a head-to-chest rotation of about backset / lever, the

@@ -16,7 +16,7 @@ import pytest
 from rearimpact.cli import main
 from rearimpact.exceptions import ChannelError
 from rearimpact.iso_mme import ISO_MME_CHANNELS, read_iso_mme, write_iso_mme
-from tests.test_injury import synthetic
+from tests.test_injury import A_HEAD, A_T1, F0, M0, S_HEAD, S_LOAD, T_HEAD, T_LOAD, T_T1, bump, synthetic
 
 
 def test_codes_are_sixteen_characters_and_unique():
@@ -28,25 +28,55 @@ def test_codes_are_sixteen_characters_and_unique():
     assert by_channel["upper_neck_my_Nm"] == "11NECKUP00VHMOY0"
 
 
-def test_round_trip(tmp_path):
+def _parse(path):
+    """Split an ISO-MME file by hand: ``key :value`` header lines, then one number a line."""
+    header, values = {}, []
+    for line in path.read_text().splitlines():
+        key, colon, value = line.partition(":")
+        if colon:
+            header[key.strip()] = value.strip()
+        else:
+            values.append(float(line))
+    return header, np.array(values)
+
+
+def test_written_files_hold_the_analytic_channels_in_iso_units(tmp_path):
+    """The files, parsed by hand rather than by our reader, hold the synthetic result's
+    closed-form half-sines (test_injury.bump): head 40 m/s² and T1 100 m/s² over 100 ms
+    from t = 0, upper-neck shear 300 N from 40 ms; ten significant digits are written
+    (relative round-off 5e-10). Units are the ISO/TS 13499 strings, e.g. ``m/(s*s)``."""
     result = synthetic(duration=0.05)
     mme = write_iso_mme(result, tmp_path / "iso")
     assert mme == tmp_path / "iso" / "synthetic.mme"
-    assert (tmp_path / "iso" / "Channel" / "synthetic.chn").is_file()
-    test = read_iso_mme(tmp_path / "iso")
-    assert test.info["Data format edition number"] == "1.6"
-    exported = {s.code: s for s in ISO_MME_CHANNELS
-                if s.channel in result.channels or s.channel == "sled_acceleration"}
-    assert set(test.channels) == set(exported)
-    for code, channel in test.channels.items():
-        spec = exported[code]
-        expected = (result.sled[:, 2] if spec.channel == "sled_acceleration"
-                    else result.channels[spec.channel])
-        # ten significant digits are written: relative round-off 5e-10
-        assert channel.values == pytest.approx(expected, rel=1e-9, abs=1e-12), code
-        assert channel.time == pytest.approx(result.time, abs=1e-12)
-        assert channel.unit == spec.unit
-        assert channel.info["Number of samples"] == str(result.time.size)
+    info, _ = _parse(mme)
+    assert info["Data format edition number"] == "1.6"
+    channel_list, _ = _parse(tmp_path / "iso" / "Channel" / "synthetic.chn")
+    files = {value.split(" / ")[0]: tmp_path / "iso" / "Channel" / f"synthetic.{key[-3:]}"
+             for key, value in channel_list.items() if key.startswith("Name of channel")}
+    assert channel_list["Number of channels"] == str(len(files)) == "15"
+    t = np.arange(501) * 1e-4
+    expected = {
+        "11HEAD0000VHACX0": ("m/(s*s)", bump(t, A_HEAD, S_HEAD, T_HEAD)[0]),
+        "11THSP0100VHACX0": ("m/(s*s)", bump(t, A_T1, 0.0, T_T1)[0]),
+        "11NECKUP00VHFOX0": ("N", F0 * bump(t, 1.0, S_LOAD, T_LOAD)[0]),
+        "11NECKUP00VHMOY0": ("Nm", -M0 * bump(t, 1.0, S_LOAD, T_LOAD)[0]),
+        "10SLED000000ACX0": ("m/(s*s)", np.zeros_like(t)),
+    }
+    for code, (unit, values) in expected.items():
+        header, written = _parse(files[code])
+        assert header["Channel code"] == code
+        assert header["Unit"] == unit, code
+        assert float(header["Sampling interval"]) == 1e-4
+        assert float(header["Time of first sample"]) == 0.0
+        assert header["Number of samples"] == "501"
+        np.testing.assert_allclose(written, values, rtol=1e-9, atol=1e-12, err_msg=code)
+    # the head bump peaks at 50 ms, the last sample
+    assert float(_parse(files["11HEAD0000VHACX0"])[0]["Time of maximum value"]) == 0.05
+    # our reader sees the same numbers
+    read = read_iso_mme(tmp_path / "iso")
+    assert set(read.channels) == set(files)
+    for code in expected:
+        np.testing.assert_array_equal(read.channels[code].values, _parse(files[code])[1])
 
 
 def test_non_finite_channel_is_named(tmp_path):

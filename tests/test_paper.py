@@ -41,11 +41,12 @@ def test_accelerations_rise_with_delta_v(runs, channel):
 
 @pytest.mark.parametrize("angle", ["09", "22", "35"])
 @pytest.mark.parametrize("channel", ["chest_rotation_deg", "neck_rotation_deg"])
-def test_viano_rotations_start_at_zero_peak_in_window_and_return(runs, angle, channel):
+def test_viano_rotations_start_still_peak_in_window_and_return(runs, angle, channel):
     run = runs[f"viano_{angle}deg"]
     x = run.channels[channel]
     value, time = run.peak(channel)
-    assert x[0] == 0.0
+    # settled: no segment has turned 0.05 deg before the pulse builds up (first 2 ms)
+    assert np.abs(x[run.time <= 2e-3]).max() < 0.05
     assert value > 5.0
     assert 0.04 < time < 0.2
     # after the rebound the segment has come back at least half way to its start
@@ -77,12 +78,28 @@ def test_shipped_defaults_reproduce_the_calibration_report(runs):
 
 
 RAMP_LIMIT = 0.05
-"""[m] the belted pelvis may slide up the seatback at most the lap belt's 50 mm slack."""
+"""[m] the lap belt's slack."""
 
 
-def test_belted_pelvis_ramps_less_than_the_belt_slack_in_every_paper_run(runs):
-    ramps = {name: run.channels["pelvis_ramp_mm"].max() / 1e3 for name, run in runs.items()}
-    assert max(ramps.values()) < RAMP_LIMIT, ramps
+def test_paper_runs_ramp_less_than_the_belt_slack_and_the_belt_loads_only_at_the_top(runs):
+    """In the twelve paper runs the seat alone keeps the pelvis within the belt's slack.
+
+    The belt tension, measured independently of the ramp, stays zero in eleven runs; in
+    the most severe (dv_9.6, 37 mm of ramp) the belt takes up its slack only as the pelvis
+    nears the top of its ramp (from 180 ms, the ramp peaking at 189 ms, 1.1 kN). So the
+    belt never holds the pelvis down in these runs; where it does, see the severe 35° run
+    below.
+    """
+    for name, run in runs.items():
+        ramp = run.channels["pelvis_ramp_mm"]
+        assert ramp.max() / 1e3 < RAMP_LIMIT, name
+        loaded = run.channels["lap_force_N"] > 0.0
+        if name != "dv_9.6":
+            assert not loaded.any(), name
+            continue
+        first = run.time[np.argmax(loaded)]
+        assert 0.0 < run.time[np.argmax(ramp)] - first < 0.02
+        assert ramp[np.argmax(loaded)] > 0.9 * ramp.max()
 
 
 def severe_35deg(belted: bool):

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import io
-import math
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -190,11 +189,27 @@ def test_pool_equals_cases_run_one_by_one(pool_sweep, tmp_path):
         for name, value in alone.values.items():
             assert row[columns.index(name)] == repr(value), f"{case.id} {name}"
         peak = float(row[columns.index("head_chest_rotation_deg_max")])
-        criterion = float(row[columns.index("head_to_torso_rotation")])
-        # 1e-9 deg: the same samples, the criterion converting deg -> rad -> deg
-        assert math.isclose(peak, criterion, abs_tol=1e-9)
         saved = Result.load(out / "cases" / case.id)
         assert repr(float(saved.channel("head_chest_rotation_deg").max())) == repr(peak)
+
+
+def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypatch):
+    """Each case's head feels a constant ``a / 3`` g for seatback angle ``a``: HIC36 is
+    then ``0.036 s · (a/3)^2.5`` by hand (a constant passes CFC 1000 unchanged: round-off
+    only, 1e-9)."""
+    from tests.test_injury import synthetic
+
+    monkeypatch.setattr(rearimpact.simulation, "simulate", lambda scenario: synthetic(
+        constant_head_g=scenario.seat.back_angle_deg / 3))
+    study = load_study(write_study(tmp_path, "[9.0, 30.0]",
+                                   '[[metrics]]\ncriterion = "HIC36"\n'))
+    with ThreadPoolExecutor(1) as pool:
+        assert not run_sweep(study, tmp_path / "out", pool).failed
+    table = rows(tmp_path / "out")
+    assert len(table) == 4
+    for r in table:
+        g = float(r["seat.back_angle_deg"]) / 3
+        assert float(r["HIC36"]) == pytest.approx(0.036 * g**2.5, rel=1e-9)
 
 
 def test_dask_cluster_equals_local_pool(pool_sweep, tmp_path):
