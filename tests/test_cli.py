@@ -39,10 +39,13 @@ CHANNELS = (
 )
 
 
-def test_short_scenario_text_was_edited():
-    for line in ("duration = 0.02", "settle_time = 0.05", "output_interval = 1e-3",
-                 f'urdf = "{URDF.as_posix()}"'):
-        assert line in SHORT.splitlines(), line
+def test_short_run_ran_what_the_edited_file_asks(short_run):
+    """The run, not the text: 20 ms after 50 ms of settling, sampled every 1 ms, with the
+    checkout's occupant (a replace that missed would leave the 300 ms file running)."""
+    result = short_run[4]
+    np.testing.assert_allclose(result.time, np.linspace(0.0, 0.02, 21), rtol=0, atol=1e-12)
+    assert result.metadata["settle_time_s"] == 0.05
+    assert Path(result.metadata["occupant"]) == URDF
 
 
 def write(tmp_path: Path, text: str, name: str = "scenario.toml") -> Path:

@@ -8,6 +8,8 @@ import struct
 import sys
 from pathlib import Path
 
+import matplotlib.colors
+import matplotlib.image
 import numpy as np
 import pytest
 
@@ -17,6 +19,7 @@ from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError, ScenarioError, SimulationError
 from rearimpact.reproduce import (
     CHANNELS,
+    COLOURS,
     DPI,
     FIGSIZE,
     FIGURES,
@@ -53,9 +56,15 @@ def test_writes_ten_valid_pngs(short_reproduction):
         width, height = struct.unpack(">II", data[16:24])
         # Exact: savefig without bbox_inches="tight" keeps figsize * dpi pixels.
         assert (width, height) == (round(FIGSIZE[0] * DPI), round(FIGSIZE[1] * DPI)), png.name
-        # A plot with axes, labels and curves compresses to tens of kB; a blank canvas
-        # of this size to under 5 kB.
-        assert 15_000 < len(data) < 1_000_000, (png.name, len(data))
+    by_stem = {f.stem: f for f in FIGURES}
+    for png in pngs:
+        # decoded by Pillow (through matplotlib.image), not by the code that drew it: every
+        # run of the figure shows up in its colour (tolerance 0.02: anti-aliased edges)
+        pixels = matplotlib.image.imread(png)[..., :3]
+        for colour, _ in zip(COLOURS, by_stem[png.stem].runs, strict=False):
+            rgb = np.array(matplotlib.colors.to_rgb(colour))
+            hits = np.all(np.abs(pixels - rgb) < 0.02, axis=-1).sum()
+            assert hits > 100, (png.name, colour, hits)
 
 
 def test_summary_csv_has_one_row_per_run(short_reproduction):

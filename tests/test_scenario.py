@@ -192,8 +192,15 @@ def test_missing_file(tmp_path):
         load_scenario(path)
 
 
-def test_every_scenario_file_is_tested():
-    assert len(SCENARIOS) == 15, [p.name for p in SCENARIOS]
+def test_shipped_scenarios_are_the_paper_runs_and_the_standard_pulses():
+    """Each shipped file is one of the paper's twelve runs (Figs 6-15) or one of the
+    registered standard pulses, and each of those has its file: a stray, renamed or
+    missing scenario is named."""
+    from rearimpact.pulses import STANDARD_PULSES
+    from rearimpact.reproduce import RUNS
+
+    assert len(RUNS) == 12
+    assert {p.stem for p in SCENARIOS} == {*RUNS, *STANDARD_PULSES}
 
 
 def _comment_numbers(path: Path) -> tuple[float, float]:

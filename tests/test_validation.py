@@ -73,22 +73,34 @@ def test_iso18571_identical_is_one_and_degrades_monotonically():
         assert 0.0 <= scores[-1] < 0.9
 
 
-def test_reproduce_overlays_and_rates_a_dropped_in_curve(tmp_path):
+def test_reproduce_rates_a_dropped_in_curve_by_its_peak_and_peak_time(tmp_path):
+    """A dropped-in triangle peaking at 5 deg at 10 ms is scored against the short
+    (20 ms) run: peak error = model peak - 5 deg, time error = model peak time - 10 ms, the
+    model's peak read from the run's own summary.csv row (cells rounded to 0.01 deg and
+    0.1 ms in summary.md)."""
+    import csv
     from pathlib import Path
 
     from rearimpact.reproduce import reproduce
 
     scenarios = Path(__file__).resolve().parent.parent / "scenarios"
     t = np.arange(0.0, 0.0201, 1e-3)
-    rows = "\n".join(f"{x:.4f},{5.0 * x:.6f}" for x in t)
+    rows = "\n".join(f"{x:.4f},{5.0 * (1 - abs(x - 0.01) / 0.01):.6f}" for x in t)
     folder = tmp_path / "validation"
     folder.mkdir()
     write(folder, "fig07_chest.csv", HEADER + "time_s,value\n" + rows + "\n")
     out = reproduce(tmp_path / "out", scenarios, workers=2, validation_dir=folder,
                     overrides=dict(duration=0.02, settle_time=0.02, output_interval=1e-3))
+    with (out / "summary.csv").open() as handle:
+        run = next(r for r in csv.DictReader(handle) if r["scenario"] == "viano_22deg")
+    peak, peak_ms = float(run["chest_rotation_deg_peak"]), float(run["chest_rotation_deg_time_ms"])
     summary = (out / "summary.md").read_text()
     line = next(x for x in summary.splitlines() if x.startswith("| fig07_chest.csv"))
-    assert "viano_22deg" in line and "chest_rotation_deg" in line
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    assert cells[1:3] == ["viano_22deg", "chest_rotation_deg"]
+    assert float(cells[4].removesuffix(" deg")) == pytest.approx(peak - 5.0, abs=0.006)
+    assert float(cells[5]) == pytest.approx(peak_ms - 10.0, abs=0.06)
+    assert peak < 1.0 and peak_ms > 10.0  # the occupant barely turns in 20 ms
 
 
 def test_reproduce_rejects_a_curve_for_an_unknown_scenario(tmp_path):
