@@ -9,6 +9,7 @@ by hand.
 from __future__ import annotations
 
 import math
+
 import numpy as np
 import pytest
 

@@ -16,7 +16,19 @@ import pytest
 from rearimpact.cli import main
 from rearimpact.exceptions import ChannelError
 from rearimpact.iso_mme import ISO_MME_CHANNELS, read_iso_mme, write_iso_mme
-from tests.test_injury import A_HEAD, A_T1, F0, M0, S_HEAD, S_LOAD, T_HEAD, T_LOAD, T_T1, bump, synthetic
+from tests.test_injury import (
+    A_HEAD,
+    A_T1,
+    F0,
+    M0,
+    S_HEAD,
+    S_LOAD,
+    T_HEAD,
+    T_LOAD,
+    T_T1,
+    bump,
+    synthetic,
+)
 
 
 def test_codes_are_sixteen_characters_and_unique():
