@@ -1,9 +1,10 @@
 """The settling damper's law ``tau = -c ⊙ v``, ``c_i = M_ii(q0) / T``, against a closed form.
 
-The mass matrix of a planar two-link pendulum is textbook (e.g. Spong, Robot Modeling and
-Control, §7.4): with link masses ``m1, m2``, centre distances ``a1, a2`` from their
-joints, joint spacing ``l1`` and inertias ``I1, I2`` about the centres,
-``M11 = I1 + m1·a1² + I2 + m2·(l1² + a2² + 2·l1·a2·cos q2)`` and ``M22 = I2 + m2·a2²``.
+The mass matrix of a planar two-link pendulum is the textbook one (e.g. Spong, Hutchinson
+and Vidyasagar, Robot Modeling and Control): with link masses ``m1, m2``, centre
+distances ``a1, a2`` from their joints, joint spacing ``l1`` and inertias ``I1, I2`` about
+the centres, ``M11 = I1 + m1·a1² + I2 + m2·(l1² + a2² + 2·l1·a2·cos q2)`` and
+``M22 = I2 + m2·a2²``.
 """
 
 import numpy as np
