@@ -83,6 +83,8 @@ def record(
         acceleration[k] = dynamics.accelerations
         if progress is not None and k % every == 0:
             progress(k / n)
+    if progress is not None:
+        progress(1.0)
     rotation = placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
     position = placements[:, 1:, 9:]
     velocity, acceleration = velocity[:, 1:], acceleration[:, 1:]

@@ -115,7 +115,5 @@ def test_progress_reports_each_phase_once_in_order_with_rising_fractions(progres
     assert ends["event"] == pytest.approx(1.0, abs=1e-12)
 
 
-@pytest.mark.xfail(strict=True, reason="recording reports k/n for samples k < n: its last "
-                   "call is (n-1)/n, so a caller's own display never sees it finish")
 def test_progress_recording_reports_done(progress_calls):
     assert progress_calls[-1] == ("recording", 1.0)
