@@ -16,6 +16,7 @@ raises :class:`~rearimpact.exceptions.ModelError` naming the file and the elemen
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -93,6 +94,11 @@ class Occupant:
     spheres: tuple[ContactSphere, ...]
     visuals: tuple[VisualShape, ...]
     fixed_joints: frozenset[str]
+
+    @functools.cached_property
+    def data(self) -> pin.Data:
+        """Scratch data of :attr:`model` for kinematic queries (posing, measuring)."""
+        return self.model.createData()
 
     @property
     def mass(self) -> float:

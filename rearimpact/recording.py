@@ -97,8 +97,9 @@ def record(
     kinetic = 0.5 * np.einsum("tbi,bij,tbj->t", velocity, spatial, velocity)
     potential = -np.einsum("b,tbi,i->t", masses, com_pva[0], dynamics.gravity)
     pulse = dynamics.pulse
-    sled = np.array([(pulse.displacement(t), pulse.velocity(t), pulse.acceleration(t))
-                     for t in trajectory.time], dtype=float).reshape(n, 3)
+    t = trajectory.time
+    sled = np.column_stack([np.broadcast_to(f(t), (n,)) for f in (
+        pulse.displacement, pulse.velocity, pulse.acceleration_array)]).astype(float)
     element_work = trajectory.work[:, :-1]
     elastic = stored - stored[0]
     dissipated = -element_work - elastic

@@ -191,9 +191,8 @@ def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
 
 def sphere_centres(occupant: Occupant, q: np.ndarray, links: tuple[str, ...]):
     """Return B1 centres [m] and radii [m] of the spheres on ``links`` at ``q``."""
-    model = occupant.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, q)
+    data = occupant.data
+    pin.forwardKinematics(occupant.model, data, q)
     spheres = occupant.spheres_on(links)
     centres = np.array([data.oMi[s.joint_id].act(s.center) for s in spheres]).reshape(-1, 3)
     return centres, np.array([s.radius for s in spheres])

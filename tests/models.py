@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from rearimpact.pulses import Pulse
 
 LINK = """
@@ -67,8 +69,8 @@ class ConstantPulse(Pulse):
         return self.value * ((t >= 0) & (t <= self.length))
 
     def velocity(self, t):
-        return self.value * min(max(t, 0.0), self.length)
+        return self.value * np.clip(t, 0.0, self.length)
 
     def displacement(self, t):
-        tt = min(max(t, 0.0), self.length)
-        return 0.5 * self.value * tt * tt + self.value * tt * max(t - self.length, 0.0)
+        tt = np.clip(t, 0.0, self.length)
+        return 0.5 * self.value * tt * tt + self.value * tt * np.maximum(t - self.length, 0.0)
