@@ -143,8 +143,11 @@ class Trajectory:
     n_rejected: int
 
 
-def _hermite(theta: float, y0, dy0, y1, dy1, h: float):
-    """Cubic Hermite interpolant at ``theta`` in [0, 1] of a step of length ``h``."""
+def _hermite(theta, y0, dy0, y1, dy1, h: float):
+    """Cubic Hermite interpolant at ``theta`` in [0, 1] of a step of length ``h``.
+
+    ``theta`` is a scalar or a column ``(k, 1)`` of sample positions (one row each).
+    """
     t2, t3 = theta * theta, theta * theta * theta
     return (
         (2 * t3 - 3 * t2 + 1) * y0
@@ -319,17 +322,19 @@ def integrate(
         stepper.check(t1, q1, v1)
         end = last if last is not None else stepper.rhs(t1, q1, v1, memory, z1)
         new_memory = dynamics.advance_memory(memory)
-        rate1 = None
-        while next_sample < n and sample_times[next_sample] <= t1 + 1e-12:
-            theta = (sample_times[next_sample] - t) / h_try
-            if rate1 is None:
-                rate1 = stepper.tangent_rate(q, q1, v1)
-            d = _hermite(theta, 0.0, v, delta, rate1, h_try)
-            out_q[next_sample] = pin.integrate(model, q, d)
-            out_v[next_sample] = _hermite(theta, v, first[0], v1, end[0], h_try)
-            out_z[next_sample] = _hermite(theta, z, first[1], z1, end[1], h_try)
-            out_memory[next_sample] = new_memory
-            next_sample += 1
+        last_sample = next_sample
+        while last_sample < n and sample_times[last_sample] <= t1 + 1e-12:
+            last_sample += 1
+        if last_sample > next_sample:
+            inside = slice(next_sample, last_sample)
+            theta = ((sample_times[inside] - t) / h_try)[:, None]
+            rate1 = stepper.tangent_rate(q, q1, v1)
+            for k, d in enumerate(_hermite(theta, 0.0, v, delta, rate1, h_try), next_sample):
+                out_q[k] = pin.integrate(model, q, d)
+            out_v[inside] = _hermite(theta, v, first[0], v1, end[0], h_try)
+            out_z[inside] = _hermite(theta, z, first[1], z1, end[1], h_try)
+            out_memory[inside] = new_memory
+            next_sample = last_sample
         t, q, v, z, memory, first = t1, q1, v1, z1, new_memory, end
         n_steps += 1
         if progress is not None:
