@@ -39,17 +39,18 @@ def kernel(func: _F) -> _F:
 
 @kernel
 def rigid_points(
-    rotation: np.ndarray, position: np.ndarray, slots: np.ndarray, local: np.ndarray
-) -> np.ndarray:
-    """Return (k, 3) B1 positions [m] of body-fixed points.
+    rotation: np.ndarray, position: np.ndarray, slots: np.ndarray, local: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Write the (k, 3) B1 positions [m] of body-fixed points into ``out``.
 
     Args:
         rotation: (n, 3, 3) rotation B1 <- joint frame of each slot.
         position: (n, 3) joint-frame origin of each slot in B1 [m].
         slots: (k,) slot of the body each point is fixed to.
         local: (k, 3) point coordinates in that body's joint frame [m].
+        out: (k, 3) output; overwritten.
     """
-    out = np.empty((len(slots), 3))
     for k in range(len(slots)):
         s = slots[k]
         for i in range(3):
@@ -58,7 +59,6 @@ def rigid_points(
                 + rotation[s, i, 1] * local[k, 1]
                 + rotation[s, i, 2] * local[k, 2]
             )
-    return out
 
 
 @kernel
@@ -68,8 +68,9 @@ def rigid_velocities(
     position: np.ndarray,
     slots: np.ndarray,
     points: np.ndarray,
-) -> np.ndarray:
-    """Return (k, 3) B1 velocities [m/s] ``v + ω × (p - o)`` of body points at B1 ``points``.
+    out: np.ndarray,
+) -> None:
+    """Write the (k, 3) B1 velocities [m/s] ``v + ω × (p - o)`` of body points into ``out``.
 
     Args:
         linear: (n, 3) velocity of each slot's joint-frame origin ``o`` [m/s].
@@ -77,8 +78,8 @@ def rigid_velocities(
         position: (n, 3) joint-frame origin ``o`` of each slot in B1 [m].
         slots: (k,) slot of the body each point is fixed to.
         points: (k, 3) B1 positions ``p`` of the points [m].
+        out: (k, 3) output; overwritten.
     """
-    out = np.empty((len(slots), 3))
     for k in range(len(slots)):
         s = slots[k]
         r0 = points[k, 0] - position[s, 0]
@@ -179,11 +180,15 @@ class BodyKinematics:
             slots: (k,) slot of the body each point is fixed to.
             local: (k, 3) point coordinates in that body's joint frame [m].
         """
-        return rigid_points(self.rotation, self.position, slots, local)
+        out = np.empty((len(slots), 3))
+        rigid_points(self.rotation, self.position, slots, local, out)
+        return out
 
     def point_velocities(self, slots: np.ndarray, world_points: np.ndarray) -> np.ndarray:
         """Return B1 velocities [m/s] of body-fixed points given their B1 positions [m]."""
-        return rigid_velocities(self.linear, self.angular, self.position, slots, world_points)
+        out = np.empty((len(slots), 3))
+        rigid_velocities(self.linear, self.angular, self.position, slots, world_points, out)
+        return out
 
 
 @dataclass

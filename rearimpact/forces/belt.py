@@ -116,14 +116,17 @@ def _belt_kernel(
     angular: np.ndarray,
     slots: np.ndarray,
     local: np.ndarray,
-    fixed: np.ndarray,
     rows: np.ndarray,
     law: np.ndarray,
     rest_length: float,
+    path: np.ndarray,
     vectors: np.ndarray,
     wrench: np.ndarray,
 ) -> tuple[float, float, float]:
     """Evaluate the belt (see :class:`Belt` and :class:`BeltLaw`).
+
+    Scalar code throughout (no array temporaries), which numba compiles several times
+    faster than the same arithmetic written as array expressions.
 
     Args:
         rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
@@ -132,10 +135,13 @@ def _belt_kernel(
         angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
         slots: (k,) body slot of each body-fixed point.
         local: (k, 3) body-fixed points in their joint frames [m].
-        fixed: (m, 3) path points, B1 coordinates of the vehicle-fixed ones [m].
         rows: (k,) path index of each body-fixed point.
         law: ``(k_strain, unloading, damping, v_switch)`` in SI units.
         rest_length: ``L0`` [m].
+        path: (3, m, 3) work array: the path points [m], their velocities [m/s] and the
+            unit vector of each segment (row ``i`` from point ``i`` to ``i + 1``). The
+            vehicle-fixed points and their zero velocities are set by the caller; the
+            rest is overwritten.
         vectors: (3, k, 3) output: the force [N], B1 position [m] and velocity [m/s] of
             each body-fixed point; overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the webbing
@@ -145,39 +151,45 @@ def _belt_kernel(
         ``(tension, length, power)``: tension [N], path length ``L`` [m] and the power of
         the webbing forces [W].
     """
-    k_strain, unloading, damping, v_switch = law
     forces, body, body_vel = vectors[0], vectors[1], vectors[2]
-    body[:] = rigid_points(rotation, position, slots, local)
-    body_vel[:] = rigid_velocities(linear, angular, position, slots, body)
-    points = fixed.copy()
-    vel = np.zeros_like(fixed)
+    points, vel, unit = path[0], path[1], path[2]
+    rigid_points(rotation, position, slots, local, body)
+    rigid_velocities(linear, angular, position, slots, body, body_vel)
     for i in range(len(rows)):
-        points[rows[i]] = body[i]
-        vel[rows[i]] = body_vel[i]
+        for c in range(3):
+            points[rows[i], c] = body[i, c]
+            vel[rows[i], c] = body_vel[i, c]
     n_seg = len(points) - 1
-    unit = np.empty((n_seg, 3))
     length = 0.0
     rate = 0.0
     for i in range(n_seg):
-        seg = points[i + 1] - points[i]
-        seg_length = max(np.sqrt(seg[0] * seg[0] + seg[1] * seg[1] + seg[2] * seg[2]), _MIN_SEGMENT)
-        unit[i] = seg / seg_length
+        s0 = points[i + 1, 0] - points[i, 0]
+        s1 = points[i + 1, 1] - points[i, 1]
+        s2 = points[i + 1, 2] - points[i, 2]
+        seg_length = max(math.sqrt(s0 * s0 + s1 * s1 + s2 * s2), _MIN_SEGMENT)
+        unit[i, 0] = s0 / seg_length
+        unit[i, 1] = s1 / seg_length
+        unit[i, 2] = s2 / seg_length
         length += seg_length
-        dv = vel[i + 1] - vel[i]
-        rate += unit[i, 0] * dv[0] + unit[i, 1] * dv[1] + unit[i, 2] * dv[2]
+        rate += (unit[i, 0] * (vel[i + 1, 0] - vel[i, 0])
+                 + unit[i, 1] * (vel[i + 1, 1] - vel[i, 1])
+                 + unit[i, 2] * (vel[i + 1, 2] - vel[i, 2]))
     tension = 0.0
     strain = length / rest_length - 1.0
     if strain > 0.0:
+        k_strain, unloading, damping, v_switch = law[0], law[1], law[2], law[3]
         w = min(max(rate / v_switch, 0.0), 1.0)
         elastic = k_strain * strain * (unloading + (1.0 - unloading) * w)
         tension = max(elastic + damping * rate, 0.0)
-    forces[:] = 0.0
     for i in range(len(rows)):
         r = rows[i]
-        if r < n_seg:
-            forces[i] += tension * unit[r]
-        if r > 0:
-            forces[i] -= tension * unit[r - 1]
+        for c in range(3):
+            f = 0.0
+            if r < n_seg:
+                f += tension * unit[r, c]
+            if r > 0:
+                f -= tension * unit[r - 1, c]
+            forces[i, c] = f
     power = add_point_forces(slots, forces, body, body_vel, position, wrench)
     return tension, length, power
 
@@ -245,6 +257,8 @@ class Belt(ForceElement):
         self._rows = rows
         self._local = np.array([path[i].position for i in rows])
         self._fixed = np.array([p.position if p.body is None else np.zeros(3) for p in path])
+        self._path = np.zeros((3, len(path), 3))
+        self._path[0] = self._fixed
         self._law = np.array([law.k_strain, law.unloading, law.damping, law.v_switch])
         self._explicit = initial_length is not None
         self._initial = None if initial_length is None else float(initial_length)
@@ -334,10 +348,10 @@ class Belt(ForceElement):
             kin.angular,
             self._point_slots,
             self._local,
-            self._fixed,
             self._rows,
             self._law,
             self.rest_length,
+            self._path,
             self._vectors,
             wrench,
         )

@@ -130,67 +130,70 @@ def _conjugate_left_matrix(quat: np.ndarray) -> np.ndarray:
 
 
 @kernel
-def _half_cross(theta: np.ndarray, x: np.ndarray, n_spherical: int) -> np.ndarray:
-    """Return ``S·x`` for the block-diagonal ``S = [θ/2]×`` (zero rows for revolute axes)."""
-    out = np.zeros_like(x)
-    for i in range(n_spherical):
-        o = 3 * i
-        out[o] = (theta[o + 2] * -0.5) * x[o + 1] + (theta[o + 1] * 0.5) * x[o + 2]
-        out[o + 1] = (theta[o + 2] * 0.5) * x[o] + (theta[o] * -0.5) * x[o + 2]
-        out[o + 2] = (theta[o + 1] * -0.5) * x[o] + (theta[o] * 0.5) * x[o + 1]
-    return out
-
-
-@kernel
-def _rotation_vectors(
-    q: np.ndarray, quat_rows: np.ndarray, q_index: np.ndarray, q_offset: np.ndarray, n_axes: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Return each axis's angle ``θ`` [rad] from a reference posture and its ``J_r^(−1)`` ``c``.
+def _rotation_vector(q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.ndarray,
+                     o: int) -> float:
+    """Write a spherical joint's rotation vector ``θ`` [rad] from a reference posture.
 
     Args:
-        q: configuration.
-        quat_rows: (n_spherical, 4, 4) ``[2·L[:3]; L[3]]`` with ``L`` the
+        q: configuration; the joint's quaternion is ``q[j:j + 4]``.
+        j: index in ``q`` of the joint.
+        rows: (n_spherical, 4, 4) ``[2·L[:3]; L[3]]`` with ``L`` the
             :func:`_conjugate_left_matrix` of each reference quaternion: maps the joint's
             quaternion to ``(2u, w)``, summed pairwise so that ``u`` is exactly 0 at the
             reference posture.
-        q_index: index in ``q`` of each joint, spherical then revolute.
-        q_offset: (n_revolute,) reference angle of each revolute joint [rad].
-        n_axes: number of axes.
+        i: the joint's row in ``rows``.
+        theta: output; ``θ`` is written into ``theta[o:o + 3]``.
+        o: the joint's first axis.
 
     Returns:
-        ``(theta, coef)``, each (n_axes,); ``coef`` is the ``c`` of ``J_r^(−1)`` per
-        spherical axis (0 for revolute axes).
+        The ``c`` of ``J_r^(−1)`` (see :class:`JointResistance`).
     """
-    n_spherical = len(quat_rows)
-    theta = np.empty(n_axes)
-    coef = np.zeros(n_axes)
-    rel = np.empty(4)
-    for i in range(n_spherical):
-        m, j = quat_rows[i], q_index[i]
-        for r in range(4):
-            rel[r] = (m[r, 0] * q[j] + m[r, 1] * q[j + 1]) + (
-                m[r, 2] * q[j + 2] + m[r, 3] * q[j + 3]
-            )
-        s = np.sqrt(
-            0.25 * (rel[0] * rel[0]) + 0.25 * (rel[1] * rel[1]) + 0.25 * (rel[2] * rel[2]) + _TINY
-        )
-        half = np.arctan(s / rel[3])
-        ratio = half / s
-        for r in range(3):
-            theta[3 * i + r] = rel[r] * ratio
-            coef[3 * i + r] = (1.0 - rel[3] * ratio) / (half * half)
-    for i in range(len(q_offset)):
-        theta[3 * n_spherical + i] = q[q_index[n_spherical + i]] - q_offset[i]
-    return theta, coef
+    x0, x1, x2, x3 = q[j], q[j + 1], q[j + 2], q[j + 3]
+    u0 = (rows[i, 0, 0] * x0 + rows[i, 0, 1] * x1) + (rows[i, 0, 2] * x2 + rows[i, 0, 3] * x3)
+    u1 = (rows[i, 1, 0] * x0 + rows[i, 1, 1] * x1) + (rows[i, 1, 2] * x2 + rows[i, 1, 3] * x3)
+    u2 = (rows[i, 2, 0] * x0 + rows[i, 2, 1] * x1) + (rows[i, 2, 2] * x2 + rows[i, 2, 3] * x3)
+    w = (rows[i, 3, 0] * x0 + rows[i, 3, 1] * x1) + (rows[i, 3, 2] * x2 + rows[i, 3, 3] * x3)
+    s = math.sqrt(0.25 * (u0 * u0) + 0.25 * (u1 * u1) + 0.25 * (u2 * u2) + _TINY)
+    half = math.atan(s / w)
+    ratio = half / s
+    theta[o] = u0 * ratio
+    theta[o + 1] = u1 * ratio
+    theta[o + 2] = u2 * ratio
+    return (1.0 - w * ratio) / (half * half)
 
 
 @kernel
-def _jr_inverse(theta: np.ndarray, coef: np.ndarray, x: np.ndarray, sign: float,
-                n_spherical: int) -> np.ndarray:
-    """Return ``(I + sign·S + c·S²)·x``: ``J_r^(−1)·x`` for sign +1, ``J_r^(−T)·x`` for −1."""
-    s_x = _half_cross(theta, x, n_spherical)
-    ss_x = _half_cross(theta, s_x, n_spherical)
-    return x + sign * s_x + coef * ss_x
+def _jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x1: float,
+                x2: float) -> tuple[float, float, float]:
+    """Return ``(I + sign·S + c·S²)·x`` with ``S = [θ/2]×``, ``θ = theta[o:o + 3]``.
+
+    That is ``J_r^(−1)·x`` for sign +1 and ``J_r^(−T)·x`` for sign −1, with ``coef`` the
+    ``c`` of :func:`_rotation_vector`.
+    """
+    t0, t1, t2 = theta[o], theta[o + 1], theta[o + 2]
+    s0 = (t2 * -0.5) * x1 + (t1 * 0.5) * x2
+    s1 = (t2 * 0.5) * x0 + (t0 * -0.5) * x2
+    s2 = (t1 * -0.5) * x0 + (t0 * 0.5) * x1
+    ss0 = (t2 * -0.5) * s1 + (t1 * 0.5) * s2
+    ss1 = (t2 * 0.5) * s0 + (t0 * -0.5) * s2
+    ss2 = (t1 * -0.5) * s0 + (t0 * 0.5) * s1
+    return (x0 + sign * s0 + coef * ss0, x1 + sign * s1 + coef * ss1,
+            x2 + sign * s2 + coef * ss2)
+
+
+@kernel
+def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
+    """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at angle ``theta`` [N·m]."""
+    return theta * (laws[0, a] + laws[1, a] * (theta * theta))
+
+
+@kernel
+def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
+    """Return the stop moment [N·m] of axis ``a`` at anatomical ``angle`` [rad], ``rate`` [rad/s]."""
+    excess = angle - min(max(angle, laws[3, a]), laws[4, a])
+    gain = min(max(laws[6, a] + math.copysign(laws[8, a], excess) * rate, laws[7, a]),
+               laws[5, a])
+    return gain * excess * abs(excess)
 
 
 @kernel
@@ -209,14 +212,17 @@ def _joint_kernel(
 ) -> float:
     """Evaluate the joint resistance (see :class:`JointResistance`).
 
+    Scalar code throughout (no array temporaries), which numba compiles several times
+    faster than the same arithmetic written as array expressions.
+
     Args:
         q: configuration.
         v: generalised velocity.
-        quat_rows: the neutral posture's spherical rows, as :func:`_rotation_vectors` takes.
+        quat_rows: the neutral posture's spherical rows, as :func:`_rotation_vector` takes.
         stop_quat_rows: the same for the anatomical reference posture of the stops.
+        q_index: index in ``q`` of each joint, spherical then revolute.
         q_offset: (n_revolute,) neutral angle of each revolute joint [rad].
         stop_q_offset: (n_revolute,) anatomical reference angle of each revolute joint [rad].
-        q_index: index in ``q`` of each joint, spherical then revolute.
         v_index: (n_axes,) index in ``v`` of each axis.
         laws: (9, n_axes) rows ``k1, k3, c, lower, upper, k_stop`` and the stop gains at
             rest, unloading and per excess rate, in SI units.
@@ -228,31 +234,35 @@ def _joint_kernel(
     Returns:
         The power of the joint moments [W].
     """
-    k1, k3, c, lower, upper, k_stop, ks_rest, ks_unload, ks_per_rate = laws
+    theta, anatomical, resistance = axes[0], axes[1], axes[2]
     n_spherical = len(quat_rows)
-    n_axes = len(v_index)
-    theta, coef = _rotation_vectors(q, quat_rows, q_index, q_offset, n_axes)
-    anatomical, stop_coef = _rotation_vectors(q, stop_quat_rows, q_index, stop_q_offset, n_axes)
-    omega = v[v_index]
-    stop_rate = _jr_inverse(anatomical, stop_coef, omega, 1.0, n_spherical)
-    elastic = theta * (k1 + k3 * (theta * theta))
-    stop = np.empty(n_axes)
-    for a in range(n_axes):
-        excess = anatomical[a] - min(max(anatomical[a], lower[a]), upper[a])
-        gain = min(
-            max(ks_rest[a] + math.copysign(ks_per_rate[a], excess) * stop_rate[a],
-                ks_unload[a]),
-            k_stop[a],
-        )
-        stop[a] = gain * excess * abs(excess)
-    axes[0] = theta
-    axes[1] = anatomical
-    axes[2] = (_jr_inverse(theta, coef, elastic, -1.0, n_spherical)
-               + _jr_inverse(anatomical, stop_coef, stop, -1.0, n_spherical) + c * omega)
+    for i in range(n_spherical):
+        o, j = 3 * i, q_index[i]
+        coef = _rotation_vector(q, j, quat_rows, i, theta, o)
+        stop_coef = _rotation_vector(q, j, stop_quat_rows, i, anatomical, o)
+        w0, w1, w2 = v[v_index[o]], v[v_index[o + 1]], v[v_index[o + 2]]
+        r0, r1, r2 = _jr_inverse(anatomical, o, stop_coef, 1.0, w0, w1, w2)
+        e0, e1, e2 = _jr_inverse(theta, o, coef, -1.0, _elastic_moment(laws, o, theta[o]),
+                                 _elastic_moment(laws, o + 1, theta[o + 1]),
+                                 _elastic_moment(laws, o + 2, theta[o + 2]))
+        s0, s1, s2 = _jr_inverse(anatomical, o, stop_coef, -1.0,
+                                 _stop_moment(laws, o, anatomical[o], r0),
+                                 _stop_moment(laws, o + 1, anatomical[o + 1], r1),
+                                 _stop_moment(laws, o + 2, anatomical[o + 2], r2))
+        resistance[o] = e0 + s0 + laws[2, o] * w0
+        resistance[o + 1] = e1 + s1 + laws[2, o + 1] * w1
+        resistance[o + 2] = e2 + s2 + laws[2, o + 2] * w2
+    for i in range(len(q_offset)):
+        a, j = 3 * n_spherical + i, q_index[n_spherical + i]
+        theta[a] = q[j] - q_offset[i]
+        anatomical[a] = q[j] - stop_q_offset[i]
+        w = v[v_index[a]]
+        resistance[a] = (_elastic_moment(laws, a, theta[a])
+                         + _stop_moment(laws, a, anatomical[a], w) + laws[2, a] * w)
     power = 0.0
-    for a in range(n_axes):
-        tau[v_index[a]] -= axes[2, a]
-        power -= axes[2, a] * omega[a]
+    for a in range(len(v_index)):
+        tau[v_index[a]] -= resistance[a]
+        power -= resistance[a] * v[v_index[a]]
     return power
 
 
@@ -392,11 +402,12 @@ class JointResistance(ForceElement):
         self._channel_names = tuple(angles) + tuple(
             f"{n}_flexion_moment_Nm" for n in names)
         self.axes = np.zeros((3, n_axes))
+        self._nv = model.nv
 
     def _reference_rows(
         self, model: pin.Model, spherical: list[int], config: np.ndarray, label: str
     ) -> np.ndarray:
-        """Return the :func:`_rotation_vectors` rows of the spherical joints at ``config``."""
+        """Return the :func:`_rotation_vector` rows of the spherical joints at ``config``."""
         rows = np.zeros((len(spherical), 4, 4))
         for i, j in enumerate(spherical):
             iq = model.joints[j].idx_q
@@ -412,9 +423,14 @@ class JointResistance(ForceElement):
 
     def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
         """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
+        return self._run_kernel(kin.q, kin.v, self.axes, tau)
+
+    def _run_kernel(self, q: np.ndarray, v: np.ndarray, axes: np.ndarray,
+                    tau: np.ndarray) -> float:
+        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, adding to ``tau``."""
         return _joint_kernel(
-            kin.q, kin.v, self._quat_rows, self._stop_quat_rows, self._q_index, self._q_offset,
-            self._stop_q_offset, self._v_index, self._laws, self.axes, tau,
+            q, v, self._quat_rows, self._stop_quat_rows, self._q_index, self._q_offset,
+            self._stop_q_offset, self._v_index, self._laws, axes, tau,
         )
 
     def _stop_excess(self, anatomical: np.ndarray) -> np.ndarray:
@@ -428,8 +444,9 @@ class JointResistance(ForceElement):
             One line per violating axis, e.g. ``"lower_neck.y at 25.0° (stops -22.5°..
             22.5° from the URDF zero pose)"``; empty when every axis is within its range.
         """
-        anatomical = _rotation_vectors(np.asarray(q, dtype=float), self._stop_quat_rows,
-                                       self._q_index, self._stop_q_offset, len(self._v_index))[0]
+        axes, rest = np.empty_like(self.axes), np.zeros(self._nv)
+        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv))
+        anatomical = axes[1]
         bad = np.flatnonzero(np.abs(self._stop_excess(anatomical)) > tolerance)
         return [
             f"{self._axis_names[a]} at {np.degrees(anatomical[a]):.1f}° (stops "
