@@ -14,8 +14,17 @@ Elements with history (the maximum penetration Smax of a contact, say) keep it i
 The right-hand side runs ~10^4 times per simulation on arrays of a few rows, where each
 numpy call costs more than the arithmetic, so the force laws are numba kernels (compiled
 on first use and cached on disk). :func:`kernel` compiles them with numpy's floating-point
-semantics; :func:`rigid_points` and :func:`rigid_velocities` are the shared point
-kinematics, callable from Python and from other kernels.
+semantics, :func:`helper_kernel` the small functions only kernels call;
+:func:`rigid_points` and :func:`rigid_velocities` are the shared point kinematics,
+callable from Python and from other kernels, :func:`add_point_force` and :func:`clip`
+kernel helpers.
+
+The first run after installation compiles every kernel (~4 s of a first run). Kernels
+are written as scalar loops over explicit indices, because numba takes several times
+longer to compile array expressions, array temporaries (``np.empty``, ``.copy()``,
+slices) and the builtins ``min``/``max`` than the same arithmetic on scalars; every
+function a kernel calls is compiled on its own, so helpers are few and take no literal
+integer arguments (numba compiles one version per literal value).
 """
 
 from __future__ import annotations
@@ -35,6 +44,25 @@ _F = TypeVar("_F", bound=Callable)
 def kernel(func: _F) -> _F:
     """Compile ``func`` with numba, cached on disk, dividing by zero as numpy does (inf/nan)."""
     return numba.njit(cache=True, error_model="numpy")(func)
+
+
+def helper_kernel(func: _F) -> _F:
+    """Compile ``func`` as :func:`kernel` does, callable from kernels only (no Python wrapper)."""
+    return numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)(func)
+
+
+@helper_kernel
+def clip(x: float, lower: float, upper: float) -> float:
+    """Return ``min(max(x, lower), upper)`` as Python evaluates it (nan stays nan).
+
+    Numba compiles the builtins ``min`` and ``max`` as generic overloads again for every
+    kernel that uses them; this compiles once.
+    """
+    if lower > x:
+        x = lower
+    if upper < x:
+        x = upper
+    return x
 
 
 @kernel
@@ -92,7 +120,7 @@ def rigid_velocities(
     return out
 
 
-@kernel
+@helper_kernel
 def add_point_force(wrench: np.ndarray, slot: int, position: np.ndarray, point: np.ndarray,
                     force: np.ndarray) -> None:
     """Add one B1 force [N] at a B1 ``point`` [m] to the wrench of ``slot``.

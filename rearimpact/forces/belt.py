@@ -20,7 +20,8 @@ from rearimpact.forces.base import (
     BodyKinematics,
     Contribution,
     ForceElement,
-    add_point_forces,
+    add_point_force,
+    clip,
     kernel,
     rigid_points,
     rigid_velocities,
@@ -125,8 +126,7 @@ def _belt_kernel(
 ) -> tuple[float, float, float]:
     """Evaluate the belt (see :class:`Belt` and :class:`BeltLaw`).
 
-    Scalar code throughout (no array temporaries), which numba compiles several times
-    faster than the same arithmetic written as array expressions.
+    Scalar code, which compiles fast (see :mod:`rearimpact.forces.base`).
 
     Args:
         rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
@@ -166,7 +166,9 @@ def _belt_kernel(
         s0 = points[i + 1, 0] - points[i, 0]
         s1 = points[i + 1, 1] - points[i, 1]
         s2 = points[i + 1, 2] - points[i, 2]
-        seg_length = max(math.sqrt(s0 * s0 + s1 * s1 + s2 * s2), _MIN_SEGMENT)
+        seg_length = math.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        if _MIN_SEGMENT > seg_length:
+            seg_length = _MIN_SEGMENT
         unit[i, 0] = s0 / seg_length
         unit[i, 1] = s1 / seg_length
         unit[i, 2] = s2 / seg_length
@@ -178,9 +180,12 @@ def _belt_kernel(
     strain = length / rest_length - 1.0
     if strain > 0.0:
         k_strain, unloading, damping, v_switch = law[0], law[1], law[2], law[3]
-        w = min(max(rate / v_switch, 0.0), 1.0)
+        w = clip(rate / v_switch, 0.0, 1.0)
         elastic = k_strain * strain * (unloading + (1.0 - unloading) * w)
-        tension = max(elastic + damping * rate, 0.0)
+        tension = elastic + damping * rate
+        if 0.0 > tension:
+            tension = 0.0
+    power = 0.0
     for i in range(len(rows)):
         r = rows[i]
         for c in range(3):
@@ -190,7 +195,9 @@ def _belt_kernel(
             if r > 0:
                 f -= tension * unit[r - 1, c]
             forces[i, c] = f
-    power = add_point_forces(slots, forces, body, body_vel, position, wrench)
+        add_point_force(wrench, slots[i], position, body[i], forces[i])
+        power += forces[i, 0] * body_vel[i, 0] + forces[i, 1] * body_vel[i, 1] + (
+            forces[i, 2] * body_vel[i, 2])
     return tension, length, power
 
 

@@ -31,7 +31,14 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact.exceptions import ModelError, ScenarioError
-from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement, kernel
+from rearimpact.forces.base import (
+    BodyKinematics,
+    Contribution,
+    ForceElement,
+    clip,
+    helper_kernel,
+    kernel,
+)
 
 STOP_RATE_BAND = 0.5  # [rad/s]
 """Excess rate over which a stop's gain blends from loading to unloading [rad/s].
@@ -129,7 +136,7 @@ def _conjugate_left_matrix(quat: np.ndarray) -> np.ndarray:
     return mat
 
 
-@kernel
+@helper_kernel
 def _rotation_vector(q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.ndarray,
                      o: int) -> float:
     """Write a spherical joint's rotation vector ``θ`` [rad] from a reference posture.
@@ -162,7 +169,7 @@ def _rotation_vector(q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.
     return (1.0 - w * ratio) / (half * half)
 
 
-@kernel
+@helper_kernel
 def _jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x1: float,
                 x2: float) -> tuple[float, float, float]:
     """Return ``(I + sign·S + c·S²)·x`` with ``S = [θ/2]×``, ``θ = theta[o:o + 3]``.
@@ -181,18 +188,17 @@ def _jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, 
             x2 + sign * s2 + coef * ss2)
 
 
-@kernel
+@helper_kernel
 def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
     """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at angle ``theta`` [N·m]."""
     return theta * (laws[0, a] + laws[1, a] * (theta * theta))
 
 
-@kernel
+@helper_kernel
 def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
     """Return the stop moment [N·m] of axis ``a`` at anatomical ``angle`` [rad], ``rate`` [rad/s]."""
-    excess = angle - min(max(angle, laws[3, a]), laws[4, a])
-    gain = min(max(laws[6, a] + math.copysign(laws[8, a], excess) * rate, laws[7, a]),
-               laws[5, a])
+    excess = angle - clip(angle, laws[3, a], laws[4, a])
+    gain = clip(laws[6, a] + math.copysign(laws[8, a], excess) * rate, laws[7, a], laws[5, a])
     return gain * excess * abs(excess)
 
 
@@ -212,8 +218,7 @@ def _joint_kernel(
 ) -> float:
     """Evaluate the joint resistance (see :class:`JointResistance`).
 
-    Scalar code throughout (no array temporaries), which numba compiles several times
-    faster than the same arithmetic written as array expressions.
+    Scalar code, which compiles fast (see :mod:`rearimpact.forces.base`).
 
     Args:
         q: configuration.
