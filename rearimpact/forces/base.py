@@ -19,12 +19,13 @@ semantics, :func:`helper_kernel` the small functions only kernels call;
 callable from Python and from other kernels, :func:`add_point_force` and :func:`clip`
 kernel helpers.
 
-The first run after installation compiles every kernel (~4 s of a first run). Kernels
-are written as scalar loops over explicit indices, because numba takes several times
-longer to compile array expressions, array temporaries (``np.empty``, ``.copy()``,
-slices) and the builtins ``min``/``max`` than the same arithmetic on scalars; every
-function a kernel calls is compiled on its own, so helpers are few and take no literal
-integer arguments (numba compiles one version per literal value).
+The first run after installation compiles every kernel, so they are scalar loops over
+explicit indices: numba takes several times longer to compile array expressions, array
+temporaries (``np.empty``, ``.copy()``, slices) and the builtins ``min``/``max`` than the
+same arithmetic on scalars (the shape-mismatch error of one broadcasting assignment alone
+compiles numba's string formatting). Every function a kernel calls is compiled on its own,
+so helpers are few and take no literal integer arguments (numba compiles one version per
+literal value).
 """
 
 from __future__ import annotations
@@ -47,7 +48,10 @@ def kernel(func: _F) -> _F:
 
 
 def helper_kernel(func: _F) -> _F:
-    """Compile ``func`` as :func:`kernel` does, callable from kernels only (no Python wrapper)."""
+    """Compile ``func`` as :func:`kernel` does, callable from kernels only.
+
+    Numba then builds no Python wrapper for it, a good part of a small function's compile.
+    """
     return numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)(func)
 
 

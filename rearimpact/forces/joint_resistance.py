@@ -196,7 +196,7 @@ def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
 
 @helper_kernel
 def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
-    """Return the stop moment [N·m] of axis ``a`` at anatomical ``angle`` [rad], ``rate`` [rad/s]."""
+    """Return axis ``a``'s stop moment [N·m] at anatomical ``angle`` [rad], ``rate`` [rad/s]."""
     excess = angle - clip(angle, laws[3, a], laws[4, a])
     gain = clip(laws[6, a] + math.copysign(laws[8, a], excess) * rate, laws[7, a], laws[5, a])
     return gain * excess * abs(excess)
