@@ -14,8 +14,18 @@ Elements with history (the maximum penetration Smax of a contact, say) keep it i
 The right-hand side runs ~10^4 times per simulation on arrays of a few rows, where each
 numpy call costs more than the arithmetic, so the force laws are numba kernels (compiled
 on first use and cached on disk). :func:`kernel` compiles them with numpy's floating-point
-semantics; :func:`rigid_points` and :func:`rigid_velocities` are the shared point
-kinematics, callable from Python and from other kernels.
+semantics, :func:`helper_kernel` the small functions only kernels call;
+:func:`rigid_points` and :func:`rigid_velocities` are the shared point kinematics,
+callable from Python and from other kernels, :func:`add_point_force` and :func:`clip`
+kernel helpers.
+
+The first run after installation compiles every kernel, so they are scalar loops over
+explicit indices: numba takes several times longer to compile array expressions, array
+temporaries (``np.empty``, ``.copy()``, slices) and the builtins ``min``/``max`` than the
+same arithmetic on scalars (the shape-mismatch error of one broadcasting assignment alone
+compiles numba's string formatting). Every function a kernel calls is compiled on its own,
+so helpers are few and take no literal integer arguments (numba compiles one version per
+literal value).
 """
 
 from __future__ import annotations
@@ -37,19 +47,42 @@ def kernel(func: _F) -> _F:
     return numba.njit(cache=True, error_model="numpy")(func)
 
 
+def helper_kernel(func: _F) -> _F:
+    """Compile ``func`` as :func:`kernel` does, callable from kernels only.
+
+    Numba then builds no Python wrapper for it, a good part of a small function's compile.
+    """
+    return numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)(func)
+
+
+@helper_kernel
+def clip(x: float, lower: float, upper: float) -> float:
+    """Return ``min(max(x, lower), upper)`` as Python evaluates it (nan stays nan).
+
+    Numba compiles the builtins ``min`` and ``max`` as generic overloads again for every
+    kernel that uses them; this compiles once.
+    """
+    if lower > x:
+        x = lower
+    if upper < x:
+        x = upper
+    return x
+
+
 @kernel
 def rigid_points(
-    rotation: np.ndarray, position: np.ndarray, slots: np.ndarray, local: np.ndarray
-) -> np.ndarray:
-    """Return (k, 3) B1 positions [m] of body-fixed points.
+    rotation: np.ndarray, position: np.ndarray, slots: np.ndarray, local: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """Write the (k, 3) B1 positions [m] of body-fixed points into ``out``.
 
     Args:
         rotation: (n, 3, 3) rotation B1 <- joint frame of each slot.
         position: (n, 3) joint-frame origin of each slot in B1 [m].
         slots: (k,) slot of the body each point is fixed to.
         local: (k, 3) point coordinates in that body's joint frame [m].
+        out: (k, 3) output; overwritten.
     """
-    out = np.empty((len(slots), 3))
     for k in range(len(slots)):
         s = slots[k]
         for i in range(3):
@@ -58,7 +91,6 @@ def rigid_points(
                 + rotation[s, i, 1] * local[k, 1]
                 + rotation[s, i, 2] * local[k, 2]
             )
-    return out
 
 
 @kernel
@@ -68,8 +100,9 @@ def rigid_velocities(
     position: np.ndarray,
     slots: np.ndarray,
     points: np.ndarray,
-) -> np.ndarray:
-    """Return (k, 3) B1 velocities [m/s] ``v + ω × (p - o)`` of body points at B1 ``points``.
+    out: np.ndarray,
+) -> None:
+    """Write the (k, 3) B1 velocities [m/s] ``v + ω × (p - o)`` of body points into ``out``.
 
     Args:
         linear: (n, 3) velocity of each slot's joint-frame origin ``o`` [m/s].
@@ -77,8 +110,8 @@ def rigid_velocities(
         position: (n, 3) joint-frame origin ``o`` of each slot in B1 [m].
         slots: (k,) slot of the body each point is fixed to.
         points: (k, 3) B1 positions ``p`` of the points [m].
+        out: (k, 3) output; overwritten.
     """
-    out = np.empty((len(slots), 3))
     for k in range(len(slots)):
         s = slots[k]
         r0 = points[k, 0] - position[s, 0]
@@ -91,7 +124,7 @@ def rigid_velocities(
     return out
 
 
-@kernel
+@helper_kernel
 def add_point_force(wrench: np.ndarray, slot: int, position: np.ndarray, point: np.ndarray,
                     force: np.ndarray) -> None:
     """Add one B1 force [N] at a B1 ``point`` [m] to the wrench of ``slot``.
@@ -179,11 +212,15 @@ class BodyKinematics:
             slots: (k,) slot of the body each point is fixed to.
             local: (k, 3) point coordinates in that body's joint frame [m].
         """
-        return rigid_points(self.rotation, self.position, slots, local)
+        out = np.empty((len(slots), 3))
+        rigid_points(self.rotation, self.position, slots, local, out)
+        return out
 
     def point_velocities(self, slots: np.ndarray, world_points: np.ndarray) -> np.ndarray:
         """Return B1 velocities [m/s] of body-fixed points given their B1 positions [m]."""
-        return rigid_velocities(self.linear, self.angular, self.position, slots, world_points)
+        out = np.empty((len(slots), 3))
+        rigid_velocities(self.linear, self.angular, self.position, slots, world_points, out)
+        return out
 
 
 @dataclass
