@@ -271,6 +271,40 @@ def _joint_kernel(
     return power
 
 
+@kernel
+def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k3: np.ndarray,
+                   lower: np.ndarray, upper: np.ndarray, k_stop: np.ndarray,
+                   out: np.ndarray) -> float:
+    """Write joint angles [deg] and flexion moments [N·m]; return the stored energy [J].
+
+    Args:
+        axes: (3, n) spring angle, anatomical angle [rad] and resistance moment [N·m] of
+            each axis (:attr:`JointResistance.axes` after an evaluation).
+        flexion_axes: (m,) the axes whose moments are channels.
+        k1: (n,) linear stiffness of each axis [N·m/rad].
+        k3: (n,) cubic stiffness [N·m/rad³].
+        lower: (n,) lower stop [rad].
+        upper: (n,) upper stop [rad].
+        k_stop: (n,) stop stiffness [N·m/rad²].
+        out: (n + m,) output: the angles, then the negated flexion-axis moments.
+
+    Returns:
+        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_stop·|excess|³``, the elastic and stop potential.
+    """
+    n = axes.shape[1]
+    energy = 0.0
+    for i in range(n):
+        theta = axes[0, i]
+        out[i] = theta * (180.0 / np.pi)
+        t2 = theta * theta
+        excess = abs(axes[1, i] - clip(axes[1, i], lower[i], upper[i]))
+        energy += (t2 * (0.5 * k1[i] + 0.25 * k3[i] * t2)
+                   + excess * excess * excess * k_stop[i] / 3.0)
+    for j in range(len(flexion_axes)):
+        out[n + j] = -axes[2, flexion_axes[j]]
+    return energy
+
+
 class JointResistance(ForceElement):
     """Springs, dampers and stops at every spherical and revolute joint of the occupant.
 
@@ -471,16 +505,8 @@ class JointResistance(ForceElement):
 
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
-        theta, anatomical, resistance = self.axes
-        n = len(theta)
-        out[:n] = np.degrees(theta)
-        out[n:] = -resistance[self._flexion_axes]
-        t2 = theta * theta
-        excess = np.abs(self._stop_excess(anatomical))
-        return float(
-            t2.dot(0.5 * self._k1 + 0.25 * self._k3 * t2)
-            + (excess * excess * excess).dot(self._k_stop) / 3.0
-        )
+        return _record_kernel(self.axes, self._flexion_axes, self._k1, self._k3, self._lower,
+                              self._upper, self._k_stop, out)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the joint moments as generalised forces ``tau`` (nv,) [N·m]."""
@@ -510,7 +536,8 @@ class JointResistance(ForceElement):
         out = self._evaluated_record(kin, memory)[0]
         return dict(zip(self._channel_names, out.tolist(), strict=True))
 
-    def _evaluated_record(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, float]:
+    def _evaluated_record(self, kin: BodyKinematics,
+                          memory: np.ndarray) -> tuple[np.ndarray, float]:
         """Evaluate at ``kin`` and return the channel row and the stored energy [J]."""
         self._resistance(kin, np.zeros(len(kin.v)))
         out = np.empty(len(self._channel_names))
