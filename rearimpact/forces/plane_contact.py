@@ -32,6 +32,7 @@ from rearimpact.forces.base import (
     ElementGroup,
     ForceElement,
     add_point_force,
+    clip,
     kernel,
 )
 
@@ -266,37 +267,38 @@ def _contact_kernel(
         power: (P,) power of each plane's forces [W], overwritten.
         rate: (k, 3) ``ds/dt`` of each bristle state [1/s], overwritten.
     """
-    power[:] = 0.0
+    for p in range(len(power)):
+        power[p] = 0.0
     for j in range(len(index)):
         s = index[j, 0]
         pl = planes[index[j, 1]]
         radius = geometry[j, 3]
-        centre = np.empty(3)
-        for i in range(3):
-            centre[i] = position[s, i] + (
-                rotation[s, i, 0] * geometry[j, 0]
-                + rotation[s, i, 1] * geometry[j, 1]
-                + rotation[s, i, 2] * geometry[j, 2]
-            )
-        rel0, rel1, rel2 = centre[0] - pl[0], centre[1] - pl[1], centre[2] - pl[2]
+        g0, g1, g2 = geometry[j, 0], geometry[j, 1], geometry[j, 2]
+        c0 = position[s, 0] + (rotation[s, 0, 0] * g0 + rotation[s, 0, 1] * g1
+                               + rotation[s, 0, 2] * g2)
+        c1 = position[s, 1] + (rotation[s, 1, 0] * g0 + rotation[s, 1, 1] * g1
+                               + rotation[s, 1, 2] * g2)
+        c2 = position[s, 2] + (rotation[s, 2, 0] * g0 + rotation[s, 2, 1] * g1
+                               + rotation[s, 2, 2] * g2)
+        rel0, rel1, rel2 = c0 - pl[0], c1 - pl[1], c2 - pl[2]
         margin_u = pl[12] - abs(rel0 * pl[6] + rel1 * pl[7] + rel2 * pl[8])
         margin_v = pl[13] - abs(rel0 * pl[9] + rel1 * pl[10] + rel2 * pl[11])
         taper = pl[14]
         if taper == 0.0:
             weight = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
         else:
-            su = min(max(margin_u / taper, 0.0), 1.0)
-            sv = min(max(margin_v / taper, 0.0), 1.0)
+            su = clip(margin_u / taper, 0.0, 1.0)
+            sv = clip(margin_v / taper, 0.0, 1.0)
             weight = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
         xp = 0.0
         if weight > 0.0:
-            xp = max(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0)
+            xp = clip(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0, np.inf)
         k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
         mu, c, v_switch, slip, depth = pl[20], pl[21], pl[22], pl[23], pl[24]
-        smax = max(memory[j], xp)
-        over = max(xp - s_lin, 0.0)
+        smax = clip(memory[j], xp, np.inf)
+        over = clip(xp - s_lin, 0.0, np.inf)
         span = smax - s_lin
-        rho = over / max(span, _TINY)
+        rho = over / clip(span, _TINY, np.inf)
         cubic = (one_minus_h * k0 * smax + k1 * span * span) * rho**3
         load = k0 * xp + k1 * over * over
         unload = h * k0 * xp + cubic
@@ -304,8 +306,10 @@ def _contact_kernel(
         row[0] = xp
         row[1] = weight
         row[3] = 0.5 * h * k0 * xp * xp + 0.25 * cubic * over
-        for i in range(3):
-            row[7 + i] = centre[i] - (radius - 0.5 * xp) * pl[3 + i]
+        lift = radius - 0.5 * xp
+        row[7] = c0 - lift * pl[3]
+        row[8] = c1 - lift * pl[4]
+        row[9] = c2 - lift * pl[5]
         r0 = row[7] - position[s, 0]
         r1 = row[8] - position[s, 1]
         r2 = row[9] - position[s, 2]
@@ -315,8 +319,8 @@ def _contact_kernel(
         row[12] = linear[s, 2] + (w0 * r1 - w1 * r0)
         vn = -(row[10] * pl[3] + row[11] * pl[4] + row[12] * pl[5])
         vt0, vt1, vt2 = row[10] + vn * pl[3], row[11] + vn * pl[4], row[12] + vn * pl[5]
-        w = min(max(vn / v_switch, 0.0), 1.0)
-        damping = c * vn * min(xp / depth, 1.0)
+        w = clip(vn / v_switch, 0.0, 1.0)
+        damping = c * vn * clip(xp / depth, -np.inf, 1.0)
         fn = weight * (unload + w * (load - unload + damping))
         row[2] = fn
         speed = np.sqrt(vt0 * vt0 + vt1 * vt1 + vt2 * vt2)
@@ -360,7 +364,7 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
             f1 += out[j, 5]
             f2 += out[j, 6]
             normal += out[j, 2]
-            deepest = max(deepest, out[j, 0])
+            deepest = clip(deepest, out[j, 0], np.inf)
             energy += out[j, 1] * out[j, 3] + out[j, 13]
         channels[c] = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
         channels[c + 1] = normal
