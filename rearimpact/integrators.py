@@ -143,18 +143,16 @@ class Trajectory:
     n_rejected: int
 
 
-def _hermite(theta, y0, dy0, y1, dy1, h: float):
-    """Cubic Hermite interpolant at ``theta`` in [0, 1] of a step of length ``h``.
+def _hermite_basis(theta: np.ndarray, h: float) -> np.ndarray:
+    """Return the (k, 4) cubic Hermite weights of ``y0, dy0, y1, dy1`` at each ``theta``.
 
-    ``theta`` is a scalar or a column ``(k, 1)`` of sample positions (one row each).
+    A step of length ``h`` interpolated at ``theta`` in [0, 1] is ``basis @ [y0, dy0, y1,
+    dy1]``; one basis serves every quantity sampled at those times.
     """
-    t2, t3 = theta * theta, theta * theta * theta
-    return (
-        (2 * t3 - 3 * t2 + 1) * y0
-        + (t3 - 2 * t2 + theta) * h * dy0
-        + (-2 * t3 + 3 * t2) * y1
-        + (t3 - t2) * h * dy1
-    )
+    t = theta[:, None]
+    t2, t3 = t * t, t * t * t
+    return np.hstack([2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2,
+                      (t3 - t2) * h])
 
 
 class _Stepper:
@@ -327,12 +325,13 @@ def integrate(
             last_sample += 1
         if last_sample > next_sample:
             inside = slice(next_sample, last_sample)
-            theta = ((sample_times[inside] - t) / h_try)[:, None]
+            basis = _hermite_basis((sample_times[inside] - t) / h_try, h_try)
             rate1 = stepper.tangent_rate(q, q1, v1)
-            for k, d in enumerate(_hermite(theta, 0.0, v, delta, rate1, h_try), next_sample):
+            tangent = basis[:, 1:] @ np.array([v, delta, rate1])
+            for k, d in enumerate(tangent, next_sample):
                 out_q[k] = pin.integrate(model, q, d)
-            out_v[inside] = _hermite(theta, v, first[0], v1, end[0], h_try)
-            out_z[inside] = _hermite(theta, z, first[1], z1, end[1], h_try)
+            out_v[inside] = basis @ np.array([v, first[0], v1, end[0]])
+            out_z[inside] = basis @ np.array([z, first[1], z1, end[1]])
             out_memory[inside] = new_memory
             next_sample = last_sample
         t, q, v, z, memory, first = t1, q1, v1, z1, new_memory, end

@@ -186,3 +186,19 @@ def test_step_size_collapse_is_reported(tmp_path):
     settings = IntegratorSettings("dopri5", 1e-3, rtol=1e-12, atol=1e-12, min_step=9e-4)
     with pytest.raises(SimulationError, match="step size collapsed"):
         integrate(dyn, settings, q, v, np.linspace(0, 0.1, 3))
+
+
+def test_samples_between_steps_follow_the_exact_free_fall(tmp_path):
+    # Free fall from rest under pseudo-gravity: the exact motion is a parabola, which both
+    # RK4 and the cubic Hermite interpolation reproduce to round-off, so samples inside a
+    # 10 ms step (every 1 ms) must sit on it. A wrong interpolation weight moves them by
+    # millimetres.
+    occ = pendulum(tmp_path, floating=True)
+    dyn = OccupantDynamics(occ.model, [], ConstantPulse(value=30.0, length=1.0))
+    q, v = start_state(occ.model, omega=(0.0, 0.0, 0.0))
+    times = np.linspace(0.0, 0.05, 51)
+    traj = integrate(dyn, IntegratorSettings("rk4", 1e-2), q, v, times)
+    g = G - np.array([30.0, 0.0, 0.0])
+    assert np.allclose(q[3:7], [0, 0, 0, 1])  # the base starts unrotated: local = B1 axes
+    np.testing.assert_allclose(traj.q[:, :3] - q[:3], 0.5 * np.outer(times**2, g), atol=1e-12)
+    np.testing.assert_allclose(traj.v[:, :3], np.outer(times, g), atol=1e-12)
