@@ -39,9 +39,9 @@ from scipy.optimize import least_squares
 
 from rearimpact.exceptions import RearImpactError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
-from rearimpact.integrators import IntegratorSettings
+from rearimpact.huang1998 import PAPER_MAXIMA
+from rearimpact.integrator_settings import IntegratorSettings
 from rearimpact.pool import process_pool
-from rearimpact.reproduce import PAPER_MAXIMA
 from rearimpact.scenario import load_scenario
 from rearimpact.simulation import build, simulate
 

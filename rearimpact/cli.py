@@ -18,11 +18,6 @@ from pathlib import Path
 from rearimpact._version import __version__
 from rearimpact.exceptions import RearImpactError
 
-SUMMARY_CHANNELS = (
-    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
-    "head_accel_g", "chest_accel_g",
-)
-
 
 def _existing_file(text: str) -> Path:
     path = Path(text)
@@ -31,35 +26,12 @@ def _existing_file(text: str) -> Path:
     return path
 
 
-def summary_lines(result) -> list[str]:
-    """Return the short run summary: pulse, peaks of the standard channels, energy."""
-    import numpy as np
-
-    meta = result.metadata
-    lines = [f"pulse: {meta['pulse']}"]
-    forces = tuple(f"{element}_force_N" for element in meta.get("elements", ()))
-    for name in SUMMARY_CHANNELS + forces:
-        if name in result.channels:
-            x = result.channels[name]
-            k = int(np.argmax(np.abs(x)))
-            lines.append(f"  peak {name:<28} {x[k]:10.3f} at {result.time[k] * 1e3:6.1f} ms")
-    from rearimpact.injury import injury_criteria
-
-    lines.extend(injury_criteria(result).summary_lines())
-    residual = np.max(np.abs(result.energy["residual"]))
-    scale = max(np.max(np.abs(result.energy["pulse_work"])), 1.0)
-    lines.append(f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
-                 f"the pulse work); dissipated {result.energy['dissipated'][-1]:.1f} J")
-    lines.append(f"integrator: {meta['integrator']}, {meta['steps']} steps, "
-                 f"{meta['rhs_evaluations']} right-hand-side evaluations")
-    return lines
-
-
 def _run(args: argparse.Namespace) -> int:
     from rearimpact.progress import PhaseProgress
     from rearimpact.result import Result
     from rearimpact.scenario import load_scenario
     from rearimpact.simulation import build, simulate
+    from rearimpact.summary import summary_lines
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / scenario.name
@@ -193,7 +165,7 @@ def _positive_int(text: str) -> int:
 
 
 def _paper_cases(text: str) -> tuple[str, ...]:
-    from rearimpact.reproduce import PAPER_MAXIMA
+    from rearimpact.huang1998 import PAPER_MAXIMA
 
     cases = tuple(c.strip() for c in text.split(",") if c.strip())
     unknown = [c for c in cases if c not in PAPER_MAXIMA]

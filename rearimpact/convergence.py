@@ -2,7 +2,7 @@
 
 A run is converged when refining the integrator does not move what it reports: with the
 RK4 step quartered (or, for the adaptive ``dopri5``, its tolerances tightened 100x), every
-figure of the run summary (:func:`rearimpact.cli.summary_lines`) must agree within the rule
+figure of the run summary (:func:`rearimpact.summary.summary_lines`) must agree within the rule
 of :func:`compare`.
 
 - :func:`reported_figures`: the figures of one result, by name.
@@ -25,11 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from rearimpact.cli import SUMMARY_CHANNELS
 from rearimpact.exceptions import ScenarioError
 from rearimpact.injury import injury_criteria
 from rearimpact.result import Result
 from rearimpact.scenario import Scenario, load_scenario
+from rearimpact.summary import SUMMARY_CHANNELS
 
 __all__ = [
     "ROTATION_CRITERIA",
@@ -65,7 +65,7 @@ def reported_figures(result: Result) -> dict[str, float]:
     """Return every figure the run summary prints, by name.
 
     - ``"peak <channel>"``: for each summary channel and each contact or belt force channel
-      the summary lists (:func:`rearimpact.cli.summary_lines`), the signed sample of largest
+      the summary lists (:func:`rearimpact.summary.summary_lines`), the signed sample of largest
       magnitude, as printed;
     - each injury criterion under its own name (:meth:`InjuryCriteria.as_dict`), including
       both extremes ``<section> <comp> max`` / ``min`` of the section loads, the head

@@ -1,9 +1,10 @@
 """The geometry a saved result carries so that it is drawn without its scenario file.
 
-:func:`drawing_of` takes from a built :class:`~rearimpact.simulation.Simulation` what
-:mod:`rearimpact.playback` draws: the occupant's visual primitives and collision spheres
-(in their joint frames), the seat planes as simulated (seatback angle, headrest, floor
-after any sweep override), the belt paths and which spheres each plane contact carries.
+:func:`drawing_of` takes from the parts of a built
+:class:`~rearimpact.simulation.Simulation` what :mod:`rearimpact.playback` draws: the
+occupant's visual primitives and collision spheres (in their joint frames), the seat
+planes as simulated (seatback angle, headrest, floor after any sweep override), the belt
+paths and which spheres each plane contact carries.
 :meth:`Drawing.to_json` is stored in ``Result.metadata["drawing"]``;
 :meth:`Drawing.of_result` reads it back. A result saved before results carried it
 (rearimpact 0.1.0 without this key) cannot be drawn: re-run its scenario.
@@ -22,8 +23,11 @@ from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.occupant import ContactSphere, VisualShape
 
 if TYPE_CHECKING:
+    from collections.abc import Mapping, Sequence
+
+    from rearimpact.forces.base import ForceElement
+    from rearimpact.occupant import Occupant
     from rearimpact.result import Result
-    from rearimpact.simulation import Simulation
 
 VERSION = 1
 
@@ -105,14 +109,15 @@ class Drawing:
                               f"({type(exc).__name__}: {exc})") from None
 
 
-def drawing_of(sim: Simulation) -> Drawing:
-    """Return the drawing of a built simulation."""
+def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
+               elements: Sequence[ForceElement]) -> Drawing:
+    """Return the drawing of a built simulation's occupant, seat planes and force elements."""
     return Drawing(
-        sim.occupant.model.njoints - 1,
-        sim.occupant.visuals,
-        {s.name: s for s in sim.occupant.spheres},
-        dict(sim.planes),
-        tuple((e.name, tuple(e.path)) for e in sim.elements if isinstance(e, Belt)),
-        tuple((e.name, tuple(e.sphere_names)) for e in sim.elements
+        occupant.model.njoints - 1,
+        occupant.visuals,
+        {s.name: s for s in occupant.spheres},
+        dict(planes),
+        tuple((e.name, tuple(e.path)) for e in elements if isinstance(e, Belt)),
+        tuple((e.name, tuple(e.sphere_names)) for e in elements
               if isinstance(e, PlaneContact)),
     )

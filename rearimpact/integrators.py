@@ -28,9 +28,8 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact.dynamics import OccupantDynamics
-from rearimpact.exceptions import ScenarioError, SimulationError
-
-METHODS = ("rk4", "dopri5")
+from rearimpact.exceptions import SimulationError
+from rearimpact.integrator_settings import IntegratorSettings
 
 
 @dataclass(frozen=True)
@@ -74,45 +73,8 @@ DOPRI5 = Tableau(
 )
 
 
-@dataclass(frozen=True)
-class IntegratorSettings:
-    """How to integrate.
-
-    Attributes:
-        method: ``"rk4"`` (fixed step) or ``"dopri5"`` (adaptive).
-        step: RK4 step, or the adaptive method's first step [s].
-        rtol: relative tolerance on velocities (adaptive only) [-].
-        atol: absolute tolerance on positions [m, rad] and velocities [m/s, rad/s]; the
-            position part is measured against a 1 m / 1 rad scale times ``rtol`` (adaptive).
-        max_step: largest adaptive step [s].
-        min_step: an adaptive step below this is a step-size collapse [s].
-    """
-
-    method: str = "rk4"
-    step: float = 4e-4
-    rtol: float = 1e-5
-    atol: float = 1e-7
-    max_step: float = 2e-3
-    min_step: float = 1e-9
-
-    def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise ScenarioError(
-                f"integrator.method = {self.method!r}; allowed: {', '.join(METHODS)}"
-            )
-        for key in ("step", "rtol", "atol", "max_step", "min_step"):
-            value = getattr(self, key)
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise ScenarioError(f"integrator.{key} = {value!r}; it must be a number > 0")
-        if self.min_step >= self.max_step:
-            raise ScenarioError(
-                f"integrator.min_step = {self.min_step} must be below max_step = {self.max_step}"
-            )
-
-    @property
-    def tableau(self) -> Tableau:
-        """The Butcher tableau of ``method``."""
-        return RK4 if self.method == "rk4" else DOPRI5
+TABLEAUS = {"rk4": RK4, "dopri5": DOPRI5}
+"""The Butcher tableau of each :data:`~rearimpact.integrator_settings.METHODS` entry."""
 
 
 @dataclass
@@ -161,7 +123,7 @@ class _Stepper:
         self.dyn = dynamics
         self.model = dynamics.model
         self.settings = settings
-        self.tab = settings.tableau
+        self.tab = TABLEAUS[settings.method]
         self.n_rhs = 0
         pulse = dynamics.pulse
         scale = 0.5 * dynamics.mass * (abs(pulse.delta_v) + 10.0) ** 2

@@ -249,7 +249,8 @@ def build_scene(
     if simulation is None:
         drawing = Drawing.of_result(result)
     else:
-        drawing = simulation if isinstance(simulation, Drawing) else drawing_of(simulation)
+        drawing = (simulation if isinstance(simulation, Drawing) else
+                   drawing_of(simulation.occupant, simulation.planes, simulation.elements))
     nb = drawing.bodies
     if len(result.body_names) != nb:
         raise RearImpactError(

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from rearimpact.exceptions import ChannelError, RearImpactError, ScenarioError
+from rearimpact.huang1998 import PAPER_MAXIMA
 from rearimpact.pool import process_pool
 from rearimpact.validation import ValidationCurve, compare, read_curves
 
@@ -119,17 +120,6 @@ FIGURES: tuple[FigureSpec, ...] = (
 
 RUNS: tuple[str, ...] = tuple(dict.fromkeys(name for f in FIGURES for name, _ in f.runs))
 """The twelve scenario names (files ``<name>.toml`` in the scenario directory)."""
-
-PAPER_MAXIMA: dict[str, float] = {
-    "headrest_35deg": 16.0,
-    "headrest_22deg": 30.2,
-    "headrest_09deg": 39.8,
-    "no_headrest_35deg": 51.9,
-    "no_headrest_22deg": 51.6,
-    "no_headrest_09deg": 40.6,
-}
-"""Maximum head rotation relative to chest [deg] that Huang (1998) prints for Figs 14-15."""
-
 
 @dataclass(frozen=True)
 class Run:

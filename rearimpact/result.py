@@ -126,12 +126,6 @@ class Result:
             return self.channels[name]
         raise KeyError(f"no channel '{name}'; available: {', '.join(sorted(self.channels))}")
 
-    def injury_criteria(self, strict: bool = False):
-        """Return this run's whiplash and head criteria (see :mod:`rearimpact.injury`)."""
-        from rearimpact.injury import injury_criteria
-
-        return injury_criteria(self, strict)
-
     def body_index(self, link: str) -> int:
         """Index of a body (link name) in the per-body arrays."""
         names = list(self.body_names)

@@ -58,7 +58,7 @@ from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw
 from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
-from rearimpact.integrators import METHODS, IntegratorSettings
+from rearimpact.integrator_settings import METHODS, IntegratorSettings
 from rearimpact.pulses import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.seat import Posture, SeatSpec
 from rearimpact.toml_reader import NAME_RULE, Table, is_name, located, read_toml

@@ -21,7 +21,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from rearimpact import __version__, settled_states
+from rearimpact import settled_states
+from rearimpact._version import __version__
 from rearimpact.drawing import drawing_of
 from rearimpact.dynamics import OccupantDynamics
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
@@ -30,7 +31,8 @@ from rearimpact.forces.belt import Belt, BeltPoint
 from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
-from rearimpact.integrators import IntegratorSettings, Trajectory, integrate
+from rearimpact.integrator_settings import IntegratorSettings
+from rearimpact.integrators import Trajectory, integrate
 from rearimpact.occupant import Occupant, load_occupant
 from rearimpact.provenance import occupant_description, scenario_json
 from rearimpact.pulses import Pulse
@@ -355,7 +357,7 @@ def simulate(
         "elements": [e.name for e in sim.elements],
         "scenario_resolved": scenario_json(sc),
         "occupant_description": occupant_description(sim.occupant),
-        "drawing": drawing_of(sim).to_json(),
+        "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
     }
     result = record(dynamics, traj, sim.link_of_joint, metadata,
                     None if progress is None else lambda f: progress("recording", f))

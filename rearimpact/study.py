@@ -48,15 +48,13 @@ relative to the base scenario file, as they are inside it. Every number must be 
 (within the range of a float). The values of each case are checked when the case runs: a
 bad value fails that case only. A design has at most :data:`MAX_CASES` cases.
 
-The metrics are checked by :func:`check_metrics` against a short run of the first valid
-case (:data:`PROBE_SAMPLES` samples, no settling), before a sweep runs any case: a channel
-or criterion that run does not produce is refused, naming the ones it does.
+The metrics are checked by :func:`rearimpact.study_check.check_metrics` against a short
+run of the first valid case before a sweep runs any case.
 """
 
 from __future__ import annotations
 
 import copy
-import difflib
 import itertools
 import math
 import re
@@ -74,10 +72,6 @@ DESIGNS = ("grid", "list", "lhs")
 STATS = ("max", "min", "absmax")
 MAX_CASES = 100_000
 """Most cases a design may have."""
-PROBE_SAMPLES = 20
-"""Output samples of the short run that names the channels and criteria (:func:`check_metrics`)."""
-PROBE_STEP = 1e-4
-"""Integrator step (RK4) and output interval of that run [s]."""
 
 Value = bool | int | float | str
 
@@ -424,49 +418,3 @@ def load_study(path: str | Path) -> Study:
     cases = tuple(Case(i, v) for i, v in enumerate(values))
     return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)
 
-
-def _probe(study: Study):
-    """Run the first valid case for :data:`PROBE_SAMPLES` samples; None if none is valid."""
-    from rearimpact import simulation
-
-    short = {"simulation.duration": PROBE_SAMPLES * PROBE_STEP, "simulation.settle_time": 0.0,
-             "simulation.output_interval": PROBE_STEP}
-    for case in study.cases:
-        data = with_overrides(study.case_data(case), short)
-        data["integrator"] = {"method": "rk4", "step": PROBE_STEP}
-        try:
-            scenario = scenario_from_data(data, study.base)
-        except ScenarioError:
-            continue
-        return simulation.simulate(scenario)
-    return None
-
-
-def check_metrics(study: Study) -> None:
-    """Raise unless every metric names a channel or criterion a short run of the study makes.
-
-    The run is the first case whose values the scenario parser accepts, for
-    :data:`PROBE_SAMPLES` samples of :data:`PROBE_STEP` with no settling (its channels and
-    criteria names do not depend on the duration). With no valid case, nothing is checked:
-    every case then fails with its own message.
-
-    Raises:
-        ScenarioError: naming the metric, close matches and every name that is allowed.
-        RearImpactError: the short run failed (that case's scenario diverges at once).
-    """
-    result = _probe(study)
-    if result is None:
-        return
-    criteria = None
-    if any(m.criterion for m in study.metrics):
-        found = result.injury_criteria()
-        criteria = [*found.values, *found.unavailable]
-    for m in study.metrics:
-        kind, name, known = (("channel", m.channel, sorted(result.channels)) if m.channel
-                             else ("criterion", m.criterion, criteria))
-        if name not in known:
-            close = difflib.get_close_matches(name, known, n=3)
-            hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
-            raise ScenarioError(
-                f"{study.path}: [[metrics]] {kind} = {name!r} is not a {kind} of "
-                f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")

@@ -17,7 +17,7 @@ A case that fails (bad value, divergence, an energy balance that does not close,
 channel: any exception of its run) is recorded with its error and the sweep goes on.
 
 Before the first case runs, the study's metrics are checked against a short run of its
-first valid case (:func:`~rearimpact.study.check_metrics`) and the output directory is
+first valid case (:func:`~rearimpact.study_check.check_metrics`) and the output directory is
 locked (:mod:`rearimpact.dir_lock`) for the whole sweep, so that a second sweep on it is
 refused naming the first. Local workers end when the sweep process dies
 (:mod:`rearimpact.pool`); a Dask cluster that has had no worker for
@@ -44,7 +44,8 @@ from rearimpact.dir_lock import locked
 from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.pool import process_pool
 from rearimpact.progress import Bar
-from rearimpact.study import Case, Metric, Study, Value, check_metrics, load_study
+from rearimpact.study import Case, Metric, Study, Value, load_study
+from rearimpact.study_check import check_metrics
 
 TABLE = "results.csv"
 CASES = "cases"
@@ -313,7 +314,7 @@ def run_sweep(
 ) -> SweepSummary:
     """Run every case of ``study`` not yet in ``out``'s table, streaming rows to it.
 
-    The metrics are checked first (:func:`~rearimpact.study.check_metrics`), unless
+    The metrics are checked first (:func:`~rearimpact.study_check.check_metrics`), unless
     ``resume`` finds a finished case of this study in the table (its metrics were
     measured); then ``out`` is locked until the function returns.
 

@@ -14,7 +14,7 @@ import rearimpact.calibration as calibration
 from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError, SimulationError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
-from rearimpact.reproduce import PAPER_MAXIMA
+from rearimpact.huang1998 import PAPER_MAXIMA
 
 DATA = Path(calibration.__file__).parent / "data"
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"

@@ -14,7 +14,6 @@ from pathlib import Path
 import pytest
 
 import rearimpact
-from rearimpact.cli import summary_lines
 from rearimpact.convergence import (
     Deviation,
     check,
@@ -26,7 +25,9 @@ from rearimpact.convergence import (
     reported_figures,
     worst,
 )
-from rearimpact.integrators import IntegratorSettings
+from rearimpact.injury import injury_criteria
+from rearimpact.integrator_settings import IntegratorSettings
+from rearimpact.summary import summary_lines
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -277,7 +278,7 @@ def test_a_long_enough_run_reports_every_criterion(short_run):
 
 
 def test_every_criterion_in_degrees_is_judged_as_a_rotation(short_run):
-    criteria = short_run.injury_criteria()
+    criteria = injury_criteria(short_run)
     for name, c in criteria.values.items():
         assert (figure_kind(name) == "rotation") == (c.unit == "deg"), name
 

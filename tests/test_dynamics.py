@@ -7,7 +7,8 @@ from models import ConstantPulse, joint, link, write_urdf
 
 from rearimpact.dynamics import STANDARD_GRAVITY, OccupantDynamics
 from rearimpact.exceptions import SimulationError
-from rearimpact.integrators import IntegratorSettings, integrate
+from rearimpact.integrator_settings import IntegratorSettings
+from rearimpact.integrators import integrate
 from rearimpact.occupant import load_occupant
 from rearimpact.recording import record
 

@@ -16,7 +16,7 @@ import pytest
 from rearimpact import calibration
 from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError
-from rearimpact.integrators import IntegratorSettings
+from rearimpact.integrator_settings import IntegratorSettings
 from rearimpact.reproduce import run_all
 from rearimpact.sweep import TABLE, read_table
 

@@ -13,7 +13,7 @@ from models import ConstantPulse
 
 import rearimpact
 from rearimpact.forces.belt import BeltLaw
-from rearimpact.integrators import IntegratorSettings
+from rearimpact.integrator_settings import IntegratorSettings
 from rearimpact.scenario import BeltPointSpec, BeltSpec
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "viano_22deg.toml"

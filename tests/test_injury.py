@@ -179,13 +179,13 @@ def test_low_sample_rate_is_named_for_the_cfc_1000_criteria():
     assert "NIC" in c.values
 
 
-def test_result_method_gives_the_analytic_hic_and_passes_strict_on():
-    """``Result.injury_criteria`` answers the closed form (HIC of a constant 30 g, see
-    above: round-off only) and refuses a NaN channel when asked to be strict."""
+def test_strict_refuses_a_nan_channel_that_lenient_reports_unavailable():
+    """The closed form (HIC of a constant 30 g, see above: round-off only) holds, a NaN
+    channel makes its criterion unavailable, and ``strict=True`` refuses it instead."""
     r = synthetic(constant_head_g=30.0)
-    assert r.injury_criteria().values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5,
-                                                                      rel=1e-9)
+    assert injury_criteria(r).values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5,
+                                                                     rel=1e-9)
     r.channels["upper_neck_fx_N"][50] = np.nan
-    assert "Nkm" in r.injury_criteria().unavailable
+    assert "Nkm" in injury_criteria(r).unavailable
     with pytest.raises(ChannelError, match="upper_neck_fx_N"):
-        r.injury_criteria(strict=True)
+        injury_criteria(r, strict=True)

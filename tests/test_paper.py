@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rearimpact.reproduce import PAPER_MAXIMA, run_all
+from rearimpact.huang1998 import PAPER_MAXIMA
+from rearimpact.reproduce import run_all
 from rearimpact.scenario import load_scenario
 from rearimpact.simulation import simulate
 

@@ -17,13 +17,13 @@ import rearimpact.injury
 import rearimpact.simulation
 from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError, ScenarioError, SimulationError
+from rearimpact.huang1998 import PAPER_MAXIMA
 from rearimpact.reproduce import (
     CHANNELS,
     COLOURS,
     DPI,
     FIGSIZE,
     FIGURES,
-    PAPER_MAXIMA,
     RUNS,
     reproduce,
     run_all,

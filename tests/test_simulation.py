@@ -14,7 +14,8 @@ from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
-from rearimpact.integrators import IntegratorSettings, integrate
+from rearimpact.integrator_settings import IntegratorSettings
+from rearimpact.integrators import integrate
 from rearimpact.occupant import load_occupant
 from rearimpact.recording import record
 

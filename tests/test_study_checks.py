@@ -14,7 +14,8 @@ import pytest
 import rearimpact.simulation
 from rearimpact.cli import main
 from rearimpact.exceptions import ScenarioError
-from rearimpact.study import MAX_CASES, PROBE_SAMPLES, PROBE_STEP, load_study
+from rearimpact.study import MAX_CASES, load_study
+from rearimpact.study_check import PROBE_SAMPLES, PROBE_STEP
 from rearimpact.sweep import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
