@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 import rearimpact
-from rearimpact.dynamics import OccupantDynamics
+from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.forces.plane_contact import PlaneContactGroup
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -2,11 +2,11 @@
 
 For scenarios/viano_22deg.toml as shipped (settling, 300 ms event, every channel recorded
 at 10 kHz) prints the best of several in-process runs (numba warm) of each phase: build,
-settle (computed, then reused from memory: :mod:`rearimpact.settled_states`; the disk
+settle (computed, then reused from memory: :mod:`rearimpact.engine.settled_states`; the disk
 cache is off here), integrate, record, criteria and write; then ``rearimpact.simulate``
 as a whole, with settling computed and reused.
 Last it runs the scenario at a quarter of its step and prints the worst deviation of every
-figure the run summary prints (:mod:`rearimpact.convergence`).
+figure the run summary prints (:mod:`rearimpact.apps.convergence`).
 
 Run from the repository root: ``python benchmarks/bench_run.py [SCENARIO]``.
 """
@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 
 import rearimpact
-from rearimpact import settled_states
-from rearimpact.convergence import compare, refined, reported_figures, worst
-from rearimpact.injury import injury_criteria
-from rearimpact.recording import record
-from rearimpact.simulation import _settle, check_energy
+from rearimpact.analysis.injury import injury_criteria
+from rearimpact.apps.convergence import compare, refined, reported_figures, worst
+from rearimpact.engine import settled_states
+from rearimpact.engine.recording import record
+from rearimpact.engine.simulation import _settle, check_energy
 
 ROOT = Path(__file__).resolve().parent.parent
 REPEATS = 5
@@ -46,7 +46,7 @@ def phases(scenario) -> dict[str, float]:
     t = time.perf_counter()
     dyn = sim.dynamics(scenario.pulse)
     n = int(round(scenario.duration / scenario.output_interval))
-    traj = rearimpact.integrators.integrate(dyn, scenario.integrator, q0, v0,
+    traj = rearimpact.engine.integrators.integrate(dyn, scenario.integrator, q0, v0,
                                             np.linspace(0.0, scenario.duration, n + 1),
                                             memory, state)
     times["integrate"] = time.perf_counter() - t

@@ -19,8 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from rearimpact.study import load_study
-from rearimpact.sweep import dask_executor, local_executor, run_sweep
+from rearimpact.apps.sweep import dask_executor, local_executor, run_sweep
+from rearimpact.config.study import load_study
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = """name = "bench"

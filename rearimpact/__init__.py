@@ -7,6 +7,7 @@ Public API::
     result.channel("head_chest_rotation_deg")
     result.save("out/viano_22deg")
     rearimpact.Result.load("out/viano_22deg")
+    rearimpact.injury_criteria(result).values["NIC"]
 
 The exceptions are imported with the package; the rest of the API (and ``__version__``)
 on first use, so that ``import rearimpact`` and the command line start without loading
@@ -16,9 +17,9 @@ Pinocchio, Numba, SciPy or yourdfpy.
 from __future__ import annotations
 
 import importlib
-import importlib.util
 from typing import TYPE_CHECKING
 
+from rearimpact._submodules import submodule_getattr
 from rearimpact.exceptions import (
     ChannelError,
     ModelError,
@@ -29,31 +30,48 @@ from rearimpact.exceptions import (
 
 if TYPE_CHECKING:
     from rearimpact._version import __version__ as __version__
-    from rearimpact.occupant import load_occupant
-    from rearimpact.result import Result
-    from rearimpact.scenario import Scenario, load_scenario
-    from rearimpact.simulation import build, simulate
+    from rearimpact.analysis.injury import injury_criteria
+    from rearimpact.config.scenario import Scenario, load_scenario
+    from rearimpact.engine.simulation import Simulation, build, simulate
+    from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement
+    from rearimpact.model.occupant import load_occupant
+    from rearimpact.model.seat import SeatSpec
+    from rearimpact.results.result import Result
 
 _LAZY = {
     "__version__": "rearimpact._version",
-    "load_occupant": "rearimpact.occupant",
-    "Result": "rearimpact.result",
-    "Scenario": "rearimpact.scenario",
-    "load_scenario": "rearimpact.scenario",
-    "build": "rearimpact.simulation",
-    "simulate": "rearimpact.simulation",
+    "BodyKinematics": "rearimpact.forces.base",
+    "Contribution": "rearimpact.forces.base",
+    "ForceElement": "rearimpact.forces.base",
+    "injury_criteria": "rearimpact.analysis.injury",
+    "load_occupant": "rearimpact.model.occupant",
+    "load_scenario": "rearimpact.config.scenario",
+    "Result": "rearimpact.results.result",
+    "Scenario": "rearimpact.config.scenario",
+    "SeatSpec": "rearimpact.model.seat",
+    "Simulation": "rearimpact.engine.simulation",
+    "build": "rearimpact.engine.simulation",
+    "simulate": "rearimpact.engine.simulation",
 }
 """Attributes imported on first access, and the module each comes from."""
 
+_submodule = submodule_getattr(__name__)
+
 __all__ = [
+    "BodyKinematics",
     "ChannelError",
+    "Contribution",
+    "ForceElement",
     "ModelError",
     "RearImpactError",
     "Result",
     "Scenario",
     "ScenarioError",
+    "SeatSpec",
+    "Simulation",
     "SimulationError",
     "build",
+    "injury_criteria",
     "load_occupant",
     "load_scenario",
     "simulate",
@@ -63,15 +81,13 @@ __all__ = [
 def __getattr__(name: str):
     """Import a name of :data:`_LAZY`, or a submodule, on first access (PEP 562).
 
-    Submodules load on access too, as when the package imported them eagerly:
-    ``import rearimpact; rearimpact.simulation.simulate`` still works.
+    Subpackages and modules load on access too, as when the package imported them
+    eagerly: ``import rearimpact; rearimpact.engine.simulation.simulate`` works.
     """
     if name in _LAZY:
         value = getattr(importlib.import_module(_LAZY[name]), name)
-    elif not name.startswith("_") and importlib.util.find_spec(f"{__name__}.{name}"):
-        value = importlib.import_module(f"{__name__}.{name}")
     else:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+        value = _submodule(name)
     globals()[name] = value
     return value
 

@@ -3,7 +3,7 @@
 Every user error (bad scenario, bad URDF, divergence, energy balance) prints one line on
 stderr and exits with status 2; nothing is written for a run that did not finish. The
 long commands draw a progress bar on stderr when it is a terminal
-(:mod:`rearimpact.progress`). Parsing the arguments imports no simulation module, so
+(:mod:`rearimpact.apps.progress`). Parsing the arguments imports no simulation module, so
 ``--help`` and argument errors answer at once.
 """
 
@@ -27,11 +27,11 @@ def _existing_file(text: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rearimpact.progress import PhaseProgress
-    from rearimpact.result import Result
-    from rearimpact.scenario import load_scenario
-    from rearimpact.simulation import build, simulate
-    from rearimpact.summary import summary_lines
+    from rearimpact.apps.progress import PhaseProgress
+    from rearimpact.apps.summary import summary_lines
+    from rearimpact.config.scenario import load_scenario
+    from rearimpact.engine.simulation import build, simulate
+    from rearimpact.results.result import Result
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / scenario.name
@@ -51,14 +51,14 @@ def _run(args: argparse.Namespace) -> int:
         print(line)
     print(f"wrote {out / 'result.npz'} and {out / 'channels.csv'}")
     if args.view:
-        from rearimpact.playback import view
+        from rearimpact.apps.playback import view
 
         return view(out)
     return 0
 
 
 def _view(args: argparse.Namespace) -> int:
-    from rearimpact.playback import view
+    from rearimpact.apps.playback import view
 
     return view(args.result_dir, args.speed, args.html, args.open, args.host)
 
@@ -74,8 +74,8 @@ def _positive_float(text: str) -> float:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from rearimpact.progress import Bar
-    from rearimpact.reproduce import RUNS, reproduce
+    from rearimpact.apps.progress import Bar
+    from rearimpact.apps.reproduce import RUNS, reproduce
 
     start = time.perf_counter()
     with Bar(len(RUNS), "reproduce", unit="run") as bar:
@@ -89,8 +89,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rearimpact.iso_mme import check_export_target, read_iso_mme, write_iso_mme
-    from rearimpact.result import Result
+    from rearimpact.apps.iso_mme import check_export_target, read_iso_mme, write_iso_mme
+    from rearimpact.results.result import Result
 
     check_export_target(args.iso_mme, "--iso-mme")
     mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme, "--iso-mme")
@@ -100,8 +100,8 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _scale(args: argparse.Namespace) -> int:
-    from rearimpact.occupant import load_occupant
-    from rearimpact.scaling import measure, write_scaled
+    from rearimpact.model.occupant import load_occupant
+    from rearimpact.model.scaling import measure, write_scaled
 
     urdf, joints = write_scaled(args.out, args.stature, args.mass, args.sex,
                                 args.sitting_height, args.source)
@@ -112,15 +112,15 @@ def _scale(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from rearimpact.calibration import (
+    from rearimpact.apps.calibration import (
         FITTED,
         calibrate,
         evaluation_budget,
         write_joint_set,
         write_report,
     )
+    from rearimpact.apps.progress import Bar
     from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
-    from rearimpact.progress import Bar
 
     out = Path(args.out)
     start = time.perf_counter()
@@ -146,8 +146,8 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from rearimpact.apps.sweep import run_study
     from rearimpact.outputs import check_directory
-    from rearimpact.sweep import run_study
 
     check_directory(args.out, "--out")
     summary = run_study(args.study, args.out, args.workers, args.scheduler,
@@ -165,7 +165,7 @@ def _positive_int(text: str) -> int:
 
 
 def _paper_cases(text: str) -> tuple[str, ...]:
-    from rearimpact.huang1998 import PAPER_MAXIMA
+    from rearimpact.apps.huang1998 import PAPER_MAXIMA
 
     cases = tuple(c.strip() for c in text.split(",") if c.strip())
     unknown = [c for c in cases if c not in PAPER_MAXIMA]

@@ -121,7 +121,7 @@ def read_toml(path: Path) -> dict[str, Any]:
     """
     text = decode_text(path, read_bytes(path))
     too_deep = ScenarioError(f"{path}: arrays or tables nested deeper than {MAX_DEPTH} "
-                             "levels; allowed: the scenario layout (rearimpact/scenario.py)")
+                             "levels; allowed: the scenario layout (rearimpact/config/scenario.py)")
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

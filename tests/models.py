@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from rearimpact.pulses import Pulse
+from rearimpact.pulses.shapes import Pulse
 
 LINK = """
   <link name="{name}">

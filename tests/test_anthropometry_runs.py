@@ -8,8 +8,8 @@ import pinocchio as pin
 import pytest
 
 import rearimpact
-from rearimpact.seat import seatback_up
-from rearimpact.simulation import build, simulate
+from rearimpact.engine.simulation import build, simulate
+from rearimpact.model.seat import seatback_up
 
 ROOT = Path(__file__).resolve().parent.parent
 OCCUPANTS = ("occupant_05f", "occupant_50m", "occupant_95m")

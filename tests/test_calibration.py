@@ -10,13 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rearimpact.calibration as calibration
+import rearimpact.apps.calibration as calibration
+from rearimpact.apps.huang1998 import PAPER_MAXIMA
 from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError, SimulationError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
-from rearimpact.huang1998 import PAPER_MAXIMA
 
-DATA = Path(calibration.__file__).parent / "data"
+DATA = Path(calibration.__file__).parents[1] / "data"
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 PAPER_SCENARIOS = [p for p in sorted(SCENARIOS.glob("*.toml"))
                    if p.stem.startswith(("viano_", "dv_", "headrest_", "no_headrest_"))]

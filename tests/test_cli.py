@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 import rearimpact
-import rearimpact.simulation
+import rearimpact.engine.simulation
 from rearimpact.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -161,13 +161,13 @@ def short_run(tmp_path_factory):
         captured.append(real_simulate(*args, **kwargs))
         return captured[-1]
 
-    real_simulate = rearimpact.simulation.simulate
+    real_simulate = rearimpact.engine.simulation.simulate
     stdout, stderr = io.StringIO(), io.StringIO()
     with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(stdout), \
             contextlib.redirect_stderr(stderr):
-        mp.setattr(rearimpact.simulation, "simulate", recording_simulate)
+        mp.setattr(rearimpact.engine.simulation, "simulate", recording_simulate)
         status = main(["run", str(scenario), "--out", str(out)])
-    assert len(captured) == 1, "the CLI did not go through rearimpact.simulation.simulate"
+    assert len(captured) == 1, "the CLI did not go through rearimpact.engine.simulation.simulate"
     return status, stdout.getvalue(), stderr.getvalue(), out, captured[0]
 
 
@@ -247,7 +247,7 @@ def test_energy_balance_failure_exits_2_and_writes_nothing(tmp_path, capsys, mon
     def simulate(sim, progress=None):
         raise rearimpact.SimulationError(f"{sim.scenario.path}: {ENERGY_MESSAGE}")
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     path = write(tmp_path, SHORT)
     out = tmp_path / "out"
     status = main(["run", str(path), "--out", str(out)])
@@ -262,7 +262,7 @@ def test_run_draws_a_bar_per_phase_on_a_terminal(tmp_path, monkeypatch):
                 progress(phase, fraction)
         raise rearimpact.SimulationError(ENERGY_MESSAGE)
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     monkeypatch.setattr(sys, "stderr", FakeTTY())
     status = main(["run", str(write(tmp_path, SHORT)), "--out", str(tmp_path / "out")])
     text = sys.stderr.getvalue()

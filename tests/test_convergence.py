@@ -1,4 +1,4 @@
-"""Step-size convergence of the reported figures (rearimpact.convergence).
+"""Step-size convergence of the reported figures (rearimpact.apps.convergence).
 
 The rule of ``compare`` on hand-made figures; ``reported_figures`` against what the CLI
 summary prints (short runs, no settling); and one full paper run at the shipped step and a
@@ -14,7 +14,8 @@ from pathlib import Path
 import pytest
 
 import rearimpact
-from rearimpact.convergence import (
+from rearimpact.analysis.injury import injury_criteria
+from rearimpact.apps.convergence import (
     Deviation,
     check,
     compare,
@@ -25,9 +26,8 @@ from rearimpact.convergence import (
     reported_figures,
     worst,
 )
-from rearimpact.injury import injury_criteria
-from rearimpact.integrator_settings import IntegratorSettings
-from rearimpact.summary import summary_lines
+from rearimpact.apps.summary import summary_lines
+from rearimpact.config.integrator_settings import IntegratorSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 

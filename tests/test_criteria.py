@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from rearimpact.criteria import (
+from rearimpact.analysis.criteria import (
     FMVSS208_HIII_50M,
     SCHMITT_2002,
     NijIntercepts,

@@ -5,12 +5,12 @@ import pinocchio as pin
 import pytest
 from models import ConstantPulse, joint, link, write_urdf
 
-from rearimpact.dynamics import STANDARD_GRAVITY, OccupantDynamics
+from rearimpact.config.integrator_settings import IntegratorSettings
+from rearimpact.engine.dynamics import STANDARD_GRAVITY, OccupantDynamics
+from rearimpact.engine.integrators import integrate
+from rearimpact.engine.recording import record
 from rearimpact.exceptions import SimulationError
-from rearimpact.integrator_settings import IntegratorSettings
-from rearimpact.integrators import integrate
-from rearimpact.occupant import load_occupant
-from rearimpact.recording import record
+from rearimpact.model.occupant import load_occupant
 
 G = np.array([0.0, 0.0, -STANDARD_GRAVITY])
 

@@ -3,8 +3,13 @@ import math
 import numpy as np
 import pytest
 
+from rearimpact.analysis.filters import (
+    CFC_CLASSES,
+    CORNER_FREQUENCIES,
+    cfc_filter,
+    j211_coefficients,
+)
 from rearimpact.exceptions import ChannelError
-from rearimpact.filters import CFC_CLASSES, CORNER_FREQUENCIES, cfc_filter, j211_coefficients
 
 ALL = pytest.mark.parametrize("cfc", CFC_CLASSES)
 

@@ -12,9 +12,9 @@ import pytest
 from models import ConstantPulse
 
 import rearimpact
+from rearimpact.config.integrator_settings import IntegratorSettings
+from rearimpact.config.scenario import BeltPointSpec, BeltSpec
 from rearimpact.forces.belt import BeltLaw
-from rearimpact.integrator_settings import IntegratorSettings
-from rearimpact.scenario import BeltPointSpec, BeltSpec
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "viano_22deg.toml"
 

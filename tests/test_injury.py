@@ -13,10 +13,10 @@ import math
 import numpy as np
 import pytest
 
-from rearimpact.criteria import SCHMITT_2002
+from rearimpact.analysis.criteria import SCHMITT_2002
+from rearimpact.analysis.injury import criteria_channels, injury_criteria
 from rearimpact.exceptions import ChannelError
-from rearimpact.injury import criteria_channels, injury_criteria
-from rearimpact.result import Result
+from rearimpact.results.result import Result
 
 G = 9.80665
 A_T1, T_T1 = 100.0, 0.100  # T1 forward acceleration bump [m/s^2], [s], from t = 0

@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 
 from rearimpact.cli import main
+from rearimpact.config.scenario import load_scenario
+from rearimpact.config.study import load_study
+from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
-from rearimpact.pulses import G, HalfSine, Tabulated, Trapezoid, Triangle, make_pulse
-from rearimpact.scenario import load_scenario
-from rearimpact.simulation import build
-from rearimpact.study import load_study
+from rearimpact.pulses.shapes import G, HalfSine, Tabulated, Trapezoid, Triangle, make_pulse
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"

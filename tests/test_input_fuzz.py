@@ -28,9 +28,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from rearimpact.cli import main
+from rearimpact.config.scenario import load_scenario
 from rearimpact.exceptions import RearImpactError
-from rearimpact.pulses import PULSE_LIMITS, G, Tabulated
-from rearimpact.scenario import load_scenario
+from rearimpact.pulses.shapes import PULSE_LIMITS, G, Tabulated
 from rearimpact.toml_reader import is_name
 
 ROOT = Path(__file__).resolve().parents[1]

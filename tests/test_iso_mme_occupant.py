@@ -22,11 +22,11 @@ from pathlib import Path
 
 import pytest
 
+from rearimpact.apps.iso_mme import read_iso_mme, write_iso_mme
 from rearimpact.cli import main
-from rearimpact.iso_mme import read_iso_mme, write_iso_mme
-from rearimpact.occupant import load_occupant
-from rearimpact.provenance import occupant_description
-from rearimpact.scaling import write_scaled
+from rearimpact.engine.provenance import occupant_description
+from rearimpact.model.occupant import load_occupant
+from rearimpact.model.scaling import write_scaled
 from tests.test_cli import SHORT, write
 from tests.test_injury import synthetic
 

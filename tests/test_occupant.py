@@ -17,7 +17,7 @@ import yourdfpy
 from models import joint, link, write_urdf
 
 from rearimpact.exceptions import ModelError
-from rearimpact.occupant import Occupant, load_occupant
+from rearimpact.model.occupant import Occupant, load_occupant
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 URDF_50M = URDF_DIR / "occupant_50m.urdf"

@@ -1,7 +1,7 @@
 """The worker processes of reproduce and calibrate exit when their parent is SIGKILLed.
 
 A plain ProcessPoolExecutor's workers outlive a killed parent, take the queued runs and
-then block forever (about 220 MB each); :func:`rearimpact.pool.process_pool` workers poll
+then block forever (about 220 MB each); :func:`rearimpact.apps.pool.process_pool` workers poll
 their parent. The sweep's own test is in test_sweep_reliability.py.
 """
 

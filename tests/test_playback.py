@@ -23,7 +23,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import rearimpact
-from rearimpact import playback
+from rearimpact.apps import playback
 from rearimpact.cli import main
 from rearimpact.forces.belt import Belt
 

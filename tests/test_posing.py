@@ -1,6 +1,6 @@
 """Seat geometry a scenario sets: the pan angle in the posture, the floor and the headrest.
 
-Each test states the geometry of the seat as the ``rearimpact.seat`` docstring defines it
+Each test states the geometry of the seat as the ``rearimpact.model.seat`` docstring defines it
 (angles from the vehicle axes, lengths along the seatback from the seat reference point)
 and checks the built simulation against that hand geometry, not against the functions
 that place the planes.
@@ -13,11 +13,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from rearimpact.config.scenario import load_scenario
+from rearimpact.engine.simulation import build
 from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.plane_contact import PlaneContact
-from rearimpact.scenario import load_scenario
-from rearimpact.seat import sphere_centres
-from rearimpact.simulation import build
+from rearimpact.model.seat import sphere_centres
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "headrest_22deg.toml"
 

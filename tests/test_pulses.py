@@ -5,7 +5,7 @@ import pytest
 from scipy.integrate import quad
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.pulses import (
+from rearimpact.pulses.shapes import (
     KMH,
     STANDARD_PULSES,
     Corridor,

@@ -13,12 +13,10 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-import rearimpact.injury
-import rearimpact.simulation
-from rearimpact.cli import main
-from rearimpact.exceptions import RearImpactError, ScenarioError, SimulationError
-from rearimpact.huang1998 import PAPER_MAXIMA
-from rearimpact.reproduce import (
+import rearimpact.analysis.injury
+import rearimpact.engine.simulation
+from rearimpact.apps.huang1998 import PAPER_MAXIMA
+from rearimpact.apps.reproduce import (
     CHANNELS,
     COLOURS,
     DPI,
@@ -28,6 +26,8 @@ from rearimpact.reproduce import (
     reproduce,
     run_all,
 )
+from rearimpact.cli import main
+from rearimpact.exceptions import RearImpactError, ScenarioError, SimulationError
 
 SCENARIOS = Path(__file__).parents[1] / "scenarios"
 SHORT = dict(duration=0.02, settle_time=0.02, output_interval=1e-3)
@@ -146,8 +146,8 @@ def fake_runs(monkeypatch):
             raise SimulationError(f"{scenario.path}: {ENERGY_MESSAGE}")
         return FakeResult(scenario)
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
-    monkeypatch.setattr(rearimpact.injury, "injury_criteria", lambda result: NoCriteria())
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.analysis.injury, "injury_criteria", lambda result: NoCriteria())
 
 
 class FakeTTY(io.StringIO):
@@ -171,7 +171,7 @@ def test_energy_balance_failure_is_one_error_line_naming_the_scenario(tmp_path, 
 
 
 def test_run_all_reports_k_of_n_as_runs_finish(monkeypatch, fake_runs):
-    monkeypatch.setattr(rearimpact.simulation, "simulate", FakeResult)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", FakeResult)
     calls, lines = [], []
     runs = run_all(SCENARIOS, workers=2, log=lines.append,
                    progress=lambda done, total: calls.append((done, total)))

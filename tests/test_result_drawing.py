@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rearimpact import playback
+from rearimpact.apps import playback
 from rearimpact.cli import main
-from rearimpact.result import Result
+from rearimpact.results.result import Result
 from tests.test_cli import SHORT, URDF, write
 from tests.test_sweep import BASE
 

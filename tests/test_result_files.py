@@ -15,10 +15,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rearimpact.simulation
+import rearimpact.engine.simulation
 from rearimpact.cli import main
 from rearimpact.exceptions import OutputError, ResultError, SimulationError
-from rearimpact.result import Result
+from rearimpact.results.result import Result
 from tests.test_cli import SHORT, write
 from tests.test_injury import synthetic
 
@@ -190,7 +190,7 @@ def test_a_failed_run_leaves_the_older_result_untouched(tmp_path, capsys, monkey
     def simulate(sim, progress=None):
         raise SimulationError("integration diverged at t = 1 ms")
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     assert main(["run", str(write(tmp_path, SHORT)), "--out", str(out)]) == 2
     assert "integration diverged" in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before

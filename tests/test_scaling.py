@@ -8,12 +8,13 @@ import numpy as np
 import pytest
 
 import rearimpact
-from rearimpact.anthropometry import REFERENCE, urdf_text
 from rearimpact.cli import main
+from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ModelError
 from rearimpact.forces.joint_resistance import load_joint_laws
-from rearimpact.occupant import load_occupant
-from rearimpact.scaling import (
+from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.occupant import load_occupant
+from rearimpact.model.scaling import (
     FEMALE_05,
     MALE_95,
     ScaleFactors,
@@ -24,7 +25,6 @@ from rearimpact.scaling import (
     scaled_anthropometry,
     write_scaled,
 )
-from rearimpact.simulation import build
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "urdf"

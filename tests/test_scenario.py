@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
+from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.exceptions import ScenarioError
-from rearimpact.scenario import Scenario, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
@@ -196,8 +196,8 @@ def test_shipped_scenarios_are_the_paper_runs_and_the_standard_pulses():
     """Each shipped file is one of the paper's twelve runs (Figs 6-15) or one of the
     registered standard pulses, and each of those has its file: a stray, renamed or
     missing scenario is named."""
-    from rearimpact.pulses import STANDARD_PULSES
-    from rearimpact.reproduce import RUNS
+    from rearimpact.apps.reproduce import RUNS
+    from rearimpact.pulses.shapes import STANDARD_PULSES
 
     assert len(RUNS) == 12
     assert {p.stem for p in SCENARIOS} == {*RUNS, *STANDARD_PULSES}
@@ -220,7 +220,7 @@ def test_shipped_scenario_matches_its_comments_and_name(path):
     assert scenario.occupant == URDF
     delta_v, angle = _comment_numbers(path)
     if path.stem.startswith("euroncap"):
-        from rearimpact.pulses import standard_pulse
+        from rearimpact.pulses.shapes import standard_pulse
 
         assert scenario.pulse == standard_pulse(path.stem).nominal
         assert scenario.seat.headrest is True

@@ -7,10 +7,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from rearimpact.config.scenario import load_scenario, scenario_from_data
+from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
-from rearimpact.scenario import load_scenario, scenario_from_data
-from rearimpact.seat import Posture, sphere_centres
-from rearimpact.simulation import build
+from rearimpact.model.seat import Posture, sphere_centres
 from rearimpact.toml_reader import read_toml
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
@@ -126,6 +126,6 @@ def test_arms_set_in_the_posture_are_left_alone():
     (lambda x: x - 1.0, 0.0, 1.0, 1.0),                  # root at an end
 ])
 def test_bisect_root_finds_the_closed_form_root(f, low, high, root):
-    from rearimpact.seat import bisect_root
+    from rearimpact.model.seat import bisect_root
 
     assert bisect_root(f, low, high, 1e-10) == pytest.approx(root, abs=1e-10)

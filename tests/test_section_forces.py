@@ -15,9 +15,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from rearimpact.engine.section_forces import J211_FROM_MODEL, SectionForces
 from rearimpact.exceptions import ModelError
-from rearimpact.occupant import load_occupant
-from rearimpact.section_forces import J211_FROM_MODEL, SectionForces
+from rearimpact.model.occupant import load_occupant
 
 ROOT = Path(__file__).resolve().parents[1]
 G = 9.80665
@@ -168,8 +168,8 @@ def test_recorded_upper_neck_load_is_newton_on_the_head():
     m_head (a_cg - g) with a_cg the recorded inertial head acceleration; the recorded
     kinematics come from forward kinematics, a path separate from RNEA. Tolerance: the
     two paths agree to round-off."""
-    from rearimpact.scenario import load_scenario
-    from rearimpact.simulation import simulate
+    from rearimpact.config.scenario import load_scenario
+    from rearimpact.engine.simulation import simulate
 
     scenario = load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
         duration=0.02, settle_time=0.02, output_interval=1e-3)

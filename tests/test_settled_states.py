@@ -1,4 +1,4 @@
-"""Reuse of settled states (rearimpact.settled_states): same inputs, same state, fewer runs.
+"""Reuse of settled states (rearimpact.engine.settled_states): same inputs, same state, fewer runs.
 
 Settling is deterministic, so a reused state must equal a recomputed one exactly (no
 tolerance), and anything settling reads must change the key.
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import rearimpact
-from rearimpact import settled_states, simulation
+from rearimpact.engine import settled_states, simulation
 from rearimpact.forces.joint_resistance import load_joint_laws
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -9,15 +9,15 @@ import pytest
 from models import ConstantPulse
 
 import rearimpact
-from rearimpact.dynamics import OccupantDynamics
+from rearimpact.config.integrator_settings import IntegratorSettings
+from rearimpact.engine.dynamics import OccupantDynamics
+from rearimpact.engine.integrators import integrate
+from rearimpact.engine.recording import record
 from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
-from rearimpact.integrator_settings import IntegratorSettings
-from rearimpact.integrators import integrate
-from rearimpact.occupant import load_occupant
-from rearimpact.recording import record
+from rearimpact.model.occupant import load_occupant
 
 ROOT = Path(__file__).resolve().parent.parent
 URDFS = sorted((ROOT / "urdf").glob("*.urdf"))

@@ -47,7 +47,7 @@ def test_cli_help_and_argument_errors_load_no_heavy_module(argv):
 
 def test_simulation_module_defers_the_urdf_filter_and_plot_libraries():
     """yourdfpy (trimesh), scipy.signal/stats/optimize and matplotlib load when used."""
-    code = "import rearimpact.simulation"
+    code = "import rearimpact.engine.simulation"
     probe = (f"import sys\n{code}\nprint(','.join(m for m in ('yourdfpy', 'trimesh', "
              "'scipy.signal', 'scipy.stats', 'scipy.optimize', 'matplotlib', 'meshcat', "
              "'tqdm') if m in sys.modules))")
@@ -62,22 +62,22 @@ def test_version_comes_from_the_package_metadata():
 
 
 def test_public_names_load_on_first_use():
-    import rearimpact.occupant
-    import rearimpact.result
-    import rearimpact.scenario
-    import rearimpact.simulation
+    import rearimpact.config.scenario
+    import rearimpact.engine.simulation
+    import rearimpact.model.occupant
+    import rearimpact.results.result
 
-    assert rearimpact.simulate is rearimpact.simulation.simulate
-    assert rearimpact.build is rearimpact.simulation.build
-    assert rearimpact.load_scenario is rearimpact.scenario.load_scenario
-    assert rearimpact.Scenario is rearimpact.scenario.Scenario
-    assert rearimpact.Result is rearimpact.result.Result
-    assert rearimpact.load_occupant is rearimpact.occupant.load_occupant
+    assert rearimpact.simulate is rearimpact.engine.simulation.simulate
+    assert rearimpact.build is rearimpact.engine.simulation.build
+    assert rearimpact.load_scenario is rearimpact.config.scenario.load_scenario
+    assert rearimpact.Scenario is rearimpact.config.scenario.Scenario
+    assert rearimpact.Result is rearimpact.results.result.Result
+    assert rearimpact.load_occupant is rearimpact.model.occupant.load_occupant
     assert set(rearimpact.__all__) <= set(dir(rearimpact))
     with pytest.raises(AttributeError, match="has no attribute 'no_such_name'"):
         rearimpact.no_such_name  # noqa: B018
 
 
 def test_submodules_load_on_attribute_access_as_when_imported_eagerly():
-    code = "import rearimpact\nassert callable(rearimpact.filters.cfc_filter)"
+    code = "import rearimpact\nassert callable(rearimpact.analysis.filters.cfc_filter)"
     assert "scipy" not in imported_after(code)

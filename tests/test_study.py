@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from rearimpact.config.scenario import load_scenario, scenario_from_data
+from rearimpact.config.study import Metric, load_study
 from rearimpact.exceptions import ScenarioError
-from rearimpact.scenario import load_scenario, scenario_from_data
-from rearimpact.study import Metric, load_study
 from rearimpact.toml_reader import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -11,12 +11,12 @@ from pathlib import Path
 
 import pytest
 
-import rearimpact.simulation
+import rearimpact.engine.simulation
+from rearimpact.apps.study_check import PROBE_SAMPLES, PROBE_STEP
+from rearimpact.apps.sweep import TABLE
 from rearimpact.cli import main
+from rearimpact.config.study import MAX_CASES, load_study
 from rearimpact.exceptions import ScenarioError
-from rearimpact.study import MAX_CASES, load_study
-from rearimpact.study_check import PROBE_SAMPLES, PROBE_STEP
-from rearimpact.sweep import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
@@ -37,13 +37,13 @@ def write(tmp_path: Path, text: str) -> Path:
 def runs(monkeypatch):
     """Record the duration [s] of every simulated scenario."""
     durations: list[float] = []
-    real = rearimpact.simulation.simulate
+    real = rearimpact.engine.simulation.simulate
 
     def simulate(scenario, *args, **kwargs):
         durations.append(scenario.duration)
         return real(scenario, *args, **kwargs)
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     return durations
 
 

@@ -16,12 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import rearimpact.simulation
-from rearimpact.cli import main
-from rearimpact.exceptions import ScenarioError, SimulationError
-from rearimpact.result import Result
-from rearimpact.study import load_study
-from rearimpact.sweep import (
+import rearimpact.engine.simulation
+from rearimpact.apps.sweep import (
     TABLE,
     CaseTask,
     SweepProgress,
@@ -31,6 +27,10 @@ from rearimpact.sweep import (
     run_case,
     run_sweep,
 )
+from rearimpact.cli import main
+from rearimpact.config.study import load_study
+from rearimpact.exceptions import ScenarioError, SimulationError
+from rearimpact.results.result import Result
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
@@ -68,7 +68,7 @@ def fake(monkeypatch):
             raise SimulationError("integration diverged at t = 0.04 s")
         return FakeResult(scenario)
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     return calls
 
 
@@ -199,7 +199,7 @@ def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypa
     only, 1e-9)."""
     from tests.test_injury import synthetic
 
-    monkeypatch.setattr(rearimpact.simulation, "simulate", lambda scenario: synthetic(
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", lambda scenario: synthetic(
         constant_head_g=scenario.seat.back_angle_deg / 3))
     study = load_study(write_study(tmp_path, "[9.0, 30.0]",
                                    '[[metrics]]\ncriterion = "HIC36"\n'))
@@ -254,7 +254,7 @@ def test_energy_balance_failure_is_a_failed_case_and_the_sweep_goes_on(tmp_path,
         return FakeResult(scenario)
 
     # the local pool forks after this, so its workers run the patched simulate
-    monkeypatch.setattr(rearimpact.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     path = write_study(tmp_path, "[9.0, 22.0]", '[[metrics]]\nchannel = "fake_deg"\n')
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 1
     table = {r["case"]: r for r in rows(tmp_path / "out")}

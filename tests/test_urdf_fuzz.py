@@ -22,7 +22,7 @@ from lxml import etree
 from test_cli import SHORT
 
 from rearimpact.exceptions import RearImpactError
-from rearimpact.occupant import MAX_SPHERE_RADIUS, Occupant, load_occupant
+from rearimpact.model.occupant import MAX_SPHERE_RADIUS, Occupant, load_occupant
 
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = sorted((ROOT / "urdf").glob("*.urdf")) + sorted((ROOT / "tests/corpus/urdf").glob("*.urdf"))

@@ -30,11 +30,11 @@ import pytest
 import yourdfpy
 from models import joint, link, write_urdf
 
-from rearimpact.anthropometry import REFERENCE, urdf_text
 from rearimpact.exceptions import ModelError
-from rearimpact.occupant import load_occupant
-from rearimpact.scaling import FEMALE_05, MALE_95, scale_urdf, scaled_anthropometry
-from rearimpact.urdf_reader import read_urdf
+from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.occupant import load_occupant
+from rearimpact.model.scaling import FEMALE_05, MALE_95, scale_urdf, scaled_anthropometry
+from rearimpact.model.urdf_reader import read_urdf
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 URDF_50M = URDF_DIR / "occupant_50m.urdf"
@@ -174,7 +174,7 @@ def test_model_equals_pinocchio_urdf_parser(every_urdf, tmp_path, fixed):
 
 
 def test_loading_imports_neither_yourdfpy_nor_trimesh():
-    code = ("import sys\nfrom rearimpact.occupant import load_occupant\n"
+    code = ("import sys\nfrom rearimpact.model.occupant import load_occupant\n"
             f"load_occupant({str(URDF_50M)!r})\n"
             "print(sorted(m for m in ('yourdfpy', 'trimesh') if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

@@ -1,0 +1,66 @@
+"""A study's metrics checked against a short run of its first valid case.
+
+The run has :data:`PROBE_SAMPLES` samples and no settling, before a sweep runs any case:
+a channel or criterion that run does not produce is refused, naming the ones it does.
+"""
+
+from __future__ import annotations
+
+import difflib
+
+from rearimpact.analysis.injury import injury_criteria
+from rearimpact.config.scenario import scenario_from_data
+from rearimpact.config.study import Study, with_overrides
+from rearimpact.exceptions import ScenarioError
+
+PROBE_SAMPLES = 20
+"""Output samples of the short run that names the channels and criteria (:func:`check_metrics`)."""
+PROBE_STEP = 1e-4
+"""Integrator step (RK4) and output interval of that run [s]."""
+
+
+def _probe(study: Study):
+    """Run the first valid case for :data:`PROBE_SAMPLES` samples; None if none is valid."""
+    from rearimpact.engine import simulation
+
+    short = {"simulation.duration": PROBE_SAMPLES * PROBE_STEP, "simulation.settle_time": 0.0,
+             "simulation.output_interval": PROBE_STEP}
+    for case in study.cases:
+        data = with_overrides(study.case_data(case), short)
+        data["integrator"] = {"method": "rk4", "step": PROBE_STEP}
+        try:
+            scenario = scenario_from_data(data, study.base)
+        except ScenarioError:
+            continue
+        return simulation.simulate(scenario)
+    return None
+
+
+def check_metrics(study: Study) -> None:
+    """Raise unless every metric names a channel or criterion a short run of the study makes.
+
+    The run is the first case whose values the scenario parser accepts, for
+    :data:`PROBE_SAMPLES` samples of :data:`PROBE_STEP` with no settling (its channels and
+    criteria names do not depend on the duration). With no valid case, nothing is checked:
+    every case then fails with its own message.
+
+    Raises:
+        ScenarioError: naming the metric, close matches and every name that is allowed.
+        RearImpactError: the short run failed (that case's scenario diverges at once).
+    """
+    result = _probe(study)
+    if result is None:
+        return
+    criteria = None
+    if any(m.criterion for m in study.metrics):
+        found = injury_criteria(result)
+        criteria = [*found.values, *found.unavailable]
+    for m in study.metrics:
+        kind, name, known = (("channel", m.channel, sorted(result.channels)) if m.channel
+                             else ("criterion", m.criterion, criteria))
+        if name not in known:
+            close = difflib.get_close_matches(name, known, n=3)
+            hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+            raise ScenarioError(
+                f"{study.path}: [[metrics]] {kind} = {name!r} is not a {kind} of "
+                f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")

@@ -1,0 +1,38 @@
+"""The short summary ``rearimpact run`` prints after a run.
+
+Pulse, peaks of the standard channels, injury criteria, energy balance and integrator
+effort.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rearimpact.analysis.injury import injury_criteria
+from rearimpact.results.result import Result
+
+SUMMARY_CHANNELS = (
+    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
+    "head_accel_g", "chest_accel_g",
+)
+"""The channels whose peaks the summary lists, before each force element's force."""
+
+
+def summary_lines(result: Result) -> list[str]:
+    """Return the short run summary: pulse, peaks of the standard channels, energy."""
+    meta = result.metadata
+    lines = [f"pulse: {meta['pulse']}"]
+    forces = tuple(f"{element}_force_N" for element in meta.get("elements", ()))
+    for name in SUMMARY_CHANNELS + forces:
+        if name in result.channels:
+            x = result.channels[name]
+            k = int(np.argmax(np.abs(x)))
+            lines.append(f"  peak {name:<28} {x[k]:10.3f} at {result.time[k] * 1e3:6.1f} ms")
+    lines.extend(injury_criteria(result).summary_lines())
+    residual = np.max(np.abs(result.energy["residual"]))
+    scale = max(np.max(np.abs(result.energy["pulse_work"])), 1.0)
+    lines.append(f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
+                 f"the pulse work); dissipated {result.energy['dissipated'][-1]:.1f} J")
+    lines.append(f"integrator: {meta['integrator']}, {meta['steps']} steps, "
+                 f"{meta['rhs_evaluations']} right-hand-side evaluations")
+    return lines

@@ -1,0 +1,420 @@
+"""Study files: a base scenario, the scenario keys to vary, the design and the metrics.
+
+Layout (paths relative to the study file)::
+
+    name = "seatback_backset"                # default: the file stem
+    description = "..."
+    base = "../headrest_22deg.toml"          # required: the scenario every case starts from
+
+    [fixed]                                  # scenario keys set in every case
+    "simulation.duration" = 0.3
+
+    [design]
+    type = "grid"                            # grid, list or lhs
+
+    [design.parameters]                      # grid: the values of each key (full factorial)
+    "seat.back_angle_deg" = [9.0, 22.0, 35.0]
+    "seat.backset" = [0.0, 0.05, 0.1]
+
+    [[metrics]]
+    channel = "head_chest_rotation_deg"
+    stat = "max"                             # max, min or absmax
+    name = "head_chest_peak_deg"             # default: <channel>_<stat>
+
+    [[metrics]]
+    criterion = "NIC"                        # a name of rearimpact.analysis.injury.injury_criteria
+
+A ``list`` design gives explicit cases, each setting the same keys::
+
+    [[design.cases]]
+    "seat.back_angle_deg" = 9.0
+    "seat.backset" = 0.0
+
+An ``lhs`` design draws ``samples`` cases by Latin hypercube (``scipy.stats.qmc``, seeded)
+between ``[low, high]`` of each key::
+
+    [design]
+    type = "lhs"
+    samples = 20
+    seed = 1
+    [design.parameters]
+    "seat.back_angle_deg" = [9.0, 35.0]
+
+Keys are dotted scenario keys (``seat.backset``, ``pulse.delta_v``, ``belts.lap.slack``,
+``occupant.urdf``), quoted or written as TOML dotted keys. A key must be one the scenario
+parser reads for the base scenario (a posture joint or a belt must already be in it), and
+name a value, not a table (``seat.backset``, not ``seat``); file paths among the values are
+relative to the base scenario file, as they are inside it. Every number must be finite
+(within the range of a float). The values of each case are checked when the case runs: a
+bad value fails that case only. A design has at most :data:`MAX_CASES` cases.
+
+The metrics are checked by :func:`rearimpact.apps.study_check.check_metrics` against a short
+run of the first valid case before a sweep runs any case.
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rearimpact.config.scenario import Scenario, scenario_from_data
+from rearimpact.exceptions import RearImpactError, ScenarioError
+from rearimpact.toml_reader import Table, is_number, read_toml
+
+DESIGNS = ("grid", "list", "lhs")
+STATS = ("max", "min", "absmax")
+MAX_CASES = 100_000
+"""Most cases a design may have."""
+
+Value = bool | int | float | str
+
+
+@dataclass(frozen=True)
+class Metric:
+    """One number collected from each case, and the time it occurs at.
+
+    Either a statistic of a result channel, or an injury criterion of
+    :func:`rearimpact.analysis.injury.injury_criteria` (by its name there, e.g. ``NIC``, ``Nkm``).
+
+    Attributes:
+        channel: result channel name (e.g. ``head_chest_rotation_deg``), or ``""``.
+        stat: for a channel: ``max``, ``min`` or ``absmax`` (the signed sample of largest
+            magnitude).
+        criterion: injury criterion name, or ``""``.
+        name: table column of the value; its time [s] goes in ``<name>_time_s``. Default
+            ``<channel>_<stat>``, or the criterion name with spaces as underscores.
+    """
+
+    channel: str = ""
+    stat: str = "max"
+    criterion: str = ""
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if bool(self.channel) == bool(self.criterion):
+            raise ScenarioError(f"Metric(channel={self.channel!r}, criterion="
+                                f"{self.criterion!r}); allowed: exactly one of the two")
+        if self.stat not in STATS:
+            raise ScenarioError(f"Metric.stat = {self.stat!r}; allowed: one of {', '.join(STATS)}")
+        if not self.name:
+            default = (f"{self.channel}_{self.stat}" if self.channel
+                       else re.sub(r"\W+", "_", self.criterion))
+            object.__setattr__(self, "name", default)
+
+    @property
+    def columns(self) -> tuple[str, str]:
+        """The value's and the time's table columns."""
+        return self.name, f"{self.name}_time_s"
+
+    def evaluate(self, time: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+        """Return the channel statistic of ``x`` (channel unit) and its time [s]."""
+        y = np.abs(x) if self.stat == "absmax" else (-x if self.stat == "min" else x)
+        k = int(np.argmax(y))
+        return float(x[k]), float(time[k])
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a study.
+
+    Attributes:
+        index: position in the design, from 0.
+        values: the varied scenario keys and their values, in the study's parameter order.
+    """
+
+    index: int
+    values: dict[str, Value]
+
+    @property
+    def id(self) -> str:
+        """Stable name, e.g. ``case_0007``."""
+        return f"case_{self.index:04d}"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study (see the module docstring for the file).
+
+    Attributes:
+        path: the study file.
+        name: study name.
+        description: free text.
+        base: the base scenario file.
+        base_data: its parsed tables.
+        fixed: scenario keys set in every case.
+        design: ``grid``, ``list`` or ``lhs``.
+        parameters: the varied keys, in order.
+        cases: every case of the design.
+        metrics: what each case reports.
+    """
+
+    path: Path
+    name: str
+    description: str
+    base: Path
+    base_data: dict
+    fixed: dict[str, Value]
+    design: str
+    parameters: tuple[str, ...]
+    cases: tuple[Case, ...]
+    metrics: tuple[Metric, ...]
+
+    def case_data(self, case: Case) -> dict:
+        """Return the base scenario's tables with the fixed and the case's keys set."""
+        data = with_overrides(self.base_data, {**self.fixed, **case.values})
+        data["name"] = f"{self.name}_{case.id}"
+        return data
+
+    def scenario(self, case: Case) -> Scenario:
+        """Validate and return one case's scenario.
+
+        Raises:
+            ScenarioError: a value of the case is not allowed.
+        """
+        return scenario_from_data(self.case_data(case), self.base)
+
+
+def with_overrides(data: dict, overrides: dict[str, Any]) -> dict:
+    """Return a deep copy of ``data`` with each dotted key set (tables created as needed)."""
+    out = copy.deepcopy(data)
+    for key, value in overrides.items():
+        *tables, leaf = key.split(".")
+        node = out
+        for name in tables:
+            node = node.setdefault(name, {})
+        node[leaf] = copy.deepcopy(value)
+    return out
+
+
+def flatten(data: dict, prefix: str = "") -> dict[str, Any]:
+    """Flatten nested tables into dotted keys: ``{"seat": {"backset": 0}}`` -> ``seat.backset``."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        dotted = f"{prefix}.{key}" if prefix else key
+        out.update(flatten(value, dotted) if isinstance(value, dict) else {dotted: value})
+    return out
+
+
+class _Asked(dict):
+    """Parsed tables recording, per table, which keys the scenario parser asked for."""
+
+    def __init__(self, data: dict) -> None:
+        super().__init__({k: _Asked(v) if isinstance(v, dict) else v for k, v in data.items()})
+        self.asked: dict[str, None] = {}
+
+    def __contains__(self, key: object) -> bool:
+        self.asked[key] = None
+        return super().__contains__(key)
+
+
+def _walk(root: _Asked, key: str) -> tuple[_Asked, int]:
+    """Follow ``key`` through existing tables; return the last table and parts consumed."""
+    parts = key.split(".")
+    node = root
+    for i, part in enumerate(parts[:-1]):
+        child = dict.get(node, part)
+        if not isinstance(child, _Asked):
+            return node, i
+        node = child
+    return node, len(parts) - 1
+
+
+def _table_at(root: _Asked, key: str, base: Path) -> _Asked | None:
+    """Return the table ``key`` names (an existing one, or one the parser accepts), or None."""
+    node, _ = _walk(root, key)
+    leaf = key.split(".")[-1]
+    value = dict.get(node, leaf)
+    if value is not None:
+        return value if isinstance(value, _Asked) else None
+    probe = _Asked({})
+    dict.__setitem__(node, leaf, probe)
+    try:
+        scenario_from_data(root, base)
+    except RearImpactError:
+        return None
+    finally:
+        dict.__delitem__(node, leaf)
+    return probe
+
+
+def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -> None:
+    """Raise unless every dotted key is a value the scenario parser reads for ``base_data``.
+
+    Raises:
+        ScenarioError: one message naming every unknown key and the valid keys of its table,
+            or a key that names a table rather than a value in it.
+    """
+    root = _Asked(base_data)
+    scenario_from_data(root, base)
+    for key in keys:
+        parts = key.split(".")
+        while True:
+            node, depth = _walk(root, key)
+            part = parts[depth]
+            if depth == len(parts) - 1 or part not in node.asked or dict.__contains__(node, part):
+                break
+            dict.__setitem__(node, part, _Asked({}))
+            try:
+                scenario_from_data(root, base)
+            except ScenarioError:
+                dict.__delitem__(node, part)
+                break
+    unknown = []
+    for key in keys:
+        node, depth = _walk(root, key)
+        parts = key.split(".")
+        if depth < len(parts) - 1 or parts[-1] not in node.asked:
+            table = ".".join(parts[:depth]) or "(top level)"
+            unknown.append(f"{key} (valid keys of [{table}]: {', '.join(node.asked)})")
+    if unknown:
+        raise ScenarioError(
+            f"{study_path}: unknown scenario key{'s' if len(unknown) > 1 else ''} "
+            f"{'; '.join(unknown)}; base scenario {base}"
+        )
+    for key in keys:
+        table = _table_at(root, key, base)
+        if table is not None:
+            inside = ", ".join(f"{key}.{k}" for k in table.asked) or "(none)"
+            raise ScenarioError(f"{study_path}: scenario key {key} names the table [{key}] of "
+                                f"base scenario {base}, not a value; allowed: a key inside it: "
+                                f"{inside}")
+
+
+def _finite(value: Any) -> bool:
+    """False for a number that is not finite or lies beyond the floats; True otherwise."""
+    return isinstance(value, bool) or not isinstance(value, int | float) or is_number(value)
+
+
+def _bad_number(value: Any) -> Any:
+    """Return the first non-finite number in ``value`` (nested lists and tables), or None."""
+    items = value.values() if isinstance(value, dict) else value
+    if isinstance(value, dict | list):
+        return next((bad for bad in map(_bad_number, items) if bad is not None), None)
+    return None if _finite(value) else value
+
+
+def _scalar(value: Any) -> bool:
+    return isinstance(value, bool | str) or is_number(value)
+
+
+def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
+    params = flatten(table.raw("parameters"))
+    if not params:
+        raise table.fail("parameters", {}, "allowed: a table of scenario keys")
+    for key, values in params.items():
+        ok = isinstance(values, list) and values and all(map(_scalar, values))
+        if not ok or len(set(map(repr, values))) != len(values):
+            raise table.fail(f"parameters.{key}", values,
+                             "allowed: a non-empty list of distinct finite numbers, strings or "
+                             "booleans")
+    keys = tuple(params)
+    if math.prod(map(len, params.values())) > MAX_CASES:
+        raise table.fail("parameters", {k: len(v) for k, v in params.items()},
+                         f"(values per key) allowed: at most {MAX_CASES} cases in all")
+    return keys, [dict(zip(keys, combo, strict=True))
+                  for combo in itertools.product(*params.values())]
+
+
+def _list(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
+    raw = table.raw("cases")
+    if not isinstance(raw, list) or not raw or not all(isinstance(c, dict) for c in raw):
+        raise table.fail("cases", raw, "allowed: a non-empty array of tables ([[design.cases]])")
+    cases = [flatten(c) for c in raw]
+    keys = tuple(cases[0])
+    for i, case in enumerate(cases):
+        if set(case) != set(keys):
+            raise table.fail(f"cases[{i}]", raw[i],
+                             f"allowed: a table setting the same keys as cases[0]: "
+                             f"{', '.join(keys)}")
+        bad = [k for k, v in case.items() if not _scalar(v)]
+        if bad:
+            raise table.fail(f"cases[{i}].{bad[0]}", case[bad[0]],
+                             "allowed: a finite number, string or boolean")
+    return keys, [{k: c[k] for k in keys} for c in cases]
+
+
+def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
+    counts = {}
+    for name, lo, hi in (("samples", 1, MAX_CASES), ("seed", 0, 2**32 - 1)):
+        value = table.raw(name)
+        if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
+            raise table.fail(name, value, f"allowed: an integer >= {lo} and <= {hi}")
+        counts[name] = value
+    ranges = flatten(table.raw("parameters"))
+    if not ranges:
+        raise table.fail("parameters", {}, "allowed: a table of scenario keys")
+    for key, span in ranges.items():
+        ok = (isinstance(span, list) and len(span) == 2 and all(map(is_number, span))
+              and span[0] < span[1])
+        if not ok:
+            raise table.fail(f"parameters.{key}", span,
+                             "allowed: [low, high], two finite numbers with low < high")
+    from scipy.stats import qmc  # here: scipy.stats takes about 0.3 s to import
+
+    keys = tuple(ranges)
+    unit = qmc.LatinHypercube(d=len(keys), seed=counts["seed"]).random(counts["samples"])
+    lows, highs = zip(*ranges.values(), strict=True)
+    points = qmc.scale(unit, lows, highs)
+    return keys, [dict(zip(keys, map(float, row), strict=True)) for row in points]
+
+
+def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
+    if not isinstance(raw, list) or not raw:
+        raise ScenarioError(f"{path}: metrics = {raw!r}; allowed: a non-empty array of tables "
+                            "([[metrics]] with channel and stat)")
+    metrics = []
+    for i, entry in enumerate(raw):
+        table = Table(path, f"metrics[{i}]", entry)
+        channel, criterion = table.string("channel", ""), table.string("criterion", "")
+        if bool(channel) == bool(criterion):
+            raise ScenarioError(f"{path}: metrics[{i}] = {entry!r}; allowed: a table with "
+                                "exactly one of channel or criterion")
+        metrics.append(Metric(channel, table.string("stat", "max", STATS), criterion,
+                              table.string("name", "")))
+        table.done()
+    names = [c for m in metrics for c in m.columns]
+    duplicates = sorted({n for n in names if names.count(n) > 1})
+    if duplicates:
+        raise ScenarioError(f"{path}: metrics give the column {duplicates[0]!r} twice; "
+                            "allowed: distinct names (set name = ...)")
+    return tuple(metrics)
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study file and its base scenario; generate the cases.
+
+    Raises:
+        ScenarioError: naming the file, key, bad value and what is allowed; unknown
+            scenario keys are all named in one message with the valid keys of their table.
+    """
+    path = Path(path).resolve()
+    top = Table(path, "", read_toml(path))
+    name = top.string("name", path.stem)
+    description = top.string("description", "")
+    base = top.file("base")
+    fixed = flatten(top.table("fixed", {}).data)
+    for key, value in fixed.items():
+        if _bad_number(value) is not None:
+            raise top.fail(f"fixed.{key}", value, "allowed: finite numbers (within the floats)")
+    design = top.table("design")
+    kind = design.string("type", choices=DESIGNS)
+    keys, values = {"grid": _grid, "list": _list, "lhs": _lhs}[kind](design)
+    design.done()
+    metrics = _metrics(path, top.raw("metrics"))
+    top.done()
+    clash = sorted(set(keys) & set(fixed))
+    if clash:
+        raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
+                       "allowed: a key the design does not vary")
+    base_data = read_toml(base)
+    check_keys(path, base_data, base, [*fixed, *keys])
+    cases = tuple(Case(i, v) for i, v in enumerate(values))
+    return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)
+

@@ -1,0 +1,253 @@
+"""Equations of motion of the occupant in the vehicle frame B1.
+
+The vehicle only translates, along +x with the prescribed acceleration a(t). In the
+vehicle frame B1 this is exactly equivalent to a uniform pseudo-gravity g - a(t)·x̂ acting
+on every body (no Coriolis or centrifugal terms arise for a frame that does not rotate),
+so Pinocchio's ABA runs with ``model.gravity`` set to that field at each evaluation.
+Rotational vehicle pulses would need those terms and are not supported.
+
+The right-hand side also returns the power each force element and the pulse deliver, so
+that the integrator can accumulate their work alongside the motion (the energy balance).
+
+Pinocchio's Python accessors (``data.oMi[j].rotation``, ``data.v[j].vector``,
+``fext[j].vector``) return numpy views of the C++ storage, which does not move once
+``data`` and ``fext`` exist and holds the joints one after the other. The dynamics keeps
+one array over each of those vectors (:func:`storage_view`), so that one kernel call
+gathers every joint's kinematics and another writes every joint's wrench.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from rearimpact.forces.base import BodyKinematics, ElementGroup, ForceElement, kernel
+from rearimpact.pulses.shapes import Pulse
+
+STANDARD_GRAVITY = 9.80665  # [m/s^2]
+_GRAVITY = np.array([0.0, 0.0, -STANDARD_GRAVITY])
+_GRAVITY.flags.writeable = False
+
+
+@kernel
+def _gather(
+    placements: np.ndarray,
+    velocities: np.ndarray,
+    rotation: np.ndarray,
+    position: np.ndarray,
+    linear: np.ndarray,
+    angular: np.ndarray,
+) -> None:
+    """Fill the :class:`BodyKinematics` arrays of every joint from Pinocchio's storage.
+
+    Args:
+        placements: (n, 12) ``data.oMi``: rotation (column-major) then translation [m].
+        velocities: (n, 6) ``data.v``: local linear [m/s] and angular [rad/s] velocity.
+        rotation: (n, 3, 3) output, B1 <- joint frame.
+        position: (n, 3) output [m].
+        linear: (n, 3) output, B1 axes [m/s].
+        angular: (n, 3) output, B1 axes [rad/s].
+    """
+    for s in range(len(placements)):
+        m, v = placements[s], velocities[s]
+        for i in range(3):
+            position[s, i] = m[9 + i]
+            linear[s, i] = m[i] * v[0] + m[3 + i] * v[1] + m[6 + i] * v[2]
+            angular[s, i] = m[i] * v[3] + m[3 + i] * v[4] + m[6 + i] * v[5]
+            for k in range(3):
+                rotation[s, i, k] = m[3 * k + i]
+
+
+@kernel
+def _write_wrenches(wrench: np.ndarray, rotation: np.ndarray, fext: np.ndarray) -> None:
+    """Rotate B1 wrenches about each joint origin into joint axes, into ``fext``.
+
+    Args:
+        wrench: (n, 6) force [N] and moment about the joint origin [N·m], B1 axes.
+        rotation: (n, 3, 3) B1 <- joint frame.
+        fext: (n, 6) Pinocchio's external forces, joint axes; overwritten.
+    """
+    for s in range(len(wrench)):
+        for i in range(3):
+            f = m = 0.0
+            for j in range(3):
+                f += rotation[s, j, i] * wrench[s, j]
+                m += rotation[s, j, i] * wrench[s, 3 + j]
+            fext[s, i] = f
+            fext[s, 3 + i] = m
+
+
+def storage_view(items, columns: int) -> np.ndarray:
+    """Return one (n, columns) array over a Pinocchio vector of fixed-size objects.
+
+    ``items`` are numpy views of consecutive elements of one C++ ``std::vector`` (e.g.
+    ``[data.v[j].vector for j in ...]``). Pinocchio 4 stores such vectors contiguously,
+    ``columns`` doubles apart; that is checked, so a different layout fails loudly here
+    rather than reading wrong memory.
+
+    Raises:
+        RuntimeError: the elements are not ``columns`` doubles apart.
+    """
+    addresses = np.array([x.__array_interface__["data"][0] for x in items])
+    if np.any(np.diff(addresses) != 8 * columns):
+        raise RuntimeError(
+            f"Pinocchio storage is not contiguous ({np.diff(addresses).tolist()} bytes apart, "
+            f"expected {8 * columns}); this Pinocchio build is not supported"
+        )
+    return np.lib.stride_tricks.as_strided(items[0], shape=(len(items), columns),
+                                           strides=(8 * columns, 8))
+
+
+class OccupantDynamics:
+    """Occupant model, force elements and pulse: the ODE the integrators advance.
+
+    The elements' history states form one flat ``memory`` array, each element's
+    :meth:`~rearimpact.forces.base.ForceElement.initial_memory` after the other.
+    Consecutive elements of one type are evaluated as the type groups them
+    (:meth:`~rearimpact.forces.base.ForceElement.group`). The body slots of
+    :class:`BodyKinematics` are the Pinocchio joint ids.
+
+    Args:
+        model: Pinocchio occupant model (free-flyer root). It is copied.
+        elements: force elements; each is bound to the body slots it asked for.
+        pulse: vehicle acceleration along +x.
+        gravity: gravity in B1 [m/s^2].
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        elements: Sequence[ForceElement],
+        pulse: Pulse,
+        gravity: np.ndarray = _GRAVITY,
+    ) -> None:
+        self.model = pin.Model(model)
+        self.data = self.model.createData()
+        self.pulse = pulse
+        self.gravity = np.array(gravity, dtype=float)
+        self.mass = float(pin.computeTotalMass(self.model))
+        n = self.model.njoints
+        slots = {j: j for j in range(n)}
+        for element in elements:
+            element.bind(slots)
+        self.groups: list[ElementGroup] = []
+        for kind, run in itertools.groupby(elements, key=type):
+            self.groups.extend(kind.group(list(run)))
+        self.elements = tuple(e for g in self.groups for e in g.elements)
+        self._initial = [e.initial_memory() for e in self.elements]
+        sizes = iter([len(m) for m in self._initial])
+        self._initial_states = [g.initial_state() for g in self.groups]
+        self.n_states = sum(len(x) for x in self._initial_states)
+        self.channel_names = tuple(name for e in self.elements for name in e.channel_names)
+        self._plan = []
+        memory_at = power_at = channel_at = state_at = 0
+        for group, state in zip(self.groups, self._initial_states, strict=True):
+            size = sum(next(sizes) for _ in group.elements)
+            channels = sum(len(e.channel_names) for e in group.elements)
+            self._plan.append((group, slice(memory_at, memory_at + size),
+                               slice(power_at, power_at + len(group.elements)),
+                               slice(channel_at, channel_at + channels),
+                               slice(state_at, state_at + len(state))))
+            memory_at += size
+            power_at += len(group.elements)
+            channel_at += channels
+            state_at += len(state)
+        self.fext = pin.StdVec_Force()
+        for _ in range(n):
+            self.fext.append(pin.Force.Zero())
+        self.placements = storage_view([self.data.oMi[j].rotation for j in range(n)], 12)
+        self.velocities = storage_view([self.data.v[j].vector for j in range(n)], 6)
+        self.accelerations = storage_view([self.data.a[j].vector for j in range(n)], 6)
+        """Views of ``data.oMi`` (njoints, 12), ``data.v`` and ``data.a`` (njoints, 6)."""
+        self._fext = storage_view([self.fext[j].vector for j in range(n)], 6)
+        self.kin = BodyKinematics(0.0, pin.neutral(self.model), np.zeros(self.model.nv),
+                                  np.arange(n), np.zeros((n, 3, 3)), np.zeros((n, 3)),
+                                  np.zeros((n, 3)), np.zeros((n, 3)))
+        """The kinematics of the last evaluation (overwritten by the next)."""
+        self._wrench = np.zeros((n, 6))
+        self._tau = np.zeros(self.model.nv)
+        self._vcom = self.data.vcom[0]
+        self._field = self.model.gravity.linear
+        self._field[:] = self.gravity
+
+    @property
+    def n_power(self) -> int:
+        """Number of power channels: one per element, then the pulse."""
+        return len(self.elements) + 1
+
+    def initial_memory(self) -> np.ndarray:
+        """Return every element's history state at the start of a run, concatenated."""
+        return np.concatenate([np.zeros(0), *self._initial])
+
+    def initial_state(self) -> np.ndarray:
+        """Return every group's continuous states at the start of a run, concatenated."""
+        return np.concatenate([np.zeros(0), *self._initial_states])
+
+    def kinematics(self, t: float, q: np.ndarray, v: np.ndarray) -> BodyKinematics:
+        """Run forward kinematics; return :attr:`kin`, every joint's B1 kinematics."""
+        pin.forwardKinematics(self.model, self.data, q, v)
+        kin = self.kin
+        _gather(self.placements, self.velocities, kin.rotation, kin.position, kin.linear,
+                kin.angular)
+        kin.t, kin.q, kin.v = t, q, v
+        return kin
+
+    def advance_memory(self, memory: np.ndarray) -> np.ndarray:
+        """Return the history after an accepted step ending in the last evaluated state."""
+        new = memory.copy()
+        for group, at, _, _, _ in self._plan:
+            if at.stop > at.start:
+                new[at] = group.advance_memory(self.kin, memory[at])
+        return new
+
+    def record(self, memory: np.ndarray, channels: np.ndarray, stored: np.ndarray) -> None:
+        """Write the channels and stored energies [J] of the last evaluated state.
+
+        Args:
+            memory: the memory that evaluation used.
+            channels: (len(channel_names),) output, in :attr:`channel_names` order.
+            stored: (len(elements),) output.
+        """
+        for group, at, power_at, channel_at, _ in self._plan:
+            group.record(self.kin, memory[at], channels[channel_at], stored[power_at])
+
+    def evaluate(
+        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray,
+        z: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Return the generalised acceleration and the rates of the extra states.
+
+        Args:
+            t: time [s].
+            q: configuration.
+            v: generalised velocity.
+            memory: element history states (unchanged).
+            z: the extra states: the continuous element states (:meth:`initial_state`),
+                then anything else (the integrator's work quadratures, ignored here);
+                ``None`` for the initial states.
+
+        Returns:
+            ``(a, rates)``: ``a`` (nv,); ``rates`` (n_states + n_power,) holds the rates of
+            the element states, then the power of each element and, last, of the
+            fictitious force -m·a(t)·x̂ in B1 [W].
+        """
+        kin = self.kinematics(t, q, v)
+        wrench, tau = self._wrench, self._tau
+        wrench[:] = 0.0
+        tau[:] = 0.0
+        state = self.initial_state() if z is None else z
+        rates = np.empty(self.n_states + self.n_power)
+        power = rates[self.n_states:]
+        for group, at, power_at, _, state_at in self._plan:
+            group.apply(kin, memory[at], state[state_at], wrench, tau, power[power_at],
+                        rates[state_at])
+        _write_wrenches(wrench, kin.rotation, self._fext)
+        sled = self.pulse.acceleration(t)
+        self._field[0] = self.gravity[0] - sled
+        pin.centerOfMass(self.model, self.data, pin.KinematicLevel.VELOCITY, False)
+        power[-1] = -self.mass * sled * self._vcom[0]
+        a = pin.aba(self.model, self.data, q, v, tau, self.fext)
+        return a, rates

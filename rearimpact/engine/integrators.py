@@ -1,0 +1,302 @@
+"""Explicit Runge–Kutta integration on the occupant's configuration manifold.
+
+The configuration q holds quaternions (free flyer, spherical joints), so it is not a
+vector space. Each step is taken in the tangent space at the step's start q0 (the
+Runge–Kutta–Munthe-Kaas construction): q(t) = integrate(q0, δ(t)), and δ obeys
+δ̇ = J(q0, δ)⁻¹·v with J = ∂integrate/∂δ, whose inverse is ``pin.dDifference`` (ARG1).
+Any Butcher tableau then keeps its classical order, and quaternions stay unit length
+because ``pin.integrate`` only ever composes exact exponentials.
+
+- ``rk4``: the classical fixed-step fourth-order method (the paper's integrator).
+- ``dopri5``: Dormand–Prince 5(4) with error control (local extrapolation, FSAL) and the
+  standard step-size controller.
+
+Output is sampled at requested times by cubic Hermite interpolation of δ and v across the
+step (fourth-order local error, enough for output). The work of each force element and of
+the pulse is integrated as extra quadrature states with the same tableau.
+
+Divergence (non-finite state, kinetic energy beyond a bound, step-size collapse) raises
+:class:`~rearimpact.exceptions.SimulationError` naming the time and the body.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from rearimpact.config.integrator_settings import IntegratorSettings
+from rearimpact.engine.dynamics import OccupantDynamics
+from rearimpact.exceptions import SimulationError
+
+
+@dataclass(frozen=True)
+class Tableau:
+    """An explicit Butcher tableau; ``b_err`` (b - b̂) is set for embedded pairs."""
+
+    c: np.ndarray
+    a: np.ndarray
+    b: np.ndarray
+    order: int
+    b_err: np.ndarray | None = None
+    fsal: bool = False
+
+
+RK4 = Tableau(
+    c=np.array([0.0, 0.5, 0.5, 1.0]),
+    a=np.array([[0, 0, 0, 0], [0.5, 0, 0, 0], [0, 0.5, 0, 0], [0, 0, 1.0, 0]]),
+    b=np.array([1 / 6, 1 / 3, 1 / 3, 1 / 6]),
+    order=4,
+)
+
+_DP_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
+_DP_BHAT = np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
+DOPRI5 = Tableau(
+    c=np.array([0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1, 1]),
+    a=np.array(
+        [
+            [0, 0, 0, 0, 0, 0, 0],
+            [1 / 5, 0, 0, 0, 0, 0, 0],
+            [3 / 40, 9 / 40, 0, 0, 0, 0, 0],
+            [44 / 45, -56 / 15, 32 / 9, 0, 0, 0, 0],
+            [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0, 0],
+            [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0, 0],
+            [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0],
+        ]
+    ),
+    b=_DP_B,
+    order=5,
+    b_err=_DP_B - _DP_BHAT,
+    fsal=True,
+)
+
+
+TABLEAUS = {"rk4": RK4, "dopri5": DOPRI5}
+"""The Butcher tableau of each :data:`~rearimpact.config.integrator_settings.METHODS` entry."""
+
+
+@dataclass
+class Trajectory:
+    """Integrated states at the sample times.
+
+    Attributes:
+        time: (n,) sample times [s].
+        q: (n, nq) configurations.
+        v: (n, nv) generalised velocities.
+        work: (n, n_power) work done on the occupant since t0 by each element and, in the
+            last column, by the pulse's fictitious force [J].
+        state: (n, n_states) the elements' continuous states (e.g. friction bristles).
+        memory: (n, m) element history states valid at each sample.
+        n_rhs: right-hand-side evaluations.
+        n_steps: accepted steps.
+        n_rejected: rejected steps (adaptive only).
+    """
+
+    time: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    work: np.ndarray
+    state: np.ndarray
+    memory: np.ndarray = field(repr=False)
+    n_rhs: int
+    n_steps: int
+    n_rejected: int
+
+
+def _hermite(theta: float, y0, dy0, y1, dy1, h: float):
+    """Cubic Hermite interpolant at ``theta`` in [0, 1] of a step of length ``h``."""
+    t2, t3 = theta * theta, theta * theta * theta
+    return (
+        (2 * t3 - 3 * t2 + 1) * y0
+        + (t3 - 2 * t2 + theta) * h * dy0
+        + (-2 * t3 + 3 * t2) * y1
+        + (t3 - t2) * h * dy1
+    )
+
+
+class _Stepper:
+    """One run's integration state: dynamics, tableau, counters and divergence checks."""
+
+    def __init__(self, dynamics: OccupantDynamics, settings: IntegratorSettings) -> None:
+        self.dyn = dynamics
+        self.model = dynamics.model
+        self.settings = settings
+        self.tab = TABLEAUS[settings.method]
+        self.n_rhs = 0
+        pulse = dynamics.pulse
+        scale = 0.5 * dynamics.mass * (abs(pulse.delta_v) + 10.0) ** 2
+        self.energy_limit = 100.0 * scale
+
+    def rhs(self, t, q, v, memory, z):
+        self.n_rhs += 1
+        return self.dyn.evaluate(t, q, v, memory, z)
+
+    def tangent_rate(self, q0: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Return δ̇ = J(q0, δ)⁻¹·v at q = integrate(q0, δ).
+
+        The inverse of ∂integrate/∂δ is ∂difference(q0, q)/∂q (``pin.dDifference``, ARG1),
+        so no linear solve is needed.
+        """
+        return pin.dDifference(self.model, q0, q, pin.ArgumentPosition.ARG1) @ v
+
+    def step(self, t, q0, v0, z0, h, memory, first):
+        """Take one step of length h; return (q1, v1, z1, delta, stage data, error)."""
+        tab = self.tab
+        s = len(tab.c)
+        nv = self.model.nv
+        kq = np.empty((s, nv))
+        kv = np.empty((s, nv))
+        kz = np.empty((s, len(z0)))
+        for i in range(s):
+            if i == 0:
+                kq[0] = v0
+                kv[0], kz[0] = first
+                continue
+            ai = tab.a[i, :i]
+            delta = h * (ai @ kq[:i])
+            vi = v0 + h * (ai @ kv[:i])
+            zi = z0 + h * (ai @ kz[:i])
+            qi = pin.integrate(self.model, q0, delta)
+            kv[i], kz[i] = self.rhs(t + tab.c[i] * h, qi, vi, memory, zi)
+            kq[i] = self.tangent_rate(q0, qi, vi)
+        delta = h * (tab.b @ kq)
+        v1 = v0 + h * (tab.b @ kv)
+        z1 = z0 + h * (tab.b @ kz)
+        q1 = pin.integrate(self.model, q0, delta)
+        error = None
+        if tab.b_err is not None:
+            error = (h * (tab.b_err @ kq), h * (tab.b_err @ kv))
+        last = (kv[-1], kz[-1]) if tab.fsal else None
+        return q1, v1, z1, delta, last, error
+
+    def check(self, t: float, q: np.ndarray, v: np.ndarray) -> None:
+        """Raise SimulationError if the state is non-finite or its energy runs away."""
+        model = self.model
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            bad = next(
+                j
+                for j in range(1, model.njoints)
+                if not np.all(np.isfinite(v[model.idx_vs[j] : model.idx_vs[j] + model.nvs[j]]))
+                or not np.all(np.isfinite(q[model.idx_qs[j] : model.idx_qs[j] + model.nqs[j]]))
+            )
+            raise SimulationError(
+                f"integration diverged at t = {t * 1e3:.3f} ms: the state of joint "
+                f"'{model.names[bad]}' is not finite (try a smaller step or tolerance)"
+            )
+        energy = pin.computeKineticEnergy(model, self.dyn.data, q, v)
+        if energy > self.energy_limit:
+            speeds = [
+                np.linalg.norm(v[model.idx_vs[j] : model.idx_vs[j] + model.nvs[j]])
+                for j in range(1, model.njoints)
+            ]
+            bad = 1 + int(np.argmax(speeds))
+            raise SimulationError(
+                f"integration diverged at t = {t * 1e3:.3f} ms: kinetic energy {energy:.3g} J "
+                f"exceeds {self.energy_limit:.3g} J, fastest joint '{model.names[bad]}' "
+                "(try a smaller step or tolerance)"
+            )
+
+
+def integrate(
+    dynamics: OccupantDynamics,
+    settings: IntegratorSettings,
+    q0: np.ndarray,
+    v0: np.ndarray,
+    sample_times: np.ndarray,
+    memory: np.ndarray | None = None,
+    state: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> Trajectory:
+    """Integrate from ``sample_times[0]`` to ``sample_times[-1]``, sampling at each time.
+
+    Args:
+        dynamics: the ODE.
+        settings: method, step and tolerances.
+        q0: initial configuration.
+        v0: initial generalised velocity.
+        sample_times: increasing output times [s]; the first is the start time.
+        memory: element history at the start (default: each element's initial memory).
+        state: element continuous states at the start (default: their initial states).
+        progress: called with the time reached after each accepted step.
+
+    Returns:
+        The sampled trajectory.
+
+    Raises:
+        SimulationError: the integration diverged or the step size collapsed.
+    """
+    sample_times = np.asarray(sample_times, dtype=float)
+    stepper = _Stepper(dynamics, settings)
+    model = dynamics.model
+    tab = stepper.tab
+    memory = dynamics.initial_memory() if memory is None else memory
+    t = float(sample_times[0])
+    t_end = float(sample_times[-1])
+    q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
+    state = dynamics.initial_state() if state is None else state
+    n_states = len(state)
+    z = np.concatenate([state, np.zeros(dynamics.n_power)])
+    n = len(sample_times)
+    out_q = np.empty((n, model.nq))
+    out_v = np.empty((n, model.nv))
+    out_z = np.empty((n, len(z)))
+    out_memory = np.empty((n, len(memory)))
+    out_memory[0] = memory
+    out_q[0], out_v[0], out_z[0] = q, v, z
+    next_sample = 1
+    breakpoints = sorted(b for b in (0.0, dynamics.pulse.duration) if t < b < t_end)
+    adaptive = tab.b_err is not None
+    h = settings.step
+    first = stepper.rhs(t, q, v, memory, z)
+    n_steps = n_rejected = 0
+    while next_sample < n:
+        limit = min([t_end, *[b for b in breakpoints if b > t + 1e-15]])
+        h_try = min(h, limit - t)
+        if not adaptive and limit - t - h_try < 1e-3 * settings.step:
+            h_try = limit - t
+        q1, v1, z1, delta, last, error = stepper.step(t, q, v, z, h_try, memory, first)
+        if adaptive:
+            scale_q = settings.atol + settings.rtol
+            scale_v = settings.atol + settings.rtol * np.maximum(np.abs(v), np.abs(v1))
+            err = np.sqrt(
+                (np.sum((error[0] / scale_q) ** 2) + np.sum((error[1] / scale_v) ** 2))
+                / (2 * model.nv)
+            )
+            if not np.isfinite(err):
+                err = 1e10
+            factor = min(5.0, max(0.2, 0.9 * err ** (-1.0 / tab.order))) if err > 0 else 5.0
+            if err > 1.0:
+                n_rejected += 1
+                h = h_try * min(1.0, factor)
+                if h < settings.min_step:
+                    raise SimulationError(
+                        f"step size collapsed below {settings.min_step:g} s at "
+                        f"t = {t * 1e3:.3f} ms (the motion is too stiff for the tolerances)"
+                    )
+                continue
+            h = min(settings.max_step, h_try * factor)
+        t1 = t + h_try
+        stepper.check(t1, q1, v1)
+        end = last if last is not None else stepper.rhs(t1, q1, v1, memory, z1)
+        new_memory = dynamics.advance_memory(memory)
+        rate1 = None
+        while next_sample < n and sample_times[next_sample] <= t1 + 1e-12:
+            theta = (sample_times[next_sample] - t) / h_try
+            if rate1 is None:
+                rate1 = stepper.tangent_rate(q, q1, v1)
+            d = _hermite(theta, 0.0, v, delta, rate1, h_try)
+            out_q[next_sample] = pin.integrate(model, q, d)
+            out_v[next_sample] = _hermite(theta, v, first[0], v1, end[0], h_try)
+            out_z[next_sample] = _hermite(theta, z, first[1], z1, end[1], h_try)
+            out_memory[next_sample] = new_memory
+            next_sample += 1
+        t, q, v, z, memory, first = t1, q1, v1, z1, new_memory, end
+        n_steps += 1
+        if progress is not None:
+            progress(t)
+    return Trajectory(
+        sample_times, out_q, out_v, out_z[:, n_states:], out_z[:, :n_states], out_memory,
+        stepper.n_rhs, n_steps, n_rejected
+    )

@@ -1,0 +1,367 @@
+"""Build a scenario into an inspectable simulation, then run it.
+
+:func:`build` loads the occupant, lays out the seat, poses the occupant in it and creates
+the force elements (joint resistance, one plane contact per seat plane, the belts).
+:func:`simulate` then
+
+1. settles the occupant into the seat under gravity alone for ``settle_time`` (the
+   pulse is off, a temporary damper added; the contacts and joints come to rest), so
+   that t = 0 starts from static equilibrium with no spurious transient;
+2. integrates the pulse from t = 0 to ``duration``; and
+3. records the result (kinematics of every body in B1 and R, channels, energy).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from rearimpact._version import __version__
+from rearimpact.analysis.sagittal import pelvis_ramp
+from rearimpact.config.integrator_settings import IntegratorSettings
+from rearimpact.config.scenario import Scenario
+from rearimpact.engine import settled_states
+from rearimpact.engine.drawing import drawing_of
+from rearimpact.engine.dynamics import OccupantDynamics
+from rearimpact.engine.integrators import Trajectory, integrate
+from rearimpact.engine.provenance import occupant_description, scenario_json
+from rearimpact.engine.recording import record
+from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
+from rearimpact.forces.base import ForceElement
+from rearimpact.forces.belt import Belt, BeltPoint
+from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
+from rearimpact.forces.plane_contact import Plane, PlaneContact
+from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.occupant import Occupant, load_occupant
+from rearimpact.model.seat import (
+    ARMS,
+    back_plane,
+    floor_plane,
+    headrest_plane,
+    pan_plane,
+    place_in_seat,
+    posed_configuration,
+    rest_arms,
+    seatback_normal,
+    sphere_centres,
+)
+from rearimpact.pulses.shapes import Pulse
+from rearimpact.results.result import Result
+from rearimpact.toml_reader import located
+
+SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=5e-4)
+"""Settling needs rest, not accuracy: RK4 at 0.5 ms reaches the same settled state as at
+0.2 ms (later peak head-chest rotation of headrest_22deg equal to 1e-4°) in a quarter of
+the time; 1 ms is unstable (the stiffest contact and stop modes). The adaptive method
+keeps rejecting steps at the contact loading/unloading switch."""
+
+
+@dataclass(frozen=True)
+class _RestPulse(Pulse):
+    """No vehicle motion (used while settling)."""
+
+    shape = "rest"
+    duration = 0.0
+    delta_v = 0.0
+    peak = 0.0
+
+    def acceleration(self, t: float) -> float:
+        return 0.0
+
+    def acceleration_array(self, t: np.ndarray) -> np.ndarray:
+        return np.zeros_like(np.asarray(t, dtype=float))
+
+    def velocity(self, t):
+        return 0.0 * np.asarray(t, dtype=float)
+
+    def displacement(self, t):
+        return 0.0 * np.asarray(t, dtype=float)
+
+
+@dataclass
+class Simulation:
+    """A built scenario: everything needed to run it, open to inspection.
+
+    Attributes:
+        scenario: the validated scenario.
+        occupant: the loaded occupant.
+        planes: the seat planes by contact name.
+        elements: the force elements.
+        q_initial: the posed configuration before settling; belt rest lengths are
+            measured in it.
+        joint_laws: the joint laws the joint resistance was built with.
+    """
+
+    scenario: Scenario
+    occupant: Occupant
+    planes: dict[str, Plane]
+    elements: list[ForceElement]
+    q_initial: np.ndarray
+    joint_laws: dict[str, JointLaw]
+
+    def settling_key(self) -> str:
+        """Return the key its settled state is kept under (:mod:`.settled_states`)."""
+        sc = self.scenario
+        return settled_states.settling_key(
+            self.occupant.path.read_bytes(), self.joint_laws,
+            (sc.seat, sc.posture, sc.contacts, sc.belts, sc.settle_time, SETTLE_INTEGRATOR))
+
+    @property
+    def link_of_joint(self) -> dict[int, str]:
+        """The link each moving joint carries (the one whose frame is the joint frame)."""
+        out: dict[int, str] = {}
+        for link, j in self.occupant.link_joint.items():
+            if np.allclose(self.occupant.link_placement[link], np.eye(4)):
+                out.setdefault(j, link)
+        return out
+
+    def dynamics(self, pulse: Pulse) -> OccupantDynamics:
+        """Return the equations of motion under ``pulse``."""
+        return OccupantDynamics(self.occupant.model, self.elements, pulse)
+
+    def with_joint_laws(self, laws: dict[str, JointLaw]) -> Simulation:
+        """Return a copy whose joint resistance uses ``laws`` (same posture and seat).
+
+        Raises:
+            ScenarioError: the initial posture lies beyond a stop of ``laws``.
+        """
+        elements = [
+            _joint_resistance(self.scenario, self.occupant, laws, self.q_initial)
+            if isinstance(e, JointResistance) else e
+            for e in self.elements
+        ]
+        return dataclasses.replace(self, elements=elements, joint_laws=dict(laws))
+
+
+def _joint_resistance(
+    scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw], q: np.ndarray
+) -> JointResistance:
+    """Return the joint resistance: springs neutral at ``q``, stops from the URDF zero pose.
+
+    The initial posture ``q`` is what the muscles hold; the stops (range of motion) are
+    measured from the occupant's URDF zero pose, its anatomical reference posture.
+
+    Raises:
+        ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
+            more than the joint's range of motion).
+    """
+    fixed = sorted(set(laws) & occupant.fixed_joints)
+    if fixed:
+        raise ModelError(
+            f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
+            "(a fixed joint has no motion to resist); remove the laws or make the joints move"
+        )
+    with located(scenario.joints):
+        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
+    violations = element.stop_violations(q)
+    if violations:
+        raise ScenarioError(
+            f"{scenario.path}: the initial posture puts {'; '.join(violations)}, beyond the "
+            f"range of motion of the joint set '{scenario.joints}'; reduce [seat] "
+            "back_angle_deg, [posture] head_level or the [posture] rotations"
+        )
+    return element
+
+
+def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, Plane]:
+    seat = scenario.seat
+    planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
+    if seat.headrest:
+        links = scenario.contacts["headrest"].links
+        centres, radii = sphere_centres(occupant, q, links)
+        head_back = float(np.min(centres @ seatback_normal(seat) - radii))
+        planes["headrest"] = headrest_plane(seat, head_back)
+    floor_links = scenario.contacts["floor"].links
+    height = seat.floor_height
+    if height is None:
+        centres, radii = sphere_centres(occupant, q, floor_links)
+        height = float(np.min(centres[:, 2] - radii))
+    planes["floor"] = floor_plane(height)
+    return planes
+
+
+def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
+    """Build the simulation of ``scenario`` (optionally with another occupant URDF)."""
+    occupant = load_occupant(occupant_path or scenario.occupant)
+    model = occupant.model
+    headrest = ("headrest",) if scenario.seat.headrest else ()
+    for name in ("seat_pan", "seatback", "floor", *headrest):
+        occupant.contact_spheres(scenario.contacts[name].links, f"the {name} contact")
+    q = posed_configuration(occupant, scenario.seat, scenario.posture, scenario.path)
+    arms = {link for link, _ in ARMS.values()}
+    trunk = tuple(link for link in scenario.contacts["seatback"].links if link not in arms)
+    if not trunk:
+        raise ScenarioError(
+            f"{scenario.path}: [contact.seatback] links = "
+            f"{list(scenario.contacts['seatback'].links)}; the seat places the occupant by its "
+            f"trunk: name a link other than {' and '.join(sorted(arms))}"
+        )
+    q = place_in_seat(occupant, q, scenario.seat, scenario.contacts["seat_pan"].links, trunk)
+    q = rest_arms(occupant, q, scenario.seat, scenario.posture)
+    planes = _planes(scenario, occupant, q)
+    laws = load_joint_laws(scenario.joints)
+    elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
+    for name, plane in planes.items():
+        spec = scenario.contacts[name]
+        spheres = occupant.spheres_on(spec.links)
+        elements.append(PlaneContact(
+            name, plane, spec.law, [s.joint_id for s in spheres],
+            [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
+        ))
+    for belt in scenario.belts:
+        points = []
+        for p in belt.path:
+            body = None if p.link is None else occupant.joint_id(p.link, f"belt '{belt.name}'")
+            local = np.array(p.position)
+            if p.link is not None:
+                pose = occupant.link_placement[p.link]
+                local = pose[:3, :3] @ local + pose[:3, 3]
+            points.append(BeltPoint(local, body))
+        elements.append(Belt(belt.name, belt.law, points))
+    rest = OccupantDynamics(model, elements, _RestPulse())
+    kin = rest.kinematics(0.0, q, np.zeros(model.nv))
+    for element in elements:
+        if isinstance(element, Belt):
+            with located(scenario.path):
+                element.set_initial_length(kin)
+    return Simulation(scenario, occupant, planes, elements, q, laws)
+
+
+def _settle(
+    sim: Simulation, progress: Callable[[str, float], None] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Let the occupant come to rest in the seat; return q, v, the element memory and states.
+
+    The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
+    occupant reaches static equilibrium. The small residual velocities are kept (the
+    hysteretic contacts hold the weight on a slowly creeping branch, so zeroing them would
+    itself start a transient); the contact memory (Smax) carries into t = 0. A state
+    settled before with the same model, elements, posture and settling time is reused
+    (:mod:`rearimpact.engine.settled_states`).
+    """
+    duration = sim.scenario.settle_time
+    key = sim.settling_key()
+    settled = settled_states.lookup(key) if duration > 0 else None
+    if settled is not None:
+        if progress is not None:
+            progress("settling", 1.0)
+        return settled
+    damper = SettlingDamper(sim.occupant.model, sim.q_initial)
+    dynamics = OccupantDynamics(sim.occupant.model, [*sim.elements, damper], _RestPulse())
+    q, v = sim.q_initial, np.zeros(dynamics.model.nv)
+    memory, state = dynamics.initial_memory(), dynamics.initial_state()
+    if duration > 0:
+        traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v, np.array([0.0, duration]), memory,
+                         progress=None if progress is None
+                         else lambda t: progress("settling", t / duration))
+        q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
+        settled_states.store(key, q, v, memory, state)
+    return q, v, memory, state
+
+
+ENERGY_TOLERANCE = 0.01
+"""Largest energy-balance residual a run may end with, as a fraction of the pulse work."""
+BRISTLE_SLACK = 0.5
+"""Smallest allowed dip of an element's dissipated energy [J]: the friction bristles'
+load-dependent stick energy, ``½·mu·δ·ΔFn`` = 0.65 mJ per newton of normal-load rise at
+the default law, about 0.5 J for a seatback loaded by 800 N while the bristles are
+deflected."""
+
+
+def check_energy(result: Result, step: float) -> None:
+    """Refuse a run whose energy balance does not close or whose elements create energy.
+
+    The residual (kinetic + potential + elastic + dissipated energy change minus the
+    pulse's work) is an integration error: the motion and the work quadratures disagree.
+    Its largest magnitude must stay within :data:`ENERGY_TOLERANCE` of the largest pulse
+    work (at least 1 J, for runs with no pulse). Each element's dissipated energy must not
+    fall below its running maximum by more than that or :data:`BRISTLE_SLACK`, whichever
+    is larger: a passive element only dissipates (the friction bristles' load-dependent
+    stick stiffness allows small dips; see
+    :class:`~rearimpact.forces.plane_contact.ContactLaw`).
+
+    Raises:
+        SimulationError: naming the residual or the element, and suggesting a smaller step.
+    """
+    residual = float(np.max(np.abs(result.energy["residual"])))
+    scale = max(float(np.max(np.abs(result.energy["pulse_work"]))), 1.0)
+    allowed = ENERGY_TOLERANCE * scale
+    where = result.metadata.get("scenario", "run")
+    if not residual <= allowed:
+        raise SimulationError(
+            f"{where}: the energy balance does not close: residual {residual:.4g} J is "
+            f"{100 * residual / scale:.3g} % of the pulse work {scale:.4g} J (allowed "
+            f"{100 * ENERGY_TOLERANCE:g} %); the step {step:g} s is too coarse for this run: "
+            "use a smaller [integrator] step or tolerance"
+        )
+    slack = max(allowed, BRISTLE_SLACK)
+    for name in result.metadata["elements"]:
+        dissipated = result.channels[f"{name}_dissipated_J"]
+        dip = float(np.max(np.maximum.accumulate(dissipated) - dissipated))
+        if not dip <= slack:
+            raise SimulationError(
+                f"{where}: element '{name}' gave back {dip:.4g} J of the energy it had "
+                f"dissipated (allowed {slack:.4g} J): its law creates energy, or the step "
+                f"{step:g} s is too coarse: use a smaller [integrator] step"
+            )
+
+
+def simulate(
+    scenario: Scenario | Simulation,
+    progress: Callable[[str, float], None] | None = None,
+) -> Result:
+    """Run a scenario (or a built simulation) and return its result.
+
+    Args:
+        scenario: what to run.
+        progress: called as ``progress(phase, fraction)`` now and then, ``phase`` one of
+            ``"settling"``, ``"event"``, ``"recording"`` and ``fraction`` in [0, 1].
+
+    Raises:
+        RearImpactError: bad input (ScenarioError, ModelError), divergence or an energy
+            balance that does not close (SimulationError).
+    """
+    sim = scenario if isinstance(scenario, Simulation) else build(scenario)
+    sc = sim.scenario
+    n = int(round(sc.duration / sc.output_interval))
+    if abs(n * sc.output_interval - sc.duration) > 1e-9 * sc.duration:
+        raise ScenarioError(
+            f"{sc.path}: simulation.duration = {sc.duration} is not a whole number of "
+            f"output_interval = {sc.output_interval}"
+        )
+    q0, v0, memory, state = _settle(sim, progress)
+    dynamics = sim.dynamics(sc.pulse)
+    times = np.linspace(0.0, sc.duration, n + 1)
+    traj: Trajectory = integrate(
+        dynamics, sc.integrator, q0, v0, times, memory, state,
+        None if progress is None else lambda t: progress("event", t / sc.duration))
+    metadata = {
+        "rearimpact_version": __version__,
+        "scenario": str(sc.path),
+        "name": sc.name,
+        "occupant": str(sim.occupant.path),
+        "joints": str(sc.joints),
+        "pulse": sc.pulse.describe(),
+        "pulse_delta_v_m_s": sc.pulse.delta_v,
+        "integrator": sc.integrator.method,
+        "step_s": sc.integrator.step,
+        "rhs_evaluations": traj.n_rhs,
+        "steps": traj.n_steps,
+        "rejected_steps": traj.n_rejected,
+        "settle_time_s": sc.settle_time,
+        "elements": [e.name for e in sim.elements],
+        "scenario_resolved": scenario_json(sc),
+        "occupant_description": occupant_description(sim.occupant),
+        "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
+    }
+    result = record(dynamics, traj, sim.link_of_joint, metadata,
+                    None if progress is None else lambda f: progress("recording", f))
+    check_energy(result, sc.integrator.step)
+    if "pelvis" in result.body_names:
+        result.channels["pelvis_ramp_mm"] = 1e3 * pelvis_ramp(result, sc.seat)
+    return result
