@@ -78,6 +78,22 @@ def test_public_names_load_on_first_use():
         rearimpact.no_such_name  # noqa: B018
 
 
+def test_what_an_extender_needs_is_exported():
+    from rearimpact.analysis.injury import injury_criteria
+    from rearimpact.engine.simulation import Simulation
+    from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement
+    from rearimpact.model.seat import SeatSpec
+
+    assert rearimpact.ForceElement is ForceElement
+    assert rearimpact.Contribution is Contribution
+    assert rearimpact.BodyKinematics is BodyKinematics
+    assert rearimpact.Simulation is Simulation
+    assert rearimpact.SeatSpec is SeatSpec
+    assert rearimpact.injury_criteria is injury_criteria
+    for name in rearimpact.__all__:
+        getattr(rearimpact, name)
+
+
 def test_submodules_load_on_attribute_access_as_when_imported_eagerly():
     code = "import rearimpact\nassert callable(rearimpact.analysis.filters.cfc_filter)"
     assert "scipy" not in imported_after(code)
