@@ -3,7 +3,7 @@
 Every user error (bad scenario, bad URDF, divergence, energy balance) prints one line on
 stderr and exits with status 2; nothing is written for a run that did not finish. The
 long commands draw a progress bar on stderr when it is a terminal
-(:mod:`rearimpact.progress`). Parsing the arguments imports no simulation module, so
+(:mod:`rearimpact.apps.progress`). Parsing the arguments imports no simulation module, so
 ``--help`` and argument errors answer at once.
 """
 
@@ -18,11 +18,6 @@ from pathlib import Path
 from rearimpact._version import __version__
 from rearimpact.exceptions import RearImpactError
 
-SUMMARY_CHANNELS = (
-    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
-    "head_accel_g", "chest_accel_g",
-)
-
 
 def _existing_file(text: str) -> Path:
     path = Path(text)
@@ -31,35 +26,12 @@ def _existing_file(text: str) -> Path:
     return path
 
 
-def summary_lines(result) -> list[str]:
-    """Return the short run summary: pulse, peaks of the standard channels, energy."""
-    import numpy as np
-
-    meta = result.metadata
-    lines = [f"pulse: {meta['pulse']}"]
-    forces = tuple(f"{element}_force_N" for element in meta.get("elements", ()))
-    for name in SUMMARY_CHANNELS + forces:
-        if name in result.channels:
-            x = result.channels[name]
-            k = int(np.argmax(np.abs(x)))
-            lines.append(f"  peak {name:<28} {x[k]:10.3f} at {result.time[k] * 1e3:6.1f} ms")
-    from rearimpact.injury import injury_criteria
-
-    lines.extend(injury_criteria(result).summary_lines())
-    residual = np.max(np.abs(result.energy["residual"]))
-    scale = max(np.max(np.abs(result.energy["pulse_work"])), 1.0)
-    lines.append(f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
-                 f"the pulse work); dissipated {result.energy['dissipated'][-1]:.1f} J")
-    lines.append(f"integrator: {meta['integrator']}, {meta['steps']} steps, "
-                 f"{meta['rhs_evaluations']} right-hand-side evaluations")
-    return lines
-
-
 def _run(args: argparse.Namespace) -> int:
-    from rearimpact.progress import PhaseProgress
-    from rearimpact.result import Result
-    from rearimpact.scenario import load_scenario
-    from rearimpact.simulation import build, simulate
+    from rearimpact.apps.progress import PhaseProgress
+    from rearimpact.apps.summary import summary_lines
+    from rearimpact.config.scenario import load_scenario
+    from rearimpact.engine.simulation import build, simulate
+    from rearimpact.results.result import Result
 
     scenario = load_scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / scenario.name
@@ -79,14 +51,14 @@ def _run(args: argparse.Namespace) -> int:
         print(line)
     print(f"wrote {out / 'result.npz'} and {out / 'channels.csv'}")
     if args.view:
-        from rearimpact.playback import view
+        from rearimpact.apps.playback import view
 
         return view(out)
     return 0
 
 
 def _view(args: argparse.Namespace) -> int:
-    from rearimpact.playback import view
+    from rearimpact.apps.playback import view
 
     return view(args.result_dir, args.speed, args.html, args.open, args.host)
 
@@ -102,8 +74,8 @@ def _positive_float(text: str) -> float:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from rearimpact.progress import Bar
-    from rearimpact.reproduce import RUNS, reproduce
+    from rearimpact.apps.progress import Bar
+    from rearimpact.apps.reproduce import RUNS, reproduce
 
     start = time.perf_counter()
     with Bar(len(RUNS), "reproduce", unit="run") as bar:
@@ -117,8 +89,8 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
-    from rearimpact.iso_mme import check_export_target, read_iso_mme, write_iso_mme
-    from rearimpact.result import Result
+    from rearimpact.apps.iso_mme import check_export_target, read_iso_mme, write_iso_mme
+    from rearimpact.results.result import Result
 
     check_export_target(args.iso_mme, "--iso-mme")
     mme = write_iso_mme(Result.load(args.result_dir), args.iso_mme, "--iso-mme")
@@ -128,8 +100,8 @@ def _export(args: argparse.Namespace) -> int:
 
 
 def _scale(args: argparse.Namespace) -> int:
-    from rearimpact.occupant import load_occupant
-    from rearimpact.scaling import measure, write_scaled
+    from rearimpact.model.occupant import load_occupant
+    from rearimpact.model.scaling import measure, write_scaled
 
     urdf, joints = write_scaled(args.out, args.stature, args.mass, args.sex,
                                 args.sitting_height, args.source)
@@ -140,15 +112,15 @@ def _scale(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from rearimpact.calibration import (
+    from rearimpact.apps.calibration import (
         FITTED,
         calibrate,
         evaluation_budget,
         write_joint_set,
         write_report,
     )
+    from rearimpact.apps.progress import Bar
     from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
-    from rearimpact.progress import Bar
 
     out = Path(args.out)
     start = time.perf_counter()
@@ -174,8 +146,8 @@ def _calibrate(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from rearimpact.apps.sweep import run_study
     from rearimpact.outputs import check_directory
-    from rearimpact.sweep import run_study
 
     check_directory(args.out, "--out")
     summary = run_study(args.study, args.out, args.workers, args.scheduler,
@@ -193,7 +165,7 @@ def _positive_int(text: str) -> int:
 
 
 def _paper_cases(text: str) -> tuple[str, ...]:
-    from rearimpact.reproduce import PAPER_MAXIMA
+    from rearimpact.apps.huang1998 import PAPER_MAXIMA
 
     cases = tuple(c.strip() for c in text.split(",") if c.strip())
     unknown = [c for c in cases if c not in PAPER_MAXIMA]

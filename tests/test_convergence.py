@@ -1,4 +1,4 @@
-"""Step-size convergence of the reported figures (rearimpact.convergence).
+"""Step-size convergence of the reported figures (rearimpact.apps.convergence).
 
 The rule of ``compare`` on hand-made figures; ``reported_figures`` against what the CLI
 summary prints (short runs, no settling); and one full paper run at the shipped step and a
@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 import rearimpact
-from rearimpact.cli import summary_lines
-from rearimpact.convergence import (
+from rearimpact.analysis.injury import injury_criteria
+from rearimpact.apps.convergence import (
     Deviation,
     check,
     compare,
@@ -26,7 +26,8 @@ from rearimpact.convergence import (
     reported_figures,
     worst,
 )
-from rearimpact.integrators import IntegratorSettings
+from rearimpact.apps.summary import summary_lines
+from rearimpact.config.integrator_settings import IntegratorSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -277,7 +278,7 @@ def test_a_long_enough_run_reports_every_criterion(short_run):
 
 
 def test_every_criterion_in_degrees_is_judged_as_a_rotation(short_run):
-    criteria = short_run.injury_criteria()
+    criteria = injury_criteria(short_run)
     for name, c in criteria.values.items():
         assert (figure_kind(name) == "rotation") == (c.unit == "deg"), name
 
