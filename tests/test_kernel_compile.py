@@ -17,8 +17,8 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-OWN_MODULES = ("rearimpact.dynamics", "rearimpact.forces.base", "rearimpact.forces.belt",
-               "rearimpact.forces.joint_resistance")
+OWN_MODULES = ("rearimpact.engine.dynamics", "rearimpact.forces.base", "rearimpact.forces.belt",
+               "rearimpact.forces.joint_resistance", "rearimpact.forces.plane_contact")
 PROBE = """
 import json, sys
 from numba.core import event
@@ -53,7 +53,8 @@ def test_own_kernels_compile_only_own_code_once(tmp_path):
     assert proc.returncode == 0, proc.stderr
     compiled = json.loads(proc.stdout.splitlines()[-1])
     roots = {root for _, root, _ in compiled}
-    for kernel in ("dynamics._gather", "dynamics._write_wrenches", "forces.belt._belt_kernel",
+    for kernel in ("engine.dynamics._gather", "engine.dynamics._write_wrenches",
+                   "forces.belt._belt_kernel",
                    "forces.joint_resistance._joint_kernel"):
         assert f"rearimpact.{kernel}" in roots, f"{kernel} was not compiled (cache not empty?)"
     own = [(name, root, sig) for name, root, sig in compiled if root.startswith(OWN_MODULES)]
