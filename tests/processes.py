@@ -1,5 +1,7 @@
 """Helpers for tests that watch processes: children, liveness, waiting."""
 
+import os
+import signal
 import time
 from pathlib import Path
 
@@ -31,3 +33,15 @@ def alive(pid: int) -> bool:
     except OSError:
         return False
     return state != "Z"
+
+
+def expect_workers_to_exit(workers: set[int]) -> None:
+    """Wait until ``workers`` are gone (10 s), killing any left so no test leaks them.
+
+    10 s: pool workers poll their parent every 0.2 s, but a busy machine may slow them.
+    """
+    try:
+        wait_for(lambda: not any(map(alive, workers)), 10, f"workers {workers} to exit")
+    finally:
+        for pid in filter(alive, workers):
+            os.kill(pid, signal.SIGKILL)

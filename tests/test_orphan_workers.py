@@ -7,14 +7,13 @@ their parent. The sweep's own test is in test_sweep_reliability.py.
 
 from __future__ import annotations
 
-import os
 import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from processes import alive, children, wait_for
+from processes import children, expect_workers_to_exit, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -34,9 +33,4 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path, command):
     finally:
         process.send_signal(signal.SIGKILL)
         process.wait()
-    try:
-        # 10 s: the workers poll their parent every 0.2 s but a busy machine may slow them
-        wait_for(lambda: not any(map(alive, workers)), 10, f"workers {workers} to exit")
-    finally:
-        for pid in filter(alive, workers):
-            os.kill(pid, signal.SIGKILL)
+    expect_workers_to_exit(workers)

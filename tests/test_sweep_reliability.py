@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
-from processes import alive, children, wait_for
+from processes import children, expect_workers_to_exit, wait_for
 
 import rearimpact.apps.sweep
 from rearimpact.apps.dir_lock import LOCK_FILE, locked
@@ -113,12 +113,7 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing_more(tmp_path):
     finally:
         sweep.send_signal(signal.SIGKILL)
         sweep.wait()
-    try:
-        # 10 s: the workers poll their parent every 0.2 s but a busy machine may slow them
-        wait_for(lambda: not any(map(alive, workers)), 10, f"workers {workers} to exit")
-    finally:
-        for pid in filter(alive, workers):
-            os.kill(pid, signal.SIGKILL)
+    expect_workers_to_exit(workers)
     written = sorted((out / "cases").iterdir()) if (out / "cases").exists() else []
     time.sleep(3.0)  # a worker left running would finish a 1-2 s case by now
     assert (sorted((out / "cases").iterdir()) if (out / "cases").exists() else []) == written
