@@ -22,7 +22,9 @@ evaluation runs the cases shortened to 200 ms (every peak occurs before 130 ms) 
 RK4 at 0.4 ms and 1 ms output, which moves the peaks by < 0.05°.
 
 :func:`calibrate` writes ``joints_calibrated.toml`` (the literature joint set with the
-fitted neck values) and ``calibration.toml`` (parameters, targets, residuals, date).
+fitted neck values) and ``calibration.toml`` (parameters, targets, residuals, date). The
+scenario-side values (``backset``, ``head_level``) are copied by hand into the one base
+scenario each lives in (:data:`SCENARIO_HOMES`); :func:`copy_instructions` says where.
 """
 
 from __future__ import annotations
@@ -47,6 +49,12 @@ from rearimpact.simulation import build, simulate
 
 FITTED = tuple(PAPER_MAXIMA)
 NECK_JOINTS = ("lower_neck", "upper_neck")
+SCENARIO_HOMES = {
+    "backset": ("bases/huang1998_headrest.toml", "seat"),
+    "head_level": ("bases/huang1998.toml", "posture"),
+}
+"""Where each scenario-side parameter is written: base file (under the scenario folder)
+and table; the paper scenarios inherit it from there (see ``scenarios/README.md``)."""
 FAST_RUN = dict(duration=0.2, output_interval=1e-3, integrator=IntegratorSettings("rk4", 4e-4))
 
 
@@ -204,6 +212,13 @@ def calibrate(
         model = maxima(values, tuple(PAPER_MAXIMA))
     return Calibration(dict(zip((p.name for p in PARAMETERS), values.tolist(), strict=True)),
                        model, tuple(fitted), evaluations)
+
+
+def copy_instructions(calibration: Calibration, scenario_dir: Path) -> list[str]:
+    """Return one line per :data:`SCENARIO_HOMES` value: what to write, in which file."""
+    return [f"set {key} = {calibration.values[key]:.3f} in [{table}] of "
+            f"{Path(scenario_dir) / base}"
+            for key, (base, table) in SCENARIO_HOMES.items()]
 
 
 def write_joint_set(calibration: Calibration, joints_file: Path, path: Path) -> None:

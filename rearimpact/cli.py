@@ -143,6 +143,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     from rearimpact.calibration import (
         FITTED,
         calibrate,
+        copy_instructions,
         evaluation_budget,
         write_joint_set,
         write_report,
@@ -170,6 +171,8 @@ def _calibrate(args: argparse.Namespace) -> int:
               f"residual {result.residual(case):+5.1f} deg")
     print(f"wrote {out / 'joints_calibrated.toml'} and {out / 'calibration.toml'} "
           f"in {time.perf_counter() - start:.0f} s")
+    for line in copy_instructions(result, Path(args.scenarios)):
+        print(line)
     return 0
 
 

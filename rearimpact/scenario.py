@@ -41,6 +41,13 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     path = [{ anchor = [-0.1, 0.25, -0.1] }, { link = "pelvis", point = [0.1, 0.14, 0.0] },
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
+A scenario may start from another file: ``base = "bases/huang1998.toml"`` (top level,
+relative to the file that writes it) takes the base's tables and lets the child override
+them key by key (sub-tables recursively; arrays and other values replace whole). Relative
+paths (``occupant.urdf``, ``occupant.joints``, ``pulse.file``) resolve against the file
+that wrote them; a base may itself name a base, and a cycle is refused (see
+:func:`read_scenario_data`).
+
 Any unknown key, wrong type or out-of-range value raises ScenarioError naming the file,
 the key, the value and what is allowed. ``name`` (it names the output folder), belt
 names, link names and posture joint keys are plain names
@@ -51,6 +58,7 @@ supports are in :mod:`rearimpact.pulses` and ``scenarios/README.md``.
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -61,7 +69,16 @@ from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
 from rearimpact.integrators import METHODS, IntegratorSettings
 from rearimpact.pulses import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.seat import Posture, SeatSpec
-from rearimpact.toml_reader import NAME_RULE, Table, is_name, located, read_toml
+from rearimpact.toml_reader import (
+    NAME_RULE,
+    Table,
+    is_file,
+    is_name,
+    located,
+    printable,
+    read_toml,
+    show,
+)
 
 DATA = Path(__file__).parent / "data"
 JOINT_SETS = {
@@ -261,21 +278,84 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
     return tuple(belts)
 
 
+PATH_KEYS = (("occupant", "urdf"), ("occupant", "joints"), ("pulse", "file"))
+"""The (table, key) pairs holding a path relative to the file that writes them."""
+
+
+def merged(base: dict, child: dict) -> dict:
+    """Return ``base`` overridden by ``child``: tables key by key, anything else whole."""
+    out = dict(base)
+    for key, value in child.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merged(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def _anchored(data: dict, folder: Path) -> dict:
+    """Return ``data`` with its relative :data:`PATH_KEYS` made absolute against ``folder``."""
+    out = dict(data)
+    for table, key in PATH_KEYS:
+        section = out.get(table)
+        if not isinstance(section, dict) or not isinstance(section.get(key), str):
+            continue
+        if (table, key) == ("occupant", "joints") and section[key] in JOINT_SETS:
+            continue
+        out[table] = {**section, key: os.path.abspath(folder / section[key])}
+    return out
+
+
+def read_scenario_data(path: str | Path, chain: tuple[Path, ...] = ()) -> dict:
+    """Parse a scenario file into its tables, merged over the chain of its ``base`` files.
+
+    Args:
+        path: the scenario file.
+        chain: the files that named ``path`` as their base, outermost first (internal).
+
+    Returns:
+        The tables as :func:`scenario_from_data` takes them for ``path``: inherited
+        relative paths made absolute against the base that wrote them, ``base`` removed.
+
+    Raises:
+        ScenarioError: a file unreadable or not TOML, ``base`` not a string or no file
+            (naming the child and the key), or a cycle of bases (naming the chain).
+    """
+    path = Path(path).resolve()
+    if path in chain:
+        cycle = " -> ".join(printable(p) for p in (*chain[chain.index(path):], path))
+        raise ScenarioError(f"{chain[0]}: base files form a cycle ({cycle}); allowed: a "
+                            "chain of base files that ends in a file without 'base'")
+    data = read_toml(path)
+    if "base" not in data:
+        return data
+    name = data.pop("base")
+    if not isinstance(name, str):
+        raise ScenarioError(f"{path}: base = {show(name)}; allowed: the path of a scenario "
+                            "file, relative to this one")
+    base = Path(os.path.abspath(path.parent / name))
+    if not is_file(base):
+        raise ScenarioError(f"{path}: base = {show(name)}; allowed: an existing scenario "
+                            f"file (looked for {printable(base)})")
+    inherited = read_scenario_data(base, (*chain, path))
+    return merged(_anchored(inherited, base.parent), data)
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario file.
+    """Read and validate a scenario file (and the ``base`` files it names).
 
     Raises:
         ScenarioError: naming the file, key, bad value and what is allowed.
     """
     path = Path(path).resolve()
-    return scenario_from_data(read_toml(path), path)
+    return scenario_from_data(read_scenario_data(path), path)
 
 
 def scenario_from_data(data: dict, path: Path) -> Scenario:
     """Validate a parsed scenario file (e.g. a file's tables with some keys changed).
 
     Args:
-        data: the parsed TOML tables, as :func:`~rearimpact.toml_reader.read_toml` returns.
+        data: the tables as :func:`read_scenario_data` returns them (bases merged).
         path: the file the data stands for: named in messages, and the folder relative
             paths are resolved against.
 
@@ -284,6 +364,9 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     """
     path = Path(path).resolve()
     top = Table(path, "", data)
+    if "base" in data:
+        raise top.fail("base", data["base"], "allowed: base only in a file read by "
+                       "read_scenario_data, which merges it (this data was not)")
     name = top.raw("name", path.stem)
     if not is_name(name):
         stem = "" if "name" in data else " (not given: the file stem); set name = \"...\""

@@ -67,7 +67,7 @@ from typing import Any
 import numpy as np
 
 from rearimpact.exceptions import RearImpactError, ScenarioError
-from rearimpact.scenario import Scenario, scenario_from_data
+from rearimpact.scenario import Scenario, read_scenario_data, scenario_from_data
 from rearimpact.toml_reader import Table, is_number, read_toml
 
 DESIGNS = ("grid", "list", "lhs")
@@ -419,7 +419,7 @@ def load_study(path: str | Path) -> Study:
     if clash:
         raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
                        "allowed: a key the design does not vary")
-    base_data = read_toml(base)
+    base_data = read_scenario_data(base)
     check_keys(path, base_data, base, [*fixed, *keys])
     cases = tuple(Case(i, v) for i, v in enumerate(values))
     return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)

@@ -15,6 +15,7 @@ from rearimpact.cli import main
 from rearimpact.exceptions import RearImpactError, SimulationError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.reproduce import PAPER_MAXIMA
+from rearimpact.scenario import load_scenario
 
 DATA = Path(calibration.__file__).parent / "data"
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
@@ -71,23 +72,20 @@ def test_shipped_calibrated_set_matches_its_report():
     for joint in calibration.NECK_JOINTS:
         for got, want in zip(laws[joint], expected[joint], strict=True):
             assert got == want
-    for name in ("headrest_09deg", "headrest_22deg", "headrest_35deg", "dv_4.2", "dv_6.4",
-                 "dv_9.6"):
-        text = (SCENARIOS / f"{name}.toml").read_text()
-        assert f"backset = {values['backset']:.3f}" in text, name
     for path in PAPER_SCENARIOS:
-        posture = tomllib.loads(path.read_text())["posture"]
-        assert posture["head_level"] == round(values["head_level"], 3), path.name
+        scenario = load_scenario(path)
+        assert scenario.posture.head_level == round(values["head_level"], 3), path.name
+        if scenario.seat.headrest:
+            assert scenario.seat.backset == round(values["backset"], 3), path.name
 
 
 def test_fit_starts_from_the_literature_set_whatever_the_scenario_names(tmp_path):
     """Scaling the calibrated set again would compound the fit on every recalibration."""
-    base = (SCENARIOS / "headrest_22deg.toml").read_text().replace(
-        'urdf = "../urdf/occupant_50m.urdf"', f'urdf = "{SCENARIOS.parent}/urdf/occupant_50m.urdf"')
+    base = f'base = "{SCENARIOS / "headrest_22deg.toml"}"\n[occupant]\n'
     peaks = []
     for joints in ("literature", "calibrated"):
         path = tmp_path / f"{joints}.toml"
-        path.write_text(base.replace("[occupant]\n", f'[occupant]\njoints = "{joints}"\n'))
+        path.write_text(f'{base}joints = "{joints}"\n')
         peaks.append(calibration.peak_rotation(path, (0.13, 0.7, 35.0, 0.8)))
     assert peaks[0] == peaks[1]
 

@@ -29,12 +29,8 @@ ENERGY = "the energy balance does not close: residual "
 
 
 def test_cli_run_exits_2_in_one_line_and_writes_nothing(tmp_path, capsys):
-    text = BASE.read_text().replace('"../urdf/', f'"{(ROOT / "urdf").as_posix()}/')
-    for old, new in (("duration = 0.3", "duration = 0.04"),
-                     ("output_interval = 1e-4", "output_interval = 0.01"),
-                     ("settle_time = 0.4", "settle_time = 0.0"), ("step = 4e-4", "step = 0.01")):
-        assert old in text
-        text = text.replace(old, new)
+    text = (f'base = "{BASE.as_posix()}"\n[simulation]\nduration = 0.04\n'
+            'output_interval = 0.01\nsettle_time = 0.0\n[integrator]\nstep = 0.01\n')
     scenario = tmp_path / "coarse.toml"
     scenario.write_text(text)
     out = tmp_path / "out"

@@ -1,8 +1,9 @@
 """Scenario files: every shipped file loads as documented; every bad input is named.
 
-Each bad variant starts from scenarios/viano_22deg.toml (urdf path made absolute so the file
-can live in tmp_path) and changes one thing. The error must name the file, the dotted key,
-the bad value and what is allowed.
+Each bad variant starts from the stand-alone form of scenarios/viano_22deg.toml (kept in
+tests/corpus/paper_scenarios_before/; urdf path made absolute so the file can live in
+tmp_path) and changes one thing. The error must name the file, the dotted key, the bad
+value and what is allowed.
 """
 
 from __future__ import annotations
@@ -18,8 +19,8 @@ from rearimpact.scenario import Scenario, load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
-BASE = (ROOT / "scenarios" / "viano_22deg.toml").read_text().replace(
-    'urdf = "../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"'
+BASE = (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml").read_text().replace(
+    'urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"'
 )
 LAP = "[belts.lap]"
 

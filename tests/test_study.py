@@ -13,9 +13,8 @@ import numpy as np
 import pytest
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.scenario import load_scenario, scenario_from_data
+from rearimpact.scenario import load_scenario, read_scenario_data, scenario_from_data
 from rearimpact.study import Metric, load_study
-from rearimpact.toml_reader import read_toml
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
@@ -41,7 +40,7 @@ def fails(tmp_path: Path, body: str, *parts: str) -> str:
 
 
 def test_scenario_from_data_is_load_scenario():
-    assert scenario_from_data(read_toml(BASE), BASE) == load_scenario(BASE)
+    assert scenario_from_data(read_scenario_data(BASE), BASE) == load_scenario(BASE)
 
 
 def test_grid_is_full_factorial_first_key_slowest(tmp_path):
