@@ -8,10 +8,9 @@ import pinocchio as pin
 import pytest
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.scenario import load_scenario, scenario_from_data
+from rearimpact.scenario import load_scenario, read_scenario_data, scenario_from_data
 from rearimpact.seat import Posture, sphere_centres
 from rearimpact.simulation import build
-from rearimpact.toml_reader import read_toml
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -56,7 +55,7 @@ def test_head_level_flexes_each_neck_joint_by_its_share_of_the_recline(head_leve
 
 
 def test_posture_beyond_a_stop_is_refused_naming_joint_angle_and_range():
-    data = read_toml(SCENARIOS / "headrest_22deg.toml")
+    data = read_scenario_data(SCENARIOS / "headrest_22deg.toml")
     data["posture"] = {"upper_neck": [0.0, 40.0, 0.0]}
     scenario = scenario_from_data(data, SCENARIOS / "headrest_22deg.toml")
     with pytest.raises(ScenarioError) as info:
@@ -71,14 +70,14 @@ def test_posture_beyond_a_stop_is_refused_naming_joint_angle_and_range():
 
 @pytest.mark.parametrize(("value", "expected"), [(True, 1.0), (False, 0.0), (0.25, 0.25)])
 def test_head_level_reads_true_false_or_a_fraction(value, expected):
-    data = read_toml(SCENARIOS / "headrest_22deg.toml")
+    data = read_scenario_data(SCENARIOS / "headrest_22deg.toml")
     data["posture"] = {"head_level": value}
     assert scenario_from_data(data, SCENARIOS / "x.toml").posture.head_level == expected
 
 
 @pytest.mark.parametrize("value", [1.5, -0.1, "yes"])
 def test_head_level_out_of_range_is_refused(value):
-    data = read_toml(SCENARIOS / "headrest_22deg.toml")
+    data = read_scenario_data(SCENARIOS / "headrest_22deg.toml")
     data["posture"] = {"head_level": value}
     with pytest.raises(ScenarioError, match=r"x\.toml.*head_level.*\[0, 1\]"):
         scenario_from_data(data, SCENARIOS / "x.toml")
