@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import FieldError, Span, check_fields
 from rearimpact.dynamics import OccupantDynamics
-from rearimpact.exceptions import ScenarioError, SimulationError
+from rearimpact.exceptions import SimulationError
 
 METHODS = ("rk4", "dopri5")
 
@@ -74,6 +75,17 @@ DOPRI5 = Tableau(
 )
 
 
+POSITIVE_SPANS = {
+    "step": Span(0.0, lo_open=True, unit="s"),
+    "rtol": Span(0.0, lo_open=True),
+    "atol": Span(0.0, lo_open=True),
+    "max_step": Span(0.0, lo_open=True, unit="s"),
+    "min_step": Span(0.0, lo_open=True, unit="s"),
+}
+"""Allowed values of the :class:`IntegratorSettings` numbers for any system; a scenario
+of the occupant caps them further (:data:`rearimpact.scenario.STEP_CAPS`)."""
+
+
 @dataclass(frozen=True)
 class IntegratorSettings:
     """How to integrate.
@@ -97,17 +109,12 @@ class IntegratorSettings:
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
-            raise ScenarioError(
-                f"integrator.method = {self.method!r}; allowed: {', '.join(METHODS)}"
-            )
-        for key in ("step", "rtol", "atol", "max_step", "min_step"):
-            value = getattr(self, key)
-            if not (isinstance(value, int | float) and np.isfinite(value) and value > 0):
-                raise ScenarioError(f"integrator.{key} = {value!r}; it must be a number > 0")
+            raise FieldError("integrator", "method", self.method,
+                             f"one of {', '.join(METHODS)}")
+        check_fields(self, "integrator", POSITIVE_SPANS)
         if self.min_step >= self.max_step:
-            raise ScenarioError(
-                f"integrator.min_step = {self.min_step} must be below max_step = {self.max_step}"
-            )
+            raise FieldError("integrator", "min_step", self.min_step,
+                             f"a step below max_step = {self.max_step:g} [s]")
 
     @property
     def tableau(self) -> Tableau:

@@ -49,8 +49,9 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from rearimpact.checks import Span, check_fields, check_number
 from rearimpact.exceptions import ScenarioError
-from rearimpact.toml_reader import decode_text, is_file, is_number, printable, read_bytes, show
+from rearimpact.toml_reader import decode_text, is_file, printable, read_bytes, show
 
 G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
@@ -77,6 +78,9 @@ PULSE_LIMITS: dict[str, Limit] = {
     "delta_v": Limit(0.0, 30.0, "m/s", lo_open=True),
 }
 """Physical range of each pulse quantity (see the module docstring for why)."""
+PULSE_SPANS = {key: Span(lim.lo, lim.hi, lim.unit, lo_open=lim.lo_open)
+               for key, lim in PULSE_LIMITS.items()}
+""":data:`PULSE_LIMITS` as the spans :func:`make_pulse` checks the two given quantities in."""
 MIN_TIME_STEP = 1e-6
 """Smallest step between the times of a sampled pulse or corridor [s]."""
 
@@ -97,27 +101,14 @@ def _check_physical(owner: str, **values: float) -> None:
             )
 
 
-def _check_number(owner: str, key: str, value: object, unit: str, *, zero_ok: bool) -> float:
-    """Return ``value`` as a float if it is a finite real number > 0 (or >= 0 if ``zero_ok``)."""
-    if not is_number(value):
-        raise ScenarioError(
-            f"{owner}: {key} = {show(value)} is not allowed; give a finite number [{unit}]"
-        )
-    value = float(value)
-    if value < 0 or (value == 0 and not zero_ok):
-        bound = ">= 0" if zero_ok else "> 0"
-        raise ScenarioError(
-            f"{owner}: {key} = {value!r} is not allowed; it must be {bound} [{unit}]"
-        )
-    return value
-
-
-def _check_positive(owner: str, key: str, value: object, unit: str) -> float:
-    return _check_number(owner, key, value, unit, zero_ok=False)
-
-
-def _check_nonnegative(owner: str, key: str, value: object, unit: str) -> float:
-    return _check_number(owner, key, value, unit, zero_ok=True)
+PEAK = Span(0.0, lo_open=True, unit="m/s²")
+"""Allowed peak acceleration of an analytic pulse (its g range is :data:`PULSE_LIMITS`)."""
+LENGTH = Span(0.0, lo_open=True, unit="s")
+"""Allowed length of an analytic pulse (its physical range is :data:`PULSE_LIMITS`)."""
+PHASE = Span(0.0, unit="s")
+"""Allowed length of one phase of a trapezoid (rise, plateau or fall)."""
+FRACTION = Span(0.0, 1.0)
+"""Allowed shape fraction (peak, rise or fall) of the pulse length [-]."""
 
 
 def _as_output(result: np.ndarray) -> float | np.ndarray:
@@ -189,8 +180,7 @@ class HalfSine(Pulse):
     pulse_duration: float
 
     def __post_init__(self) -> None:
-        _check_positive("HalfSine", "peak_accel", self.peak_accel, "m/s²")
-        _check_positive("HalfSine", "pulse_duration", self.pulse_duration, "s")
+        check_fields(self, "HalfSine", {"peak_accel": PEAK, "pulse_duration": LENGTH})
         _check_physical("HalfSine", peak_g=self.peak / G, duration=self.duration,
                         delta_v=self.delta_v)
 
@@ -350,14 +340,8 @@ class Triangle(_PiecewiseLinear):
     peak_fraction: float = 0.5
 
     def __post_init__(self) -> None:
-        _check_positive("Triangle", "peak_accel", self.peak_accel, "m/s²")
-        _check_positive("Triangle", "pulse_duration", self.pulse_duration, "s")
-        f = _check_nonnegative("Triangle", "peak_fraction", self.peak_fraction, "-")
-        if f > 1.0:
-            raise ScenarioError(
-                f"Triangle: peak_fraction = {self.peak_fraction!r} is not allowed; "
-                "it must be in [0, 1]"
-            )
+        check_fields(self, "Triangle", {"peak_accel": PEAK, "pulse_duration": LENGTH,
+                                        "peak_fraction": FRACTION})
         _check_physical("Triangle", peak_g=self.peak_accel / G, duration=self.pulse_duration)
         _check_physical("Triangle", delta_v=self.delta_v)
 
@@ -388,9 +372,8 @@ class Trapezoid(_PiecewiseLinear):
     fall: float
 
     def __post_init__(self) -> None:
-        _check_positive("Trapezoid", "peak_accel", self.peak_accel, "m/s²")
-        for key in ("rise", "plateau", "fall"):
-            _check_nonnegative("Trapezoid", key, getattr(self, key), "s")
+        check_fields(self, "Trapezoid", {"peak_accel": PEAK, "rise": PHASE, "plateau": PHASE,
+                                         "fall": PHASE})
         if self.rise + self.plateau + self.fall <= 0.0:
             raise ScenarioError(
                 "Trapezoid: rise + plateau + fall = 0 is not allowed; it must be > 0 [s]"
@@ -632,7 +615,7 @@ def make_pulse(
             f"{owner}: give exactly two of peak_g, duration, delta_v; got "
             f"{', '.join(given) if given else 'none'}"
         )
-    values = {k: _check_positive(owner, k, v, PULSE_LIMITS[k].unit) for k, v in given.items()}
+    values = {k: check_number(owner, k, v, PULSE_SPANS[k]) for k, v in given.items()}
     _check_physical(owner, **values)
     spec = _SHAPES[shape]
     unknown = sorted(set(shape_params) - set(spec.params))
@@ -646,7 +629,7 @@ def make_pulse(
     if missing:
         raise ScenarioError(f"{owner}: missing parameter(s) {', '.join(missing)}")
     for key in params:
-        params[key] = _check_nonnegative(owner, key, params[key], "-")
+        params[key] = check_number(owner, key, params[key], FRACTION)
     if shape == "trapezoid" and params["rise_fraction"] + params["fall_fraction"] > 1.0:
         raise ScenarioError(
             f"{owner}: rise_fraction + fall_fraction = "

@@ -62,11 +62,12 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw
 from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
-from rearimpact.integrators import METHODS, IntegratorSettings
+from rearimpact.integrators import IntegratorSettings
 from rearimpact.pulses import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.seat import Posture, SeatSpec
 from rearimpact.toml_reader import (
@@ -74,7 +75,6 @@ from rearimpact.toml_reader import (
     Table,
     is_file,
     is_name,
-    located,
     printable,
     read_toml,
     show,
@@ -86,6 +86,7 @@ JOINT_SETS = {
     "literature": DATA / "joints.toml",
 }
 ANALYTIC_SHAPES = ("half_sine", "triangle", "trapezoid")
+SHAPE_PARAMETERS = ("peak_fraction", "rise_fraction", "fall_fraction")
 PULSE_SHAPES = (*ANALYTIC_SHAPES, "table", *STANDARD_PULSES)
 
 HEADREST = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.02, E=0.56, mu=0.3)
@@ -103,26 +104,19 @@ CONTACT_DEFAULTS: dict[str, tuple[ContactLaw, tuple[str, ...]]] = {
     "headrest": (HEADREST, ("head",)),
     "floor": (FLOOR, ("foot_left", "foot_right")),
 }
-LAW_RANGES: dict[str, dict] = {
-    "K0": {"lo_open": True, "unit": "N/m"},
-    "K1": {"unit": "N/m^2"},
-    "S": {"lo_open": True, "unit": "m"},
-    "E": {"hi": 1.0, "hi_open": True},
-    "mu": {},
-    "c": {"unit": "N s/m"},
-    "v_switch": {"lo_open": True, "unit": "m/s"},
-    "slip_distance": {"lo_open": True, "unit": "m"},
-    "damping_depth": {"lo_open": True, "unit": "m"},
-}
-"""Allowed values of each contact-law key (lower bound 0), as :class:`ContactLaw` checks."""
-
-
 @dataclass(frozen=True)
 class ContactSpec:
     """One seat plane's contact law and the links whose spheres touch it."""
 
     law: ContactLaw
     links: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        links = self.links
+        if not (isinstance(links, list | tuple) and links and all(map(is_name, links))):
+            raise FieldError("contact", "links", links,
+                             f"a non-empty list of link names ({NAME_RULE})")
+        object.__setattr__(self, "links", tuple(links))
 
 
 @dataclass(frozen=True)
@@ -140,6 +134,23 @@ class BeltSpec:
     name: str
     law: BeltLaw
     path: tuple[BeltPointSpec, ...]
+
+
+RUN_SPANS = {
+    "duration": Span(0.0, 5.0, "s", lo_open=True),
+    "output_interval": Span(1e-6, 0.01, "s"),
+    "settle_time": Span(0.0, 5.0, "s"),
+}
+"""Allowed run length, output interval and settling time [s] (``[simulation]``)."""
+STEP_CAPS = {
+    "step": Span(0.0, 0.01, "s", lo_open=True),
+    "rtol": Span(0.0, 0.1, lo_open=True),
+    "atol": Span(0.0, 0.1, lo_open=True),
+    "max_step": Span(0.0, 0.05, "s", lo_open=True),
+    "min_step": Span(0.0, 1e-3, "s", lo_open=True),
+}
+"""Largest integrator settings a scenario of the occupant allows: beyond them the stiff
+contacts and joint stops are not resolved (the integrator itself takes any value > 0)."""
 
 
 @dataclass(frozen=True)
@@ -161,6 +172,27 @@ class Scenario:
     contacts: dict[str, ContactSpec] = field(default_factory=dict)
     belts: tuple[BeltSpec, ...] = ()
 
+    def __post_init__(self) -> None:
+        if not is_name(self.name):
+            raise FieldError("scenario", "name", self.name,
+                             f"a name of {NAME_RULE}, as it names the output folder")
+        for key, span in RUN_SPANS.items():
+            value = check_number("scenario", f"simulation.{key}", getattr(self, key), span)
+            object.__setattr__(self, key, value)
+        for key, span in STEP_CAPS.items():
+            check_number("scenario", f"integrator.{key}", getattr(self.integrator, key), span)
+        steps = round(self.duration / self.output_interval)
+        if steps < 1 or abs(steps * self.output_interval - self.duration) > 1e-9 * self.duration:
+            raise FieldError(
+                "scenario", "simulation.output_interval", self.output_interval,
+                f"a value that divides simulation.duration = {self.duration} into a whole "
+                "number of samples")
+
+    @property
+    def samples(self) -> int:
+        """Output intervals in ``duration`` (a whole number, checked at construction)."""
+        return round(self.duration / self.output_interval)
+
     def replace(self, **changes) -> Scenario:
         """Return a copy with some fields changed (e.g. ``occupant=Path(...)``)."""
         return dataclasses.replace(self, **changes)
@@ -175,70 +207,38 @@ def _pulse(table: Table) -> Pulse:
         path = table.file("file")
         table.done()
         return Tabulated.from_csv(path)
-    spec = {k: table.number(k, None, lim.lo, lim.hi, lo_open=lim.lo_open, unit=lim.unit)
-            for k, lim in PULSE_LIMITS.items()}
-    params = {k: table.number(k, None, lo=0.0, hi=1.0)
-              for k in ("peak_fraction", "rise_fraction", "fall_fraction")}
+    spec = {k: table.raw(k, None) for k in (*PULSE_LIMITS, *SHAPE_PARAMETERS)}
     table.done()
-    with located(table.path, "[pulse]"):
-        return make_pulse(
-            shape, **{k: v for k, v in spec.items() if v is not None},
-            **{k: v for k, v in params.items() if v is not None},
-        )
+    with table.fields():
+        return make_pulse(shape, **{k: v for k, v in spec.items() if v is not None})
 
 
-def _seat(table: Table) -> SeatSpec:
-    d = SeatSpec()
-    seat = SeatSpec(
-        back_angle_deg=table.number("back_angle_deg", d.back_angle_deg, 0.0, 60.0, unit="deg"),
-        pan_angle_deg=table.number("pan_angle_deg", d.pan_angle_deg, -10.0, 30.0, unit="deg"),
-        pan_length=table.number("pan_length", d.pan_length, 0.2, 1.0, unit="m"),
-        back_height=table.number("back_height", d.back_height, 0.3, 1.2, unit="m"),
-        width=table.number("width", d.width, 0.3, 1.0, unit="m"),
-        headrest=table.boolean("headrest", d.headrest),
-        headrest_top=table.number("headrest_top", d.headrest_top, 0.4, 1.3, unit="m"),
-        headrest_length=table.number("headrest_length", d.headrest_length, 0.05, 0.5, unit="m"),
-        headrest_width=table.number("headrest_width", d.headrest_width, 0.1, 0.6, unit="m"),
-        backset=table.number("backset", d.backset, -0.05, 0.3, unit="m"),
-        floor_height=table.number("floor_height", None, -1.0, 0.0, unit="m"),
-    )
+def _record(table: Table, record: type, defaults: object, **given: object) -> object:
+    """Build ``record`` from the table's keys, one per field not ``given``.
+
+    An absent key takes the value of the ``defaults`` record; the record checks the values,
+    and its error is named with the file and the dotted key.
+    """
+    values = {f.name: table.raw(f.name, getattr(defaults, f.name))
+              for f in dataclasses.fields(record) if f.name not in given}
     table.done()
-    return seat
+    with table.fields():
+        return record(**values, **given)
 
 
 def _posture(table: Table) -> Posture:
-    raw = table.raw("head_level", True)
-    if isinstance(raw, bool):
-        head_level = 1.0 if raw else 0.0
-    elif isinstance(raw, int | float) and 0.0 <= raw <= 1.0:
-        head_level = float(raw)
-    else:
-        raise table.fail("head_level", raw, "allowed: true, false or a number in [0, 1]")
-    rotations = {}
-    for joint in [k for k in table.data if k != "head_level"]:
-        value = table.raw(joint)
-        if not is_name(joint):
-            raise table.fail(joint, value, f"allowed: keys that are joint names ({NAME_RULE})")
-        if isinstance(value, int | float) and not isinstance(value, bool):
-            rotations[joint] = (table.number(joint, lo=-180.0, hi=180.0, unit="deg"),)
-        else:
-            rotations[joint] = table.vector(joint)
-    table.done()
-    return Posture(head_level, rotations)
+    rotations = {joint: table.raw(joint) for joint in list(table.data) if joint != "head_level"}
+    return _record(table, Posture, Posture(), rotations=rotations)
 
 
 def _contacts(table: Table) -> dict[str, ContactSpec]:
     out = {}
     for name, (default_law, default_links) in CONTACT_DEFAULTS.items():
         sub = table.table(name, {})
-        values = {key: sub.number(key, getattr(default_law, key), 0.0, **limits)
-                  for key, limits in LAW_RANGES.items()}
-        links = sub.raw("links", list(default_links))
-        if not (isinstance(links, list) and links and all(map(is_name, links))):
-            raise sub.fail("links", links, f"allowed: a non-empty list of link names ({NAME_RULE})")
-        sub.done()
-        with located(table.path, f"[contact.{name}]"):
-            out[name] = ContactSpec(ContactLaw(**values), tuple(links))
+        links = sub.raw("links", default_links)
+        law = _record(sub, ContactLaw, default_law)
+        with sub.fields():
+            out[name] = ContactSpec(law, links)
     table.done()
     return out
 
@@ -251,12 +251,8 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
             raise ScenarioError(f"{table.path}: belt {sub.prefix}: allowed: a belt name of "
                                 f"{NAME_RULE} (it names the belt's channels)")
         d = BeltLaw()
-        values = {
-            "k_strain": sub.number("k_strain", d.k_strain, 0.0, lo_open=True, unit="N"),
-            "slack": sub.number("slack", d.slack, 0.0, 1.0, unit="m"),
-            "damping": sub.number("damping", d.damping, 0.0, unit="N s/m"),
-            "unloading": sub.number("unloading", d.unloading, 0.0, 1.0, lo_open=True),
-        }
+        values = {key: sub.raw(key, getattr(d, key))
+                  for key in ("k_strain", "slack", "damping", "unloading")}
         raw_path = sub.raw("path")
         if not isinstance(raw_path, list) or len(raw_path) < 2:
             raise sub.fail("path", raw_path, "allowed: a list of at least 2 points")
@@ -272,7 +268,7 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
         if all(p.link is None for p in points):
             raise sub.fail("path", raw_path, "allowed: at least one point on a link")
         sub.done()
-        with located(table.path, f"[belts.{name}]"):
+        with sub.fields():
             belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))
     table.done()
     return tuple(belts)
@@ -368,10 +364,9 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
         raise top.fail("base", data["base"], "allowed: base only in a file read by "
                        "read_scenario_data, which merges it (this data was not)")
     name = top.raw("name", path.stem)
-    if not is_name(name):
-        stem = "" if "name" in data else " (not given: the file stem); set name = \"...\""
+    if "name" not in data and not is_name(name):
         raise top.fail("name", name, f"allowed: a name of {NAME_RULE}, as it names the output "
-                       f"folder{stem}")
+                       "folder (not given: the file stem); set name = \"...\"")
     description = top.string("description", "")
     occ = top.table("occupant")
     urdf = occ.file("urdf")
@@ -384,34 +379,16 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
                        f"(see {JOINT_SETS['literature']}); {joints} has none")
     occ.done()
     sim = top.table("simulation", {})
-    duration = sim.number("duration", 0.3, 0.0, 5.0, lo_open=True, unit="s")
-    output_interval = sim.number("output_interval", 1e-4, 1e-6, 0.01, unit="s")
-    settle_time = sim.number("settle_time", 0.4, 0.0, 5.0, unit="s")
+    run = {key: sim.raw(key, getattr(Scenario, key)) for key in RUN_SPANS}
     sim.done()
-    integ = top.table("integrator", {})
-    d = IntegratorSettings()
-    values = {
-        "method": integ.string("method", d.method, METHODS),
-        "step": integ.number("step", d.step, 0.0, 0.01, lo_open=True, unit="s"),
-        "rtol": integ.number("rtol", d.rtol, 0.0, 0.1, lo_open=True),
-        "atol": integ.number("atol", d.atol, 0.0, 0.1, lo_open=True),
-        "max_step": integ.number("max_step", d.max_step, 0.0, 0.05, lo_open=True, unit="s"),
-        "min_step": integ.number("min_step", d.min_step, 0.0, 1e-3, lo_open=True, unit="s"),
-    }
-    with located(path):
-        settings = IntegratorSettings(**values)
-    integ.done()
+    settings = _record(top.table("integrator", {}), IntegratorSettings, IntegratorSettings())
     pulse = _pulse(top.table("pulse"))
-    seat = _seat(top.table("seat", {}))
+    seat = _record(top.table("seat", {}), SeatSpec, SeatSpec())
     posture = _posture(top.table("posture", {}))
     contacts = _contacts(top.table("contact", {}))
     belts = _belts(top.table("belts", {}))
     top.done()
-    steps = round(duration / output_interval)
-    if steps < 1 or abs(steps * output_interval - duration) > 1e-9 * duration:
-        raise ScenarioError(
-            f"{path}: simulation.output_interval = {output_interval}; allowed: a value that "
-            f"divides simulation.duration = {duration} into a whole number of samples"
-        )
-    return Scenario(path, name, description, urdf, joints, pulse, duration, output_interval,
-                    settle_time, settings, seat, posture, contacts, belts)
+    with top.fields():
+        return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
+                        run["output_interval"], run["settle_time"], settings, seat, posture,
+                        contacts, belts)

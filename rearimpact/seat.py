@@ -36,10 +36,20 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import (
+    NAME_RULE,
+    FieldError,
+    Span,
+    check_fields,
+    check_number,
+    is_name,
+    is_number,
+)
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.plane_contact import Plane
 from rearimpact.occupant import Occupant
@@ -62,6 +72,31 @@ class SeatSpec:
     headrest_width: float = 0.28
     backset: float = 0.05
     floor_height: float | None = None
+
+    def __post_init__(self) -> None:
+        check_fields(self, "seat", SEAT_SPANS)
+        if not isinstance(self.headrest, bool):
+            raise FieldError("seat", "headrest", self.headrest, "true or false")
+        if self.floor_height is not None:
+            check_fields(self, "seat", {"floor_height": FLOOR_SPAN})
+
+
+SEAT_SPANS = {
+    "back_angle_deg": Span(0.0, 60.0, "deg"),
+    "pan_angle_deg": Span(-10.0, 30.0, "deg"),
+    "pan_length": Span(0.2, 1.0, "m"),
+    "back_height": Span(0.3, 1.2, "m"),
+    "width": Span(0.3, 1.0, "m"),
+    "headrest_top": Span(0.4, 1.3, "m"),
+    "headrest_length": Span(0.05, 0.5, "m"),
+    "headrest_width": Span(0.1, 0.6, "m"),
+    "backset": Span(-0.05, 0.3, "m"),
+}
+"""Allowed values of the :class:`SeatSpec` numbers (the seat of a passenger car)."""
+FLOOR_SPAN = Span(-1.0, 0.0, "m")
+"""Allowed ``floor_height`` when given (z of the floor in B1) [m]."""
+HEAD_LEVEL = Span(0.0, 1.0)
+ROTATION = Span(-180.0, 180.0, "deg")
 
 
 def _rot_y(angle: float) -> np.ndarray:
@@ -131,6 +166,33 @@ class Posture:
 
     head_level: float = 1.0
     rotations: dict[str, tuple[float, ...]] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        level = self.head_level
+        if isinstance(level, bool):
+            level = float(level)
+        elif level not in HEAD_LEVEL:
+            raise FieldError("posture", "head_level", level,
+                             f"true, false or {HEAD_LEVEL}")
+        object.__setattr__(self, "head_level", float(level))
+        if not isinstance(self.rotations, dict):
+            raise FieldError("posture", "rotations", self.rotations,
+                             "a table of joint rotations")
+        object.__setattr__(self, "rotations", {
+            joint: _rotation(joint, value) for joint, value in self.rotations.items()})
+
+
+def _rotation(joint: Any, value: Any) -> tuple[float, ...]:
+    """Return a posture entry as a tuple: an angle in :data:`ROTATION` or 3 numbers [deg]."""
+    if not is_name(joint):
+        raise FieldError("posture", str(joint), value,
+                         f"keys that are joint names ({NAME_RULE})")
+    if is_number(value) or (isinstance(value, tuple) and len(value) == 1):
+        angle = value[0] if isinstance(value, tuple) else value
+        return (check_number("posture", joint, angle, ROTATION),)
+    if isinstance(value, tuple | list) and len(value) == 3 and all(map(is_number, value)):
+        return tuple(float(x) for x in value)
+    raise FieldError("posture", joint, value, f"{ROTATION}, or a list of 3 numbers")
 
 
 def _set_rotation(model: pin.Model, q: np.ndarray, joint: str, rotvec: np.ndarray) -> None:

@@ -326,15 +326,9 @@ def simulate(
     """
     sim = scenario if isinstance(scenario, Simulation) else build(scenario)
     sc = sim.scenario
-    n = int(round(sc.duration / sc.output_interval))
-    if abs(n * sc.output_interval - sc.duration) > 1e-9 * sc.duration:
-        raise ScenarioError(
-            f"{sc.path}: simulation.duration = {sc.duration} is not a whole number of "
-            f"output_interval = {sc.output_interval}"
-        )
     q0, v0, memory, state = _settle(sim, progress)
     dynamics = sim.dynamics(sc.pulse)
-    times = np.linspace(0.0, sc.duration, n + 1)
+    times = np.linspace(0.0, sc.duration, sc.samples + 1)
     traj: Trajectory = integrate(
         dynamics, sc.integrator, q0, v0, times, memory, state,
         None if progress is None else lambda t: progress("event", t / sc.duration))

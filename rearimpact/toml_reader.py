@@ -2,60 +2,47 @@
 
 Also the checks every input reader shares (the study and pulse readers use them too):
 
-- :func:`is_number`: a real number that is finite as a float (a 400-digit TOML integer
-  is not; ``math.isfinite`` raises OverflowError on it);
-- :func:`is_name` / :data:`NAME_RULE`: a plain name, safe as a file name;
+- :func:`~rearimpact.checks.is_number` (from :mod:`rearimpact.checks`): a real number
+  that is finite as a float (a 400-digit TOML integer is not);
+- :func:`~rearimpact.checks.is_name` / :data:`~rearimpact.checks.NAME_RULE`: a plain
+  name, safe as a file name;
 - :func:`read_bytes`, :func:`decode_text`: a file's bytes as UTF-8 text, a byte-order mark
   accepted;
-- :func:`show`, :func:`printable`: a value or a path as it appears in a one-line message;
+- :func:`~rearimpact.checks.show`, :func:`printable`: a value or a path as it appears in
+  a one-line message;
 - :func:`located`: prefix an error with its file.
+
+Ranges and cross-field rules are the records' own (:mod:`rearimpact.checks`); a
+:class:`Table` checks types and names, and :meth:`Table.fields` names the file and the
+dotted key in a record's :class:`~rearimpact.checks.FieldError`.
 """
 
 from __future__ import annotations
 
-import math
 import os
-import re
 import tomllib
 from collections.abc import Iterator
 from contextlib import contextmanager
-from numbers import Real
 from pathlib import Path
 from typing import Any
 
+from rearimpact.checks import (
+    NAME_RULE,
+    FieldError,
+    is_name,
+    is_number,
+    show,
+)
 from rearimpact.exceptions import ScenarioError
+
+__all__ = ["MISSING", "NAME_RULE", "Table", "decode_text", "is_file", "is_name",
+           "is_number", "located", "printable", "read_bytes", "read_toml", "show"]
 
 MISSING = object()
 BOM = "\ufeff"
 MAX_DEPTH = 16
 """Deepest nesting of arrays and tables accepted in a TOML file (a scenario needs 4)."""
-NAME_RULE = "letters, digits, _ - . (not starting with '.'), at most 100 characters"
-_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9_.-]{0,99}")
-_SHOWN = 60
 _KEY_SHOWN = 200
-
-
-def is_number(value: Any) -> bool:
-    """Return whether ``value`` is a real number (not a bool) that is finite as a float."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        return False
-    try:
-        return math.isfinite(value)
-    except OverflowError:
-        return False
-
-
-def is_name(value: Any) -> bool:
-    """Return whether ``value`` is a plain name (see :data:`NAME_RULE`): safe as a file name."""
-    return isinstance(value, str) and _NAME.fullmatch(value) is not None
-
-
-def show(value: Any) -> str:
-    """Return ``repr(value)`` on one line, shortened to about 60 characters."""
-    text = repr(value)
-    if len(text) <= _SHOWN:
-        return text
-    return f"{text[:_SHOWN - 20]}...{text[-8:]} ({len(text)} characters)"
 
 
 def printable(text: Any) -> str:
@@ -180,23 +167,20 @@ class Table:
             raise ScenarioError(f"{self.path}: missing key {self.quoted(name)}")
         return default
 
-    def number(
-        self, name: str, default: Any = MISSING, lo: float = -math.inf, hi: float = math.inf,
-        lo_open: bool = False, unit: str = "", hi_open: bool = False,
-    ) -> float | None:
-        """Read a real number in [lo, hi] (ends excluded with ``lo_open`` / ``hi_open``)."""
-        value = self._get(name, default)
-        if value is None and default is None:
-            return None
-        left = "(" if lo_open or math.isinf(lo) else "["
-        right = ")" if hi_open or math.isinf(hi) else "]"
-        span = f"{left}{lo:g}, {hi:g}{right}" + (f" [{unit}]" if unit else "")
-        ok = is_number(value) and lo <= value <= hi and not (
-            (lo_open and value == lo) or (hi_open and value == hi)
-        )
-        if not ok:
-            raise self.fail(name, value, f"allowed: a number in {span}")
-        return float(value)
+    @contextmanager
+    def fields(self) -> Iterator[None]:
+        """Name this file and table in a record's error raised in the block.
+
+        A :class:`FieldError` is named by its dotted key (``seat.backset = ...``), any
+        other ScenarioError (a cross-field rule) by the table (``[pulse] ...``).
+        """
+        try:
+            yield
+        except FieldError as exc:
+            raise exc.at(str(self.path), self.key(exc.key)) from None
+        except ScenarioError as exc:
+            section = f"[{self.prefix}] " if self.prefix else ""
+            raise ScenarioError(f"{self.path}: {section}{exc}") from None
 
     def boolean(self, name: str, default: Any = MISSING) -> bool:
         """Read true/false."""

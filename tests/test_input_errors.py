@@ -92,7 +92,7 @@ def test_pulse_out_of_physical_range_is_refused(tmp_path, case):
     lambda: Trapezoid(200 * G, 0.01, 0.05, 0.01),
 ], ids=["make_pulse dv", "make_pulse derived", "HalfSine", "Triangle", "Trapezoid"])
 def test_pulse_classes_check_their_ranges(build_pulse):
-    with pytest.raises(ScenarioError, match="is not allowed; allowed: "):
+    with pytest.raises(ScenarioError, match=r"\S; allowed: (a number in )?[\[(]"):
         build_pulse()
 
 
@@ -285,7 +285,8 @@ def test_study_and_base_scenario_utf8(tmp_path):
 
 def test_min_step_message_names_the_file(tmp_path):
     text = edit('method = "rk4"', 'method = "dopri5"\nmin_step = 1e-3\nmax_step = 1e-3')
-    fails(write(tmp_path, text), "integrator.min_step = 0.001 must be below max_step")
+    fails(write(tmp_path, text), "integrator.min_step = 0.001; allowed: a step below max_step "
+          "= 0.001 [s]")
 
 
 def test_empty_joints_file_names_both_files(tmp_path):
@@ -343,7 +344,8 @@ def test_shipped_scenarios_still_load():
 
 
 def test_pulse_api_refuses_a_400_digit_integer():
-    with pytest.raises(ScenarioError, match="peak_g = 1000.*is not allowed; give a finite number"):
+    with pytest.raises(ScenarioError,
+                       match=r"peak_g = 1000.*; allowed: a number in \(0, 100\] \[g\]"):
         make_pulse("half_sine", peak_g=int(BIG), duration=0.1)
 
 

@@ -197,10 +197,10 @@ def test_tabulated_arrays_are_validated():
 @pytest.mark.parametrize(
     ("kwargs", "needles"),
     [
-        ({"peak_g": 10.0, "duration": -0.1}, ["duration = -0.1", "> 0"]),
-        ({"peak_g": 0.0, "duration": 0.1}, ["peak_g = 0.0", "> 0"]),
-        ({"peak_g": -3.0, "delta_v": 4.0}, ["peak_g = -3.0", "> 0"]),
-        ({"peak_g": float("inf"), "delta_v": 4.0}, ["peak_g = inf", "finite"]),
+        ({"peak_g": 10.0, "duration": -0.1}, ["duration = -0.1", "a number in [0.001, 1] [s]"]),
+        ({"peak_g": 0.0, "duration": 0.1}, ["peak_g = 0.0", "a number in (0, 100] [g]"]),
+        ({"peak_g": -3.0, "delta_v": 4.0}, ["peak_g = -3.0", "a number in (0, 100] [g]"]),
+        ({"peak_g": float("inf"), "delta_v": 4.0}, ["peak_g = inf", "a number in (0, 100] [g]"]),
         ({"peak_g": True, "delta_v": 4.0}, ["peak_g = True"]),
         (
             {"peak_g": 10, "duration": 0.1, "delta_v": 4.0},

@@ -8,12 +8,12 @@ without friction through every intermediate point, so the tension is uniform alo
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from rearimpact.checks import Span, check_fields, check_number
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     EMPTY,
@@ -30,9 +30,14 @@ DEFAULT_K_STRAIN = 1.4e5  # [N]
 _MIN_SEGMENT = 1e-6  # [m]
 
 
-def _require(owner: str, key: str, value: float, ok: bool, allowed: str) -> None:
-    if not ok or not math.isfinite(value):
-        raise ScenarioError(f"{owner}: {key} = {value!r} is not allowed; {key} must be {allowed}")
+LAW_SPANS = {
+    "k_strain": Span(0.0, lo_open=True, unit="N"),
+    "slack": Span(0.0, 1.0, unit="m"),
+    "damping": Span(0.0, unit="N·s/m"),
+    "unloading": Span(0.0, 1.0, lo_open=True),
+    "v_switch": Span(0.0, lo_open=True, unit="m/s"),
+}
+"""Allowed values of each :class:`BeltLaw` field."""
 
 
 @dataclass(frozen=True)
@@ -67,12 +72,7 @@ class BeltLaw:
     v_switch: float = 5e-2
 
     def __post_init__(self) -> None:
-        owner = "belt law"
-        _require(owner, "k_strain", self.k_strain, self.k_strain > 0.0, "> 0 [N]")
-        _require(owner, "slack", self.slack, self.slack >= 0.0, ">= 0 [m]")
-        _require(owner, "damping", self.damping, self.damping >= 0.0, ">= 0 [N·s/m]")
-        _require(owner, "unloading", self.unloading, 0.0 < self.unloading <= 1.0, "in (0, 1]")
-        _require(owner, "v_switch", self.v_switch, self.v_switch > 0.0, "> 0 [m/s]")
+        check_fields(self, "belt law", LAW_SPANS)
 
 
 @dataclass(frozen=True, eq=False)
@@ -234,8 +234,8 @@ class Belt(ForceElement):
                 f"belt '{name}': every path point is vehicle-fixed; at least one must be on a body"
             )
         if initial_length is not None:
-            ok = initial_length > 0.0
-            _require(f"belt '{name}'", "initial_length", initial_length, ok, "> 0 [m]")
+            check_number(f"belt '{name}'", "initial_length", initial_length,
+                         Span(0.0, lo_open=True, unit="m"))
         self.name = name
         self.law = law
         self.path = path

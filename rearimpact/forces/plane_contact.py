@@ -19,12 +19,12 @@ force at the mass centre plus the moment ``r × Fs`` of Eq 3.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from rearimpact.checks import Span, check_fields
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -39,11 +39,19 @@ DEFAULT_CONTACT_DAMPING = 200.0  # [N·s/m]
 _TINY = 1e-300
 
 
-def _require(
-    owner: str, key: str, value: float, ok: bool, allowed: str, finite: bool = True
-) -> None:
-    if not ok or math.isnan(value) or (finite and math.isinf(value)):
-        raise ScenarioError(f"{owner}: {key} = {value!r} is not allowed; {key} must be {allowed}")
+POSITIVE = dict(lo=0.0, lo_open=True)
+LAW_SPANS = {
+    "K0": Span(**POSITIVE, unit="N/m"),
+    "K1": Span(0.0, unit="N/m²"),
+    "S": Span(**POSITIVE, unit="m"),
+    "E": Span(0.0, 1.0, hi_open=True),
+    "mu": Span(0.0),
+    "c": Span(0.0, unit="N·s/m"),
+    "v_switch": Span(**POSITIVE, unit="m/s"),
+    "slip_distance": Span(**POSITIVE, unit="m"),
+    "damping_depth": Span(**POSITIVE, unit="m"),
+}
+"""Allowed values of each :class:`ContactLaw` field."""
 
 
 @dataclass(frozen=True)
@@ -124,18 +132,7 @@ class ContactLaw:
     damping_depth: float = 5e-3
 
     def __post_init__(self) -> None:
-        owner = "contact law"
-        _require(owner, "K0", self.K0, self.K0 > 0.0, "> 0 [N/m]")
-        _require(owner, "K1", self.K1, self.K1 >= 0.0, ">= 0 [N/m²]")
-        _require(owner, "S", self.S, self.S > 0.0, "> 0 [m]")
-        _require(owner, "E", self.E, 0.0 <= self.E < 1.0, "in [0, 1)")
-        _require(owner, "mu", self.mu, self.mu >= 0.0, ">= 0")
-        _require(owner, "c", self.c, self.c >= 0.0, ">= 0 [N·s/m]")
-        _require(owner, "v_switch", self.v_switch, self.v_switch > 0.0, "> 0 [m/s]")
-        _require(owner, "slip_distance", self.slip_distance, self.slip_distance > 0.0,
-                 "> 0 [m]")
-        _require(owner, "damping_depth", self.damping_depth, self.damping_depth > 0.0,
-                 "> 0 [m]")
+        check_fields(self, "contact law", LAW_SPANS)
 
     @property
     def H(self) -> float:  # noqa: N802
@@ -203,10 +200,9 @@ class Plane:
             )
         u = u - (normal @ u) * normal
         u = u / np.linalg.norm(u)
-        _require(owner, "half_u", self.half_u, self.half_u > 0.0, "> 0 [m] or inf", finite=False)
-        _require(owner, "half_v", self.half_v, self.half_v > 0.0, "> 0 [m] or inf", finite=False)
-        limit = min(self.half_u, self.half_v)
-        _require(owner, "taper", self.taper, 0.0 <= self.taper <= limit, f"in [0, {limit}] [m]")
+        check_fields(self, owner, dict.fromkeys(
+            ("half_u", "half_v"), Span(**POSITIVE, unit="m", inf_ok=True)))
+        check_fields(self, owner, {"taper": Span(0.0, min(self.half_u, self.half_v), "m")})
         for key, arr in (("origin", origin), ("normal", normal), ("u", u)):
             arr.flags.writeable = False
             object.__setattr__(self, key, arr)
