@@ -49,7 +49,10 @@ that wrote them; a base may itself name a base, and a cycle is refused (see
 :func:`read_scenario_data`).
 
 Any unknown key, wrong type or out-of-range value raises ScenarioError naming the file,
-the key, the value and what is allowed. ``name`` (it names the output folder), belt
+the key, the value and what is allowed. The ranges and cross-field rules are the records'
+own (their ``__post_init__``, :mod:`rearimpact.checks`): this reader checks keys, types and
+names and names the file and dotted key in a record's error, so a :class:`Scenario` built
+or ``replace``d in Python is refused with the same message tail. ``name`` (it names the output folder), belt
 names, link names and posture joint keys are plain names
 (:data:`~rearimpact.toml_reader.NAME_RULE`); the pulse ranges and the directions the model
 supports are in :mod:`rearimpact.pulses` and ``scenarios/README.md``.

@@ -389,11 +389,11 @@ def test_unsupported_joint_type_raises_model_error() -> None:
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"lower": 0.1}, "need lower < 0 < upper"),
-        ({"upper": -0.1}, "need lower < 0 < upper"),
-        ({"e_stop": 1.0}, "need 0 <= e_stop < 1"),
-        ({"k1": -1.0}, "k1 = -1.0: must be >= 0"),
-        ({"k_stop": float("nan")}, "k_stop = nan: must be a finite number"),
+        ({"lower": 0.1}, r"lower = 0.1; allowed: a number in \(-inf, 0\) \[rad\]"),
+        ({"upper": -0.1}, r"upper = -0.1; allowed: a number in \(0, inf\) \[rad\]"),
+        ({"e_stop": 1.0}, r"e_stop = 1.0; allowed: a number in \[0, 1\)"),
+        ({"k1": -1.0}, r"k1 = -1.0; allowed: a number in \[0, inf\) \[N·m/rad\]"),
+        ({"k_stop": float("nan")}, r"k_stop = nan; allowed: a number in \[0, inf\)"),
     ],
 )
 def test_axis_law_validation(change: dict, message: str) -> None:
@@ -434,21 +434,22 @@ TOML_AXIS = "k1 = 1.0\nk3 = 0.0\nc = 0.1\nlower = -0.5\nupper = 0.5\nk_stop = 10
 @pytest.mark.parametrize(
     ("text", "message"),
     [
-        ("[pinky]\n" + TOML_AXIS, r"\[pinky\]: unknown joint name"),
-        ("[lumbar.x]\n" + TOML_AXIS + "[lumbar.y]\n" + TOML_AXIS, r"\[lumbar\]: .*missing \['z'\]"),
+        ("[pinky]\n" + TOML_AXIS, r"unknown joint 'pinky'; allowed: ankle_left, "),
+        ("[lumbar.x]\n" + TOML_AXIS + "[lumbar.y]\n" + TOML_AXIS, r"missing key 'lumbar\.z'"),
         (
             "[knee_left]\n" + TOML_AXIS.replace("c = 0.1", 'c = "soft"'),
-            r"\[knee_left\]\.c = 'soft'",
+            r"toml: knee_left\.c = 'soft'; allowed: a number in \[0, inf\)",
         ),
         (
             "[knee_left]\n" + TOML_AXIS.replace("e_stop = 0.2", "e_stop = 1.5"),
-            r"\[knee_left\]: .*e_stop",
+            r"toml: knee_left\.e_stop = 1\.5; allowed: a number in \[0, 1\)",
         ),
         (
             "[knee_left]\n" + TOML_AXIS.replace("k3 = 0.0\n", ""),
-            r"\[knee_left\]: missing key\(s\) \['k3'\]",
+            r"toml: missing key 'knee_left\.k3'",
         ),
-        ("[knee_left]\n" + TOML_AXIS + "k5 = 1.0\n", r"\[knee_left\]: unknown key\(s\) \['k5'\]"),
+        ("[knee_left]\n" + TOML_AXIS + "k5 = 1.0\n",
+         r"toml: unknown key 'knee_left\.k5'; allowed here: k1, k3, c, lower, upper"),
         ("[knee_left\n", "cannot read joint laws"),
     ],
 )

@@ -16,6 +16,7 @@ import pytest
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw
+from rearimpact.forces.joint_resistance import AxisLaw, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw
 from rearimpact.integrators import IntegratorSettings
 from rearimpact.pulses import make_pulse
@@ -123,3 +124,25 @@ def test_records_store_numbers_as_floats():
     assert isinstance(SeatSpec(back_angle_deg=22).back_angle_deg, float)
     assert isinstance(SCENARIO.replace(duration=1).duration, float)
     assert Posture(head_level=True).head_level == 1.0
+
+
+AXIS = {"k1": 1.0, "k3": 0.0, "c": 0.1, "lower": -0.5, "upper": 0.5, "k_stop": 10.0,
+        "e_stop": 0.2}
+
+
+@pytest.mark.parametrize(("key", "value", "tail"), [
+    ("k1", -1.0, "k1 = -1.0; allowed: a number in [0, inf) [N·m/rad]"),
+    ("upper", -0.1, "upper = -0.1; allowed: a number in (0, inf) [rad]"),
+    ("e_stop", 1.0, "e_stop = 1.0; allowed: a number in [0, 1)"),
+])
+def test_axis_law_refuses_the_same_value_from_python_and_a_joints_file(tmp_path, key, value,
+                                                                         tail):
+    with pytest.raises(ScenarioError) as from_python:
+        AxisLaw(**{**AXIS, key: value})
+    path = tmp_path / "joints.toml"
+    path.write_text("[knee_left]\n" + "".join(
+        f"{k} = {value if k == key else v}\n" for k, v in AXIS.items()))
+    with pytest.raises(ScenarioError) as from_file:
+        load_joint_laws(path)
+    assert str(from_python.value) == f"axis law: {tail}"
+    assert str(from_file.value) == f"{path}: knee_left.{tail}"

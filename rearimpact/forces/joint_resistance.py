@@ -24,14 +24,14 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import Span, check_fields
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement, kernel
-from rearimpact.toml_reader import read_toml
+from rearimpact.toml_reader import Table, read_toml
 
 STOP_RATE_BAND = 0.5  # [rad/s]
 """Excess rate over which a stop's gain blends from loading to unloading [rad/s].
@@ -97,20 +97,19 @@ class AxisLaw:
     e_stop: float = 0.0
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if not math.isfinite(value):
-                raise ScenarioError(f"axis law {f.name} = {value!r}: must be a finite number")
-        for name in ("k1", "k3", "c", "k_stop"):
-            if getattr(self, name) < 0.0:
-                raise ScenarioError(f"axis law {name} = {getattr(self, name)!r}: must be >= 0")
-        if not self.lower < 0.0 < self.upper:
-            raise ScenarioError(
-                f"axis law stops lower = {self.lower!r}, upper = {self.upper!r}: "
-                "need lower < 0 < upper [rad]"
-            )
-        if not 0.0 <= self.e_stop < 1.0:
-            raise ScenarioError(f"axis law e_stop = {self.e_stop!r}: need 0 <= e_stop < 1")
+        check_fields(self, "axis law", AXIS_SPANS)
+
+
+AXIS_SPANS = {
+    "k1": Span(0.0, unit="N·m/rad"),
+    "k3": Span(0.0, unit="N·m/rad³"),
+    "c": Span(0.0, unit="N·m·s/rad"),
+    "lower": Span(hi=0.0, unit="rad", hi_open=True),
+    "upper": Span(0.0, unit="rad", lo_open=True),
+    "k_stop": Span(0.0, unit="N·m/rad²"),
+    "e_stop": Span(0.0, 1.0, hi_open=True),
+}
+"""Allowed values of each :class:`AxisLaw` field."""
 
 
 JointLaw = AxisLaw | tuple[AxisLaw, AxisLaw, AxisLaw]
@@ -495,24 +494,12 @@ class JointResistance(ForceElement):
         return out, self.record(kin, memory, out)
 
 
-def _axis_law_from_table(table: Any, where: str) -> AxisLaw:
-    """Build one :class:`AxisLaw` from a TOML table, naming ``where`` in every error."""
-    if not isinstance(table, dict):
-        raise ScenarioError(f"{where}: expected a table of axis-law keys, got {table!r}")
-    allowed = [f.name for f in fields(AxisLaw)]
-    extra = sorted(set(table) - set(allowed))
-    if extra:
-        raise ScenarioError(f"{where}: unknown key(s) {extra}; allowed: {allowed}")
-    missing = [k for k in allowed if k not in table]
-    if missing:
-        raise ScenarioError(f"{where}: missing key(s) {missing}")
-    for key, value in table.items():
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ScenarioError(f"{where}.{key} = {value!r}: must be a number")
-    try:
-        return AxisLaw(**{k: float(v) for k, v in table.items()})
-    except ScenarioError as exc:
-        raise ScenarioError(f"{where}: {exc}") from None
+def _axis_law(table: Table) -> AxisLaw:
+    """Build one :class:`AxisLaw` from its TOML table; errors name the file and the key."""
+    values = {f.name: table.raw(f.name) for f in fields(AxisLaw)}
+    table.done()
+    with table.fields():
+        return AxisLaw(**values)
 
 
 def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
@@ -533,25 +520,19 @@ def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
     """
     path = Path(DEFAULT_JOINTS_FILE if path is None else path)
     try:
-        data = read_toml(path)
+        top = Table(path, "", read_toml(path))
     except ScenarioError as exc:
         raise ScenarioError(f"cannot read joint laws: {exc}") from None
     laws: dict[str, JointLaw] = {}
-    for joint, table in data.items():
-        where = f"{path} [{joint}]"
+    for joint in list(top.data):
         if joint not in JOINT_AXES:
-            raise ScenarioError(f"{where}: unknown joint name; known: {sorted(JOINT_AXES)}")
+            raise ScenarioError(f"{path}: unknown joint {top.quoted(joint)}; allowed: "
+                                f"{', '.join(sorted(JOINT_AXES))}")
+        table = top.table(joint)
         if JOINT_AXES[joint] == 1:
-            laws[joint] = _axis_law_from_table(table, where)
+            laws[joint] = _axis_law(table)
             continue
-        if not isinstance(table, dict):
-            raise ScenarioError(f"{where}: expected sub-tables x, y, z, got {table!r}")
-        missing = [a for a in "xyz" if a not in table]
-        extra = sorted(set(table) - set("xyz"))
-        if missing or extra:
-            raise ScenarioError(
-                f"{where}: spherical joint needs exactly the axis tables x, y, z; "
-                f"missing {missing}, unexpected {extra}"
-            )
-        laws[joint] = tuple(_axis_law_from_table(table[a], f"{path} [{joint}.{a}]") for a in "xyz")
+        laws[joint] = tuple(_axis_law(table.table(axis)) for axis in "xyz")
+        table.done()
+    top.done()
     return laws
