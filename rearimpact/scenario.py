@@ -52,9 +52,9 @@ Any unknown key, wrong type or out-of-range value raises ScenarioError naming th
 the key, the value and what is allowed. The ranges and cross-field rules are the records'
 own (their ``__post_init__``, :mod:`rearimpact.checks`): this reader checks keys, types and
 names and names the file and dotted key in a record's error, so a :class:`Scenario` built
-or ``replace``d in Python is refused with the same message tail. ``name`` (it names the output folder), belt
-names, link names and posture joint keys are plain names
-(:data:`~rearimpact.toml_reader.NAME_RULE`); the pulse ranges and the directions the model
+or ``replace``d in Python is refused with the same message tail. ``name`` (it names the
+output folder), belt names, link names and posture joint keys are plain names
+(:data:`~rearimpact.checks.NAME_RULE`); the pulse ranges and the directions the model
 supports are in :mod:`rearimpact.pulses` and ``scenarios/README.md``.
 """
 
@@ -65,7 +65,7 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rearimpact.checks import FieldError, Span, check_number
+from rearimpact.checks import FieldError, Span, check_number, is_number
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw
 from rearimpact.forces.joint_resistance import load_joint_laws
@@ -129,6 +129,14 @@ class BeltPointSpec:
     position: tuple[float, float, float]
     link: str | None = None
 
+    def __post_init__(self) -> None:
+        pos = self.position
+        if not (isinstance(pos, tuple | list) and len(pos) == 3 and all(map(is_number, pos))):
+            raise FieldError("belt point", "position", pos, "a list of 3 numbers [m]")
+        if self.link is not None and not is_name(self.link):
+            raise FieldError("belt point", "link", self.link, f"a link name of {NAME_RULE}")
+        object.__setattr__(self, "position", tuple(float(x) for x in pos))
+
 
 @dataclass(frozen=True)
 class BeltSpec:
@@ -137,6 +145,21 @@ class BeltSpec:
     name: str
     law: BeltLaw
     path: tuple[BeltPointSpec, ...]
+
+    def __post_init__(self) -> None:
+        if not is_name(self.name):
+            raise FieldError("belt", "name", self.name,
+                             f"a belt name of {NAME_RULE} (it names the belt's channels)")
+        owner = f"belt '{self.name}'"
+        if not isinstance(self.law, BeltLaw):
+            raise FieldError(owner, "law", self.law, "a BeltLaw")
+        path = self.path
+        if not (isinstance(path, tuple | list) and len(path) >= 2
+                and all(isinstance(p, BeltPointSpec) for p in path)):
+            raise FieldError(owner, "path", path, "a list of at least 2 points")
+        if all(p.link is None for p in path):
+            raise FieldError(owner, "path", path, "at least one point on a link")
+        object.__setattr__(self, "path", tuple(path))
 
 
 RUN_SPANS = {
@@ -250,14 +273,11 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
     belts = []
     for name in list(table.data):
         sub = table.table(name)
-        if not is_name(name):
-            raise ScenarioError(f"{table.path}: belt {sub.prefix}: allowed: a belt name of "
-                                f"{NAME_RULE} (it names the belt's channels)")
         d = BeltLaw()
         values = {key: sub.raw(key, getattr(d, key))
                   for key in ("k_strain", "slack", "damping", "unloading")}
         raw_path = sub.raw("path")
-        if not isinstance(raw_path, list) or len(raw_path) < 2:
+        if not isinstance(raw_path, list):
             raise sub.fail("path", raw_path, "allowed: a list of at least 2 points")
         points = []
         for i, entry in enumerate(raw_path):
@@ -265,11 +285,10 @@ def _belts(table: Table) -> tuple[BeltSpec, ...]:
             if "anchor" in point.data:
                 points.append(BeltPointSpec(point.vector("anchor")))
             else:
-                link = point.name("link")
-                points.append(BeltPointSpec(point.vector("point"), link))
+                link = point.raw("link")
+                with point.fields():
+                    points.append(BeltPointSpec(point.vector("point"), link))
             point.done()
-        if all(p.link is None for p in points):
-            raise sub.fail("path", raw_path, "allowed: at least one point on a link")
         sub.done()
         with sub.fields():
             belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))

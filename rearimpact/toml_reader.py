@@ -182,13 +182,6 @@ class Table:
             section = f"[{self.prefix}] " if self.prefix else ""
             raise ScenarioError(f"{self.path}: {section}{exc}") from None
 
-    def boolean(self, name: str, default: Any = MISSING) -> bool:
-        """Read true/false."""
-        value = self._get(name, default)
-        if not isinstance(value, bool):
-            raise self.fail(name, value, "allowed: true or false")
-        return value
-
     def string(self, name: str, default: Any = MISSING, choices: tuple[str, ...] = ()) -> str:
         """Read a string, optionally one of ``choices``."""
         value = self._get(name, default)
@@ -206,13 +199,6 @@ class Table:
         if not ok:
             raise self.fail(name, value, f"allowed: a list of {length} numbers")
         return tuple(float(x) for x in value)
-
-    def name(self, name: str, default: Any = MISSING) -> str:
-        """Read a plain name (see :data:`NAME_RULE`)."""
-        value = self._get(name, default)
-        if not is_name(value):
-            raise self.fail(name, value, f"allowed: a name of {NAME_RULE}")
-        return value
 
     def file(self, name: str, default: Any = MISSING) -> Path | None:
         """Read a path relative to the file's folder; it must exist."""

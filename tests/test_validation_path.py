@@ -20,12 +20,17 @@ from rearimpact.forces.joint_resistance import AxisLaw, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw
 from rearimpact.integrators import IntegratorSettings
 from rearimpact.pulses import make_pulse
-from rearimpact.scenario import ContactSpec, load_scenario
+from rearimpact.scenario import BeltPointSpec, BeltSpec, ContactSpec, load_scenario
 from rearimpact.seat import Posture, SeatSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 VIANO = ROOT / "scenarios" / "viano_22deg.toml"
 SCENARIO = load_scenario(VIANO)
+
+
+LAP_PATH = SCENARIO.belts[0].path
+LAP = ('[{ anchor = [-0.10, 0.25, -0.12] }, { link = "pelvis", point = [0.10, 0.14, 0.02] },'
+       ' { link = "pelvis", point = [0.10, -0.14, 0.02] }, { anchor = [-0.10, -0.25, -0.12] }]')
 
 
 def seat(**changes):
@@ -83,6 +88,18 @@ CASES = {
                      "slack = 2.0; allowed: a number in [0, 1] [m]", "belts.lap."),
     "belt unloading 0": (lambda: BeltLaw(unloading=0.0), "[belts.lap]\nunloading = 0.0",
                          "unloading = 0.0; allowed: a number in (0, 1]", "belts.lap."),
+    "belt name": (lambda: BeltSpec("a b", BeltLaw(), LAP_PATH), '[belts."a b"]\npath = ' + LAP,
+                  "name = 'a b'; allowed: a belt name of letters", "belts.a b."),
+    "belt on no link": (lambda: BeltSpec("lap", BeltLaw(), LAP_PATH[::3]),
+                        "[belts.lap]\npath = [{ anchor = [-0.10, 0.25, -0.12] }, "
+                        "{ anchor = [-0.10, -0.25, -0.12] }]",
+                        "path = (BeltPointSpec(", "belts.lap."),
+    "belt one point": (lambda: BeltSpec("lap", BeltLaw(), LAP_PATH[1:2]),
+                       '[belts.lap]\npath = [{ link = "pelvis", point = [0.10, 0.14, 0.02] }]',
+                       "path = (BeltPointSpec(", "belts.lap."),
+    "belt point link": (lambda: BeltPointSpec((0.0, 0.0, 0.0), "a b"),
+                        '[belts.lap]\npath = [{ anchor = [0, 0, 0] }, { link = "a b", '
+                        "point = [0, 0, 0] }]", "link = 'a b'; allowed: a ", "belts.lap.path[1]."),
     "integrator step 0": (lambda: IntegratorSettings(step=0.0), "[integrator]\nstep = 0.0",
                           "step = 0.0; allowed: a number in (0, inf) [s]", "integrator."),
     "scenario step cap": (lambda: SCENARIO.replace(integrator=IntegratorSettings(step=0.02)),
