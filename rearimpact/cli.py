@@ -115,6 +115,7 @@ def _calibrate(args: argparse.Namespace) -> int:
     from rearimpact.apps.calibration import (
         FITTED,
         calibrate,
+        copy_instructions,
         evaluation_budget,
         write_joint_set,
         write_report,
@@ -142,6 +143,8 @@ def _calibrate(args: argparse.Namespace) -> int:
               f"residual {result.residual(case):+5.1f} deg")
     print(f"wrote {out / 'joints_calibrated.toml'} and {out / 'calibration.toml'} "
           f"in {time.perf_counter() - start:.0f} s")
+    for line in copy_instructions(result, Path(args.scenarios)):
+        print(line)
     return 0
 
 
