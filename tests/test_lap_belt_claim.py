@@ -1,0 +1,40 @@
+"""Huang (1998): "lap belts efficiently prevent the occupant sliding upward along the seatback".
+
+The claim as the model answers it, in the paper run whose pelvis ramps furthest (dv_9.6,
+ΔV 9.6 m/s): with the loose lap belt the pelvis ramps 37.1 mm (peak at 189 ms, belt
+1.1 kN), without it 40.9 mm (at 214 ms), measured 2026-12-16. The belt takes up its 50 mm
+of slack only at the top of the ramp, so it trims the ramp by about a tenth rather than
+preventing it; the per-segment contact law of issue 16 may change that.
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rearimpact
+
+SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "dv_9.6.toml"
+
+
+@pytest.fixture(scope="module")
+def runs():
+    scenario = rearimpact.load_scenario(SCENARIO)
+    return rearimpact.simulate(scenario), rearimpact.simulate(scenario.replace(belts=()))
+
+
+def test_the_lap_belt_engages_in_dv_9_6(runs):
+    belted, _ = runs
+    assert belted.channel("lap_force_N").max() > 500.0  # [N]: the belt does engage
+
+
+def test_the_belted_pelvis_ramps_less_than_the_unbelted_one(runs):
+    belted, unbelted = runs
+    ramp_belted = float(np.max(belted.channel("pelvis_ramp_mm")))
+    ramp_free = float(np.max(unbelted.channel("pelvis_ramp_mm")))
+    # 1 mm: far above the 0.002 mm the ramp moves between a 0.4 and a 0.1 ms step
+    assert ramp_belted < ramp_free - 1.0, (ramp_belted, ramp_free)
+    # the belt acts when it is taut: its force peaks within 10 ms of the belted ramp's top
+    force = belted.channel("lap_force_N")
+    top = belted.time[np.argmax(belted.channel("pelvis_ramp_mm"))]
+    assert abs(belted.time[np.argmax(force)] - top) < 0.01
