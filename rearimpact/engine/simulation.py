@@ -83,6 +83,11 @@ class _RestPulse(Pulse):
         return 0.0 * np.asarray(t, dtype=float)
 
 
+EVENT_FIELDS = frozenset({"path", "name", "description", "pulse", "duration",
+                          "output_interval", "integrator"})
+"""Scenario fields that only the event after settling reads (not in the settling key)."""
+
+
 @dataclass
 class Simulation:
     """A built scenario: everything needed to run it, open to inspection.
@@ -105,11 +110,16 @@ class Simulation:
     joint_laws: dict[str, JointLaw]
 
     def settling_key(self) -> str:
-        """Return the key its settled state is kept under (:mod:`.settled_states`)."""
+        """Return the key its settled state is kept under (:mod:`.settled_states`).
+
+        Every scenario field counts except :data:`EVENT_FIELDS`, which settling does not
+        read, so a field added to :class:`Scenario` later is in the key by default.
+        """
         sc = self.scenario
-        return settled_states.settling_key(
-            self.occupant.path.read_bytes(), self.joint_laws,
-            (sc.seat, sc.posture, sc.contacts, sc.belts, sc.settle_time, SETTLE_INTEGRATOR))
+        setup = tuple((f.name, getattr(sc, f.name)) for f in dataclasses.fields(sc)
+                      if f.name not in EVENT_FIELDS)
+        return settled_states.settling_key(self.occupant.path.read_bytes(), self.joint_laws,
+                                           (setup, SETTLE_INTEGRATOR))
 
     @property
     def link_of_joint(self) -> dict[int, str]:
