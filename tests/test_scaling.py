@@ -180,8 +180,8 @@ def test_urdf_without_a_head_names_the_missing_role_and_the_links(tmp_path):
     path = tmp_path / "headless.urdf"
     path.write_text(ET.tostring(root, encoding="unicode"), encoding="utf-8")
     scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml")
-    with pytest.raises(ModelError, match=r"the headrest contact needs a link named 'head'; "
-                                         r"the file has links \[.*'neck'.*\]"):
+    with pytest.raises(ModelError, match=r"headless.urdf: link role 'head' needs a link named "
+                                         r"'head' .*; the file has links \[.*'neck'.*\]"):
         build(scenario, path)
 
 

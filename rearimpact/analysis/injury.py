@@ -59,6 +59,7 @@ from rearimpact.analysis.criteria import (
 )
 from rearimpact.analysis.filters import cfc_filter
 from rearimpact.exceptions import ChannelError
+from rearimpact.model.roles import Roles
 from rearimpact.results.result import Result
 
 __all__ = [
@@ -72,7 +73,9 @@ __all__ = [
 G = 9.80665  # [m/s^2]
 HEADREST_CHANNEL = "headrest_force_N"
 T1_JOINT = "lower_neck"
+"""Joint role whose centre is T1."""
 HEAD_LINK = "head"
+"""Link role of the head."""
 SECTION_LOADS = ("upper_neck", "lower_neck", "lumbar")
 _J211 = np.array([1.0, -1.0, -1.0])
 
@@ -86,16 +89,18 @@ def criteria_channels(result: Result) -> dict[str, np.ndarray]:
     """
     out: dict[str, np.ndarray] = {}
     names, joints = list(result.body_names), list(result.joint_names)
-    if HEAD_LINK in names:
-        b = names.index(HEAD_LINK)
+    roles = Roles.from_metadata(result.metadata)
+    head, t1 = roles.link(HEAD_LINK), roles.joint(T1_JOINT)
+    if head in names:
+        b = names.index(head)
         _, com_v, com_a = result.com_kinematics("R")
         local = np.einsum("tji,tj->ti", result.body_rotation[:, b], com_a[:, b]) * _J211
         for i, axis in enumerate("xyz"):
             out[f"head_cg_a{axis}_m_s2"] = local[:, i].copy()
         out["head_cg_ax_vehicle_m_s2"] = com_a[:, b, 0].copy()
         out["head_cg_vx_vehicle_m_s"] = com_v[:, b, 0].copy()
-    if T1_JOINT in joints:
-        j = joints.index(T1_JOINT)
+    if t1 in joints:
+        j = joints.index(t1)
         _, joint_v, joint_a = result.joint_kinematics("R")
         out["t1_ax_vehicle_m_s2"] = joint_a[:, j, 0].copy()
         out["t1_vx_vehicle_m_s"] = joint_v[:, j, 0].copy()
@@ -313,10 +318,10 @@ def injury_criteria(result: Result, strict: bool = False) -> InjuryCriteria:
                              None, "rearward positive; FMVSS 202a limit 12°")
 
     def rebound_value():
-        names = list(result.body_names)
-        if HEAD_LINK not in names:
-            raise ChannelError(f"the result has no body '{HEAD_LINK}'")
-        b = names.index(HEAD_LINK)
+        names, head = list(result.body_names), Roles.from_metadata(result.metadata).link(HEAD_LINK)
+        if head not in names:
+            raise ChannelError(f"the result has no body '{head}' (role '{HEAD_LINK}')")
+        b = names.index(head)
         value, at = head_rebound_velocity(t, result.com_position[:, b, 0],
                                           result.com_velocity[:, b, 0])
         yield CriterionValue("head rebound velocity", value, "m/s", at, "none", None,

@@ -17,13 +17,16 @@ Definitions (B1: x forward, y left, z up):
   (:func:`pelvis_ramp`; it needs the seat, so :func:`rearimpact.engine.simulation.simulate`
   adds it).
 
-Channels whose links the occupant lacks are left out.
+Each channel is named after its link role (:mod:`rearimpact.model.roles`) and computed
+from the link the result's roles map it to; channels whose links the occupant lacks are
+left out.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from rearimpact.model.roles import Roles
 from rearimpact.model.seat import SeatSpec, seatback_up
 from rearimpact.results.result import Result
 
@@ -42,12 +45,10 @@ def _unwrap_relative(angle: np.ndarray) -> np.ndarray:
 
 def standard_channels(result: Result) -> dict[str, np.ndarray]:
     """Compute the standard channels available for this occupant's links."""
-    names = list(result.body_names)
-    angle = {
-        link: sagittal_angle(result.body_rotation[:, names.index(link)])
-        for link in ("chest", "neck", "head", "pelvis")
-        if link in names
-    }
+    names, roles = list(result.body_names), Roles.from_metadata(result.metadata)
+    body = {role: names.index(roles.link(role)) for role in ("chest", "neck", "head", "pelvis")
+            if roles.link(role) in names}
+    angle = {role: sagittal_angle(result.body_rotation[:, b]) for role, b in body.items()}
     out: dict[str, np.ndarray] = {}
     for link in ("chest", "neck", "pelvis"):
         if link in angle:
@@ -56,8 +57,8 @@ def standard_channels(result: Result) -> dict[str, np.ndarray]:
         out["head_chest_rotation_deg"] = _unwrap_relative(angle["head"] - angle["chest"])
     _, _, com_acc = result.com_kinematics("R")
     for link in ("head", "chest", "pelvis"):
-        if link in names:
-            b = names.index(link)
+        if link in body:
+            b = body[link]
             out[f"{link}_accel_g"] = np.linalg.norm(com_acc[:, b], axis=1) / G
             out[f"{link}_accel_x_b1_g"] = result.com_acceleration[:, b, 0] / G
             out[f"{link}_x_b1_m"] = result.com_position[:, b, 0]
@@ -71,5 +72,6 @@ def pelvis_ramp(result: Result, seat: SeatSpec) -> np.ndarray:
     Positive when the occupant "ramps" (slides up the seatback), the motion the paper's
     loose lap belt is there to limit.
     """
-    position = result.com_position[:, result.body_index("pelvis")]
+    pelvis = Roles.from_metadata(result.metadata).link("pelvis")
+    position = result.com_position[:, result.body_index(pelvis)]
     return (position - position[0]) @ seatback_up(seat)

@@ -47,6 +47,7 @@ from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_l
 
 FITTED = tuple(PAPER_MAXIMA)
 NECK_JOINTS = ("lower_neck", "upper_neck")
+"""The neck's joint roles (a joints TOML keys its laws by joint role)."""
 FAST_RUN = dict(duration=0.2, output_interval=1e-3, integrator=IntegratorSettings("rk4", 4e-4))
 
 

@@ -38,6 +38,7 @@ from scipy.spatial.transform import Rotation
 from rearimpact.engine.drawing import Drawing, drawing_of
 from rearimpact.exceptions import RearImpactError
 from rearimpact.model.occupant import VisualShape
+from rearimpact.model.roles import Roles
 from rearimpact.outputs import output_file
 from rearimpact.results.result import RESULT_FILE, Result
 
@@ -351,10 +352,11 @@ def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, index, rota
 
 
 def _add_head_path(builder: _Builder, result, index) -> None:
-    if "head" not in list(result.body_names):
+    head = Roles.from_metadata(result.metadata).link("head")
+    if head not in list(result.body_names):
         return
     mc = builder.mc
-    com = result.com_position[index, result.body_index("head")]
+    com = result.com_position[index, result.body_index(head)]
     line = mc.geometry.Line(
         mc.geometry.PointsGeometry(com.T.astype(np.float32)),
         mc.geometry.LineBasicMaterial(color=0xD62728, linewidth=2.0),

@@ -33,7 +33,7 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
     K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch
                                             # slip_distance damping_depth
-    links = ["pelvis", "thigh_left", "thigh_right"]
+    links = ["pelvis", "thigh_left", "thigh_right"]   # link roles or link names
 
     [belts.lap]
     k_strain = 140000.0                     # [N per unit strain]
@@ -46,6 +46,10 @@ the key, the value and what is allowed. ``name`` (it names the output folder), b
 names, link names and posture joint keys are plain names
 (:data:`~rearimpact.toml_reader.NAME_RULE`); the pulse ranges and the directions the model
 supports are in :mod:`rearimpact.pulses.shapes` and ``scenarios/README.md``.
+
+Link and joint names (contact ``links``, a belt point's ``link``, ``[posture]`` keys) may
+be roles (:mod:`rearimpact.model.roles`): at build a role means the link or joint the
+occupant's URDF maps it to, so a scenario that names roles runs any occupant.
 """
 
 from __future__ import annotations
@@ -79,7 +83,7 @@ FLOOR = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.02, E=0.56, mu=0.6)
 """Floor and toe board: not in Huang (1998); the seat-pan law of Table 2 (a carpeted,
 padded floor) with the friction of rubber soles on carpet, so the feet rest."""
 
-CONTACT_DEFAULTS: dict[str, tuple[ContactLaw, tuple[str, ...]]] = {
+CONTACT_DEFAULTS: dict[str, tuple[ContactLaw, tuple[str, ...]]] = {  # links: link roles
     "seat_pan": (SEAT_PAN, ("pelvis", "thigh_left", "thigh_right")),
     "seatback": (SEATBACK, ("pelvis", "mid_torso", "chest", "upper_arm_left",
                             "upper_arm_right")),
@@ -201,7 +205,8 @@ def _posture(table: Table) -> Posture:
     for joint in [k for k in table.data if k != "head_level"]:
         value = table.raw(joint)
         if not is_name(joint):
-            raise table.fail(joint, value, f"allowed: keys that are joint names ({NAME_RULE})")
+            raise table.fail(joint, value, f"allowed: keys that are joint names or roles "
+                             f"({NAME_RULE})")
         if isinstance(value, int | float) and not isinstance(value, bool):
             rotations[joint] = (table.number(joint, lo=-180.0, hi=180.0, unit="deg"),)
         else:
@@ -218,7 +223,8 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
                   for key, limits in LAW_RANGES.items()}
         links = sub.raw("links", list(default_links))
         if not (isinstance(links, list) and links and all(map(is_name, links))):
-            raise sub.fail("links", links, f"allowed: a non-empty list of link names ({NAME_RULE})")
+            raise sub.fail("links", links, f"allowed: a non-empty list of link names or roles "
+                           f"({NAME_RULE})")
         sub.done()
         with located(table.path, f"[contact.{name}]"):
             out[name] = ContactSpec(ContactLaw(**values), tuple(links))

@@ -19,6 +19,7 @@ from rearimpact.analysis.sagittal import standard_channels
 from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import Trajectory
 from rearimpact.engine.section_forces import SectionForces
+from rearimpact.model.roles import Roles
 from rearimpact.results.result import Result
 
 
@@ -57,7 +58,9 @@ def record(
         dynamics: the ODE that produced the trajectory.
         trajectory: sampled states.
         link_of_joint: link name carried by each moving joint (1 .. njoints-1).
-        metadata: facts to store with the result.
+        metadata: facts to store with the result; its ``"roles"``
+            (:meth:`~rearimpact.model.roles.Roles.to_json`) say which joints the section
+            loads are taken at and which links the standard channels follow.
         progress: called with the fraction of samples recorded, now and then.
     """
     model, data = dynamics.model, dynamics.data
@@ -68,7 +71,7 @@ def record(
     acceleration = np.empty((n, nb + 1, 6))
     stored = np.empty((n, len(dynamics.elements)))
     element_rows = np.empty((n, len(dynamics.channel_names)))
-    sections = SectionForces(model)
+    sections = SectionForces(model, names=Roles.from_metadata(metadata).joints)
     loads = np.empty((n, len(sections), 6))
     every = max(n // 100, 1)
     for k, (t, q, v, memory, state) in enumerate(zip(

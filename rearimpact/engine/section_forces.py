@@ -21,7 +21,7 @@ centre lies in front of the occipital condyles).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -37,7 +37,7 @@ __all__ = [
 ]
 
 SECTIONS = ("upper_neck", "lower_neck", "lumbar")
-"""Joints whose section loads are recorded; each also names its channels."""
+"""Joint roles whose section loads are recorded; each also names its channels."""
 COMPONENTS = ("fx_N", "fy_N", "fz_N", "mx_Nm", "my_Nm", "mz_Nm")
 J211_FROM_MODEL = np.diag([1.0, -1.0, -1.0])
 """Rotation from model link axes (x fwd, y left, z up) to SAE J211 axes (x fwd, y right,
@@ -50,25 +50,31 @@ class SectionForces:
 
     Args:
         model: the occupant model.
-        joints: joint names; default :data:`SECTIONS`. With ``required=False`` the ones
-            the model lacks are left out.
+        joints: the sections, each naming its channels; default :data:`SECTIONS`. With
+            ``required=False`` the ones the model lacks are left out.
         required: raise if a joint is missing.
+        names: the model joint of each section (a joint role's joint, see
+            :attr:`rearimpact.model.roles.Roles.joints`); a section not in it is the joint
+            of its own name.
 
     Raises:
         ModelError: a required joint is not in the model, or is the root.
     """
 
     def __init__(
-        self, model: pin.Model, joints: Sequence[str] = SECTIONS, required: bool = False
+        self, model: pin.Model, joints: Sequence[str] = SECTIONS, required: bool = False,
+        names: Mapping[str, str] | None = None,
     ) -> None:
-        names = list(model.names)
-        missing = [j for j in joints if j not in names]
+        model_names = list(model.names)
+        joint_of = {j: (names or {}).get(j, j) for j in joints}
+        missing = [joint_of[j] for j in joints if joint_of[j] not in model_names]
         if required and missing:
             raise ModelError(
-                f"section joints {missing} are not in the model; joints: {', '.join(names[1:])}"
+                f"section joints {missing} are not in the model; joints: "
+                f"{', '.join(model_names[1:])}"
             )
-        self.joints = tuple(j for j in joints if j in names)
-        self.joint_ids = tuple(names.index(j) for j in self.joints)
+        self.joints = tuple(j for j in joints if joint_of[j] in model_names)
+        self.joint_ids = tuple(model_names.index(joint_of[j]) for j in self.joints)
         self._ids = np.array(self.joint_ids, dtype=np.intp)
         self._data: pin.Data | None = None
         self._f = np.zeros((0, 6))

@@ -39,7 +39,7 @@ from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.seat import (
-    ARMS,
+    arm_links,
     back_plane,
     floor_plane,
     headrest_plane,
@@ -144,12 +144,14 @@ def _joint_resistance(
     """Return the joint resistance: springs neutral at ``q``, stops from the URDF zero pose.
 
     The initial posture ``q`` is what the muscles hold; the stops (range of motion) are
-    measured from the occupant's URDF zero pose, its anatomical reference posture.
+    measured from the occupant's URDF zero pose, its anatomical reference posture. The
+    laws are keyed as a joints TOML keys them, by joint role (or joint name).
 
     Raises:
         ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
             more than the joint's range of motion).
     """
+    laws = {occupant.roles.joint(joint): law for joint, law in laws.items()}
     fixed = sorted(set(laws) & occupant.fixed_joints)
     if fixed:
         raise ModelError(
@@ -168,15 +170,20 @@ def _joint_resistance(
     return element
 
 
+def _contact_links(scenario: Scenario, occupant: Occupant, contact: str) -> tuple[str, ...]:
+    """Return the links of a contact: the names the scenario gives, link roles resolved."""
+    return tuple(occupant.roles.link(name) for name in scenario.contacts[contact].links)
+
+
 def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, Plane]:
     seat = scenario.seat
     planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
     if seat.headrest:
-        links = scenario.contacts["headrest"].links
+        links = _contact_links(scenario, occupant, "headrest")
         centres, radii = sphere_centres(occupant, q, links)
         head_back = float(np.min(centres @ seatback_normal(seat) - radii))
         planes["headrest"] = headrest_plane(seat, head_back)
-    floor_links = scenario.contacts["floor"].links
+    floor_links = _contact_links(scenario, occupant, "floor")
     height = seat.floor_height
     if height is None:
         centres, radii = sphere_centres(occupant, q, floor_links)
@@ -188,38 +195,41 @@ def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, 
 def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     """Build the simulation of ``scenario`` (optionally with another occupant URDF)."""
     occupant = load_occupant(occupant_path or scenario.occupant)
+    occupant.check_roles()
     model = occupant.model
     headrest = ("headrest",) if scenario.seat.headrest else ()
     for name in ("seat_pan", "seatback", "floor", *headrest):
-        occupant.contact_spheres(scenario.contacts[name].links, f"the {name} contact")
+        occupant.contact_spheres(_contact_links(scenario, occupant, name), f"the {name} contact")
     q = posed_configuration(occupant, scenario.seat, scenario.posture, scenario.path)
-    arms = {link for link, _ in ARMS.values()}
-    trunk = tuple(link for link in scenario.contacts["seatback"].links if link not in arms)
+    arms = arm_links(occupant)
+    trunk = tuple(link for link in _contact_links(scenario, occupant, "seatback")
+                  if link not in arms)
     if not trunk:
         raise ScenarioError(
             f"{scenario.path}: [contact.seatback] links = "
             f"{list(scenario.contacts['seatback'].links)}; the seat places the occupant by its "
             f"trunk: name a link other than {' and '.join(sorted(arms))}"
         )
-    q = place_in_seat(occupant, q, scenario.seat, scenario.contacts["seat_pan"].links, trunk)
+    q = place_in_seat(occupant, q, scenario.seat, _contact_links(scenario, occupant, "seat_pan"),
+                      trunk)
     q = rest_arms(occupant, q, scenario.seat, scenario.posture)
     planes = _planes(scenario, occupant, q)
     laws = load_joint_laws(scenario.joints)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
     for name, plane in planes.items():
-        spec = scenario.contacts[name]
-        spheres = occupant.spheres_on(spec.links)
+        spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))
         elements.append(PlaneContact(
-            name, plane, spec.law, [s.joint_id for s in spheres],
+            name, plane, scenario.contacts[name].law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
         ))
     for belt in scenario.belts:
         points = []
         for p in belt.path:
-            body = None if p.link is None else occupant.joint_id(p.link, f"belt '{belt.name}'")
+            link = None if p.link is None else occupant.roles.link(p.link)
+            body = None if link is None else occupant.joint_id(link, f"belt '{belt.name}'")
             local = np.array(p.position)
-            if p.link is not None:
-                pose = occupant.link_placement[p.link]
+            if link is not None:
+                pose = occupant.link_placement[link]
                 local = pose[:3, :3] @ local + pose[:3, 3]
             points.append(BeltPoint(local, body))
         elements.append(Belt(belt.name, belt.law, points))
@@ -355,6 +365,7 @@ def simulate(
         "rejected_steps": traj.n_rejected,
         "settle_time_s": sc.settle_time,
         "elements": [e.name for e in sim.elements],
+        "roles": sim.occupant.roles.to_json(),
         "scenario_resolved": scenario_json(sc),
         "occupant_description": occupant_description(sim.occupant),
         "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
@@ -362,6 +373,6 @@ def simulate(
     result = record(dynamics, traj, sim.link_of_joint, metadata,
                     None if progress is None else lambda f: progress("recording", f))
     check_energy(result, sc.integrator.step)
-    if "pelvis" in result.body_names:
+    if sim.occupant.roles.link("pelvis") in result.body_names:
         result.channels["pelvis_ramp_mm"] = 1e3 * pelvis_ramp(result, sc.seat)
     return result

@@ -8,7 +8,9 @@ read by :mod:`rearimpact.model.urdf_reader` and the ``pin.Model`` is built joint
   ``pin.JointModelRevoluteUnaligned`` about the URDF axis (any direction);
 - ``fixed`` joints are merged: the child's inertia is added to its parent's joint;
 - every link gets a body frame and every collision sphere an operational frame named
-  ``<link>/<collision name>``.
+  ``<link>/<collision name>``;
+- the ``<roles>`` mapping (:mod:`rearimpact.model.roles`) is read and each name it gives
+  checked; :meth:`Occupant.check_roles` requires every role (``build`` calls it).
 
 The conventions a file must follow are in ``urdf/README.md``. A file that breaks them
 raises :class:`~rearimpact.exceptions.ModelError` naming the file and the element.
@@ -24,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact.exceptions import ModelError
+from rearimpact.model.roles import Roles, declared_roles
 from rearimpact.model.urdf_reader import Joint, Link, Robot, Visual, read_urdf
 
 MOVING_TYPES = ("spherical", "revolute", "continuous")
@@ -84,6 +87,8 @@ class Occupant:
         spheres: collision spheres, in file order.
         visuals: visual primitives, in file order.
         fixed_joints: names of the file's ``fixed`` joints (merged, so not in ``model``).
+        roles: the link or joint playing each role (the ``<roles>`` mapping, else the
+            default names).
     """
 
     path: Path
@@ -94,6 +99,7 @@ class Occupant:
     spheres: tuple[ContactSphere, ...]
     visuals: tuple[VisualShape, ...]
     fixed_joints: frozenset[str]
+    roles: Roles
 
     @functools.cached_property
     def data(self) -> pin.Data:
@@ -104,6 +110,16 @@ class Occupant:
     def mass(self) -> float:
         """Total mass [kg]."""
         return float(pin.computeTotalMass(self.model))
+
+    def check_roles(self) -> None:
+        """Refuse an occupant without a link or joint for every role (one line, naming it).
+
+        Raises:
+            ModelError: naming the file, the first missing role, the name expected and the
+                links (or joints) the file has.
+        """
+        joints = {*list(self.model.names)[1:], *self.fixed_joints} - {"root"}
+        self.roles.check(self.path, self.link_joint, joints)
 
     def joint_id(self, link: str, purpose: str) -> int:
         """Return the joint carrying ``link``, or raise naming ``purpose`` and the links."""
@@ -331,5 +347,6 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     spheres.sort(key=lambda s: order[s.link])
     visuals.sort(key=lambda v: order[v.link])
     fixed = frozenset(j.name for j in robot.joints if j.type == "fixed")
+    roles = declared_roles(path, robot.roles, links, [j.name for j in robot.joints])
     return Occupant(path, root, model, link_joint, link_placement, tuple(spheres),
-                    tuple(visuals), fixed)
+                    tuple(visuals), fixed, roles)

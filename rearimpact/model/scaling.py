@@ -235,14 +235,16 @@ def measure(occupant: Occupant) -> Measures:
     """Measure mass, stature and sitting height of an occupant (see :class:`Measures`).
 
     The top of the head is the highest point of the head link's collision and visual
-    spheres; the legs are the left ones.
+    spheres; the legs are the left ones. The links are those of the occupant's roles.
 
     Raises:
         ModelError: a link role needed for the measurement is missing or has no sphere.
     """
     purpose = "measuring the stature"
     model = occupant.model
-    for link in ("head", "pelvis", "thigh_left", "shank_left", "foot_left"):
+    head, pelvis, thigh_left, thigh_right, shank_left, foot_left = map(occupant.roles.link, (
+        "head", "pelvis", "thigh_left", "thigh_right", "shank_left", "foot_left"))
+    for link in (head, pelvis, thigh_left, shank_left, foot_left):
         occupant.joint_id(link, purpose)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
@@ -257,13 +259,13 @@ def measure(occupant: Occupant) -> Measures:
             raise ModelError(f"{occupant.path}: {purpose} needs spheres on {list(links)}")
         return max(points) if sign > 0 else min(points)
 
-    top = extreme(("head",), 1.0, True)
-    seat = extreme(("pelvis", "thigh_left", "thigh_right"), -1.0, False)
-    knee = model.jointPlacements[occupant.joint_id("shank_left", purpose)].translation
-    ankle = model.jointPlacements[occupant.joint_id("foot_left", purpose)].translation
-    foot = occupant.spheres_on(("foot_left",))
+    top = extreme((head,), 1.0, True)
+    seat = extreme((pelvis, thigh_left, thigh_right), -1.0, False)
+    knee = model.jointPlacements[occupant.joint_id(shank_left, purpose)].translation
+    ankle = model.jointPlacements[occupant.joint_id(foot_left, purpose)].translation
+    foot = occupant.spheres_on((foot_left,))
     if not foot:
-        raise ModelError(f"{occupant.path}: {purpose} needs spheres on ['foot_left']")
+        raise ModelError(f"{occupant.path}: {purpose} needs spheres on ['{foot_left}']")
     sole = -min(s.center[2] - s.radius for s in foot)
     legs = float(np.linalg.norm(knee) + np.linalg.norm(ankle)) + sole
     return Measures(occupant.mass, top + legs, top - seat)

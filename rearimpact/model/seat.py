@@ -169,19 +169,21 @@ def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
     if posture.head_level:
         neck = posture.head_level * back / 2
         flex.update({"lower_neck": neck, "upper_neck": neck})
-    for joint, angle in flex.items():
+    for role, angle in flex.items():
+        joint = occupant.roles.joint(role)
         if joint in names:
             _set_rotation(model, q, joint, np.array([0.0, angle, 0.0]))
-    for joint, values in posture.rotations.items():
+    for key, values in posture.rotations.items():
+        joint = occupant.roles.joint(key)
         if joint not in names or joint == "root":
             raise ScenarioError(
-                f"{where}posture.{joint}: the occupant {occupant.path} has no such joint; "
+                f"{where}posture.{key}: the occupant {occupant.path} has no such joint; "
                 f"its joints are {', '.join(list(model.names)[2:])}"
             )
         expected = 3 if model.nvs[model.getJointId(joint)] == 3 else 1
         if len(values) != expected:
             raise ScenarioError(
-                f"{where}posture.{joint} = {list(values)}; joint '{joint}' needs "
+                f"{where}posture.{key} = {list(values)}; joint '{joint}' needs "
                 f"{'a rotation vector of 3 numbers' if expected == 3 else 'one angle'} [deg]"
             )
         rotvec = np.radians(values) if expected == 3 else np.array([0.0, np.radians(values[0]), 0])
@@ -225,8 +227,13 @@ def place_in_seat(
 
 ARMS = {"shoulder_left": ("upper_arm_left", "elbow_left"),
         "shoulder_right": ("upper_arm_right", "elbow_right")}
-"""Shoulder joint: the upper-arm link whose spheres :func:`rest_arms` lays on the
-seatback, and the elbow joint that keeps the forearm's direction meanwhile."""
+"""Shoulder joint role: the upper-arm link role whose spheres :func:`rest_arms` lays on
+the seatback, and the elbow joint role that keeps the forearm's direction meanwhile."""
+
+
+def arm_links(occupant: Occupant) -> frozenset[str]:
+    """Return the occupant's upper-arm links (the links :func:`rest_arms` moves)."""
+    return frozenset(occupant.roles.link(link) for link, _ in ARMS.values())
 
 
 def bisect_root(f: Callable[[float], float], low: float, high: float, xtol: float) -> float:
@@ -260,8 +267,11 @@ def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Postur
     back = back_plane(seat)
     recline = np.radians(seat.back_angle_deg)
     names = set(occupant.model.names)
-    for joint, (link, elbow) in ARMS.items():
-        if (joint in posture.rotations or link not in occupant.link_joint
+    posed = {occupant.roles.joint(key) for key in posture.rotations}
+    for shoulder, (upper_arm, elbow_role) in ARMS.items():
+        joint, link = occupant.roles.joint(shoulder), occupant.roles.link(upper_arm)
+        elbow = occupant.roles.joint(elbow_role)
+        if (joint in posed or link not in occupant.link_joint
                 or not occupant.spheres_on((link,))):
             continue
 
@@ -274,6 +284,6 @@ def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Postur
             continue
         phi = recline if gap(recline) > 0.0 else bisect_root(gap, 0.0, recline, 1e-10)
         _set_rotation(occupant.model, q, joint, np.array([0.0, phi, 0.0]))
-        if elbow in names and elbow not in posture.rotations:
+        if elbow in names and elbow not in posed:
             _set_rotation(occupant.model, q, elbow, np.array([0.0, -phi, 0.0]))
     return q

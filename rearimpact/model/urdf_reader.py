@@ -10,7 +10,9 @@ about a second of start-up). It reads:
   ``<material><color rgba>``);
 - per joint: ``name``, ``type``, ``<parent link>``, ``<child link>``, ``<origin xyz>``
   and ``<axis xyz>``. ``<limit>``, ``<dynamics>`` and other children are not read: joint
-  resistance and stops are force elements set in the scenario.
+  resistance and stops are force elements set in the scenario;
+- at most one ``<roles>``, of ``<role name link>`` or ``<role name joint>`` elements
+  (:mod:`rearimpact.model.roles` checks them).
 
 Defaults are the URDF specification's: a missing ``<origin>`` or ``xyz``/``rpy`` is zero,
 a missing ``<axis>`` is ``1 0 0``, a missing off-diagonal inertia is zero. Everything else
@@ -131,11 +133,16 @@ class Joint:
 
 @dataclass(frozen=True)
 class Robot:
-    """The ``<robot>``: its name and its links and joints in file order."""
+    """The ``<robot>``: its name, its links and joints in file order, and its roles.
+
+    ``roles`` holds ``(role, kind, name)`` per ``<role>`` of ``<roles>``, ``kind`` being
+    ``"link"`` or ``"joint"``.
+    """
 
     name: str
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
+    roles: tuple[tuple[str, str, str], ...] = ()
 
 
 def parse_xml(path: Path) -> etree._ElementTree:
@@ -330,7 +337,22 @@ class _Reader:
             raise ModelError(f"{self.path}: <robot> has no <link>; an occupant needs at least "
                              "one")
         joints = tuple(self.joint(e) for e in root.findall("joint"))
-        return Robot(root.get("name") or "", links, joints)
+        roles = self.only(root, "roles", "<robot>")
+        entries = () if roles is None else tuple(
+            self.role(e) for e in roles if isinstance(e.tag, str))
+        return Robot(root.get("name") or "", links, joints, entries)
+
+    def role(self, element: etree._Element) -> tuple[str, str, str]:
+        """Return ``(role, kind, name)`` of a ``<role name link>`` or ``<role name joint>``."""
+        allowed = 'allowed: <role name="ROLE" link="LINK"/> or <role name="ROLE" joint="JOINT"/>'
+        if element.tag != "role":
+            raise self.fail("<roles>", f"<{element.tag}>; {allowed}")
+        role = self.name(element, "<roles> <role>")
+        kinds = [k for k in ("link", "joint") if element.get(k) is not None]
+        if len(kinds) != 1 or set(element.keys()) != {"name", *kinds}:
+            raise self.fail(f"<roles> <role name=\"{role}\">",
+                            f"attributes {sorted(element.keys())}; {allowed}")
+        return role, kinds[0], self.name(element, f"<roles> <role name=\"{role}\">", kinds[0])
 
 
 def read_urdf(path: str | Path) -> Robot:
