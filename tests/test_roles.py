@@ -10,6 +10,7 @@ line naming the first missing role. The runs are 5 ms long with no settling.
 
 from __future__ import annotations
 
+import pickle
 import re
 from pathlib import Path
 
@@ -195,3 +196,8 @@ def test_playback_draws_the_head_path_of_the_renamed_occupant(runs):
     scene = build_scene(mapped)
     paths = [command.path.lower() for command in scene.commands if hasattr(command, "path")]
     assert any(path.endswith("/overlays/head_path") for path in paths)
+
+
+def test_roles_survive_pickling_for_worker_processes(tmp_path):
+    roles = rearimpact.load_occupant(write(tmp_path, renamed(mapped=True), "o.urdf")).roles
+    assert pickle.loads(pickle.dumps(roles)) == roles and roles.link("head") == "x_head"

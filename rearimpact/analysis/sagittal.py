@@ -44,25 +44,25 @@ def _unwrap_relative(angle: np.ndarray) -> np.ndarray:
 
 
 def standard_channels(result: Result) -> dict[str, np.ndarray]:
-    """Compute the standard channels available for this occupant's links."""
+    """Compute the standard channels of the link roles the occupant has, named by role."""
     names, roles = list(result.body_names), Roles.from_metadata(result.metadata)
     body = {role: names.index(roles.link(role)) for role in ("chest", "neck", "head", "pelvis")
             if roles.link(role) in names}
     angle = {role: sagittal_angle(result.body_rotation[:, b]) for role, b in body.items()}
     out: dict[str, np.ndarray] = {}
-    for link in ("chest", "neck", "pelvis"):
-        if link in angle:
-            out[f"{link}_rotation_deg"] = _unwrap_relative(angle[link])
+    for role in ("chest", "neck", "pelvis"):
+        if role in angle:
+            out[f"{role}_rotation_deg"] = _unwrap_relative(angle[role])
     if "head" in angle and "chest" in angle:
         out["head_chest_rotation_deg"] = _unwrap_relative(angle["head"] - angle["chest"])
     _, _, com_acc = result.com_kinematics("R")
-    for link in ("head", "chest", "pelvis"):
-        if link in body:
-            b = body[link]
-            out[f"{link}_accel_g"] = np.linalg.norm(com_acc[:, b], axis=1) / G
-            out[f"{link}_accel_x_b1_g"] = result.com_acceleration[:, b, 0] / G
-            out[f"{link}_x_b1_m"] = result.com_position[:, b, 0]
-            out[f"{link}_z_b1_m"] = result.com_position[:, b, 2]
+    for role in ("head", "chest", "pelvis"):
+        if role in body:
+            b = body[role]
+            out[f"{role}_accel_g"] = np.linalg.norm(com_acc[:, b], axis=1) / G
+            out[f"{role}_accel_x_b1_g"] = result.com_acceleration[:, b, 0] / G
+            out[f"{role}_x_b1_m"] = result.com_position[:, b, 0]
+            out[f"{role}_z_b1_m"] = result.com_position[:, b, 2]
     return out
 
 

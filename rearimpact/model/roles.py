@@ -34,7 +34,6 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from types import MappingProxyType
 
 from rearimpact.exceptions import ModelError, ResultError
 from rearimpact.forces.joint_resistance import JOINT_AXES
@@ -66,12 +65,13 @@ class Roles:
             if set(given) != set(KINDS[kind]):
                 raise ModelError(f"{kind} roles {sorted(given)}; expected exactly "
                                  f"{', '.join(KINDS[kind])}")
-        object.__setattr__(self, "links", MappingProxyType(dict(self.links)))
-        object.__setattr__(self, "joints", MappingProxyType(dict(self.joints)))
+        object.__setattr__(self, "links", dict(self.links))
+        object.__setattr__(self, "joints", dict(self.joints))
 
     @classmethod
-    def mapped(cls, declared: Mapping[str, str] = MappingProxyType({})) -> Roles:
+    def mapped(cls, declared: Mapping[str, str] | None = None) -> Roles:
         """Return the default roles with ``declared`` (name by role) put in their place."""
+        declared = declared or {}
         return cls({r: declared.get(r, r) for r in LINK_ROLES},
                    {r: declared.get(r, r) for r in JOINT_ROLES})
 
