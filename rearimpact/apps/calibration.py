@@ -49,6 +49,7 @@ from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_l
 
 FITTED = tuple(PAPER_MAXIMA)
 NECK_JOINTS = ("lower_neck", "upper_neck")
+"""The neck's joint roles (a joints TOML keys its laws by joint role)."""
 SCENARIO_HOMES = {
     "backset": ("bases/huang1998_headrest.toml", "seat"),
     "head_level": ("bases/huang1998.toml", "posture"),
