@@ -2,7 +2,7 @@
 
 :func:`build_scene` turns a :class:`~rearimpact.results.result.Result` into a :class:`Scene`: the
 Meshcat commands that draw the occupant's URDF visual primitives, the seat planes as
-translucent panels at their real size and angle, the belts, and the overlays (contact
+translucent panels at their real size and angle, the belts and springs, and the overlays (contact
 force arrows, head mass-centre path), plus one Meshcat animation that moves them. Everything
 is drawn in the vehicle frame B1. :func:`write_html` packs the scene with Meshcat's
 browser viewer into one HTML file that needs no server and no network; :func:`serve`
@@ -51,6 +51,7 @@ ARROW_SCALE = 2e-4  # [m/N] contact arrow length per newton
 ARROW_RADIUS = 0.012  # [m] at the tail
 BELT_RADIUS = 0.008  # [m] unloaded webbing
 BELT_FORCE_SCALE = 2000.0  # [N] tension that doubles the drawn belt thickness
+MIN_THICKNESS = 0.25  # of BELT_RADIUS, for a path whose force is a push
 PANEL_THICKNESS = 0.02  # [m] seat panels, drawn behind the contact surface
 PANEL_RGBA = {"floor": (0.5, 0.5, 0.5, 0.12)}
 DEFAULT_PANEL_RGBA = (0.45, 0.45, 0.5, 0.45)
@@ -281,8 +282,8 @@ def build_scene(
         builder.add(f"seat/{name}", mc.geometry.Box(size),
                     PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame)
 
-    _add_belts(builder, result, drawing, index, rotation, origin)
-    _add_contact_arrows(builder, result, drawing, index, rotation, origin)
+    for entry in drawing.elements:
+        DRAWERS[entry["kind"]](builder, result, drawing, entry, index, rotation, origin)
     _add_head_path(builder, result, index)
 
     builder.set_property("/Grid", "visible", False)
@@ -306,48 +307,60 @@ def _world(rotation: np.ndarray, origin: np.ndarray, joint: int, local: np.ndarr
     return np.einsum("mij,j->mi", rotation[:, joint - 1], local) + origin[:, joint - 1]
 
 
-def _add_belts(builder: _Builder, result, drawing: Drawing, index, rotation, origin) -> None:
-    for belt, path in drawing.belts:
-        points = [
-            np.broadcast_to(p.position, (len(index), 3)) if p.body is None
-            else _world(rotation, origin, p.body, p.position)
-            for p in path
-        ]
-        channel = f"{belt}_force_N"
-        force = result.channels[channel][index] if channel in result.channels else 0.0
-        thick = np.broadcast_to(1.0 + np.asarray(force) / BELT_FORCE_SCALE, (len(index),))
-        geometry = builder.mc.geometry.Cylinder(1.0, BELT_RADIUS)
-        for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
-            name = f"belts/{belt}/{k}"
-            builder.add(name, geometry, (0.15, 0.15, 0.15, 1.0))
-            span = b - a
-            length = np.linalg.norm(span, axis=1)
-            builder.animate(name, 0.5 * (a + b), _y_towards(span),
-                            np.column_stack((thick, length, thick)))
+def _add_path(builder: _Builder, result, drawing: Drawing, entry: dict, index, rotation,
+              origin) -> None:
+    """Draw a ``path`` entry (a belt, a spring): one cylinder per segment, thickened by force.
+
+    The thickness is ``1 + F/BELT_FORCE_SCALE`` times :data:`BELT_RADIUS`, at least
+    :data:`MIN_THICKNESS` times (a spring pushing hard).
+    """
+    points = [
+        np.broadcast_to(p["position"], (len(index), 3)) if p["body"] is None
+        else _world(rotation, origin, p["body"], np.asarray(p["position"], dtype=float))
+        for p in entry["points"]
+    ]
+    channel = entry["force_channel"]
+    force = result.channels[channel][index] if channel in result.channels else 0.0
+    thick = np.broadcast_to(np.maximum(1.0 + np.asarray(force) / BELT_FORCE_SCALE,
+                                       MIN_THICKNESS), (len(index),))
+    geometry = builder.mc.geometry.Cylinder(1.0, BELT_RADIUS)
+    for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
+        name = f"{entry['group']}/{entry['name']}/{k}"
+        builder.add(name, geometry, (0.15, 0.15, 0.15, 1.0))
+        span = b - a
+        length = np.linalg.norm(span, axis=1)
+        builder.animate(name, 0.5 * (a + b), _y_towards(span),
+                        np.column_stack((thick, length, thick)))
 
 
-def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, index, rotation,
-                        origin) -> None:
+def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
+                        rotation, origin) -> None:
+    """Draw a ``plane_contact`` entry: a force arrow at each sphere on the plane."""
     geometry = builder.mc.geometry.Cylinder(1.0, radiusTop=0.0, radiusBottom=ARROW_RADIUS)
     tip = np.eye(4)
     tip[1, 3] = -0.5
-    for contact, sphere_names in drawing.contacts:
-        plane = drawing.planes[contact]
-        n = plane.normal
-        quaternion = np.broadcast_to(_y_towards(n[None]), (len(index), 4))
-        for name in sphere_names:
-            channel = f"{contact}_{name}_force_N"
-            if channel not in result.channels:
-                continue
-            sphere = drawing.spheres[name]
-            centre = _world(rotation, origin, sphere.joint_id, sphere.center)
-            depth = sphere.radius - (centre - plane.origin) @ n
-            point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
-            length = np.maximum(ARROW_SCALE * result.channels[channel][index], 1e-6)
-            ones = np.ones_like(length)
-            path = f"overlays/contact_forces/{contact}/{name}"
-            builder.add(f"{path}/arrow", geometry, (0.85, 0.1, 0.1, 1.0), tip)
-            builder.animate(path, point, quaternion, np.column_stack((ones, length, ones)))
+    contact = entry["name"]
+    plane = drawing.planes[contact]
+    n = plane.normal
+    quaternion = np.broadcast_to(_y_towards(n[None]), (len(index), 4))
+    for name in entry["spheres"]:
+        channel = f"{contact}_{name}_force_N"
+        if channel not in result.channels:
+            continue
+        sphere = drawing.spheres[name]
+        centre = _world(rotation, origin, sphere.joint_id, sphere.center)
+        depth = sphere.radius - (centre - plane.origin) @ n
+        point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
+        length = np.maximum(ARROW_SCALE * result.channels[channel][index], 1e-6)
+        ones = np.ones_like(length)
+        path = f"overlays/contact_forces/{contact}/{name}"
+        builder.add(f"{path}/arrow", geometry, (0.85, 0.1, 0.1, 1.0), tip)
+        builder.animate(path, point, quaternion, np.column_stack((ones, length, ones)))
+
+
+DRAWERS = {"path": _add_path, "plane_contact": _add_contact_arrows}
+"""How each kind of drawing entry (:data:`~rearimpact.forces.element_type.DRAWING_KINDS`)
+is drawn."""
 
 
 def _add_head_path(builder: _Builder, result, index) -> None:

@@ -41,6 +41,14 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     path = [{ anchor = [-0.1, 0.25, -0.1] }, { link = "pelvis", point = [0.1, 0.14, 0.0] },
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
+    [springs.tether]                        # see rearimpact/forces/spring.py
+    from = { link = "head", point = [-0.1, 0.0, 0.05] }
+    to = { anchor = [-0.35, 0.0, 0.85] }
+    stiffness = 2.0e4                       # [N/m]
+
+    Every table of :data:`~rearimpact.forces.registry.ELEMENT_TYPES` (``belts``,
+    ``springs``) is read by its element type; element names are unique in a scenario.
+
 Any unknown key, wrong type or out-of-range value raises ScenarioError naming the file,
 the key, the value and what is allowed. ``name`` (it names the output folder), belt
 names, link names and posture joint keys are plain names
@@ -56,9 +64,9 @@ from pathlib import Path
 
 from rearimpact.config.integrator_settings import METHODS, IntegratorSettings
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.belt import BeltLaw
 from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.shapes import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.toml_reader import NAME_RULE, Table, is_name, located, read_toml
@@ -109,23 +117,6 @@ class ContactSpec:
 
 
 @dataclass(frozen=True)
-class BeltPointSpec:
-    """A belt path point: vehicle-fixed (``link is None``, B1 coordinates) or on a link."""
-
-    position: tuple[float, float, float]
-    link: str | None = None
-
-
-@dataclass(frozen=True)
-class BeltSpec:
-    """A belt: its webbing law and its path."""
-
-    name: str
-    law: BeltLaw
-    path: tuple[BeltPointSpec, ...]
-
-
-@dataclass(frozen=True)
 class Scenario:
     """A complete, validated run description (see the module docstring for the file)."""
 
@@ -142,11 +133,28 @@ class Scenario:
     seat: SeatSpec = SeatSpec()
     posture: Posture = Posture()
     contacts: dict[str, ContactSpec] = field(default_factory=dict)
-    belts: tuple[BeltSpec, ...] = ()
+    elements: dict[str, tuple] = field(default_factory=dict)
+    """The specs of each element type's table (:data:`~rearimpact.forces.registry.ELEMENT_TYPES`),
+    every registered table present (empty when the file has none)."""
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "elements", {
+            table: tuple(self.elements.get(table, ())) for table in ELEMENT_TYPES})
+
+    def __getattr__(self, name: str) -> tuple:
+        """Return the specs of the element table ``name`` (``scenario.belts``)."""
+        if name in ELEMENT_TYPES and "elements" in self.__dict__:
+            return self.elements[name]
+        raise AttributeError(f"'Scenario' object has no attribute {name!r}")
 
     def replace(self, **changes) -> Scenario:
-        """Return a copy with some fields changed (e.g. ``occupant=Path(...)``)."""
-        return dataclasses.replace(self, **changes)
+        """Return a copy with some fields changed (e.g. ``occupant=Path(...)``).
+
+        An element table's name replaces that table's specs (``belts=(...)``).
+        """
+        tables = {k: tuple(changes.pop(k)) for k in list(changes) if k in ELEMENT_TYPES}
+        elements = changes.pop("elements", self.elements)
+        return dataclasses.replace(self, **changes, elements={**elements, **tables})
 
 
 def _pulse(table: Table) -> Pulse:
@@ -226,39 +234,24 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
     return out
 
 
-def _belts(table: Table) -> tuple[BeltSpec, ...]:
-    belts = []
-    for name in list(table.data):
-        sub = table.table(name)
-        if not is_name(name):
-            raise ScenarioError(f"{table.path}: belt {sub.prefix}: allowed: a belt name of "
-                                f"{NAME_RULE} (it names the belt's channels)")
-        d = BeltLaw()
-        values = {
-            "k_strain": sub.number("k_strain", d.k_strain, 0.0, lo_open=True, unit="N"),
-            "slack": sub.number("slack", d.slack, 0.0, 1.0, unit="m"),
-            "damping": sub.number("damping", d.damping, 0.0, unit="N s/m"),
-            "unloading": sub.number("unloading", d.unloading, 0.0, 1.0, lo_open=True),
-        }
-        raw_path = sub.raw("path")
-        if not isinstance(raw_path, list) or len(raw_path) < 2:
-            raise sub.fail("path", raw_path, "allowed: a list of at least 2 points")
-        points = []
-        for i, entry in enumerate(raw_path):
-            point = Table(table.path, f"{sub.key('path')}[{i}]", entry)
-            if "anchor" in point.data:
-                points.append(BeltPointSpec(point.vector("anchor")))
-            else:
-                link = point.name("link")
-                points.append(BeltPointSpec(point.vector("point"), link))
-            point.done()
-        if all(p.link is None for p in points):
-            raise sub.fail("path", raw_path, "allowed: at least one point on a link")
-        sub.done()
-        with located(table.path, f"[belts.{name}]"):
-            belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))
-    table.done()
-    return tuple(belts)
+def _elements(top: Table) -> dict[str, tuple]:
+    """Read every element table (``[belts.NAME]``...) with its registered type."""
+    out = {}
+    taken = {name: f"[contact.{name}]" for name in CONTACT_DEFAULTS} | {"joints": "the joints"}
+    for table_name, element_type in ELEMENT_TYPES.items():
+        table = top.table(table_name, {})
+        specs = []
+        for name in list(table.data):
+            sub = table.table(name)
+            if not is_name(name) or name in taken:
+                used = f", not that of {taken[name]}" if name in taken else ""
+                raise ScenarioError(f"{table.path}: {sub.prefix}: allowed: an element name of "
+                                    f"{NAME_RULE}{used} (it names the element's channels)")
+            taken[name] = f"[{sub.prefix}]"
+            specs.append(element_type.read(name, sub))
+        table.done()
+        out[table_name] = tuple(specs)
+    return out
 
 
 def load_scenario(path: str | Path) -> Scenario:
@@ -322,7 +315,7 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     seat = _seat(top.table("seat", {}))
     posture = _posture(top.table("posture", {}))
     contacts = _contacts(top.table("contact", {}))
-    belts = _belts(top.table("belts", {}))
+    elements = _elements(top)
     top.done()
     steps = round(duration / output_interval)
     if steps < 1 or abs(steps * output_interval - duration) > 1e-9 * duration:
@@ -331,4 +324,4 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
             f"divides simulation.duration = {duration} into a whole number of samples"
         )
     return Scenario(path, name, description, urdf, joints, pulse, duration, output_interval,
-                    settle_time, settings, seat, posture, contacts, belts)
+                    settle_time, settings, seat, posture, contacts, elements)

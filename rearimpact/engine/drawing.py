@@ -3,11 +3,14 @@
 :func:`drawing_of` takes from the parts of a built
 :class:`~rearimpact.engine.simulation.Simulation` what :mod:`rearimpact.apps.playback` draws: the
 occupant's visual primitives and collision spheres (in their joint frames), the seat
-planes as simulated (seatback angle, headrest, floor after any sweep override), the belt
-paths and which spheres each plane contact carries.
+planes as simulated (seatback angle, headrest, floor after any sweep override), and each
+force element's drawing entry (:meth:`~rearimpact.forces.base.ForceElement.drawing`: a belt
+or spring path, the spheres a plane contact carries; kinds in
+:data:`~rearimpact.forces.element_type.DRAWING_KINDS`).
 :meth:`Drawing.to_json` is stored in ``Result.metadata["drawing"]``;
 :meth:`Drawing.of_result` reads it back. A result saved before results carried it
-(rearimpact 0.1.0 without this key) cannot be drawn: re-run its scenario.
+(rearimpact 0.1.0 without this key) cannot be drawn: re-run its scenario. Version 1 stored
+belts and contacts in lists of their own; they are read as the entries they became.
 """
 
 from __future__ import annotations
@@ -18,8 +21,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rearimpact.exceptions import ResultError, ScenarioError
-from rearimpact.forces.belt import Belt, BeltPoint
-from rearimpact.forces.plane_contact import Plane, PlaneContact
+from rearimpact.forces.element_type import DRAWING_KINDS, BodyPoint
+from rearimpact.forces.plane_contact import Plane
 from rearimpact.model.occupant import ContactSphere, VisualShape
 
 if TYPE_CHECKING:
@@ -29,7 +32,7 @@ if TYPE_CHECKING:
     from rearimpact.model.occupant import Occupant
     from rearimpact.results.result import Result
 
-VERSION = 1
+VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -41,16 +44,14 @@ class Drawing:
         visuals: the occupant's visual primitives.
         spheres: the occupant's collision spheres by name.
         planes: the seat planes by contact name (``seat_pan``, ``seatback``...).
-        belts: each belt's name and path points.
-        contacts: each plane contact's name (that of its plane) and sphere names.
+        elements: the force elements' drawing entries, in element order.
     """
 
     bodies: int
     visuals: tuple[VisualShape, ...]
     spheres: dict[str, ContactSphere]
     planes: dict[str, Plane]
-    belts: tuple[tuple[str, tuple[BeltPoint, ...]], ...]
-    contacts: tuple[tuple[str, tuple[str, ...]], ...]
+    elements: tuple[dict, ...]
 
     def to_json(self) -> dict:
         """Return the drawing as JSON-ready lists and numbers (every float exact)."""
@@ -66,11 +67,7 @@ class Drawing:
             "planes": {name: {"origin": p.origin.tolist(), "normal": p.normal.tolist(),
                               "u": p.u.tolist(), "half_u": p.half_u, "half_v": p.half_v,
                               "taper": p.taper} for name, p in self.planes.items()},
-            "belts": [{"name": name, "path": [{"position": p.position.tolist(),
-                                               "body": p.body} for p in path]}
-                      for name, path in self.belts],
-            "contacts": [{"name": name, "spheres": list(spheres)}
-                         for name, spheres in self.contacts],
+            "elements": list(self.elements),
         }
 
     @classmethod
@@ -86,8 +83,10 @@ class Drawing:
             raise ResultError(f"{source}: the result carries no drawing geometry (saved by "
                               "an older rearimpact); re-run its scenario to draw it")
         try:
+            if data["version"] == 1:
+                data = _version_2(data)
             if data["version"] != VERSION:
-                raise ValueError(f"version {data['version']!r}, expected {VERSION}")
+                raise ValueError(f"version {data['version']!r}, expected {VERSION} or 1")
             return cls(
                 int(data["bodies"]),
                 tuple(VisualShape(v["link"], int(v["joint_id"]), np.array(v["placement"]),
@@ -99,14 +98,36 @@ class Drawing:
                 {name: Plane(np.array(p["origin"]), np.array(p["normal"]), np.array(p["u"]),
                              p["half_u"], p["half_v"], p["taper"])
                  for name, p in data["planes"].items()},
-                tuple((b["name"], tuple(BeltPoint(np.array(p["position"]), p["body"])
-                                        for p in b["path"])) for b in data["belts"]),
-                tuple((c["name"], tuple(c["spheres"])) for c in data["contacts"]),
+                tuple(_checked_entry(e) for e in data["elements"]),
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError,
                 ScenarioError) as exc:
             raise ResultError(f"{source}: malformed drawing geometry in the metadata "
                               f"({type(exc).__name__}: {exc})") from None
+
+
+def _version_2(data: dict) -> dict:
+    """Return a version-1 drawing (belts and contacts listed apart) as version 2."""
+    belts = [{"kind": "path", "group": "belts", "name": b["name"], "points": b["path"],
+              "force_channel": f"{b['name']}_force_N"} for b in data["belts"]]
+    contacts = [{"kind": "plane_contact", **c} for c in data["contacts"]]
+    rest = {k: v for k, v in data.items() if k not in ("belts", "contacts")}
+    return {**rest, "version": 2, "elements": [*contacts, *belts]}
+
+
+def _checked_entry(entry: dict) -> dict:
+    """Return a drawing entry whose keys are those of its kind, its points valid.
+
+    Raises:
+        ValueError: an unknown kind or other keys; ScenarioError: a bad point.
+    """
+    keys = DRAWING_KINDS.get(entry["kind"])
+    if keys is None or set(entry) != keys:
+        raise ValueError(f"drawing entry {sorted(entry)} of kind {entry['kind']!r}; allowed "
+                         f"kinds and keys: {({k: sorted(v) for k, v in DRAWING_KINDS.items()})}")
+    for point in entry.get("points", ()):
+        BodyPoint(np.array(point["position"]), point["body"])
+    return entry
 
 
 def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
@@ -117,7 +138,5 @@ def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
         occupant.visuals,
         {s.name: s for s in occupant.spheres},
         dict(planes),
-        tuple((e.name, tuple(e.path)) for e in elements if isinstance(e, Belt)),
-        tuple((e.name, tuple(e.sphere_names)) for e in elements
-              if isinstance(e, PlaneContact)),
+        tuple(entry for entry in (e.drawing() for e in elements) if entry is not None),
     )

@@ -7,7 +7,7 @@ the pulse, the event's integrator or the recording. Runs that share those (a swe
 from the same settled state, so it is kept in memory and in a cache directory and reused.
 
 The key is a SHA-256 digest of everything settling reads: the occupant URDF, the joint
-laws, the seat, posture, contact and belt records of the scenario (pickled to be hashed,
+laws, the seat, posture, contact and element records of the scenario (pickled to be hashed,
 never unpickled), the settling time and integrator, rearimpact's source and data files
 and the versions of the numerical libraries. The built model, posture and elements follow
 from these. Settling is
@@ -72,7 +72,7 @@ def settling_key(occupant: bytes, joint_laws: Mapping, setup: tuple) -> str:
         occupant: the occupant URDF's bytes.
         joint_laws: the joint laws by joint name.
         setup: everything else settling reads from the scenario (records that pickle
-            deterministically: seat, posture, contacts, belts, settling time and
+            deterministically: seat, posture, contacts, element specs, settling time and
             integrator).
     """
     digest = hashlib.sha256(_code_digest())

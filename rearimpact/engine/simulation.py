@@ -1,7 +1,9 @@
 """Build a scenario into an inspectable simulation, then run it.
 
 :func:`build` loads the occupant, lays out the seat, poses the occupant in it and creates
-the force elements (joint resistance, one plane contact per seat plane, the belts).
+the force elements (joint resistance, one plane contact per seat plane, then the elements
+of every registered table, :data:`~rearimpact.forces.registry.ELEMENT_TYPES`: belts,
+springs).
 :func:`simulate` then
 
 1. settles the occupant into the seat under gravity alone for ``settle_time`` (the
@@ -33,9 +35,10 @@ from rearimpact.engine.provenance import occupant_description, scenario_json
 from rearimpact.engine.recording import record
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
-from rearimpact.forces.belt import Belt, BeltPoint
+from rearimpact.forces.element_type import BuildContext
 from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import Plane, PlaneContact
+from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.seat import (
@@ -92,8 +95,8 @@ class Simulation:
         occupant: the loaded occupant.
         planes: the seat planes by contact name.
         elements: the force elements.
-        q_initial: the posed configuration before settling; belt rest lengths are
-            measured in it.
+        q_initial: the posed configuration before settling; the element types' build
+            hooks measure in it (belt and spring rest lengths).
         joint_laws: the joint laws the joint resistance was built with.
     """
 
@@ -109,7 +112,7 @@ class Simulation:
         sc = self.scenario
         return settled_states.settling_key(
             self.occupant.path.read_bytes(), self.joint_laws,
-            (sc.seat, sc.posture, sc.contacts, sc.belts, sc.settle_time, SETTLE_INTEGRATOR))
+            (sc.seat, sc.posture, sc.contacts, sc.elements, sc.settle_time, SETTLE_INTEGRATOR))
 
     @property
     def link_of_joint(self) -> dict[int, str]:
@@ -213,22 +216,10 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
             name, plane, spec.law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
         ))
-    for belt in scenario.belts:
-        points = []
-        for p in belt.path:
-            body = None if p.link is None else occupant.joint_id(p.link, f"belt '{belt.name}'")
-            local = np.array(p.position)
-            if p.link is not None:
-                pose = occupant.link_placement[p.link]
-                local = pose[:3, :3] @ local + pose[:3, 3]
-            points.append(BeltPoint(local, body))
-        elements.append(Belt(belt.name, belt.law, points))
-    rest = OccupantDynamics(model, elements, _RestPulse())
-    kin = rest.kinematics(0.0, q, np.zeros(model.nv))
-    for element in elements:
-        if isinstance(element, Belt):
-            with located(scenario.path):
-                element.set_initial_length(kin)
+    context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
+        0.0, q, np.zeros(model.nv)), occupant.joint_id, occupant.link_placement)
+    for table, specs in scenario.elements.items():
+        elements.extend(ELEMENT_TYPES[table].build(spec, context) for spec in specs)
     return Simulation(scenario, occupant, planes, elements, q, laws)
 
 

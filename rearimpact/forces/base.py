@@ -349,6 +349,15 @@ class ForceElement(ABC):
         out[:] = [values[name] for name in self.channel_names]
         return self.stored_energy(kin, memory)
 
+    def drawing(self) -> dict | None:
+        """Return what playback draws of the element, or ``None`` (the default: nothing).
+
+        A JSON-ready dict of one of the kinds in
+        :data:`~rearimpact.forces.element_type.DRAWING_KINDS` (its ``kind`` key says which),
+        stored with the result so that it is drawn without its scenario.
+        """
+        return None
+
     @classmethod
     def group(cls, elements: list[ForceElement]) -> list[ElementGroup]:
         """Return how the simulator evaluates ``elements`` (all of this type, in order).

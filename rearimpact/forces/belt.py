@@ -26,6 +26,15 @@ from rearimpact.forces.base import (
     rigid_points,
     rigid_velocities,
 )
+from rearimpact.forces.element_type import (
+    BodyPoint,
+    BuildContext,
+    ElementType,
+    PointSpec,
+    positions_at,
+    read_point,
+)
+from rearimpact.toml_reader import Table, located
 
 DEFAULT_K_STRAIN = 1.4e5  # [N]
 _MIN_SEGMENT = 1e-6  # [m]
@@ -76,37 +85,23 @@ class BeltLaw:
         _require(owner, "v_switch", self.v_switch, self.v_switch > 0.0, "> 0 [m/s]")
 
 
-@dataclass(frozen=True, eq=False)
-class BeltPoint:
-    """One point of a belt path.
-
-    Attributes:
-        position: B1 coordinates if vehicle-fixed, else coordinates in the body's joint
-            frame [m].
-        body: Pinocchio joint id of the body the point is fixed to, ``None`` for a
-            vehicle-fixed point (anchor, D-ring, buckle).
-    """
-
-    position: np.ndarray
-    body: int | None = None
-
-    def __post_init__(self) -> None:
-        pos = np.array(self.position, dtype=float)
-        if pos.shape != (3,) or not np.all(np.isfinite(pos)):
-            raise ScenarioError(
-                f"belt point: position = {self.position!r} is not allowed; "
-                "it must be 3 finite numbers [m]"
-            )
-        body = self.body
-        if body is not None and (
-            isinstance(body, bool) or not isinstance(body, int | np.integer) or body < 1
-        ):
-            raise ScenarioError(
-                f"belt point: body = {self.body!r} is not allowed; it must be None "
-                "(vehicle-fixed) or a Pinocchio joint id >= 1"
-            )
-        pos.flags.writeable = False
-        object.__setattr__(self, "position", pos)
+def _checked_path(name: str, law: BeltLaw,
+                  path: Sequence[BodyPoint]) -> tuple[str, tuple[BodyPoint, ...]]:
+    """Return the name and path of a belt, or raise naming what is wrong with them."""
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f"belt: name = {name!r} is not allowed; it must be a nonempty string")
+    if not isinstance(law, BeltLaw):
+        raise ScenarioError(f"belt '{name}': law must be a BeltLaw, got {type(law).__name__}")
+    path = tuple(path)
+    if len(path) < 2 or not all(isinstance(p, BodyPoint) for p in path):
+        raise ScenarioError(
+            f"belt '{name}': path has {len(path)} entries; it must be at least 2 BodyPoints"
+        )
+    if all(p.body is None for p in path):
+        raise ScenarioError(
+            f"belt '{name}': every path point is vehicle-fixed; at least one must be on a body"
+        )
+    return name, path
 
 
 @kernel
@@ -208,21 +203,18 @@ class Belt(ForceElement):
     length plus ``law.slack``), the strain is ``e = (L - L0)/L0`` and the tension follows
     :class:`BeltLaw`. Each body-fixed point gets ``T·(unit vector toward the previous point
     + unit vector toward the next point)``; an end point has one of the two. The initial
-    path length is either given or measured by :meth:`set_initial_length`, which the
-    simulator calls once with the initial kinematics; the element keeps it (no memory).
+    path length is given, or measured in a state by :meth:`measured` (what :class:`BeltType`
+    does with the posed configuration); the element keeps it (no memory).
 
     Attributes:
         name: element name; channels start with it.
         law: the webbing properties.
         path: the belt points in order.
+        rest_length: ``L0`` = initial path length + slack [m].
     """
 
     def __init__(
-        self,
-        name: str,
-        law: BeltLaw,
-        path: Sequence[BeltPoint],
-        initial_length: float | None = None,
+        self, name: str, law: BeltLaw, path: Sequence[BodyPoint], initial_length: float,
     ) -> None:
         """Build the element.
 
@@ -230,80 +222,55 @@ class Belt(ForceElement):
             name: element name, unique in a scenario.
             law: the webbing properties.
             path: at least two points, at least one of them body-fixed.
-            initial_length: path length at the initial configuration [m]; if ``None``,
-                measured by :meth:`set_initial_length`.
+            initial_length: path length at the initial configuration [m].
 
         Raises:
             ScenarioError: on a bad name, path or length.
         """
-        if not isinstance(name, str) or not name:
-            raise ScenarioError(
-                f"belt: name = {name!r} is not allowed; it must be a nonempty string"
-            )
-        if not isinstance(law, BeltLaw):
-            raise ScenarioError(f"belt '{name}': law must be a BeltLaw, got {type(law).__name__}")
-        path = tuple(path)
-        if len(path) < 2 or not all(isinstance(p, BeltPoint) for p in path):
-            raise ScenarioError(
-                f"belt '{name}': path has {len(path)} entries; it must be at least 2 BeltPoints"
-            )
-        rows = np.array([i for i, p in enumerate(path) if p.body is not None], dtype=int)
-        if rows.size == 0:
-            raise ScenarioError(
-                f"belt '{name}': every path point is vehicle-fixed; at least one must be on a body"
-            )
-        if initial_length is not None:
-            ok = initial_length > 0.0
-            _require(f"belt '{name}'", "initial_length", initial_length, ok, "> 0 [m]")
-        self.name = name
+        self.name, self.path = _checked_path(name, law, path)
+        ok = initial_length > 0.0
+        _require(f"belt '{name}'", "initial_length", initial_length, ok, "> 0 [m]")
         self.law = law
-        self.path = path
-        ids = np.array([path[i].body for i in rows], dtype=int)
+        rows = np.array([i for i, p in enumerate(self.path) if p.body is not None], dtype=int)
+        ids = np.array([self.path[i].body for i in rows], dtype=int)
         self.bodies = tuple(int(b) for b in np.unique(ids))
         self._body_index = np.searchsorted(np.array(self.bodies), ids)
         self._rows = rows
-        self._local = np.array([path[i].position for i in rows])
-        self._fixed = np.array([p.position if p.body is None else np.zeros(3) for p in path])
-        self._path = np.zeros((3, len(path), 3))
-        self._path[0] = self._fixed
+        self._local = np.array([self.path[i].position for i in rows])
+        self._path = np.zeros((3, len(self.path), 3))
+        self._path[0] = [p.position if p.body is None else np.zeros(3) for p in self.path]
         self._law = np.array([law.k_strain, law.unloading, law.damping, law.v_switch])
-        self._explicit = initial_length is not None
-        self._initial = None if initial_length is None else float(initial_length)
+        self.rest_length = float(initial_length) + law.slack
         self._keys = (f"{name}_force_N", f"{name}_length_m", f"{name}_strain")
         self._vectors = np.zeros((3, len(rows), 3))
 
-    @property
-    def rest_length(self) -> float:
-        """Return the rest length ``L0`` = initial path length + slack [m]."""
-        if self._initial is None:
-            raise RuntimeError(
-                f"belt '{self.name}': initial length unknown; call set_initial_length(kin) "
-                "before evaluating"
+    @classmethod
+    def measured(cls, name: str, law: BeltLaw, path: Sequence[BodyPoint],
+                 kin: BodyKinematics) -> Belt:
+        """Return the belt whose initial path length is that in ``kin``.
+
+        Raises:
+            ScenarioError: on a bad name or path, or if two consecutive points coincide.
+        """
+        name, path = _checked_path(name, law, path)
+        lengths = np.linalg.norm(np.diff(positions_at(path, kin), axis=0), axis=1)
+        short = int(np.argmin(lengths))
+        if lengths[short] < _MIN_SEGMENT:
+            raise ScenarioError(
+                f"belt '{name}': path points {short} and {short + 1} coincide "
+                f"({lengths[short]:.3g} m apart); they must be >= {_MIN_SEGMENT} m apart"
             )
-        return self._initial + self.law.slack
+        return cls(name, law, path, float(lengths.sum()))
 
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the body slots and map each body-fixed point to its body's slot."""
         super().bind(slots)
         self._point_slots = self.slots[self._body_index]
 
-    def set_initial_length(self, kin: BodyKinematics) -> float:
-        """Measure and keep the path length in ``kin`` [m], unless one was given.
-
-        Raises:
-            ScenarioError: if two consecutive points coincide.
-        """
-        if not self._explicit:
-            seg = np.diff(self._world_points(kin), axis=0)
-            lengths = np.linalg.norm(seg, axis=1)
-            short = int(np.argmin(lengths))
-            if lengths[short] < _MIN_SEGMENT:
-                raise ScenarioError(
-                    f"belt '{self.name}': path points {short} and {short + 1} coincide "
-                    f"({lengths[short]:.3g} m apart); they must be >= {_MIN_SEGMENT} m apart"
-                )
-            self._initial = float(lengths.sum())
-        return self._initial
+    def drawing(self) -> dict:
+        """A ``path`` through the belt points, thickened by the tension (see DRAWING_KINDS)."""
+        return {"kind": "path", "group": BeltType.table, "name": self.name,
+                "points": [p.to_json() for p in self.path], "force_channel": self._keys[0]}
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -341,11 +308,6 @@ class Belt(ForceElement):
         out = np.empty(3)
         return out, self.record(kin, EMPTY, out)
 
-    def _world_points(self, kin: BodyKinematics) -> np.ndarray:
-        points = self._fixed.copy()
-        points[self._rows] = kin.points(self._point_slots, self._local)
-        return points
-
     def _state(self, kin: BodyKinematics, wrench: np.ndarray) -> tuple[float, float, float]:
         """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``."""
         return _belt_kernel(
@@ -362,3 +324,50 @@ class Belt(ForceElement):
             self._vectors,
             wrench,
         )
+
+
+@dataclass(frozen=True)
+class BeltSpec:
+    """A belt as a scenario file gives it (``[belts.NAME]``): its webbing law and its path."""
+
+    name: str
+    law: BeltLaw
+    path: tuple[PointSpec, ...]
+
+
+class BeltType(ElementType):
+    """``[belts.NAME]``: ``k_strain`` [N], ``slack`` [m], ``damping`` [N·s/m],
+    ``unloading`` [-] (see :class:`BeltLaw`) and ``path``, a list of at least two points
+    (``{anchor = [x, y, z]}`` or ``{link = "...", point = [x, y, z]}``), one on a link.
+    """
+
+    table = "belts"
+
+    @classmethod
+    def read(cls, name: str, table: Table) -> BeltSpec:
+        """Read one belt table (see the class docstring)."""
+        d = BeltLaw()
+        values = {
+            "k_strain": table.number("k_strain", d.k_strain, 0.0, lo_open=True, unit="N"),
+            "slack": table.number("slack", d.slack, 0.0, 1.0, unit="m"),
+            "damping": table.number("damping", d.damping, 0.0, unit="N s/m"),
+            "unloading": table.number("unloading", d.unloading, 0.0, 1.0, lo_open=True),
+        }
+        raw_path = table.raw("path")
+        if not isinstance(raw_path, list) or len(raw_path) < 2:
+            raise table.fail("path", raw_path, "allowed: a list of at least 2 points")
+        points = tuple(read_point(Table(table.path, f"{table.key('path')}[{i}]", entry))
+                       for i, entry in enumerate(raw_path))
+        if all(p.link is None for p in points):
+            raise table.fail("path", raw_path, "allowed: at least one point on a link")
+        table.done()
+        with located(table.path, f"[{table.prefix}]"):
+            return BeltSpec(name, BeltLaw(**values), points)
+
+    @classmethod
+    def build(cls, spec: BeltSpec, context: BuildContext) -> Belt:
+        """Return the belt, its initial path length measured in the posed configuration."""
+        purpose = f"belt '{spec.name}'"
+        path = [context.attach(p, purpose) for p in spec.path]
+        with located(context.scenario):
+            return Belt.measured(spec.name, spec.law, path, context.kinematics)

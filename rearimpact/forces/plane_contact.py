@@ -533,6 +533,10 @@ class PlaneContact(ForceElement):
         """Resultant [N], summed normal [N], max ``Xp`` [m], then each sphere's force [N]."""
         return self._names
 
+    def drawing(self) -> dict:
+        """Force arrows at the spheres on the plane of this name (``plane_contact`` kind)."""
+        return {"kind": "plane_contact", "name": self.name, "spheres": list(self.sphere_names)}
+
     @classmethod
     def group(cls, elements):
         """Evaluate consecutive plane contacts together (one :class:`PlaneContactGroup`)."""
