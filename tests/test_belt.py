@@ -10,7 +10,8 @@ import pytest
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import BodyKinematics
-from rearimpact.forces.belt import Belt, BeltLaw, BeltPoint
+from rearimpact.forces.belt import Belt, BeltLaw
+from rearimpact.forces.element_type import BodyPoint
 
 RTOL = 1e-12
 K = 1.4e5  # [N], the default k_strain
@@ -34,15 +35,16 @@ def kin_for(positions, linear=None, joint_ids=(4,)):
 def straight(law=None):
     """Anchor at the origin, body point at the origin of joint 4, measured at x = 1 m."""
     law = BeltLaw(slack=0.1) if law is None else law
-    belt = Belt("lap", law, [BeltPoint((0, 0, 0)), BeltPoint((0, 0, 0), body=4)])
+    path = [BodyPoint((0, 0, 0)), BodyPoint((0, 0, 0), body=4)]
+    belt = Belt.measured("lap", law, path, kin_for([1.0, 0, 0]))
     belt.bind({4: 0})
-    assert belt.set_initial_length(kin_for([1.0, 0, 0])) == pytest.approx(1.0, rel=RTOL)
+    assert belt.rest_length == pytest.approx(1.0 + law.slack, rel=RTOL)
     return belt
 
 
 def between_anchors():
     """Body point between anchors at x = ±1 m, initial length 2 m given."""
-    path = [BeltPoint((-1, 0, 0)), BeltPoint((0, 0, 0), body=4), BeltPoint((1, 0, 0))]
+    path = [BodyPoint((-1, 0, 0)), BodyPoint((0, 0, 0), body=4), BodyPoint((1, 0, 0))]
     belt = Belt("lap", BeltLaw(), path, initial_length=2.0)
     belt.bind({4: 0})
     return belt
@@ -124,16 +126,15 @@ def test_stored_energy_closed_form_and_derivative():
 
 def test_shoulder_belt_on_two_bodies_power_and_balance():
     path = [
-        BeltPoint((0.0, 0.2, 0.6)),
-        BeltPoint((0.1, 0.0, 0.0), body=5),
-        BeltPoint((0.1, -0.15, 0.0), body=2),
-        BeltPoint((0.0, -0.25, 0.0)),
+        BodyPoint((0.0, 0.2, 0.6)),
+        BodyPoint((0.1, 0.0, 0.0), body=5),
+        BodyPoint((0.1, -0.15, 0.0), body=2),
+        BodyPoint((0.0, -0.25, 0.0)),
     ]
-    belt = Belt("shoulder", BeltLaw(), path)
+    start = [[0.0, 0.0, 0.3], [0.0, 0.0, 0.0]]
+    belt = Belt.measured("shoulder", BeltLaw(), path, kin_for(start, joint_ids=(5, 2)))
     assert belt.bodies == (2, 5)
     belt.bind({5: 0, 2: 1})
-    start = [[0.0, 0.0, 0.3], [0.0, 0.0, 0.0]]
-    belt.set_initial_length(kin_for(start, joint_ids=(5, 2)))
     pos = np.array([[0.05, 0.0, 0.3], [0.02, 0.0, 0.0]])
     vel = np.array([[1.0, 0.0, 0.2], [0.5, 0.1, 0.0]])
     out = belt.evaluate(kin_for(pos, vel, joint_ids=(5, 2)), np.zeros(0))
@@ -151,15 +152,15 @@ def test_shoulder_belt_on_two_bodies_power_and_balance():
     assert out.power(np.zeros(0)) == pytest.approx(-tens * rate, rel=1e-7)
 
 
-def test_initial_length_must_be_set_or_given():
-    belt = Belt("lap", BeltLaw(), [BeltPoint((0, 0, 0)), BeltPoint((0, 0, 0), body=4)])
-    belt.bind({4: 0})
-    with pytest.raises(RuntimeError, match="set_initial_length"):
-        belt.evaluate(kin_for([1.0, 0, 0]), np.zeros(0))
-    given = Belt("lap", BeltLaw(slack=0.05), belt.path, initial_length=0.8)
-    given.bind({4: 0})
-    assert given.set_initial_length(kin_for([1.0, 0, 0])) == 0.8
+def test_initial_length_is_given_or_measured_in_the_constructor():
+    path = [BodyPoint((0, 0, 0)), BodyPoint((0, 0, 0), body=4)]
+    given = Belt("lap", BeltLaw(slack=0.05), path, initial_length=0.8)
     assert given.rest_length == pytest.approx(0.85, rel=RTOL)
+    # measured in a state whose slot 0 is joint 4, 1.2 m from the anchor
+    measured = Belt.measured("lap", BeltLaw(slack=0.05), path, kin_for([0, 1.2, 0]))
+    assert measured.rest_length == pytest.approx(1.25, rel=RTOL)
+    with pytest.raises(ScenarioError, match="initial_length"):
+        Belt("lap", BeltLaw(), path, initial_length=0.0)
 
 
 @pytest.mark.parametrize(
@@ -173,16 +174,15 @@ def test_belt_law_rejects_bad_values(changes):
 
 
 def test_belt_rejects_bad_paths():
-    anchor = BeltPoint((0, 0, 0))
+    anchor = BodyPoint((0, 0, 0))
     with pytest.raises(ScenarioError, match="at least 2"):
-        Belt("lap", BeltLaw(), [BeltPoint((0, 0, 0), body=4)])
+        Belt("lap", BeltLaw(), [BodyPoint((0, 0, 0), body=4)], 1.0)
     with pytest.raises(ScenarioError, match="vehicle-fixed"):
-        Belt("lap", BeltLaw(), [anchor, BeltPoint((1, 0, 0))])
+        Belt("lap", BeltLaw(), [anchor, BodyPoint((1, 0, 0))], 1.0)
     with pytest.raises(ScenarioError, match="body"):
-        BeltPoint((0, 0, 0), body=0)
+        BodyPoint((0, 0, 0), body=0)
     with pytest.raises(ScenarioError, match="position"):
-        BeltPoint((0, 0))
-    belt = Belt("lap", BeltLaw(), [anchor, BeltPoint((0, 0, 0), body=4)])
-    belt.bind({4: 0})
+        BodyPoint((0, 0))
     with pytest.raises(ScenarioError, match="coincide"):
-        belt.set_initial_length(kin_for([0, 0, 0]))
+        Belt.measured("lap", BeltLaw(), [anchor, BodyPoint((0, 0, 0), body=4)],
+                      kin_for([0, 0, 0]))

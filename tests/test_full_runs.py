@@ -13,16 +13,16 @@ from models import ConstantPulse
 
 import rearimpact
 from rearimpact.config.integrator_settings import IntegratorSettings
-from rearimpact.config.scenario import BeltPointSpec, BeltSpec
-from rearimpact.forces.belt import BeltLaw
+from rearimpact.forces.belt import BeltLaw, BeltSpec
+from rearimpact.forces.element_type import PointSpec
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "viano_22deg.toml"
 
 SHOULDER = BeltSpec("shoulder", BeltLaw(), (
-    BeltPointSpec((-0.25, 0.25, 0.75)),            # D-ring above and behind the left shoulder
-    BeltPointSpec((0.10, 0.10, 0.12), "chest"),    # over the left collarbone
-    BeltPointSpec((0.10, -0.10, -0.05), "chest"),  # across to the lower right ribs
-    BeltPointSpec((-0.05, -0.25, -0.10)),          # buckle by the right hip
+    PointSpec((-0.25, 0.25, 0.75)),            # D-ring above and behind the left shoulder
+    PointSpec((0.10, 0.10, 0.12), "chest"),    # over the left collarbone
+    PointSpec((0.10, -0.10, -0.05), "chest"),  # across to the lower right ribs
+    PointSpec((-0.05, -0.25, -0.10)),          # buckle by the right hip
 ))
 """A shoulder belt with no slack, completing the scenario's lap belt to a 3-point belt."""
 

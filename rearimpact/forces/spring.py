@@ -213,12 +213,12 @@ class SpringType(ElementType):
 
     @classmethod
     def read(cls, name: str, table: Table) -> SpringSpec:
-        """Read one spring table; the ranges are :class:`SpringLaw`'s."""
+        """Read one spring table (the ranges of :class:`SpringLaw`, named per key)."""
         ends = tuple(read_point(table.table(end)) for end in ("from", "to"))
         values = {
-            "stiffness": table.number("stiffness", unit="N/m"),
-            "damping": table.number("damping", 0.0, unit="N s/m"),
-            "rest_length": table.number("rest_length", None, unit="m"),
+            "stiffness": table.number("stiffness", lo=0.0, unit="N/m"),
+            "damping": table.number("damping", 0.0, 0.0, unit="N s/m"),
+            "rest_length": table.number("rest_length", None, 0.0, unit="m"),
             "tension_only": table.boolean("tension_only", False),
             "preload": table.number("preload", 0.0, unit="N"),
         }
