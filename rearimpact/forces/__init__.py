@@ -1,1 +1,2 @@
-"""Force elements: joint resistance, plane contact, belts, and the settling damper."""
+"""Force elements: joint resistance, plane contact, belts, springs, the settling damper,
+and the element types a scenario file can name (:mod:`rearimpact.forces.registry`)."""

@@ -336,9 +336,11 @@ class BeltSpec:
 
 
 class BeltType(ElementType):
-    """``[belts.NAME]``: ``k_strain`` [N], ``slack`` [m], ``damping`` [N·s/m],
-    ``unloading`` [-] (see :class:`BeltLaw`) and ``path``, a list of at least two points
-    (``{anchor = [x, y, z]}`` or ``{link = "...", point = [x, y, z]}``), one on a link.
+    """The ``[belts.NAME]`` table.
+
+    Keys: ``k_strain`` [N], ``slack`` [m], ``damping`` [N·s/m], ``unloading`` [-] (see
+    :class:`BeltLaw`) and ``path``, a list of at least two points (``{anchor = [x, y, z]}``
+    or ``{link = "...", point = [x, y, z]}``), one of them on a link.
     """
 
     table = "belts"

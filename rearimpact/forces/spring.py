@@ -206,8 +206,11 @@ class Spring(ForceElement):
 
 
 class SpringType(ElementType):
-    """``[springs.NAME]``: ``from``, ``to``, ``stiffness`` and the optional keys of
-    :class:`SpringLaw` (see the module docstring)."""
+    """The ``[springs.NAME]`` table.
+
+    Keys: ``from``, ``to``, ``stiffness`` and the optional ones of :class:`SpringLaw` (see
+    the module docstring).
+    """
 
     table = "springs"
 
