@@ -34,6 +34,7 @@ if TYPE_CHECKING:
     from rearimpact.config.scenario import Scenario, load_scenario
     from rearimpact.engine.simulation import Simulation, build, simulate
     from rearimpact.forces.base import BodyKinematics, Contribution, ForceElement
+    from rearimpact.forces.element_type import BuildContext, ElementType
     from rearimpact.model.occupant import load_occupant
     from rearimpact.model.seat import SeatSpec
     from rearimpact.results.result import Result
@@ -41,7 +42,9 @@ if TYPE_CHECKING:
 _LAZY = {
     "__version__": "rearimpact._version",
     "BodyKinematics": "rearimpact.forces.base",
+    "BuildContext": "rearimpact.forces.element_type",
     "Contribution": "rearimpact.forces.base",
+    "ElementType": "rearimpact.forces.element_type",
     "ForceElement": "rearimpact.forces.base",
     "injury_criteria": "rearimpact.analysis.injury",
     "load_occupant": "rearimpact.model.occupant",
@@ -59,8 +62,10 @@ _submodule = submodule_getattr(__name__)
 
 __all__ = [
     "BodyKinematics",
+    "BuildContext",
     "ChannelError",
     "Contribution",
+    "ElementType",
     "ForceElement",
     "ModelError",
     "RearImpactError",

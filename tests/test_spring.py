@@ -238,3 +238,63 @@ def test_register_refuses_a_taken_or_reserved_table():
     with pytest.raises(ValueError, match="table = 'seat'"):
         register(type("Seat", (SpringType,), {"table": "seat"}))
     assert ELEMENT_TYPES["springs"] is SpringType
+
+
+def test_scenario_elements_are_those_of_registered_tables(tmp_path):
+    scenario = rearimpact.load_scenario(scenario_with(tmp_path))
+    assert list(scenario.elements) == list(ELEMENT_TYPES)
+    with pytest.raises(ScenarioError, match="elements of table 'airbags'; allowed: the element"):
+        scenario.replace(elements={"airbags": ()})
+    with pytest.raises(AttributeError, match="airbags"):
+        scenario.airbags  # noqa: B018
+
+
+class _Push(rearimpact.ForceElement):
+    """A constant B1 force [N] at a body point (a test's own element type)."""
+
+    def __init__(self, name, point, force):
+        self.name, self.point, self.force = name, point, np.array(force)
+        self.bodies = (point.body,)
+
+    channel_names = property(lambda self: (f"{self.name}_x_m",))
+
+    def evaluate(self, kin, memory):
+        where = kin.points(self.slots, self.point.position[None])
+        return rearimpact.Contribution(slots=self.slots, forces=self.force[None], points=where,
+                                       point_velocities=kin.point_velocities(self.slots, where))
+
+    def stored_energy(self, kin, memory):
+        return -float(self.force @ kin.points(self.slots, self.point.position[None])[0])
+
+    def channels(self, kin, memory):
+        return {f"{self.name}_x_m": float(kin.points(self.slots, self.point.position[None])[0, 0])}
+
+
+class _PushType(rearimpact.ElementType):
+    table = "pushes"
+
+    @classmethod
+    def read(cls, name, table):
+        from rearimpact.forces.element_type import read_point
+
+        spec = (name, read_point(table.table("at")), table.vector("force"))
+        table.done()
+        return spec
+
+    @classmethod
+    def build(cls, spec, context):
+        name, point, force = spec
+        return _Push(name, context.attach(point, f"push '{name}'"), force)
+
+
+def test_an_element_type_of_ones_own_is_read_built_and_run_once_registered(tmp_path,
+                                                                            monkeypatch):
+    monkeypatch.setitem(ELEMENT_TYPES, "pushes", _PushType)
+    path = scenario_with(tmp_path, '\n[pushes.hand]\nat = { link = "head", point = [0, 0, 0] }'
+                                   '\nforce = [-50.0, 0.0, 0.0]\n')
+    scenario = rearimpact.load_scenario(path)
+    assert scenario.pushes == (("hand", scenario.pushes[0][1], (-50.0, 0.0, 0.0)),)
+    result = rearimpact.simulate(scenario)
+    assert "hand_x_m" in result.channels and "hand_dissipated_J" in result.channels
+    # a conservative force: what it did is its stored-energy change (energy check passed)
+    assert np.max(np.abs(result.channel("hand_dissipated_J"))) < 1e-6

@@ -50,7 +50,7 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     ``springs``) is read by its element type; element names are unique in a scenario.
 
 Any unknown key, wrong type or out-of-range value raises ScenarioError naming the file,
-the key, the value and what is allowed. ``name`` (it names the output folder), belt
+the key, the value and what is allowed. ``name`` (it names the output folder), element
 names, link names and posture joint keys are plain names
 (:data:`~rearimpact.toml_reader.NAME_RULE`); the pulse ranges and the directions the model
 supports are in :mod:`rearimpact.pulses.shapes` and ``scenarios/README.md``.
@@ -138,6 +138,10 @@ class Scenario:
     every registered table present (empty when the file has none)."""
 
     def __post_init__(self) -> None:
+        unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
+        if unknown:
+            raise ScenarioError(f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
+                                f"element tables {', '.join(ELEMENT_TYPES)}")
         object.__setattr__(self, "elements", {
             table: tuple(self.elements.get(table, ())) for table in ELEMENT_TYPES})
 

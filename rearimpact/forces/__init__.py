@@ -1,2 +1,5 @@
-"""Force elements: joint resistance, plane contact, belts, springs, the settling damper,
-and the element types a scenario file can name (:mod:`rearimpact.forces.registry`)."""
+"""Force elements and the element types a scenario file can name.
+
+Joint resistance, plane contact, belts, springs and the settling damper; the types are
+listed in :mod:`rearimpact.forces.registry`.
+"""

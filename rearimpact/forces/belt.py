@@ -31,6 +31,7 @@ from rearimpact.forces.element_type import (
     BuildContext,
     ElementType,
     PointSpec,
+    finish,
     positions_at,
     read_point,
 )
@@ -362,9 +363,7 @@ class BeltType(ElementType):
                        for i, entry in enumerate(raw_path))
         if all(p.link is None for p in points):
             raise table.fail("path", raw_path, "allowed: at least one point on a link")
-        table.done()
-        with located(table.path, f"[{table.prefix}]"):
-            return BeltSpec(name, BeltLaw(**values), points)
+        return finish(table, lambda: BeltSpec(name, BeltLaw(**values), points))
 
     @classmethod
     def build(cls, spec: BeltSpec, context: BuildContext) -> Belt:

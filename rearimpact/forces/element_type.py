@@ -17,7 +17,8 @@ one of :data:`DRAWING_KINDS`).
 Body points of a spec are :class:`PointSpec` records (``{anchor = [x, y, z]}`` in B1 or
 ``{link = "...", point = [x, y, z]}`` in the link frame), read by :func:`read_point` and
 placed on their body as :class:`BodyPoint` by :meth:`BuildContext.attach`;
-:func:`positions_at` gives their B1 positions in a state.
+:func:`positions_at` gives their B1 positions in a state. A type's reader ends with
+:func:`finish`.
 """
 
 from __future__ import annotations
@@ -26,13 +27,15 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import ClassVar
+from typing import ClassVar, TypeVar
 
 import numpy as np
 
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import BodyKinematics, ForceElement
-from rearimpact.toml_reader import Table
+from rearimpact.toml_reader import Table, located
+
+_Spec = TypeVar("_Spec")
 
 DRAWING_KINDS: dict[str, frozenset[str]] = {
     "path": frozenset({"kind", "group", "name", "points", "force_channel"}),
@@ -119,6 +122,17 @@ def read_point(table: Table) -> PointSpec:
         point = PointSpec(table.vector("point"), link)
     table.done()
     return point
+
+
+def finish(table: Table, make_spec: Callable[[], _Spec]) -> _Spec:
+    """Refuse the keys of ``table`` nobody read, then return ``make_spec()``.
+
+    The spec record's own ``ScenarioError`` (a range its ``__post_init__`` checks) is
+    prefixed with the file and ``[table]``.
+    """
+    table.done()
+    with located(table.path, f"[{table.prefix}]"):
+        return make_spec()
 
 
 @dataclass(frozen=True)

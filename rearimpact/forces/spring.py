@@ -37,10 +37,11 @@ from rearimpact.forces.element_type import (
     BuildContext,
     ElementType,
     PointSpec,
+    finish,
     positions_at,
     read_point,
 )
-from rearimpact.toml_reader import Table, located
+from rearimpact.toml_reader import Table
 
 MIN_LENGTH = 1e-9
 """Shortest distance [m] at which the spring applies a force (its direction is defined)."""
@@ -225,9 +226,7 @@ class SpringType(ElementType):
             "tension_only": table.boolean("tension_only", False),
             "preload": table.number("preload", 0.0, unit="N"),
         }
-        table.done()
-        with located(table.path, f"[{table.prefix}]"):
-            return SpringSpec(name, SpringLaw(**values), ends)
+        return finish(table, lambda: SpringSpec(name, SpringLaw(**values), ends))
 
     @classmethod
     def build(cls, spec: SpringSpec, context: BuildContext) -> Spring:
