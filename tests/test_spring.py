@@ -204,6 +204,7 @@ def test_an_unknown_link_names_the_spring(tmp_path):
 def test_the_drawing_carries_the_spring_and_playback_draws_it(tmp_path):
     pytest.importorskip("meshcat")
     from rearimpact.apps import playback
+    from tests.test_playback import _track
 
     sim = rearimpact.build(rearimpact.load_scenario(scenario_with(tmp_path)))
     result = rearimpact.simulate(sim)
@@ -218,6 +219,10 @@ def test_the_drawing_carries_the_spring_and_playback_draws_it(tmp_path):
     scene = playback.build_scene(result, drawing)
     paths = {c.lower()["path"] for c in scene.commands if "path" in c.lower()}
     assert "/meshcat/springs/tether/0" in paths and "/meshcat/belts/lap/0" in paths
+    # the drawn segment spans the simulated length (frame k is sample k, 1 ms apart);
+    # playback stores float32 tracks: 1e-6 m
+    length = _track(scene, "springs/tether/0", "scale")[:, 1]
+    np.testing.assert_allclose(length, result.channel("tether_length_m"), atol=1e-6)
 
 
 def test_a_version_1_drawing_still_reads():
