@@ -15,9 +15,10 @@ from pathlib import Path
 import pytest
 
 from rearimpact.config.integrator_settings import IntegratorSettings
-from rearimpact.config.scenario import BeltPointSpec, BeltSpec, ContactSpec, load_scenario
+from rearimpact.config.scenario import ContactSpec, load_scenario
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.belt import BeltLaw
+from rearimpact.forces.belt import BeltLaw, BeltSpec
+from rearimpact.forces.element_type import PointSpec
 from rearimpact.forces.joint_resistance import AxisLaw, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw
 from rearimpact.model.seat import Posture, SeatSpec
@@ -93,11 +94,11 @@ CASES = {
     "belt on no link": (lambda: BeltSpec("lap", BeltLaw(), LAP_PATH[::3]),
                         "[belts.lap]\npath = [{ anchor = [-0.10, 0.25, -0.12] }, "
                         "{ anchor = [-0.10, -0.25, -0.12] }]",
-                        "path = (BeltPointSpec(", "belts.lap."),
+                        "path = (PointSpec(", "belts.lap."),
     "belt one point": (lambda: BeltSpec("lap", BeltLaw(), LAP_PATH[1:2]),
                        '[belts.lap]\npath = [{ link = "pelvis", point = [0.10, 0.14, 0.02] }]',
-                       "path = (BeltPointSpec(", "belts.lap."),
-    "belt point link": (lambda: BeltPointSpec((0.0, 0.0, 0.0), "a b"),
+                       "path = (PointSpec(", "belts.lap."),
+    "belt point link": (lambda: PointSpec((0.0, 0.0, 0.0), "a b"),
                         '[belts.lap]\npath = [{ anchor = [0, 0, 0] }, { link = "a b", '
                         "point = [0, 0, 0] }]", "link = 'a b'; allowed: a ", "belts.lap.path[1]."),
     "integrator step 0": (lambda: IntegratorSettings(step=0.0), "[integrator]\nstep = 0.0",

@@ -41,6 +41,14 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     path = [{ anchor = [-0.1, 0.25, -0.1] }, { link = "pelvis", point = [0.1, 0.14, 0.0] },
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
+    [springs.tether]                        # see rearimpact/forces/spring.py
+    from = { link = "head", point = [-0.1, 0.0, 0.05] }
+    to = { anchor = [-0.35, 0.0, 0.85] }
+    stiffness = 2.0e4                       # [N/m]
+
+    Every table of :data:`~rearimpact.forces.registry.ELEMENT_TYPES` (``belts``,
+    ``springs``) is read by its element type; element names are unique in a scenario.
+
 A scenario may start from another file: ``base = "bases/huang1998.toml"`` (top level,
 relative to the file that writes it) takes the base's tables and lets the child override
 them key by key (sub-tables recursively; arrays and other values replace whole). Relative
@@ -53,7 +61,7 @@ the key, the value and what is allowed. The ranges and cross-field rules are the
 own (their ``__post_init__``, :mod:`rearimpact.checks`): this reader checks keys, types and
 names and names the file and dotted key in a record's error, so a :class:`Scenario` built
 or ``replace``d in Python is refused with the same message tail. ``name`` (it names the
-output folder), belt names, link names and posture joint keys are plain names
+output folder), element names, link names and posture joint keys are plain names
 (:data:`~rearimpact.checks.NAME_RULE`); the pulse ranges and the directions the model
 supports are in :mod:`rearimpact.pulses.shapes` and ``scenarios/README.md``.
 
@@ -69,12 +77,12 @@ import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from rearimpact.checks import FieldError, Span, check_number, is_number
+from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.belt import BeltLaw
 from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.shapes import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
 from rearimpact.toml_reader import (
@@ -111,6 +119,8 @@ CONTACT_DEFAULTS: dict[str, tuple[ContactLaw, tuple[str, ...]]] = {  # links: li
     "headrest": (HEADREST, ("head",)),
     "floor": (FLOOR, ("foot_left", "foot_right")),
 }
+
+
 @dataclass(frozen=True)
 class ContactSpec:
     """One seat plane's contact law and the links whose spheres touch it."""
@@ -124,46 +134,6 @@ class ContactSpec:
             raise FieldError("contact", "links", links,
                              f"a non-empty list of link names ({NAME_RULE})")
         object.__setattr__(self, "links", tuple(links))
-
-
-@dataclass(frozen=True)
-class BeltPointSpec:
-    """A belt path point: vehicle-fixed (``link is None``, B1 coordinates) or on a link."""
-
-    position: tuple[float, float, float]
-    link: str | None = None
-
-    def __post_init__(self) -> None:
-        pos = self.position
-        if not (isinstance(pos, tuple | list) and len(pos) == 3 and all(map(is_number, pos))):
-            raise FieldError("belt point", "position", pos, "a list of 3 numbers [m]")
-        if self.link is not None and not is_name(self.link):
-            raise FieldError("belt point", "link", self.link, f"a link name of {NAME_RULE}")
-        object.__setattr__(self, "position", tuple(float(x) for x in pos))
-
-
-@dataclass(frozen=True)
-class BeltSpec:
-    """A belt: its webbing law and its path."""
-
-    name: str
-    law: BeltLaw
-    path: tuple[BeltPointSpec, ...]
-
-    def __post_init__(self) -> None:
-        if not is_name(self.name):
-            raise FieldError("belt", "name", self.name,
-                             f"a belt name of {NAME_RULE} (it names the belt's channels)")
-        owner = f"belt '{self.name}'"
-        if not isinstance(self.law, BeltLaw):
-            raise FieldError(owner, "law", self.law, "a BeltLaw")
-        path = self.path
-        if not (isinstance(path, tuple | list) and len(path) >= 2
-                and all(isinstance(p, BeltPointSpec) for p in path)):
-            raise FieldError(owner, "path", path, "a list of at least 2 points")
-        if all(p.link is None for p in path):
-            raise FieldError(owner, "path", path, "at least one point on a link")
-        object.__setattr__(self, "path", tuple(path))
 
 
 RUN_SPANS = {
@@ -200,7 +170,15 @@ class Scenario:
     seat: SeatSpec = SeatSpec()
     posture: Posture = Posture()
     contacts: dict[str, ContactSpec] = field(default_factory=dict)
-    belts: tuple[BeltSpec, ...] = ()
+    elements: dict[str, tuple] = field(default_factory=dict)
+    """The specs of each element type's table (:data:`~rearimpact.forces.registry.ELEMENT_TYPES`),
+    every registered table present (empty when the file has none)."""
+
+    def __getattr__(self, name: str) -> tuple:
+        """Return the specs of the element table ``name`` (``scenario.belts``)."""
+        if name in ELEMENT_TYPES and "elements" in self.__dict__:
+            return self.elements[name]
+        raise AttributeError(f"'Scenario' object has no attribute {name!r}")
 
     def __post_init__(self) -> None:
         if not is_name(self.name):
@@ -217,6 +195,12 @@ class Scenario:
                 "scenario", "simulation.output_interval", self.output_interval,
                 f"a value that divides simulation.duration = {self.duration} into a whole "
                 "number of samples")
+        unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
+        if unknown:
+            raise ScenarioError(f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
+                                f"element tables {', '.join(ELEMENT_TYPES)}")
+        object.__setattr__(self, "elements", {
+            table: tuple(self.elements.get(table, ())) for table in ELEMENT_TYPES})
 
     @property
     def samples(self) -> int:
@@ -224,8 +208,13 @@ class Scenario:
         return round(self.duration / self.output_interval)
 
     def replace(self, **changes) -> Scenario:
-        """Return a copy with some fields changed (e.g. ``occupant=Path(...)``)."""
-        return dataclasses.replace(self, **changes)
+        """Return a copy with some fields changed (e.g. ``occupant=Path(...)``).
+
+        An element table's name replaces that table's specs (``belts=(...)``).
+        """
+        tables = {k: tuple(changes.pop(k)) for k in list(changes) if k in ELEMENT_TYPES}
+        elements = changes.pop("elements", self.elements)
+        return dataclasses.replace(self, **changes, elements={**elements, **tables})
 
 
 def _pulse(table: Table) -> Pulse:
@@ -273,31 +262,24 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
     return out
 
 
-def _belts(table: Table) -> tuple[BeltSpec, ...]:
-    belts = []
-    for name in list(table.data):
-        sub = table.table(name)
-        d = BeltLaw()
-        values = {key: sub.raw(key, getattr(d, key))
-                  for key in ("k_strain", "slack", "damping", "unloading")}
-        raw_path = sub.raw("path")
-        if not isinstance(raw_path, list):
-            raise sub.fail("path", raw_path, "allowed: a list of at least 2 points")
-        points = []
-        for i, entry in enumerate(raw_path):
-            point = Table(table.path, f"{sub.key('path')}[{i}]", entry)
-            if "anchor" in point.data:
-                points.append(BeltPointSpec(point.vector("anchor")))
-            else:
-                link = point.raw("link")
-                with point.fields():
-                    points.append(BeltPointSpec(point.vector("point"), link))
-            point.done()
-        sub.done()
-        with sub.fields():
-            belts.append(BeltSpec(name, BeltLaw(**values), tuple(points)))
-    table.done()
-    return tuple(belts)
+def _elements(top: Table) -> dict[str, tuple]:
+    """Read every element table (``[belts.NAME]``...) with its registered type."""
+    out = {}
+    taken = {name: f"[contact.{name}]" for name in CONTACT_DEFAULTS} | {"joints": "the joints"}
+    for table_name, element_type in ELEMENT_TYPES.items():
+        table = top.table(table_name, {})
+        specs = []
+        for name in list(table.data):
+            sub = table.table(name)
+            if name in taken:
+                raise ScenarioError(f"{table.path}: {sub.prefix}: allowed: an element name "
+                                    f"not that of {taken[name]} (it names the element's "
+                                    "channels)")
+            taken[name] = f"[{sub.prefix}]"
+            specs.append(element_type.read(name, sub))
+        table.done()
+        out[table_name] = tuple(specs)
+    return out
 
 
 PATH_KEYS = (("occupant", "urdf"), ("occupant", "joints"), ("pulse", "file"))
@@ -412,9 +394,9 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     seat = _record(top.table("seat", {}), SeatSpec, SeatSpec())
     posture = _posture(top.table("posture", {}))
     contacts = _contacts(top.table("contact", {}))
-    belts = _belts(top.table("belts", {}))
+    elements = _elements(top)
     top.done()
     with top.fields():
         return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
                         run["output_interval"], run["settle_time"], settings, seat, posture,
-                        contacts, belts)
+                        contacts, elements)

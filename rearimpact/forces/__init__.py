@@ -1,1 +1,5 @@
-"""Force elements: joint resistance, plane contact, belts, and the settling damper."""
+"""Force elements and the element types a scenario file can name.
+
+Joint resistance, plane contact, belts, springs and the settling damper; the types are
+listed in :mod:`rearimpact.forces.registry`.
+"""
