@@ -51,7 +51,8 @@ def phases(scenario) -> dict[str, float]:
                                             memory, state)
     times["integrate"] = time.perf_counter() - t
     t = time.perf_counter()
-    result = record(dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]})
+    result = record(dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]},
+                    scenario.seat)
     check_energy(result, scenario.integrator.step)
     times["record"] = time.perf_counter() - t
     t = time.perf_counter()

@@ -18,6 +18,9 @@ from pathlib import Path
 from rearimpact._version import __version__
 from rearimpact.exceptions import RearImpactError
 
+DEFAULT_SCENARIO = "scenarios/viano_22deg.toml"
+"""The scenario ``rearimpact channels`` lists when given none (a shipped one)."""
+
 
 def _existing_file(text: str) -> Path:
     path = Path(text)
@@ -54,6 +57,21 @@ def _run(args: argparse.Namespace) -> int:
         from rearimpact.apps.playback import view
 
         return view(out)
+    return 0
+
+
+def _channels(args: argparse.Namespace) -> int:
+    from rearimpact.config.scenario import load_scenario
+    from rearimpact.engine.channel_catalogue import channel_catalogue
+    from rearimpact.engine.simulation import build
+
+    catalogue = channel_catalogue(build(load_scenario(args.scenario), args.occupant))
+    rows = [("name", "unit", "frame", "description")]
+    rows += [(c.name, c.unit, c.frame, c.description) for c in catalogue]
+    widths = [max(len(row[k]) for row in rows) for k in range(3)]
+    for row in rows:
+        print("  ".join(text.ljust(width) for text, width in zip(row, widths, strict=False))
+              + "  " + row[3])
     return 0
 
 
@@ -190,6 +208,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
+    for add in (_add_run, _add_channels, _add_view, _add_reproduce, _add_calibrate,
+                _add_export, _add_scale, _add_sweep):
+        add(sub)
+    return parser
+
+
+def _add_run(sub: argparse._SubParsersAction) -> None:
     run = sub.add_parser("run", help="run one scenario file")
     run.add_argument("scenario", type=_existing_file, help="scenario TOML file")
     run.add_argument("--out", help="output directory (default: out/<scenario name>)")
@@ -198,6 +223,20 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--view", action="store_true", help="play the result in a browser "
                      "(Meshcat) after the run")
     run.set_defaults(handler=_run)
+
+
+def _add_channels(sub: argparse._SubParsersAction) -> None:
+    cha = sub.add_parser("channels", help="list the channels a scenario's run records: "
+                         "name, unit, frame, description")
+    cha.add_argument("scenario", nargs="?", type=_existing_file, default=DEFAULT_SCENARIO,
+                     help=f"scenario TOML file (default: ./{DEFAULT_SCENARIO}, run from a "
+                     "checkout)")
+    cha.add_argument("--occupant", type=_existing_file, help="occupant URDF replacing the "
+                     "scenario's")
+    cha.set_defaults(handler=_channels)
+
+
+def _add_view(sub: argparse._SubParsersAction) -> None:
     vie = sub.add_parser("view", help="play a saved result in a browser (Meshcat)")
     vie.add_argument("result_dir", help="directory holding result.npz (from 'run --out')")
     vie.add_argument("--speed", type=_positive_float, default=1.0, help="playback speed, "
@@ -208,6 +247,9 @@ def build_parser() -> argparse.ArgumentParser:
     vie.add_argument("--host", default="127.0.0.1", help="address the live viewer listens "
                      "on (default 127.0.0.1, this machine only; another address warns)")
     vie.set_defaults(handler=_view)
+
+
+def _add_reproduce(sub: argparse._SubParsersAction) -> None:
     rep = sub.add_parser("reproduce", help="run the paper's scenarios; write Figs 6-15 and a "
                          "summary")
     rep.add_argument("--out", default="out/reproduce", help="output directory (default: "
@@ -216,6 +258,9 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--validation", default="data/validation", help="digitised curves to "
                      "compare with (default: ./data/validation; absent is fine)")
     rep.set_defaults(handler=_reproduce)
+
+
+def _add_calibrate(sub: argparse._SubParsersAction) -> None:
     cal = sub.add_parser("calibrate", help="fit the neck and headrest parameters to the "
                          "paper's published maxima")
     cal.add_argument("--out", default="out/calibration", help="where to write "
@@ -228,11 +273,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help="comma-separated cases to fit, the others become predictions "
                      "(default: all six: headrest_35deg,...,no_headrest_09deg)")
     cal.set_defaults(handler=_calibrate)
+
+
+def _add_export(sub: argparse._SubParsersAction) -> None:
     exp = sub.add_parser("export", help="write a saved result in a crash-test data format")
     exp.add_argument("result_dir", help="directory holding result.npz (from 'run --out')")
     exp.add_argument("--iso-mme", required=True, metavar="OUT_DIR",
                      help="write ISO-MME (ISO/TS 13499) channel files into OUT_DIR")
     exp.set_defaults(handler=_export)
+
+
+def _add_scale(sub: argparse._SubParsersAction) -> None:
     sca = sub.add_parser("scale", help="write an occupant URDF (and joint laws) scaled to a "
                          "stature and mass")
     sca.add_argument("--stature", type=float, required=True, help="standing height [m]")
@@ -245,6 +296,9 @@ def build_parser() -> argparse.ArgumentParser:
                      "instead of generating one")
     sca.add_argument("-o", "--out", required=True, help="URDF to write")
     sca.set_defaults(handler=_scale)
+
+
+def _add_sweep(sub: argparse._SubParsersAction) -> None:
     swp = sub.add_parser("sweep", help="run a parameter study; stream one table row per case")
     swp.add_argument("study", type=_existing_file, help="study TOML file")
     swp.add_argument("--out", required=True, help="output directory")
@@ -261,7 +315,6 @@ def build_parser() -> argparse.ArgumentParser:
                      "result in --out/cases/")
     swp.add_argument("--plot", action="store_true", help="draw PNG plots of the metrics")
     swp.set_defaults(handler=_sweep)
-    return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:

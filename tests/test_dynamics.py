@@ -6,11 +6,13 @@ import pytest
 from models import ConstantPulse, joint, link, write_urdf
 
 from rearimpact.config.integrator_settings import IntegratorSettings
-from rearimpact.engine.dynamics import STANDARD_GRAVITY, OccupantDynamics
+from rearimpact.constants import G as STANDARD_GRAVITY
+from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import integrate
 from rearimpact.engine.recording import record
 from rearimpact.exceptions import SimulationError
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.seat import SeatSpec
 
 G = np.array([0.0, 0.0, -STANDARD_GRAVITY])
 
@@ -53,7 +55,7 @@ def test_free_fall_every_body_accelerates_with_pseudo_gravity(tmp_path):
     q, v = start_state(occ.model)
     v[:] = 0.0
     traj = integrate(dyn, IntegratorSettings("rk4", 1e-3), q, v, np.linspace(0, 0.05, 6))
-    res = record(dyn, traj, {1: "base", 2: "bob"}, {})
+    res = record(dyn, traj, {1: "base", 2: "bob"}, {}, SeatSpec())
     expected = G - np.array([30.0, 0.0, 0.0])
     # tolerance: the only error is floating-point round-off (exact for uniform gravity)
     np.testing.assert_allclose(res.com_acceleration, np.broadcast_to(expected,

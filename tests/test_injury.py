@@ -35,6 +35,14 @@ def bump(t: np.ndarray, amplitude: float, start: float, length: float):
     return a, v, x
 
 
+def with_sample(result: Result, name: str, index: int, value: float) -> Result:
+    """Return a copy of ``result`` whose channel ``name`` holds ``value`` at ``index``."""
+    changed = result.channels[name].copy()
+    changed[index] = value
+    fields = {k: getattr(result, k) for k in result.__dataclass_fields__}
+    return Result(**{**fields, "channels": {**result.channels, name: changed}})
+
+
 def synthetic(dt: float = 1e-4, duration: float = 0.2, headrest: bool = True,
               constant_head_g: float | None = None) -> Result:
     t = np.arange(round(duration / dt) + 1) * dt
@@ -70,8 +78,7 @@ def synthetic(dt: float = 1e-4, duration: float = 0.2, headrest: bool = True,
         sled=np.column_stack([zeros, zeros, zeros]), channels=channels,
         metadata={"name": "synthetic"},
     )
-    result.channels.update(criteria_channels(result))
-    return result
+    return result.with_channels(criteria_channels(result))
 
 
 def fine_nic_max(end: float) -> float:
@@ -148,8 +155,7 @@ def test_summary_lists_the_criteria():
 
 
 def test_nan_channel_makes_its_criteria_unavailable_and_names_it():
-    r = synthetic()
-    r.channels["upper_neck_fx_N"][50] = np.nan
+    r = with_sample(synthetic(), "upper_neck_fx_N", 50, np.nan)
     c = injury_criteria(r)
     assert "Nkm" not in c.values and "NIC" in c.values
     assert "upper_neck_fx_N" in c.unavailable["Nkm"] and "nan" in c.unavailable["Nkm"]
@@ -185,7 +191,7 @@ def test_strict_refuses_a_nan_channel_that_lenient_reports_unavailable():
     r = synthetic(constant_head_g=30.0)
     assert injury_criteria(r).values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5,
                                                                      rel=1e-9)
-    r.channels["upper_neck_fx_N"][50] = np.nan
+    r = with_sample(r, "upper_neck_fx_N", 50, np.nan)
     assert "Nkm" in injury_criteria(r).unavailable
     with pytest.raises(ChannelError, match="upper_neck_fx_N"):
         injury_criteria(r, strict=True)

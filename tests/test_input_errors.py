@@ -21,9 +21,10 @@ import pytest
 from rearimpact.cli import main
 from rearimpact.config.scenario import load_scenario
 from rearimpact.config.study import load_study
+from rearimpact.constants import G
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
-from rearimpact.pulses.shapes import G, HalfSine, Tabulated, Trapezoid, Triangle, make_pulse
+from rearimpact.pulses.shapes import HalfSine, Tabulated, Trapezoid, Triangle, make_pulse
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"

@@ -29,8 +29,9 @@ from hypothesis import strategies as st
 
 from rearimpact.cli import main
 from rearimpact.config.scenario import load_scenario
+from rearimpact.constants import G
 from rearimpact.exceptions import RearImpactError
-from rearimpact.pulses.shapes import PULSE_LIMITS, G, Tabulated
+from rearimpact.pulses.shapes import PULSE_LIMITS, Tabulated
 from rearimpact.toml_reader import is_name
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -28,6 +28,7 @@ from tests.test_injury import (
     T_T1,
     bump,
     synthetic,
+    with_sample,
 )
 
 
@@ -93,8 +94,7 @@ def test_written_files_hold_the_analytic_channels_in_iso_units(tmp_path):
 
 
 def test_non_finite_channel_is_named(tmp_path):
-    result = synthetic(duration=0.05)
-    result.channels["upper_neck_fx_N"][3] = np.inf
+    result = with_sample(synthetic(duration=0.05), "upper_neck_fx_N", 3, np.inf)
     with pytest.raises(ChannelError, match="upper_neck_fx_N"):
         write_iso_mme(result, tmp_path)
 

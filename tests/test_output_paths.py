@@ -19,7 +19,7 @@ from rearimpact.apps.iso_mme import read_iso_mme, write_iso_mme
 from rearimpact.cli import main
 from rearimpact.exceptions import ChannelError
 from tests.test_cli import SHORT, write
-from tests.test_injury import synthetic
+from tests.test_injury import synthetic, with_sample
 from tests.test_sweep import write_study
 
 READ_ONLY = Path("/sys/rearimpact-test")
@@ -135,8 +135,7 @@ def test_export_into_an_empty_directory(saved, tmp_path):
 
 
 def test_a_nan_channel_leaves_nothing_behind(tmp_path):
-    result = synthetic(duration=0.05)
-    result.channels["lumbar_fz_N"][7] = np.nan
+    result = with_sample(synthetic(duration=0.05), "lumbar_fz_N", 7, np.nan)
     target = tmp_path / "iso"
     with pytest.raises(ChannelError, match="lumbar_fz_N has non-finite samples"):
         write_iso_mme(result, target)

@@ -18,6 +18,7 @@ from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.seat import SeatSpec
 
 ROOT = Path(__file__).resolve().parent.parent
 URDFS = sorted((ROOT / "urdf").glob("*.urdf"))
@@ -123,7 +124,7 @@ def test_conservative_elements_close_the_energy_balance():
     dyn = OccupantDynamics(model, elements, ConstantPulse(value=30.0, length=0.05))
     v0 = np.zeros(model.nv)
     traj = integrate(dyn, IntegratorSettings("rk4", 1e-4), q0, v0, np.linspace(0, 0.15, 151))
-    r = record(dyn, traj, {j: n for n, j in occupant.link_joint.items()}, {})
+    r = record(dyn, traj, {j: n for n, j in occupant.link_joint.items()}, {}, SeatSpec())
     scale = np.max(np.abs(r.energy["kinetic"])) + np.max(np.abs(r.energy["pulse_work"]))
     assert r.channel("pan_force_N").max() > 100.0  # the contact was really loaded
     assert any(elements[0].stop_violations(q, tolerance=0.0) for q in traj.q)  # stops too

@@ -58,6 +58,7 @@ from rearimpact.analysis.criteria import (
     peak,
 )
 from rearimpact.analysis.filters import cfc_filter
+from rearimpact.constants import G
 from rearimpact.exceptions import ChannelError
 from rearimpact.results.result import Result
 
@@ -69,7 +70,6 @@ __all__ = [
     "injury_criteria",
 ]
 
-G = 9.80665  # [m/s^2]
 HEADREST_CHANNEL = "headrest_force_N"
 T1_JOINT = "lower_neck"
 HEAD_LINK = "head"

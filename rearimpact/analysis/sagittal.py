@@ -14,8 +14,8 @@ Definitions (B1: x forward, y left, z up):
 - ``head_x_b1_m``, ``pelvis_x_b1_m``, ``pelvis_z_b1_m``: mass-centre coordinates in B1 [m].
 
 - ``pelvis_ramp_mm``: travel of the pelvis mass centre up the seatback since t = 0 [mm]
-  (:func:`pelvis_ramp`; it needs the seat, so :func:`rearimpact.engine.simulation.simulate`
-  adds it).
+  (:func:`pelvis_ramp`; it needs the seat, so
+  :func:`rearimpact.analysis.derived.derived_channels` adds it).
 
 Channels whose links the occupant lacks are left out.
 """
@@ -24,10 +24,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from rearimpact.constants import G
 from rearimpact.model.seat import SeatSpec, seatback_up
 from rearimpact.results.result import Result
-
-G = 9.80665  # [m/s^2]
 
 
 def sagittal_angle(rotation: np.ndarray) -> np.ndarray:

@@ -24,11 +24,11 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.constants import G
 from rearimpact.forces.base import BodyKinematics, ElementGroup, ForceElement, kernel
 from rearimpact.pulses.shapes import Pulse
 
-STANDARD_GRAVITY = 9.80665  # [m/s^2]
-_GRAVITY = np.array([0.0, 0.0, -STANDARD_GRAVITY])
+_GRAVITY = np.array([0.0, 0.0, -G])
 _GRAVITY.flags.writeable = False
 
 

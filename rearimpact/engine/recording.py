@@ -11,14 +11,17 @@ are then computed for all samples at once with numpy.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import NamedTuple
 
 import numpy as np
 
-from rearimpact.analysis.injury import criteria_channels
-from rearimpact.analysis.sagittal import standard_channels
+from rearimpact.analysis.derived import derived_channels
 from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import Trajectory
 from rearimpact.engine.section_forces import SectionForces
+from rearimpact.forces.base import ForceElement
+from rearimpact.model.seat import SeatSpec
+from rearimpact.pulses.shapes import Pulse
 from rearimpact.results.result import Result
 
 
@@ -44,65 +47,150 @@ def _point_kinematics(rotation, position, velocity, acceleration, offset):
     return position + to_world(c), to_world(v_local), to_world(a_local)
 
 
+class _Samples(NamedTuple):
+    """What one right-hand side and one RNEA per output sample give, stacked in time."""
+
+    acc: np.ndarray  # (n, nv) generalised acceleration
+    placements: np.ndarray  # (n, nb + 1, 12) joint placements, Pinocchio storage
+    velocity: np.ndarray  # (n, nb + 1, 6) joint spatial velocities
+    acceleration: np.ndarray  # (n, nb + 1, 6) joint spatial accelerations
+    stored: np.ndarray  # (n, elements) stored energy of each element [J]
+    element_rows: np.ndarray  # (n, element channels)
+    loads: np.ndarray  # (n, sections, 6) section wrenches, J211 axes
+
+
+def dissipated_channel(element: ForceElement) -> str:
+    """Return the name of the channel of an element's dissipated energy [J]."""
+    return f"{element.name}_dissipated_J"
+
+
+def recorded_channel_names(dynamics: OccupantDynamics) -> tuple[str, ...]:
+    """Return the names of the channels :func:`record` records, before the derived ones."""
+    return (*dynamics.channel_names, *map(dissipated_channel, dynamics.elements),
+            *SectionForces(dynamics.model).channel_names)
+
+
 def record(
     dynamics: OccupantDynamics,
     trajectory: Trajectory,
     link_of_joint: dict[int, str],
     metadata: dict,
+    seat: SeatSpec,
     progress: Callable[[float], None] | None = None,
 ) -> Result:
     """Build the result of a run.
+
+    Its channels are the elements' channels, each element's dissipated energy, the
+    section loads, then the derived channels
+    (:func:`~rearimpact.analysis.derived.derived_channels`).
 
     Args:
         dynamics: the ODE that produced the trajectory.
         trajectory: sampled states.
         link_of_joint: link name carried by each moving joint (1 .. njoints-1).
         metadata: facts to store with the result.
+        seat: the seat the occupant sat on (for ``pelvis_ramp_mm``).
         progress: called with the fraction of samples recorded, now and then.
     """
+    model = dynamics.model
+    n, nb = len(trajectory.time), model.njoints - 1
+    sections = SectionForces(model)
+    samples = _sample(dynamics, trajectory, sections, progress)
+    rotation = samples.placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
+    position = samples.placements[:, 1:, 9:]
+    velocity, acceleration = samples.velocity[:, 1:], samples.acceleration[:, 1:]
+    levers = np.array([model.inertias[b + 1].lever for b in range(nb)])
+    joint_pva = _point_kinematics(rotation, position, velocity, acceleration, np.zeros((nb, 3)))
+    com_pva = _point_kinematics(rotation, position, velocity, acceleration, levers)
+    energy, dissipated = _energy_balance(dynamics, trajectory, samples.stored, velocity,
+                                         com_pva[0])
+    channels = dict(zip(dynamics.channel_names, np.ascontiguousarray(samples.element_rows.T),
+                        strict=True))
+    for i, element in enumerate(dynamics.elements):
+        channels[dissipated_channel(element)] = dissipated[:, i]
+    channels.update(sections.channels(samples.loads))
+    recorded = Result(
+        time=trajectory.time,
+        q=trajectory.q,
+        v=trajectory.v,
+        a=samples.acc,
+        body_names=np.array([link_of_joint[b + 1] for b in range(nb)]),
+        joint_names=np.array(list(model.names)[1:]),
+        joint_position=joint_pva[0],
+        joint_velocity=joint_pva[1],
+        joint_acceleration=joint_pva[2],
+        com_position=com_pva[0],
+        com_velocity=com_pva[1],
+        com_acceleration=com_pva[2],
+        body_rotation=np.ascontiguousarray(rotation),
+        sled=_sled(dynamics.pulse, trajectory.time),
+        channels=channels,
+        energy=energy,
+        metadata=metadata,
+    )
+    return recorded.with_channels(derived_channels(recorded, seat))
+
+
+def _sample(
+    dynamics: OccupantDynamics,
+    trajectory: Trajectory,
+    sections: SectionForces,
+    progress: Callable[[float], None] | None,
+) -> _Samples:
+    """Evaluate the right-hand side and the section loads at every output sample."""
     model, data = dynamics.model, dynamics.data
     n, nb = len(trajectory.time), model.njoints - 1
-    acc = np.empty((n, model.nv))
-    placements = np.empty((n, nb + 1, 12))
-    velocity = np.empty((n, nb + 1, 6))
-    acceleration = np.empty((n, nb + 1, 6))
-    stored = np.empty((n, len(dynamics.elements)))
-    element_rows = np.empty((n, len(dynamics.channel_names)))
-    sections = SectionForces(model)
-    loads = np.empty((n, len(sections), 6))
+    out = _Samples(
+        acc=np.empty((n, model.nv)),
+        placements=np.empty((n, nb + 1, 12)),
+        velocity=np.empty((n, nb + 1, 6)),
+        acceleration=np.empty((n, nb + 1, 6)),
+        stored=np.empty((n, len(dynamics.elements))),
+        element_rows=np.empty((n, len(dynamics.channel_names))),
+        loads=np.empty((n, len(sections), 6)),
+    )
     every = max(n // 100, 1)
     for k, (t, q, v, memory, state) in enumerate(zip(
         trajectory.time, trajectory.q, trajectory.v, trajectory.memory, trajectory.state,
         strict=True,
     )):
-        acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
-        dynamics.record(memory, element_rows[k], stored[k])
-        loads[k] = sections.evaluate(model, data, q, v, acc[k], dynamics.fext)
-        placements[k] = dynamics.placements
-        velocity[k] = dynamics.velocities
-        acceleration[k] = dynamics.accelerations
+        out.acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
+        dynamics.record(memory, out.element_rows[k], out.stored[k])
+        out.loads[k] = sections.evaluate(model, data, q, v, out.acc[k], dynamics.fext)
+        out.placements[k] = dynamics.placements
+        out.velocity[k] = dynamics.velocities
+        out.acceleration[k] = dynamics.accelerations
         if progress is not None and k % every == 0:
             progress(k / n)
     if progress is not None:
         progress(1.0)
-    rotation = placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
-    position = placements[:, 1:, 9:]
-    velocity, acceleration = velocity[:, 1:], acceleration[:, 1:]
-    zero = np.zeros((nb, 3))
-    levers = np.array([model.inertias[b + 1].lever for b in range(nb)])
+    return out
+
+
+def _energy_balance(
+    dynamics: OccupantDynamics,
+    trajectory: Trajectory,
+    stored: np.ndarray,
+    velocity: np.ndarray,
+    com_position: np.ndarray,
+) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """Return the energy terms [J] and each element's dissipated energy (n, elements) [J].
+
+    Args:
+        dynamics: the ODE that produced the trajectory.
+        trajectory: sampled states, with the work of each element and of the pulse.
+        stored: (n, elements) stored energy of each element [J].
+        velocity: (n, nb, 6) local spatial velocity of each body.
+        com_position: (n, nb, 3) body mass centres in B1 [m].
+    """
+    model = dynamics.model
+    nb = model.njoints - 1
     masses = np.array([model.inertias[b + 1].mass for b in range(nb)])
     spatial = np.array([model.inertias[b + 1].matrix() for b in range(nb)])
-    joint_pva = _point_kinematics(rotation, position, velocity, acceleration, zero)
-    com_pva = _point_kinematics(rotation, position, velocity, acceleration, levers)
     kinetic = 0.5 * np.einsum("tbi,bij,tbj->t", velocity, spatial, velocity)
-    potential = -np.einsum("b,tbi,i->t", masses, com_pva[0], dynamics.gravity)
-    pulse = dynamics.pulse
-    t = trajectory.time
-    sled = np.column_stack([np.broadcast_to(f(t), (n,)) for f in (
-        pulse.displacement, pulse.velocity, pulse.acceleration_array)]).astype(float)
-    element_work = trajectory.work[:, :-1]
+    potential = -np.einsum("b,tbi,i->t", masses, com_position, dynamics.gravity)
     elastic = stored - stored[0]
-    dissipated = -element_work - elastic
+    dissipated = -trajectory.work[:, :-1] - elastic
     pulse_work = trajectory.work[:, -1]
     mechanical = kinetic + potential - kinetic[0] - potential[0]
     energy = {
@@ -113,31 +201,10 @@ def record(
         "pulse_work": pulse_work,
         "residual": mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work,
     }
-    element_channels = dict(zip(dynamics.channel_names, np.ascontiguousarray(element_rows.T),
-                                strict=True))
-    for i, element in enumerate(dynamics.elements):
-        element_channels[f"{element.name}_dissipated_J"] = dissipated[:, i]
-    element_channels.update(sections.channels(loads))
-    body_names = np.array([link_of_joint[b + 1] for b in range(nb)])
-    result = Result(
-        time=trajectory.time,
-        q=trajectory.q,
-        v=trajectory.v,
-        a=acc,
-        body_names=body_names,
-        joint_names=np.array(list(model.names)[1:]),
-        joint_position=joint_pva[0],
-        joint_velocity=joint_pva[1],
-        joint_acceleration=joint_pva[2],
-        com_position=com_pva[0],
-        com_velocity=com_pva[1],
-        com_acceleration=com_pva[2],
-        body_rotation=np.ascontiguousarray(rotation),
-        sled=sled,
-        channels=element_channels,
-        energy=energy,
-        metadata=metadata,
-    )
-    result.channels.update(standard_channels(result))
-    result.channels.update(criteria_channels(result))
-    return result
+    return energy, dissipated
+
+
+def _sled(pulse: Pulse, t: np.ndarray) -> np.ndarray:
+    """Return the vehicle displacement [m], velocity [m/s], acceleration [m/s²] (n, 3)."""
+    return np.column_stack([np.broadcast_to(f(t), (len(t),)) for f in (
+        pulse.displacement, pulse.velocity, pulse.acceleration_array)]).astype(float)

@@ -124,8 +124,10 @@ class SectionForces:
         Returns:
             ``{"<joint>_<component>": (n,)}``, e.g. ``upper_neck_fx_N``.
         """
-        return {
-            f"{joint}_{comp}": wrenches[:, i, c]
-            for i, joint in enumerate(self.joints)
-            for c, comp in enumerate(COMPONENTS)
-        }
+        return dict(zip(self.channel_names, wrenches.reshape(len(wrenches), -1).T,
+                        strict=True))
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """``<joint>_<component>`` for each joint, then each of :data:`COMPONENTS`."""
+        return tuple(f"{joint}_{comp}" for joint in self.joints for comp in COMPONENTS)

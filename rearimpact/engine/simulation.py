@@ -22,7 +22,6 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact._version import __version__
-from rearimpact.analysis.sagittal import pelvis_ramp
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.config.scenario import Scenario
 from rearimpact.engine import settled_states
@@ -359,9 +358,7 @@ def simulate(
         "occupant_description": occupant_description(sim.occupant),
         "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
     }
-    result = record(dynamics, traj, sim.link_of_joint, metadata,
+    result = record(dynamics, traj, sim.link_of_joint, metadata, sc.seat,
                     None if progress is None else lambda f: progress("recording", f))
     check_energy(result, sc.integrator.step)
-    if "pelvis" in result.body_names:
-        result.channels["pelvis_ramp_mm"] = 1e3 * pelvis_ramp(result, sc.seat)
     return result

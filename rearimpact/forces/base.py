@@ -30,10 +30,11 @@ literal value).
 
 from __future__ import annotations
 
+import re
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import ClassVar, TypeVar
 
 import numba
 import numpy as np
@@ -261,14 +262,44 @@ class Contribution:
         return p
 
 
+@dataclass(frozen=True)
+class ChannelPattern:
+    """The unit, frame and meaning of an element's channels whose names match a pattern.
+
+    Attributes:
+        pattern: regular expression the whole channel name must match; ``{element}``
+            stands for the element's name. Its named groups (``(?P<joint>.+)``) may be
+            used in ``description``.
+        unit: the unit (``"N"``, ``"N·m"``, ``"deg"``, ``"1"`` for a ratio).
+        frame: the frame or axes the value is expressed in, ``"-"`` for a scalar.
+        description: one line; ``{element}`` and the named groups are filled in.
+    """
+
+    pattern: str
+    unit: str
+    frame: str
+    description: str
+
+    def describe(self, name: str, element: str = "") -> tuple[str, str, str] | None:
+        """Return ``(unit, frame, description)`` of channel ``name``, or None if no match."""
+        match = re.fullmatch(self.pattern.replace("{element}", re.escape(element)), name)
+        if match is None:
+            return None
+        fields = {"element": element, **match.groupdict()}
+        return self.unit, self.frame, self.description.format(**fields)
+
+
 class ForceElement(ABC):
     """One physical force element (a joint set, a contact plane, a belt).
 
     Subclasses set ``name`` (unique in a scenario; channel names start with it) and
     ``bodies`` (Pinocchio joint ids whose kinematics they read or load), and implement
     :meth:`evaluate`, :meth:`stored_energy`, :meth:`channels` and
-    :attr:`channel_names`. That is all an element needs; the simulator's hot path calls
-    :meth:`apply` and :meth:`record`, whose defaults go through those methods. The
+    :attr:`channel_names`, and describe those channels in :attr:`channel_patterns`
+    (the first pattern a name matches gives its unit, frame and meaning; see
+    :mod:`rearimpact.engine.channel_catalogue`). That is all an element needs; the
+    simulator's hot path calls :meth:`apply` and :meth:`record`, whose defaults go
+    through those methods. The
     shipped elements override the two with one compiled kernel call each, and
     :meth:`group` lets a type evaluate all its instances in one call.
 
@@ -283,6 +314,7 @@ class ForceElement(ABC):
 
     name: str
     bodies: tuple[int, ...] = ()
+    channel_patterns: ClassVar[tuple[ChannelPattern, ...]] = ()
 
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the slot of each requested body in :class:`BodyKinematics` arrays.

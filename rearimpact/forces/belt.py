@@ -18,6 +18,7 @@ from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     EMPTY,
     BodyKinematics,
+    ChannelPattern,
     Contribution,
     ForceElement,
     add_point_force,
@@ -216,6 +217,16 @@ class Belt(ForceElement):
         law: the webbing properties.
         path: the belt points in order.
     """
+
+    channel_patterns = (
+        ChannelPattern("{element}_force_N", "N", "along the webbing",
+                       "tension of the {element} belt (zero while slack)"),
+        ChannelPattern("{element}_length_m", "m", "-",
+                       "path length of the {element} belt through its points"),
+        ChannelPattern("{element}_strain", "1", "-",
+                       "strain of the {element} belt, path length / rest length - 1 "
+                       "(negative while slack)"),
+    )
 
     def __init__(
         self,

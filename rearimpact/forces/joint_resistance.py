@@ -32,6 +32,7 @@ import pinocchio as pin
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
+    ChannelPattern,
     Contribution,
     ForceElement,
     clip,
@@ -339,6 +340,16 @@ class JointResistance(ForceElement):
         ScenarioError: a law is missing, names no model joint, has the wrong number of
             axes, or ``q_neutral`` or ``q_reference`` has the wrong shape.
     """
+
+    channel_patterns = (
+        ChannelPattern("(?P<joint>.+)_flexion_moment_Nm", "N·m", "child joint frame, y axis",
+                       "moment of the {joint} joint's spring, stop and damper on its child "
+                       "body about the flexion axis"),
+        ChannelPattern("(?P<joint>.+)_(?P<axis>lateral|flexion|axial)_deg", "deg",
+                       "child joint frame",
+                       "{axis} rotation of the {joint} joint from the neutral (initial seated) "
+                       "posture, its spring angle"),
+    )
 
     def __init__(
         self,

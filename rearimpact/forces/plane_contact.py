@@ -28,6 +28,7 @@ import numpy as np
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
+    ChannelPattern,
     Contribution,
     ElementGroup,
     ForceElement,
@@ -447,6 +448,17 @@ class PlaneContact(ForceElement):
         radii: (k,) sphere radii [m].
         sphere_names: (k,) sphere labels used in channel names.
     """
+
+    channel_patterns = (
+        ChannelPattern("{element}_force_N", "N", "-",
+                       "magnitude of the resultant force of the {element} plane on the occupant"),
+        ChannelPattern("{element}_normal_force_N", "N", "plane normal",
+                       "sum of the normal forces of the {element} plane on its spheres"),
+        ChannelPattern("{element}_max_penetration_m", "m", "plane normal",
+                       "deepest penetration of any sphere into the {element} plane"),
+        ChannelPattern("{element}_(?P<sphere>.+)_force_N", "N", "-",
+                       "magnitude of the force of the {element} plane on sphere {sphere}"),
+    )
 
     def __init__(
         self,

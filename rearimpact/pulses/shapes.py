@@ -49,10 +49,10 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from rearimpact.constants import G
 from rearimpact.exceptions import ScenarioError
 from rearimpact.toml_reader import decode_text, is_file, is_number, printable, read_bytes, show
 
-G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
 DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "pulses"
 

@@ -13,7 +13,8 @@ import io
 import json
 import zipfile
 import zlib
-from dataclasses import dataclass, field
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -66,7 +67,10 @@ class Result:
         com_acceleration: (n, nb, 3) [m/s^2], relative to B1.
         body_rotation: (n, nb, 3, 3) rotation B1 <- body (link) frame.
         sled: (n, 3) vehicle displacement [m], velocity [m/s], acceleration [m/s^2] along x.
-        channels: named output channels, names ending in their unit (``_N``, ``_deg``...).
+        channels: named output channels, names ending in their unit (``_N``, ``_deg``...);
+            a read-only :class:`Channels` mapping of non-writeable arrays (a dict given
+            to the constructor is copied into one). Their units, frames and meanings:
+            :func:`rearimpact.engine.channel_catalogue.channel_catalogue`.
         energy: kinetic, potential, elastic, dissipated, pulse_work, residual [J].
         metadata: JSON-serialisable facts about the run (scenario, occupant, integrator).
     """
@@ -85,11 +89,12 @@ class Result:
     com_acceleration: np.ndarray
     body_rotation: np.ndarray
     sled: np.ndarray
-    channels: dict[str, np.ndarray] = field(default_factory=dict)
+    channels: Mapping[str, np.ndarray] = field(default_factory=dict)
     energy: dict[str, np.ndarray] = field(default_factory=dict)
     metadata: dict = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "channels", Channels(self.channels))
         n = len(self.time)
         if n < 2 or np.any(np.diff(self.time) <= 0) or not np.all(np.isfinite(self.time)):
             raise RearImpactError("Result.time must hold at least 2 increasing finite samples")
@@ -119,6 +124,17 @@ class Result:
                     raise RearImpactError(
                         f"Result {group[:-1]} '{name}' has shape {np.shape(arr)}; expected ({n},)"
                     )
+
+    def with_channels(self, extra: Mapping[str, np.ndarray]) -> Result:
+        """Return a copy whose channels are these followed by ``extra`` (which must be new).
+
+        Raises:
+            RearImpactError: a name of ``extra`` is already a channel.
+        """
+        taken = sorted(set(extra) & set(self.channels))
+        if taken:
+            raise RearImpactError(f"Result.with_channels: already channels: {', '.join(taken)}")
+        return replace(self, channels={**self.channels, **extra})
 
     def channel(self, name: str) -> np.ndarray:
         """Return a channel by name, or raise naming the available ones."""
@@ -245,6 +261,38 @@ class Result:
             return cls(**kwargs)
         except RearImpactError as exc:
             raise ResultError(f"{path}: {exc}") from None
+
+
+class Channels(Mapping):
+    """A read-only mapping of channel name to a non-writeable (n,) array.
+
+    The arrays are read-only views of the ones given (the originals are not changed);
+    a pickled copy is read-only again when unpickled.
+    """
+
+    def __init__(self, channels: Mapping[str, np.ndarray]) -> None:
+        self._arrays = {name: _read_only(arr) for name, arr in channels.items()}
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self._arrays[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._arrays)
+
+    def __len__(self) -> int:
+        return len(self._arrays)
+
+    def __repr__(self) -> str:
+        return f"Channels({', '.join(self._arrays)})"
+
+    def __reduce__(self):
+        return Channels, (self._arrays,)
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    view = np.asarray(array).view()
+    view.flags.writeable = False
+    return view
 
 
 def _holds_result(directory: Path) -> bool:
