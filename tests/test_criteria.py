@@ -339,3 +339,16 @@ def test_bad_window(window):
     t = time_base(0.2, 10_000)
     with pytest.raises(ChannelError, match="window"):
         peak(t, np.zeros_like(t), window=window)
+
+
+def test_running_integral_is_scipys_cumulative_trapezoid():
+    """The hand-written running integral (kept to avoid importing scipy.integrate, 1.2 s)
+    equals SciPy's bit for bit: both halve the step exactly, so no rounding differs."""
+    from scipy.integrate import cumulative_trapezoid
+
+    from rearimpact.analysis.criteria import _cumulative_trapezoid
+
+    x = np.random.default_rng(1).normal(scale=100.0, size=3001)
+    for dt in (1e-4, 3.3e-5, 0.1):
+        np.testing.assert_array_equal(_cumulative_trapezoid(x, dt),
+                                      cumulative_trapezoid(x, dx=dt, initial=0))
