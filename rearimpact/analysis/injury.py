@@ -41,6 +41,7 @@ removes content above the class's corner, as it would from a test channel.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -181,9 +182,11 @@ class _Collector:
         self.values: dict[str, CriterionValue] = {}
         self.unavailable: dict[str, str] = {}
 
-    def add(self, names: tuple[str, ...], compute) -> None:
+    def add(self, names: tuple[str, ...], compute: Callable[..., Iterable[CriterionValue]],
+            *args) -> None:
+        """Add the values of ``compute(*args)``, or mark ``names`` unavailable."""
         try:
-            values = list(compute())
+            values = list(compute(*args))
         except ChannelError as exc:
             if self.strict:
                 raise
@@ -255,81 +258,101 @@ def injury_criteria(result: Result, strict: bool = False) -> InjuryCriteria:
     t = np.asarray(result.time, dtype=float)
     dt = _uniform_step(t)
     collect = _Collector(strict)
-    w = _whiplash_window(result, collect)
-
-    def f(name: str, cfc: int) -> np.ndarray:
-        return _filtered(result, name, dt, cfc)
-
-    def nic_value():
-        value, at = nic(t, f("head_cg_ax_vehicle_m_s2", 60), f("t1_ax_vehicle_m_s2", 60),
-                        window=w)
-        yield CriterionValue("NIC", value, "m²/s²", at, "CFC 60", w,
-                             "Boström et al. 1996; v_rel integrated from t0")
-
-    def nkm_value():
-        modes = nkm(t, f("upper_neck_fx_N", 600), f("upper_neck_my_Nm", 600), window=w)
-        mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
-        yield CriterionValue("Nkm", modes["max"][0], "", modes["max"][1], "CFC 600", w,
-                             f"Schmitt et al. 2002, mode {mode}, intercepts 845 N, "
-                             "88.1 / 47.5 N·m")
-
-    def nij_value():
-        modes = nij(t, f("upper_neck_fz_N", 600), f("upper_neck_my_Nm", 600))
-        mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
-        yield CriterionValue("Nij", modes["max"][0], "", modes["max"][1], "CFC 600", None,
-                             f"FMVSS 208 HIII 50M intercepts, mode {mode}")
-
-    def hic_value(span: float):
-        def compute():
-            axes = np.column_stack([f(f"head_cg_a{axis}_m_s2", 1000) for axis in "xyz"])
-            value, t1, t2 = hic(t, np.linalg.norm(axes, axis=1) / G, span)
-            yield CriterionValue(f"HIC{span * 1e3:.0f}", value, "", t1, "CFC 1000", None,
-                                 f"FMVSS 208; interval {t1 * 1e3:.1f}-{t2 * 1e3:.1f} ms")
-        return compute
-
-    def t1_value():
-        value, at = peak(t, f("t1_ax_vehicle_m_s2", 60), w)
-        yield CriterionValue("T1 x-acceleration", value / G, "g", at, "CFC 60", w,
-                             "Euro NCAP whiplash")
-
-    def section_values(section: str):
-        def compute():
-            for comp, unit in (("fx", "N"), ("fz", "N"), ("my", "N·m")):
-                x = f(f"{section}_{comp}_{unit.replace('·', '')}", 600)
-                hi, t_hi = peak(t, x, w)
-                lo, t_lo = peak(t, -x, w)
-                yield CriterionValue(f"{section} {comp} max", hi, unit, t_hi, "CFC 600", w,
-                                     "J211 axes, load on the distal part")
-                yield CriterionValue(f"{section} {comp} min", -lo, unit, t_lo, "CFC 600", w,
-                                     "J211 axes, load on the distal part")
-        return compute
-
-    def rotation_value():
-        if "head_chest_rotation_deg" not in result.channels:
-            raise ChannelError("the result has no channel 'head_chest_rotation_deg'")
-        rel = np.radians(result.channels["head_chest_rotation_deg"])
-        value, at = head_torso_rotation_peak(t, rel, np.zeros_like(rel))
-        yield CriterionValue("head-to-torso rotation", math.degrees(value), "deg", at, "none",
-                             None, "rearward positive; FMVSS 202a limit 12°")
-
-    def rebound_value():
-        names = list(result.body_names)
-        if HEAD_LINK not in names:
-            raise ChannelError(f"the result has no body '{HEAD_LINK}'")
-        b = names.index(HEAD_LINK)
-        value, at = head_rebound_velocity(t, result.com_position[:, b, 0],
-                                          result.com_velocity[:, b, 0])
-        yield CriterionValue("head rebound velocity", value, "m/s", at, "none", None,
-                             "head CG, relative to the vehicle, after the rearmost excursion")
-
-    collect.add(("NIC",), nic_value)
-    collect.add(("Nkm",), nkm_value)
-    collect.add(("Nij",), nij_value)
-    collect.add(("HIC15",), hic_value(0.015))
-    collect.add(("HIC36",), hic_value(0.036))
-    collect.add(("T1 x-acceleration",), t1_value)
-    collect.add(("head-to-torso rotation",), rotation_value)
+    run = _Inputs(result, t, dt, _whiplash_window(result, collect))
+    collect.add(("NIC",), _nic, run)
+    collect.add(("Nkm",), _nkm, run)
+    collect.add(("Nij",), _nij, run)
+    collect.add(("HIC15",), _hic, run, 0.015)
+    collect.add(("HIC36",), _hic, run, 0.036)
+    collect.add(("T1 x-acceleration",), _t1_acceleration, run)
+    collect.add(("head-to-torso rotation",), _head_torso_rotation, run)
     for section in SECTION_LOADS:
-        collect.add((f"{section} loads",), section_values(section))
-    collect.add(("head rebound velocity",), rebound_value)
-    return InjuryCriteria(collect.values, collect.unavailable, w)
+        collect.add((f"{section} loads",), _section_loads, run, section)
+    collect.add(("head rebound velocity",), _head_rebound, run)
+    return InjuryCriteria(collect.values, collect.unavailable, run.window)
+
+
+@dataclass(frozen=True)
+class _Inputs:
+    """What every criterion reads: the result, its time base [s], step [s], window W."""
+
+    result: Result
+    t: np.ndarray
+    dt: float
+    window: Window
+
+    def filtered(self, name: str, cfc: int) -> np.ndarray:
+        """Channel ``name`` filtered with CFC ``cfc``; errors name the channel."""
+        return _filtered(self.result, name, self.dt, cfc)
+
+
+def _nic(run: _Inputs) -> Iterator[CriterionValue]:
+    f, w = run.filtered, run.window
+    value, at = nic(run.t, f("head_cg_ax_vehicle_m_s2", 60), f("t1_ax_vehicle_m_s2", 60),
+                    window=w)
+    yield CriterionValue("NIC", value, "m²/s²", at, "CFC 60", w,
+                         "Boström et al. 1996; v_rel integrated from t0")
+
+
+def _nkm(run: _Inputs) -> Iterator[CriterionValue]:
+    f, w = run.filtered, run.window
+    modes = nkm(run.t, f("upper_neck_fx_N", 600), f("upper_neck_my_Nm", 600), window=w)
+    mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
+    yield CriterionValue("Nkm", modes["max"][0], "", modes["max"][1], "CFC 600", w,
+                         f"Schmitt et al. 2002, mode {mode}, intercepts 845 N, "
+                         "88.1 / 47.5 N·m")
+
+
+def _nij(run: _Inputs) -> Iterator[CriterionValue]:
+    f = run.filtered
+    modes = nij(run.t, f("upper_neck_fz_N", 600), f("upper_neck_my_Nm", 600))
+    mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
+    yield CriterionValue("Nij", modes["max"][0], "", modes["max"][1], "CFC 600", None,
+                         f"FMVSS 208 HIII 50M intercepts, mode {mode}")
+
+
+def _hic(run: _Inputs, span: float) -> Iterator[CriterionValue]:
+    axes = np.column_stack([run.filtered(f"head_cg_a{axis}_m_s2", 1000) for axis in "xyz"])
+    value, t1, t2 = hic(run.t, np.linalg.norm(axes, axis=1) / G, span)
+    yield CriterionValue(f"HIC{span * 1e3:.0f}", value, "", t1, "CFC 1000", None,
+                         f"FMVSS 208; interval {t1 * 1e3:.1f}-{t2 * 1e3:.1f} ms")
+
+
+def _t1_acceleration(run: _Inputs) -> Iterator[CriterionValue]:
+    value, at = peak(run.t, run.filtered("t1_ax_vehicle_m_s2", 60), run.window)
+    yield CriterionValue("T1 x-acceleration", value / G, "g", at, "CFC 60", run.window,
+                         "Euro NCAP whiplash")
+
+
+def _section_loads(run: _Inputs, section: str) -> Iterator[CriterionValue]:
+    t, w = run.t, run.window
+    for comp, unit in (("fx", "N"), ("fz", "N"), ("my", "N·m")):
+        x = run.filtered(f"{section}_{comp}_{unit.replace('·', '')}", 600)
+        hi, t_hi = peak(t, x, w)
+        lo, t_lo = peak(t, -x, w)
+        yield CriterionValue(f"{section} {comp} max", hi, unit, t_hi, "CFC 600", w,
+                             "J211 axes, load on the distal part")
+        yield CriterionValue(f"{section} {comp} min", -lo, unit, t_lo, "CFC 600", w,
+                             "J211 axes, load on the distal part")
+
+
+def _head_torso_rotation(run: _Inputs) -> Iterator[CriterionValue]:
+    channels = run.result.channels
+    if "head_chest_rotation_deg" not in channels:
+        raise ChannelError("the result has no channel 'head_chest_rotation_deg'")
+    rel = np.radians(channels["head_chest_rotation_deg"])
+    value, at = head_torso_rotation_peak(run.t, rel, np.zeros_like(rel))
+    yield CriterionValue("head-to-torso rotation", math.degrees(value), "deg", at, "none",
+                         None, "rearward positive; FMVSS 202a limit 12°")
+
+
+def _head_rebound(run: _Inputs) -> Iterator[CriterionValue]:
+    result = run.result
+    names = list(result.body_names)
+    if HEAD_LINK not in names:
+        raise ChannelError(f"the result has no body '{HEAD_LINK}'")
+    b = names.index(HEAD_LINK)
+    value, at = head_rebound_velocity(run.t, result.com_position[:, b, 0],
+                                      result.com_velocity[:, b, 0])
+    yield CriterionValue("head rebound velocity", value, "m/s", at, "none", None,
+                         "head CG, relative to the vehicle, after the rearmost excursion")
