@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from rearimpact.exceptions import ModelError
-from rearimpact.model.urdf_reader import Joint, Link, Robot, Visual, read_urdf
+from rearimpact.model.urdf_reader import Joint, Link, Robot, Sphere, Visual, read_urdf
 
 MOVING_TYPES = ("spherical", "revolute", "continuous")
 ALLOWED_TYPES = (*MOVING_TYPES, "fixed")
@@ -266,70 +266,91 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
         raise ModelError(f"{path}: occupant URDF not found")
     robot = read_urdf(path)
     root = _check_tree(path, robot)
-    links = {link.name: link for link in robot.links}
-    joints_from: dict[str, list[Joint]] = {}
-    for joint in robot.joints:
-        joints_from.setdefault(joint.parent, []).append(joint)
-
-    model = pin.Model()
-    model.name = robot.name or path.stem
-    link_joint: dict[str, int] = {}
-    link_placement: dict[str, np.ndarray] = {}
-    link_frame: dict[str, int] = {}
-    spheres: list[ContactSphere] = []
-    visuals: list[VisualShape] = []
-
-    def attach(link_name: str, joint_id: int, pose: np.ndarray, parent_frame: int) -> None:
-        link = links[link_name]
-        link_joint[link_name] = joint_id
-        link_placement[link_name] = pose
-        if link_name == root or link.inertial is not None:
-            model.appendBodyToJoint(joint_id, _link_inertia(path, link), _se3(pose))
-        link_frame[link_name] = model.addBodyFrame(link_name, joint_id, _se3(pose), parent_frame)
-        for sphere in link.spheres:
-            if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
-                raise _fail(path, f"collision '{sphere.name}' has radius {sphere.radius}; it "
-                            f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
-                            f"'{link_name}')")
-            centre = (pose @ sphere.origin)[:3, 3].copy()
-            frame = pin.Frame(
-                f"{link_name}/{sphere.name}",
-                joint_id,
-                link_frame[link_name],
-                pin.SE3(np.eye(3), centre),
-                pin.FrameType.OP_FRAME,
-            )
-            model.addFrame(frame)
-            spheres.append(ContactSphere(sphere.name, link_name, joint_id, centre, sphere.radius))
-        visuals.extend(_visual_shape(link_name, joint_id, pose, v) for v in link.visuals)
-
+    tree = _TreeBuilder(path, robot, root)
     if floating:
-        root_joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
-        attach(root, root_joint, np.eye(4), model.addJointFrame(root_joint, 0))
+        root_joint = tree.model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(),
+                                         "root")
+        tree.attach(root, root_joint, np.eye(4), tree.model.addJointFrame(root_joint, 0))
     else:
-        attach(root, 0, np.eye(4), 0)
-
-    pending = list(reversed(joints_from.get(root, [])))  # depth first, in file order
-    while pending:
-        joint = pending.pop()
-        parent = joint.parent
-        pose = link_placement[parent] @ joint.origin
-        if joint.type == "fixed":
-            attach(joint.child, link_joint[parent], pose, link_frame[parent])
-        else:
-            if links[joint.child].inertial is None:
-                raise _fail(
-                    path, f"link '{joint.child}' has no <inertial> mass; moving links need one"
-                )
-            jid = model.addJoint(
-                link_joint[parent], _joint_model(path, joint), _se3(pose), joint.name
-            )
-            attach(joint.child, jid, np.eye(4), model.addJointFrame(jid, link_frame[parent]))
-        pending.extend(reversed(joints_from.get(joint.child, [])))
-
+        tree.attach(root, 0, np.eye(4), 0)
+    tree.add_descendants(root)
     order = {link.name: i for i, link in enumerate(robot.links)}
-    spheres.sort(key=lambda s: order[s.link])
-    visuals.sort(key=lambda v: order[v.link])
+    spheres = sorted(tree.spheres, key=lambda s: order[s.link])
+    visuals = sorted(tree.visuals, key=lambda v: order[v.link])
     fixed = frozenset(j.name for j in robot.joints if j.type == "fixed")
-    return Occupant(path, root, model, link_joint, link_placement, tuple(spheres),
-                    tuple(visuals), fixed)
+    return Occupant(path, root, tree.model, tree.link_joint, tree.link_placement,
+                    tuple(spheres), tuple(visuals), fixed)
+
+
+class _TreeBuilder:
+    """Builds the Pinocchio model of a checked URDF tree, link by link from the root.
+
+    Moving joints become Pinocchio joints; a ``fixed`` joint's child is merged into its
+    parent's joint (its inertia appended there, its frames placed by the joint origin).
+    """
+
+    def __init__(self, path: Path, robot: Robot, root: str) -> None:
+        self.path, self.root = path, root
+        self.links = {link.name: link for link in robot.links}
+        self.joints_from: dict[str, list[Joint]] = {}
+        for joint in robot.joints:
+            self.joints_from.setdefault(joint.parent, []).append(joint)
+        self.model = pin.Model()
+        self.model.name = robot.name or path.stem
+        self.link_joint: dict[str, int] = {}
+        self.link_placement: dict[str, np.ndarray] = {}
+        self.link_frame: dict[str, int] = {}
+        self.spheres: list[ContactSphere] = []
+        self.visuals: list[VisualShape] = []
+
+    def attach(self, link_name: str, joint_id: int, pose: np.ndarray,
+               parent_frame: int) -> None:
+        """Put link ``link_name`` on joint ``joint_id`` at ``pose`` (4x4, joint frame)."""
+        link = self.links[link_name]
+        self.link_joint[link_name] = joint_id
+        self.link_placement[link_name] = pose
+        if link_name == self.root or link.inertial is not None:
+            self.model.appendBodyToJoint(joint_id, _link_inertia(self.path, link), _se3(pose))
+        self.link_frame[link_name] = self.model.addBodyFrame(link_name, joint_id, _se3(pose),
+                                                             parent_frame)
+        for sphere in link.spheres:
+            self._add_sphere(link_name, joint_id, pose, sphere)
+        self.visuals.extend(_visual_shape(link_name, joint_id, pose, v) for v in link.visuals)
+
+    def _add_sphere(self, link_name: str, joint_id: int, pose: np.ndarray,
+                    sphere: Sphere) -> None:
+        """Add a contact sphere and its operational frame ``<link>/<sphere>``."""
+        if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
+            raise _fail(self.path, f"collision '{sphere.name}' has radius {sphere.radius}; it "
+                        f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
+                        f"'{link_name}')")
+        centre = (pose @ sphere.origin)[:3, 3].copy()
+        frame = pin.Frame(
+            f"{link_name}/{sphere.name}",
+            joint_id,
+            self.link_frame[link_name],
+            pin.SE3(np.eye(3), centre),
+            pin.FrameType.OP_FRAME,
+        )
+        self.model.addFrame(frame)
+        self.spheres.append(ContactSphere(sphere.name, link_name, joint_id, centre,
+                                          sphere.radius))
+
+    def add_descendants(self, root: str) -> None:
+        """Attach every link below ``root``, depth first in file order."""
+        pending = list(reversed(self.joints_from.get(root, [])))
+        while pending:
+            joint = pending.pop()
+            parent = joint.parent
+            pose = self.link_placement[parent] @ joint.origin
+            if joint.type == "fixed":
+                self.attach(joint.child, self.link_joint[parent], pose, self.link_frame[parent])
+            else:
+                if self.links[joint.child].inertial is None:
+                    raise _fail(self.path, f"link '{joint.child}' has no <inertial> mass; "
+                                "moving links need one")
+                jid = self.model.addJoint(self.link_joint[parent],
+                                          _joint_model(self.path, joint), _se3(pose), joint.name)
+                self.attach(joint.child, jid, np.eye(4),
+                            self.model.addJointFrame(jid, self.link_frame[parent]))
+            pending.extend(reversed(self.joints_from.get(joint.child, [])))
