@@ -246,25 +246,43 @@ def build_scene(
         if not (np.isfinite(value) and value > 0):
             raise RearImpactError(f"playback {key} = {value!r} is not allowed; it must be > 0")
     mc = _meshcat()
-    if simulation is None:
-        drawing = Drawing.of_result(result)
-    else:
-        drawing = (simulation if isinstance(simulation, Drawing) else
-                   drawing_of(simulation.occupant, simulation.planes, simulation.elements))
-    nb = drawing.bodies
-    if len(result.body_names) != nb:
-        raise RearImpactError(
-            f"the result has {len(result.body_names)} bodies but its drawing has {nb} "
-            "moving bodies"
-        )
+    drawing = _drawing(result, simulation)
     index = _frame_indices(result, frame_step)
     times = result.time[index]
     fps = speed / float(times[1] - times[0]) if len(times) > 1 else 1.0
     builder = _Builder(mc, fps, len(index))
     rotation = result.body_rotation[index]
     origin = result.joint_position[index]
-    quaternion = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_quat().reshape(-1, nb, 4)
+    _add_occupant(builder, result, drawing, rotation, origin)
+    _add_seat(builder, drawing)
+    _add_belts(builder, result, drawing, index, rotation, origin)
+    _add_contact_arrows(builder, result, drawing, index, rotation, origin)
+    _add_head_path(builder, result, index)
+    _set_view(builder)
+    return Scene(tuple(builder.commands), times, fps, float(speed),
+                 str(result.metadata.get("name", "rearimpact")))
 
+
+def _drawing(result: Result, simulation: Simulation | Drawing | None) -> Drawing:
+    """Return what to draw (see :func:`build_scene`), checked against the result's bodies."""
+    if simulation is None:
+        drawing = Drawing.of_result(result)
+    else:
+        drawing = (simulation if isinstance(simulation, Drawing) else
+                   drawing_of(simulation.occupant, simulation.planes, simulation.elements))
+    if len(result.body_names) != drawing.bodies:
+        raise RearImpactError(
+            f"the result has {len(result.body_names)} bodies but its drawing has "
+            f"{drawing.bodies} moving bodies"
+        )
+    return drawing
+
+
+def _add_occupant(builder: _Builder, result: Result, drawing: Drawing, rotation: np.ndarray,
+                  origin: np.ndarray) -> None:
+    """Animate every body's frame and add its visual primitives to it."""
+    nb = drawing.bodies
+    quaternion = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_quat().reshape(-1, nb, 4)
     for b, body in enumerate(result.body_names):
         builder.animate(f"occupant/{body}", origin[:, b], quaternion[:, b])
     for k, shape in enumerate(drawing.visuals):
@@ -273,18 +291,21 @@ def build_scene(
         builder.add(f"occupant/{body}/{k:02d}_{shape.link}_{shape.kind}", geometry, shape.rgba,
                     pose)
 
+
+def _add_seat(builder: _Builder, drawing: Drawing) -> None:
+    """Add each seat plane as a thin panel behind its contact surface."""
     for name, plane in drawing.planes.items():
         frame = np.eye(4)
         frame[:3, :3] = np.column_stack((plane.u, plane.v, plane.normal))
         frame[:3, 3] = plane.origin - 0.5 * PANEL_THICKNESS * plane.normal
         size = [2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0), PANEL_THICKNESS]
-        builder.add(f"seat/{name}", mc.geometry.Box(size),
+        builder.add(f"seat/{name}", builder.mc.geometry.Box(size),
                     PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame)
 
-    _add_belts(builder, result, drawing, index, rotation, origin)
-    _add_contact_arrows(builder, result, drawing, index, rotation, origin)
-    _add_head_path(builder, result, index)
 
+def _set_view(builder: _Builder) -> None:
+    """Hide the grid, set the background and camera, show B1's axes; start the animation."""
+    mc = builder.mc
     builder.set_property("/Grid", "visible", False)
     builder.set_property("/Background", "top_color", [1.0, 1.0, 1.0])
     builder.set_property("/Background", "bottom_color", [0.85, 0.87, 0.9])
@@ -297,8 +318,6 @@ def build_scene(
     builder.set_property("/Cameras/default/rotated/<object>", "position", [dx, dz, -dy])
     builder.commands.append(mc.commands.SetAnimation(builder.animation, play=True,
                                                      repetitions=1))
-    return Scene(tuple(builder.commands), times, fps, float(speed),
-                 str(result.metadata.get("name", "rearimpact")))
 
 
 def _world(rotation: np.ndarray, origin: np.ndarray, joint: int, local: np.ndarray) -> np.ndarray:
