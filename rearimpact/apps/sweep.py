@@ -349,56 +349,88 @@ def run_sweep(
     with locked(Path(out)) as out:
         table = out / TABLE
         columns = header(study)
-        recorded: dict[int, list[str]] = {}
-        if table.exists():
-            if not resume:
-                raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
-                                    "another --out")
-            recorded = _recorded(study, table)
         status = columns.index("status")
-        if retry_failed:
-            recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
+        recorded = _kept_rows(study, table, resume, retry_failed, status)
         _write_table(table, columns, list(recorded.values()))
         pending = [case for case in study.cases if case.index not in recorded]
         if on_start is not None:
             on_start(len(pending))
-        ran: list[int] = []
-        case_wall = 0.0
-        check = getattr(executor, "check", None)
-        with table.open("a", newline="", encoding="utf-8") as handle:
-            writer = csv.writer(handle)
-            futures = [executor.submit(run_case, CaseTask(
-                case.index, study.base, study.case_data(case), study.metrics,
-                out / CASES / case.id if save_results else None)) for case in pending]
-            waiting = set(futures)
-            try:
-                while waiting:
-                    done, waiting = wait(waiting, POLL_INTERVAL, FIRST_COMPLETED)
-                    try:
-                        if not done and check is not None:
-                            check()
-                        outcomes: list[CaseOutcome] = [future.result() for future in done]
-                    except Exception as exc:
-                        raise _stopped(study, table, recorded, exc) from exc
-                    for outcome in outcomes:
-                        row = _row(study, outcome)
-                        writer.writerow(row)
-                        handle.flush()
-                        os.fsync(handle.fileno())
-                        recorded[outcome.index] = row
-                        ran.append(outcome.index)
-                        case_wall += outcome.wall
-                        if on_case is not None:
-                            on_case(study.cases[outcome.index], outcome)
-            finally:
-                for future in futures:
-                    future.cancel()
+        tasks = [CaseTask(case.index, study.base, study.case_data(case), study.metrics,
+                          out / CASES / case.id if save_results else None) for case in pending]
+        ran, case_wall = _stream_rows(study, table, executor, tasks, recorded, on_case)
         _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
         if plot:
             plot_sweep(study, out)
     failed = {row[0]: row[-1] for _, row in sorted(recorded.items()) if row[status] != "ok"}
     return SweepSummary(table, len(study.cases), len(study.cases) - len(pending), tuple(ran),
                         failed, time.perf_counter() - start, case_wall)
+
+
+def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
+               status: int) -> dict[int, list[str]]:
+    """Return the rows of ``table`` a run keeps, by case index (none for a new table).
+
+    Raises:
+        ScenarioError: ``table`` exists and ``resume`` is false, or another study wrote it.
+    """
+    if not table.exists():
+        return {}
+    if not resume:
+        raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
+                            "another --out")
+    recorded = _recorded(study, table)
+    if retry_failed:
+        recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
+    return recorded
+
+
+def _stream_rows(
+    study: Study,
+    table: Path,
+    executor: Executor,
+    tasks: list[CaseTask],
+    recorded: dict[int, list[str]],
+    on_case: Callable[[Case, CaseOutcome], None] | None,
+) -> tuple[list[int], float]:
+    """Run ``tasks`` and append each row to ``table`` (and ``recorded``) as it finishes.
+
+    Returns:
+        The indices of the cases run, in finishing order, and their summed wall time [s].
+
+    Raises:
+        RearImpactError: the executor failed (:func:`_stopped`); unfinished tasks are
+            cancelled.
+    """
+    ran: list[int] = []
+    case_wall = 0.0
+    check = getattr(executor, "check", None)
+    with table.open("a", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        futures = [executor.submit(run_case, task) for task in tasks]
+        waiting = set(futures)
+        try:
+            while waiting:
+                done, waiting = wait(waiting, POLL_INTERVAL, FIRST_COMPLETED)
+                try:
+                    if not done and check is not None:
+                        check()
+                    outcomes: list[CaseOutcome] = [future.result() for future in done]
+                except Exception as exc:
+                    raise _stopped(study, table, recorded, exc) from exc
+                for outcome in outcomes:
+                    row = _row(study, outcome)
+                    writer.writerow(row)
+                    handle.flush()
+                    os.fsync(handle.fileno())
+                    recorded[outcome.index] = row
+                    ran.append(outcome.index)
+                    case_wall += outcome.wall
+                    if on_case is not None:
+                        on_case(study.cases[outcome.index], outcome)
+        finally:
+            for future in futures:
+                future.cancel()
+    return ran, case_wall
 
 
 def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
