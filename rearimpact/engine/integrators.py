@@ -237,36 +237,21 @@ def integrate(
     t_end = float(sample_times[-1])
     q, v = np.array(q0, dtype=float), np.array(v0, dtype=float)
     state = dynamics.initial_state() if state is None else state
-    n_states = len(state)
     z = np.concatenate([state, np.zeros(dynamics.n_power)])
-    n = len(sample_times)
-    out_q = np.empty((n, model.nq))
-    out_v = np.empty((n, model.nv))
-    out_z = np.empty((n, len(z)))
-    out_memory = np.empty((n, len(memory)))
-    out_memory[0] = memory
-    out_q[0], out_v[0], out_z[0] = q, v, z
-    next_sample = 1
+    out = _Samples(model, sample_times, q, v, z, memory)
     breakpoints = sorted(b for b in (0.0, dynamics.pulse.duration) if t < b < t_end)
     adaptive = tab.b_err is not None
     h = settings.step
     first = stepper.rhs(t, q, v, memory, z)
     n_steps = n_rejected = 0
-    while next_sample < n:
+    while not out.full:
         limit = min([t_end, *[b for b in breakpoints if b > t + 1e-15]])
         h_try = min(h, limit - t)
         if not adaptive and limit - t - h_try < 1e-3 * settings.step:
             h_try = limit - t
         q1, v1, z1, delta, last, error = stepper.step(t, q, v, z, h_try, memory, first)
         if adaptive:
-            scale_q = settings.atol + settings.rtol
-            scale_v = settings.atol + settings.rtol * np.maximum(np.abs(v), np.abs(v1))
-            err = np.sqrt(
-                (np.sum((error[0] / scale_q) ** 2) + np.sum((error[1] / scale_v) ** 2))
-                / (2 * model.nv)
-            )
-            if not np.isfinite(err):
-                err = 1e10
+            err = _error_norm(settings, model.nv, v, v1, error)
             factor = min(5.0, max(0.2, 0.9 * err ** (-1.0 / tab.order))) if err > 0 else 5.0
             if err > 1.0:
                 n_rejected += 1
@@ -282,25 +267,86 @@ def integrate(
         stepper.check(t1, q1, v1)
         end = last if last is not None else stepper.rhs(t1, q1, v1, memory, z1)
         new_memory = dynamics.advance_memory(memory)
-        last_sample = next_sample
-        while last_sample < n and sample_times[last_sample] <= t1 + 1e-12:
-            last_sample += 1
-        if last_sample > next_sample:
-            inside = slice(next_sample, last_sample)
-            basis = _hermite_basis((sample_times[inside] - t) / h_try, h_try)
-            rate1 = stepper.tangent_rate(q, q1, v1)
-            tangent = basis[:, 1:] @ np.array([v, delta, rate1])
-            for k, d in enumerate(tangent, next_sample):
-                out_q[k] = pin.integrate(model, q, d)
-            out_v[inside] = basis @ np.array([v, first[0], v1, end[0]])
-            out_z[inside] = basis @ np.array([z, first[1], z1, end[1]])
-            out_memory[inside] = new_memory
-            next_sample = last_sample
+        inside = out.due(t1)
+        if inside is not None:
+            out.fill(inside, t, h_try, (q, v, z, first), (v1, z1, end), delta,
+                     stepper.tangent_rate(q, q1, v1), new_memory)
         t, q, v, z, memory, first = t1, q1, v1, z1, new_memory, end
         n_steps += 1
         if progress is not None:
             progress(t)
+    n_states = len(state)
     return Trajectory(
-        sample_times, out_q, out_v, out_z[:, n_states:], out_z[:, :n_states], out_memory,
+        sample_times, out.q, out.v, out.z[:, n_states:], out.z[:, :n_states], out.memory,
         stepper.n_rhs, n_steps, n_rejected
     )
+
+
+def _error_norm(settings: IntegratorSettings, nv: int, v: np.ndarray, v1: np.ndarray,
+                error: tuple[np.ndarray, np.ndarray]) -> float:
+    """Return the RMS of the step's error estimate over the tolerances (1e10 if not finite).
+
+    Positions are scaled by ``atol + rtol`` (a 1 m / 1 rad scale), velocities by ``atol +
+    rtol·max(|v|, |v1|)``; a step is accepted at a norm <= 1.
+    """
+    scale_q = settings.atol + settings.rtol
+    scale_v = settings.atol + settings.rtol * np.maximum(np.abs(v), np.abs(v1))
+    err = np.sqrt(
+        (np.sum((error[0] / scale_q) ** 2) + np.sum((error[1] / scale_v) ** 2)) / (2 * nv)
+    )
+    if not np.isfinite(err):
+        err = 1e10
+    return err
+
+
+class _Samples:
+    """The sampled trajectory being filled, sample 0 the start state."""
+
+    def __init__(self, model: pin.Model, times: np.ndarray, q: np.ndarray, v: np.ndarray,
+                 z: np.ndarray, memory: np.ndarray) -> None:
+        n = len(times)
+        self.model, self.times = model, times
+        self.q = np.empty((n, model.nq))
+        self.v = np.empty((n, model.nv))
+        self.z = np.empty((n, len(z)))
+        self.memory = np.empty((n, len(memory)))
+        self.memory[0] = memory
+        self.q[0], self.v[0], self.z[0] = q, v, z
+        self.next = 1
+
+    @property
+    def full(self) -> bool:
+        """Whether every sample is written."""
+        return self.next >= len(self.times)
+
+    def due(self, t1: float) -> slice | None:
+        """Return the unwritten samples at or before ``t1`` [s] (1e-12 s slack), or None."""
+        n, stop = len(self.times), self.next
+        while stop < n and self.times[stop] <= t1 + 1e-12:
+            stop += 1
+        return slice(self.next, stop) if stop > self.next else None
+
+    def fill(self, inside: slice, t: float, h: float, start: tuple, end: tuple,
+             delta: np.ndarray, rate1: np.ndarray, memory: np.ndarray) -> None:
+        """Write samples ``inside`` (from :meth:`due`) by Hermite interpolation of a step.
+
+        Args:
+            inside: the samples to write, the next ones due.
+            t: the step's start time [s].
+            h: its length [s].
+            start: ``(q, v, z, rhs)`` at ``t``, ``rhs`` the right-hand side there.
+            end: ``(v1, z1, rhs1)`` at ``t + h``.
+            delta: the tangent displacement of the step (``q1 = q ⊕ delta``).
+            rate1: the tangent rate at the end (:meth:`_Stepper.tangent_rate`).
+            memory: element memory after the step.
+        """
+        q, v, z, first = start
+        v1, z1, last = end
+        basis = _hermite_basis((self.times[inside] - t) / h, h)
+        tangent = basis[:, 1:] @ np.array([v, delta, rate1])
+        for k, d in enumerate(tangent, self.next):
+            self.q[k] = pin.integrate(self.model, q, d)
+        self.v[inside] = basis @ np.array([v, first[0], v1, last[0]])
+        self.z[inside] = basis @ np.array([z, first[1], z1, last[1]])
+        self.memory[inside] = memory
+        self.next = inside.stop
