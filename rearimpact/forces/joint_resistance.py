@@ -306,6 +306,70 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k
     return energy
 
 
+def _resisted_joints(name: str, model: pin.Model) -> tuple[list[int], list[int]]:
+    """Return the ids of the model's spherical and revolute joints.
+
+    Raises:
+        ModelError: a joint is neither, nor the free flyer.
+    """
+    spherical, revolute = [], []
+    for j in range(1, model.njoints):
+        kind = model.joints[j].shortname()
+        if kind == _SPHERICAL:
+            spherical.append(j)
+        elif kind in _REVOLUTE:
+            revolute.append(j)
+        elif kind != _FREE_FLYER:
+            raise ModelError(
+                f"{name}: joint {model.names[j]!r} is a {kind}; joint resistance "
+                f"supports {_SPHERICAL}, {', '.join(sorted(_REVOLUTE))} and {_FREE_FLYER}"
+            )
+    return spherical, revolute
+
+
+def _axis_laws(name: str, model: pin.Model, laws: dict[str, JointLaw], spherical: list[int],
+               revolute: list[int]) -> list[AxisLaw]:
+    """Return the law of every axis: x, y, z of each spherical joint, then each revolute.
+
+    Raises:
+        ScenarioError: a law is missing, names no model joint, has the wrong number of
+            axes, or a spherical stop reaches ±pi.
+    """
+    names = [model.names[j] for j in spherical + revolute]
+    missing = [n for n in names if n not in laws]
+    unknown = sorted(set(laws) - set(names))
+    if missing:
+        raise ScenarioError(f"{name}: no joint law for model joint(s) {missing}")
+    if unknown:
+        raise ScenarioError(
+            f"{name}: joint law(s) for {unknown}, which the model does not have; "
+            f"model joints: {names}"
+        )
+    axis_laws: list[AxisLaw] = []
+    for j in spherical:
+        law = laws[model.names[j]]
+        if not (isinstance(law, tuple) and len(law) == 3):
+            raise ScenarioError(
+                f"{name}: spherical joint {model.names[j]!r} needs a tuple of three "
+                f"AxisLaw (x, y, z), got {law!r}"
+            )
+        for axis, axis_law in zip("xyz", law, strict=True):
+            if max(-axis_law.lower, axis_law.upper) >= math.pi:
+                raise ScenarioError(
+                    f"{name}: {model.names[j]}.{axis} stops ({axis_law.lower}, "
+                    f"{axis_law.upper}) must lie inside (-pi, pi) [rad]"
+                )
+        axis_laws.extend(law)
+    for j in revolute:
+        law = laws[model.names[j]]
+        if not isinstance(law, AxisLaw):
+            raise ScenarioError(
+                f"{name}: revolute joint {model.names[j]!r} needs one AxisLaw, got {law!r}"
+            )
+        axis_laws.append(law)
+    return axis_laws
+
+
 class JointResistance(ForceElement):
     """Springs, dampers and stops at every spherical and revolute joint of the occupant.
 
@@ -368,54 +432,17 @@ class JointResistance(ForceElement):
                     f"{name}: {label} must be a finite vector of length nq = {model.nq}, "
                     f"got shape {config.shape}"
                 )
-        spherical, revolute = [], []
-        for j in range(1, model.njoints):
-            kind = model.joints[j].shortname()
-            if kind == _SPHERICAL:
-                spherical.append(j)
-            elif kind in _REVOLUTE:
-                revolute.append(j)
-            elif kind != _FREE_FLYER:
-                raise ModelError(
-                    f"{name}: joint {model.names[j]!r} is a {kind}; joint resistance "
-                    f"supports {_SPHERICAL}, {', '.join(sorted(_REVOLUTE))} and {_FREE_FLYER}"
-                )
+        spherical, revolute = _resisted_joints(name, model)
         names = [model.names[j] for j in spherical + revolute]
-        missing = [n for n in names if n not in laws]
-        unknown = sorted(set(laws) - set(names))
-        if missing:
-            raise ScenarioError(f"{name}: no joint law for model joint(s) {missing}")
-        if unknown:
-            raise ScenarioError(
-                f"{name}: joint law(s) for {unknown}, which the model does not have; "
-                f"model joints: {names}"
-            )
-        axis_laws: list[AxisLaw] = []
-        for j in spherical:
-            law = laws[model.names[j]]
-            if not (isinstance(law, tuple) and len(law) == 3):
-                raise ScenarioError(
-                    f"{name}: spherical joint {model.names[j]!r} needs a tuple of three "
-                    f"AxisLaw (x, y, z), got {law!r}"
-                )
-            for axis, axis_law in zip("xyz", law, strict=True):
-                if max(-axis_law.lower, axis_law.upper) >= math.pi:
-                    raise ScenarioError(
-                        f"{name}: {model.names[j]}.{axis} stops ({axis_law.lower}, "
-                        f"{axis_law.upper}) must lie inside (-pi, pi) [rad]"
-                    )
-            axis_laws.extend(law)
-        for j in revolute:
-            law = laws[model.names[j]]
-            if not isinstance(law, AxisLaw):
-                raise ScenarioError(
-                    f"{name}: revolute joint {model.names[j]!r} needs one AxisLaw, got {law!r}"
-                )
-            axis_laws.append(law)
-
         self.joint_names = tuple(names)
-        n_sph_axes = 3 * len(spherical)
-        n_axes = n_sph_axes + len(revolute)
+        self._set_laws(_axis_laws(name, model, laws, spherical, revolute))
+        self._set_indices(model, spherical, revolute, q_neutral, q_reference)
+        self._set_names(names, len(spherical))
+        self.axes = np.zeros((3, len(self._v_index)))
+        self._nv = model.nv
+
+    def _set_laws(self, axis_laws: list[AxisLaw]) -> None:
+        """Store the axis laws as columns, and the stop gains the kernel needs."""
 
         def column(attr: str) -> np.ndarray:
             return np.array([getattr(law, attr) for law in axis_laws])
@@ -431,28 +458,35 @@ class JointResistance(ForceElement):
             [self._k1, self._k3, self._c, self._lower, self._upper, self._k_stop]
             + [ks_rest, ks_unload, ks_per_rate]
         )
+
+    def _set_indices(self, model: pin.Model, spherical: list[int], revolute: list[int],
+                     q_neutral: np.ndarray, q_reference: np.ndarray) -> None:
+        """Store where each axis reads ``q`` and ``v``, and its neutral and reference."""
+        n_sph_axes = 3 * len(spherical)
         self._q_index = np.array([model.joints[j].idx_q for j in spherical + revolute], dtype=int)
         self._q_offset = q_neutral[self._q_index[len(spherical) :]]
         self._stop_q_offset = q_reference[self._q_index[len(spherical) :]]
         self._quat_rows = self._reference_rows(model, spherical, q_neutral, "q_neutral")
         self._stop_quat_rows = self._reference_rows(model, spherical, q_reference, "q_reference")
-        v_index = np.zeros(n_axes, dtype=int)
+        v_index = np.zeros(n_sph_axes + len(revolute), dtype=int)
         for i, j in enumerate(spherical):
             v_index[3 * i : 3 * i + 3] = model.joints[j].idx_v + np.arange(3)
         for i, j in enumerate(revolute):
             v_index[n_sph_axes + i] = model.joints[j].idx_v
         self._v_index = v_index
 
-        self._axis_names = [f"{n}.{axis}" for n in names[: len(spherical)] for axis in "xyz"]
-        self._axis_names += names[len(spherical) :]
-        self._flexion_axes = np.r_[3 * np.arange(len(spherical)) + 1, np.arange(n_sph_axes, n_axes)]
+    def _set_names(self, names: list[str], n_spherical: int) -> None:
+        """Store the axis names, the flexion axes and the channel names."""
+        n_sph_axes = 3 * n_spherical
+        n_axes = n_sph_axes + len(names) - n_spherical
+        self._axis_names = [f"{n}.{axis}" for n in names[:n_spherical] for axis in "xyz"]
+        self._axis_names += names[n_spherical:]
+        self._flexion_axes = np.r_[3 * np.arange(n_spherical) + 1, np.arange(n_sph_axes, n_axes)]
         angles = [
-            f"{n}_{axis}_deg" for n in names[: len(spherical)] for axis in SPHERICAL_AXIS_NAMES
-        ] + [f"{n}_flexion_deg" for n in names[len(spherical) :]]
+            f"{n}_{axis}_deg" for n in names[:n_spherical] for axis in SPHERICAL_AXIS_NAMES
+        ] + [f"{n}_flexion_deg" for n in names[n_spherical:]]
         self._channel_names = tuple(angles) + tuple(
             f"{n}_flexion_moment_Nm" for n in names)
-        self.axes = np.zeros((3, n_axes))
-        self._nv = model.nv
 
     def _reference_rows(
         self, model: pin.Model, spherical: list[int], config: np.ndarray, label: str
