@@ -424,6 +424,60 @@ class PlaneContactGroup(ElementGroup):
         _contact_channels(self.out, self._ranges, channels, stored)
 
 
+def _checked_spheres(
+    name: str,
+    body_ids: Sequence[int] | np.ndarray,
+    centers: Sequence[Sequence[float]] | np.ndarray,
+    radii: Sequence[float] | np.ndarray,
+    sphere_names: Sequence[str],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
+    """Return the spheres' body ids, centres [m], radii [m] and names, checked.
+
+    Raises:
+        ScenarioError: a shape or value :class:`PlaneContact` does not allow.
+    """
+    ids = np.asarray(body_ids)
+    k = ids.shape[0] if ids.ndim == 1 else -1
+    if k < 1 or not np.issubdtype(ids.dtype, np.integer) or np.any(ids < 1):
+        raise ScenarioError(
+            f"plane contact '{name}': body_ids = {np.asarray(body_ids).tolist()} is not "
+            "allowed; it must be a nonempty list of Pinocchio joint ids >= 1"
+        )
+    ctr = np.array(centers, dtype=float)
+    if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):
+        raise ScenarioError(
+            f"plane contact '{name}': centers has shape {ctr.shape}; "
+            f"it must be ({k}, 3) finite [m]"
+        )
+    rad = np.array(radii, dtype=float)
+    if rad.shape != (k,) or not np.all(np.isfinite(rad)) or np.any(rad <= 0.0):
+        raise ScenarioError(
+            f"plane contact '{name}': radii = {rad.tolist()} is not allowed; "
+            f"it must be {k} finite values > 0 [m]"
+        )
+    names = tuple(sphere_names)
+    if (
+        len(names) != k
+        or len(set(names)) != k
+        or not all(isinstance(s, str) and s for s in names)
+    ):
+        raise ScenarioError(
+            f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
+            f"it must be {k} unique nonempty strings"
+        )
+    return ids, ctr, rad, names
+
+
+def _packed(plane: Plane, law: ContactLaw) -> np.ndarray:
+    """Return the plane and its law as the flat row :func:`_contact_kernel` reads."""
+    return np.concatenate([
+        plane.origin, plane.normal, plane.u, plane.v,
+        [plane.half_u, plane.half_v, plane.taper],
+        [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
+         law.slip_distance, law.damping_depth],
+    ])
+
+
 class PlaneContact(ForceElement):
     """Body-fixed spheres pressing on one :class:`Plane` with one :class:`ContactLaw`.
 
@@ -493,35 +547,7 @@ class PlaneContact(ForceElement):
                 f"plane contact '{name}': plane and law must be a Plane and a ContactLaw, "
                 f"got {type(plane).__name__} and {type(law).__name__}"
             )
-        ids = np.asarray(body_ids)
-        k = ids.shape[0] if ids.ndim == 1 else -1
-        if k < 1 or not np.issubdtype(ids.dtype, np.integer) or np.any(ids < 1):
-            raise ScenarioError(
-                f"plane contact '{name}': body_ids = {np.asarray(body_ids).tolist()} is not "
-                "allowed; it must be a nonempty list of Pinocchio joint ids >= 1"
-            )
-        ctr = np.array(centers, dtype=float)
-        if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):
-            raise ScenarioError(
-                f"plane contact '{name}': centers has shape {ctr.shape}; "
-                f"it must be ({k}, 3) finite [m]"
-            )
-        rad = np.array(radii, dtype=float)
-        if rad.shape != (k,) or not np.all(np.isfinite(rad)) or np.any(rad <= 0.0):
-            raise ScenarioError(
-                f"plane contact '{name}': radii = {rad.tolist()} is not allowed; "
-                f"it must be {k} finite values > 0 [m]"
-            )
-        names = tuple(sphere_names)
-        if (
-            len(names) != k
-            or len(set(names)) != k
-            or not all(isinstance(s, str) and s for s in names)
-        ):
-            raise ScenarioError(
-                f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
-                f"it must be {k} unique nonempty strings"
-            )
+        ids, ctr, rad, names = _checked_spheres(name, body_ids, centers, radii, sphere_names)
         self.name = name
         self.plane = plane
         self.law = law
@@ -530,12 +556,7 @@ class PlaneContact(ForceElement):
         self.centers = ctr
         self.radii = rad
         self.sphere_names = names
-        self.packed_plane = np.concatenate([
-            plane.origin, plane.normal, plane.u, plane.v,
-            [plane.half_u, plane.half_v, plane.taper],
-            [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
-             law.slip_distance, law.damping_depth],
-        ])
+        self.packed_plane = _packed(plane, law)
         self._names = (f"{name}_force_N", f"{name}_normal_force_N",
                        f"{name}_max_penetration_m",
                        *(f"{name}_{s}_force_N" for s in names))
