@@ -95,25 +95,31 @@ def channel_catalogue(sim: Simulation) -> tuple[ChannelInfo, ...]:
     elements = [_element_channel(e, name) for e in dynamics.elements for name in e.channel_names]
     own = recorded_channel_names(dynamics)[len(elements):]
     derived = derived_channels(_placeholder(sim), sim.scenario.seat)
-    return (*elements, *(_described(name, RECORDER_PATTERNS) for name in own),
-            *(_described(name, DERIVED_PATTERNS) for name in derived))
+    return (*elements, *(_known_channel(name, RECORDER_PATTERNS) for name in own),
+            *(_known_channel(name, DERIVED_PATTERNS) for name in derived))
+
+
+def _described(name: str, patterns: tuple[ChannelPattern, ...],
+               element: str = "") -> ChannelInfo | None:
+    """Return channel ``name`` as the first of ``patterns`` it matches describes it."""
+    for pattern in patterns:
+        described = pattern.describe(name, element)
+        if described is not None:
+            return ChannelInfo(name, *described)
+    return None
 
 
 def _element_channel(element: ForceElement, name: str) -> ChannelInfo:
-    for pattern in element.channel_patterns:
-        described = pattern.describe(name, element.name)
-        if described is not None:
-            return ChannelInfo(name, *described)
-    return ChannelInfo(name, "", "", f"a channel of force element {element.name} "
-                       f"({type(element).__name__} declares no description of it)")
+    return _described(name, element.channel_patterns, element.name) or ChannelInfo(
+        name, "", "", f"a channel of force element {element.name} "
+        f"({type(element).__name__} declares no description of it)")
 
 
-def _described(name: str, patterns: tuple[ChannelPattern, ...]) -> ChannelInfo:
-    for pattern in patterns:
-        described = pattern.describe(name)
-        if described is not None:
-            return ChannelInfo(name, *described)
-    raise LookupError(f"channel {name} matches no pattern of the catalogue")
+def _known_channel(name: str, patterns: tuple[ChannelPattern, ...]) -> ChannelInfo:
+    info = _described(name, patterns)
+    if info is None:
+        raise LookupError(f"channel {name} matches no pattern of the catalogue")
+    return info
 
 
 def _placeholder(sim: Simulation) -> Result:
