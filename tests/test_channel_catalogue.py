@@ -126,3 +126,12 @@ def test_cli_refuses_a_bad_scenario_in_one_line(tmp_path, capsys):
     assert main(["channels", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "back_angle_deg" in err[0] and "95" in err[0]
+
+
+def test_cli_lists_the_shipped_default_scenario_from_a_checkout(monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    assert main(["channels"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()[1:]]
+    default = rearimpact.load_scenario(ROOT / "scenarios/viano_22deg.toml")
+    assert names == [c.name for c in channel_catalogue(rearimpact.build(default))]
+    assert "lap_force_N" in names and "headrest_force_N" not in names  # viano: belt, no rest
