@@ -25,6 +25,7 @@ from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.registry import ELEMENT_TYPES, register
 from rearimpact.forces.spring import Spring, SpringLaw, SpringType
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.seat import SeatSpec
 from tests.test_belt import kin_for
 from tests.test_cli import SHORT, write
 
@@ -142,7 +143,7 @@ def test_energy_balance_of_a_damped_double_pendulum(tmp_path):
     q = np.array([0.6, -0.4])
     times = np.linspace(0.0, 0.3, 301)
     traj = integrate(dyn, IntegratorSettings("rk4", 2e-4), q, np.zeros(2), times)
-    result = record(dyn, traj, {1: "upper", 2: "lower"}, {})
+    result = record(dyn, traj, {1: "upper", 2: "lower"}, {}, SeatSpec())
     dissipated = result.channels["s_dissipated_J"]
     length = result.channels["s_length_m"]
     # the damper's c·∫L'² by the trapezoid rule on 1 ms samples (L' by central differences)

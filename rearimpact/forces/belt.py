@@ -19,6 +19,7 @@ from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     EMPTY,
     BodyKinematics,
+    ChannelPattern,
     Contribution,
     ForceElement,
     add_point_force,
@@ -214,6 +215,16 @@ class Belt(ForceElement):
         path: the belt points in order.
         rest_length: ``L0`` = initial path length + slack [m].
     """
+
+    channel_patterns = (
+        ChannelPattern("{element}_force_N", "N", "along the webbing",
+                       "tension of the {element} belt (zero while slack)"),
+        ChannelPattern("{element}_length_m", "m", "-",
+                       "path length of the {element} belt through its points"),
+        ChannelPattern("{element}_strain", "1", "-",
+                       "strain of the {element} belt, path length / rest length - 1 "
+                       "(negative while slack)"),
+    )
 
     def __init__(
         self, name: str, law: BeltLaw, path: Sequence[BodyPoint], initial_length: float,

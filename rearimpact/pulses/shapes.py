@@ -50,10 +50,10 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from rearimpact.checks import Span, check_fields, check_number
+from rearimpact.constants import G
 from rearimpact.exceptions import ScenarioError
 from rearimpact.toml_reader import decode_text, is_file, printable, read_bytes, show
 
-G = 9.80665  # standard gravity [m/s²]
 KMH = 1.0 / 3.6  # one km/h [m/s]
 DATA_DIR = Path(__file__).resolve().parents[1] / "data" / "pulses"
 
