@@ -153,3 +153,27 @@ def test_an_unwritable_cache_directory_does_not_fail_the_run(tmp_path, monkeypat
     monkeypatch.setattr(settled_states, "_memory", type(settled_states._memory)())
     result = rearimpact.simulate(rearimpact.load_scenario(SCENARIO).replace(**SHORT))
     assert np.isfinite(result.q).all()
+
+
+def test_a_simulation_whose_built_parts_were_replaced_is_settled_afresh(cache, settling_runs):
+    sim = rearimpact.build(rearimpact.load_scenario(SCENARIO).replace(**SHORT))
+    rearimpact.simulate(sim)
+    assert settling_runs() == 1
+    changed = dataclasses.replace(sim, elements=list(sim.elements))
+    changed.elements.append(changed.elements.pop())  # same elements, another list and order
+    assert changed.settling_key() is None
+    rearimpact.simulate(changed)
+    assert settling_runs() == 2  # not the state settled for the built elements
+    assert len(list(cache.glob("*.npz"))) == 1  # and nothing kept for it
+
+
+def test_the_key_is_that_of_the_urdf_as_loaded(tmp_path):
+    urdf = tmp_path / "occupant.urdf"
+    text = (ROOT / "urdf" / "occupant_50m.urdf").read_text()
+    urdf.write_text(text)
+    sim = rearimpact.build(rearimpact.load_scenario(SCENARIO).replace(occupant=urdf, **SHORT))
+    before = key_of(sim)
+    urdf.write_text(text.replace('<mass value="4.22566" />', '<mass value="4.3" />'))
+    assert key_of(sim) == before  # the model in memory did not change
+    urdf.unlink()
+    assert key_of(sim) == before  # and the file is not needed any more

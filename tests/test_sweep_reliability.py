@@ -173,3 +173,12 @@ def test_unusable_out_is_one_line_before_any_case(tmp_path, capsys):
         assert line.startswith(f"rearimpact: error: --out {out}: "), line
         assert "allowed: a directory or a path that can be created" in line, line
     assert afile.read_text() == "not a directory"
+
+
+def test_resuming_a_table_that_is_a_directory_is_one_line(tmp_path, capsys):
+    study = write_study(tmp_path, SHORT, TWO)
+    out = tmp_path / "out"
+    (out / TABLE).mkdir(parents=True)
+    assert main(["sweep", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 2
+    line = one_error_line(capsys.readouterr().err)
+    assert f"{out / TABLE}: not a results table" in line, line

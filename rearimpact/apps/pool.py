@@ -26,13 +26,17 @@ def _watch(parent: int) -> None:
     os._exit(ORPHAN_EXIT_STATUS)
 
 
-def _start_watchdog() -> None:
-    """Worker initializer: end this process once its current parent is gone."""
-    threading.Thread(target=_watch, args=(os.getppid(),), name="orphan-watchdog",
+def _start_watchdog(parent: int) -> None:
+    """Worker initializer: end this process once ``parent`` (the pool's owner) is gone.
+
+    The owner's pid is passed in rather than read with ``os.getppid()`` here: an owner
+    that died before the worker started would otherwise be mistaken for its new parent.
+    """
+    threading.Thread(target=_watch, args=(parent,), name="orphan-watchdog",
                      daemon=True).start()
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
     """A pool of ``workers`` processes (default: the number of CPUs) that die with it."""
     return ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
-                               initializer=_start_watchdog)
+                               initializer=_start_watchdog, initargs=(os.getpid(),))

@@ -173,7 +173,7 @@ def read_table(path: Path) -> tuple[list[str], list[list[str]]]:
         if text and not text.endswith("\n"):
             text = text[: text.rfind("\n") + 1]
         rows = list(csv.reader(text.splitlines(keepends=True)))
-    except (UnicodeDecodeError, csv.Error) as exc:
+    except (UnicodeDecodeError, csv.Error, OSError) as exc:
         raise ScenarioError(f"{path}: not a results table ({exc}); allowed: the UTF-8 CSV "
                             "table written by rearimpact sweep") from None
     return (rows[0], rows[1:]) if rows else ([], [])

@@ -195,6 +195,9 @@ class Scenario:
                 "scenario", "simulation.output_interval", self.output_interval,
                 f"a value that divides simulation.duration = {self.duration} into a whole "
                 "number of samples")
+        object.__setattr__(self, "contacts", {
+            name: self.contacts.get(name, ContactSpec(*CONTACT_DEFAULTS[name]))
+            for name in CONTACT_DEFAULTS} | dict(self.contacts))
         unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
         if unknown:
             raise ScenarioError(f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
@@ -287,10 +290,17 @@ PATH_KEYS = (("occupant", "urdf"), ("occupant", "joints"), ("pulse", "file"))
 
 
 def merged(base: dict, child: dict) -> dict:
-    """Return ``base`` overridden by ``child``: tables key by key, anything else whole."""
+    """Return ``base`` overridden by ``child``: tables key by key, anything else whole.
+
+    A child ``[pulse]`` that names its ``shape`` is a pulse of its own and replaces the
+    base's whole (its keys would not fit another shape); one without ``shape`` adds to or
+    overrides the base's keys (``duration`` beside an inherited ``delta_v``).
+    """
     out = dict(base)
     for key, value in child.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
+        if key == "pulse" and isinstance(value, dict) and "shape" in value:
+            out[key] = value
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
             out[key] = merged(out[key], value)
         else:
             out[key] = value

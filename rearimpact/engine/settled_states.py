@@ -6,15 +6,17 @@ the pulse, the event's integrator or the recording. Runs that share those (a swe
 ΔV or pulse shape, a repeated run, the paper scenarios rerun by ``reproduce``) can start
 from the same settled state, so it is kept in memory and in a cache directory and reused.
 
-The key is a SHA-256 digest of everything settling reads: the occupant URDF, the joint
-laws, the seat, posture, contact and element records of the scenario (pickled to be hashed,
-never unpickled), the settling time and integrator, rearimpact's source and data files
-and the versions of the numerical libraries. The built model, posture and elements follow
-from these. Settling is
+The key is a SHA-256 digest of everything settling reads: the digest of the occupant URDF
+as it was loaded, the joint laws, every scenario record but the event's (seat, posture,
+contacts, elements, settling time; pickled to be hashed, never unpickled), the settling
+integrator, rearimpact's source and data files and the versions of the numerical
+libraries. The built model, posture and elements follow from these; a simulation whose
+built parts a caller has replaced is settled afresh and not kept
+(:meth:`rearimpact.engine.simulation.Simulation.settling_key`). Settling is
 deterministic, so a reused state is bit-identical to a recomputed one and so are the
 results. The cache directory is ``$REARIMPACT_CACHE_DIR`` or ``~/.cache/rearimpact``
 (``$XDG_CACHE_HOME/rearimpact``); ``REARIMPACT_CACHE_DIR=off`` keeps states in memory
-only. Entries are small (about 10 kB); deleting the directory is always safe. A cache file
+only. Entries are small (about 2.5 kB); deleting the directory is always safe. A cache file
 that cannot be read or written is ignored: the state is then settled again.
 """
 
@@ -26,6 +28,7 @@ import os
 import pickle
 import tempfile
 import zipfile
+import zlib
 from collections import OrderedDict
 from collections.abc import Mapping
 from pathlib import Path
@@ -65,18 +68,18 @@ def _code_digest() -> bytes:
     return digest.digest()
 
 
-def settling_key(occupant: bytes, joint_laws: Mapping, setup: tuple) -> str:
+def settling_key(occupant: str, joint_laws: Mapping, setup: tuple) -> str:
     """Return the cache key of a settling run (hex SHA-256).
 
     Args:
-        occupant: the occupant URDF's bytes.
+        occupant: the SHA-256 digest of the occupant URDF it was loaded from.
         joint_laws: the joint laws by joint name.
         setup: everything else settling reads from the scenario (records that pickle
             deterministically: seat, posture, contacts, element specs, settling time and
             integrator).
     """
     digest = hashlib.sha256(_code_digest())
-    digest.update(hashlib.sha256(occupant).digest())
+    digest.update(occupant.encode())
     digest.update(pickle.dumps((sorted(joint_laws.items()), setup), protocol=5))
     return digest.hexdigest()
 
@@ -128,7 +131,7 @@ def _read(key: str) -> tuple[np.ndarray, ...] | None:
     try:
         with np.load(directory / f"{key}.npz", allow_pickle=False) as stored:
             arrays = tuple(np.array(stored[name], dtype=float) for name in _FIELDS)
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error):
         return None
     if not all(a.ndim == 1 and np.isfinite(a).all() for a in arrays):
         return None

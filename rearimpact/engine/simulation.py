@@ -86,8 +86,10 @@ class _RestPulse(Pulse):
 
 
 EVENT_FIELDS = frozenset({"path", "name", "description", "pulse", "duration",
-                          "output_interval", "integrator"})
-"""Scenario fields that only the event after settling reads (not in the settling key)."""
+                          "output_interval", "integrator", "occupant", "joints"})
+"""Scenario fields not in the settling key: what only the event after settling reads, and
+the occupant and joints file paths, whose contents count instead (the URDF digest and the
+joint laws), so that the same files elsewhere reuse the state."""
 
 
 @dataclass
@@ -110,17 +112,26 @@ class Simulation:
     elements: list[ForceElement]
     q_initial: np.ndarray
     joint_laws: dict[str, JointLaw]
+    built: tuple = dataclasses.field(default=(), repr=False, compare=False)
+    """The identities of ``planes``, ``elements`` and ``q_initial`` as :func:`build` (or
+    :meth:`with_joint_laws`) made them, so that :meth:`settling_key` knows when a caller
+    has changed them."""
 
-    def settling_key(self) -> str:
+    def settling_key(self) -> str | None:
         """Return the key its settled state is kept under (:mod:`.settled_states`).
 
         Every scenario field counts except :data:`EVENT_FIELDS`, which settling does not
-        read, so a field added to :class:`Scenario` later is in the key by default.
+        read, so a field added to :class:`Scenario` later is in the key by default; the
+        occupant counts by the digest of the URDF it was loaded from. ``None`` (settle
+        afresh, keep nothing) when the planes, elements or initial configuration are no
+        longer the ones built from the scenario: the key could not describe them.
         """
+        if _identity(self.planes, self.elements, self.q_initial) != self.built:
+            return None
         sc = self.scenario
         setup = tuple((f.name, getattr(sc, f.name)) for f in dataclasses.fields(sc)
                       if f.name not in EVENT_FIELDS)
-        return settled_states.settling_key(self.occupant.path.read_bytes(), self.joint_laws,
+        return settled_states.settling_key(self.occupant.digest, self.joint_laws,
                                            (setup, SETTLE_INTEGRATOR))
 
     @property
@@ -147,7 +158,14 @@ class Simulation:
             if isinstance(e, JointResistance) else e
             for e in self.elements
         ]
-        return dataclasses.replace(self, elements=elements, joint_laws=dict(laws))
+        return dataclasses.replace(self, elements=elements, joint_laws=dict(laws),
+                                   built=_identity(self.planes, elements, self.q_initial))
+
+
+def _identity(planes, elements, q) -> tuple:
+    """Return what :attr:`Simulation.built` records: the objects' identities, in order."""
+    return (id(planes), tuple(map(id, planes.values())), id(elements),
+            tuple(map(id, elements)), id(q))
 
 
 def _joint_resistance(
@@ -205,8 +223,14 @@ def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, 
 
 
 def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
-    """Build the simulation of ``scenario`` (optionally with another occupant URDF)."""
-    occupant = load_occupant(occupant_path or scenario.occupant)
+    """Build the simulation of ``scenario`` (optionally with another occupant URDF).
+
+    With ``occupant_path`` the simulation's scenario names that occupant, so the result
+    records the occupant it ran.
+    """
+    if occupant_path is not None:
+        scenario = scenario.replace(occupant=Path(occupant_path).resolve())
+    occupant = load_occupant(scenario.occupant)
     occupant.check_roles()
     model = occupant.model
     headrest = ("headrest",) if scenario.seat.headrest else ()
@@ -239,7 +263,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         occupant.roles.link)
     for table, specs in scenario.elements.items():
         elements.extend(ELEMENT_TYPES[table].build(spec, context) for spec in specs)
-    return Simulation(scenario, occupant, planes, elements, q, laws)
+    return Simulation(scenario, occupant, planes, elements, q, laws,
+                      _identity(planes, elements, q))
 
 
 def _settle(
@@ -255,8 +280,8 @@ def _settle(
     (:mod:`rearimpact.engine.settled_states`).
     """
     duration = sim.scenario.settle_time
-    key = sim.settling_key()
-    settled = settled_states.lookup(key) if duration > 0 else None
+    key = sim.settling_key() if duration > 0 else None
+    settled = None if key is None else settled_states.lookup(key)
     if settled is not None:
         if progress is not None:
             progress("settling", 1.0)
@@ -270,7 +295,8 @@ def _settle(
                          progress=None if progress is None
                          else lambda t: progress("settling", t / duration))
         q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
-        settled_states.store(key, q, v, memory, state)
+        if key is not None:
+            settled_states.store(key, q, v, memory, state)
     return q, v, memory, state
 
 

@@ -118,8 +118,8 @@ class ContactLaw:
             with the contact area from zero, as in Hunt and Crossley's (1975) damping
             proportional to penetration; the default 5 mm (a quarter of the seat pan's
             ``S``) puts the ramp over 1-5 ms of a 1-5 m/s approach, resolved by the
-            0.4 ms step. It moved the six maxima of Figs 14-15 by at most 0.7 deg
-            (headrest runs) and converged every shipped scenario (worst figure 13 % of
+            0.4 ms step. It moved the six maxima of Figs 14-15 by at most 0.8 deg
+            (headrest runs) and converged every shipped scenario (worst figure 20 % of
             the 1 % allowance).
     """
 
