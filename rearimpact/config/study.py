@@ -40,6 +40,22 @@ between ``[low, high]`` of each key::
     [design.parameters]
     "seat.back_angle_deg" = [9.0, 35.0]
 
+A ``sensitivity`` design draws the cases of a global sensitivity analysis (``rearimpact
+sensitivity``; :mod:`rearimpact.config.sampling`); ``method``, ``samples`` and ``seed`` are
+its defaults, which the command's options override::
+
+    [design]
+    type = "sensitivity"
+    method = "morris"                        # morris (default) or sobol
+    samples = 10                             # Morris trajectories / Sobol base points
+    seed = 1                                 # default 1
+    [design.parameters]
+    "seat.backset" = [0.10, 0.18]
+    "posture.head_level" = { distribution = "normal", mean = 0.77, sd = 0.08, bounds = [0.5, 1] }
+
+The parameters of an ``lhs`` or ``sensitivity`` design are ``[low, high]`` (uniform) or a
+distribution table (:mod:`rearimpact.config.distributions`: uniform, normal, triangular).
+
 Keys are dotted scenario keys (``seat.backset``, ``pulse.delta_v``, ``belts.lap.slack``,
 ``occupant.urdf``), quoted or written as TOML dotted keys. A key must be one the scenario
 parser reads for the base scenario (a posture joint or a belt must already be in it), and
@@ -58,17 +74,20 @@ import copy
 import itertools
 import math
 import re
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from rearimpact.config.distributions import Distribution, is_distribution_table, read_distribution
+from rearimpact.config.sampling import METHODS, Sampling, case_count, draw, samples_allowed
 from rearimpact.config.scenario import Scenario, scenario_from_data
 from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.toml_reader import Table, is_number, read_toml
 
-DESIGNS = ("grid", "list", "lhs")
+DESIGNS = ("grid", "list", "lhs", "sensitivity")
 STATS = ("max", "min", "absmax")
 MAX_CASES = 100_000
 """Most cases a design may have."""
@@ -149,10 +168,12 @@ class Study:
         base: the base scenario file.
         base_data: its parsed tables.
         fixed: scenario keys set in every case.
-        design: ``grid``, ``list`` or ``lhs``.
+        design: ``grid``, ``list``, ``lhs`` or ``sensitivity``.
         parameters: the varied keys, in order.
         cases: every case of the design.
         metrics: what each case reports.
+        distributions: each varied key's distribution (``lhs`` and ``sensitivity``).
+        sampling: the drawn points of a ``sensitivity`` design, else None.
     """
 
     path: Path
@@ -165,6 +186,8 @@ class Study:
     parameters: tuple[str, ...]
     cases: tuple[Case, ...]
     metrics: tuple[Metric, ...]
+    distributions: dict[str, Distribution] = field(default_factory=dict)
+    sampling: Sampling | None = None
 
     def case_data(self, case: Case) -> dict:
         """Return the base scenario's tables with the fixed and the case's keys set."""
@@ -193,12 +216,17 @@ def with_overrides(data: dict, overrides: dict[str, Any]) -> dict:
     return out
 
 
-def flatten(data: dict, prefix: str = "") -> dict[str, Any]:
-    """Flatten nested tables into dotted keys: ``{"seat": {"backset": 0}}`` -> ``seat.backset``."""
+def flatten(data: dict, prefix: str = "", leaf: Callable[[Any], bool] = lambda v: False
+            ) -> dict[str, Any]:
+    """Flatten nested tables into dotted keys: ``{"seat": {"backset": 0}}`` -> ``seat.backset``.
+
+    A table for which ``leaf`` is true is kept as a value (e.g. a distribution table).
+    """
     out: dict[str, Any] = {}
     for key, value in data.items():
         dotted = f"{prefix}.{key}" if prefix else key
-        out.update(flatten(value, dotted) if isinstance(value, dict) else {dotted: value})
+        nested = isinstance(value, dict) and not leaf(value)
+        out.update(flatten(value, dotted, leaf) if nested else {dotted: value})
     return out
 
 
@@ -340,29 +368,50 @@ def _list(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     return keys, [{k: c[k] for k in keys} for c in cases]
 
 
-def _lhs(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
-    counts = {}
-    for name, lo, hi in (("samples", 1, MAX_CASES), ("seed", 0, 2**32 - 1)):
-        value = table.raw(name)
-        if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
-            raise table.fail(name, value, f"allowed: an integer >= {lo} and <= {hi}")
-        counts[name] = value
-    ranges = flatten(table.raw("parameters"))
-    if not ranges:
+def _integer(table: Table, name: str, lo: int, hi: int, default: Any = None) -> int:
+    value = table.raw(name) if default is None else table.raw(name, default)
+    if not isinstance(value, int) or isinstance(value, bool) or not lo <= value <= hi:
+        raise table.fail(name, value, f"allowed: an integer >= {lo} and <= {hi}")
+    return value
+
+
+def _distributions(table: Table) -> dict[str, Distribution]:
+    specs = flatten(table.raw("parameters"), leaf=is_distribution_table)
+    if not specs:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
-    for key, span in ranges.items():
-        ok = (isinstance(span, list) and len(span) == 2 and all(map(is_number, span))
-              and span[0] < span[1])
-        if not ok:
-            raise table.fail(f"parameters.{key}", span,
-                             "allowed: [low, high], two finite numbers with low < high")
+    return {key: read_distribution(table, f"parameters.{key}", spec)
+            for key, spec in specs.items()}
+
+
+def _points(dists: dict[str, Distribution], unit: np.ndarray) -> list[dict[str, Value]]:
+    columns = [dist.ppf(unit[:, j]) for j, dist in enumerate(dists.values())]
+    return [dict(zip(dists, map(float, row), strict=True)) for row in zip(*columns, strict=True)]
+
+
+def _lhs(table: Table) -> tuple[dict[str, Distribution], list[dict[str, Value]], None]:
+    samples = _integer(table, "samples", 1, MAX_CASES)
+    seed = _integer(table, "seed", 0, 2**32 - 1)
+    dists = _distributions(table)
     from scipy.stats import qmc  # here: scipy.stats takes about 0.3 s to import
 
-    keys = tuple(ranges)
-    unit = qmc.LatinHypercube(d=len(keys), seed=counts["seed"]).random(counts["samples"])
-    lows, highs = zip(*ranges.values(), strict=True)
-    points = qmc.scale(unit, lows, highs)
-    return keys, [dict(zip(keys, map(float, row), strict=True)) for row in points]
+    unit = qmc.LatinHypercube(d=len(dists), seed=seed).random(samples)
+    return dists, _points(dists, unit), None
+
+
+def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, Value]],
+                                        Sampling]:
+    method = table.string("method", "morris", METHODS)
+    samples = _integer(table, "samples", 1, MAX_CASES)
+    seed = _integer(table, "seed", 0, 2**32 - 1, default=1)
+    dists = _distributions(table)
+    allowed = samples_allowed(method, samples)
+    if allowed:
+        raise table.fail("samples", samples, f"{allowed} (method = {method!r})")
+    if case_count(method, samples, len(dists)) > MAX_CASES:
+        raise table.fail("samples", samples, f"allowed: at most {MAX_CASES} cases in all "
+                         f"({method} with {len(dists)} parameters)")
+    sampling = draw(method, samples, seed, tuple(dists))
+    return dists, _points(dists, sampling.unit), sampling
 
 
 def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
@@ -387,8 +436,13 @@ def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
     return tuple(metrics)
 
 
-def load_study(path: str | Path) -> Study:
+def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> Study:
     """Read and validate a study file and its base scenario; generate the cases.
+
+    Args:
+        path: the study file.
+        design_keys: keys of a ``sensitivity`` design replacing the file's (e.g.
+            ``{"samples": 8}`` from a command-line option), checked as if the file gave them.
 
     Raises:
         ScenarioError: naming the file, key, bad value and what is allowed; unknown
@@ -404,8 +458,18 @@ def load_study(path: str | Path) -> Study:
         if _bad_number(value) is not None:
             raise top.fail(f"fixed.{key}", value, "allowed: finite numbers (within the floats)")
     design = top.table("design")
+    design.data = {**design.data, **(design_keys or {})}
     kind = design.string("type", choices=DESIGNS)
-    keys, values = {"grid": _grid, "list": _list, "lhs": _lhs}[kind](design)
+    if design_keys and kind != "sensitivity":
+        raise design.fail("type", kind, "allowed: 'sensitivity' (a design whose "
+                          f"{', '.join(design_keys)} the command sets)")
+    dists: dict[str, Distribution] = {}
+    sampling = None
+    if kind in ("lhs", "sensitivity"):
+        dists, values, sampling = {"lhs": _lhs, "sensitivity": _sensitivity}[kind](design)
+        keys = tuple(dists)
+    else:
+        keys, values = {"grid": _grid, "list": _list}[kind](design)
     design.done()
     metrics = _metrics(path, top.raw("metrics"))
     top.done()
@@ -416,5 +480,6 @@ def load_study(path: str | Path) -> Study:
     base_data = read_toml(base)
     check_keys(path, base_data, base, [*fixed, *keys])
     cases = tuple(Case(i, v) for i, v in enumerate(values))
-    return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics)
+    return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics,
+                 dists, sampling)
 
