@@ -158,6 +158,24 @@ def _sweep(args: argparse.Namespace) -> int:
     return 1 if summary.failed else 0
 
 
+def _sensitivity(args: argparse.Namespace) -> int:
+    from rearimpact.apps.sensitivity import load, run_sensitivity
+    from rearimpact.outputs import check_directory
+
+    check_directory(args.out, "--out")
+    study = load(args.study, args.method, args.samples, args.seed)
+    report = run_sensitivity(study, args.out, args.workers, args.scheduler, args.resume)
+    for line in report.lines():
+        print(line)
+    return 1 if report.sweep.failed else 0
+
+
+def _seed(text: str) -> int:
+    if not text.isdigit() or int(text) > 2**32 - 1:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2**32 - 1], got {text!r}")
+    return int(text)
+
+
 def _positive_int(text: str) -> int:
     if not text.isdigit() or int(text) < 1:
         raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
@@ -181,6 +199,15 @@ def _add_batch_options(parser: argparse.ArgumentParser) -> None:
                         "the number of CPUs)")
     parser.add_argument("--scenarios", default="scenarios", help="scenario directory "
                         "(default: ./scenarios, run from a checkout)")
+
+
+def _add_executor_options(parser: argparse.ArgumentParser) -> None:
+    """Add the options of commands that run a study's cases: a local pool or Dask."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int, help="local processes (default: the "
+                       "number of CPUs)")
+    where.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 "
+                       "(needs rearimpact[dask])")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -248,11 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
     swp = sub.add_parser("sweep", help="run a parameter study; stream one table row per case")
     swp.add_argument("study", type=_existing_file, help="study TOML file")
     swp.add_argument("--out", required=True, help="output directory")
-    where = swp.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_positive_int, help="local processes (default: the "
-                       "number of CPUs)")
-    where.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 "
-                       "(needs rearimpact[dask])")
+    _add_executor_options(swp)
     swp.add_argument("--resume", action="store_true", help="skip the cases already in the "
                      "table of --out")
     swp.add_argument("--retry-failed", action="store_true", help="resume, running the "
@@ -261,6 +284,21 @@ def build_parser() -> argparse.ArgumentParser:
                      "result in --out/cases/")
     swp.add_argument("--plot", action="store_true", help="draw PNG plots of the metrics")
     swp.set_defaults(handler=_sweep)
+    sen = sub.add_parser("sensitivity", help="global sensitivity analysis of a study: Morris "
+                         "or Sobol indices of each metric")
+    sen.add_argument("study", type=_existing_file, help="study TOML file with a sensitivity "
+                     "design")
+    sen.add_argument("--out", required=True, help="output directory")
+    sen.add_argument("--method", choices=("morris", "sobol"), help="estimator (default: the "
+                     "study's design.method, else morris)")
+    sen.add_argument("--samples", type=_positive_int, help="Morris trajectories or Sobol base "
+                     "points, a power of two (default: the study's design.samples)")
+    sen.add_argument("--seed", type=_seed, help="seed of the design (default: the study's "
+                     "design.seed, else 1)")
+    _add_executor_options(sen)
+    sen.add_argument("--resume", action="store_true", help="skip the cases already in the "
+                     "table of --out (same study, method, samples and seed)")
+    sen.set_defaults(handler=_sensitivity)
     return parser
 
 
