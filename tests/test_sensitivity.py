@@ -261,3 +261,20 @@ def test_shipped_study_runs_morris_at_ci_size(tmp_path):
     table = read_indices(tmp_path / "out" / INDICES)
     assert len(table) == 10 * 4
     assert all(math.isfinite(v["mu_star"]) for v in table.values()), table
+
+
+@pytest.mark.parametrize("argv, light", [
+    (["sensitivity", "--help"], True), (["sensitivity", "no/such/study.toml", "--out", "o"], True),
+    (["sensitivity", str(ROOT / "scenarios" / "studies" / "seatback_backset.toml"), "--out", "o"],
+     False),
+])
+def test_sensitivity_imports_salib_only_to_draw_a_design(argv, light):
+    """--help and an argument error import no heavy module; a study refused for its design
+    type (its base scenario loaded, so the model's libraries are in) imports no SALib."""
+    from tests.test_startup import imported_after
+
+    code = ("import sys\nfrom rearimpact.cli import main\n"
+            f"try:\n    assert main({argv!r}) == 2\nexcept SystemExit as exc:\n"
+            "    assert exc.code in (0, 2)\nassert 'SALib' not in sys.modules")
+    heavy = imported_after(code)
+    assert heavy == [] or not light, heavy

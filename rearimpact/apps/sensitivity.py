@@ -8,9 +8,9 @@ or Dask, streamed and resumable ``results.csv``, failures recorded, metrics chec
 - Morris (``SALib.analyze.morris``): ``mu_star`` (mean absolute elementary effect),
   ``mu_star_conf`` (half-width of its bootstrap 95 % interval), ``mu`` and ``sigma``
   (spread of the effects: interaction or non-linearity). The effects are taken in
-  quantile space, so each index is the metric's change [metric unit] for a step across a
-  parameter's whole range, comparable between parameters. SALib gives no interval for
-  ``sigma``.
+  quantile space, ``Δy / Δu`` for a step ``Δu`` of 2/3 of the unit range: each index is
+  in the metric's unit, the change across a parameter's whole range were the response
+  linear, comparable between parameters. SALib gives no interval for ``sigma``.
 - Sobol (``SALib.analyze.sobol``): first-order ``S1`` and total ``ST`` indices [-] with
   the half-widths of their bootstrap 95 % intervals ``S1_conf``, ``ST_conf``.
 
@@ -129,7 +129,8 @@ class Ranking:
     def line(self, study: Study) -> str:
         """The line printed for this metric."""
         if not self.unresolved:
-            return f"{self.metric}: the total indices' 95 % intervals rank the parameters"
+            return (f"{self.metric}: the total indices' 95 % intervals rank the parameters "
+                    f"(those whose intervals lie below ST = {INFLUENTIAL:g} need no ranking)")
         pairs = ", ".join(f"{a} / {b}" for a, b in self.unresolved)
         if self.samples_needed < 0:
             return (f"{self.metric}: cannot rank {pairs}: their total indices are equal "
@@ -185,7 +186,7 @@ def plot_indices(study: Study, rows: list[dict], out: Path) -> list[Path]:
         height = 0.38
         for k, (column, conf, label) in enumerate(bars):
             err = None if conf is None else [r[conf] for r in mine]
-            ax.barh(y + (0.5 - k) * height, [r[column] for r in mine], height, xerr=err,
+            ax.barh(y + (k - 0.5) * height, [r[column] for r in mine], height, xerr=err,
                     capsize=3, label=label + (" ± 95 % interval" if conf else ""))
         ax.set_yticks(y, labels, fontsize=7)
         ax.invert_yaxis()
