@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 import rearimpact.engine.simulation
+import rearimpact.exceptions
 from rearimpact.apps.sensitivity import (
     INDICES,
     SAMPLES,
@@ -246,6 +247,22 @@ def test_cli_end_to_end_on_a_tiny_study(tmp_path, capsys):
     assert "is not a case of" in capsys.readouterr().err
 
 
+def test_dask_cluster_gives_the_local_pool_indices(tmp_path):
+    """The tiny study on a two-worker Dask cluster: the same indices.csv, to the digit."""
+    distributed = pytest.importorskip("distributed")
+    path = write_study(tmp_path, "samples = 2\n",
+                       '"seat.backset" = [0.10, 0.18]\n"pulse.duration" = [0.067, 0.15]\n',
+                       '[[metrics]]\nchannel = "pelvis_accel_g"\nstat = "absmax"\n')
+    assert main(["sensitivity", str(path), "--out", str(tmp_path / "pool"), "--workers",
+                 "2"]) == 0
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster:
+        assert main(["sensitivity", str(path), "--out", str(tmp_path / "dask"),
+                     "--scheduler", cluster.scheduler_address]) == 0
+    pool, dask = ((tmp_path / d / INDICES).read_text() for d in ("pool", "dask"))
+    assert pool == dask and pool.count("\n") == 3
+
+
 def test_shipped_study_runs_morris_at_ci_size(tmp_path):
     """paper_unknowns.toml, 2 Morris trajectories (22 cases), shortened to 150 ms (the
     criteria's default window) without settling: every case runs and every metric gets
@@ -278,3 +295,30 @@ def test_sensitivity_imports_salib_only_to_draw_a_design(argv, light):
             "    assert exc.code in (0, 2)\nassert 'SALib' not in sys.modules")
     heavy = imported_after(code)
     assert heavy == [] or not light, heavy
+
+
+@pytest.mark.parametrize("design, expected", [
+    ('method = "morris"\nsamples = 4\n', "fake_deg_max: 1 of 4 trajectories dropped"),
+    ('method = "sobol"\nsamples = 8\n', "fake_deg_max: no sobol indices (1 of 40 cases failed"),
+])
+def test_a_failed_case_drops_its_trajectory_or_the_sobol_indices(tmp_path, monkeypatch,
+                                                                 design, expected):
+    """Case 5 fails: Morris analyses the 3 trajectories without it (still exact zeros for
+    the ignored key); Sobol, whose estimators need every case, leaves the cells empty."""
+    def simulate(scenario):
+        if scenario.name == "t_case_0005":
+            raise rearimpact.exceptions.SimulationError("integration diverged")
+        return FakeResult(scenario)
+
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
+    study = load(write_study(tmp_path, design, IGNORED))
+    with ThreadPoolExecutor(2) as pool:
+        assert list(run_sweep(study, tmp_path / "out", pool).failed) == ["case_0005"]
+    _, notes = analyse(study, tmp_path / "out")
+    assert any(expected in n for n in notes), notes
+    table = read_indices(tmp_path / "out" / INDICES)
+    ignored = table["seat.back_angle_deg", "fake_deg_max"]
+    if "morris" in design:
+        assert ignored["mu_star"] == 0.0 and table["seat.backset", "fake_deg_max"]["mu_star"] > 0
+    else:
+        assert all(math.isnan(v) for v in ignored.values())

@@ -74,10 +74,10 @@ def indices(study: Study, metrics: dict[str, np.ndarray]) -> tuple[list[dict], l
         result = None
         if sampling.method == "morris":
             keep = ~bad.reshape(-1, d + 1).any(axis=1)
-            if (~keep).any():
-                notes.append(f"{metric}: {int((~keep).sum())} of {keep.size} trajectories "
-                             "dropped (a case failed or has no value)")
             if keep.sum() >= 2:
+                if not keep.all():
+                    notes.append(f"{metric}: {int((~keep).sum())} of {keep.size} trajectories "
+                                 "dropped (a case failed or has no value)")
                 from SALib.analyze import morris
 
                 rows_kept = np.repeat(keep, d + 1)
