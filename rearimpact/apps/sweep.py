@@ -414,7 +414,8 @@ def _stream_rows(
                 try:
                     if not done and check is not None:
                         check()
-                    outcomes: list[CaseOutcome] = [future.result() for future in done]
+                    outcomes: list[CaseOutcome] = sorted(
+                        (future.result() for future in done), key=lambda o: o.index)
                 except Exception as exc:
                     raise _stopped(study, table, recorded, exc) from exc
                 for outcome in outcomes:
