@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -42,7 +43,7 @@ from scipy.optimize import least_squares
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
 from rearimpact.apps.pool import process_pool
 from rearimpact.config.integrator_settings import IntegratorSettings
-from rearimpact.config.scenario import load_scenario
+from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.engine.simulation import build, simulate
 from rearimpact.exceptions import RearImpactError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
@@ -83,9 +84,21 @@ arm posture from the literature values (backset 50 mm, k1 × 1, stop 22.5°, hea
 Gauss-Newton ended in local minima with a worst case of 4-5°."""
 
 
+@functools.cache
+def _joint_laws(joints_file: Path) -> dict:
+    """The laws of ``joints_file``, read once per process (a calibration reads them 500 times)."""
+    return load_joint_laws(joints_file)
+
+
+@functools.cache
+def _fast_case(case: Path) -> Scenario:
+    """The scenario of ``case`` shortened to :data:`FAST_RUN`, read once per process."""
+    return load_scenario(case).replace(**FAST_RUN)
+
+
 def neck_laws(joints_file: Path, scale: float, stop_deg: float) -> dict:
     """Return the joint laws of ``joints_file`` with the neck extension values replaced."""
-    laws = load_joint_laws(joints_file)
+    laws = dict(_joint_laws(joints_file))
     for joint in NECK_JOINTS:
         x, y, z = laws[joint]
         laws[joint] = (x, dataclasses.replace(y, k1=y.k1 * scale,
@@ -96,7 +109,7 @@ def neck_laws(joints_file: Path, scale: float, stop_deg: float) -> dict:
 def peak_rotation(case: Path, values: Sequence[float]) -> float:
     """Run one case with the parameter ``values``; return its peak head-chest rotation [deg]."""
     backset, scale, stop, head_level = values
-    scenario = load_scenario(case).replace(**FAST_RUN)
+    scenario = _fast_case(case)
     scenario = scenario.replace(
         seat=dataclasses.replace(scenario.seat, backset=backset),
         posture=dataclasses.replace(scenario.posture, head_level=head_level),
