@@ -175,7 +175,7 @@ class _Stepper:
     def check(self, t: float, q: np.ndarray, v: np.ndarray) -> None:
         """Raise SimulationError if the state is non-finite or its energy runs away."""
         model = self.model
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+        if not (np.isfinite(q).all() and np.isfinite(v).all()):
             bad = next(
                 j
                 for j in range(1, model.njoints)
