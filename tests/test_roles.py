@@ -201,3 +201,13 @@ def test_playback_draws_the_head_path_of_the_renamed_occupant(runs):
 def test_roles_survive_pickling_for_worker_processes(tmp_path):
     roles = rearimpact.load_occupant(write(tmp_path, renamed(mapped=True), "o.urdf")).roles
     assert pickle.loads(pickle.dumps(roles)) == roles and roles.link("head") == "x_head"
+
+
+def test_the_channel_catalogue_of_the_renamed_occupant_lists_what_it_records(tmp_path):
+    from rearimpact.engine.channel_catalogue import channel_catalogue
+
+    urdf = write(tmp_path, renamed(mapped=True), "occupant.urdf")
+    sim = rearimpact.build(rearimpact.load_scenario(write(tmp_path, FIVE_MS)), urdf)
+    listed = [c.name for c in channel_catalogue(sim)]
+    assert listed == list(rearimpact.simulate(sim).channels)
+    assert "upper_neck_fx_N" in listed and "head_chest_rotation_deg" in listed

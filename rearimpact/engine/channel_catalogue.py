@@ -93,7 +93,7 @@ def channel_catalogue(sim: Simulation) -> tuple[ChannelInfo, ...]:
     """Return every channel a run of ``sim`` records, in the result's channel order."""
     dynamics = sim.dynamics(sim.scenario.pulse)
     elements = [_element_channel(e, name) for e in dynamics.elements for name in e.channel_names]
-    own = recorded_channel_names(dynamics)[len(elements):]
+    own = recorded_channel_names(dynamics, sim.occupant.roles)[len(elements):]
     derived = derived_channels(_placeholder(sim), sim.scenario.seat)
     return (*elements, *(_known_channel(name, RECORDER_PATTERNS) for name in own),
             *(_known_channel(name, DERIVED_PATTERNS) for name in derived))
@@ -142,4 +142,5 @@ def _placeholder(sim: Simulation) -> Result:
         com_acceleration=points,
         body_rotation=np.broadcast_to(np.eye(3), (2, nb, 3, 3)),
         sled=np.zeros((2, 3)),
+        metadata={"roles": sim.occupant.roles.to_json()},
     )

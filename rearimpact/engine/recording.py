@@ -65,10 +65,20 @@ def dissipated_channel(element: ForceElement) -> str:
     return f"{element.name}_dissipated_J"
 
 
-def recorded_channel_names(dynamics: OccupantDynamics) -> tuple[str, ...]:
-    """Return the names of the channels :func:`record` records, before the derived ones."""
+def recorded_channel_names(dynamics: OccupantDynamics, roles: Roles) -> tuple[str, ...]:
+    """Return the names of the channels :func:`record` records, before the derived ones.
+
+    Args:
+        dynamics: the ODE of the run.
+        roles: the occupant's roles (the joints the section loads are taken at).
+    """
     return (*dynamics.channel_names, *map(dissipated_channel, dynamics.elements),
-            *SectionForces(dynamics.model).channel_names)
+            *_sections(dynamics.model, roles).channel_names)
+
+
+def _sections(model, roles: Roles) -> SectionForces:
+    """The section loads at the joints that play the section roles."""
+    return SectionForces(model, names=roles.joints)
 
 
 def record(
@@ -97,7 +107,7 @@ def record(
     """
     model = dynamics.model
     n, nb = len(trajectory.time), model.njoints - 1
-    sections = SectionForces(model, names=Roles.from_metadata(metadata).joints)
+    sections = _sections(model, Roles.from_metadata(metadata))
     samples = _sample(dynamics, trajectory, sections, progress)
     rotation = samples.placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
     position = samples.placements[:, 1:, 9:]
