@@ -19,7 +19,6 @@ raises :class:`~rearimpact.exceptions.ModelError` naming the file and the elemen
 from __future__ import annotations
 
 import functools
-import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -283,10 +282,6 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     path = Path(path)
     if not path.is_file():
         raise ModelError(f"{path}: occupant URDF not found")
-    try:
-        digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    except OSError as exc:
-        raise ModelError(f"{path}: cannot read the occupant URDF ({exc.strerror})") from None
     robot = read_urdf(path)
     root = _check_tree(path, robot)
     tree = _TreeBuilder(path, robot, root)
@@ -303,7 +298,7 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     fixed = frozenset(j.name for j in robot.joints if j.type == "fixed")
     roles = declared_roles(path, robot.roles, tree.links, [j.name for j in robot.joints])
     return Occupant(path, root, tree.model, tree.link_joint, tree.link_placement,
-                    tuple(spheres), tuple(visuals), fixed, roles, digest)
+                    tuple(spheres), tuple(visuals), fixed, roles, robot.digest)
 
 
 class _TreeBuilder:

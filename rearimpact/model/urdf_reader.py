@@ -29,6 +29,8 @@ or external) and never touches the network.
 
 from __future__ import annotations
 
+import hashlib
+import io
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -143,16 +145,21 @@ class Robot:
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
     roles: tuple[tuple[str, str, str], ...] = ()
+    digest: str = ""
+    """SHA-256 (hex) of the bytes the robot was read from."""
 
 
-def parse_xml(path: Path) -> etree._ElementTree:
+def parse_xml(path: Path, data: bytes | None = None) -> etree._ElementTree:
     """Parse ``path`` as XML without a document type declaration or network access.
+
+    ``data``: the file's bytes when the caller has read them already.
 
     Raises:
         ModelError: the file is not well-formed XML or declares a document type.
     """
     try:
-        tree = etree.parse(str(path), _PARSER)
+        source = str(path) if data is None else io.BytesIO(data)
+        tree = etree.parse(source, _PARSER)
     except (etree.XMLSyntaxError, OSError) as exc:
         raise ModelError(f"{path}: cannot parse URDF ({_one_line(str(exc))})") from None
     if tree.docinfo.internalDTD is not None or tree.docinfo.doctype:
@@ -328,7 +335,11 @@ class _Reader:
         return Joint(name, kind, *ends, self.origin(element, where, rotation=False), axis)
 
     def robot(self) -> Robot:
-        root = parse_xml(self.path).getroot()
+        try:
+            data = self.path.read_bytes()
+        except OSError as exc:
+            raise ModelError(f"{self.path}: cannot read the URDF ({exc.strerror})") from None
+        root = parse_xml(self.path, data).getroot()
         if root.tag != "robot":
             raise ModelError(f"{self.path}: the root element is <{root.tag}>; a URDF's root "
                              "element must be <robot>")
@@ -340,7 +351,8 @@ class _Reader:
         roles = self.only(root, "roles", "<robot>")
         entries = () if roles is None else tuple(
             self.role(e) for e in roles if isinstance(e.tag, str))
-        return Robot(root.get("name") or "", links, joints, entries)
+        return Robot(root.get("name") or "", links, joints, entries,
+                     hashlib.sha256(data).hexdigest())
 
     def role(self, element: etree._Element) -> tuple[str, str, str]:
         """Return ``(role, kind, name)`` of a ``<role name link>`` or ``<role name joint>``."""
