@@ -195,9 +195,8 @@ class Scenario:
                 "scenario", "simulation.output_interval", self.output_interval,
                 f"a value that divides simulation.duration = {self.duration} into a whole "
                 "number of samples")
-        object.__setattr__(self, "contacts", {
-            name: self.contacts.get(name, ContactSpec(*CONTACT_DEFAULTS[name]))
-            for name in CONTACT_DEFAULTS} | dict(self.contacts))
+        defaults = {name: ContactSpec(*spec) for name, spec in CONTACT_DEFAULTS.items()}
+        object.__setattr__(self, "contacts", defaults | dict(self.contacts))
         unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
         if unknown:
             raise ScenarioError(f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
