@@ -1,4 +1,7 @@
-"""Contact of body-fixed spheres with a fixed finite plane (Huang 1998, Eqs 1-7).
+"""Contact of body-fixed spheres with a finite plane (Huang 1998, Eqs 1-7).
+
+The plane is fixed in the vehicle frame B1 or attached to a body of the multibody model
+(a seatback on its recliner joint); see :class:`PlaneContact`.
 
 Each contacting segment carries one or more spheres. A sphere whose centre lies at
 height ``h`` above the plane penetrates it by ``Xp = r - h``. The normal force follows
@@ -34,6 +37,7 @@ from rearimpact.forces.base import (
     ForceElement,
     add_point_force,
     clip,
+    helper_kernel,
     kernel,
 )
 
@@ -157,7 +161,11 @@ def _vector(owner: str, key: str, value: object) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Plane:
-    """A finite rectangle fixed in the vehicle frame B1.
+    """A finite rectangle, in the vehicle frame B1 or in the joint frame of a plane body.
+
+    The coordinates are those of the frame the plane is fixed in: B1 for a fixed plane,
+    the joint frame of its body for one attached to a body (``plane_body`` of
+    :class:`PlaneContact`).
 
     A sphere interacts only while its centre projects inside the rectangle. At the border
     the force is either cut (``taper = 0``: a centre projecting outside gets no force, one
@@ -168,7 +176,7 @@ class Plane:
     force). ``normal`` and ``u`` are normalised on construction.
 
     Attributes:
-        origin: centre of the rectangle in B1 [m].
+        origin: centre of the rectangle [m].
         normal: unit normal pointing out of the surface toward the occupant.
         u: unit in-plane axis; the second axis is ``v = normal × u``.
         half_u: half extent along ``u`` [m] (``inf`` for unbounded).
@@ -219,12 +227,49 @@ class Plane:
 
 
 _PLANE_COLUMNS = 25
-"""Row layout of a packed plane: origin, normal, u, v (3 each), half_u, half_v, taper,
-then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch, slip_distance, damping_depth``."""
-_OUT_COLUMNS = 14
+"""Row layout of a packed plane: origin, normal, u, v (3 each) in the frame the plane is
+fixed in, half_u, half_v, taper, then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch,
+slip_distance, damping_depth``."""
+_FRAME_COLUMNS = 12
+"""Row layout of a plane placed in B1: origin [m], normal, u, v (3 each)."""
+_OUT_COLUMNS = 20
 """Row layout of a sphere's output: ``Xp`` [m], edge weight [-], ``Fn`` [N], unweighted
 unloading-curve energy [J], then force [N], contact point [m] and the body point's
-velocity [m/s] in B1 (3 each), then the friction bristles' elastic energy [J]."""
+velocity [m/s] in B1 (3 each), then the friction bristles' elastic energy [J], then the
+velocity of the plane body's point at the contact point [m/s] (zero for a fixed plane) and
+the force on the plane body [N] (minus the force; zero for a fixed plane), B1 axes."""
+
+
+@helper_kernel
+def _point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray, slot: int,
+                    point: np.ndarray, out: np.ndarray) -> None:
+    """Write the B1 velocity [m/s] ``v + ω × (p - o)`` of slot's body point at ``point``."""
+    r0 = point[0] - position[slot, 0]
+    r1 = point[1] - position[slot, 1]
+    r2 = point[2] - position[slot, 2]
+    w0, w1, w2 = angular[slot, 0], angular[slot, 1], angular[slot, 2]
+    out[0] = linear[slot, 0] + (w1 * r2 - w2 * r1)
+    out[1] = linear[slot, 1] + (w2 * r0 - w0 * r2)
+    out[2] = linear[slot, 2] + (w0 * r1 - w1 * r0)
+
+
+@helper_kernel
+def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, slot: int,
+                 frame: np.ndarray) -> None:
+    """Write a packed plane's origin [m], normal, u and v in B1 into ``frame`` (12,).
+
+    A fixed plane (``slot < 0``) is copied as it is; an attached one is carried by the
+    placement of its body's slot, ``x_B1 = o + R·x`` for the origin and ``R·x`` for axes.
+    """
+    if slot < 0:
+        for i in range(_FRAME_COLUMNS):
+            frame[i] = plane[i]
+        return
+    for a in range(4):
+        for i in range(3):
+            x = (rotation[slot, i, 0] * plane[3 * a] + rotation[slot, i, 1] * plane[3 * a + 1]
+                 + rotation[slot, i, 2] * plane[3 * a + 2])
+            frame[3 * a + i] = position[slot, i] + x if a == 0 else x
 
 
 @kernel
@@ -236,6 +281,8 @@ def _contact_kernel(
     index: np.ndarray,
     geometry: np.ndarray,
     planes: np.ndarray,
+    plane_slots: np.ndarray,
+    frames: np.ndarray,
     memory: np.ndarray,
     state: np.ndarray,
     steady: bool,
@@ -254,21 +301,26 @@ def _contact_kernel(
         index: (k, 2) body slot and plane row of each sphere.
         geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
         planes: (P, 25) packed planes (:data:`_PLANE_COLUMNS`), SI units.
+        plane_slots: (P,) body slot each plane is attached to, -1 for a fixed plane.
+        frames: (P, 12) scratch: the planes placed in B1 (:data:`_FRAME_COLUMNS`).
         memory: (k,) maximum penetration of the last accepted step [m].
         state: (k, 3) friction bristle state ``s`` of each sphere [-], B1 axes.
         steady: take every bristle in its steady sliding state ``s = Δvt/|Δvt|``
             (Coulomb's law) instead of ``state``.
-        out: (k, 14) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
+        out: (k, 20) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
-            forces are added.
-        power: (P,) power of each plane's forces [W], overwritten.
+            forces are added (and their reactions on attached planes' bodies).
+        power: (P,) power of each plane's forces on both bodies [W], overwritten.
         rate: (k, 3) ``ds/dt`` of each bristle state [1/s], overwritten.
     """
     for p in range(len(power)):
         power[p] = 0.0
+        _place_plane(rotation, position, planes[p], plane_slots[p], frames[p])
     for j in range(len(index)):
         s = index[j, 0]
         pl = planes[index[j, 1]]
+        fr = frames[index[j, 1]]
+        ps = plane_slots[index[j, 1]]
         radius = geometry[j, 3]
         g0, g1, g2 = geometry[j, 0], geometry[j, 1], geometry[j, 2]
         c0 = position[s, 0] + (rotation[s, 0, 0] * g0 + rotation[s, 0, 1] * g1
@@ -277,9 +329,9 @@ def _contact_kernel(
                                + rotation[s, 1, 2] * g2)
         c2 = position[s, 2] + (rotation[s, 2, 0] * g0 + rotation[s, 2, 1] * g1
                                + rotation[s, 2, 2] * g2)
-        rel0, rel1, rel2 = c0 - pl[0], c1 - pl[1], c2 - pl[2]
-        margin_u = pl[12] - abs(rel0 * pl[6] + rel1 * pl[7] + rel2 * pl[8])
-        margin_v = pl[13] - abs(rel0 * pl[9] + rel1 * pl[10] + rel2 * pl[11])
+        rel0, rel1, rel2 = c0 - fr[0], c1 - fr[1], c2 - fr[2]
+        margin_u = pl[12] - abs(rel0 * fr[6] + rel1 * fr[7] + rel2 * fr[8])
+        margin_v = pl[13] - abs(rel0 * fr[9] + rel1 * fr[10] + rel2 * fr[11])
         taper = pl[14]
         if taper == 0.0:
             weight = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
@@ -289,7 +341,7 @@ def _contact_kernel(
             weight = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
         xp = 0.0
         if weight > 0.0:
-            xp = clip(radius - (rel0 * pl[3] + rel1 * pl[4] + rel2 * pl[5]), 0.0, np.inf)
+            xp = clip(radius - (rel0 * fr[3] + rel1 * fr[4] + rel2 * fr[5]), 0.0, np.inf)
         k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
         mu, c, v_switch, slip, depth = pl[20], pl[21], pl[22], pl[23], pl[24]
         smax = clip(memory[j], xp, np.inf)
@@ -304,18 +356,17 @@ def _contact_kernel(
         row[1] = weight
         row[3] = 0.5 * h * k0 * xp * xp + 0.25 * cubic * over
         lift = radius - 0.5 * xp
-        row[7] = c0 - lift * pl[3]
-        row[8] = c1 - lift * pl[4]
-        row[9] = c2 - lift * pl[5]
-        r0 = row[7] - position[s, 0]
-        r1 = row[8] - position[s, 1]
-        r2 = row[9] - position[s, 2]
-        w0, w1, w2 = angular[s, 0], angular[s, 1], angular[s, 2]
-        row[10] = linear[s, 0] + (w1 * r2 - w2 * r1)
-        row[11] = linear[s, 1] + (w2 * r0 - w0 * r2)
-        row[12] = linear[s, 2] + (w0 * r1 - w1 * r0)
-        vn = -(row[10] * pl[3] + row[11] * pl[4] + row[12] * pl[5])
-        vt0, vt1, vt2 = row[10] + vn * pl[3], row[11] + vn * pl[4], row[12] + vn * pl[5]
+        row[7] = c0 - lift * fr[3]
+        row[8] = c1 - lift * fr[4]
+        row[9] = c2 - lift * fr[5]
+        _point_velocity(linear, angular, position, s, row[7:10], row[10:13])
+        if ps >= 0:
+            _point_velocity(linear, angular, position, ps, row[7:10], row[14:17])
+        else:
+            row[14] = row[15] = row[16] = 0.0
+        d0, d1, d2 = row[10] - row[14], row[11] - row[15], row[12] - row[16]
+        vn = -(d0 * fr[3] + d1 * fr[4] + d2 * fr[5])
+        vt0, vt1, vt2 = d0 + vn * fr[3], d1 + vn * fr[4], d2 + vn * fr[5]
         w = clip(vn / v_switch, 0.0, 1.0)
         damping = c * vn * clip(xp / depth, -np.inf, 1.0)
         fn = weight * (unload + w * (load - unload + damping))
@@ -329,15 +380,20 @@ def _contact_kernel(
         rate[j, 0] = (vt0 - speed * s0) / slip
         rate[j, 1] = (vt1 - speed * s1) / slip
         rate[j, 2] = (vt2 - speed * s2) / slip
-        sn = s0 * pl[3] + s1 * pl[4] + s2 * pl[5]
-        s0, s1, s2 = s0 - sn * pl[3], s1 - sn * pl[4], s2 - sn * pl[5]
+        sn = s0 * fr[3] + s1 * fr[4] + s2 * fr[5]
+        s0, s1, s2 = s0 - sn * fr[3], s1 - sn * fr[4], s2 - sn * fr[5]
         friction = mu * fn
         row[13] = 0.5 * friction * slip * (s0 * s0 + s1 * s1 + s2 * s2)
-        row[4] = fn * pl[3] - friction * s0
-        row[5] = fn * pl[4] - friction * s1
-        row[6] = fn * pl[5] - friction * s2
+        row[4] = fn * fr[3] - friction * s0
+        row[5] = fn * fr[4] - friction * s1
+        row[6] = fn * fr[5] - friction * s2
         add_point_force(wrench, s, position, row[7:10], row[4:7])
-        power[index[j, 1]] += row[4] * row[10] + row[5] * row[11] + row[6] * row[12]
+        if ps >= 0:
+            row[17], row[18], row[19] = -row[4], -row[5], -row[6]
+            add_point_force(wrench, ps, position, row[7:10], row[17:20])
+        else:
+            row[17] = row[18] = row[19] = 0.0
+        power[index[j, 1]] += row[4] * d0 + row[5] * d1 + row[6] * d2
 
 
 @kernel
@@ -346,7 +402,7 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
     """Reduce :func:`_contact_kernel`'s output to each plane's channels and energy.
 
     Args:
-        out: (k, 13) per-sphere output.
+        out: (k, 20) per-sphere output (:data:`_OUT_COLUMNS`).
         ranges: (P, 2) first and one-past-last sphere of each plane.
         channels: per plane, ``resultant [N], summed normal [N], max Xp [m]`` then the
             force magnitude of each of its spheres [N]; overwritten.
@@ -397,6 +453,8 @@ class PlaneContactGroup(ElementGroup):
             [np.column_stack([e.centers, e.radii]) for e in self.elements]
         )
         self._planes = np.array([e.packed_plane for e in self.elements])
+        self._plane_slots = np.array([e.plane_slot for e in self.elements], dtype=np.int64)
+        self._frames = np.zeros((len(self.elements), _FRAME_COLUMNS))
         ends = np.cumsum([len(e.radii) for e in self.elements])
         self._ranges = np.column_stack([ends - [len(e.radii) for e in self.elements], ends])
         self.out = np.zeros((len(self._index), _OUT_COLUMNS))
@@ -408,7 +466,8 @@ class PlaneContactGroup(ElementGroup):
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every sphere; add the forces to ``wrench``, write powers and rates."""
         _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._index,
-                        self._geometry, self._planes, memory, state.reshape(-1, 3),
+                        self._geometry, self._planes, self._plane_slots, self._frames,
+                        memory, state.reshape(-1, 3),
                         self.steady, self.out, wrench, power, rate.reshape(-1, 3))
 
     def advance_memory(self, kin, memory) -> np.ndarray:
@@ -464,6 +523,23 @@ def _checked_spheres(
     return ids, ctr, rad, names
 
 
+def _checked_plane_body(name: str, plane_body: object) -> int | None:
+    """Return ``plane_body`` as a joint id >= 1, or ``None``.
+
+    Raises:
+        ScenarioError: it is neither ``None`` nor an integer joint id >= 1.
+    """
+    if plane_body is None:
+        return None
+    if isinstance(plane_body, bool) or not isinstance(plane_body, int | np.integer) or (
+            plane_body < 1):
+        raise ScenarioError(
+            f"plane contact '{name}': plane_body = {plane_body!r} is not allowed; it must be "
+            "None (a plane fixed in B1) or a Pinocchio joint id >= 1"
+        )
+    return int(plane_body)
+
+
 def _packed(plane: Plane, law: ContactLaw) -> np.ndarray:
     """Return the plane and its law as the flat row :func:`_contact_kernel` reads."""
     return np.concatenate([
@@ -479,11 +555,22 @@ class PlaneContact(ForceElement):
 
     Per sphere the contact point is the middle of the penetrated depth,
     ``p = centre - (r - Xp/2)·n``, halfway between the sphere's deepest point and the
-    plane surface. ``Δv`` is the velocity of the body point at ``p``, ``Δvn = -Δv·n``
-    (positive while penetrating deeper, i.e. loading) and ``Δvt`` its tangential part. The
-    force on the body is ``Fn·n + F_t`` applied at ``p``; ``Fn >= 0`` always (no adhesion),
-    since both curves are nonnegative and damping acts only while loading. Damping acts
-    as soon as ``Xp > 0``, so ``Fn`` jumps by ``c·Δvn`` at first touch, as in the paper.
+    plane surface. ``Δv`` is the velocity of the sphere's body point at ``p`` relative to
+    the plane's, ``Δvn = -Δv·n`` (positive while penetrating deeper, i.e. loading) and
+    ``Δvt`` its tangential part. The force on the sphere's body is ``Fn·n + F_t`` applied
+    at ``p``; ``Fn >= 0`` always (no adhesion), since both curves are nonnegative and
+    damping acts only while loading (it builds up over ``damping_depth``).
+
+    A plane is fixed in the vehicle frame B1 unless ``plane_body`` names the Pinocchio
+    joint whose body carries it (a seatback on its recliner). Its :class:`Plane` is then
+    given in that joint's frame, the frame :class:`BodyKinematics` reports for the joint;
+    for a joint that is a child of the universe with an identity placement (a recliner
+    pivoting about the seat reference point O, the origin of B1), that is the plane in B1
+    at the joint's ``q = 0``. The plane moves with the body; ``Δv`` is the sphere's body
+    point velocity minus the plane body's material point velocity at ``p``,
+    ``v_b + ω_b × (p - o_b)``, so motion common to both bodies neither damps nor rubs; the
+    opposite force ``-(Fn·n + F_t)`` acts on the plane's body at ``p``. The element's power
+    is then ``F·Δv``, the work done on both bodies together.
 
     The memory holds the maximum penetration ``Smax`` of each sphere (zeros at start).
     Within a step the unloading curve uses ``max(Smax, Xp)``, so it stays continuous with
@@ -519,6 +606,7 @@ class PlaneContact(ForceElement):
         centers: Sequence[Sequence[float]] | np.ndarray,
         radii: Sequence[float] | np.ndarray,
         sphere_names: Sequence[str],
+        plane_body: int | None = None,
     ) -> None:
         """Build the element.
 
@@ -530,6 +618,8 @@ class PlaneContact(ForceElement):
             centers: (k, 3) sphere centres in the body joint frames [m].
             radii: (k,) sphere radii [m].
             sphere_names: (k,) unique sphere labels.
+            plane_body: Pinocchio joint id of the body the plane is fixed to, ``plane``
+                given in that joint's frame; ``None`` for a plane fixed in B1.
 
         Raises:
             ScenarioError: on a bad name, shape or value.
@@ -547,7 +637,9 @@ class PlaneContact(ForceElement):
         self.name = name
         self.plane = plane
         self.law = law
-        self.bodies = tuple(int(b) for b in np.unique(ids))
+        self.plane_body = _checked_plane_body(name, plane_body)
+        carried = () if self.plane_body is None else (self.plane_body,)
+        self.bodies = tuple(int(b) for b in np.unique([*ids, *carried]))
         self._body_index = np.searchsorted(np.array(self.bodies), ids)
         self.centers = ctr
         self.radii = rad
@@ -572,9 +664,11 @@ class PlaneContact(ForceElement):
         return [PlaneContactGroup(elements)]
 
     def bind(self, slots: dict[int, int]) -> None:
-        """Learn the body slots and map each sphere to its body's slot."""
+        """Learn the body slots and map each sphere (and the plane) to its body's slot."""
         super().bind(slots)
         self.sphere_slots = self.slots[self._body_index]
+        self.plane_slot = -1 if self.plane_body is None else int(
+            self.slots[self.bodies.index(self.plane_body)])
         self._alone = PlaneContactGroup([self], steady=True)
 
     def initial_memory(self) -> np.ndarray:
@@ -586,10 +680,21 @@ class PlaneContact(ForceElement):
         return np.maximum(memory, self._contact(kin, memory)[:, 0])
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
-        """Return the contact forces at the contact points, one row per sphere."""
+        """Return the contact forces at the contact points, one row per sphere.
+
+        An attached plane adds one row per sphere after those: the opposite force on the
+        plane's body at the same point, with the plane body point's velocity.
+        """
         out = self._contact(kin, memory)
-        return Contribution(slots=self.sphere_slots, forces=out[:, 4:7], points=out[:, 7:10],
-                            point_velocities=out[:, 10:13])
+        if self.plane_body is None:
+            return Contribution(slots=self.sphere_slots, forces=out[:, 4:7],
+                                points=out[:, 7:10], point_velocities=out[:, 10:13])
+        k = len(out)
+        return Contribution(
+            slots=np.concatenate([self.sphere_slots, np.full(k, self.plane_slot)]),
+            forces=np.concatenate([out[:, 4:7], out[:, 17:20]]),
+            points=np.concatenate([out[:, 7:10], out[:, 7:10]]),
+            point_velocities=np.concatenate([out[:, 10:13], out[:, 14:17]]))
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return ``∫0^Xp F_unload(x; Smax) dx`` summed over the spheres [J].
