@@ -30,6 +30,9 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     head_level = true                       # or false, or a fraction of the recline in [0, 1]
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
 
+    [contact]
+    law_per = "sphere"                      # or "segment": Huang's law per sphere or per
+                                            # segment-plane pair (see PlaneContact)
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
     K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch
                                             # slip_distance damping_depth
@@ -81,7 +84,7 @@ from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.joint_resistance import load_joint_laws
-from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.plane_contact import LAW_PER, SEAT_PAN, SEATBACK, ContactLaw
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.shapes import PULSE_LIMITS, STANDARD_PULSES, Pulse, Tabulated, make_pulse
@@ -173,6 +176,9 @@ class Scenario:
     elements: dict[str, tuple] = field(default_factory=dict)
     """The specs of each element type's table (:data:`~rearimpact.forces.registry.ELEMENT_TYPES`),
     every registered table present (empty when the file has none)."""
+    contact_law_per: str = "sphere"
+    """``[contact] law_per``: Huang's law per ``"sphere"`` or per ``"segment"``-plane pair
+    (:data:`~rearimpact.forces.plane_contact.LAW_PER`)."""
 
     def __getattr__(self, name: str) -> tuple:
         """Return the specs of the element table ``name`` (``scenario.belts``)."""
@@ -195,6 +201,9 @@ class Scenario:
                 "scenario", "simulation.output_interval", self.output_interval,
                 f"a value that divides simulation.duration = {self.duration} into a whole "
                 "number of samples")
+        if self.contact_law_per not in LAW_PER:
+            raise FieldError("scenario", "contact.law_per", self.contact_law_per,
+                             f"one of {', '.join(LAW_PER)}")
         defaults = {name: ContactSpec(*spec) for name, spec in CONTACT_DEFAULTS.items()}
         object.__setattr__(self, "contacts", defaults | dict(self.contacts))
         unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
@@ -402,10 +411,12 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     pulse = _pulse(top.table("pulse"))
     seat = _record(top.table("seat", {}), SeatSpec, SeatSpec())
     posture = _posture(top.table("posture", {}))
-    contacts = _contacts(top.table("contact", {}))
+    contact = top.table("contact", {})
+    law_per = contact.string("law_per", "sphere", choices=LAW_PER)
+    contacts = _contacts(contact)
     elements = _elements(top)
     top.done()
     with top.fields():
         return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
                         run["output_interval"], run["settle_time"], settings, seat, posture,
-                        contacts, elements)
+                        contacts, elements, contact_law_per=law_per)

@@ -257,6 +257,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         elements.append(PlaneContact(
             name, plane, scenario.contacts[name].law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
+            segments=[s.link for s in spheres] if scenario.contact_law_per == "segment" else None,
         ))
     context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
         0.0, q, np.zeros(model.nv)), occupant.joint_id, occupant.link_placement,

@@ -146,6 +146,10 @@ class ContactLaw:
         return 1.0 - self.E
 
 
+LAW_PER = ("sphere", "segment")
+"""What one contact law acts on: each sphere, or each segment-plane pair (the spheres of
+one segment together); see :class:`PlaneContact`."""
+
 SEAT_PAN = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.02, E=0.56, mu=0.65)
 SEATBACK = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.06, E=0.56, mu=0.65)
 
@@ -272,13 +276,81 @@ def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, 
             frame[3 * a + i] = position[slot, i] + x if a == 0 else x
 
 
+@helper_kernel
+def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, slot: int,
+                     sphere: np.ndarray, plane: np.ndarray, frame: np.ndarray,
+                     point: np.ndarray) -> tuple[float, float]:
+    """Return a sphere's edge weight [-] and penetration ``Xp`` [m]; write its contact point.
+
+    Args:
+        rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
+        position: (n, 3) :attr:`BodyKinematics.position` [m].
+        slot: the sphere's body slot.
+        sphere: (4,) centre in the body joint frame [m] and radius [m].
+        plane: (25,) the packed plane (:data:`_PLANE_COLUMNS`).
+        frame: (12,) the plane placed in B1 (:data:`_FRAME_COLUMNS`).
+        point: (3,) output, the contact point ``centre - (r - Xp/2)·n`` in B1 [m].
+    """
+    radius = sphere[3]
+    g0, g1, g2 = sphere[0], sphere[1], sphere[2]
+    c0 = position[slot, 0] + (rotation[slot, 0, 0] * g0 + rotation[slot, 0, 1] * g1
+                              + rotation[slot, 0, 2] * g2)
+    c1 = position[slot, 1] + (rotation[slot, 1, 0] * g0 + rotation[slot, 1, 1] * g1
+                              + rotation[slot, 1, 2] * g2)
+    c2 = position[slot, 2] + (rotation[slot, 2, 0] * g0 + rotation[slot, 2, 1] * g1
+                              + rotation[slot, 2, 2] * g2)
+    rel0, rel1, rel2 = c0 - frame[0], c1 - frame[1], c2 - frame[2]
+    margin_u = plane[12] - abs(rel0 * frame[6] + rel1 * frame[7] + rel2 * frame[8])
+    margin_v = plane[13] - abs(rel0 * frame[9] + rel1 * frame[10] + rel2 * frame[11])
+    taper = plane[14]
+    if taper == 0.0:
+        weight = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
+    else:
+        su = clip(margin_u / taper, 0.0, 1.0)
+        sv = clip(margin_v / taper, 0.0, 1.0)
+        weight = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
+    xp = 0.0
+    if weight > 0.0:
+        xp = clip(radius - (rel0 * frame[3] + rel1 * frame[4] + rel2 * frame[5]), 0.0, np.inf)
+    lift = radius - 0.5 * xp
+    point[0] = c0 - lift * frame[3]
+    point[1] = c1 - lift * frame[4]
+    point[2] = c2 - lift * frame[5]
+    return weight, xp
+
+
+@helper_kernel
+def _segment_on_plane(rotation: np.ndarray, position: np.ndarray, slot: int,
+                      spheres: np.ndarray, plane: np.ndarray, frame: np.ndarray,
+                      point: np.ndarray) -> tuple[float, float]:
+    """Return a segment's edge weight [-] and penetration ``Xp`` [m]; write its contact point.
+
+    ``Xp`` is the largest of its spheres' penetrations ``x_i``; the contact point and the
+    edge weight are the means of the spheres' weighted by ``x_i`` (see
+    :class:`PlaneContact`). Arguments as :func:`_sphere_on_plane`, ``spheres`` (m, 4).
+    """
+    xp = total = weighted = p0 = p1 = p2 = 0.0
+    for i in range(len(spheres)):
+        weight, x = _sphere_on_plane(rotation, position, slot, spheres[i], plane, frame, point)
+        xp = clip(xp, x, np.inf)
+        total += x
+        weighted += x * weight
+        p0 += x * point[0]
+        p1 += x * point[1]
+        p2 += x * point[2]
+    if total == 0.0:
+        return 0.0, 0.0
+    point[0], point[1], point[2] = p0 / total, p1 / total, p2 / total
+    return weighted / total, xp
+
+
 @kernel
 def _contact_kernel(
     rotation: np.ndarray,
     position: np.ndarray,
     linear: np.ndarray,
     angular: np.ndarray,
-    index: np.ndarray,
+    pairs: np.ndarray,
     geometry: np.ndarray,
     planes: np.ndarray,
     plane_slots: np.ndarray,
@@ -291,57 +363,46 @@ def _contact_kernel(
     power: np.ndarray,
     rate: np.ndarray,
 ) -> None:
-    """Evaluate the contact law of every sphere on its plane (see :class:`PlaneContact`).
+    """Evaluate the contact law of every sphere or segment on its plane.
+
+    A pair is one sphere (the law per sphere) or the spheres of one segment (the law per
+    segment), see :class:`PlaneContact`; a pair of one sphere is evaluated as a sphere.
 
     Args:
         rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
         position: (n, 3) :attr:`BodyKinematics.position` [m].
         linear: (n, 3) :attr:`BodyKinematics.linear` [m/s].
         angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
-        index: (k, 2) body slot and plane row of each sphere.
+        pairs: (g, 4) body slot, plane row, first and one-past-last sphere of each pair.
         geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
         planes: (P, 25) packed planes (:data:`_PLANE_COLUMNS`), SI units.
         plane_slots: (P,) body slot each plane is attached to, -1 for a fixed plane.
         frames: (P, 12) scratch: the planes placed in B1 (:data:`_FRAME_COLUMNS`).
-        memory: (k,) maximum penetration of the last accepted step [m].
-        state: (k, 3) friction bristle state ``s`` of each sphere [-], B1 axes.
+        memory: (g,) maximum penetration of the last accepted step [m].
+        state: (g, 3) friction bristle state ``s`` of each pair [-], B1 axes.
         steady: take every bristle in its steady sliding state ``s = Δvt/|Δvt|``
             (Coulomb's law) instead of ``state``.
-        out: (k, 20) per-sphere output (:data:`_OUT_COLUMNS`), overwritten.
+        out: (g, 20) per-pair output (:data:`_OUT_COLUMNS`), overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
             forces are added (and their reactions on attached planes' bodies).
         power: (P,) power of each plane's forces on both bodies [W], overwritten.
-        rate: (k, 3) ``ds/dt`` of each bristle state [1/s], overwritten.
+        rate: (g, 3) ``ds/dt`` of each bristle state [1/s], overwritten.
     """
     for p in range(len(power)):
         power[p] = 0.0
         _place_plane(rotation, position, planes[p], plane_slots[p], frames[p])
-    for j in range(len(index)):
-        s = index[j, 0]
-        pl = planes[index[j, 1]]
-        fr = frames[index[j, 1]]
-        ps = plane_slots[index[j, 1]]
-        radius = geometry[j, 3]
-        g0, g1, g2 = geometry[j, 0], geometry[j, 1], geometry[j, 2]
-        c0 = position[s, 0] + (rotation[s, 0, 0] * g0 + rotation[s, 0, 1] * g1
-                               + rotation[s, 0, 2] * g2)
-        c1 = position[s, 1] + (rotation[s, 1, 0] * g0 + rotation[s, 1, 1] * g1
-                               + rotation[s, 1, 2] * g2)
-        c2 = position[s, 2] + (rotation[s, 2, 0] * g0 + rotation[s, 2, 1] * g1
-                               + rotation[s, 2, 2] * g2)
-        rel0, rel1, rel2 = c0 - fr[0], c1 - fr[1], c2 - fr[2]
-        margin_u = pl[12] - abs(rel0 * fr[6] + rel1 * fr[7] + rel2 * fr[8])
-        margin_v = pl[13] - abs(rel0 * fr[9] + rel1 * fr[10] + rel2 * fr[11])
-        taper = pl[14]
-        if taper == 0.0:
-            weight = 1.0 if margin_u >= 0.0 and margin_v >= 0.0 else 0.0
+    for j in range(len(pairs)):
+        s, plane, first, last = pairs[j, 0], pairs[j, 1], pairs[j, 2], pairs[j, 3]
+        pl = planes[plane]
+        fr = frames[plane]
+        ps = plane_slots[plane]
+        row = out[j]
+        if last - first == 1:
+            weight, xp = _sphere_on_plane(rotation, position, s, geometry[first], pl, fr,
+                                          row[7:10])
         else:
-            su = clip(margin_u / taper, 0.0, 1.0)
-            sv = clip(margin_v / taper, 0.0, 1.0)
-            weight = (su * su * (3.0 - 2.0 * su)) * (sv * sv * (3.0 - 2.0 * sv))
-        xp = 0.0
-        if weight > 0.0:
-            xp = clip(radius - (rel0 * fr[3] + rel1 * fr[4] + rel2 * fr[5]), 0.0, np.inf)
+            weight, xp = _segment_on_plane(rotation, position, s, geometry[first:last], pl,
+                                           fr, row[7:10])
         k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
         mu, c, v_switch, slip, depth = pl[20], pl[21], pl[22], pl[23], pl[24]
         smax = clip(memory[j], xp, np.inf)
@@ -351,14 +412,9 @@ def _contact_kernel(
         cubic = (one_minus_h * k0 * smax + k1 * span * span) * rho**3
         load = k0 * xp + k1 * over * over
         unload = h * k0 * xp + cubic
-        row = out[j]
         row[0] = xp
         row[1] = weight
         row[3] = 0.5 * h * k0 * xp * xp + 0.25 * cubic * over
-        lift = radius - 0.5 * xp
-        row[7] = c0 - lift * fr[3]
-        row[8] = c1 - lift * fr[4]
-        row[9] = c2 - lift * fr[5]
         _point_velocity(linear, angular, position, s, row[7:10], row[10:13])
         if ps >= 0:
             _point_velocity(linear, angular, position, ps, row[7:10], row[14:17])
@@ -393,7 +449,7 @@ def _contact_kernel(
             add_point_force(wrench, ps, position, row[7:10], row[17:20])
         else:
             row[17] = row[18] = row[19] = 0.0
-        power[index[j, 1]] += row[4] * d0 + row[5] * d1 + row[6] * d2
+        power[plane] += row[4] * d0 + row[5] * d1 + row[6] * d2
 
 
 @kernel
@@ -402,10 +458,10 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
     """Reduce :func:`_contact_kernel`'s output to each plane's channels and energy.
 
     Args:
-        out: (k, 20) per-sphere output (:data:`_OUT_COLUMNS`).
-        ranges: (P, 2) first and one-past-last sphere of each plane.
+        out: (g, 20) per-pair output (:data:`_OUT_COLUMNS`).
+        ranges: (P, 2) first and one-past-last pair of each plane.
         channels: per plane, ``resultant [N], summed normal [N], max Xp [m]`` then the
-            force magnitude of each of its spheres [N]; overwritten.
+            force magnitude of each of its pairs (spheres or segments) [N]; overwritten.
         stored: (P,) weighted unloading-curve energy of each plane [J]; overwritten.
     """
     c = 0
@@ -432,9 +488,9 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
 class PlaneContactGroup(ElementGroup):
     """Consecutive :class:`PlaneContact` elements evaluated in one kernel call.
 
-    The spheres of all planes are packed into one table; the memories (one ``Smax`` per
-    sphere) and the channels follow the elements' order.
-
+    The spheres of all planes are packed into one table, each element's in the order of its
+    pairs (spheres or segments); the memories (one ``Smax`` per pair), the bristle states
+    (three per pair) and the channels follow the elements' order.
 
     Args:
         elements: the contacts, in order.
@@ -445,33 +501,36 @@ class PlaneContactGroup(ElementGroup):
     def __init__(self, elements: Sequence[PlaneContact], steady: bool = False) -> None:
         self.elements = tuple(elements)
         self.steady = steady
-        self._index = np.concatenate(
-            [np.column_stack([e.sphere_slots, np.full(len(e.radii), p)])
-             for p, e in enumerate(self.elements)]
+        sizes = np.cumsum([0, *[len(e.radii) for e in self.elements]])
+        self._pairs = np.concatenate(
+            [np.column_stack([e.pair_slots, np.full(len(e.pair_names), p),
+                              base + e.pair_bounds[:-1], base + e.pair_bounds[1:]])
+             for p, (e, base) in enumerate(zip(self.elements, sizes[:-1], strict=True))]
         ).astype(np.int64)
         self._geometry = np.concatenate(
-            [np.column_stack([e.centers, e.radii]) for e in self.elements]
+            [np.column_stack([e.centers, e.radii])[e.pair_order] for e in self.elements]
         )
         self._planes = np.array([e.packed_plane for e in self.elements])
         self._plane_slots = np.array([e.plane_slot for e in self.elements], dtype=np.int64)
         self._frames = np.zeros((len(self.elements), _FRAME_COLUMNS))
-        ends = np.cumsum([len(e.radii) for e in self.elements])
-        self._ranges = np.column_stack([ends - [len(e.radii) for e in self.elements], ends])
-        self.out = np.zeros((len(self._index), _OUT_COLUMNS))
+        ends = np.cumsum([len(e.pair_names) for e in self.elements])
+        self._ranges = np.column_stack(
+            [ends - [len(e.pair_names) for e in self.elements], ends])
+        self.out = np.zeros((len(self._pairs), _OUT_COLUMNS))
 
     def initial_state(self) -> np.ndarray:
-        """Return relaxed friction bristles, ``s = 0`` for every sphere."""
-        return np.zeros(3 * len(self._index))
+        """Return relaxed friction bristles, ``s = 0`` for every pair."""
+        return np.zeros(3 * len(self._pairs))
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
-        """Evaluate every sphere; add the forces to ``wrench``, write powers and rates."""
-        _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._index,
+        """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
+        _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
                         self._geometry, self._planes, self._plane_slots, self._frames,
                         memory, state.reshape(-1, 3),
                         self.steady, self.out, wrench, power, rate.reshape(-1, 3))
 
     def advance_memory(self, kin, memory) -> np.ndarray:
-        """Return ``max(Smax, Xp)`` per sphere [m] from the last :meth:`apply`."""
+        """Return ``max(Smax, Xp)`` per pair [m] from the last :meth:`apply`."""
         return np.maximum(memory, self.out[:, 0])
 
     def record(self, kin, memory, channels, stored) -> None:
@@ -523,6 +582,28 @@ def _checked_spheres(
     return ids, ctr, rad, names
 
 
+def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str, ...]:
+    """Return the segment labels, one per sphere, each segment's spheres on one body.
+
+    Raises:
+        ScenarioError: not ``len(ids)`` nonempty strings, or a segment on two bodies.
+    """
+    labels = tuple(segments) if isinstance(segments, list | tuple) else ()
+    if len(labels) != len(ids) or not all(isinstance(s, str) and s for s in labels):
+        raise ScenarioError(
+            f"plane contact '{name}': segments = {segments!r} is not allowed; it must be "
+            f"{len(ids)} nonempty strings, the segment of each sphere"
+        )
+    for label in dict.fromkeys(labels):
+        bodies = sorted({int(b) for b, s in zip(ids, labels, strict=True) if s == label})
+        if len(bodies) > 1:
+            raise ScenarioError(
+                f"plane contact '{name}': segment '{label}' has spheres on bodies {bodies}; "
+                "the spheres of one segment must be fixed to one body"
+            )
+    return labels
+
+
 def _checked_plane_body(name: str, plane_body: object) -> int | None:
     """Return ``plane_body`` as a joint id >= 1, or ``None``.
 
@@ -572,7 +653,34 @@ class PlaneContact(ForceElement):
     opposite force ``-(Fn·n + F_t)`` acts on the plane's body at ``p``. The element's power
     is then ``F·Δv``, the work done on both bodies together.
 
-    The memory holds the maximum penetration ``Smax`` of each sphere (zeros at start).
+    **One law per sphere or per segment.** The law is applied to *pairs*. Without
+    ``segments`` each sphere is a pair, carrying the whole of Table 2 on its own: a
+    segment described by m penetrating spheres then pushes back up to m times as hard as
+    Huang's segment (the seatback's 10 spheres give about 486 kN/m together against Table
+    2's 48.6 kN/m). With ``segments`` (the scenario's ``[contact] law_per = "segment"``)
+    the spheres of one segment form one pair, the paper's reading (Eqs 1-7 per body
+    segment and plane), and the segment's shape only places the contact:
+
+    * ``Xp`` is the largest penetration ``x_i`` of its spheres (0 for a sphere whose centre
+      projects outside the rectangle). It is continuous in the state, and splitting a
+      sphere, or adding one inside another, does not change it; a sum would count the
+      overlap twice, a mean would fall as shallow spheres touch.
+    * The contact point is the mean of the penetrating spheres' contact points weighted by
+      ``x_i``, and the edge weight likewise: continuous as spheres enter and leave (a
+      sphere enters with weight 0), where the deepest sphere's point would jump from one
+      sphere to the next.
+    * One ``Smax`` (memory) and one friction bristle state per pair; ``Δv`` is taken at the
+      contact point, so damping acts on the approach rate there and Coulomb friction on
+      the sliding there.
+
+    The per-segment reading is not exactly conservative while a segment turns against the
+    plane: the stored energy follows ``Xp`` (the deepest sphere), the normal force acts
+    at the mean point, and the difference of their rates, ``Fn·((ω_rel × (p - p*))·n)``
+    with ``p*`` the deepest sphere's contact point, is booked with the element's dissipated
+    energy (it vanishes when one sphere carries the contact). A segment of one sphere is
+    evaluated exactly as a sphere.
+
+    The memory holds the maximum penetration ``Smax`` of each pair (zeros at start).
     Within a step the unloading curve uses ``max(Smax, Xp)``, so it stays continuous with
     loading when the penetration exceeds the last accepted maximum. Spheres whose centre
     projects outside the rectangle neither feel force nor update ``Smax``.
@@ -583,7 +691,12 @@ class PlaneContact(ForceElement):
         law: the contact law.
         centers: (k, 3) sphere centres in their body joint frames [m].
         radii: (k,) sphere radii [m].
-        sphere_names: (k,) sphere labels used in channel names.
+        sphere_names: (k,) sphere labels.
+        segments: (k,) segment of each sphere, or ``None`` (the law per sphere).
+        pair_names: the label of each pair, used in channel names: the sphere names, or
+            the segments in order of first appearance.
+        pair_order: (k,) the spheres in pair order (indices into ``centers``).
+        pair_bounds: (g + 1,) pair ``i`` holds ``pair_order[pair_bounds[i]:pair_bounds[i + 1]]``.
     """
 
     channel_patterns = (
@@ -593,8 +706,9 @@ class PlaneContact(ForceElement):
                        "sum of the normal forces of the {element} plane on its spheres"),
         ChannelPattern("{element}_max_penetration_m", "m", "plane normal",
                        "deepest penetration of any sphere into the {element} plane"),
-        ChannelPattern("{element}_(?P<sphere>.+)_force_N", "N", "-",
-                       "magnitude of the force of the {element} plane on sphere {sphere}"),
+        ChannelPattern("{element}_(?P<part>.+)_force_N", "N", "-",
+                       "magnitude of the force of the {element} plane on {part} (a sphere, "
+                       "or a segment with the law per segment)"),
     )
 
     def __init__(
@@ -607,6 +721,7 @@ class PlaneContact(ForceElement):
         radii: Sequence[float] | np.ndarray,
         sphere_names: Sequence[str],
         plane_body: int | None = None,
+        segments: Sequence[str] | None = None,
     ) -> None:
         """Build the element.
 
@@ -620,6 +735,8 @@ class PlaneContact(ForceElement):
             sphere_names: (k,) unique sphere labels.
             plane_body: Pinocchio joint id of the body the plane is fixed to, ``plane``
                 given in that joint's frame; ``None`` for a plane fixed in B1.
+            segments: (k,) segment (e.g. link name) of each sphere, the spheres of one
+                segment on one body: one law per segment; ``None``: one law per sphere.
 
         Raises:
             ScenarioError: on a bad name, shape or value.
@@ -640,18 +757,27 @@ class PlaneContact(ForceElement):
         self.plane_body = _checked_plane_body(name, plane_body)
         carried = () if self.plane_body is None else (self.plane_body,)
         self.bodies = tuple(int(b) for b in np.unique([*ids, *carried]))
-        self._body_index = np.searchsorted(np.array(self.bodies), ids)
         self.centers = ctr
         self.radii = rad
         self.sphere_names = names
+        self.segments = None if segments is None else _checked_segments(name, ids, segments)
+        members = ([[i] for i in range(len(ids))] if self.segments is None else
+                   [[i for i, seg in enumerate(self.segments) if seg == label]
+                    for label in dict.fromkeys(self.segments)])
+        self.pair_names = names if self.segments is None else tuple(
+            dict.fromkeys(self.segments))
+        self.pair_order = np.array([i for m in members for i in m])
+        self.pair_bounds = np.cumsum([0, *map(len, members)])
+        self._pair_body_index = np.searchsorted(np.array(self.bodies),
+                                                [ids[m[0]] for m in members])
         self.packed_plane = _packed(plane, law)
         self._names = (f"{name}_force_N", f"{name}_normal_force_N",
                        f"{name}_max_penetration_m",
-                       *(f"{name}_{s}_force_N" for s in names))
+                       *(f"{name}_{s}_force_N" for s in self.pair_names))
 
     @property
     def channel_names(self) -> tuple[str, ...]:
-        """Resultant [N], summed normal [N], max ``Xp`` [m], then each sphere's force [N]."""
+        """Resultant [N], summed normal [N], max ``Xp`` [m], then each pair's force [N]."""
         return self._names
 
     def drawing(self) -> dict:
@@ -664,40 +790,40 @@ class PlaneContact(ForceElement):
         return [PlaneContactGroup(elements)]
 
     def bind(self, slots: dict[int, int]) -> None:
-        """Learn the body slots and map each sphere (and the plane) to its body's slot."""
+        """Learn the body slots and map each pair (and the plane) to its body's slot."""
         super().bind(slots)
-        self.sphere_slots = self.slots[self._body_index]
+        self.pair_slots = self.slots[self._pair_body_index]
         self.plane_slot = -1 if self.plane_body is None else int(
             self.slots[self.bodies.index(self.plane_body)])
         self._alone = PlaneContactGroup([self], steady=True)
 
     def initial_memory(self) -> np.ndarray:
-        """Return zero maximum penetration for every sphere [m]."""
-        return np.zeros(len(self.radii))
+        """Return zero maximum penetration for every pair [m]."""
+        return np.zeros(len(self.pair_names))
 
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
-        """Return ``max(Smax, Xp)`` per sphere [m]."""
+        """Return ``max(Smax, Xp)`` per pair [m]."""
         return np.maximum(memory, self._contact(kin, memory)[:, 0])
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
-        """Return the contact forces at the contact points, one row per sphere.
+        """Return the contact forces at the contact points, one row per pair.
 
-        An attached plane adds one row per sphere after those: the opposite force on the
+        An attached plane adds one row per pair after those: the opposite force on the
         plane's body at the same point, with the plane body point's velocity.
         """
         out = self._contact(kin, memory)
         if self.plane_body is None:
-            return Contribution(slots=self.sphere_slots, forces=out[:, 4:7],
+            return Contribution(slots=self.pair_slots, forces=out[:, 4:7],
                                 points=out[:, 7:10], point_velocities=out[:, 10:13])
         k = len(out)
         return Contribution(
-            slots=np.concatenate([self.sphere_slots, np.full(k, self.plane_slot)]),
+            slots=np.concatenate([self.pair_slots, np.full(k, self.plane_slot)]),
             forces=np.concatenate([out[:, 4:7], out[:, 17:20]]),
             points=np.concatenate([out[:, 7:10], out[:, 7:10]]),
             point_velocities=np.concatenate([out[:, 10:13], out[:, 14:17]]))
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
-        """Return ``∫0^Xp F_unload(x; Smax) dx`` summed over the spheres [J].
+        """Return ``∫0^Xp F_unload(x; Smax) dx`` summed over the pairs [J].
 
         With ``Smax`` the larger of the memory and ``Xp``, in closed form
         ``H·K0·Xp²/2 + K2·(Xp - S)⁴/4`` (the cubic term only beyond ``S``), scaled by the
@@ -708,13 +834,13 @@ class PlaneContact(ForceElement):
         return self._reduced(kin, memory)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
-        """Return the resultant [N], summed normal [N] and per-sphere [N] forces, max Xp [m]."""
+        """Return the resultant [N], summed normal [N] and per-pair [N] forces, max Xp [m]."""
         return dict(zip(self._names, self._reduced(kin, memory)[0].tolist(), strict=True))
 
     def _contact(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
-        """Return :func:`_contact_kernel`'s per-sphere output for this element alone."""
+        """Return :func:`_contact_kernel`'s per-pair output for this element alone."""
         wrench = np.zeros((len(kin.position), 6))
-        state, rate = self._alone.initial_state(), np.empty(3 * len(self.radii))
+        state, rate = self._alone.initial_state(), np.empty(3 * len(self.pair_names))
         self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)
         return self._alone.out.copy()
 
