@@ -4,8 +4,11 @@ The plane is fixed in the vehicle frame B1 or attached to a body of the multibod
 (a seatback on its recliner joint); see :class:`PlaneContact`.
 
 Each contacting segment carries one or more spheres. A sphere whose centre lies at
-height ``h`` above the plane penetrates it by ``Xp = r - h``. The normal force follows
-Huang's hysteretic law, loading on Eq 4 and unloading on Eq 5 with ``K2`` from Eq 7:
+height ``h`` above the plane penetrates it by ``r - h``. The law acts per sphere (each
+sphere's ``Xp = r - h``, the default) or, Huang's reading, per segment-plane pair (the
+segment's ``Xp`` the deepest of its spheres'); see :class:`PlaneContact` and
+:data:`LAW_PER`. The normal force follows Huang's hysteretic law, loading on Eq 4 and
+unloading on Eq 5 with ``K2`` from Eq 7:
 
 * loading: ``Fn = K0·Xp`` for ``Xp <= S``, ``K0·Xp + K1·(Xp - S)²`` beyond;
 * unloading: ``Fn = H·K0·Xp`` for ``Xp <= S``, ``H·K0·Xp + K2·(Xp - S)³`` beyond, with
@@ -73,12 +76,12 @@ class ContactLaw:
     sits on the unloading curve.
 
     Friction is Coulomb's ``mu·Fn`` (Eq 2) with sticking, through a bristle state ``s``
-    per sphere (a LuGre-type model without Stribeck effect): ``F_t = -mu·Fn·s_t`` (``s_t``
-    the tangential part) and ``ds/dt = (Δvt - |Δvt|·s)/δ``, ``δ`` the slip distance. In
-    steady sliding ``s = Δvt/|Δvt|``, Coulomb's law exactly; a sphere that stops sliding
-    keeps its bristle deflection, a static friction force up to ``mu·Fn``, held by a
-    presliding spring of stiffness ``mu·Fn/δ`` that stores ``½·mu·Fn·δ·|s_t|²``. The
-    integrator advances ``s`` with the motion. The earlier regularisation
+    per pair (sphere or segment; a LuGre-type model without Stribeck effect):
+    ``F_t = -mu·Fn·s_t`` (``s_t`` the tangential part) and ``ds/dt = (Δvt - |Δvt|·s)/δ``,
+    ``δ`` the slip distance. In steady sliding ``s = Δvt/|Δvt|``, Coulomb's law exactly;
+    a sphere that stops sliding keeps its bristle deflection, a static friction force up
+    to ``mu·Fn``, held by a presliding spring of stiffness ``mu·Fn/δ`` that stores
+    ``½·mu·Fn·δ·|s_t|²``. The integrator advances ``s`` with the motion. The earlier regularisation
     ``-mu·Fn·Δvt/sqrt(|Δvt|² + v_slip²)`` behaves at rest like a damper of ``mu·Fn/v_slip``
     (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a 0.1 ms step: the
     floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
@@ -237,11 +240,12 @@ slip_distance, damping_depth``."""
 _FRAME_COLUMNS = 12
 """Row layout of a plane placed in B1: origin [m], normal, u, v (3 each)."""
 _OUT_COLUMNS = 20
-"""Row layout of a sphere's output: ``Xp`` [m], edge weight [-], ``Fn`` [N], unweighted
-unloading-curve energy [J], then force [N], contact point [m] and the body point's
-velocity [m/s] in B1 (3 each), then the friction bristles' elastic energy [J], then the
-velocity of the plane body's point at the contact point [m/s] (zero for a fixed plane) and
-the force on the plane body [N] (minus the force; zero for a fixed plane), B1 axes."""
+"""Row layout of a pair's (sphere's or segment's) output: ``Xp`` [m], edge weight [-],
+``Fn`` [N], unweighted unloading-curve energy [J], then force [N], contact point [m] and
+the body point's velocity [m/s] in B1 (3 each), then the friction bristles' elastic energy
+[J], then the velocity of the plane body's point at the contact point [m/s] (zero for a
+fixed plane) and the force on the plane body [N] (minus the force; zero for a fixed
+plane), B1 axes."""
 
 
 @helper_kernel
