@@ -681,8 +681,11 @@ class PlaneContact(ForceElement):
     plane: the stored energy follows ``Xp`` (the deepest sphere), the normal force acts
     at the mean point, and the difference of their rates, ``Fn·((ω_rel × (p - p*))·n)``
     with ``p*`` the deepest sphere's contact point, is booked with the element's dissipated
-    energy (it vanishes when one sphere carries the contact). A segment of one sphere is
-    evaluated exactly as a sphere.
+    energy (it vanishes when one sphere carries the contact). In dv_9.6 (head and pelvis
+    turning against headrest and seat pan) it makes the headrest's dissipated energy dip
+    by 3.2 J and the seat pan's by 2.4 J (at most 0.05 J per sphere), within the 9.3 J
+    (1 % of the pulse work) that the run's energy check allows; measured 2026-12-16 with
+    the per-sphere calibration. A segment of one sphere is evaluated exactly as a sphere.
 
     The memory holds the maximum penetration ``Smax`` of each pair (zeros at start).
     Within a step the unloading curve uses ``max(Smax, Xp)``, so it stays continuous with
@@ -696,6 +699,7 @@ class PlaneContact(ForceElement):
         centers: (k, 3) sphere centres in their body joint frames [m].
         radii: (k,) sphere radii [m].
         sphere_names: (k,) sphere labels.
+        plane_body: joint id of the body carrying the plane, ``None`` if fixed in B1.
         segments: (k,) segment of each sphere, or ``None`` (the law per sphere).
         pair_names: the label of each pair, used in channel names: the sphere names, or
             the segments in order of first appearance.
@@ -707,7 +711,8 @@ class PlaneContact(ForceElement):
         ChannelPattern("{element}_force_N", "N", "-",
                        "magnitude of the resultant force of the {element} plane on the occupant"),
         ChannelPattern("{element}_normal_force_N", "N", "plane normal",
-                       "sum of the normal forces of the {element} plane on its spheres"),
+                       "sum of the normal forces of the {element} plane on its spheres (or "
+                       "segments)"),
         ChannelPattern("{element}_max_penetration_m", "m", "plane normal",
                        "deepest penetration of any sphere into the {element} plane"),
         ChannelPattern("{element}_(?P<part>.+)_force_N", "N", "-",
