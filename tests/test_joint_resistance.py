@@ -1,5 +1,6 @@
 """Tests of the joint-resistance element: known moments, energy consistency, data file."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -44,8 +45,12 @@ def kinematics(q: np.ndarray, v: np.ndarray) -> BodyKinematics:
     return BodyKinematics(0.0, q, v, np.zeros(0, dtype=int), np.zeros((0, 3, 3)), none, none, none)
 
 
-def random_law(rng: np.random.Generator, e_stop: float = 0.0) -> AxisLaw:
-    return AxisLaw(
+def random_law(rng: np.random.Generator, e_stop: float = 0.0, sided: bool = False) -> AxisLaw:
+    if sided:  # every stiffness and stop its own on each side
+        k1, k3, k_stop = (tuple(rng.uniform(0.0, hi, 2)) for hi in (50.0, 20.0, 500.0))
+        return AxisLaw(*k1, *k3, rng.uniform(0.0, 3.0), -rng.uniform(0.2, 1.0),
+                       rng.uniform(0.2, 1.0), *k_stop, e_stop, e_stop)
+    return AxisLaw.symmetric(
         k1=rng.uniform(0.0, 50.0),
         k3=rng.uniform(0.0, 20.0),
         c=rng.uniform(0.0, 3.0),
@@ -70,7 +75,7 @@ def rotation_of(q: np.ndarray, iq: int) -> np.ndarray:
     return pin.Quaternion(quat).toRotationMatrix()
 
 
-REV_LAW = AxisLaw(k1=10.0, k3=5.0, c=2.0, lower=-0.5, upper=0.4, k_stop=100.0, e_stop=0.4)
+REV_LAW = AxisLaw.symmetric(k1=10.0, k3=5.0, c=2.0, lower=-0.5, upper=0.4, k_stop=100.0, e_stop=0.4)
 
 
 def revolute_moment(theta: float, rate: float) -> float:
@@ -172,7 +177,7 @@ def test_spherical_small_angle_is_linear_spring() -> None:
     q = q0.copy()
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(theta))
     tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
-    expected = -np.array([law.k1 for law in laws]) * theta
+    expected = -np.array([law.k1_pos for law in laws]) * theta
     # J_r^-T = I - [θ]x/2 + O(θ²), k3θ³ ~ 1e-12·k3: the deviation is at most about
     # |θ|·|k1θ|/2 (1e-4 relative); allow twice that.
     bound = np.linalg.norm(theta) * np.linalg.norm(expected)
@@ -183,7 +188,7 @@ def test_spherical_small_angle_is_linear_spring() -> None:
 @pytest.mark.parametrize("axis", [0, 1, 2])
 def test_finite_rotation_about_one_axis_gives_axis_moment(axis: int) -> None:
     laws = tuple(
-        AxisLaw(
+        AxisLaw.symmetric(
             k1=20.0 + 10 * a, k3=3.0 + a, c=1.0, lower=-0.5, upper=0.5, k_stop=300.0, e_stop=0.3
         )
         for a in range(3)
@@ -198,18 +203,20 @@ def test_finite_rotation_about_one_axis_gives_axis_moment(axis: int) -> None:
     tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
     law = laws[axis]
     excess = angle - math.copysign(0.5, angle)
-    stop = law.k_stop * excess * abs(excess) * (1.0 - law.e_stop / 2.0)  # at rest
+    stop = law.k_stop_upper * excess * abs(excess) * (1.0 - law.e_stop_upper / 2.0)  # at rest
     expected = np.zeros(3)
-    expected[axis] = -(law.k1 * angle + law.k3 * angle**3 + stop)
+    expected[axis] = -(law.k1_pos * angle + law.k3_pos * angle**3 + stop)
     # θ ∥ ∇V, so J_r^-T ∇V = ∇V exactly; only rounding (~1e-14 of ~50 N·m) remains.
     np.testing.assert_allclose(tau[iv : iv + 3], expected, rtol=0, atol=1e-11)
 
 
+@pytest.mark.parametrize("sided", [False, True])
 @pytest.mark.parametrize("distinct_reference", [False, True])
 @pytest.mark.parametrize("seed", range(8))
-def test_spherical_moments_are_energy_consistent(seed: int, distinct_reference: bool) -> None:
+def test_spherical_moments_are_energy_consistent(seed: int, distinct_reference: bool,
+                                                 sided: bool) -> None:
     rng = np.random.default_rng(100 + seed)
-    laws = [tuple(random_law(rng) for _ in range(3)) for _ in range(3)]
+    laws = [tuple(random_law(rng, sided=sided) for _ in range(3)) for _ in range(3)]
     model, q0, element = spherical_element(laws, seed=seed, n_revolute=2,
                                            distinct_reference=distinct_reference)
     scales = [1e-7, 0.1, 1.0, 2.0]  # from tiny angles to well past every stop
@@ -237,7 +244,10 @@ def test_spherical_moments_are_energy_consistent(seed: int, distinct_reference: 
         dV = (v_plus - v_minus) / (2 * eps)
         work = float(tau @ dv)
         # Central difference: truncation ~eps²·V''' (< 1e-9 here), rounding ~1e-16·V/eps.
-        assert work == pytest.approx(-dV, rel=1e-6, abs=1e-7), f"seed {seed}: {work} vs {-dV}"
+        # A sided law's V is C¹ but its curvature jumps at θ = 0 by |Δk1| < 50 N·m/rad: a
+        # difference straddling θ = 0 (the 1e-7 rad joints) errs by up to ½·|Δk1|·eps·|dθ|².
+        kink = 25.0 * eps * float(dv @ dv) if sided else 0.0
+        assert work == pytest.approx(-dV, rel=1e-6, abs=1e-7 + kink), f"{seed}: {work} vs {-dV}"
 
 
 @pytest.mark.parametrize("size", [1e-9, 1e-5, 1e-2, 0.5, 2.5])
@@ -253,7 +263,8 @@ def test_spherical_moment_is_inverse_jacobian_transpose_of_gradient(size: float)
     grad = np.empty(3)
     for a, law in enumerate(laws):
         excess = theta[a] - np.clip(theta[a], law.lower, law.upper)
-        grad[a] = law.k1 * theta[a] + law.k3 * theta[a] ** 3 + law.k_stop * excess * abs(excess)
+        grad[a] = (law.k1_pos * theta[a] + law.k3_pos * theta[a] ** 3
+                   + law.k_stop_upper * excess * abs(excess))
     expected = -pin.Jlog3(pin.exp3(theta)).T @ grad
     tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
     # Pinocchio's Jlog3 is an independent closed form; the quaternion round trip costs a
@@ -261,6 +272,51 @@ def test_spherical_moment_is_inverse_jacobian_transpose_of_gradient(size: float)
     np.testing.assert_allclose(
         tau[iv : iv + 3], expected, rtol=1e-9, atol=1e-14 + 1e-9 * np.abs(expected).max()
     )
+
+
+SIDED_LAW = AxisLaw(k1_neg=10.0, k1_pos=40.0, k3_neg=2.0, k3_pos=0.0, c=0.0, lower=-0.5,
+                   upper=0.4, k_stop_lower=100.0, k_stop_upper=400.0)
+
+
+# Hand values of SIDED_LAW (neutral = reference = 0): θ < 0 elastic 10θ + 2θ³ and
+# 100·δ² past -0.5; θ > 0 elastic 40θ and 400·δ² past 0.4. Swapping the sides changes
+# every value. Rounding on these O(10) sums is ~1e-14; 1e-12 leaves margin.
+@pytest.mark.parametrize(
+    ("theta", "expected"),
+    [
+        (-0.3, 3.0 + 0.054),  # negative side, inside the range
+        (0.3, -12.0),  # positive side, inside the range
+        (-0.7, 7.0 + 0.686 + 4.0),  # lower stop: excess 0.2
+        (0.6, -(24.0 + 16.0)),  # upper stop: excess 0.2
+    ],
+)
+def test_each_side_has_its_own_stiffness_and_stop(theta: float, expected: float) -> None:
+    model = build_model([("knee", "revolute")])
+    q = pin.neutral(model)
+    element = JointResistance("joints", model, {"knee": SIDED_LAW}, q.copy())
+    iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
+    q[iq] = theta
+    kin = kinematics(q, np.zeros(model.nv))
+    assert element.evaluate(kin, NO_MEMORY).tau[iv] == pytest.approx(expected, abs=1e-12)
+    excess = max(-0.5 - theta, theta - 0.4, 0.0)
+    energy = (5.0 * theta**2 + 0.5 * theta**4 + 100.0 / 3 * excess**3 if theta < 0
+              else 20.0 * theta**2 + 400.0 / 3 * excess**3)
+    assert element.stored_energy(kin, NO_MEMORY) == pytest.approx(energy, abs=1e-12)
+
+
+@pytest.mark.parametrize("flexion", [0.3, -0.3])
+def test_a_flexion_only_law_acts_on_positive_y_only(flexion: float) -> None:
+    """A neck y law stiff only for θ > 0 (flexion, see data/joints.toml) leaves extension free."""
+    free = AxisLaw.symmetric(k1=0.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
+    flex = dataclasses.replace(free, k1_pos=50.0)
+    model, q0, element = spherical_element([(free, flex, free)], seed=3)
+    iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
+    q = q0.copy()
+    set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(np.array([0.0, flexion, 0.0])))
+    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau[iv : iv + 3]
+    # About the y axis alone J_r is the identity: the moment is -50·θ_y exactly (rounding).
+    expected = [0.0, -50.0 * flexion if flexion > 0 else 0.0, 0.0]
+    np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-12)
 
 
 def test_spherical_spring_and_stop_use_their_own_rotation_vectors() -> None:
@@ -272,9 +328,11 @@ def test_spherical_spring_and_stop_use_their_own_rotation_vectors() -> None:
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(np.array([0.4, -0.9, 0.3])))
     theta = pin.log3(rotation_of(q0, iq).T @ rotation_of(q, iq))
     anatomical = pin.log3(rotation_of(q, iq))
-    elastic = np.array([law.k1 * t + law.k3 * t**3 for law, t in zip(laws, theta, strict=True)])
+    elastic = np.array([law.k1_pos * t + law.k3_pos * t**3
+                        for law, t in zip(laws, theta, strict=True)])
     excess = anatomical - np.clip(anatomical, [x.lower for x in laws], [x.upper for x in laws])
-    stop = np.array([law.k_stop * (1.0 - law.e_stop / 2) for law in laws]) * excess * abs(excess)
+    stop = (np.array([law.k_stop_upper * (1.0 - law.e_stop_upper / 2) for law in laws])
+            * excess * abs(excess))
     assert np.any(excess != 0.0), "test premise: some axis is past its stop"
     expected = -(pin.Jlog3(pin.exp3(theta)).T @ elastic
                  + pin.Jlog3(pin.exp3(anatomical)).T @ stop)
@@ -286,8 +344,9 @@ def test_spherical_spring_and_stop_use_their_own_rotation_vectors() -> None:
 
 def test_spherical_stop_unloads_on_the_rotation_vector_rate() -> None:
     """The excess rate is θ̇ = J_r^-1·ω, whose y part here has the opposite sign of ω_y."""
-    side = AxisLaw(k1=5.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
-    flex = AxisLaw(k1=10.0, k3=0.0, c=0.0, lower=-0.5, upper=0.5, k_stop=200.0, e_stop=0.5)
+    side = AxisLaw.symmetric(k1=5.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
+    flex = AxisLaw.symmetric(k1=10.0, k3=0.0, c=0.0, lower=-0.5, upper=0.5, k_stop=200.0,
+                             e_stop=0.5)
     model, q0, element = spherical_element([(side, flex, side)], seed=12)
     iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
     theta = np.array([0.6, 0.8, 0.6])
@@ -335,7 +394,7 @@ def test_neutral_posture_gives_zero_moment_and_energy() -> None:
 
 
 def test_flexion_channels_report_angle_and_moment() -> None:
-    law = AxisLaw(k1=10.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
+    law = AxisLaw.symmetric(k1=10.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
     model = build_model([("neck", "spherical"), ("knee", "revolute")])
     q0 = pin.neutral(model)
     element = JointResistance("joints", model, {"neck": (law, law, law), "knee": law}, q0)
@@ -359,7 +418,7 @@ def test_flexion_channels_report_angle_and_moment() -> None:
 
 
 def test_law_for_missing_joint_and_joint_without_law_raise() -> None:
-    law = AxisLaw(k1=1.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
+    law = AxisLaw.symmetric(k1=1.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
     model = build_model([("neck", "spherical"), ("knee", "revolute")])
     q0 = pin.neutral(model)
     with pytest.raises(ScenarioError, match="'elbow'.*model does not have"):
@@ -372,7 +431,7 @@ def test_law_for_missing_joint_and_joint_without_law_raise() -> None:
         JointResistance("joints", model, {"neck": (law,) * 3, "knee": (law,) * 3}, q0)
     with pytest.raises(ScenarioError, match="q_neutral"):
         JointResistance("joints", model, {"neck": (law,) * 3, "knee": law}, q0[:-1])
-    wide = AxisLaw(k1=1.0, k3=0.0, c=0.0, lower=-3.2, upper=1.0, k_stop=0.0)
+    wide = AxisLaw.symmetric(k1=1.0, k3=0.0, c=0.0, lower=-3.2, upper=1.0, k_stop=0.0)
     with pytest.raises(ScenarioError, match=r"neck.x stops .* inside \(-pi, pi\)"):
         JointResistance("joints", model, {"neck": (wide, law, law), "knee": law}, q0)
 
@@ -381,7 +440,7 @@ def test_unsupported_joint_type_raises_model_error() -> None:
     model = build_model([("neck", "spherical")])
     j = model.addJoint(2, pin.JointModelPrismaticUnaligned(Y_AXIS), pin.SE3.Identity(), "slide")
     model.appendBodyToJoint(j, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
-    law = AxisLaw(k1=1.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
+    law = AxisLaw.symmetric(k1=1.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
     with pytest.raises(ModelError, match="'slide' is a JointModelPrismaticUnaligned"):
         JointResistance("joints", model, {"neck": (law,) * 3, "slide": law}, pin.neutral(model))
 
@@ -391,13 +450,14 @@ def test_unsupported_joint_type_raises_model_error() -> None:
     [
         ({"lower": 0.1}, r"lower = 0.1; allowed: a number in \(-inf, 0\) \[rad\]"),
         ({"upper": -0.1}, r"upper = -0.1; allowed: a number in \(0, inf\) \[rad\]"),
-        ({"e_stop": 1.0}, r"e_stop = 1.0; allowed: a number in \[0, 1\)"),
-        ({"k1": -1.0}, r"k1 = -1.0; allowed: a number in \[0, inf\) \[N·m/rad\]"),
-        ({"k_stop": float("nan")}, r"k_stop = nan; allowed: a number in \[0, inf\)"),
+        ({"e_stop_lower": 1.0}, r"e_stop_lower = 1.0; allowed: a number in \[0, 1\)"),
+        ({"k1_neg": -1.0}, r"k1_neg = -1.0; allowed: a number in \[0, inf\) \[N·m/rad\]"),
+        ({"k_stop_upper": float("nan")}, r"k_stop_upper = nan; allowed: a number in \[0, inf\)"),
     ],
 )
 def test_axis_law_validation(change: dict, message: str) -> None:
-    values = {"k1": 1.0, "k3": 0.0, "c": 0.0, "lower": -1.0, "upper": 1.0, "k_stop": 0.0}
+    values = {"k1_neg": 1.0, "k1_pos": 1.0, "k3_neg": 0.0, "k3_pos": 0.0, "c": 0.0,
+              "lower": -1.0, "upper": 1.0, "k_stop_lower": 0.0, "k_stop_upper": 0.0}
     with pytest.raises(ScenarioError, match=message):
         AxisLaw(**(values | change))
 
@@ -449,8 +509,18 @@ TOML_AXIS = "k1 = 1.0\nk3 = 0.0\nc = 0.1\nlower = -0.5\nupper = 0.5\nk_stop = 10
             r"toml: missing key 'knee_left\.k3'",
         ),
         ("[knee_left]\n" + TOML_AXIS + "k5 = 1.0\n",
-         r"toml: unknown key 'knee_left\.k5'; allowed here: k1, k3, c, lower, upper"),
+         r"toml: unknown key 'knee_left\.k5'; allowed here: k1, k1_neg, k1_pos, k3, k3_neg"),
         ("[knee_left\n", "cannot read joint laws"),
+        ("[knee_left]\n" + TOML_AXIS + "k1_neg = 2.0\n",
+         r"toml: knee_left\.k1 and knee_left\.k1_neg both given; allowed: either k1 "
+         r"\(both sides\) or k1_neg and k1_pos$"),
+        ("[lumbar.x]\n" + TOML_AXIS + "[lumbar.y]\n" + TOML_AXIS + "k_stop_upper = 1.0\n"
+         "[lumbar.z]\n" + TOML_AXIS,
+         r"toml: lumbar\.y\.k_stop and lumbar\.y\.k_stop_upper both given"),
+        ("[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0\n", "k1_neg = 1.0\n"),
+         r"toml: missing key 'knee_left\.k1' \(or both k1_neg and k1_pos\)"),
+        ("[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0", "k1 = -1.0"),
+         r"toml: knee_left\.k1 = -1\.0; allowed: a number in \[0, inf\)"),
     ],
 )
 def test_load_joint_laws_errors_name_file_and_key(tmp_path, text: str, message: str) -> None:
@@ -493,6 +563,7 @@ def test_shipped_laws_reproduce_passive_moment_curves(
     )
     per_joint = x / n_series
     excess = per_joint - np.clip(per_joint, law.lower, law.upper)
-    model = -(law.k1 * per_joint + law.k3 * per_joint**3 + law.k_stop * excess * np.abs(excess))
+    model = -(law.k1_pos * per_joint + law.k3_pos * per_joint**3
+              + law.k_stop_upper * excess * np.abs(excess))
     # The TOML rounds the fitted values to 4 digits: that moves the rms by < 0.01 N·m.
     assert np.sqrt(np.mean((model - target(x)) ** 2)) < rms + 0.01

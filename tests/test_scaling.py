@@ -123,12 +123,12 @@ def test_scaled_joint_laws_follow_the_factors(tmp_path):
     assert scaled.keys() == base.keys()
     got, want = scaled["lower_neck"][1], base["lower_neck"][1]
     # repr() of the floats: exact to the last bit but for one rounding
-    assert got.k1 == pytest.approx(want.k1 * f.stiffness, rel=1e-12)
-    assert got.k_stop == pytest.approx(want.k_stop * f.stiffness, rel=1e-12)
+    for key in ("k1_neg", "k1_pos", "k_stop_lower", "k_stop_upper"):
+        assert getattr(got, key) == pytest.approx(getattr(want, key) * f.stiffness, rel=1e-12)
     assert got.c == pytest.approx(want.c * f.damping, rel=1e-12)
-    assert (got.lower, got.upper, got.e_stop) == (want.lower, want.upper, want.e_stop)
-    assert scaled["knee_left"].k3 == pytest.approx(base["knee_left"].k3 * f.stiffness,
-                                                   rel=1e-12)
+    assert (got.lower, got.upper, got.e_stop_lower) == (want.lower, want.upper, want.e_stop_lower)
+    assert scaled["knee_left"].k3_pos == pytest.approx(base["knee_left"].k3_pos * f.stiffness,
+                                                       rel=1e-12)
 
 
 def test_female_table_is_used_for_female_occupants():

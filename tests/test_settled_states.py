@@ -85,7 +85,7 @@ def test_everything_settling_reads_changes_the_key():
     }
     laws = load_joint_laws(scenario.joints)
     x, y, z = laws["lower_neck"]
-    laws["lower_neck"] = (x, dataclasses.replace(y, k1=y.k1 * 1.01), z)
+    laws["lower_neck"] = (x, dataclasses.replace(y, k1_neg=y.k1_neg * 1.01), z)
     changed["a neck stiffness"] = sim.with_joint_laws(laws)
     for what, other in changed.items():
         assert key_of(other) != base, what

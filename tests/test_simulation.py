@@ -23,6 +23,7 @@ from rearimpact.model.seat import SeatSpec
 ROOT = Path(__file__).resolve().parent.parent
 URDFS = sorted((ROOT / "urdf").glob("*.urdf"))
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
+LOSSLESS = {"c": 0.0, "e_stop_lower": 0.0, "e_stop_upper": 0.0}
 
 
 @pytest.mark.parametrize("urdf", URDFS, ids=lambda p: p.name)
@@ -109,8 +110,8 @@ def test_conservative_elements_close_the_energy_balance():
     offset[:6] = 0.0
     q_spring = pin.integrate(model, q0, offset)
     laws = {
-        name: (tuple(dataclasses.replace(a, c=0.0, e_stop=0.0) for a in law)
-               if isinstance(law, tuple) else dataclasses.replace(law, c=0.0, e_stop=0.0))
+        name: (tuple(dataclasses.replace(a, **LOSSLESS) for a in law)
+               if isinstance(law, tuple) else dataclasses.replace(law, **LOSSLESS))
         for name, law in load_joint_laws().items()
     }
     spheres = occupant.spheres_on(("pelvis", "thigh_left", "thigh_right"))

@@ -144,14 +144,15 @@ def test_records_store_numbers_as_floats():
     assert Posture(head_level=True).head_level == 1.0
 
 
-AXIS = {"k1": 1.0, "k3": 0.0, "c": 0.1, "lower": -0.5, "upper": 0.5, "k_stop": 10.0,
-        "e_stop": 0.2}
+AXIS = {"k1_neg": 1.0, "k1_pos": 1.0, "k3_neg": 0.0, "k3_pos": 0.0, "c": 0.1, "lower": -0.5,
+        "upper": 0.5, "k_stop_lower": 10.0, "k_stop_upper": 10.0, "e_stop_lower": 0.2,
+        "e_stop_upper": 0.2}
 
 
 @pytest.mark.parametrize(("key", "value", "tail"), [
-    ("k1", -1.0, "k1 = -1.0; allowed: a number in [0, inf) [N·m/rad]"),
+    ("k1_neg", -1.0, "k1_neg = -1.0; allowed: a number in [0, inf) [N·m/rad]"),
     ("upper", -0.1, "upper = -0.1; allowed: a number in (0, inf) [rad]"),
-    ("e_stop", 1.0, "e_stop = 1.0; allowed: a number in [0, 1)"),
+    ("e_stop_upper", 1.0, "e_stop_upper = 1.0; allowed: a number in [0, 1)"),
 ])
 def test_axis_law_refuses_the_same_value_from_python_and_a_joints_file(tmp_path, key, value,
                                                                          tail):

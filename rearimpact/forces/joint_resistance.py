@@ -21,6 +21,8 @@ for each of the two rotation vectors, so that the joints do exactly the work ``�
 
 from __future__ import annotations
 
+import dataclasses
+import itertools
 import math
 from dataclasses import dataclass, fields
 from pathlib import Path
@@ -28,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from rearimpact.checks import Span, check_fields
+from rearimpact.checks import FieldError, Span, check_fields
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -79,43 +81,97 @@ _EMPTY_VECTORS.flags.writeable = False
 
 @dataclass(frozen=True)
 class AxisLaw:
-    """Resistance law of one joint axis.
+    """Resistance law of one joint axis, each side of neutral and each stop its own.
+
+    The elastic potential is ``½·k1_neg·θ² + ¼·k3_neg·θ⁴`` for ``θ < 0`` and the same with
+    the ``_pos`` stiffnesses for ``θ > 0`` (C¹ at 0: both moments vanish there); the stop
+    potential ``⅓·k_stop_lower·|δ|³`` below the lower stop, ``⅓·k_stop_upper·δ³`` above
+    the upper one.
 
     Attributes:
-        k1: linear stiffness [N·m/rad].
-        k3: cubic stiffness [N·m/rad³].
+        k1_neg: linear stiffness for a negative deviation ``θ < 0`` [N·m/rad].
+        k1_pos: linear stiffness for ``θ > 0`` [N·m/rad].
+        k3_neg: cubic stiffness for ``θ < 0`` [N·m/rad³].
+        k3_pos: cubic stiffness for ``θ > 0`` [N·m/rad³].
         c: viscous damping [N·m·s/rad].
         lower: stop angle below neutral, < 0 [rad].
         upper: stop angle above neutral, > 0 [rad].
-        k_stop: stop stiffness; the stop moment is ``k_stop·δ²`` for an excess ``δ``
-            [N·m/rad²].
-        e_stop: stop energy dissipation, 0 <= e_stop < 1: while the excess decreases the
-            stop moment is multiplied by ``1 − e_stop``. The factor blends linearly from 1
-            to ``1 − e_stop`` as the excess rate goes from ``+STOP_RATE_BAND`` to
-            ``−STOP_RATE_BAND``, which keeps the moment continuous (no chattering when
-            the excess rate changes sign); at rest in a stop it is ``1 − e_stop/2``.
+        k_stop_lower: lower stop stiffness; the stop moment is ``k_stop·δ²`` for an
+            excess ``δ`` [N·m/rad²].
+        k_stop_upper: upper stop stiffness [N·m/rad²].
+        e_stop_lower: lower stop energy dissipation, 0 <= e_stop < 1: while the excess
+            decreases the stop moment is multiplied by ``1 − e_stop``. The factor blends
+            linearly from 1 to ``1 − e_stop`` as the excess rate goes from
+            ``+STOP_RATE_BAND`` to ``−STOP_RATE_BAND``, which keeps the moment continuous
+            (no chattering when the excess rate changes sign); at rest in a stop it is
+            ``1 − e_stop/2``.
+        e_stop_upper: upper stop energy dissipation, as ``e_stop_lower``.
     """
 
-    k1: float
-    k3: float
+    k1_neg: float
+    k1_pos: float
+    k3_neg: float
+    k3_pos: float
     c: float
     lower: float
     upper: float
-    k_stop: float
-    e_stop: float = 0.0
+    k_stop_lower: float
+    k_stop_upper: float
+    e_stop_lower: float = 0.0
+    e_stop_upper: float = 0.0
 
     def __post_init__(self) -> None:
         check_fields(self, "axis law", AXIS_SPANS)
 
+    @classmethod
+    def symmetric(cls, k1: float, k3: float, c: float, lower: float, upper: float,
+                  k_stop: float, e_stop: float = 0.0) -> AxisLaw:
+        """Return the law with the same stiffness both sides and the same stops."""
+        return cls(k1, k1, k3, k3, c, lower, upper, k_stop, k_stop, e_stop, e_stop)
+
+    def toml_items(self) -> list[tuple[str, float]]:
+        """Return the law's TOML keys and values: a symmetric key where both sides agree."""
+        items = []
+        for key in SYMMETRIC_KEYS:
+            sides = [(side, getattr(self, side)) for side in SIDES.get(key, (key,))]
+            same = len(sides) == 2 and sides[0][1] == sides[1][1]
+            items += [(key, sides[0][1])] if same else sides
+        return items
+
+
+SIDES = {
+    "k1": ("k1_neg", "k1_pos"),
+    "k3": ("k3_neg", "k3_pos"),
+    "k_stop": ("k_stop_lower", "k_stop_upper"),
+    "e_stop": ("e_stop_lower", "e_stop_upper"),
+}
+"""The symmetric TOML key of each two-sided :class:`AxisLaw` value, and its two sides."""
+SYMMETRIC_KEYS = ("k1", "k3", "c", "lower", "upper", "k_stop", "e_stop")
+"""The axis-law TOML keys of a law the same on both sides (:data:`SIDES` splits them)."""
+AXIS_KEYS = tuple(k for key in SYMMETRIC_KEYS for k in (key, *SIDES.get(key, ())))
+"""Every axis-law TOML key: each symmetric key, then its sides."""
+
+
+def symmetric_key(key: str) -> str:
+    """Return the symmetric key of a side's key (``k1`` for ``k1_neg``), else ``key``."""
+    return next((k for k, sides in SIDES.items() if key in sides), key)
+
+
+JOINT_GROUPS = {"neck": ("lower_neck", "upper_neck")}
+"""Joints that a scenario's ``[joints]`` values (:func:`read_law_values`) may set together."""
 
 AXIS_SPANS = {
-    "k1": Span(0.0, unit="N·m/rad"),
-    "k3": Span(0.0, unit="N·m/rad³"),
+    "k1_neg": Span(0.0, unit="N·m/rad"),
+    "k1_pos": Span(0.0, unit="N·m/rad"),
+    "k3_neg": Span(0.0, unit="N·m/rad³"),
+    "k3_pos": Span(0.0, unit="N·m/rad³"),
     "c": Span(0.0, unit="N·m·s/rad"),
     "lower": Span(hi=0.0, unit="rad", hi_open=True),
     "upper": Span(0.0, unit="rad", lo_open=True),
-    "k_stop": Span(0.0, unit="N·m/rad²"),
-    "e_stop": Span(0.0, 1.0, hi_open=True),
+    "k_stop_lower": Span(0.0, unit="N·m/rad²"),
+    "k_stop_upper": Span(0.0, unit="N·m/rad²"),
+    "e_stop_lower": Span(0.0, 1.0, hi_open=True),
+    "e_stop_upper": Span(0.0, 1.0, hi_open=True),
 }
 """Allowed values of each :class:`AxisLaw` field."""
 
@@ -190,15 +246,24 @@ def _jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, 
 
 @helper_kernel
 def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
-    """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at angle ``theta`` [N·m]."""
-    return theta * (laws[0, a] + laws[1, a] * (theta * theta))
+    """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at ``theta`` [N·m].
+
+    ``k1, k3`` are the negative side's (rows 0, 2) for ``θ < 0``, else the positive's.
+    """
+    side = 0 if theta < 0.0 else 1
+    return theta * (laws[side, a] + laws[2 + side, a] * (theta * theta))
 
 
 @helper_kernel
 def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
-    """Return axis ``a``'s stop moment [N·m] at anatomical ``angle`` [rad], ``rate`` [rad/s]."""
-    excess = angle - clip(angle, laws[3, a], laws[4, a])
-    gain = clip(laws[6, a] + math.copysign(laws[8, a], excess) * rate, laws[7, a], laws[5, a])
+    """Return axis ``a``'s stop moment [N·m] at anatomical ``angle`` [rad], ``rate`` [rad/s].
+
+    The gains are the lower stop's (rows 7-10) below it, else the upper stop's (11-14).
+    """
+    excess = angle - clip(angle, laws[5, a], laws[6, a])
+    g = 7 if excess < 0.0 else 11
+    gain = clip(laws[g + 1, a] + math.copysign(laws[g + 3, a], excess) * rate, laws[g + 2, a],
+                laws[g, a])
     return gain * excess * abs(excess)
 
 
@@ -229,8 +294,9 @@ def _joint_kernel(
         q_offset: (n_revolute,) neutral angle of each revolute joint [rad].
         stop_q_offset: (n_revolute,) anatomical reference angle of each revolute joint [rad].
         v_index: (n_axes,) index in ``v`` of each axis.
-        laws: (9, n_axes) rows ``k1, k3, c, lower, upper, k_stop`` and the stop gains at
-            rest, unloading and per excess rate, in SI units.
+        laws: (15, n_axes) rows ``k1_neg, k1_pos, k3_neg, k3_pos, c, lower, upper``, then
+            for the lower and then the upper stop ``k_stop`` and the stop gains at rest,
+            unloading and per excess rate, in SI units.
         axes: (3, n_axes) output: the angle ``θ`` from the neutral posture [rad], the
             angle from the anatomical reference [rad] and the resisting generalised force
             [N·m] per axis; overwritten.
@@ -254,16 +320,16 @@ def _joint_kernel(
                                  _stop_moment(laws, o, anatomical[o], r0),
                                  _stop_moment(laws, o + 1, anatomical[o + 1], r1),
                                  _stop_moment(laws, o + 2, anatomical[o + 2], r2))
-        resistance[o] = e0 + s0 + laws[2, o] * w0
-        resistance[o + 1] = e1 + s1 + laws[2, o + 1] * w1
-        resistance[o + 2] = e2 + s2 + laws[2, o + 2] * w2
+        resistance[o] = e0 + s0 + laws[4, o] * w0
+        resistance[o + 1] = e1 + s1 + laws[4, o + 1] * w1
+        resistance[o + 2] = e2 + s2 + laws[4, o + 2] * w2
     for i in range(len(q_offset)):
         a, j = 3 * n_spherical + i, q_index[n_spherical + i]
         theta[a] = q[j] - q_offset[i]
         anatomical[a] = q[j] - stop_q_offset[i]
         w = v[v_index[a]]
         resistance[a] = (_elastic_moment(laws, a, theta[a])
-                         + _stop_moment(laws, a, anatomical[a], w) + laws[2, a] * w)
+                         + _stop_moment(laws, a, anatomical[a], w) + laws[4, a] * w)
     power = 0.0
     for a in range(len(v_index)):
         tau[v_index[a]] -= resistance[a]
@@ -272,8 +338,7 @@ def _joint_kernel(
 
 
 @kernel
-def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k3: np.ndarray,
-                   lower: np.ndarray, upper: np.ndarray, k_stop: np.ndarray,
+def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
                    out: np.ndarray) -> float:
     """Write joint angles [deg] and flexion moments [N·m]; return the stored energy [J].
 
@@ -281,15 +346,12 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k
         axes: (3, n) spring angle, anatomical angle [rad] and resistance moment [N·m] of
             each axis (:attr:`JointResistance.axes` after an evaluation).
         flexion_axes: (m,) the axes whose moments are channels.
-        k1: (n,) linear stiffness of each axis [N·m/rad].
-        k3: (n,) cubic stiffness [N·m/rad³].
-        lower: (n,) lower stop [rad].
-        upper: (n,) upper stop [rad].
-        k_stop: (n,) stop stiffness [N·m/rad²].
+        laws: (15, n) the axis laws as :func:`_joint_kernel` takes them.
         out: (n + m,) output: the angles, then the negated flexion-axis moments.
 
     Returns:
-        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_stop·|excess|³``, the elastic and stop potential.
+        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_stop·|excess|³``, the elastic and stop potential, each
+        term with the stiffness of its side.
     """
     n = axes.shape[1]
     energy = 0.0
@@ -297,9 +359,12 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k
         theta = axes[0, i]
         out[i] = theta * (180.0 / np.pi)
         t2 = theta * theta
-        excess = abs(axes[1, i] - clip(axes[1, i], lower[i], upper[i]))
-        energy += (t2 * (0.5 * k1[i] + 0.25 * k3[i] * t2)
-                   + excess * excess * excess * k_stop[i] / 3.0)
+        side = 0 if theta < 0.0 else 1
+        signed = axes[1, i] - clip(axes[1, i], laws[5, i], laws[6, i])
+        excess = abs(signed)
+        k_stop = laws[7, i] if signed < 0.0 else laws[11, i]
+        energy += (t2 * (0.5 * laws[side, i] + 0.25 * laws[2 + side, i] * t2)
+                   + excess * excess * excess * k_stop / 3.0)
     for j in range(len(flexion_axes)):
         out[n + j] = -axes[2, flexion_axes[j]]
     return energy
@@ -441,22 +506,18 @@ class JointResistance(ForceElement):
         self._nv = model.nv
 
     def _set_laws(self, axis_laws: list[AxisLaw]) -> None:
-        """Store the axis laws as columns, and the stop gains the kernel needs."""
+        """Store the axis laws as the kernels' rows (:func:`_joint_kernel`)."""
 
         def column(attr: str) -> np.ndarray:
             return np.array([getattr(law, attr) for law in axis_laws])
 
-        self._k1, self._k3, self._c = column("k1"), column("k3"), column("c")
-        self._lower, self._upper, self._k_stop = column("lower"), column("upper"), column("k_stop")
-        e = column("e_stop")
-
-        ks_rest = self._k_stop * (1.0 - 0.5 * e)
-        ks_unload = self._k_stop * (1.0 - e)
-        ks_per_rate = self._k_stop * e / (2.0 * STOP_RATE_BAND)
-        self._laws = np.array(
-            [self._k1, self._k3, self._c, self._lower, self._upper, self._k_stop]
-            + [ks_rest, ks_unload, ks_per_rate]
-        )
+        self._lower, self._upper = column("lower"), column("upper")
+        rows = [column(f) for f in ("k1_neg", "k1_pos", "k3_neg", "k3_pos", "c", "lower", "upper")]
+        for side in ("lower", "upper"):
+            k_stop, e = column(f"k_stop_{side}"), column(f"e_stop_{side}")
+            rows += [k_stop, k_stop * (1.0 - 0.5 * e), k_stop * (1.0 - e),
+                     k_stop * e / (2.0 * STOP_RATE_BAND)]
+        self._laws = np.array(rows)
 
     def _set_indices(self, model: pin.Model, spherical: list[int], revolute: list[int],
                      q_neutral: np.ndarray, q_reference: np.ndarray) -> None:
@@ -549,8 +610,7 @@ class JointResistance(ForceElement):
 
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
-        return _record_kernel(self.axes, self._flexion_axes, self._k1, self._k3, self._lower,
-                              self._upper, self._k_stop, out)
+        return _record_kernel(self.axes, self._flexion_axes, self._laws, out)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the joint moments as generalised forces ``tau`` (nv,) [N·m]."""
@@ -588,12 +648,48 @@ class JointResistance(ForceElement):
         return out, self.record(kin, memory, out)
 
 
+def _given_fields(table: Table) -> tuple[dict[str, object], dict[str, str]]:
+    """Read the axis-law keys ``table`` gives as :class:`AxisLaw` fields.
+
+    Returns:
+        The field values, and the key each came from (a symmetric key sets both sides).
+
+    Raises:
+        ScenarioError: an unknown key, or a symmetric key and one of its sides both given
+            (naming the file and the dotted joint, axis and key).
+    """
+    given = {key: value for key in AXIS_KEYS if (value := table.raw(key, None)) is not None}
+    table.done()
+    values, source = {}, {}
+    for key, value in given.items():
+        sides = SIDES.get(key, (key,))
+        clash = [side for side in sides if side != key and side in given]
+        if clash:
+            raise ScenarioError(
+                f"{table.path}: {table.key(key)} and {table.key(clash[0])} both given; "
+                f"allowed: either {key} (both sides) or {' and '.join(sides)}")
+        for field in sides:
+            values[field], source[field] = value, key
+    return values, source
+
+
+def _checked_law(table: Table, values: dict[str, object], source: dict[str, str]) -> AxisLaw:
+    """Build an :class:`AxisLaw`; a bad value's error names the key the file gave it by."""
+    try:
+        return AxisLaw(**values)
+    except FieldError as exc:
+        raise exc.at(str(table.path), table.key(source.get(exc.key, exc.key))) from None
+
+
 def _axis_law(table: Table) -> AxisLaw:
     """Build one :class:`AxisLaw` from its TOML table; errors name the file and the key."""
-    values = {f.name: table.raw(f.name) for f in fields(AxisLaw)}
-    table.done()
-    with table.fields():
-        return AxisLaw(**values)
+    values, source = _given_fields(table)
+    for field in fields(AxisLaw):
+        if field.name not in values:
+            key = symmetric_key(field.name)
+            either = f" (or both {' and '.join(SIDES[key])})" if key in SIDES else ""
+            raise ScenarioError(f"{table.path}: missing key {table.quoted(key)}{either}")
+    return _checked_law(table, values, source)
 
 
 def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
@@ -601,7 +697,10 @@ def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
 
     Each joint named in :data:`JOINT_AXES` is a table; a spherical joint has sub-tables
     ``x``, ``y``, ``z`` and a revolute joint holds the axis-law keys itself (``k1``,
-    ``k3``, ``c``, ``lower``, ``upper``, ``k_stop``, ``e_stop``; SI units, radians).
+    ``k3``, ``c``, ``lower``, ``upper``, ``k_stop``, ``e_stop``; SI units, radians). Each
+    of ``k1``, ``k3``, ``k_stop``, ``e_stop`` may instead be given per side
+    (:data:`SIDES`: ``k1_neg`` and ``k1_pos`` for ``θ < 0`` and ``θ > 0``,
+    ``k_stop_lower`` and ``k_stop_upper`` at the lower and upper stop), not both ways.
 
     Args:
         path: TOML file, or ``None`` for the shipped defaults.
@@ -630,3 +729,71 @@ def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
         table.done()
     top.done()
     return laws
+
+
+LawValues = tuple[tuple[str, int, str, float], ...]
+"""Values replacing those of a joint set: ``(joint, axis, field, value)``, the axis 0, 1, 2
+for x, y, z of a spherical joint and 0 for a revolute one; sorted."""
+
+
+def read_law_values(table: Table) -> LawValues:
+    """Read a scenario's ``[joints]`` table: values replacing those of its joint set.
+
+    ``[joints.<joint>.<axis>]`` (spherical; axis x, y, z) or ``[joints.<joint>]``
+    (revolute) holds axis-law keys as a joints TOML does (:data:`AXIS_KEYS`); each replaces
+    that value of the joint set's law (a symmetric key both sides, ``k1_neg`` only the
+    negative one). ``<joint>`` is a joint of :data:`JOINT_AXES` or a group of
+    :data:`JOINT_GROUPS` (``neck``: both neck joints), e.g. ``[joints.neck.y] k1_neg``.
+
+    Raises:
+        ScenarioError: an unknown joint, axis or key, a symmetric key beside one of its
+            sides, or a value given for a joint both by its name and by its group.
+    """
+    out: dict[tuple[str, int, str], tuple[float, str]] = {}
+    for name in (*JOINT_AXES, *JOINT_GROUPS):
+        joints = JOINT_GROUPS.get(name, (name,))
+        sub = table.table(name, {})
+        axes = [sub] if JOINT_AXES[joints[0]] == 1 else [sub.table(a, {}) for a in "xyz"]
+        for axis, axis_table in enumerate(axes):
+            values, source = _given_fields(axis_table)
+            for joint in joints:
+                for field, value in values.items():
+                    key = axis_table.key(source[field])
+                    if (joint, axis, field) in out:
+                        raise ScenarioError(f"{table.path}: {key} sets {joint} "
+                                            f"{field}, which {out[joint, axis, field][1]} "
+                                            "sets too; allowed: one of them")
+                    out[joint, axis, field] = value, key
+        sub.done()
+    table.done()
+    return tuple(sorted((*k, v) for k, (v, _) in out.items()))
+
+
+def with_law_values(laws: dict[str, JointLaw], values: LawValues,
+                    where: str | Path = "") -> dict[str, JointLaw]:
+    """Return ``laws`` with ``values`` (:func:`read_law_values`) replacing theirs.
+
+    Args:
+        laws: joint laws by joint name, as :func:`load_joint_laws` returns them.
+        values: the replacing values.
+        where: the file that gave ``values``, for messages.
+
+    Raises:
+        ScenarioError: a value for a joint ``laws`` lacks, or one no law allows.
+    """
+    out = dict(laws)
+    for (joint, axis), items in itertools.groupby(values, key=lambda v: v[:2]):
+        if joint not in out:
+            raise ScenarioError(f"{where}: [joints.{joint}] sets a joint the joint set "
+                                f"lacks; allowed: {', '.join(sorted(out))}")
+        law = out[joint]
+        axis_law = law[axis] if isinstance(law, tuple) else law
+        changes = {field: value for _, _, field, value in items}
+        try:
+            axis_law = dataclasses.replace(axis_law, **changes)
+        except FieldError as exc:
+            prefix = f"{joint}.{'xyz'[axis]}" if isinstance(law, tuple) else joint
+            raise exc.at(str(where), f"joints.{prefix}.{exc.key}") from None
+        out[joint] = (law[:axis] + (axis_law,) + law[axis + 1:]
+                      if isinstance(law, tuple) else axis_law)
+    return out

@@ -43,7 +43,12 @@ import pinocchio as pin
 from lxml import etree
 
 from rearimpact.exceptions import ModelError
-from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, AxisLaw, load_joint_laws
+from rearimpact.forces.joint_resistance import (
+    DEFAULT_JOINTS_FILE,
+    AxisLaw,
+    load_joint_laws,
+    symmetric_key,
+)
 from rearimpact.model.anthropometry import REFERENCE, TABLES, Anthropometry, fmt, urdf_text
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.urdf_reader import parse_xml
@@ -198,10 +203,9 @@ def joint_laws_text(f: ScaleFactors, base: str | Path = DEFAULT_JOINTS_FILE,
 
     def axis(table: str, law: AxisLaw) -> None:
         lines.extend(["", f"[{table}]"])
-        for key in ("k1", "k3", "c", "lower", "upper", "k_stop", "e_stop"):
-            value = getattr(law, key)
+        for key, value in law.toml_items():
             value *= {"k1": f.stiffness, "k3": f.stiffness, "k_stop": f.stiffness,
-                      "c": f.damping}.get(key, 1.0)
+                      "c": f.damping}.get(symmetric_key(key), 1.0)
             lines.append(f"{key} = {value!r}")
 
     for joint, law in load_joint_laws(base).items():
