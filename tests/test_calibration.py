@@ -56,13 +56,17 @@ def test_written_files_reload(tmp_path):
     laws, literature = load_joint_laws(tmp_path / "joints.toml"), load_joint_laws()
     assert [j for j in laws if laws[j] != literature[j]] == ["lower_neck", "upper_neck"]
     y, y0 = laws["lower_neck"][1], literature["lower_neck"][1]
-    assert y.k1 == pytest.approx(0.5 * y0.k1, rel=1e-12)
+    assert y.k1_neg == pytest.approx(0.5 * y0.k1_neg, rel=1e-12)  # extension scaled
+    assert (y.k1_pos, y.upper) == (y0.k1_pos, y0.upper)  # flexion kept
     assert y.lower == pytest.approx(-np.radians(30.0), rel=1e-12)
     report = tomllib.loads((tmp_path / "calibration.toml").read_text())
     assert report["cases"]["headrest_35deg"]["role"] == "predicted"
     assert report["cases"]["headrest_22deg"]["paper_deg"] == 30.2
 
 
+@pytest.mark.xfail(strict=True, reason="joints_calibrated.toml predates the extension-only "
+                   "neck_laws (flexion keeps its joints.toml value): the lead recalibrates "
+                   "after merging branch neck, then removes this mark")
 def test_shipped_calibrated_set_matches_its_report():
     report = tomllib.loads((DATA / "calibration.toml").read_text())
     values = report["parameters"]

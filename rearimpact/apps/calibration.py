@@ -6,9 +6,9 @@ yet its Figs 14-15 publish the maximum head rotation relative to the chest for s
 ``scipy.optimize.least_squares``; cases left out of the subset are predictions:
 
 - ``backset`` [m]: horizontal gap between the back of the head and the headrest face;
-- ``neck_extension_scale`` [-]: factor on the linear extension stiffness k1 of both neck
-  joints of the literature set ``data/joints.toml`` (the Hybrid III secant), whatever
-  joint set the scenarios name;
+- ``neck_extension_scale`` [-]: factor on the linear extension stiffness ``k1_neg`` of
+  both neck joints of the literature set ``data/joints.toml`` (flexion, ``k1_pos``, keeps
+  its value), whatever joint set the scenarios name;
 - ``neck_extension_stop_deg`` [deg]: extension stop angle of each neck joint from the
   anatomical (URDF zero) posture;
 - ``head_level`` [-]: fraction of the seatback recline the initial neck flexion takes
@@ -97,11 +97,16 @@ def _fast_case(case: Path) -> Scenario:
 
 
 def neck_laws(joints_file: Path, scale: float, stop_deg: float) -> dict:
-    """Return the joint laws of ``joints_file`` with the neck extension values replaced."""
+    """Return the joint laws of ``joints_file`` with the neck extension values replaced.
+
+    Extension is the negative side of each neck joint's y axis: ``k1_neg`` is scaled by
+    ``scale`` and the lower stop set to ``-stop_deg``; flexion (``k1_pos``, the upper
+    stop) keeps the value of ``joints_file``.
+    """
     laws = dict(_joint_laws(joints_file))
     for joint in NECK_JOINTS:
         x, y, z = laws[joint]
-        laws[joint] = (x, dataclasses.replace(y, k1=y.k1 * scale,
+        laws[joint] = (x, dataclasses.replace(y, k1_neg=y.k1_neg * scale,
                                               lower=-math.radians(stop_deg)), z)
     return laws
 
