@@ -567,3 +567,34 @@ def test_shipped_laws_reproduce_passive_moment_curves(
               + law.k_stop_upper * excess * np.abs(excess))
     # The TOML rounds the fitted values to 4 digits: that moves the rms by < 0.01 N·m.
     assert np.sqrt(np.mean((model - target(x)) ** 2)) < rms + 0.01
+
+
+# Hybrid III 50th neck certification corridors (49 CFR 572.33, seat-neck-data.md §3): the
+# low and high corners [deg, N·m] the shipped whole-neck law is built through (see the
+# neck section of data/joints.toml), each side with its stop onset [deg] (no stop moment
+# below it). The TOML rounds to 4 digits: that moves a moment by < 0.1 N·m.
+NECK_CORRIDORS = {
+    "extension": (-1.0, 70.0, [(81.0, 53.0), (106.0, 80.0)]),
+    "flexion": (1.0, 60.0, [(64.0, 88.0), (78.0, 108.0)]),
+}
+
+
+@pytest.mark.parametrize("joint", ["lower_neck", "upper_neck"])
+@pytest.mark.parametrize("side", NECK_CORRIDORS)
+def test_shipped_neck_law_passes_through_the_hybrid_iii_corridor(joint: str, side: str) -> None:
+    """The two neck joints in series, each turned by half the whole-neck rotation."""
+    law = load_joint_laws(DEFAULT_JOINTS_FILE)[joint][1]
+    sign, onset, corners = NECK_CORRIDORS[side]
+    k1, k3 = (law.k1_neg, law.k3_neg) if sign < 0 else (law.k1_pos, law.k3_pos)
+    stop, k_stop = ((law.lower, law.k_stop_lower) if sign < 0 else (law.upper, law.k_stop_upper))
+    assert stop == pytest.approx(sign * math.radians(onset / 2), abs=1e-4)
+
+    def whole_neck_moment(rotation_deg: float) -> float:
+        per_joint = math.radians(rotation_deg) / 2
+        excess = max(0.0, per_joint - abs(stop))
+        return k1 * per_joint + k3 * per_joint**3 + k_stop * excess**2
+
+    for rotation, moment in corners:
+        assert whole_neck_moment(rotation) == pytest.approx(moment, abs=0.1), rotation
+    low, high = corners[0][1], corners[1][1]
+    assert low <= whole_neck_moment((corners[0][0] + corners[1][0]) / 2) <= high
