@@ -41,6 +41,9 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     path = [{ anchor = [-0.1, 0.25, -0.1] }, { link = "pelvis", point = [0.1, 0.14, 0.0] },
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
+    [joints.neck.y]                         # values replacing the joint set's: see
+    k1_neg = 40.0                           # rearimpact.forces.joint_resistance.read_law_values
+
     [springs.tether]                        # see rearimpact/forces/spring.py
     from = { link = "head", point = [-0.1, 0.0, 0.05] }
     to = { anchor = [-0.35, 0.0, 0.85] }
@@ -80,7 +83,12 @@ from pathlib import Path
 from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.joint_resistance import load_joint_laws
+from rearimpact.forces.joint_resistance import (
+    LawValues,
+    load_joint_laws,
+    read_law_values,
+    with_law_values,
+)
 from rearimpact.forces.plane_contact import SEAT_PAN, SEATBACK, ContactLaw
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.seat import Posture, SeatSpec
@@ -173,6 +181,8 @@ class Scenario:
     elements: dict[str, tuple] = field(default_factory=dict)
     """The specs of each element type's table (:data:`~rearimpact.forces.registry.ELEMENT_TYPES`),
     every registered table present (empty when the file has none)."""
+    joint_values: LawValues = ()
+    """Values of the ``[joints]`` table replacing those of the joint set ``joints``."""
 
     def __getattr__(self, name: str) -> tuple:
         """Return the specs of the element table ``name`` (``scenario.belts``)."""
@@ -262,6 +272,13 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
             out[name] = ContactSpec(law, links)
     table.done()
     return out
+
+
+def _joint_values(top: Table, joints: Path) -> LawValues:
+    """Read ``[joints]`` (:func:`read_law_values`) and check the joint set takes the values."""
+    values = read_law_values(top.table("joints", {}))
+    with_law_values(load_joint_laws(joints), values, top.path)
+    return values
 
 
 def _elements(top: Table) -> dict[str, tuple]:
@@ -404,8 +421,9 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     posture = _posture(top.table("posture", {}))
     contacts = _contacts(top.table("contact", {}))
     elements = _elements(top)
+    joint_values = _joint_values(top, joints)
     top.done()
     with top.fields():
         return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
                         run["output_interval"], run["settle_time"], settings, seat, posture,
-                        contacts, elements)
+                        contacts, elements, joint_values)

@@ -35,7 +35,12 @@ from rearimpact.engine.recording import record
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
 from rearimpact.forces.element_type import BuildContext
-from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
+from rearimpact.forces.joint_resistance import (
+    JointLaw,
+    JointResistance,
+    load_joint_laws,
+    with_law_values,
+)
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
@@ -250,7 +255,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
                       trunk)
     q = rest_arms(occupant, q, scenario.seat, scenario.posture)
     planes = _planes(scenario, occupant, q)
-    laws = load_joint_laws(scenario.joints)
+    laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
+                           scenario.path)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
     for name, plane in planes.items():
         spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))

@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from rearimpact.checks import FieldError, Span, check_fields
+from rearimpact.checks import FieldError, Span, check_fields, check_number
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -746,8 +746,9 @@ def read_law_values(table: Table) -> LawValues:
     :data:`JOINT_GROUPS` (``neck``: both neck joints), e.g. ``[joints.neck.y] k1_neg``.
 
     Raises:
-        ScenarioError: an unknown joint, axis or key, a symmetric key beside one of its
-            sides, or a value given for a joint both by its name and by its group.
+        ScenarioError: an unknown joint, axis or key, a value outside its range, a
+            symmetric key beside one of its sides, or a value given for a joint both by its
+            name and by its group.
     """
     out: dict[tuple[str, int, str], tuple[float, str]] = {}
     for name in (*JOINT_AXES, *JOINT_GROUPS):
@@ -756,6 +757,9 @@ def read_law_values(table: Table) -> LawValues:
         axes = [sub] if JOINT_AXES[joints[0]] == 1 else [sub.table(a, {}) for a in "xyz"]
         for axis, axis_table in enumerate(axes):
             values, source = _given_fields(axis_table)
+            with axis_table.fields():
+                for field, value in values.items():
+                    check_number("axis law", source[field], value, AXIS_SPANS[field])
             for joint in joints:
                 for field, value in values.items():
                     key = axis_table.key(source[field])
