@@ -264,19 +264,19 @@ def test_dask_cluster_gives_the_local_pool_indices(tmp_path):
 
 
 def test_shipped_study_runs_morris_at_ci_size(tmp_path):
-    """paper_unknowns.toml, 2 Morris trajectories (22 cases), shortened to 150 ms (the
+    """paper_unknowns.toml, 2 Morris trajectories (28 cases), shortened to 150 ms (the
     criteria's default window) without settling: every case runs and every metric gets
     indices."""
     study = load(SHIPPED, samples=2)
     short = {"simulation.duration": 0.15, "simulation.settle_time": 0.0}
     study = dataclasses.replace(study, fixed={**study.fixed, **short})
-    assert len(study.cases) == 22
+    assert len(study.cases) == 2 * (13 + 1)  # 13 parameters
     with local_executor(2) as pool:
         summary = run_sweep(study, tmp_path / "out", pool)
     assert not summary.failed, summary.failed
     analyse(study, tmp_path / "out")
     table = read_indices(tmp_path / "out" / INDICES)
-    assert len(table) == 10 * 4
+    assert len(table) == 13 * 4
     assert all(math.isfinite(v["mu_star"]) for v in table.values()), table
 
 
