@@ -124,12 +124,15 @@ def test_conservative_elements_close_the_energy_balance():
     ]
     dyn = OccupantDynamics(model, elements, ConstantPulse(value=30.0, length=0.05))
     v0 = np.zeros(model.nv)
-    traj = integrate(dyn, IntegratorSettings("rk4", 1e-4), q0, v0, np.linspace(0, 0.15, 151))
+    traj = integrate(dyn, IntegratorSettings("rk4", 2.5e-5), q0, v0, np.linspace(0, 0.15, 151))
     r = record(dyn, traj, {j: n for n, j in occupant.link_joint.items()}, {}, SeatSpec())
     scale = np.max(np.abs(r.energy["kinetic"])) + np.max(np.abs(r.energy["pulse_work"]))
     assert r.channel("pan_force_N").max() > 100.0  # the contact was really loaded
     assert any(elements[0].stop_violations(q, tolerance=0.0) for q in traj.q)  # stops too
-    # RK4 at 0.1 ms: the balance closes to 1e-6 of the energy exchanged
+    # RK4 at 0.025 ms: the balance closes to 1e-6 of the energy exchanged. The neck's
+    # flexion and extension stiffnesses differ, so its moment has a kink at θ = 0 where
+    # RK4 is second order: the work error falls 1.0e-3, 1.9e-4, 4.5e-5 J at 0.1, 0.05,
+    # 0.025 ms (limit 3.9e-4 J), converging to no dissipation as a conservative law must.
     assert np.max(np.abs(r.energy["residual"])) < 1e-6 * scale
     assert np.max(np.abs(r.energy["dissipated"])) < 1e-6 * scale
 

@@ -3,18 +3,20 @@
 Each joint axis resists
 
 * its deviation ``θ`` from the *neutral* posture (the initial seated posture, which the
-  muscles hold) with an elastic moment ``−(k1·θ + k3·θ³)``;
+  muscles hold) with an elastic moment ``−(k1·θ + k3·θ³)``, each side of neutral with its
+  own ``k1`` and ``k3`` (:class:`AxisLaw`: the neck's flexion and extension differ);
 * its excess ``δ`` beyond a stop angle, measured from the *anatomical reference* posture
   (the URDF zero pose; the range of motion is a property of the anatomy, not of the
-  seat), with a stop moment ``∓k_stop·δ²``, scaled by ``1 − e_stop`` while the excess
-  decreases (energy dissipated in the stop); and
+  seat), with a stop moment ``∓k_stop·δ²`` (each stop its own ``k_stop`` and ``e_stop``),
+  scaled by ``1 − e_stop`` while the excess decreases (energy dissipated in the stop); and
 * its angular velocity ``ω`` with a viscous moment ``−c·ω``.
 
 A revolute joint has one axis with ``θ = q − q0`` (``q − q_ref`` for the stops). A
 spherical joint has three: the rotation vector ``θ = log(R0ᵀR)`` of the child relative
 to its neutral orientation (``log(R_refᵀR)`` for the stops), in the child joint frame
 (x lateral bending, y flexion, z axial rotation). Its elastic and stop moments derive
-from the potential ``V = Σ_axes ½k1θ² + ¼k3θ⁴ + ⅓k_stop·δ³``: the generalised force
+from the potential ``V = Σ_axes ½k1θ² + ¼k3θ⁴ + ⅓k_stop·|δ|³`` (each term with the
+stiffness of its side; C¹ at θ = 0 and at the stops): the generalised force
 conjugate to the local angular velocity ``ω = J_r(θ)·θ̇`` is ``τ = −J_r(θ)^(−T)·∇_θV``
 for each of the two rotation vectors, so that the joints do exactly the work ``−dV``.
 """
