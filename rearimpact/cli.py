@@ -99,10 +99,12 @@ def _reproduce(args: argparse.Namespace) -> int:
     with Bar(len(RUNS), "reproduce", unit="run") as bar:
         out = reproduce(Path(args.out), Path(args.scenarios), workers=args.workers,
                         log=bar.write, validation_dir=Path(args.validation),
-                        progress=lambda done, total: bar.update())
+                        progress=lambda done, total: bar.update(),
+                        bands_dir=Path(args.bands) if args.bands else None)
     wall = time.perf_counter() - start
     print((out / "summary.md").read_text(encoding="utf-8"))
-    print(f"wrote Figs 6-15, summary.md and summary.csv to {out} in {wall:.1f} s wall time")
+    tables = "summary.md, summary.csv and bands.csv" if args.bands else "summary.md and summary.csv"
+    print(f"wrote Figs 6-15, {tables} to {out} in {wall:.1f} s wall time")
     return 0
 
 
@@ -287,6 +289,9 @@ def _add_reproduce(sub: argparse._SubParsersAction) -> None:
     _add_batch_options(rep)
     rep.add_argument("--validation", default="data/validation", help="digitised curves to "
                      "compare with (default: ./data/validation; absent is fine)")
+    rep.add_argument("--bands", metavar="DIR", help="a finished sweep or sensitivity run "
+                     "(--out) of a study storing head_chest_rotation_deg curves: draw its "
+                     "5-95 %% bands on Figs 14-15 and tabulate its metrics' percentiles")
     rep.set_defaults(handler=_reproduce)
 
 

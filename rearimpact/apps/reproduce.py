@@ -9,6 +9,9 @@ Writes into the output directory:
   time of that peak.
 - ``summary.md``: the same peaks, the six published maxima beside this model's values,
   and the injury criteria of each run (:mod:`rearimpact.analysis.injury`).
+- with ``bands_dir`` (``--bands DIR``, a finished study run, :mod:`rearimpact.apps.bands`):
+  Figs 14-15 draw each banded curve's 5-95 % band and median behind it, ``summary.md``
+  gets the metrics' percentiles beside the nominal values, also in ``bands.csv``.
 
 The paper shows no curves for the maxima it does not print, so only Figs 14-15 are compared
 in numbers; Figs 6-13 are for visual comparison with the paper's plots.
@@ -18,13 +21,14 @@ from __future__ import annotations
 
 import csv
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from rearimpact.apps.bands import Band, load_bands, write_bands
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
 from rearimpact.apps.pool import process_pool
 from rearimpact.apps.validation import ValidationCurve, compare, read_curves
@@ -210,10 +214,12 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
 
 
 def plot_figure(spec: FigureSpec, runs: dict[str, Run], path: Path,
-                curves: Sequence[ValidationCurve] = ()) -> None:
+                curves: Sequence[ValidationCurve] = (),
+                bands: Mapping[str, Band] | None = None) -> None:
     """Draw one of the paper's figures from finished runs into a PNG file.
 
-    Digitised experimental ``curves`` of this figure's runs and channel are overlaid.
+    Digitised experimental ``curves`` of this figure's runs and channel are overlaid; the
+    ``bands`` of its runs and channel (by scenario name) are drawn behind their curves.
     """
     from matplotlib.figure import Figure
 
@@ -221,6 +227,12 @@ def plot_figure(spec: FigureSpec, runs: dict[str, Run], path: Path,
     ax = fig.add_subplot()
     for colour, (name, label) in zip(COLOURS, spec.runs, strict=False):
         run = runs[name]
+        band = (bands or {}).get(name)
+        if band is not None and band.channel == spec.channel:
+            ax.fill_between(band.time * 1e3, band.low, band.high, color=colour, alpha=0.2,
+                            linewidth=0, label=band.label)
+            ax.plot(band.time * 1e3, band.median, color=colour, linestyle=(0, (1, 1)),
+                    linewidth=1.0, label="median of the band")
         ax.plot(run.time * 1e3, run.channels[spec.channel], color=colour, label=label)
         if name in PAPER_MAXIMA:
             ax.axhline(PAPER_MAXIMA[name], color=colour, linestyle="--", linewidth=1.0,
@@ -336,7 +348,8 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
               overrides: dict | None = None,
               log: Callable[[str], None] | None = None,
               validation_dir: Path | None = None,
-              progress: Callable[[int, int], None] | None = None) -> Path:
+              progress: Callable[[int, int], None] | None = None,
+              bands_dir: Path | None = None) -> Path:
     """Run the paper's twelve scenarios and write Figs 6-15 and the summary.
 
     Args:
@@ -349,20 +362,27 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
         validation_dir: folder of digitised curves (see :mod:`rearimpact.apps.validation`),
             overlaid on their figures and rated in the summary.
         progress: called with (runs done, runs in all) as each run finishes.
+        bands_dir: a finished study run whose Fig 14-15 bands to draw and tabulate
+            (:func:`rearimpact.apps.bands.load_bands`), read before any run starts.
 
     Returns:
         ``out_dir``.
 
     Raises:
         ScenarioError: a scenario file is missing.
+        ResultError: ``bands_dir`` is not a usable study run.
         RearImpactError: a run failed; the one-line message names its scenario.
     """
     curves = read_curves(validation_dir) if validation_dir else []
     check_curves(curves)
+    bands = load_bands(bands_dir) if bands_dir is not None else None
     runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     for spec in FIGURES:
-        plot_figure(spec, runs, out_dir / f"{spec.stem}.png", curves)
+        plot_figure(spec, runs, out_dir / f"{spec.stem}.png", curves,
+                    bands.bands if bands else None)
     write_summary(runs, out_dir, curves)
+    if bands is not None:
+        write_bands(bands, runs, out_dir)
     return out_dir

@@ -29,7 +29,7 @@ def _probe(study: Study):
         data = with_overrides(study.case_data(case), short)
         data["integrator"] = {"method": "rk4", "step": PROBE_STEP}
         try:
-            scenario = scenario_from_data(data, study.base)
+            scenario = scenario_from_data(data, study.base_of(case))
         except ScenarioError:
             continue
         return simulation.simulate(scenario)

@@ -9,6 +9,12 @@ optional ``distributed`` package), so both take the same path. Output directory:
   [s]), ``status`` (``ok`` or ``failed``), ``wall_s`` (the case's run time [s]) and
   ``error`` (the failure message). Sorted by case once every case is in. An interrupted
   sweep loses only the cases that were running; ``resume`` skips every recorded case.
+  A study with several bases has a ``base`` column after ``case`` (the scenario's stem).
+- ``study.json``: the study file and the design keys the command set (``sensitivity
+  --method/--samples/--seed``), so that the run can be read back (``reproduce --bands``).
+- ``curves/<case id>.npz``: each finished case's time histories, for a study with a
+  ``[curves]`` table (:mod:`rearimpact.apps.curves`); written before the case's row, and a
+  resumed run runs again any ``ok`` case whose curve file is missing.
 - ``cases/<case id>/``: each case's ``result.npz`` and ``channels.csv`` (``save_results``).
 - ``<metric>_vs_<key>.png`` for each metric and varied key, and ``<metric>_heatmap.png``
   for a two-key grid (:func:`plot_sweep`).
@@ -28,26 +34,29 @@ refused naming the first. Local workers end when the sweep process dies
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TextIO
 
 import numpy as np
 
+from rearimpact.apps.curves import curve_path, resample, write_curves
 from rearimpact.apps.dir_lock import locked
 from rearimpact.apps.pool import process_pool
 from rearimpact.apps.progress import Bar
 from rearimpact.apps.study_check import check_metrics
-from rearimpact.config.study import Case, Metric, Study, Value, load_study
+from rearimpact.config.study import Case, Curves, Metric, Study, Value, load_study
 from rearimpact.exceptions import RearImpactError, ScenarioError
 
 TABLE = "results.csv"
+MANIFEST = "study.json"
 CASES = "cases"
 FIGSIZE = (6.4, 4.8)  # [in]
 DPI = 150
@@ -68,6 +77,7 @@ class CaseTask:
         data: the case's scenario tables.
         metrics: what to measure.
         save_dir: where to save the full result, or None.
+        curves: the time histories to return, or None.
     """
 
     index: int
@@ -75,6 +85,7 @@ class CaseTask:
     data: dict
     metrics: tuple[Metric, ...]
     save_dir: Path | None = None
+    curves: Curves | None = None
 
 
 @dataclass(frozen=True)
@@ -86,12 +97,15 @@ class CaseOutcome:
         values: each metric column (value, then ``<name>_time_s`` [s]); NaN if unavailable.
         error: ``""`` for a finished case, else ``"<ExceptionType>: <message>"``.
         wall: wall-clock time of the case [s].
+        curves: the resampled time histories (:func:`~rearimpact.apps.curves.resample`)
+            of a finished case whose task asked for them, else empty.
     """
 
     index: int
     values: dict[str, float]
     error: str
     wall: float
+    curves: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
@@ -130,19 +144,30 @@ def run_case(task: CaseTask) -> CaseOutcome:
     try:
         result = simulate(scenario_from_data(task.data, task.scenario_path))
         values = _measure(result, task.metrics)
+        curves = {} if task.curves is None else resample(
+            np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
+            task.curves)
         if task.save_dir is not None:
             result.save(task.save_dir)
     except Exception as exc:
         text = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
         message = " ".join(f"{type(exc).__name__}: {text}".split())
         return CaseOutcome(task.index, {}, message, time.perf_counter() - start)
-    return CaseOutcome(task.index, values, "", time.perf_counter() - start)
+    return CaseOutcome(task.index, values, "", time.perf_counter() - start, curves)
 
 
 def header(study: Study) -> list[str]:
     """The columns of the results table."""
     metric_columns = [c for m in study.metrics for c in m.columns]
-    return ["case", *study.parameters, *metric_columns, "status", "wall_s", "error"]
+    return ["case", *_base_column(study), *study.parameters, *metric_columns, "status",
+            "wall_s", "error"]
+
+
+def _base_column(study: Study, case: Case | None = None) -> list[str]:
+    """The ``base`` header (no case) or cell of a study with several bases, else nothing."""
+    if len(study.bases) < 2:
+        return []
+    return ["base"] if case is None else [study.base_of(case).stem]
 
 
 def _cell(value: Value | float) -> str:
@@ -156,7 +181,7 @@ def _cell(value: Value | float) -> str:
 def _row(study: Study, outcome: CaseOutcome) -> list[str]:
     case = study.cases[outcome.index]
     metric_columns = [c for m in study.metrics for c in m.columns]
-    return [case.id, *(_cell(case.values[k]) for k in study.parameters),
+    return [case.id, *_base_column(study, case), *(_cell(case.values[k]) for k in study.parameters),
             *(_cell(outcome.values.get(c, math.nan)) for c in metric_columns),
             "ok" if outcome.ok else "failed", f"{outcome.wall:.3f}", outcome.error]
 
@@ -188,7 +213,7 @@ def _write_table(path: Path, columns: list[str], rows: list[list[str]]) -> None:
     tmp.replace(path)
 
 
-def _recorded(study: Study, path: Path) -> dict[int, list[str]]:
+def recorded_rows(study: Study, path: Path) -> dict[int, list[str]]:
     """Check an existing table belongs to ``study``; return its rows by case index."""
     columns, rows = read_table(path)
     expected = header(study)
@@ -199,7 +224,8 @@ def _recorded(study: Study, path: Path) -> dict[int, list[str]]:
     recorded: dict[int, list[str]] = {}
     for row in rows:
         case = ids.get(row[0]) if len(row) == len(expected) else None
-        cells = [_cell(case.values[k]) for k in study.parameters] if case else None
+        cells = ([*_base_column(study, case), *(_cell(case.values[k]) for k in study.parameters)]
+                 if case else None)
         if case is None or row[1:1 + len(cells)] != cells or case.index in recorded:
             raise ScenarioError(f"{path}: row {row} is not a case of {study.path} (or is "
                                 "repeated); allowed: a table written by the same study")
@@ -351,12 +377,17 @@ def run_sweep(
         columns = header(study)
         status = columns.index("status")
         recorded = _kept_rows(study, table, resume, retry_failed, status)
+        if study.curves is not None:
+            recorded = {i: row for i, row in recorded.items() if row[status] != "ok"
+                        or curve_path(out, row[0]).is_file()}
+        _write_manifest(study, out)
         _write_table(table, columns, list(recorded.values()))
         pending = [case for case in study.cases if case.index not in recorded]
         if on_start is not None:
             on_start(len(pending))
-        tasks = [CaseTask(case.index, study.base, study.case_data(case), study.metrics,
-                          out / CASES / case.id if save_results else None) for case in pending]
+        tasks = [CaseTask(case.index, study.base_of(case), study.case_data(case), study.metrics,
+                          out / CASES / case.id if save_results else None, study.curves)
+                 for case in pending]
         ran, case_wall = _stream_rows(study, table, executor, tasks, recorded, on_case)
         _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
         if plot:
@@ -364,6 +395,17 @@ def run_sweep(
     failed = {row[0]: row[-1] for _, row in sorted(recorded.items()) if row[status] != "ok"}
     return SweepSummary(table, len(study.cases), len(study.cases) - len(pending), tuple(ran),
                         failed, time.perf_counter() - start, case_wall)
+
+
+def _write_manifest(study: Study, out: Path) -> None:
+    """Write ``study.json``: what reads the run back needs to load its study again."""
+    keys = {} if study.sampling is None else {
+        "method": study.sampling.method, "samples": study.sampling.samples,
+        "seed": study.sampling.seed}
+    manifest = {"study": str(study.path), "design_keys": keys, "name": study.name,
+                "design": study.design, "bases": [b.stem for b in study.bases],
+                "curves": None if study.curves is None else list(study.curves.channels)}
+    (out / MANIFEST).write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")
 
 
 def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
@@ -378,7 +420,7 @@ def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
     if not resume:
         raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
                             "another --out")
-    recorded = _recorded(study, table)
+    recorded = recorded_rows(study, table)
     if retry_failed:
         recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
     return recorded
@@ -406,6 +448,7 @@ def _stream_rows(
     check = getattr(executor, "check", None)
     with table.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
+        out = table.parent
         futures = [executor.submit(run_case, task) for task in tasks]
         waiting = set(futures)
         try:
@@ -420,6 +463,8 @@ def _stream_rows(
                     raise _stopped(study, table, recorded, exc) from exc
                 for outcome in outcomes:
                     row = _row(study, outcome)
+                    if outcome.curves:
+                        write_curves(out, row[0], outcome.curves)
                     writer.writerow(row)
                     handle.flush()
                     os.fsync(handle.fileno())

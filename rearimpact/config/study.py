@@ -66,6 +66,25 @@ bad value fails that case only. A design has at most :data:`MAX_CASES` cases.
 
 The metrics are checked by :func:`rearimpact.apps.study_check.check_metrics` against a short
 run of the first valid case before a sweep runs any case.
+
+Several base scenarios: ``bases = ["../headrest_35deg.toml", "../no_headrest_35deg.toml"]``
+instead of ``base`` runs every point of the design on every base (point by point: case
+``k`` is point ``k // len(bases)`` on base ``k % len(bases)``); every key must then be one
+each base reads. The results table gets a ``base`` column (the scenario file's stem). A
+``sensitivity`` design takes one base (its indices belong to one scenario).
+
+The ranges of an ``lhs`` or ``sensitivity`` design may be those of another study file,
+``parameters_from = "paper_unknowns.toml"`` in ``[design]`` instead of
+``[design.parameters]``: that file's ``[design.parameters]`` table, read as if written here.
+
+Time histories (``rearimpact reproduce --bands``, :mod:`rearimpact.apps.curves`)::
+
+    [curves]
+    channels = ["head_chest_rotation_deg"]   # stored per case in <out>/curves/
+    interval = 0.001                         # [s] between stored samples (default 1 ms)
+
+Each curve channel also gets a ``max`` metric (``<channel>_max``, taken at the full output
+rate) unless the study already has one.
 """
 
 from __future__ import annotations
@@ -89,6 +108,8 @@ from rearimpact.toml_reader import Table, is_number, read_toml
 
 DESIGNS = ("grid", "list", "lhs", "sensitivity")
 STATS = ("max", "min", "absmax")
+CURVE_INTERVAL = 1e-3
+"""Default time between the stored samples of a case's curves [s]."""
 MAX_CASES = 100_000
 """Most cases a design may have."""
 
@@ -146,15 +167,30 @@ class Case:
     Attributes:
         index: position in the design, from 0.
         values: the varied scenario keys and their values, in the study's parameter order.
+        base: index of its base scenario in :attr:`Study.bases`.
     """
 
     index: int
     values: dict[str, Value]
+    base: int = 0
 
     @property
     def id(self) -> str:
         """Stable name, e.g. ``case_0007``."""
         return f"case_{self.index:04d}"
+
+
+@dataclass(frozen=True)
+class Curves:
+    """The channels whose time history each case stores, and their sampling.
+
+    Attributes:
+        channels: result channel names.
+        interval: time between stored samples [s].
+    """
+
+    channels: tuple[str, ...]
+    interval: float = CURVE_INTERVAL
 
 
 @dataclass(frozen=True)
@@ -165,7 +201,7 @@ class Study:
         path: the study file.
         name: study name.
         description: free text.
-        base: the base scenario file.
+        base: the (first) base scenario file.
         base_data: its parsed tables.
         fixed: scenario keys set in every case.
         design: ``grid``, ``list``, ``lhs`` or ``sensitivity``.
@@ -174,6 +210,9 @@ class Study:
         metrics: what each case reports.
         distributions: each varied key's distribution (``lhs`` and ``sensitivity``).
         sampling: the drawn points of a ``sensitivity`` design, else None.
+        bases: every base scenario file (``(base,)`` for a study with one).
+        bases_data: their parsed tables.
+        curves: the time histories each case stores, or None.
     """
 
     path: Path
@@ -188,10 +227,18 @@ class Study:
     metrics: tuple[Metric, ...]
     distributions: dict[str, Distribution] = field(default_factory=dict)
     sampling: Sampling | None = None
+    bases: tuple[Path, ...] = ()
+    bases_data: tuple[dict, ...] = ()
+    curves: Curves | None = None
+
+    def base_of(self, case: Case) -> Path:
+        """Return the base scenario file of ``case``."""
+        return self.bases[case.base] if self.bases else self.base
 
     def case_data(self, case: Case) -> dict:
-        """Return the base scenario's tables with the fixed and the case's keys set."""
-        data = with_overrides(self.base_data, {**self.fixed, **case.values})
+        """Return the case's base scenario tables with the fixed and the case's keys set."""
+        base_data = self.bases_data[case.base] if self.bases_data else self.base_data
+        data = with_overrides(base_data, {**self.fixed, **case.values})
         data["name"] = f"{self.name}_{case.id}"
         return data
 
@@ -201,7 +248,7 @@ class Study:
         Raises:
             ScenarioError: a value of the case is not allowed.
         """
-        return scenario_from_data(self.case_data(case), self.base)
+        return scenario_from_data(self.case_data(case), self.base_of(case))
 
 
 def with_overrides(data: dict, overrides: dict[str, Any]) -> dict:
@@ -375,7 +422,19 @@ def _integer(table: Table, name: str, lo: int, hi: int, default: Any = None) -> 
     return value
 
 
+def _parameters_table(table: Table) -> Table:
+    """Return the ``[design]`` table holding the parameters: this one, or parameters_from's."""
+    source = table.file("parameters_from", None)
+    if source is None:
+        return table
+    if "parameters" in table.data:
+        raise table.fail("parameters_from", table.data["parameters_from"],
+                         "allowed: either parameters_from or [design.parameters], not both")
+    return Table(source, "", read_toml(source)).table("design")
+
+
 def _distributions(table: Table) -> dict[str, Distribution]:
+    table = _parameters_table(table)
     specs = flatten(table.raw("parameters"), leaf=is_distribution_table)
     if not specs:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
@@ -414,7 +473,39 @@ def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, 
     return dists, _points(dists, sampling.unit), sampling
 
 
-def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
+def _curves(top: Table) -> Curves | None:
+    """Read the optional ``[curves]`` table."""
+    if "curves" not in top.data:
+        return None
+    table = top.table("curves")
+    channels = table.raw("channels")
+    ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c
+                                                         for c in channels)
+    if not ok or len(set(channels)) != len(channels):
+        raise table.fail("channels", channels, "allowed: a non-empty list of distinct channel "
+                         "names (rearimpact channels lists them)")
+    interval = table.raw("interval", CURVE_INTERVAL)
+    if not (is_number(interval) and not isinstance(interval, bool) and 1e-5 <= interval <= 0.05):
+        raise table.fail("interval", interval, "allowed: a number of seconds in [1e-05, 0.05]")
+    table.done()
+    return Curves(tuple(channels), float(interval))
+
+
+def _bases(top: Table) -> tuple[Path, ...]:
+    """Read ``base``, or ``bases`` (a list of scenario files)."""
+    listed = top.raw("bases", None)
+    if listed is None:
+        return (top.file("base"),)
+    if "base" in top.data:
+        raise top.fail("bases", listed, "allowed: either base or bases, not both")
+    if (not isinstance(listed, list) or not listed or not all(isinstance(x, str) for x in listed)
+            or len(set(listed)) != len(listed)):
+        raise top.fail("bases", listed, "allowed: a non-empty list of distinct scenario files")
+    return tuple(Table(top.path, "", {f"bases[{i}]": v}).file(f"bases[{i}]")
+                 for i, v in enumerate(listed))
+
+
+def _metrics(path: Path, raw: Any, curves: Curves | None = None) -> tuple[Metric, ...]:
     if not isinstance(raw, list) or not raw:
         raise ScenarioError(f"{path}: metrics = {raw!r}; allowed: a non-empty array of tables "
                             "([[metrics]] with channel and stat)")
@@ -428,6 +519,9 @@ def _metrics(path: Path, raw: Any) -> tuple[Metric, ...]:
         metrics.append(Metric(channel, table.string("stat", "max", STATS), criterion,
                               table.string("name", "")))
         table.done()
+    for channel in curves.channels if curves else ():
+        if not any(m.channel == channel and m.stat == "max" for m in metrics):
+            metrics.append(Metric(channel, "max"))
     names = [c for m in metrics for c in m.columns]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
@@ -452,7 +546,7 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
     top = Table(path, "", read_toml(path))
     name = top.string("name", path.stem)
     description = top.string("description", "")
-    base = top.file("base")
+    bases = _bases(top)
     fixed = flatten(top.table("fixed", {}).data)
     for key, value in fixed.items():
         if _bad_number(value) is not None:
@@ -471,15 +565,25 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
     else:
         keys, values = {"grid": _grid, "list": _list}[kind](design)
     design.done()
-    metrics = _metrics(path, top.raw("metrics"))
+    curves = _curves(top)
+    metrics = _metrics(path, top.raw("metrics"), curves)
     top.done()
+    if len(bases) > 1 and kind == "sensitivity":
+        raise top.fail("bases", [str(b) for b in bases], "allowed: one base scenario with a "
+                       "sensitivity design (its indices belong to one scenario); a grid, "
+                       "list or lhs design runs on several")
+    if len(values) * len(bases) > MAX_CASES:
+        raise top.fail("bases", len(bases), f"(bases) allowed: at most {MAX_CASES} cases in "
+                       f"all ({len(values)} points on each base)")
     clash = sorted(set(keys) & set(fixed))
     if clash:
         raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
                        "allowed: a key the design does not vary")
-    base_data = read_scenario_data(base)
-    check_keys(path, base_data, base, [*fixed, *keys])
-    cases = tuple(Case(i, v) for i, v in enumerate(values))
-    return Study(path, name, description, base, base_data, fixed, kind, keys, cases, metrics,
-                 dists, sampling)
+    bases_data = tuple(read_scenario_data(base) for base in bases)
+    for base, base_data in zip(bases, bases_data, strict=True):
+        check_keys(path, base_data, base, [*fixed, *keys])
+    points = ((v, b) for v in values for b in range(len(bases)))
+    cases = tuple(Case(i, v, b) for i, (v, b) in enumerate(points))
+    return Study(path, name, description, bases[0], bases_data[0], fixed, kind, keys, cases,
+                 metrics, dists, sampling, bases, bases_data, curves)
 
