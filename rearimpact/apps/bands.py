@@ -105,11 +105,11 @@ def meaning(study: Study, cases: int) -> tuple[str, str]:
     method = study.sampling.method if study.sampling else study.design
     if method in ("lhs", "sobol"):
         sample = "a Latin hypercube" if method == "lhs" else "a Sobol (Saltelli)"
-        return (f"5-95 % of {cases} {method} runs",
+        return (f"5-95 % of {cases} {method.upper() if method == 'lhs' else 'Sobol'} runs",
                 f"{cases} runs from {sample} sample of the input distributions: the 5-95 % "
                 "band estimates the output's 90 % interval under those distributions")
     design = "a Morris screening design" if method == "morris" else f"a {method} design"
-    return (f"5-95 % spread of {cases} {method} runs (not a probability)",
+    return (f"5-95 % spread of {cases} {method} runs (not a probability interval)",
             f"{cases} runs of {design}: the 5-95 % band is the spread of the design's "
             "points, not a probability interval (the points are not a sample of the input "
             "distributions)")
