@@ -35,10 +35,10 @@ FAILING_BACKSET = 0.17
 
 
 def write_study(tmp_path: Path, bases: tuple[str, ...] = ("headrest_22deg", "no_headrest_22deg"),
-                duration: float = 0.1, samples: int = 11, curves: bool = True,
+                duration: float = 0.1, samples: int = 11, curves: str | None = CHANNEL,
                 extra: str = "", name: str = "study.toml") -> Path:
     listed = ", ".join(f'"{(SCENARIOS / f"{b}.toml").as_posix()}"' for b in bases)
-    table = '[curves]\nchannels = ["head_chest_rotation_deg"]\n' if curves else ""
+    table = f'[curves]\nchannels = ["{curves}"]\n' if curves else ""
     path = tmp_path / name
     path.write_text(f'name = "t"\nbases = [{listed}]\n{extra}[fixed]\n'
                     f'"simulation.duration" = {duration}\n"simulation.settle_time" = 0.0\n'
@@ -57,7 +57,7 @@ class FakeResult:
     def __init__(self, scenario):
         self.time = np.linspace(0.0, 0.1, 1001)
         x = fake_curve(self.time, scenario.seat.back_angle_deg, scenario.seat.backset)
-        self.channels = {CHANNEL: x}
+        self.channels = {CHANNEL: x, "neck_rotation_deg": x}
 
     def channel(self, name):
         return self.channels[name]
@@ -190,9 +190,13 @@ def bad(directory: Path, match: str) -> None:
 def test_bad_bands_directories_are_one_line_each(tmp_path, fake):
     bad(tmp_path / "nowhere", "nowhere: no such directory; allowed: the --out directory")
     (tmp_path / "empty").mkdir()
-    bad(tmp_path / "empty", r"not a study run \(no study.json or results.csv\)")
-    sweep(load_study(write_study(tmp_path, curves=False, name="plain.toml")), tmp_path / "plain")
-    bad(tmp_path / "plain", "no stored head_chest_rotation_deg curves")
+    bad(tmp_path / "empty", r"not a study run \(no results.csv\)")
+    sweep(load_study(write_study(tmp_path, curves=None, name="plain.toml")), tmp_path / "plain")
+    bad(tmp_path / "plain", r"a study run without stored curves \(no study.json beside")
+    other = write_study(tmp_path, curves="neck_rotation_deg", name="other.toml")
+    sweep(load_study(other), tmp_path / "other")
+    bad(tmp_path / "other", "no stored head_chest_rotation_deg curves "
+        r"\(stored: neck_rotation_deg\)")
     sweep(load_study(write_study(tmp_path, bases=("viano_22deg",), name="viano.toml")),
           tmp_path / "viano")
     bad(tmp_path / "viano", "its curves are of viano_22deg, none a Fig 14-15 scenario")

@@ -127,8 +127,11 @@ def _study(directory: Path) -> Study:
     if not directory.is_dir():
         raise _fail(directory, "no such directory")
     manifest, table = directory / MANIFEST, directory / TABLE
-    if not manifest.is_file() or not table.is_file():
-        raise _fail(directory, f"not a study run (no {MANIFEST} or {TABLE})")
+    if not table.is_file():
+        raise _fail(directory, f"not a study run (no {TABLE})")
+    if not manifest.is_file():
+        raise _fail(directory, f"a study run without stored curves (no {MANIFEST} beside "
+                    f"{TABLE})")
     try:
         record = json.loads(manifest.read_text(encoding="utf-8"))
         study_path, keys = Path(record["study"]), dict(record["design_keys"])

@@ -10,11 +10,11 @@ optional ``distributed`` package), so both take the same path. Output directory:
   ``error`` (the failure message). Sorted by case once every case is in. An interrupted
   sweep loses only the cases that were running; ``resume`` skips every recorded case.
   A study with several bases has a ``base`` column after ``case`` (the scenario's stem).
-- ``study.json``: the study file and the design keys the command set (``sensitivity
-  --method/--samples/--seed``), so that the run can be read back (``reproduce --bands``).
-- ``curves/<case id>.npz``: each finished case's time histories, for a study with a
-  ``[curves]`` table (:mod:`rearimpact.apps.curves`); written before the case's row, and a
-  resumed run runs again any ``ok`` case whose curve file is missing.
+- for a study with a ``[curves]`` table: ``curves/<case id>.npz``, each finished case's
+  time histories (:mod:`rearimpact.apps.curves`), written before the case's row (a resumed
+  run runs again any ``ok`` case whose curve file is missing); and ``study.json``, the
+  study file and the design keys the command set (``sensitivity --method/--samples/--seed``),
+  so that the run can be read back (``reproduce --bands``).
 - ``cases/<case id>/``: each case's ``result.npz`` and ``channels.csv`` (``save_results``).
 - ``<metric>_vs_<key>.png`` for each metric and varied key, and ``<metric>_heatmap.png``
   for a two-key grid (:func:`plot_sweep`).
@@ -380,7 +380,7 @@ def run_sweep(
         if study.curves is not None:
             recorded = {i: row for i, row in recorded.items() if row[status] != "ok"
                         or curve_path(out, row[0]).is_file()}
-        _write_manifest(study, out)
+            _write_manifest(study, out)
         _write_table(table, columns, list(recorded.values()))
         pending = [case for case in study.cases if case.index not in recorded]
         if on_start is not None:
