@@ -204,6 +204,14 @@ def test_bad_bands_directories_are_one_line_each(tmp_path, fake):
     sweep(load_study(path), tmp_path / "moved")
     path.unlink()
     bad(tmp_path / "moved", "its study .*moved.toml does not load")
+    (tmp_path / "edited").mkdir()
+    (tmp_path / "edited" / "headrest_22deg.toml").write_text(
+        (SCENARIOS / "headrest_22deg.toml").read_text().replace("0.1", "0.12"))
+    sweep(load_study(write_study(tmp_path, name="two.toml")), tmp_path / "two")
+    assert set(load_bands(tmp_path / "two", SCENARIOS).bands) == {"headrest_22deg",
+                                                                  "no_headrest_22deg"}
+    with pytest.raises(ResultError, match="another scenario than the reproduced .*edited"):
+        load_bands(tmp_path / "two", tmp_path / "edited")
 
 
 def test_reproduce_refuses_a_bad_bands_directory_before_any_run(tmp_path, monkeypatch,
@@ -249,3 +257,14 @@ def test_the_shipped_bands_study_reuses_the_unknowns_ranges():
     assert len(bands.cases) == 6 * 50 and bands.curves.channels == (CHANNEL,)
     with (ROOT / "scenarios" / "studies" / "paper_bands.toml").open() as handle:
         assert "[design.parameters]" not in handle.read()
+
+
+def test_a_morris_band_says_it_is_no_probability_interval(tmp_path, fake):
+    path = write_study(tmp_path, bases=("headrest_22deg",))
+    path.write_text(path.read_text().replace('type = "lhs"\nsamples = 11',
+                                             'type = "sensitivity"\nsamples = 2'))
+    sweep(load_study(path), tmp_path / "out")
+    bands = load_bands(tmp_path / "out")
+    assert "Morris screening design: the 5-95 % band is the spread of the design's points, " \
+           "not a probability interval" in bands.meaning
+    assert bands.bands["headrest_22deg"].label.endswith("(not a probability interval)")

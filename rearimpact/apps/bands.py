@@ -149,13 +149,24 @@ def _study(directory: Path) -> Study:
     return study
 
 
-def load_bands(directory: str | Path) -> StudyBands:
+def _same_file(a: Path, b: Path) -> bool:
+    return b.is_file() and (a.resolve() == b.resolve() or a.read_bytes() == b.read_bytes())
+
+
+def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) -> StudyBands:
     """Read a finished study run and compute its Fig 14-15 bands and metric percentiles.
+
+    Args:
+        directory: the study run's output directory.
+        scenario_dir: the scenarios the bands are drawn beside (``reproduce --scenarios``);
+            each banded base must be the file ``<stem>.toml`` there (or hold the same
+            bytes). None: not checked.
 
     Raises:
         ResultError: ``directory`` is missing, not a study run, stores no
-            :data:`CHANNEL` curves, runs no Fig 14-15 scenario, has no finished case of
-            one, or a finished case has no curve file. One line each.
+            :data:`CHANNEL` curves, runs no Fig 14-15 scenario (or another file of that
+            name than ``scenario_dir``'s), has no finished case of one, or a finished case
+            has no curve file. One line each.
     """
     directory = Path(directory)
     study = _study(directory)
@@ -163,6 +174,11 @@ def load_bands(directory: str | Path) -> StudyBands:
     if not set(stems) & set(PAPER_MAXIMA):
         raise _fail(directory, f"its curves are of {', '.join(stems)}, none a Fig 14-15 "
                     "scenario")
+    for base in study.bases:
+        mine = Path(scenario_dir or "") / base.name
+        if scenario_dir is not None and base.stem in PAPER_MAXIMA and not _same_file(base, mine):
+            raise _fail(directory, f"its curves are of {base}, another scenario than the "
+                        f"reproduced {mine}")
     columns, rows = read_table(directory / TABLE)
     status = columns.index("status")
     ids = {case.id: case for case in study.cases}

@@ -375,7 +375,7 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
     """
     curves = read_curves(validation_dir) if validation_dir else []
     check_curves(curves)
-    bands = load_bands(bands_dir) if bands_dir is not None else None
+    bands = load_bands(bands_dir, scenario_dir) if bands_dir is not None else None
     runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
