@@ -436,6 +436,9 @@ def _stream_rows(
 ) -> tuple[list[int], float]:
     """Run ``tasks`` and append each row to ``table`` (and ``recorded``) as it finishes.
 
+    A finished case's outcome (its curves too) is let go once its row is on disk: memory
+    holds the pending cases, not the finished ones.
+
     Returns:
         The indices of the cases run, in finishing order, and their summed wall time [s].
 
@@ -449,8 +452,7 @@ def _stream_rows(
     with table.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         out = table.parent
-        futures = [executor.submit(run_case, task) for task in tasks]
-        waiting = set(futures)
+        waiting = {executor.submit(run_case, task) for task in tasks}
         try:
             while waiting:
                 done, waiting = wait(waiting, POLL_INTERVAL, FIRST_COMPLETED)
@@ -474,7 +476,7 @@ def _stream_rows(
                     if on_case is not None:
                         on_case(study.cases[outcome.index], outcome)
         finally:
-            for future in futures:
+            for future in waiting:
                 future.cancel()
     return ran, case_wall
 
