@@ -268,3 +268,26 @@ def test_a_morris_band_says_it_is_no_probability_interval(tmp_path, fake):
     assert "Morris screening design: the 5-95 % band is the spread of the design's points, " \
            "not a probability interval" in bands.meaning
     assert bands.bands["headrest_22deg"].label.endswith("(not a probability interval)")
+
+
+@pytest.mark.parametrize(("curves", "match"), [
+    ("channels = []\n", r"curves.channels = \[\]; allowed: a non-empty list of distinct"),
+    ('channels = ["a", "a"]\n', "allowed: a non-empty list of distinct channel names"),
+    ('channels = ["head_chest_rotation_deg"]\ninterval = 0\n',
+     r"curves.interval = 0; allowed: a number of seconds in \[1e-05, 0.05\]"),
+    ('channels = ["head_chest_rotation_deg"]\nstep = 1\n', "unknown key 'curves.step'"),
+])
+def test_bad_curves_tables_are_refused(tmp_path, curves, match):
+    path = write_study(tmp_path, curves=None)
+    path.write_text(path.read_text() + f"[curves]\n{curves}")
+    with pytest.raises(ScenarioError, match=match):
+        load_study(path)
+
+
+def test_a_misspelt_curve_channel_is_named_as_a_curve_before_any_case(tmp_path):
+    study = load_study(write_study(tmp_path, curves="head_chest_rotaton_deg"))
+    with pytest.raises(ScenarioError, match=r"\[curves\] channels entry "
+                       "'head_chest_rotaton_deg' is not a channel .*did you mean "
+                       "'head_chest_rotation_deg'"):
+        sweep(study, tmp_path / "out")
+    assert not (tmp_path / "out" / TABLE).exists()

@@ -61,6 +61,8 @@ def check_metrics(study: Study) -> None:
         if name not in known:
             close = difflib.get_close_matches(name, known, n=3)
             hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+            curve = study.curves is not None and name in study.curves.channels
+            where = "[curves] channels entry" if curve else f"[[metrics]] {kind} ="
             raise ScenarioError(
-                f"{study.path}: [[metrics]] {kind} = {name!r} is not a {kind} of "
+                f"{study.path}: {where} {name!r} is not a {kind} of "
                 f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")
