@@ -9,6 +9,8 @@ and backset ``b`` [m], sampled every 1 ms.
 
 from __future__ import annotations
 
+import csv
+import dataclasses
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from types import SimpleNamespace
@@ -21,6 +23,7 @@ import rearimpact.engine.simulation
 from rearimpact.apps.bands import CHANNEL, load_bands, table_rows
 from rearimpact.apps.curves import CURVES, curve_path
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
+from rearimpact.apps.reproduce import reproduce
 from rearimpact.apps.sweep import TABLE, local_executor, read_table, run_sweep
 from rearimpact.cli import main
 from rearimpact.config.study import load_study
@@ -291,3 +294,25 @@ def test_a_misspelt_curve_channel_is_named_as_a_curve_before_any_case(tmp_path):
                        "'head_chest_rotation_deg'"):
         sweep(study, tmp_path / "out")
     assert not (tmp_path / "out" / TABLE).exists()
+
+
+def test_the_shipped_bands_study_draws_its_bands_on_figs_14_and_15(tmp_path):
+    """Two draws of paper_bands on its six cases (12 runs of 20 ms without settling), then
+    reproduce --bands with its runs shortened alike."""
+    study = load_study(SCENARIOS / "studies" / "paper_bands.toml")
+    short = {"simulation.duration": 0.02, "simulation.settle_time": 0.0,
+             "simulation.output_interval": 1e-3}
+    study = dataclasses.replace(study, cases=study.cases[:12], fixed={**study.fixed, **short})
+    with local_executor(2) as pool:
+        assert not run_sweep(study, tmp_path / "run", pool).failed
+    out = reproduce(tmp_path / "rep", SCENARIOS, workers=2, bands_dir=tmp_path / "run",
+                    overrides=dict(duration=0.02, settle_time=0.0, output_interval=1e-3))
+    with (out / "bands.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert {r["scenario"] for r in rows} == set(PAPER_MAXIMA) and len(rows) == 6 * 4
+    assert all(r["cases"] == "2" and r["failed"] == "0" for r in rows
+               if r["metric"] == "head_chest_rotation_deg_max")
+    summary = (out / "summary.md").read_text()
+    assert "## Uncertainty bands" in summary and "Latin hypercube" in summary
+    for stem in ("fig14_head_chest_rotation_headrest", "fig15_head_chest_rotation_no_headrest"):
+        assert (out / f"{stem}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -475,9 +475,10 @@ def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, 
 
 def _curves(top: Table) -> Curves | None:
     """Read the optional ``[curves]`` table."""
-    if "curves" not in top.data:
+    raw = top.raw("curves", None)
+    if raw is None:
         return None
-    table = top.table("curves")
+    table = Table(top.path, "curves", raw)
     channels = table.raw("channels")
     ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c
                                                          for c in channels)
