@@ -26,6 +26,11 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     [seat]                                  # see SeatSpec
     back_angle_deg = 22.0
 
+    [seat.recliner]                         # a yielding seatback: rearimpact/forces/recliner.py
+    yield_moment = 1500.0                   # [N·m]
+    stiffness = 8000.0                      # [N·m/rad]
+    unloading_stiffness = 20000.0           # [N·m/rad]
+
     [posture]
     head_level = true                       # or false, or a fraction of the recline in [0, 1]
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
@@ -264,11 +269,21 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
     return out
 
 
-def _elements(top: Table) -> dict[str, tuple]:
-    """Read every element table (``[belts.NAME]``...) with its registered type."""
+def _elements(top: Table, parents: dict[str, Table]) -> dict[str, tuple]:
+    """Read every element table (``[belts.NAME]``...) with its registered type.
+
+    A type with a ``parent`` (``[seat.recliner]``) is read from that scenario table, one of
+    ``parents`` (the caller reads the table's own keys after).
+    """
     out = {}
     taken = {name: f"[contact.{name}]" for name in CONTACT_DEFAULTS} | {"joints": "the joints"}
     for table_name, element_type in ELEMENT_TYPES.items():
+        if element_type.parent is not None:
+            parent = parents[element_type.parent]
+            present = table_name in parent.data
+            out[table_name] = (element_type.read(table_name, parent.table(table_name)),
+                               ) if present else ()
+            continue
         table = top.table(table_name, {})
         specs = []
         for name in list(table.data):
@@ -400,10 +415,12 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     sim.done()
     settings = _record(top.table("integrator", {}), IntegratorSettings, IntegratorSettings())
     pulse = _pulse(top.table("pulse"))
-    seat = _record(top.table("seat", {}), SeatSpec, SeatSpec())
+    seat_table = top.table("seat", {})
+    seat_table.allowed.extend(t for t, e in ELEMENT_TYPES.items() if e.parent == "seat")
+    seat = _record(seat_table, SeatSpec, SeatSpec())
     posture = _posture(top.table("posture", {}))
     contacts = _contacts(top.table("contact", {}))
-    elements = _elements(top)
+    elements = _elements(top, {"seat": seat_table})
     top.done()
     with top.fields():
         return Scenario(path, name, description, urdf, joints, pulse, run["duration"],

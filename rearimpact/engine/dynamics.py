@@ -203,6 +203,18 @@ class OccupantDynamics:
                 new[at] = group.advance_memory(self.kin, memory[at])
         return new
 
+    def settled(self, memory: np.ndarray) -> np.ndarray:
+        """Return the history at t = 0, the occupant settled in the last evaluated state.
+
+        Each element's :meth:`~rearimpact.forces.base.ForceElement.settled` of its part.
+        """
+        new, at = memory.copy(), 0
+        for element, initial in zip(self.elements, self._initial, strict=True):
+            part = slice(at, at + len(initial))
+            new[part] = element.settled(self.kin, memory[part])
+            at = part.stop
+        return new
+
     def record(self, memory: np.ndarray, channels: np.ndarray, stored: np.ndarray) -> None:
         """Write the channels and stored energies [J] of the last evaluated state.
 

@@ -34,11 +34,12 @@ from rearimpact.engine.provenance import occupant_description, scenario_json
 from rearimpact.engine.recording import record
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
-from rearimpact.forces.element_type import BuildContext
+from rearimpact.forces.element_type import BuildContext, MountedBody
 from rearimpact.forces.joint_resistance import JointLaw, JointResistance, load_joint_laws
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.mounted import with_mounted_bodies
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.seat import (
     arm_links,
@@ -188,8 +189,10 @@ def _joint_resistance(
             f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
             "(a fixed joint has no motion to resist); remove the laws or make the joints move"
         )
+    free = frozenset(body.name for body in mounted_bodies(scenario))
     with located(scenario.joints):
-        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
+        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model),
+                                  free)
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -198,6 +201,12 @@ def _joint_resistance(
             "back_angle_deg, [posture] head_level or the [posture] rotations"
         )
     return element
+
+
+def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:
+    """Return the bodies the scenario's elements mount on the vehicle (the seatback)."""
+    return tuple(body for table, specs in scenario.elements.items() for spec in specs
+                 for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat))
 
 
 def _contact_links(scenario: Scenario, occupant: Occupant, contact: str) -> tuple[str, ...]:
@@ -232,6 +241,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         scenario = scenario.replace(occupant=Path(occupant_path).resolve())
     occupant = load_occupant(scenario.occupant)
     occupant.check_roles()
+    occupant = with_mounted_bodies(occupant, mounted_bodies(scenario))
     model = occupant.model
     headrest = ("headrest",) if scenario.seat.headrest else ()
     for name in ("seat_pan", "seatback", "floor", *headrest):
@@ -275,7 +285,9 @@ def _settle(
     The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
     occupant reaches static equilibrium. The small residual velocities are kept (the
     hysteretic contacts hold the weight on a slowly creeping branch, so zeroing them would
-    itself start a transient); the contact memory (Smax) carries into t = 0. A state
+    itself start a transient); the contact memory (Smax) carries into t = 0, after each
+    element's :meth:`~rearimpact.forces.base.ForceElement.settled` (the recliner takes its
+    preload from the settled load there). A state
     settled before with the same model, elements, posture and settling time is reused
     (:mod:`rearimpact.engine.settled_states`).
     """
@@ -295,8 +307,10 @@ def _settle(
                          progress=None if progress is None
                          else lambda t: progress("settling", t / duration))
         q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
-        if key is not None:
-            settled_states.store(key, q, v, memory, state)
+    dynamics.kinematics(duration, q, v)
+    memory = dynamics.settled(memory)
+    if key is not None:
+        settled_states.store(key, q, v, memory, state)
     return q, v, memory, state
 
 

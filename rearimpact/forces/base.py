@@ -332,6 +332,15 @@ class ForceElement(ABC):
         """Return the history state after an accepted step ending in ``kin``."""
         return memory
 
+    def settled(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
+        """Return the history state at t = 0, the occupant settled in ``kin``.
+
+        Called once between settling and the event (default: ``memory`` unchanged). An
+        element that behaves differently while the occupant settles keeps that in its
+        memory and switches here (the recliner's preload).
+        """
+        return memory
+
     @abstractmethod
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the loads this element applies in state ``kin``."""

@@ -14,6 +14,11 @@ The element itself (a :class:`~rearimpact.forces.base.ForceElement`) declares it
 its stored energy and its drawing entry (:meth:`~rearimpact.forces.base.ForceElement.drawing`,
 one of :data:`DRAWING_KINDS`).
 
+A type may also add rigid bodies to the multibody model (:meth:`ElementType.mounted_bodies`:
+:class:`MountedBody` records, each on a revolute joint on the vehicle, such as the seatback of
+:mod:`rearimpact.forces.recliner`), and may live in a sub-table of one of the scenario's own
+tables (:attr:`ElementType.parent`: ``[seat.recliner]``) instead of ``[table.NAME]`` tables.
+
 Body points of a spec are :class:`PointSpec` records (``{anchor = [x, y, z]}`` in B1 or
 ``{link = "...", point = [x, y, z]}`` in the link frame), read by :func:`read_point` and
 placed on their body as :class:`BodyPoint` by :meth:`BuildContext.attach`;
@@ -142,6 +147,33 @@ def finish(table: Table, make_spec: Callable[[], _Spec]) -> _Spec:
         return make_spec()
 
 
+@dataclass(frozen=True, eq=False)
+class MountedBody:
+    """A rigid body on a revolute joint on the vehicle (a child of the universe).
+
+    Every vector is in B1 at the joint's zero angle, which is the body's design position:
+    the joint frame then coincides with B1, so geometry given in B1 at q = 0 is geometry in
+    the body's frame.
+
+    Attributes:
+        name: the body's link and joint name.
+        pivot: a point of the joint axis [m].
+        axis: unit joint axis (the positive rotation) [-].
+        mass: [kg], > 0.
+        com: mass centre [m].
+        inertia: (3, 3) inertia about the mass centre [kg·m²].
+        planes: the seat planes that move with the body (by contact name).
+    """
+
+    name: str
+    pivot: np.ndarray
+    axis: np.ndarray
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    planes: tuple[str, ...] = ()
+
+
 @dataclass(frozen=True)
 class BuildContext:
     """What an element's build hook gets of the occupant, posed in the seat.
@@ -187,6 +219,19 @@ class ElementType(ABC):
 
     table: ClassVar[str]
     """The TOML table of the elements (``belts`` for ``[belts.lap]``); a plain name."""
+    parent: ClassVar[str | None] = None
+    """``None``: the elements are the sub-tables ``[table.NAME]``. A scenario table (``seat``):
+    the one element of the type is the sub-table ``[parent.table]``, named ``table``."""
+
+    @classmethod
+    def mounted_bodies(cls, spec, seat) -> tuple[MountedBody, ...]:
+        """Return the bodies the element of ``spec`` adds to the model (default: none).
+
+        Args:
+            spec: what :meth:`read` returned.
+            seat: the scenario's :class:`~rearimpact.model.seat.SeatSpec`.
+        """
+        return ()
 
     @classmethod
     @abstractmethod

@@ -305,8 +305,9 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, k1: np.ndarray, k
     return energy
 
 
-def _resisted_joints(name: str, model: pin.Model) -> tuple[list[int], list[int]]:
-    """Return the ids of the model's spherical and revolute joints.
+def _resisted_joints(name: str, model: pin.Model,
+                     free: frozenset[str] = frozenset()) -> tuple[list[int], list[int]]:
+    """Return the ids of the model's spherical and revolute joints, except those ``free``.
 
     Raises:
         ModelError: a joint is neither, nor the free flyer.
@@ -314,6 +315,8 @@ def _resisted_joints(name: str, model: pin.Model) -> tuple[list[int], list[int]]
     spherical, revolute = [], []
     for j in range(1, model.njoints):
         kind = model.joints[j].shortname()
+        if model.names[j] in free:
+            continue
         if kind == _SPHERICAL:
             spherical.append(j)
         elif kind in _REVOLUTE:
@@ -394,6 +397,8 @@ class JointResistance(ForceElement):
         q_reference: (nq,) anatomical reference configuration the stop angles are measured
             from (the occupant's URDF zero pose, ``pin.neutral(model)``); default
             ``q_neutral``.
+        free: joints left unresisted, with no law (a body mounted on the vehicle, loaded
+            by an element of its own).
 
     Attributes:
         joint_names: names of the resisted joints, spherical first, in axis order.
@@ -421,6 +426,7 @@ class JointResistance(ForceElement):
         laws: dict[str, JointLaw],
         q_neutral: np.ndarray,
         q_reference: np.ndarray | None = None,
+        free: frozenset[str] = frozenset(),
     ) -> None:
         self.name = name
         q_neutral = np.asarray(q_neutral, dtype=float)
@@ -431,7 +437,7 @@ class JointResistance(ForceElement):
                     f"{name}: {label} must be a finite vector of length nq = {model.nq}, "
                     f"got shape {config.shape}"
                 )
-        spherical, revolute = _resisted_joints(name, model)
+        spherical, revolute = _resisted_joints(name, model, free)
         names = [model.names[j] for j in spherical + revolute]
         self.joint_names = tuple(names)
         self._set_laws(_axis_laws(name, model, laws, spherical, revolute))

@@ -1,0 +1,303 @@
+"""A yielding seatback: the recliner between the vehicle and the seatback body.
+
+``[seat.recliner]`` makes the seatback (with the head restraint fixed to it) a rigid body
+on a revolute joint at the seat reference point O about the vehicle y axis
+(:class:`~rearimpact.forces.element_type.MountedBody`), and this element the recliner
+that holds it::
+
+    [seat.recliner]
+    yield_moment = 1500.0          # M_y [N·m]
+    stiffness = 8000.0             # k0 [N·m/rad], initial loading slope
+    hardening = 500.0              # k_h [N·m/rad], slope after yield, default 0
+    unloading_stiffness = 20000.0  # k_u [N·m/rad], >= k0 + k_h
+    damping = 20.0                 # c [N·m·s/rad], default 0
+    mass = 8.0                     # seatback and head restraint [kg]
+    com_height = 0.35              # mass centre along the seatback from O [m]
+    com_behind = 0.05              # mass centre behind the seatback surface [m]
+    pitch_inertia = 0.4            # about the mass centre, y axis [kg·m²]
+
+The rotation ``φ`` is measured from the settled angle, rearward positive. With the largest
+rotation so far ``φm`` (the element's memory, like the contact law's Smax), the moment
+resisting rearward rotation is ``M = P + m(φ) + c·φ̇`` with
+
+* loading (``φ >= φm``): ``m = mL(φ) = M_y·tanh(k0·φ/M_y) + k_h·φ``;
+* unloading and reloading (``φ < φm``): the elastic line
+  ``m = mL(φm) - k_u·(φm - φ)``, which crosses zero at the permanent set
+  ``φp = φm - mL(φm)/k_u``; forward of the set it keeps its slope.
+
+The stored energy is ``P·φ + ½·k_u·(φ - φp)²``, what unloading gives back; everything else
+the occupant puts in is dissipated (yield and damping), which is non-negative because the
+loading slope never exceeds ``k_u``.
+
+Preload ``P``. While the occupant settles, the recliner holds the seatback near the
+design angle with a stiff spring (:data:`HOLD_STIFFNESS`, :data:`HOLD_DAMPING`, about the
+joint's zero). :meth:`Recliner.settled` then takes the spring's elastic moment as ``P``
+and the settled angle as the zero of ``φ``: at t = 0 the recliner carries exactly the
+occupant's settled load moment about O plus the seatback's weight moment, so the seated
+occupant is in equilibrium at the design angle (to the hold spring's deflection,
+``P/HOLD_STIFFNESS``, 0.02° at 300 N·m).
+
+Channels: ``<name>_moment_Nm`` (``M``), ``<name>_rotation_deg`` (``φ``) and
+``<name>_permanent_set_deg`` (``φp`` of the largest rotation so far: at the end of a run,
+the set the seatback keeps once unloaded). The seatback's own sagittal rotation since
+t = 0 is the derived channel ``seatback_rotation_deg``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rearimpact.checks import FieldError, Span, check_fields
+from rearimpact.forces.base import BodyKinematics, ChannelPattern, Contribution, ForceElement
+from rearimpact.forces.element_type import BuildContext, ElementType, MountedBody, finish
+from rearimpact.toml_reader import Table
+
+SEATBACK = "seatback"
+"""The name of the seatback body's link and joint, and of the seat plane it carries."""
+CARRIED_PLANES = ("seatback", "headrest")
+"""The seat planes that move with the seatback body."""
+HOLD_STIFFNESS = 1.0e6
+"""Stiffness of the spring holding the seatback while the occupant settles [N·m/rad]."""
+HOLD_DAMPING = 2.0e3
+"""Damping of the holding spring [N·m·s/rad]: about critical for a seatback of 1.4 kg·m²
+about O."""
+COUPLE_ARM = 1.0
+"""Lever [m] of the force couple that applies the recliner moment to the seatback body."""
+
+LAW_SPANS = {
+    "yield_moment": Span(0.0, unit="N·m", lo_open=True),
+    "stiffness": Span(0.0, unit="N·m/rad", lo_open=True),
+    "hardening": Span(0.0, unit="N·m/rad"),
+    "unloading_stiffness": Span(0.0, unit="N·m/rad", lo_open=True),
+    "damping": Span(0.0, unit="N·m·s/rad"),
+}
+"""Allowed values of the :class:`ReclinerLaw` numbers."""
+BODY_SPANS = {
+    "mass": Span(0.0, 100.0, "kg", lo_open=True),
+    "com_height": Span(0.0, 1.5, "m"),
+    "com_behind": Span(-0.3, 0.3, "m"),
+    "pitch_inertia": Span(0.0, 50.0, "kg·m²", lo_open=True),
+}
+"""Allowed values of the seatback body's numbers (:class:`ReclinerSpec`)."""
+
+
+@dataclass(frozen=True)
+class ReclinerLaw:
+    """The recliner's moment-rotation law (see the module docstring).
+
+    Attributes:
+        yield_moment: ``M_y`` [N·m], > 0.
+        stiffness: ``k0`` [N·m/rad], > 0.
+        hardening: ``k_h`` [N·m/rad], >= 0.
+        unloading_stiffness: ``k_u`` [N·m/rad], >= ``k0 + k_h``.
+        damping: ``c`` [N·m·s/rad], >= 0.
+    """
+
+    yield_moment: float
+    stiffness: float
+    unloading_stiffness: float
+    hardening: float = 0.0
+    damping: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_fields(self, "recliner", LAW_SPANS)
+        steepest = self.stiffness + self.hardening
+        if self.unloading_stiffness < steepest:
+            raise FieldError("recliner", "unloading_stiffness", self.unloading_stiffness,
+                             f"a number >= stiffness + hardening = {steepest:g} [N·m/rad] "
+                             "(unloading steeper than loading, or the recliner would create "
+                             "energy)")
+
+    def loading(self, phi: float) -> float:
+        """Return ``mL(φ)`` [N·m] at a rotation ``φ`` >= 0 [rad] on the loading curve."""
+        return (self.yield_moment * math.tanh(self.stiffness * phi / self.yield_moment)
+                + self.hardening * phi)
+
+    def permanent_set(self, largest: float) -> float:
+        """Return ``φp`` [rad] after the largest rotation ``largest`` >= 0 [rad]."""
+        return largest - self.loading(largest) / self.unloading_stiffness
+
+    def moment(self, phi: float, largest: float) -> float:
+        """Return the elastic-plastic moment ``m`` [N·m] (no preload, no damping).
+
+        Args:
+            phi: rotation from the settled angle, rearward positive [rad].
+            largest: the largest rotation before, ``φm`` >= 0 [rad].
+        """
+        if phi >= largest:
+            return self.loading(phi)
+        return self.loading(largest) - self.unloading_stiffness * (largest - phi)
+
+    def energy(self, phi: float, largest: float) -> float:
+        """Return the elastic energy [J] unloading from ``φ`` would give back (no preload)."""
+        offset = phi - self.permanent_set(max(largest, phi))
+        return 0.5 * self.unloading_stiffness * offset * offset
+
+
+@dataclass(frozen=True)
+class ReclinerSpec:
+    """A recliner as a scenario gives it (``[seat.recliner]``), and its seatback body.
+
+    Attributes:
+        name: element name; its channels start with it.
+        law: the moment-rotation law.
+        mass: seatback with head restraint [kg]. Default 8 kg: ASSUMPTION (a steel frame
+            with foam and trim; no measured value was found).
+        com_height: mass centre along the seatback from O [m]. Default 0.35 m: ASSUMPTION
+            (about mid-height of a 0.75 m seatback, pulled down by the recliner hardware
+            and up by the head restraint).
+        com_behind: mass centre behind the seatback surface [m]. Default 0.05 m:
+            ASSUMPTION (half a 0.1 m thick seatback).
+        pitch_inertia: moment of inertia about the mass centre, y axis [kg·m²]. Default
+            0.4: a uniform 8 kg slab 0.75 m tall and 0.1 m thick, ``m·(h² + t²)/12``.
+    """
+
+    name: str
+    law: ReclinerLaw
+    mass: float = 8.0
+    com_height: float = 0.35
+    com_behind: float = 0.05
+    pitch_inertia: float = 0.4
+
+    def __post_init__(self) -> None:
+        check_fields(self, "recliner", BODY_SPANS)
+
+    def body(self, back_angle_deg: float) -> MountedBody:
+        """Return the seatback body of a seatback reclined ``back_angle_deg`` [deg]."""
+        b = math.radians(back_angle_deg)
+        up, normal = np.array([-math.sin(b), 0.0, math.cos(b)]), np.array(
+            [math.cos(b), 0.0, math.sin(b)])
+        inertia = np.diag([self.pitch_inertia, self.pitch_inertia, self.pitch_inertia])
+        return MountedBody(SEATBACK, np.zeros(3), np.array([0.0, -1.0, 0.0]), self.mass,
+                           up * self.com_height - normal * self.com_behind, inertia,
+                           CARRIED_PLANES)
+
+
+class Recliner(ForceElement):
+    """The recliner moment on the seatback body (see the module docstring).
+
+    The memory is ``[holding, φ0, P, φm]``: 1 while the occupant settles (the hold spring
+    acts), then 0; the joint angle ``φ0`` [rad] that ``φ`` is measured from; the preload
+    ``P`` [N·m]; the largest rotation ``φm`` [rad].
+
+    Args:
+        name: element name.
+        law: the moment-rotation law.
+        body: Pinocchio joint id of the seatback body (a rotation about -y from B1).
+    """
+
+    channel_patterns = (
+        ChannelPattern("{element}_moment_Nm", "N·m", "about -y at O",
+                       "recliner moment resisting rearward seatback rotation (preload, "
+                       "elastic-plastic and damping)"),
+        ChannelPattern("{element}_rotation_deg", "deg", "about -y at O",
+                       "seatback rotation from the settled angle, rearward positive"),
+        ChannelPattern("{element}_permanent_set_deg", "deg", "about -y at O",
+                       "permanent set of the largest rotation so far (what the seatback "
+                       "keeps once unloaded)"),
+    )
+
+    def __init__(self, name: str, law: ReclinerLaw, body: int) -> None:
+        self.name, self.law, self.bodies = name, law, (int(body),)
+        self._keys = (f"{name}_moment_Nm", f"{name}_rotation_deg",
+                      f"{name}_permanent_set_deg")
+        self._couple = np.array([[0.0, 0.0, COUPLE_ARM], [0.0, 0.0, 0.0]])
+
+    @property
+    def channel_names(self) -> tuple[str, ...]:
+        """Moment [N·m], rotation [deg] and permanent set [deg]."""
+        return self._keys
+
+    def initial_memory(self) -> np.ndarray:
+        """Holding, no reference angle, no preload, no rotation yet."""
+        return np.array([1.0, 0.0, 0.0, 0.0])
+
+    def angle(self, kin: BodyKinematics) -> tuple[float, float]:
+        """Return the joint angle [rad] and its rate [rad/s], rearward positive."""
+        s = self.slots[0]
+        rotation = kin.rotation[s]
+        return (math.atan2(-rotation[0, 2], rotation[2, 2]), -float(kin.angular[s, 1]))
+
+    def moment(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[float, float]:
+        """Return the moment ``M`` [N·m] and the stored energy [J] in state ``kin``."""
+        angle, rate = self.angle(kin)
+        if memory[0]:
+            return (HOLD_STIFFNESS * angle + HOLD_DAMPING * rate,
+                    0.5 * HOLD_STIFFNESS * angle * angle)
+        phi, preload, largest = angle - memory[1], memory[2], memory[3]
+        return (preload + self.law.moment(phi, largest) + self.law.damping * rate,
+                preload * phi + self.law.energy(phi, largest))
+
+    def settled(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
+        """Return the memory at t = 0: the hold spring's moment becomes the preload."""
+        if not memory[0]:
+            return memory
+        angle = self.angle(kin)[0]
+        return np.array([0.0, angle, HOLD_STIFFNESS * angle, 0.0])
+
+    def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
+        """Keep the largest rotation ``φm``."""
+        if memory[0]:
+            return memory
+        phi = self.angle(kin)[0] - memory[1]
+        return memory if phi <= memory[3] else np.array([*memory[:3], phi])
+
+    def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
+        """Return ``M`` about +y at O as a couple of two forces along x, ``COUPLE_ARM`` apart."""
+        s = self.slots[0]
+        force = self.moment(kin, memory)[0] / COUPLE_ARM
+        points = kin.position[s] + self._couple
+        return Contribution(slots=np.array([s, s]),
+                            forces=np.array([[force, 0.0, 0.0], [-force, 0.0, 0.0]]),
+                            points=points,
+                            point_velocities=kin.point_velocities(np.array([s, s]), points))
+
+    def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
+        """Return the preload's work and the elastic energy unloading gives back [J]."""
+        return self.moment(kin, memory)[1]
+
+    def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
+        """Return the moment, the rotation and the permanent set."""
+        angle = self.angle(kin)[0]
+        if memory[0]:
+            return dict(zip(self._keys, (self.moment(kin, memory)[0], 0.0, 0.0), strict=True))
+        phi = angle - memory[1]
+        largest = max(memory[3], phi)
+        return dict(zip(self._keys, (self.moment(kin, memory)[0], math.degrees(phi),
+                                     math.degrees(self.law.permanent_set(largest))),
+                        strict=True))
+
+
+class ReclinerType(ElementType):
+    """The ``[seat.recliner]`` table (one recliner, named ``recliner``).
+
+    Keys: ``yield_moment``, ``stiffness``, ``unloading_stiffness`` and the optional ones of
+    :class:`ReclinerLaw` and :class:`ReclinerSpec` (see the module docstring).
+    """
+
+    table = "recliner"
+    parent = "seat"
+
+    @classmethod
+    def read(cls, name: str, table: Table) -> ReclinerSpec:
+        """Read the recliner table (the ranges of :class:`ReclinerLaw`, named per key)."""
+        law = {key: table.raw(key) for key in ("yield_moment", "stiffness",
+                                               "unloading_stiffness")}
+        law |= {key: table.raw(key, 0.0) for key in ("hardening", "damping")}
+        body = {key: table.raw(key, getattr(ReclinerSpec, key))
+                for key in ("mass", "com_height", "com_behind", "pitch_inertia")}
+        return finish(table, lambda: ReclinerSpec(name, ReclinerLaw(**law), **body))
+
+    @classmethod
+    def mounted_bodies(cls, spec: ReclinerSpec, seat) -> tuple[MountedBody, ...]:
+        """The seatback body, at the seat's design angle."""
+        return (spec.body(seat.back_angle_deg),)
+
+    @classmethod
+    def build(cls, spec: ReclinerSpec, context: BuildContext) -> Recliner:
+        """Return the recliner on the seatback body."""
+        return Recliner(spec.name, spec.law,
+                        context.joint_id(SEATBACK, f"recliner '{spec.name}'"))
