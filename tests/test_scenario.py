@@ -18,6 +18,8 @@ from rearimpact.exceptions import ScenarioError
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
+SEAT_VARIANTS = {"euroncap_medium_yielding": "euroncap_medium"}
+"""Shipped scenarios that run a standard pulse on another seat: the pulse each runs."""
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
 BASE = (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml").read_text().replace(
     'urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"'
@@ -195,13 +197,13 @@ def test_missing_file(tmp_path):
 
 def test_shipped_scenarios_are_the_paper_runs_and_the_standard_pulses():
     """Each shipped file is one of the paper's twelve runs (Figs 6-15) or one of the
-    registered standard pulses, and each of those has its file: a stray, renamed or
-    missing scenario is named."""
+    registered standard pulses, or a seat variant of one (:data:`SEAT_VARIANTS`), and each
+    of those has its file: a stray, renamed or missing scenario is named."""
     from rearimpact.apps.reproduce import RUNS
     from rearimpact.pulses.shapes import STANDARD_PULSES
 
     assert len(RUNS) == 12
-    assert {p.stem for p in SCENARIOS} == {*RUNS, *STANDARD_PULSES}
+    assert {p.stem for p in SCENARIOS} == {*RUNS, *STANDARD_PULSES, *SEAT_VARIANTS}
 
 
 def _comment_numbers(path: Path) -> tuple[float, float]:
@@ -223,7 +225,7 @@ def test_shipped_scenario_matches_its_comments_and_name(path):
     if path.stem.startswith("euroncap"):
         from rearimpact.pulses.shapes import standard_pulse
 
-        assert scenario.pulse == standard_pulse(path.stem).nominal
+        assert scenario.pulse == standard_pulse(SEAT_VARIANTS.get(path.stem, path.stem)).nominal
         assert scenario.seat.headrest is True
         # the comment states delta-V rounded to 0.01 m/s
         assert scenario.pulse.delta_v == pytest.approx(delta_v, abs=0.005)
