@@ -30,6 +30,7 @@ def _existing_file(text: str) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rearimpact.analysis.whiplash import seatback_rows
     from rearimpact.apps.progress import PhaseProgress
     from rearimpact.apps.summary import summary_lines
     from rearimpact.config.scenario import load_scenario
@@ -52,6 +53,8 @@ def _run(args: argparse.Namespace) -> int:
     print(f"{scenario.name}: simulated {scenario.duration * 1e3:.0f} ms in {wall:.2f} s")
     for line in summary_lines(result):
         print(line)
+    for row in seatback_rows(result):
+        print(row.line())
     print(f"wrote {out / 'result.npz'} and {out / 'channels.csv'}")
     if args.view:
         from rearimpact.apps.playback import view
@@ -72,6 +75,17 @@ def _channels(args: argparse.Namespace) -> int:
     for row in rows:
         print("  ".join(text.ljust(width) for text, width in zip(row, widths, strict=False))
               + "  " + row[3])
+    return 0
+
+
+def _assess(args: argparse.Namespace) -> int:
+    from rearimpact.analysis.whiplash import assess
+    from rearimpact.results.result import Result
+
+    result = Result.load(args.result_dir)
+    print(f"{result.metadata.get('name', args.result_dir)}: {result.metadata['pulse']}")
+    for line in assess(result).lines():
+        print(line)
     return 0
 
 
@@ -238,7 +252,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_run, _add_channels, _add_view, _add_reproduce, _add_calibrate,
+    for add in (_add_run, _add_channels, _add_view, _add_assess, _add_reproduce, _add_calibrate,
                 _add_export, _add_scale, _add_sweep, _add_sensitivity):
         add(sub)
     return parser
@@ -253,6 +267,13 @@ def _add_run(sub: argparse._SubParsersAction) -> None:
     run.add_argument("--view", action="store_true", help="play the result in a browser "
                      "(Meshcat) after the run")
     run.set_defaults(handler=_run)
+
+
+def _add_assess(sub: argparse._SubParsersAction) -> None:
+    assess = sub.add_parser("assess", help="print a saved run's whiplash seat assessment: "
+                            "NIC, Nkm, T1, neck Fx/Fz, rebound, T-HRC, seatback opening")
+    assess.add_argument("result_dir", help="a result directory (rearimpact run --out)")
+    assess.set_defaults(handler=_assess)
 
 
 def _add_channels(sub: argparse._SubParsersAction) -> None:

@@ -2,8 +2,9 @@
 
 :func:`derived_channels` gathers them in their channel order: the paper's standard
 channels (:func:`rearimpact.analysis.sagittal.standard_channels`), the kinematic inputs
-of the injury criteria (:func:`rearimpact.analysis.injury.criteria_channels`) and
-``pelvis_ramp_mm`` (:func:`rearimpact.analysis.sagittal.pelvis_ramp`). Channels of links
+of the injury criteria (:func:`rearimpact.analysis.injury.criteria_channels`),
+``pelvis_ramp_mm`` (:func:`rearimpact.analysis.sagittal.pelvis_ramp`) and the seat-design
+channels (:func:`rearimpact.analysis.seat_outputs.seat_channels`). Channels of links
 the occupant lacks are left out.
 """
 
@@ -13,6 +14,7 @@ import numpy as np
 
 from rearimpact.analysis.injury import criteria_channels
 from rearimpact.analysis.sagittal import pelvis_ramp, standard_channels
+from rearimpact.analysis.seat_outputs import seat_channels
 from rearimpact.model.roles import Roles
 from rearimpact.model.seat import SeatSpec
 from rearimpact.results.result import Result
@@ -24,4 +26,5 @@ def derived_channels(result: Result, seat: SeatSpec) -> dict[str, np.ndarray]:
     out.update(criteria_channels(result))
     if Roles.from_metadata(result.metadata).link("pelvis") in result.body_names:
         out["pelvis_ramp_mm"] = 1e3 * pelvis_ramp(result, seat)
+    out.update(seat_channels(result))
     return out

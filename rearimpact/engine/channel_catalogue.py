@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rearimpact.analysis.derived import derived_channels
+from rearimpact.engine.drawing import drawing_of
 from rearimpact.engine.recording import recorded_channel_names
 from rearimpact.engine.simulation import Simulation
 from rearimpact.forces.base import ChannelPattern, ForceElement
@@ -68,6 +69,9 @@ DERIVED_PATTERNS = (
                    "inertial forward velocity of T1 (the lower_neck joint centre)"),
     ChannelPattern("pelvis_ramp_mm", "mm", "B1, up the seatback",
                    "travel of the pelvis mass centre up the seatback since t = 0"),
+    ChannelPattern("head_headrest_distance_m", "m", "B1, horizontal",
+                   "head mass centre to head-restraint face at head mass-centre height, "
+                   "positive in front of it"),
 )
 """How the derived channels are described."""
 
@@ -142,5 +146,6 @@ def _placeholder(sim: Simulation) -> Result:
         com_acceleration=points,
         body_rotation=np.broadcast_to(np.eye(3), (2, nb, 3, 3)),
         sled=np.zeros((2, 3)),
-        metadata={"roles": sim.occupant.roles.to_json()},
+        metadata={"roles": sim.occupant.roles.to_json(),
+                  "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json()},
     )
