@@ -3,7 +3,9 @@
 :func:`build` loads the occupant, lays out the seat, poses the occupant in it and creates
 the force elements (joint resistance, one plane contact per seat plane, then the elements
 of every registered table, :data:`~rearimpact.forces.registry.ELEMENT_TYPES`: belts,
-springs).
+springs, the recliner). An element type may mount a body on the vehicle (the seatback on its
+recliner): it is added to the occupant's model, and the seat planes it carries move with it
+(:class:`~rearimpact.forces.plane_contact.PlaneContact` ``plane_body``).
 :func:`simulate` then
 
 1. settles the occupant into the seat under gravity alone for ``settle_time`` (the
@@ -231,6 +233,11 @@ def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, 
     return planes
 
 
+def _in_body_frame(plane: Plane, body: MountedBody) -> Plane:
+    """Return ``plane`` (B1) in the joint frame of ``body`` at angle 0 (B1 moved to the pivot)."""
+    return dataclasses.replace(plane, origin=plane.origin - body.pivot)
+
+
 def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     """Build the simulation of ``scenario`` (optionally with another occupant URDF).
 
@@ -262,11 +269,15 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     planes = _planes(scenario, occupant, q)
     laws = load_joint_laws(scenario.joints)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
+    carrier = {plane: body for body in mounted_bodies(scenario) for plane in body.planes}
     for name, plane in planes.items():
         spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))
+        body = carrier.get(name)
         elements.append(PlaneContact(
-            name, plane, scenario.contacts[name].law, [s.joint_id for s in spheres],
+            name, plane if body is None else _in_body_frame(plane, body),
+            scenario.contacts[name].law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
+            None if body is None else occupant.link_joint[body.name],
         ))
     context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
         0.0, q, np.zeros(model.nv)), occupant.joint_id, occupant.link_placement,
