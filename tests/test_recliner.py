@@ -221,3 +221,44 @@ def test_assess_of_a_missing_result_is_one_line(tmp_path, capsys):
     assert main(["assess", str(tmp_path / "nothing")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "no saved result here" in err[0]
+
+
+@pytest.fixture(scope="module")
+def yielding_run():
+    from rearimpact.engine.simulation import simulate
+
+    return simulate(load_scenario(YIELDING))
+
+
+def test_energy_balance_closes_with_the_yielding_recliner(yielding_run):
+    """The occupant yields the recliner (a permanent set), and the balance still closes:
+    the residual within ENERGY_TOLERANCE of the pulse work, the recliner's dissipated energy
+    never falling (the check simulate() runs), and most of its work dissipated."""
+    from rearimpact.engine.simulation import ENERGY_TOLERANCE
+
+    result = yielding_run
+    assert result.channels["recliner_permanent_set_deg"][-1] > 1.0
+    residual = np.max(np.abs(result.energy["residual"]))
+    assert residual <= ENERGY_TOLERANCE * np.max(np.abs(result.energy["pulse_work"]))
+    dissipated = result.channels["recliner_dissipated_J"]
+    # a passive law; the samples between two 0.4 ms steps use the step end's largest
+    # rotation, which dips the dissipated energy by ~1 mJ where loading turns to unloading
+    assert np.max(np.maximum.accumulate(dissipated) - dissipated) < 0.01
+    # yield: the work the occupant did on the recliner is mostly not given back
+    assert dissipated[-1] > 10.0
+
+
+def test_a_very_stiff_recliner_reproduces_the_rigid_seat():
+    """A recliner of 4e7 N·m/rad that never yields: the seatback turns < 0.005°, and the
+    peak head-chest rotation is the rigid seat's within 0.1° (the difference falls as 1/k:
+    0.22° at 1e7, 0.09° at 2e7, 0.044° at 4e7 N·m/rad)."""
+    from rearimpact.engine.simulation import simulate
+
+    scenario = load_scenario(YIELDING)
+    stiff = dataclasses.replace(scenario.recliner[0], law=ReclinerLaw(
+        yield_moment=1e8, stiffness=4e7, unloading_stiffness=4e7))
+    yielding = simulate(scenario.replace(recliner=(stiff,)))
+    rigid = simulate(load_scenario(SCENARIOS / "euroncap_medium.toml"))
+    assert np.max(np.abs(yielding.channels["seatback_rotation_deg"])) < 0.005
+    assert np.max(yielding.channels["head_chest_rotation_deg"]) == pytest.approx(
+        np.max(rigid.channels["head_chest_rotation_deg"]), abs=0.1)
