@@ -348,3 +348,51 @@ def test_live_server_draws_the_occupant_moves_and_stops(run, scene, static_pictu
     assert _changed(start, late) > 0.01
     with pytest.raises(urllib.error.URLError):
         urllib.request.urlopen(url, timeout=5)
+
+
+@pytest.fixture(scope="module")
+def yielding(tmp_path_factory):
+    """120 ms of euroncap_medium_yielding (short settling, 0.5 ms samples) and its scene."""
+    scenario = rearimpact.load_scenario(ROOT / "scenarios/euroncap_medium_yielding.toml")
+    sim = rearimpact.build(scenario.replace(duration=0.12, settle_time=0.05,
+                                            output_interval=5e-4))
+    result = rearimpact.simulate(sim)
+    return sim, result, playback.build_scene(result)
+
+
+def test_moving_seatback_and_headrest_are_drawn_in_the_seatback_frame(yielding):
+    sim, result, scene = yielding
+    objects, statics = _lowered(scene, "set_object"), _lowered(scene, "set_transform")
+    for name in ("seatback", "headrest"):
+        assert f"/meshcat/seat/{name}" not in objects
+        pose = np.array(statics[f"/meshcat/occupant/seatback/seat_{name}"]["matrix"])
+        # the panel's pose in the seatback frame is its B1 pose at the design angle
+        np.testing.assert_allclose(pose.reshape(4, 4).T[:3, 2], sim.planes[name].normal,
+                                   atol=1e-12)
+    assert "/meshcat/seat/seat_pan" in objects
+    quaternion = _track(scene, "occupant/seatback", "quaternion")
+    angle = sim.occupant.model.idx_qs[sim.occupant.model.getJointId("seatback")]
+    q = result.q[::2, angle]
+    assert np.max(q) > np.radians(3.0), "the seatback opens by degrees in this run"
+    # the frame turns about -y by the joint angle in every frame (rotation matrix of the
+    # recorded kinematics vs the joint coordinate): rounding only
+    expected = Rotation.from_rotvec(np.outer(q, [0.0, -1.0, 0.0])).as_quat()
+    np.testing.assert_allclose(np.abs(np.sum(quaternion * expected, axis=1)), 1.0, atol=1e-9)
+
+
+@needs_chromium
+def test_static_html_turns_the_seatback(yielding, tmp_path):
+    """With the occupant hidden, the seatback and headrest panels are all that moves."""
+    _, result, scene = yielding
+    page = playback.write_html(playback.build_scene(result, speed=0.05), tmp_path / "y.html")
+    bodies = [b for b in result.body_names if b != "seatback"]
+    hidden = ",".join([*(f"meshcat/occupant/{b}" for b in bodies), "meshcat/overlays"])
+    url = page.resolve().as_uri()
+    peak = float(result.time[np.argmax(result.channels["seatback_rotation_deg"])])
+    start = _screenshot(f"{url}?t=0&hide={hidden}", tmp_path / "start.png", 2000)
+    opened = _screenshot(f"{url}?t={peak}&hide={hidden}", tmp_path / "open.png", 2000)
+    still = _screenshot(f"{url}?t=0&hide={hidden},meshcat/occupant/seatback",
+                        tmp_path / "still.png", 2000)
+    # the panels cover a few per cent of the region; turned by degrees they leave part of it
+    assert _changed(start, still) > 0.01, "the seatback panels are not drawn"
+    assert _changed(start, opened) > 0.005, "the seatback panels do not turn"

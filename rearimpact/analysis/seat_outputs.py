@@ -5,8 +5,9 @@
   seatback (``[seat.recliner]``, :mod:`rearimpact.forces.recliner`).
 - ``head_headrest_distance_m``: horizontal distance from the head mass centre to the
   head-restraint face at the head mass centre's height, positive while the head is in
-  front of it; the face moves with the seatback when the seatback is a body. Only with a
-  head restraint. The face is the contact plane extended (its edges are ignored).
+  front of it; the face moves with its body when it is carried by one (the seatback on a
+  recliner: the drawing's ``plane_bodies``). Only with a head restraint. The face is the
+  contact plane extended (its edges are ignored).
 """
 
 from __future__ import annotations
@@ -26,20 +27,33 @@ def seat_channels(result: Result) -> dict[str, np.ndarray]:
     """Return the channels of the module docstring that ``result`` allows."""
     out: dict[str, np.ndarray] = {}
     names = list(result.body_names)
-    n = len(result.time)
-    rotation, pivot = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
     if SEATBACK in names:
-        b = names.index(SEATBACK)
-        rotation, pivot = result.body_rotation[:, b], result.joint_position[:, b]
-        angle = sagittal_angle(rotation)
+        angle = sagittal_angle(result.body_rotation[:, names.index(SEATBACK)])
         out["seatback_rotation_deg"] = np.degrees(np.unwrap(angle - angle[0]))
-    planes = result.metadata.get("drawing", {}).get("planes", {})
+    drawing = result.metadata.get("drawing", {})
+    planes = drawing.get("planes", {})
     head = Roles.from_metadata(result.metadata).link("head")
     if HEADREST in planes and head in names:
-        plane = planes[HEADREST]
-        origin = pivot + rotation @ (np.asarray(plane["origin"], dtype=float) - pivot[0])
-        normal = rotation @ np.asarray(plane["normal"], dtype=float)
+        origin, normal = _placed(result, planes[HEADREST],
+                                 drawing.get("plane_bodies", {}).get(HEADREST))
         com = result.com_position[:, names.index(head)]
         face_x = origin[:, 0] - (com[:, 2] - origin[:, 2]) * normal[:, 2] / normal[:, 0]
         out["head_headrest_distance_m"] = com[:, 0] - face_x
     return out
+
+
+def _placed(result: Result, plane: dict, body: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """Return the (n, 3) B1 origin [m] and normal of a drawn plane at every sample.
+
+    Args:
+        result: the run.
+        plane: the plane as the drawing stores it, in B1 or in its body's joint frame.
+        body: Pinocchio joint id of the body carrying it, ``None`` for a fixed plane.
+    """
+    n = len(result.time)
+    if body is None:
+        rotation, position = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
+    else:
+        rotation, position = result.body_rotation[:, body - 1], result.joint_position[:, body - 1]
+    return (position + rotation @ np.asarray(plane["origin"], dtype=float),
+            rotation @ np.asarray(plane["normal"], dtype=float))

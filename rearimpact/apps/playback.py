@@ -256,7 +256,7 @@ def build_scene(
     rotation = result.body_rotation[index]
     origin = result.joint_position[index]
     _add_occupant(builder, result, drawing, rotation, origin)
-    _add_seat(builder, drawing)
+    _add_seat(builder, result, drawing)
     for entry in drawing.elements:
         DRAWERS[entry["kind"]](builder, result, drawing, entry, index, rotation, origin)
     _add_head_path(builder, result, index)
@@ -294,14 +294,22 @@ def _add_occupant(builder: _Builder, result: Result, drawing: Drawing, rotation:
                     pose)
 
 
-def _add_seat(builder: _Builder, drawing: Drawing) -> None:
-    """Add each seat plane as a thin panel behind its contact surface."""
+def _add_seat(builder: _Builder, result: Result, drawing: Drawing) -> None:
+    """Add each seat plane as a thin panel behind its contact surface.
+
+    A plane carried by a body (the seatback and headrest on a recliner) is drawn in that
+    body's animated frame, ``occupant/<body>/seat_<name>``, so it turns with the body in
+    every frame; the others are fixed in B1 under ``seat/<name>``.
+    """
     for name, plane in drawing.planes.items():
         frame = np.eye(4)
         frame[:3, :3] = np.column_stack((plane.u, plane.v, plane.normal))
         frame[:3, 3] = plane.origin - 0.5 * PANEL_THICKNESS * plane.normal
         size = [2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0), PANEL_THICKNESS]
-        builder.add(f"seat/{name}", builder.mc.geometry.Box(size),
+        body = drawing.plane_bodies.get(name)
+        path = (f"seat/{name}" if body is None
+                else f"occupant/{result.body_names[body - 1]}/seat_{name}")
+        builder.add(path, builder.mc.geometry.Box(size),
                     PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame)
 
 
@@ -361,15 +369,21 @@ def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict
     tip[1, 3] = -0.5
     contact = entry["name"]
     plane = drawing.planes[contact]
-    n = plane.normal
-    quaternion = np.broadcast_to(_y_towards(n[None]), (len(index), 4))
+    body = drawing.plane_bodies.get(contact)
+    if body is None:
+        n = np.broadcast_to(plane.normal, (len(index), 3))
+        face = np.broadcast_to(plane.origin, (len(index), 3))
+    else:
+        n = np.einsum("mij,j->mi", rotation[:, body - 1], plane.normal)
+        face = _world(rotation, origin, body, plane.origin)
+    quaternion = _y_towards(n)
     for name in entry["spheres"]:
         channel = f"{contact}_{name}_force_N"
         if channel not in result.channels:
             continue
         sphere = drawing.spheres[name]
         centre = _world(rotation, origin, sphere.joint_id, sphere.center)
-        depth = sphere.radius - (centre - plane.origin) @ n
+        depth = sphere.radius - np.sum((centre - face) * n, axis=1)
         point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
         length = np.maximum(ARROW_SCALE * result.channels[channel][index], 1e-6)
         ones = np.ones_like(length)

@@ -15,14 +15,14 @@ belts and contacts in lists of their own; they are read as the entries they beca
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rearimpact.exceptions import ResultError, ScenarioError
 from rearimpact.forces.element_type import DRAWING_KINDS, BodyPoint
-from rearimpact.forces.plane_contact import Plane
+from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.model.occupant import ContactSphere, VisualShape
 
 if TYPE_CHECKING:
@@ -43,8 +43,11 @@ class Drawing:
         bodies: number of moving bodies of the occupant (the result's ``body_names``).
         visuals: the occupant's visual primitives.
         spheres: the occupant's collision spheres by name.
-        planes: the seat planes by contact name (``seat_pan``, ``seatback``...).
+        planes: the seat planes by contact name (``seat_pan``, ``seatback``...), in B1 or,
+            for a plane in ``plane_bodies``, in its body's joint frame.
         elements: the force elements' drawing entries, in element order.
+        plane_bodies: the Pinocchio joint id of the body carrying each plane that moves
+            (the seatback and headrest on a recliner); the others are fixed in B1.
     """
 
     bodies: int
@@ -52,9 +55,15 @@ class Drawing:
     spheres: dict[str, ContactSphere]
     planes: dict[str, Plane]
     elements: tuple[dict, ...]
+    plane_bodies: dict[str, int] = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        """Return the drawing as JSON-ready lists and numbers (every float exact)."""
+        """Return the drawing as JSON-ready lists and numbers (every float exact).
+
+        ``plane_bodies`` is written only when a plane moves, so a rigid seat's drawing is
+        that of rearimpact before moving planes.
+        """
+        moving = {"plane_bodies": dict(self.plane_bodies)} if self.plane_bodies else {}
         return {
             "version": VERSION,
             "bodies": self.bodies,
@@ -68,6 +77,7 @@ class Drawing:
                               "u": p.u.tolist(), "half_u": p.half_u, "half_v": p.half_v,
                               "taper": p.taper} for name, p in self.planes.items()},
             "elements": list(self.elements),
+            **moving,
         }
 
     @classmethod
@@ -99,6 +109,7 @@ class Drawing:
                              p["half_u"], p["half_v"], p["taper"])
                  for name, p in data["planes"].items()},
                 tuple(_checked_entry(e) for e in data["elements"]),
+                {name: int(body) for name, body in data.get("plane_bodies", {}).items()},
             )
         except (KeyError, TypeError, ValueError, AttributeError, IndexError,
                 ScenarioError) as exc:
@@ -139,4 +150,6 @@ def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
         {s.name: s for s in occupant.spheres},
         dict(planes),
         tuple(entry for entry in (e.drawing() for e in elements) if entry is not None),
+        {e.name: e.plane_body for e in elements
+         if isinstance(e, PlaneContact) and e.plane_body is not None},
     )
