@@ -262,3 +262,14 @@ def test_a_very_stiff_recliner_reproduces_the_rigid_seat():
     assert np.max(np.abs(yielding.channels["seatback_rotation_deg"])) < 0.005
     assert np.max(yielding.channels["head_chest_rotation_deg"]) == pytest.approx(
         np.max(rigid.channels["head_chest_rotation_deg"]), abs=0.1)
+
+
+def test_seatback_yield_study_cases_are_valid_and_its_metrics_exist():
+    """Every case of the shipped study is a valid scenario; its metrics are recorded."""
+    from rearimpact.apps.study_check import check_metrics
+    from rearimpact.config.study import load_study
+
+    study = load_study(SCENARIOS / "studies" / "seatback_yield.toml")
+    yields = [study.scenario(case).recliner[0].law.yield_moment for case in study.cases]
+    assert yields == sorted(yields) and yields[-1] >= 1e7  # the last is the rigid stand-in
+    check_metrics(study)
