@@ -273,3 +273,21 @@ def test_seatback_yield_study_cases_are_valid_and_its_metrics_exist():
     yields = [study.scenario(case).recliner[0].law.yield_moment for case in study.cases]
     assert yields == sorted(yields) and yields[-1] >= 1e7  # the last is the rigid stand-in
     check_metrics(study)
+
+
+def test_recliner_fast_path_applies_what_its_couple_does(tmp_path):
+    """``Recliner.apply`` (the moment written into the wrench) against the generic path
+    through ``evaluate`` (a force couple at points on the body): same wrench and power."""
+    from rearimpact.forces.base import ForceElement
+
+    model, recliner = seatback_alone(tmp_path)
+    dynamics = OccupantDynamics(model, [recliner], ConstantPulse())
+    kin = dynamics.kinematics(0.0, np.array([0.2]), np.array([-1.5]))
+    memory = np.array([0.0, 0.05, 40.0, 0.1])
+    fast, generic = np.zeros((2, 6)), np.zeros((2, 6))
+    power = recliner.apply(kin, memory, fast, np.zeros(1))
+    expected = ForceElement.apply(recliner, kin, memory, generic, np.zeros(1))
+    # a couple of 1 m lever against the moment itself: rounding only
+    np.testing.assert_allclose(fast, generic, atol=1e-9)
+    assert power == pytest.approx(expected, rel=1e-12)
+    assert generic[1, 4] > 0.0  # loaded past φm = 0.1: the moment resists rearward rotation

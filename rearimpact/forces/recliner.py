@@ -255,6 +255,17 @@ class Recliner(ForceElement):
                             points=points,
                             point_velocities=kin.point_velocities(np.array([s, s]), points))
 
+    def apply(self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray,
+              tau: np.ndarray) -> float:
+        """Add ``M`` about +y to the seatback's wrench; return its power ``M·ω_y`` [W].
+
+        The moment :meth:`evaluate`'s couple adds, without building the couple.
+        """
+        s = self.slots[0]
+        moment = self.moment(kin, memory)[0]
+        wrench[s, 4] += moment
+        return moment * float(kin.angular[s, 1])
+
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return the preload's work and the elastic energy unloading gives back [J]."""
         return self.moment(kin, memory)[1]
