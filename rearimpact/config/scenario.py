@@ -273,7 +273,7 @@ def _elements(top: Table, parents: dict[str, Table]) -> dict[str, tuple]:
     """Read every element table (``[belts.NAME]``...) with its registered type.
 
     A type with a ``parent`` (``[seat.recliner]``) is read from that scenario table, one of
-    ``parents`` (the caller reads the table's own keys after).
+    ``parents``, whose own keys the caller reads (letting the type's sub-table through).
     """
     out = {}
     taken = {name: f"[contact.{name}]" for name in CONTACT_DEFAULTS} | {"joints": "the joints"}
