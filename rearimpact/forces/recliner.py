@@ -35,7 +35,8 @@ joint's zero). :meth:`Recliner.settled` then takes the spring's elastic moment a
 and the settled angle as the zero of ``φ``: at t = 0 the recliner carries exactly the
 occupant's settled load moment about O plus the seatback's weight moment, so the seated
 occupant is in equilibrium at the design angle (to the hold spring's deflection,
-``P/HOLD_STIFFNESS``, 0.02° at 300 N·m).
+``P/HOLD_STIFFNESS``, 0.02° at 300 N·m). A run without settling (``settle_time = 0``)
+starts with no preload: the seatback is then not in equilibrium at t = 0.
 
 Channels: ``<name>_moment_Nm`` (``M``), ``<name>_rotation_deg`` (``φ``) and
 ``<name>_permanent_set_deg`` (``φp`` of the largest rotation so far: at the end of a run,
