@@ -3,7 +3,9 @@
 :func:`build` loads the occupant, lays out the seat, poses the occupant in it and creates
 the force elements (joint resistance, one plane contact per seat plane, then the elements
 of every registered table, :data:`~rearimpact.forces.registry.ELEMENT_TYPES`: belts,
-springs).
+springs, the recliner). An element type may mount a body on the vehicle (the seatback on its
+recliner): it is added to the occupant's model, and the seat planes it carries move with it
+(:class:`~rearimpact.forces.plane_contact.PlaneContact` ``plane_body``).
 :func:`simulate` then
 
 1. settles the occupant into the seat under gravity alone for ``settle_time`` (the
@@ -34,7 +36,7 @@ from rearimpact.engine.provenance import occupant_description, scenario_json
 from rearimpact.engine.recording import record
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import ForceElement
-from rearimpact.forces.element_type import BuildContext
+from rearimpact.forces.element_type import BuildContext, MountedBody
 from rearimpact.forces.joint_resistance import (
     JointLaw,
     JointResistance,
@@ -44,6 +46,7 @@ from rearimpact.forces.joint_resistance import (
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.mounted import with_mounted_bodies
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.seat import (
     arm_links,
@@ -193,8 +196,10 @@ def _joint_resistance(
             f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
             "(a fixed joint has no motion to resist); remove the laws or make the joints move"
         )
+    free = frozenset(body.name for body in mounted_bodies(scenario))
     with located(scenario.joints):
-        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model))
+        element = JointResistance("joints", occupant.model, laws, q, pin.neutral(occupant.model),
+                                  free)
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -203,6 +208,12 @@ def _joint_resistance(
             "back_angle_deg, [posture] head_level or the [posture] rotations"
         )
     return element
+
+
+def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:
+    """Return the bodies the scenario's elements mount on the vehicle (the seatback)."""
+    return tuple(body for table, specs in scenario.elements.items() for spec in specs
+                 for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat))
 
 
 def _contact_links(scenario: Scenario, occupant: Occupant, contact: str) -> tuple[str, ...]:
@@ -227,6 +238,11 @@ def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, 
     return planes
 
 
+def _in_body_frame(plane: Plane, body: MountedBody) -> Plane:
+    """Return ``plane`` (B1) in the joint frame of ``body`` at angle 0 (B1 moved to the pivot)."""
+    return dataclasses.replace(plane, origin=plane.origin - body.pivot)
+
+
 def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     """Build the simulation of ``scenario`` (optionally with another occupant URDF).
 
@@ -237,6 +253,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         scenario = scenario.replace(occupant=Path(occupant_path).resolve())
     occupant = load_occupant(scenario.occupant)
     occupant.check_roles()
+    occupant = with_mounted_bodies(occupant, mounted_bodies(scenario))
     model = occupant.model
     headrest = ("headrest",) if scenario.seat.headrest else ()
     for name in ("seat_pan", "seatback", "floor", *headrest):
@@ -258,11 +275,15 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
                            scenario.path)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
+    carrier = {plane: body for body in mounted_bodies(scenario) for plane in body.planes}
     for name, plane in planes.items():
         spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))
+        body = carrier.get(name)
         elements.append(PlaneContact(
-            name, plane, scenario.contacts[name].law, [s.joint_id for s in spheres],
+            name, plane if body is None else _in_body_frame(plane, body),
+            scenario.contacts[name].law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
+            None if body is None else occupant.link_joint[body.name],
             segments=[s.link for s in spheres] if scenario.contact_law_per == "segment" else None,
         ))
     context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
@@ -282,7 +303,9 @@ def _settle(
     The pulse is off and a :class:`SettlingDamper` is added to the elements, so the
     occupant reaches static equilibrium. The small residual velocities are kept (the
     hysteretic contacts hold the weight on a slowly creeping branch, so zeroing them would
-    itself start a transient); the contact memory (Smax) carries into t = 0. A state
+    itself start a transient); the contact memory (Smax) carries into t = 0, after each
+    element's :meth:`~rearimpact.forces.base.ForceElement.settled` (the recliner takes its
+    preload from the settled load there). A state
     settled before with the same model, elements, posture and settling time is reused
     (:mod:`rearimpact.engine.settled_states`).
     """
@@ -302,8 +325,10 @@ def _settle(
                          progress=None if progress is None
                          else lambda t: progress("settling", t / duration))
         q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
-        if key is not None:
-            settled_states.store(key, q, v, memory, state)
+    dynamics.kinematics(duration, q, v)
+    memory = dynamics.settled(memory)
+    if key is not None:
+        settled_states.store(key, q, v, memory, state)
     return q, v, memory, state
 
 

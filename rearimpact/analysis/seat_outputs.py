@@ -1,0 +1,59 @@
+"""Seat-design channels: the seatback's rotation and the head-to-head-restraint distance.
+
+- ``seatback_rotation_deg``: sagittal rotation of the seatback body since t = 0 (its
+  dynamic opening from the settled angle), rearward positive; only with a yielding
+  seatback (``[seat.recliner]``, :mod:`rearimpact.forces.recliner`).
+- ``head_headrest_distance_m``: horizontal distance from the head mass centre to the
+  head-restraint face at the head mass centre's height, positive while the head is in
+  front of it; the face moves with its body when it is carried by one (the seatback on a
+  recliner: the drawing's ``plane_bodies``). Only with a head restraint. The face is the
+  contact plane extended (its edges are ignored).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rearimpact.analysis.sagittal import sagittal_angle
+from rearimpact.forces.recliner import SEATBACK
+from rearimpact.model.roles import Roles
+from rearimpact.results.result import Result
+
+HEADREST = "headrest"
+"""The head restraint's contact plane (by contact name)."""
+
+
+def seat_channels(result: Result) -> dict[str, np.ndarray]:
+    """Return the channels of the module docstring that ``result`` allows."""
+    out: dict[str, np.ndarray] = {}
+    names = list(result.body_names)
+    if SEATBACK in names:
+        angle = sagittal_angle(result.body_rotation[:, names.index(SEATBACK)])
+        out["seatback_rotation_deg"] = np.degrees(np.unwrap(angle - angle[0]))
+    drawing = result.metadata.get("drawing", {})
+    planes = drawing.get("planes", {})
+    head = Roles.from_metadata(result.metadata).link("head")
+    if HEADREST in planes and head in names:
+        origin, normal = _placed(result, planes[HEADREST],
+                                 drawing.get("plane_bodies", {}).get(HEADREST))
+        com = result.com_position[:, names.index(head)]
+        face_x = origin[:, 0] - (com[:, 2] - origin[:, 2]) * normal[:, 2] / normal[:, 0]
+        out["head_headrest_distance_m"] = com[:, 0] - face_x
+    return out
+
+
+def _placed(result: Result, plane: dict, body: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """Return the (n, 3) B1 origin [m] and normal of a drawn plane at every sample.
+
+    Args:
+        result: the run.
+        plane: the plane as the drawing stores it, in B1 or in its body's joint frame.
+        body: Pinocchio joint id of the body carrying it, ``None`` for a fixed plane.
+    """
+    n = len(result.time)
+    if body is None:
+        rotation, position = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
+    else:
+        rotation, position = result.body_rotation[:, body - 1], result.joint_position[:, body - 1]
+    return (position + rotation @ np.asarray(plane["origin"], dtype=float),
+            rotation @ np.asarray(plane["normal"], dtype=float))
