@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from rearimpact._version import __version__
-from rearimpact.exceptions import RearImpactError
+from rearimpact.exceptions import CalibrationError, OutputError, RearImpactError
 
 DEFAULT_SCENARIO = "scenarios/viano_22deg.toml"
 """The scenario ``rearimpact channels`` lists when given none (a shipped one)."""
@@ -131,39 +131,73 @@ def _scale(args: argparse.Namespace) -> int:
 
 def _calibrate(args: argparse.Namespace) -> int:
     from rearimpact.apps.calibration import (
+        DEFAULT_PARAMETERS,
         FITTED,
         calibrate,
         copy_instructions,
         evaluation_budget,
+        leave_one_out,
+        parameters_named,
+        shipped_values,
         write_joint_set,
         write_report,
     )
     from rearimpact.apps.progress import Bar
     from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
 
-    out = Path(args.out)
+    if args.leave_one_out and args.fit:
+        raise CalibrationError("calibrate: --leave-one-out chooses the fitted cases itself; "
+                               "allowed: --fit or --leave-one-out, not both")
+    out = _calibration_out(args)
+    chosen = args.parameters.split(",") if args.parameters is not None else DEFAULT_PARAMETERS
+    names = tuple(p.name for p in parameters_named(chosen))
+    held = shipped_values()
+    fits = 7 if args.leave_one_out else 1
     start = time.perf_counter()
-    with Bar(evaluation_budget(args.max_evaluations), "calibrate", unit="evaluation") as bar:
-        result = calibrate(
-            Path(args.scenarios), fitted=args.fit or FITTED, workers=args.workers,
-            max_evaluations=args.max_evaluations, log=bar.write,
-            progress=lambda done, budget, worst: bar.update(
-                postfix=f"worst residual {worst:+.2f} deg"),
-        )
+    with Bar(fits * evaluation_budget(args.max_evaluations, len(names)), "calibrate",
+             unit="evaluation") as bar:
+        options = dict(workers=args.workers, max_evaluations=args.max_evaluations,
+                       log=bar.write, parameters=names, held=held,
+                       progress=lambda done, budget, worst: bar.update(
+                           postfix=f"worst residual {worst:+.2f} deg"))
+        if args.leave_one_out:
+            loo = leave_one_out(Path(args.scenarios), **options)
+            result = loo.all_cases
+        else:
+            result = calibrate(Path(args.scenarios), fitted=args.fit or FITTED, **options)
     out.mkdir(parents=True, exist_ok=True)
     write_joint_set(result, DEFAULT_JOINTS_FILE, out / "joints_calibrated.toml")
     write_report(result, out / "calibration.toml")
+    written = [out / "joints_calibrated.toml", out / "calibration.toml"]
     for name, value in result.values.items():
-        print(f"{name} = {value:.4g}")
+        print(f"{name} = {value:.4g}" + ("" if name in names else " (held)"))
     for case in result.model:
         role = "fitted" if case in result.fitted else "predicted"
         print(f"{case:<20} {role:<9} model {result.model[case]:6.1f} deg, "
               f"residual {result.residual(case):+5.1f} deg")
-    print(f"wrote {out / 'joints_calibrated.toml'} and {out / 'calibration.toml'} "
-          f"in {time.perf_counter() - start:.0f} s")
+    if args.leave_one_out:
+        from rearimpact.apps.leave_one_out_table import summary_lines, write_table
+
+        table = loo.table(Path(args.scenarios))
+        write_table(table, out / "leave_one_out.csv")
+        written.append(out / "leave_one_out.csv")
+        print("\n".join(summary_lines(table, out / "leave_one_out.csv")[2:]))
+    print(f"wrote {', '.join(map(str, written))} in {time.perf_counter() - start:.0f} s")
     for line in copy_instructions(result, Path(args.scenarios)):
         print(line)
     return 0
+
+
+def _calibration_out(args: argparse.Namespace) -> Path:
+    """Return ``--out``, checked before any run; the shipped data folder only if asked."""
+    from rearimpact.outputs import check_directory
+
+    out = check_directory(args.out, "--out")
+    shipped = Path(__file__).resolve().parent / "data"
+    if out.resolve() == shipped and not args.replace_shipped:
+        raise OutputError(f"--out {out}: is the shipped calibration folder; allowed: another "
+                          "folder, or this one with --replace-shipped")
+    return out
 
 
 def _sweep(args: argparse.Namespace) -> int:
@@ -294,7 +328,8 @@ def _add_calibrate(sub: argparse._SubParsersAction) -> None:
     cal = sub.add_parser("calibrate", help="fit the neck and headrest parameters to the "
                          "paper's published maxima")
     cal.add_argument("--out", default="out/calibration", help="where to write "
-                     "joints_calibrated.toml and calibration.toml (default: out/calibration)")
+                     "joints_calibrated.toml and calibration.toml, and leave_one_out.csv "
+                     "(default: out/calibration)")
     _add_batch_options(cal)
     cal.add_argument("--max-evaluations", type=_positive_int, default=30,
                      help="cap on the solver's function evaluations, half for each of its "
@@ -302,6 +337,16 @@ def _add_calibrate(sub: argparse._SubParsersAction) -> None:
     cal.add_argument("--fit", type=_paper_cases, metavar="CASES",
                      help="comma-separated cases to fit, the others become predictions "
                      "(default: all six: headrest_35deg,...,no_headrest_09deg)")
+    cal.add_argument("--parameters", metavar="NAMES",
+                     help="comma-separated parameters to fit, from backset, "
+                     "neck_extension_scale, neck_extension_stop_deg, head_level; the others "
+                     "are held at their values in the shipped calibration.toml (default: "
+                     "backset,neck_extension_scale,neck_extension_stop_deg)")
+    cal.add_argument("--leave-one-out", action="store_true",
+                     help="fit all six cases, then each five; write the prediction of each "
+                     "left-out case to --out/leave_one_out.csv (not with --fit)")
+    cal.add_argument("--replace-shipped", action="store_true",
+                     help="allow --out to be the shipped rearimpact/data folder")
     cal.set_defaults(handler=_calibrate)
 
 

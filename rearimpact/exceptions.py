@@ -31,3 +31,7 @@ class ResultError(RearImpactError):
 
 class OutputError(RearImpactError):
     """An output location cannot be written (an existing file, a read-only folder...)."""
+
+
+class CalibrationError(RearImpactError):
+    """A calibration's parameters, cases or tables are bad (unknown name, malformed file)."""

@@ -1,6 +1,7 @@
 """The calibration pipeline, and that the shipped calibrated set is what it claims."""
 
 import contextlib
+import dataclasses
 import io
 import re
 import sys
@@ -12,8 +13,10 @@ import pytest
 
 import rearimpact.apps.calibration as calibration
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
+from rearimpact.apps.leave_one_out_table import read_table
 from rearimpact.cli import main
 from rearimpact.config.scenario import load_scenario
+from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import RearImpactError, SimulationError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 
@@ -24,20 +27,27 @@ PAPER_SCENARIOS = [p for p in sorted(SCENARIOS.glob("*.toml"))
 TRUE = (0.12, 0.8, 35.0, 0.6)
 
 
+ALL = tuple(p.name for p in calibration.PARAMETERS)
+
+
 def synthetic_peak(case: Path, values) -> float:
-    """A smooth stand-in model whose exact solution is TRUE: each case reads the paper."""
+    """A smooth stand-in model whose exact solution is TRUE: each case reads the paper.
+
+    Like the model, a case without headrest does not depend on the backset.
+    """
     target = PAPER_MAXIMA[case.stem]
-    weights = {"headrest": (60.0, 5.0, 0.2, 10.0), "no_headrest": (5.0, -8.0, 0.6, 30.0)}
+    weights = {"headrest": (60.0, 5.0, 0.2, 10.0), "no_headrest": (0.0, -8.0, 0.6, 30.0)}
     w = weights["no_headrest" if case.stem.startswith("no_") else "headrest"]
     angle = float(case.stem[-5:-3])
+    x = [values[name] for name in ALL]
     return target + sum(wi * (v - t) * (1 + angle / 50) ** i
-                        for i, (wi, v, t) in enumerate(zip(w, values, TRUE, strict=True)))
+                        for i, (wi, v, t) in enumerate(zip(w, x, TRUE, strict=True)))
 
 
 def test_least_squares_recovers_known_parameters(monkeypatch):
     # the pool forks, so the workers see the patched stand-in model
     monkeypatch.setattr(calibration, "peak_rotation", synthetic_peak)
-    result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=150)
+    result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=150, parameters=ALL)
     # a linear stand-in: the Σ r⁴ fit converges linearly (error halves per Gauss-Newton
     # step), so 150 evaluations (~30 steps) land on TRUE well within 1e-3 relative
     for p, true in zip(calibration.PARAMETERS, TRUE, strict=True):
@@ -86,7 +96,8 @@ def test_fit_starts_from_the_literature_set_whatever_the_scenario_names(tmp_path
     for joints in ("literature", "calibrated"):
         path = tmp_path / f"{joints}.toml"
         path.write_text(f'{base}joints = "{joints}"\n')
-        peaks.append(calibration.peak_rotation(path, (0.13, 0.7, 35.0, 0.8)))
+        peaks.append(calibration.peak_rotation(path, dict(zip(ALL, (0.13, 0.7, 35.0, 0.8),
+                                                              strict=True))))
     assert peaks[0] == peaks[1]
 
 
@@ -96,7 +107,7 @@ def test_progress_reports_each_evaluation_of_the_budget_and_the_worst_residual(m
     result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=10, log=lines.append,
                                    progress=lambda *args: calls.append(args))
     budget = calibration.evaluation_budget(10)
-    assert budget == 2 * 5 * (1 + len(calibration.PARAMETERS))
+    assert budget == 2 * 5 * (1 + len(calibration.DEFAULT_PARAMETERS))
     assert [c[:2] for c in calls] == [(k, budget) for k in range(1, result.evaluations + 1)]
     assert 1 < result.evaluations <= budget
     assert len(lines) == len(calls)
@@ -171,3 +182,125 @@ def test_cli_draws_evaluations_of_the_budget_on_a_terminal(tmp_path, monkeypatch
     evaluations = len(re.findall(r"evaluation \d+: ", text))
     assert bars and f"{evaluations}/{calibration.evaluation_budget(4)}" in bars[-1], bars[-1:]
     assert "worst residual " in bars[-1] and bars[-1].endswith(" deg]\n"), bars[-1]
+
+
+OFF_CASE, OFFSET = "no_headrest_22deg", 3.0
+
+
+def offset_peak(case: Path, values) -> float:
+    """The stand-in model with one case off the paper by OFFSET [deg] at TRUE."""
+    return synthetic_peak(case, values) + (OFFSET if case.stem == OFF_CASE else 0.0)
+
+
+def test_leave_one_out_predicts_the_inconsistent_case_in_closed_form(monkeypatch):
+    """Leaving out the one case TRUE misses, the five others are met exactly at TRUE.
+
+    The stand-in is linear, so that fit lands on TRUE (Gauss-Newton, exact Jacobian) and
+    the left-out prediction is the stand-in at TRUE: the paper value plus OFFSET.
+    """
+    monkeypatch.setattr(calibration, "peak_rotation", offset_peak)
+    held = dict(zip(ALL, TRUE, strict=True))
+    free = ("backset", "neck_extension_scale", "neck_extension_stop_deg")
+    loo = calibration.leave_one_out(SCENARIOS, workers=1, max_evaluations=60,
+                                    parameters=free, held=held)
+    fit = loo.left_out[OFF_CASE]
+    assert fit.fitted == tuple(c for c in PAPER_MAXIMA if c != OFF_CASE)
+    for name, true in zip(ALL, TRUE, strict=True):
+        # 1e-6 relative: a linear model, converged to rounding
+        assert fit.values[name] == pytest.approx(true, rel=1e-6), name
+    assert loo.error(OFF_CASE) == pytest.approx(OFFSET, abs=1e-5)
+    # the all-case fit spreads the offset over the cases: no case is then exactly met
+    assert abs(loo.all_cases.residual(OFF_CASE)) < OFFSET - 0.1
+    for case, case_fit in loo.left_out.items():
+        assert case not in case_fit.fitted and len(case_fit.fitted) == 5
+        expected = offset_peak(SCENARIOS / f"{case}.toml", case_fit.values)
+        assert loo.prediction(case) == pytest.approx(expected, abs=1e-9), case
+    table = loo.table(SCENARIOS)
+    assert [r.case for r in table.rows] == list(PAPER_MAXIMA)
+    assert table.rows[4].error == pytest.approx(OFFSET, abs=1e-5)
+
+
+def test_batched_jacobian_points_give_scipys_own_fit(monkeypatch):
+    """Handing scipy's finite-difference points to the pool together changes no iterate."""
+    monkeypatch.setattr(calibration, "peak_rotation", offset_peak)
+    batched = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=20)
+    plain = calibration.least_squares
+
+    def sequential(*args, workers=None, **kwargs):
+        return plain(*args, **kwargs)
+
+    monkeypatch.setattr(calibration, "least_squares", sequential)
+    one_by_one = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=20)
+    assert batched.values == one_by_one.values
+    assert batched.evaluations == one_by_one.evaluations
+
+
+def test_a_case_without_headrest_runs_once_per_value_of_the_other_parameters(
+        monkeypatch, tmp_path):
+    record = tmp_path / "calls.txt"
+
+    def counting(case, values):
+        """The stand-in, noting each run (in the worker: a file, not a list)."""
+        with record.open("a") as stream:
+            stream.write(f"{case.stem} {values['neck_extension_scale']!r} "
+                         f"{values['neck_extension_stop_deg']!r} {values['backset']!r}\n")
+        return offset_peak(case, values)
+
+    monkeypatch.setattr(calibration, "peak_rotation", counting)
+    result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=6)
+    calls = [line.split() for line in record.read_text().splitlines()]
+    headrest = [c for c in calls if c[0].startswith("headrest_")]
+    without = [c for c in calls if c[0].startswith("no_headrest_")]
+    assert len(headrest) == len({tuple(c) for c in headrest}) == 3 * result.evaluations
+    # without headrest, one run per case and value of the other parameters, whatever
+    # the backset: the backset column of each Jacobian skips them
+    assert len(without) == len({tuple(c[:3]) for c in without}) < len(headrest)
+    assert len(calls) == result.runs
+
+
+def test_backset_changes_nothing_without_headrest():
+    """What lets a case without headrest skip the backset: its runs are bit-identical."""
+    scenario = load_scenario(SCENARIOS / "no_headrest_22deg.toml").replace(
+        duration=0.005, settle_time=0.0, output_interval=1e-3)
+    results = [simulate(scenario.replace(seat=dataclasses.replace(scenario.seat, backset=b)))
+               for b in (0.02, 0.18)]
+    assert results[0].channels.keys() == results[1].channels.keys()
+    for name, channel in results[0].channels.items():
+        assert np.array_equal(channel, results[1].channels[name]), name
+
+
+@pytest.mark.parametrize("names", ["backset,foo", "backset,backset", ""])
+def test_cli_bad_parameter_names_are_one_line_before_any_run(names, tmp_path, capsys,
+                                                            monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", None)
+    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--parameters", names,
+                   "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1, err
+    assert err[0].startswith("rearimpact: error: calibrate --parameters ")
+    assert "allowed: distinct names from backset, neck_extension_scale" in err[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_refuses_the_shipped_folder_unless_asked(capsys, monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", None)
+    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--out", str(DATA)])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1 and "--replace-shipped" in err[0], err
+
+
+def test_cli_leave_one_out_writes_a_table_that_reads_back(tmp_path, monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", offset_peak)
+    out = tmp_path / "out"
+    with contextlib.redirect_stdout(io.StringIO()):
+        status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
+                       "--max-evaluations", "4", "--leave-one-out", "--out", str(out)])
+    assert status == 0
+    table = read_table(out / "leave_one_out.csv")
+    assert set(table.about) >= {"date", "model", "held", "fitted on all six"}
+    assert list(table.rows[0].values) == list(calibration.DEFAULT_PARAMETERS)
+    assert sorted(p.name for p in out.iterdir()) == [
+        "calibration.toml", "joints_calibrated.toml", "leave_one_out.csv"]
+    report = tomllib.loads((out / "calibration.toml").read_text())
+    assert report["fitted_parameters"] == list(calibration.DEFAULT_PARAMETERS)
+    assert report["parameters"]["head_level"] == calibration.shipped_values()["head_level"]

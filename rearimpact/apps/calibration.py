@@ -2,8 +2,10 @@
 
 The paper gives no neck properties, no headrest geometry and no initial head posture,
 yet its Figs 14-15 publish the maximum head rotation relative to the chest for six cases
-(ΔV 4.2 m/s). Four parameters are fitted to a stated subset of those maxima with
-``scipy.optimize.least_squares``; cases left out of the subset are predictions:
+(ΔV 4.2 m/s). A chosen few of four parameters (:data:`PARAMETERS`) are fitted to a stated
+subset of those maxima with ``scipy.optimize.least_squares``; cases left out of the subset
+are predictions, and the parameters not chosen are held at their shipped values
+(:func:`shipped_values`, ``data/calibration.toml``):
 
 - ``backset`` [m]: horizontal gap between the back of the head and the headrest face;
 - ``neck_extension_scale`` [-]: factor on the linear extension stiffness k1 of both neck
@@ -14,15 +16,23 @@ yet its Figs 14-15 publish the maximum head rotation relative to the chest for s
 - ``head_level`` [-]: fraction of the seatback recline the initial neck flexion takes
   out of the head's pitch (1: head level, 0: in line with the torso).
 
-Fitted (default): all six cases, so none is a prediction; four parameters meet six
-targets. The fit first minimises ``Σ r²`` (Gauss-Newton converges fast from the start
-values), then ``Σ r⁴`` from there (residuals ``r·|r|`` [deg²]), which weights
-the worst case as an acceptance band of ±3° on every case does. Each
-evaluation runs the cases shortened to 200 ms (every peak occurs before 130 ms) with
-RK4 at 0.4 ms and 1 ms output, which moves the peaks by < 0.05°.
+Fitted by default (:data:`DEFAULT_PARAMETERS`): the backset and the neck extension
+stiffness and stop, the three material and geometric unknowns each maximum depends on;
+``head_level`` is a posture (how the occupant sits), held at its shipped value. The fit
+first minimises ``Σ r²`` (Gauss-Newton converges fast from the start values), then
+``Σ r⁴`` from there (residuals ``r·|r|`` [deg²]), which weights the worst case as an
+acceptance band of ±3° on every case does. Each evaluation runs the cases shortened to
+200 ms (every peak occurs before 130 ms) with RK4 at 0.4 ms and 1 ms output, which moves
+the peaks by < 0.05°. The runs of one evaluation and the points of one finite-difference
+Jacobian go to the process pool together, and a case's peak is run once per distinct
+set of the values it depends on (a case without headrest does not depend on the
+backset); the fit is that of scipy's own finite differences, evaluation for evaluation.
 
-:func:`calibrate` writes ``joints_calibrated.toml`` (the literature joint set with the
-fitted neck values) and ``calibration.toml`` (parameters, targets, residuals, date). The
+:func:`leave_one_out` fits all six cases, then each set of five warm-started from that
+fit, and predicts the left-out case (:mod:`rearimpact.apps.leave_one_out_table` writes
+the table). :func:`calibrate` writes nothing; :func:`write_joint_set` writes
+``joints_calibrated.toml`` (the literature joint set with the fitted neck values) and
+:func:`write_report` ``calibration.toml`` (parameters, targets, residuals, date). The
 scenario-side values (``backset``, ``head_level``) are copied by hand into the one base
 scenario each lives in (:data:`SCENARIO_HOMES`); :func:`copy_instructions` says where.
 """
@@ -33,19 +43,24 @@ import dataclasses
 import datetime
 import functools
 import math
-from collections.abc import Callable, Sequence
+import subprocess
+import tomllib
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import least_squares
 
+from rearimpact._version import __version__
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
+from rearimpact.apps.leave_one_out_table import Row, Table
 from rearimpact.apps.pool import process_pool
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.engine.simulation import build, simulate
-from rearimpact.exceptions import RearImpactError
+from rearimpact.exceptions import CalibrationError, RearImpactError
 from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
 
 FITTED = tuple(PAPER_MAXIMA)
@@ -58,6 +73,10 @@ SCENARIO_HOMES = {
 """Where each scenario-side parameter is written: base file (under the scenario folder)
 and table; the paper scenarios inherit it from there (see ``scenarios/README.md``)."""
 FAST_RUN = dict(duration=0.2, output_interval=1e-3, integrator=IntegratorSettings("rk4", 4e-4))
+SHIPPED_REPORT = Path(__file__).resolve().parents[1] / "data" / "calibration.toml"
+"""The shipped calibration report, whose ``[parameters]`` hold the parameters not fitted."""
+DIFF_STEP = 0.05
+"""Finite-difference step of the Jacobian, as a fraction of each parameter's range [-]."""
 
 
 @dataclass(frozen=True)
@@ -77,11 +96,52 @@ PARAMETERS = (
     Parameter("neck_extension_stop_deg", 17.0, 10.0, 45.0, "deg"),
     Parameter("head_level", 0.85, 0.0, 1.0, "-"),
 )
-"""Start values, set by hand where the extension stop limits the 9° and 22° cases without
-headrest (the paper's 11° drop from 22° to 9° follows the head-level posture's 13° less
-extension range there). Started where the stop is out of reach (31°), and on an earlier
-arm posture from the literature values (backset 50 mm, k1 × 1, stop 22.5°, head level),
-Gauss-Newton ended in local minima with a worst case of 4-5°."""
+"""Every parameter a calibration may fit. Start values, set by hand where the extension
+stop limits the 9° and 22° cases without headrest (the paper's 11° drop from 22° to 9°
+follows the head-level posture's 13° less extension range there). Started where the stop
+is out of reach (31°), and on an earlier arm posture from the literature values (backset
+50 mm, k1 × 1, stop 22.5°, head level), Gauss-Newton ended in local minima with a worst
+case of 4-5°."""
+DEFAULT_PARAMETERS = ("backset", "neck_extension_scale", "neck_extension_stop_deg")
+"""The parameters fitted unless others are named. The headrest maxima are set by how far
+the head turns before it meets the headrest (the backset) and how hard the neck resists on
+the way (the extension stiffness); the maxima without headrest by where the extension
+stop catches the head (the stop angle). ``head_level``, the initial head posture, is a
+posture the paper's photographs imply rather than a property, and it trades off against
+the stop angle (both set the extension range left at t = 0), so it is held."""
+
+
+def parameters_named(names: Iterable[str]) -> tuple[Parameter, ...]:
+    """Return the :data:`PARAMETERS` called ``names``, in the order given.
+
+    Raises:
+        CalibrationError: a name is unknown or repeated, or none is given.
+    """
+    names = tuple(names)
+    known = {p.name: p for p in PARAMETERS}
+    bad = [n for n in names if n not in known]
+    if not names or bad or len(set(names)) != len(names):
+        what = (f"unknown {', '.join(map(repr, bad))}" if bad
+                else "repeated names" if names else "none")
+        raise CalibrationError(f"calibrate --parameters {','.join(names)!r}: {what}; allowed: "
+                               f"distinct names from {', '.join(known)}")
+    return tuple(known[n] for n in names)
+
+
+def shipped_values(report: Path = SHIPPED_REPORT) -> dict[str, float]:
+    """Return the ``[parameters]`` of a calibration report (default: the shipped one).
+
+    Raises:
+        CalibrationError: the file is unreadable or lacks one of :data:`PARAMETERS`.
+    """
+    try:
+        values = tomllib.loads(Path(report).read_text(encoding="utf-8"))["parameters"]
+        return {p.name: float(values[p.name]) for p in PARAMETERS}
+    except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError, ValueError) as exc:
+        raise CalibrationError(f"{report}: cannot read [parameters] ({type(exc).__name__}: "
+                               f"{exc}); allowed: a calibration.toml written by "
+                               f"'rearimpact calibrate' giving "
+                               f"{', '.join(p.name for p in PARAMETERS)}") from None
 
 
 @functools.cache
@@ -106,30 +166,48 @@ def neck_laws(joints_file: Path, scale: float, stop_deg: float) -> dict:
     return laws
 
 
-def peak_rotation(case: Path, values: Sequence[float]) -> float:
-    """Run one case with the parameter ``values``; return its peak head-chest rotation [deg]."""
-    backset, scale, stop, head_level = values
+def peak_rotation(case: Path, values: Mapping[str, float]) -> float:
+    """Run one case with the parameter ``values`` (every one of :data:`PARAMETERS`).
+
+    Returns:
+        The case's peak head-chest rotation [deg].
+    """
     scenario = _fast_case(case)
     scenario = scenario.replace(
-        seat=dataclasses.replace(scenario.seat, backset=backset),
-        posture=dataclasses.replace(scenario.posture, head_level=head_level),
+        seat=dataclasses.replace(scenario.seat, backset=values["backset"]),
+        posture=dataclasses.replace(scenario.posture, head_level=values["head_level"]),
     )
-    sim = build(scenario).with_joint_laws(neck_laws(DEFAULT_JOINTS_FILE, scale, stop))
+    laws = neck_laws(DEFAULT_JOINTS_FILE, values["neck_extension_scale"],
+                     values["neck_extension_stop_deg"])
+    sim = build(scenario).with_joint_laws(laws)
     return float(np.max(simulate(sim).channel("head_chest_rotation_deg")))
 
 
-def _run(args: tuple[Path, tuple[float, ...]]) -> float:
+def _run(args: tuple[Path, dict[str, float]]) -> float:
     return peak_rotation(*args)
 
 
 @dataclass(frozen=True)
 class Calibration:
-    """Outcome of a calibration: fitted values and the model's maxima per case [deg]."""
+    """Outcome of a calibration: fitted values and the model's maxima per case [deg].
+
+    Attributes:
+        values: every parameter of :data:`PARAMETERS` by name, fitted or held.
+        model: the model's maximum of each case [deg].
+        fitted: the cases fitted.
+        evaluations: parameter points evaluated (each runs the fitted cases it has not
+            run before).
+        parameters: the parameters fitted; the others were held.
+        runs: simulations run (a case and a point run once, shared by the fits of a
+            :func:`leave_one_out`).
+    """
 
     values: dict[str, float]
     model: dict[str, float]
     fitted: tuple[str, ...]
     evaluations: int
+    parameters: tuple[str, ...] = DEFAULT_PARAMETERS
+    runs: int = 0
 
     def residual(self, case: str) -> float:
         """Model minus paper for ``case`` [deg]."""
@@ -140,13 +218,200 @@ def _stage_cap(max_evaluations: int) -> int:
     return max(1, max_evaluations // 2)
 
 
-def evaluation_budget(max_evaluations: int = 30) -> int:
+def evaluation_budget(max_evaluations: int = 30,
+                      parameters: int = len(DEFAULT_PARAMETERS)) -> int:
     """Return the most evaluations :func:`calibrate` makes with ``max_evaluations``.
 
     Each stage's solver evaluations are capped at half of ``max_evaluations``; each may be
     followed by a finite-difference Jacobian of one evaluation per parameter.
     """
-    return 2 * _stage_cap(max_evaluations) * (1 + len(PARAMETERS))
+    return 2 * _stage_cap(max_evaluations) * (1 + parameters)
+
+
+Point = tuple[tuple[str, float], ...]
+"""Parameter values as sorted (name, value) pairs: a hashable point."""
+
+
+def residuals(peaks: Mapping[str, float]) -> np.ndarray:
+    """Return model minus paper [deg] of each case of ``peaks``, in its order."""
+    return np.array([peak - PAPER_MAXIMA[name] for name, peak in peaks.items()])
+
+
+class _Runs:
+    """The runs of a calibration: the cases, the pool, and every peak computed so far.
+
+    A case's peak is kept under the values it depends on: all of them, but the backset
+    for a case without headrest (it has no headrest plane to move), so that the backset
+    column of a Jacobian runs only the headrest cases.
+    """
+
+    def __init__(self, scenario_dir: Path, pool: Executor,
+                 log: Callable[[str], None] | None,
+                 progress: Callable[[int, float], None] | None) -> None:
+        self.cases = {name: Path(scenario_dir) / f"{name}.toml" for name in PAPER_MAXIMA}
+        self.headrest = {name: _fast_case(path).seat.headrest
+                         for name, path in self.cases.items()}
+        self.pool, self.log, self.progress = pool, log, progress
+        self.peaks: dict[tuple[str, Point], float] = {}
+        self.evaluations = 0
+
+    def _key(self, name: str, values: Mapping[str, float]) -> tuple[str, Point]:
+        return name, tuple(sorted((k, float(v)) for k, v in values.items()
+                                  if k != "backset" or self.headrest[name]))
+
+    def maxima(self, points: Sequence[Mapping[str, float]],
+               names: Sequence[str]) -> list[dict[str, float]]:
+        """Return the peak of each case of ``names`` [deg] at each point.
+
+        The runs not made before go to the pool at once; each point that needed one is
+        counted, logged and reported with its residuals.
+
+        Raises:
+            RearImpactError: a run failed; the message names its case and values.
+        """
+        todo: dict[tuple[str, Point], tuple[str, dict[str, float]]] = {}
+        for values in points:
+            for name in names:
+                key = self._key(name, values)
+                if key not in self.peaks and key not in todo:
+                    todo[key] = (name, dict(values))
+        futures = {key: self.pool.submit(_run, (self.cases[name], values))
+                   for key, (name, values) in todo.items()}
+        for key, future in futures.items():
+            try:
+                self.peaks[key] = future.result()
+            except Exception as exc:
+                for other in futures.values():
+                    other.cancel()
+                name, values = todo[key]
+                named = ", ".join(f"{p.name} = {values[p.name]:.4g}" for p in PARAMETERS)
+                message = " ".join(f"{type(exc).__name__}: {exc}".split())
+                raise RearImpactError(f"calibrate: case {name} ({self.cases[name]}) failed "
+                                      f"with {named}: {message}") from exc
+        out, counted = [], set()
+        for values in points:
+            keys = {name: self._key(name, values) for name in names}
+            out.append({name: self.peaks[key] for name, key in keys.items()})
+            point = tuple(sorted(values.items()))
+            if point not in counted and any(key in todo for key in keys.values()):
+                counted.add(point)
+                self._report(values, residuals(out[-1]))
+        return out
+
+    def _report(self, values: Mapping[str, float], res: np.ndarray) -> None:
+        """Count an evaluation; log and report it."""
+        self.evaluations += 1
+        if self.log:
+            shown = [round(values[p.name], 4) for p in PARAMETERS]
+            self.log(f"evaluation {self.evaluations}: {shown} -> residuals "
+                     f"{np.round(res, 2).tolist()} deg")
+        if self.progress:
+            self.progress(self.evaluations, float(res[np.argmax(np.abs(res))]))
+
+
+def _fit(runs: _Runs, fitted: Sequence[str], parameters: Sequence[Parameter],
+         held: Mapping[str, float], start: Mapping[str, float],
+         max_evaluations: int) -> Calibration:
+    """Fit ``parameters`` to the ``fitted`` maxima from ``start`` (Σ r², then Σ r⁴).
+
+    ``held`` gives every other parameter. scipy's finite differences hand their points to
+    ``workers`` together, which runs them as one batch before scipy reads them one by one.
+    """
+    lower = np.array([p.lower for p in parameters])
+    upper = np.array([p.upper for p in parameters])
+    scale = upper - lower
+    first = (runs.evaluations, len(runs.peaks))
+
+    def point(u: np.ndarray) -> dict[str, float]:
+        return {**held, **{p.name: float(v) for p, v in
+                           zip(parameters, lower + u * scale, strict=True)}}
+
+    def linear(u: np.ndarray) -> np.ndarray:
+        return residuals(runs.maxima([point(u)], fitted)[0])
+
+    def quartic(u: np.ndarray) -> np.ndarray:
+        res = linear(u)
+        return res * np.abs(res)
+
+    def workers(fun: Callable[[np.ndarray], np.ndarray], us: Iterable[np.ndarray]) -> list:
+        us = list(us)
+        runs.maxima([point(u) for u in us], fitted)
+        return [fun(u) for u in us]
+
+    x0 = np.array([start[p.name] for p in parameters])
+    u0 = np.clip((x0 - lower) / scale, 0.0, 1.0)
+    cap = _stage_cap(max_evaluations)
+    options = dict(bounds=(0.0, 1.0), diff_step=DIFF_STEP, max_nfev=cap, workers=workers)
+    stage = least_squares(linear, u0, **options)
+    fit = least_squares(quartic, stage.x, **options)
+    values = point(fit.x)
+    model = runs.maxima([values], FITTED)[0]
+    return Calibration(values, model, tuple(fitted),
+                       runs.evaluations - first[0], tuple(p.name for p in parameters),
+                       len(runs.peaks) - first[1])
+
+
+@dataclass(frozen=True)
+class LeaveOneOut:
+    """The fit on all six cases and, for each case, the fit on the other five.
+
+    Attributes:
+        all_cases: the fit on all six maxima.
+        left_out: by case, the fit on the five others (warm-started from ``all_cases``).
+    """
+
+    all_cases: Calibration
+    left_out: dict[str, Calibration]
+
+    def prediction(self, case: str) -> float:
+        """The maximum of ``case`` predicted by the fit that left it out [deg]."""
+        return self.left_out[case].model[case]
+
+    def error(self, case: str) -> float:
+        """The left-out prediction minus the paper's value [deg]."""
+        return self.prediction(case) - PAPER_MAXIMA[case]
+
+    def table(self, scenario_dir: Path) -> Table:
+        """Return the leave-one-out table, saying when and on what model it was made."""
+        everything = self.all_cases
+        free = everything.parameters
+        about = {
+            "date": datetime.date.today().isoformat(),
+            "model": f"rearimpact {__version__} ({source_revision()}), scenarios "
+                     f"{Path(scenario_dir)}, neck laws from {DEFAULT_JOINTS_FILE.name}",
+            "fitted parameters": ", ".join(free),
+            "held": ", ".join(f"{k} = {v:.6g}" for k, v in everything.values.items()
+                              if k not in free) or "none",
+            "fitted on all six": ", ".join(f"{k} = {everything.values[k]:.6g}" for k in free),
+            "evaluations": str(everything.evaluations
+                               + sum(c.evaluations for c in self.left_out.values())),
+        }
+        rows = tuple(Row(case, PAPER_MAXIMA[case], everything.model[case],
+                         self.prediction(case),
+                         {k: self.left_out[case].values[k] for k in free})
+                     for case in FITTED)
+        return Table(rows, about)
+
+
+def source_revision() -> str:
+    """Return the git revision of the source tree (``git describe --dirty``), if any."""
+    try:
+        done = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True,
+                              text=True, cwd=Path(__file__).parent, timeout=10, check=True)
+    except (OSError, subprocess.SubprocessError):
+        return "not a git checkout"
+    return f"git {done.stdout.strip()}"
+
+
+def _checked(fitted: Sequence[str], parameters: Sequence[str],
+             held: Mapping[str, float] | None) -> tuple[tuple[Parameter, ...], dict]:
+    """Return the parameters and the held values; raise before any run on bad names."""
+    free = parameters_named(parameters)
+    unknown = [c for c in fitted if c not in PAPER_MAXIMA]
+    if not fitted or unknown:
+        raise CalibrationError(f"calibrate: fitted cases {list(fitted)}; allowed: one or "
+                               f"more of {', '.join(PAPER_MAXIMA)}")
+    return free, dict(shipped_values() if held is None else held)
 
 
 def calibrate(
@@ -156,8 +421,10 @@ def calibrate(
     max_evaluations: int = 30,
     log: Callable[[str], None] | None = None,
     progress: Callable[[int, int, float], None] | None = None,
+    parameters: Sequence[str] = DEFAULT_PARAMETERS,
+    held: Mapping[str, float] | None = None,
 ) -> Calibration:
-    """Fit :data:`PARAMETERS` to the paper maxima of the ``fitted`` cases (Σ r², then Σ r⁴).
+    """Fit ``parameters`` to the paper maxima of the ``fitted`` cases (Σ r², then Σ r⁴).
 
     Args:
         scenario_dir: folder holding the ``headrest_*`` and ``no_headrest_*`` scenarios.
@@ -169,63 +436,53 @@ def calibrate(
         progress: called after each evaluation with the evaluations so far, the
             :func:`evaluation_budget` and that evaluation's worst residual (the one of
             largest magnitude, model minus paper [deg]).
+        parameters: names of the :data:`PARAMETERS` to fit, each starting at its
+            ``start``.
+        held: values of the others (default: :func:`shipped_values`).
 
     Raises:
+        CalibrationError: an unknown parameter or case, before any run.
         RearImpactError: a case's run failed (e.g. a SimulationError: divergence, or an
             energy balance off by more than 1 %); the one-line message names the case and
             the parameter values.
     """
-    cases = {name: Path(scenario_dir) / f"{name}.toml" for name in PAPER_MAXIMA}
-    lower = np.array([p.lower for p in PARAMETERS])
-    upper = np.array([p.upper for p in PARAMETERS])
-    scale = upper - lower
-    budget = evaluation_budget(max_evaluations)
-    evaluations = 0
+    free, held = _checked(fitted, parameters, held)
+    budget = evaluation_budget(max_evaluations, len(free))
     with process_pool(workers) as pool:
+        runs = _Runs(scenario_dir, pool, log, progress and (
+            lambda done, worst: progress(done, budget, worst)))
+        return _fit(runs, fitted, free, held, {p.name: p.start for p in free},
+                    max_evaluations)
 
-        def maxima(values: np.ndarray, names: Sequence[str]) -> dict[str, float]:
-            futures = [pool.submit(_run, (cases[n], tuple(values))) for n in names]
-            peaks: dict[str, float] = {}
-            for name, future in zip(names, futures, strict=True):
-                try:
-                    peaks[name] = future.result()
-                except Exception as exc:
-                    for other in futures:
-                        other.cancel()
-                    named = ", ".join(f"{p.name} = {v:.4g}"
-                                      for p, v in zip(PARAMETERS, values, strict=True))
-                    message = " ".join(f"{type(exc).__name__}: {exc}".split())
-                    raise RearImpactError(f"calibrate: case {name} ({cases[name]}) failed "
-                                          f"with {named}: {message}") from exc
-            return peaks
 
-        def residuals(u: np.ndarray) -> np.ndarray:
-            nonlocal evaluations
-            evaluations += 1
-            values = lower + u * scale
-            model = maxima(values, fitted)
-            res = np.array([model[n] - PAPER_MAXIMA[n] for n in fitted])
-            if log:
-                log(f"evaluation {evaluations}: {np.round(values, 4).tolist()} -> "
-                    f"residuals {np.round(res, 2).tolist()} deg")
-            if progress:
-                progress(evaluations, budget, float(res[np.argmax(np.abs(res))]))
-            return res
+def leave_one_out(
+    scenario_dir: Path,
+    workers: int | None = None,
+    max_evaluations: int = 30,
+    log: Callable[[str], None] | None = None,
+    progress: Callable[[int, int, float], None] | None = None,
+    parameters: Sequence[str] = DEFAULT_PARAMETERS,
+    held: Mapping[str, float] | None = None,
+) -> LeaveOneOut:
+    """Fit all six maxima, then each five from that fit; predict each left-out case.
 
-        def quartic(u: np.ndarray) -> np.ndarray:
-            res = residuals(u)
-            return res * np.abs(res)
+    Arguments as for :func:`calibrate`; ``progress`` counts the evaluations of all seven
+    fits against seven times the :func:`evaluation_budget`.
 
-        start = (np.array([p.start for p in PARAMETERS]) - lower) / scale
-        stage_cap = _stage_cap(max_evaluations)
-        stage = least_squares(residuals, start, bounds=(0.0, 1.0), diff_step=0.05,
-                              max_nfev=stage_cap)
-        fit = least_squares(quartic, stage.x, bounds=(0.0, 1.0), diff_step=0.05,
-                            max_nfev=stage_cap)
-        values = lower + fit.x * scale
-        model = maxima(values, tuple(PAPER_MAXIMA))
-    return Calibration(dict(zip((p.name for p in PARAMETERS), values.tolist(), strict=True)),
-                       model, tuple(fitted), evaluations)
+    Raises:
+        As :func:`calibrate`.
+    """
+    free, held = _checked(FITTED, parameters, held)
+    budget = 7 * evaluation_budget(max_evaluations, len(free))
+    with process_pool(workers) as pool:
+        runs = _Runs(scenario_dir, pool, log, progress and (
+            lambda done, worst: progress(done, budget, worst)))
+        everything = _fit(runs, FITTED, free, held, {p.name: p.start for p in free},
+                          max_evaluations)
+        left_out = {case: _fit(runs, tuple(c for c in FITTED if c != case), free, held,
+                               everything.values, max_evaluations)
+                    for case in FITTED}
+    return LeaveOneOut(everything, left_out)
 
 
 def copy_instructions(calibration: Calibration, scenario_dir: Path) -> list[str]:
@@ -262,10 +519,13 @@ def write_report(calibration: Calibration, path: Path) -> None:
         f'date = "{datetime.date.today().isoformat()}"',
         f"evaluations = {calibration.evaluations}",
         f"fitted_cases = {list(calibration.fitted)}",
+        f"fitted_parameters = {list(calibration.parameters)}",
         "\n[parameters]",
     ]
     units = {p.name: p.unit for p in PARAMETERS}
-    lines += [f"{k} = {v!r}  # [{units[k]}]" for k, v in calibration.values.items()]
+    lines += [f"{k} = {v!r}  # [{units[k]}]"
+              + ("" if k in calibration.parameters else ", held")
+              for k, v in calibration.values.items()]
     for case, paper in PAPER_MAXIMA.items():
         role = "fitted" if case in calibration.fitted else "predicted"
         lines += [f"\n[cases.{case}]", f'role = "{role}"', f"paper_deg = {paper}",
