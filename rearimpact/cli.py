@@ -182,7 +182,10 @@ def _calibrate(args: argparse.Namespace) -> int:
         write_table(table, out / "leave_one_out.csv")
         written.append(out / "leave_one_out.csv")
         print("\n".join(summary_lines(table, out / "leave_one_out.csv")[2:]))
-    print(f"wrote {', '.join(map(str, written))} in {time.perf_counter() - start:.0f} s")
+    evaluations = result.evaluations + (sum(c.evaluations for c in loo.left_out.values())
+                                        if args.leave_one_out else 0)
+    print(f"wrote {', '.join(map(str, written))} in {time.perf_counter() - start:.0f} s "
+          f"({evaluations} evaluations)")
     for line in copy_instructions(result, Path(args.scenarios)):
         print(line)
     return 0

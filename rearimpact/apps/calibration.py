@@ -39,13 +39,14 @@ scenario each lives in (:data:`SCENARIO_HOMES`); :func:`copy_instructions` says 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import datetime
 import functools
 import math
 import subprocess
 import tomllib
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from pathlib import Path
@@ -403,15 +404,35 @@ def source_revision() -> str:
     return f"git {done.stdout.strip()}"
 
 
-def _checked(fitted: Sequence[str], parameters: Sequence[str],
-             held: Mapping[str, float] | None) -> tuple[tuple[Parameter, ...], dict]:
-    """Return the parameters and the held values; raise before any run on bad names."""
+@contextlib.contextmanager
+def _session(scenario_dir: Path, fitted: Sequence[str], parameters: Sequence[str],
+             held: Mapping[str, float] | None, fits: int, max_evaluations: int,
+             workers: int | None, log: Callable[[str], None] | None,
+             progress: Callable[[int, int, float], None] | None,
+             ) -> Iterator[tuple[_Runs, tuple[Parameter, ...], dict[str, float]]]:
+    """Check the names (raising before any run), then yield the runs, parameters and held.
+
+    ``progress`` counts against ``fits`` times the :func:`evaluation_budget`.
+
+    Raises:
+        CalibrationError: an unknown or repeated parameter, an unknown case, or a held
+            value missing.
+    """
     free = parameters_named(parameters)
     unknown = [c for c in fitted if c not in PAPER_MAXIMA]
     if not fitted or unknown:
         raise CalibrationError(f"calibrate: fitted cases {list(fitted)}; allowed: one or "
                                f"more of {', '.join(PAPER_MAXIMA)}")
-    return free, dict(shipped_values() if held is None else held)
+    held = dict(shipped_values() if held is None else held)
+    missing = [p.name for p in PARAMETERS if p not in free and p.name not in held]
+    if missing:
+        raise CalibrationError(f"calibrate: no value for {', '.join(missing)}; allowed: fit "
+                               "it or give its held value")
+    budget = fits * evaluation_budget(max_evaluations, len(free))
+    report = None if progress is None else (
+        lambda done, worst: progress(done, budget, worst))
+    with process_pool(workers) as pool:
+        yield _Runs(scenario_dir, pool, log, report), free, held
 
 
 def calibrate(
@@ -446,11 +467,8 @@ def calibrate(
             energy balance off by more than 1 %); the one-line message names the case and
             the parameter values.
     """
-    free, held = _checked(fitted, parameters, held)
-    budget = evaluation_budget(max_evaluations, len(free))
-    with process_pool(workers) as pool:
-        runs = _Runs(scenario_dir, pool, log, progress and (
-            lambda done, worst: progress(done, budget, worst)))
+    with _session(scenario_dir, fitted, parameters, held, 1, max_evaluations, workers, log,
+                  progress) as (runs, free, held):
         return _fit(runs, fitted, free, held, {p.name: p.start for p in free},
                     max_evaluations)
 
@@ -472,11 +490,8 @@ def leave_one_out(
     Raises:
         As :func:`calibrate`.
     """
-    free, held = _checked(FITTED, parameters, held)
-    budget = 7 * evaluation_budget(max_evaluations, len(free))
-    with process_pool(workers) as pool:
-        runs = _Runs(scenario_dir, pool, log, progress and (
-            lambda done, worst: progress(done, budget, worst)))
+    with _session(scenario_dir, FITTED, parameters, held, 7, max_evaluations, workers, log,
+                  progress) as (runs, free, held):
         everything = _fit(runs, FITTED, free, held, {p.name: p.start for p in free},
                           max_evaluations)
         left_out = {case: _fit(runs, tuple(c for c in FITTED if c != case), free, held,
@@ -518,6 +533,7 @@ def write_report(calibration: Calibration, path: Path) -> None:
         "# Written by `rearimpact calibrate`: parameters fitted to Huang (1998) Figs 14-15.",
         f'date = "{datetime.date.today().isoformat()}"',
         f"evaluations = {calibration.evaluations}",
+        f"runs = {calibration.runs}",
         f"fitted_cases = {list(calibration.fitted)}",
         f"fitted_parameters = {list(calibration.parameters)}",
         "\n[parameters]",

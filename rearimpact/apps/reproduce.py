@@ -8,7 +8,9 @@ Writes into the output directory:
 - ``summary.csv``: one row per run, the peak (maximum) of each of :data:`CHANNELS` and the
   time of that peak.
 - ``summary.md``: the same peaks, the six published maxima beside this model's values,
-  and the injury criteria of each run (:mod:`rearimpact.analysis.injury`).
+  the leave-one-out calibration table (:mod:`rearimpact.apps.leave_one_out_table`), the
+  injury criteria of each run (:mod:`rearimpact.analysis.injury`) and its neck loads
+  beside published ranges (:mod:`rearimpact.apps.neck_loads`).
 
 The paper shows no curves for the maxima it does not print, so only Figs 14-15 are compared
 in numbers; Figs 6-13 are for visual comparison with the paper's plots.
@@ -26,6 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
+from rearimpact.apps.leave_one_out_table import SHIPPED_TABLE, Table, read_table, summary_lines
+from rearimpact.apps.neck_loads import neck_load_lines
 from rearimpact.apps.pool import process_pool
 from rearimpact.apps.validation import ValidationCurve, compare, read_curves
 from rearimpact.exceptions import ChannelError, RearImpactError, ScenarioError
@@ -280,8 +284,12 @@ def check_curves(curves: Sequence[ValidationCurve]) -> None:
 
 
 def write_summary(runs: dict[str, Run], out_dir: Path,
-                  curves: Sequence[ValidationCurve] = ()) -> list[str]:
-    """Write ``summary.csv`` and ``summary.md``; return the comparison table's lines."""
+                  curves: Sequence[ValidationCurve] = (),
+                  leave_one_out: tuple[Table, Path] | None = None) -> list[str]:
+    """Write ``summary.csv`` and ``summary.md``; return the comparison table's lines.
+
+    ``leave_one_out`` is a table and the file it was read from, shown after the maxima.
+    """
     with (out_dir / "summary.csv").open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow([*_peak_header(), "wall_s"])
@@ -315,6 +323,10 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
         "",
         *comparison,
         "",
+        "## Leave-one-out calibration: how well the model predicts each maximum",
+        "",
+        *(summary_lines(*leave_one_out) if leave_one_out else ["No leave-one-out table."]),
+        "",
         "## Peak (maximum) of each channel and its time",
         "",
         *peaks,
@@ -322,6 +334,10 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
         "## Injury criteria (rearimpact.analysis.injury: filters and windows there)",
         "",
         *_criteria_table(runs),
+        "",
+        "## Neck loads beside published ranges (rearimpact.apps.neck_loads)",
+        "",
+        *neck_load_lines({run.name: run.criteria for run in runs.values()}),
         "",
         "## Validation against digitised experimental curves (rearimpact.apps.validation)",
         "",
@@ -336,7 +352,8 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
               overrides: dict | None = None,
               log: Callable[[str], None] | None = None,
               validation_dir: Path | None = None,
-              progress: Callable[[int, int], None] | None = None) -> Path:
+              progress: Callable[[int, int], None] | None = None,
+              leave_one_out: Path | None = SHIPPED_TABLE) -> Path:
     """Run the paper's twelve scenarios and write Figs 6-15 and the summary.
 
     Args:
@@ -349,20 +366,24 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
         validation_dir: folder of digitised curves (see :mod:`rearimpact.apps.validation`),
             overlaid on their figures and rated in the summary.
         progress: called with (runs done, runs in all) as each run finishes.
+        leave_one_out: the leave-one-out table to show (default: the shipped one;
+            ``None``: none).
 
     Returns:
         ``out_dir``.
 
     Raises:
         ScenarioError: a scenario file is missing.
+        CalibrationError: the leave-one-out table is malformed (before any run).
         RearImpactError: a run failed; the one-line message names its scenario.
     """
     curves = read_curves(validation_dir) if validation_dir else []
     check_curves(curves)
+    table = None if leave_one_out is None else (read_table(leave_one_out), Path(leave_one_out))
     runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     for spec in FIGURES:
         plot_figure(spec, runs, out_dir / f"{spec.stem}.png", curves)
-    write_summary(runs, out_dir, curves)
+    write_summary(runs, out_dir, curves, table)
     return out_dir
