@@ -359,10 +359,12 @@ class LeaveOneOut:
     Attributes:
         all_cases: the fit on all six maxima.
         left_out: by case, the fit on the five others (warm-started from ``all_cases``).
+        revision: the source revision the fits ran on (:func:`source_revision`).
     """
 
     all_cases: Calibration
     left_out: dict[str, Calibration]
+    revision: str = ""
 
     def prediction(self, case: str) -> float:
         """The maximum of ``case`` predicted by the fit that left it out [deg]."""
@@ -378,7 +380,7 @@ class LeaveOneOut:
         free = everything.parameters
         about = {
             "date": datetime.date.today().isoformat(),
-            "model": f"rearimpact {__version__} ({source_revision()}), scenarios "
+            "model": f"rearimpact {__version__} ({self.revision}), scenario folder "
                      f"{Path(scenario_dir)}, neck laws from {DEFAULT_JOINTS_FILE.name}",
             "fitted parameters": ", ".join(free),
             "held": ", ".join(f"{k} = {v:.6g}" for k, v in everything.values.items()
@@ -490,6 +492,7 @@ def leave_one_out(
     Raises:
         As :func:`calibrate`.
     """
+    revision = source_revision()
     with _session(scenario_dir, FITTED, parameters, held, 7, max_evaluations, workers, log,
                   progress) as (runs, free, held):
         everything = _fit(runs, FITTED, free, held, {p.name: p.start for p in free},
@@ -497,7 +500,7 @@ def leave_one_out(
         left_out = {case: _fit(runs, tuple(c for c in FITTED if c != case), free, held,
                                everything.values, max_evaluations)
                     for case in FITTED}
-    return LeaveOneOut(everything, left_out)
+    return LeaveOneOut(everything, left_out, revision)
 
 
 def copy_instructions(calibration: Calibration, scenario_dir: Path) -> list[str]:
