@@ -250,7 +250,7 @@ class _Runs:
                  log: Callable[[str], None] | None,
                  progress: Callable[[int, float], None] | None) -> None:
         self.cases = {name: Path(scenario_dir) / f"{name}.toml" for name in PAPER_MAXIMA}
-        self.headrest = {name: _fast_case(path).seat.headrest
+        self.headrest = {name: load_scenario(path).seat.headrest
                          for name, path in self.cases.items()}
         self.pool, self.log, self.progress = pool, log, progress
         self.peaks: dict[tuple[str, Point], float] = {}
