@@ -8,7 +8,13 @@ import pytest
 
 from rearimpact.analysis.criteria import nkm
 from rearimpact.analysis.filters import cfc_filter
-from rearimpact.apps.neck_loads import PUBLISHED, REFERENCE, criterion_names, neck_load_lines
+from rearimpact.apps.neck_loads import (
+    PUBLISHED,
+    REFERENCE,
+    SOURCES,
+    criterion_names,
+    neck_load_lines,
+)
 from rearimpact.apps.reproduce import _simulate_one
 from rearimpact.config.scenario import load_scenario
 from rearimpact.engine.simulation import simulate
@@ -58,6 +64,7 @@ def test_every_published_range_is_cited_and_quoted_from_the_reference():
         assert f"{REFERENCE} {published.citation}" in lines, published
         section, row, source = re.fullmatch(r"§(\d) '(.+)' \[(R\d+)\], [HMU]",
                                             published.citation).groups()
+        assert f"[{source}] {SOURCES[source]}" in lines, source
         if reference is None:
             continue
         # the row exists in that section, and each number quoted is on it

@@ -68,6 +68,17 @@ PUBLISHED = (
                    "§3 'Nij intercepts HIII-50' [R6], M"),
 )
 """The published ranges the summary quotes, from :data:`REFERENCE` (nothing added)."""
+SOURCES = {
+    "R6": "vsk1729/crashmetrics, docs/guides/whiplash.md and src/crashmetrics (citing the "
+          "Euro NCAP/ANCAP Rear Impact Protocol v1.2 and CP 005 v1.4.1; not checked against "
+          "the PDFs)",
+    "R17": "IIHS rating of the 2005 Subaru Impreza WRX 4-door sedan (iihs.org)",
+    "R20": "49 CFR 572.33 (Hybrid III 50th neck certification)",
+    "R21": "Prediction of three-dimensional maximum isometric neck strength (ABME 2014; "
+           "litmetric.com/detail/24893597)",
+    "R33": "UN GTR 7 head-restraint meeting documents (globalautoregs.com/documents/10411)",
+}
+"""The sources the :data:`PUBLISHED` rows cite, as :data:`REFERENCE` lists them."""
 
 
 def criterion_names() -> list[str]:
@@ -116,4 +127,6 @@ def neck_load_lines(criteria: Mapping[str, Mapping[str, float]]) -> list[str]:
     ]
     lines += [f"| {r.quantity} | {r.value} | {r.context} | {REFERENCE} {r.citation} |"
               for r in PUBLISHED]
+    lines += ["", "Sources: " + "; ".join(f"[{tag}] {text}" for tag, text in SOURCES.items())
+              + "."]
     return lines
