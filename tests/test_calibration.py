@@ -304,3 +304,17 @@ def test_cli_leave_one_out_writes_a_table_that_reads_back(tmp_path, monkeypatch)
     report = tomllib.loads((out / "calibration.toml").read_text())
     assert report["fitted_parameters"] == list(calibration.DEFAULT_PARAMETERS)
     assert report["parameters"]["head_level"] == calibration.shipped_values()["head_level"]
+
+
+def test_cli_leave_one_out_with_fit_is_one_line_before_any_run(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", None)
+    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--leave-one-out", "--fit",
+                   "headrest_22deg", "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1 and "--fit or --leave-one-out" in err[0], err
+
+
+def test_a_parameter_neither_fitted_nor_held_is_refused_before_any_run(monkeypatch):
+    monkeypatch.setattr(calibration, "peak_rotation", None)
+    with pytest.raises(calibration.CalibrationError, match=r"no value for head_level"):
+        calibration.calibrate(SCENARIOS, workers=1, held={"backset": 0.1})
