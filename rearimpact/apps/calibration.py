@@ -92,24 +92,26 @@ class Parameter:
 
 
 PARAMETERS = (
-    Parameter("backset", 0.136, 0.0, 0.20, "m"),
-    Parameter("neck_extension_scale", 0.5, 0.2, 3.0, "-"),
-    Parameter("neck_extension_stop_deg", 17.0, 10.0, 45.0, "deg"),
-    Parameter("head_level", 0.85, 0.0, 1.0, "-"),
+    Parameter("backset", 0.175, 0.0, 0.25, "m"),
+    Parameter("neck_extension_scale", 1.0, 0.2, 3.0, "-"),
+    Parameter("neck_extension_stop_deg", 35.0, 10.0, 45.0, "deg"),
+    Parameter("head_level", 0.766, 0.0, 1.0, "-"),
 )
-"""Every parameter a calibration may fit. Start values, set by hand where the extension
-stop limits the 9° and 22° cases without headrest (the paper's 11° drop from 22° to 9°
-follows the head-level posture's 13° less extension range there). Started where the stop
-is out of reach (31°), and on an earlier arm posture from the literature values (backset
-50 mm, k1 × 1, stop 22.5°, head level), Gauss-Newton ended in local minima with a worst
-case of 4-5°."""
-DEFAULT_PARAMETERS = ("backset", "neck_extension_scale", "neck_extension_stop_deg")
+"""Every parameter a calibration may fit. Start values: the literature neck law of
+``data/joints.toml`` as published (scale 1, extension stop 35° per joint: the Hybrid III
+corridor law with the volunteer extension range of motion, 70° for the whole neck), the
+earlier fit's head level, and a backset near where the per-segment seatback contact puts
+the 22° headrest maximum (found by hand, 2026-12-16: 0.18 m gives 29.4° against 30.2°)."""
+DEFAULT_PARAMETERS = ("backset", "neck_extension_scale", "head_level")
 """The parameters fitted unless others are named. The headrest maxima are set by how far
 the head turns before it meets the headrest (the backset) and how hard the neck resists on
-the way (the extension stiffness); the maxima without headrest by where the extension
-stop catches the head (the stop angle). ``head_level``, the initial head posture, is a
-posture the paper's photographs imply rather than a property, and it trades off against
-the stop angle (both set the extension range left at t = 0), so it is held."""
+the way (the extension stiffness); the spread of the maxima over the seatback angles by the
+extension range the initial head posture leaves (``head_level``, a posture the paper's
+photographs imply). The extension stop is held at its published onset: with the literature
+law no paper run reaches it (each neck joint extends at most about 21° of its 35°), so the
+maxima carry no information on it, and its stiffness (Hybrid III corridor, 123 N·m/rad²)
+is too low to hold the head even where it is reached. The earlier default fitted the stop
+angle instead, to 14°, far inside the published 64-76° extension range of motion."""
 
 
 def parameters_named(names: Iterable[str]) -> tuple[Parameter, ...]:

@@ -36,8 +36,8 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
     knee_left = 10.0                        # [deg]; spherical: [x, y, z] rotation vector
 
     [contact]
-    law_per = "sphere"                      # or "segment": Huang's law per sphere or per
-                                            # segment-plane pair (see PlaneContact)
+    law_per = "segment"                     # or "sphere": Huang's law per segment-plane
+                                            # pair (default) or per sphere (PlaneContact)
     [contact.seat_pan]                      # seat_pan, seatback, headrest, floor
     K0 = 48570.0                            # law keys: K0 K1 S E mu c v_switch
                                             # slip_distance damping_depth
@@ -189,7 +189,7 @@ class Scenario:
     elements: dict[str, tuple] = field(default_factory=dict)
     """The specs of each element type's table (:data:`~rearimpact.forces.registry.ELEMENT_TYPES`),
     every registered table present (empty when the file has none)."""
-    contact_law_per: str = "sphere"
+    contact_law_per: str = "segment"
     """``[contact] law_per``: Huang's law per ``"sphere"`` or per ``"segment"``-plane pair
     (:data:`~rearimpact.forces.plane_contact.LAW_PER`)."""
     joint_values: LawValues = ()
@@ -446,7 +446,7 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     seat = _record(seat_table, SeatSpec, SeatSpec())
     posture = _posture(top.table("posture", {}))
     contact = top.table("contact", {})
-    law_per = contact.string("law_per", "sphere", choices=LAW_PER)
+    law_per = contact.string("law_per", "segment", choices=LAW_PER)
     contacts = _contacts(contact)
     elements = _elements(top, {"seat": seat_table})
     joint_values = _joint_values(top, joints)
