@@ -361,22 +361,39 @@ def _add_path(builder: _Builder, result, drawing: Drawing, entry: dict, index, r
                         np.column_stack((thick, length, thick)))
 
 
-def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
-                        rotation, origin) -> None:
-    """Draw a ``plane_contact`` entry: a force arrow at each sphere on the plane."""
-    geometry = builder.mc.geometry.Cylinder(1.0, radiusTop=0.0, radiusBottom=ARROW_RADIUS)
-    tip = np.eye(4)
-    tip[1, 3] = -0.5
-    contact = entry["name"]
+def _plane_normal(drawing: Drawing, contact: str, rotation: np.ndarray) -> np.ndarray:
+    """Return (m, 3) the B1 normal of the plane of ``contact`` in every frame."""
     plane = drawing.planes[contact]
     body = drawing.plane_bodies.get(contact)
     if body is None:
-        n = np.broadcast_to(plane.normal, (len(index), 3))
-        face = np.broadcast_to(plane.origin, (len(index), 3))
-    else:
-        n = np.einsum("mij,j->mi", rotation[:, body - 1], plane.normal)
-        face = _world(rotation, origin, body, plane.origin)
-    quaternion = _y_towards(n)
+        return np.broadcast_to(plane.normal, (len(rotation), 3))
+    return np.einsum("mij,j->mi", rotation[:, body - 1], plane.normal)
+
+
+def _add_arrow(builder: _Builder, path: str, point: np.ndarray, direction: np.ndarray,
+               force: np.ndarray) -> None:
+    """Animate a cone under ``path``, its tip at ``point`` (m, 3) [m], along ``direction``.
+
+    The cone is :data:`ARROW_SCALE` long per newton of ``force`` (m,) [N].
+    """
+    geometry = builder.mc.geometry.Cylinder(1.0, radiusTop=0.0, radiusBottom=ARROW_RADIUS)
+    tip = np.eye(4)
+    tip[1, 3] = -0.5
+    length = np.maximum(ARROW_SCALE * force, 1e-6)
+    ones = np.ones_like(length)
+    builder.add(f"{path}/arrow", geometry, (0.85, 0.1, 0.1, 1.0), tip)
+    builder.animate(path, point, _y_towards(direction), np.column_stack((ones, length, ones)))
+
+
+def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
+                        rotation, origin) -> None:
+    """Draw a ``plane_contact`` entry: a force arrow at each sphere, along the normal."""
+    contact = entry["name"]
+    plane = drawing.planes[contact]
+    body = drawing.plane_bodies.get(contact)
+    n = _plane_normal(drawing, contact, rotation)
+    face = (np.broadcast_to(plane.origin, (len(index), 3)) if body is None
+            else _world(rotation, origin, body, plane.origin))
     for name in entry["spheres"]:
         channel = f"{contact}_{name}_force_N"
         if channel not in result.channels:
@@ -385,14 +402,32 @@ def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict
         centre = _world(rotation, origin, sphere.joint_id, sphere.center)
         depth = sphere.radius - np.sum((centre - face) * n, axis=1)
         point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
-        length = np.maximum(ARROW_SCALE * result.channels[channel][index], 1e-6)
-        ones = np.ones_like(length)
-        path = f"overlays/contact_forces/{contact}/{name}"
-        builder.add(f"{path}/arrow", geometry, (0.85, 0.1, 0.1, 1.0), tip)
-        builder.animate(path, point, quaternion, np.column_stack((ones, length, ones)))
+        _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, n,
+                   result.channels[channel][index])
 
 
-DRAWERS = {"path": _add_path, "plane_contact": _add_contact_arrows}
+def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
+                     rotation, origin) -> None:
+    """Draw a ``contact_pairs`` entry: an arrow per pair at its recorded contact point.
+
+    The arrow points along the pair's recorded force (normal and friction), along the
+    plane normal while the force is zero.
+    """
+    contact = entry["name"]
+    n = _plane_normal(drawing, contact, rotation)
+    for name in entry["pairs"]:
+        stem = f"{contact}_{name}"
+        point, force = (np.column_stack([result.channels[f"{stem}_{quantity}_{axis}_{unit}"]
+                                         [index] for axis in "xyz"])
+                        for quantity, unit in (("point", "m"), ("force", "N")))
+        size = np.linalg.norm(force, axis=1)
+        direction = np.where(size[:, None] > 0.0, force, n)
+        _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, direction,
+                   size)
+
+
+DRAWERS = {"path": _add_path, "plane_contact": _add_contact_arrows,
+           "contact_pairs": _add_pair_arrows}
 """How each kind of drawing entry (:data:`~rearimpact.forces.element_type.DRAWING_KINDS`)
 is drawn."""
 

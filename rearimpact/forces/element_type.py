@@ -46,6 +46,7 @@ _Spec = TypeVar("_Spec")
 DRAWING_KINDS: dict[str, frozenset[str]] = {
     "path": frozenset({"kind", "group", "name", "points", "force_channel"}),
     "plane_contact": frozenset({"kind", "name", "spheres"}),
+    "contact_pairs": frozenset({"kind", "name", "pairs"}),
 }
 """The keys of each kind of drawing entry (:meth:`ForceElement.drawing`):
 
@@ -53,7 +54,10 @@ DRAWING_KINDS: dict[str, frozenset[str]] = {
   None}``, B1 coordinates when ``body`` is None, else the body's joint frame [m]), drawn
   under ``<group>/<name>/<segment>`` and thickened by the channel ``force_channel`` [N];
 - ``plane_contact``: force arrows of the contact ``name`` (the plane of that name) at each
-  of its ``spheres``, from the channels ``<name>_<sphere>_force_N``.
+  of its ``spheres``, from the channels ``<name>_<sphere>_force_N``;
+- ``contact_pairs``: force arrows of the contact ``name`` for each of its ``pairs`` (the
+  law per segment), at the recorded contact point ``<name>_<pair>_point_{x,y,z}_m`` along
+  the recorded force ``<name>_<pair>_force_{x,y,z}_N``.
 """
 
 

@@ -457,15 +457,19 @@ def _contact_kernel(
 
 
 @kernel
-def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
-                      stored: np.ndarray) -> None:
+def _contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
+                      channels: np.ndarray, stored: np.ndarray) -> None:
     """Reduce :func:`_contact_kernel`'s output to each plane's channels and energy.
 
     Args:
         out: (g, 20) per-pair output (:data:`_OUT_COLUMNS`).
         ranges: (P, 2) first and one-past-last pair of each plane.
+        located: (P,) whether a plane's channels go on with its pairs' contact points and
+            forces (the law per segment).
         channels: per plane, ``resultant [N], summed normal [N], max Xp [m]`` then the
-            force magnitude of each of its pairs (spheres or segments) [N]; overwritten.
+            force magnitude of each of its pairs (spheres or segments) [N], then if
+            ``located`` each pair's contact point [m] and force [N] in B1 (3 each);
+            overwritten.
         stored: (P,) weighted unloading-curve energy of each plane [J]; overwritten.
     """
     c = 0
@@ -486,6 +490,12 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, channels: np.ndarray,
         for j in range(ranges[p, 0], ranges[p, 1]):
             channels[c] = np.sqrt(out[j, 4] ** 2 + out[j, 5] ** 2 + out[j, 6] ** 2)
             c += 1
+        if located[p]:
+            for j in range(ranges[p, 0], ranges[p, 1]):
+                for i in range(3):
+                    channels[c + i] = out[j, 7 + i]
+                    channels[c + 3 + i] = out[j, 4 + i]
+                c += 6
         stored[p] = energy
 
 
@@ -520,6 +530,7 @@ class PlaneContactGroup(ElementGroup):
         ends = np.cumsum([len(e.pair_names) for e in self.elements])
         self._ranges = np.column_stack(
             [ends - [len(e.pair_names) for e in self.elements], ends])
+        self._located = np.array([e.segments is not None for e in self.elements])
         self.out = np.zeros((len(self._pairs), _OUT_COLUMNS))
 
     def initial_state(self) -> np.ndarray:
@@ -539,7 +550,7 @@ class PlaneContactGroup(ElementGroup):
 
     def record(self, kin, memory, channels, stored) -> None:
         """Write each plane's channels and stored energy from the last :meth:`apply`."""
-        _contact_channels(self.out, self._ranges, channels, stored)
+        _contact_channels(self.out, self._ranges, self._located, channels, stored)
 
 
 def _checked_spheres(
@@ -715,6 +726,12 @@ class PlaneContact(ForceElement):
                        "segments)"),
         ChannelPattern("{element}_max_penetration_m", "m", "plane normal",
                        "deepest penetration of any sphere into the {element} plane"),
+        ChannelPattern("{element}_(?P<part>.+)_point_(?P<axis>[xyz])_m", "m", "B1",
+                       "{axis} coordinate of the contact point of {part} on the {element} "
+                       "plane (the law per segment; see PlaneContact.channel_names)"),
+        ChannelPattern("{element}_(?P<part>.+)_force_(?P<axis>[xyz])_N", "N", "B1",
+                       "{axis} component of the force of the {element} plane on {part} (the "
+                       "law per segment)"),
         ChannelPattern("{element}_(?P<part>.+)_force_N", "N", "-",
                        "magnitude of the force of the {element} plane on {part} (a sphere, "
                        "or a segment with the law per segment)"),
@@ -780,18 +797,35 @@ class PlaneContact(ForceElement):
         self._pair_body_index = np.searchsorted(np.array(self.bodies),
                                                 [ids[m[0]] for m in members])
         self.packed_plane = _packed(plane, law)
+        located = () if self.segments is None else (
+            f"{name}_{s}_{quantity}_{axis}_{unit}" for s in self.pair_names
+            for quantity, unit in (("point", "m"), ("force", "N")) for axis in "xyz")
         self._names = (f"{name}_force_N", f"{name}_normal_force_N",
                        f"{name}_max_penetration_m",
-                       *(f"{name}_{s}_force_N" for s in self.pair_names))
+                       *(f"{name}_{s}_force_N" for s in self.pair_names), *located)
 
     @property
     def channel_names(self) -> tuple[str, ...]:
-        """Resultant [N], summed normal [N], max ``Xp`` [m], then each pair's force [N]."""
+        """Resultant [N], summed normal [N], max ``Xp`` [m], then each pair's force [N].
+
+        With the law per segment they go on with each segment's contact point [m] and
+        force [N] in B1, ``<name>_<segment>_point_x_m`` ... ``<name>_<segment>_force_z_N``:
+        the segment's contact point moves over its spheres, so playback cannot place it
+        from the body motion alone, as it does a sphere's. While no sphere of the segment
+        penetrates, the point is its last sphere's (in pair order) and the force zero.
+        """
         return self._names
 
     def drawing(self) -> dict:
-        """Force arrows at the spheres on the plane of this name (``plane_contact`` kind)."""
-        return {"kind": "plane_contact", "name": self.name, "spheres": list(self.sphere_names)}
+        """Force arrows on the plane of this name.
+
+        Per sphere (``plane_contact`` kind) at each sphere, placed from the body motion;
+        per segment (``contact_pairs`` kind) at each segment's recorded contact point.
+        """
+        if self.segments is None:
+            return {"kind": "plane_contact", "name": self.name,
+                    "spheres": list(self.sphere_names)}
+        return {"kind": "contact_pairs", "name": self.name, "pairs": list(self.pair_names)}
 
     @classmethod
     def group(cls, elements):
