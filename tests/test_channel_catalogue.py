@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import pickle
+import re
 from pathlib import Path
 
 import numpy as np
@@ -32,11 +33,13 @@ def _scenario(name: str, **changes):
         duration=0.005, settle_time=0.0, **changes)
 
 
-@pytest.fixture(scope="module", params=["headrest_and_belt", "neither"])
+@pytest.fixture(scope="module", params=["headrest_and_belt", "neither", "law_per_segment"])
 def built_and_run(request):
     if request.param == "headrest_and_belt":
         scenario = _scenario("headrest_22deg")
         assert scenario.seat.headrest and scenario.belts
+    elif request.param == "law_per_segment":
+        scenario = _scenario("headrest_22deg", contact_law_per="segment")
     else:
         scenario = _scenario("no_headrest_22deg", belts=())
         assert not scenario.seat.headrest
@@ -49,7 +52,7 @@ def test_the_catalogue_lists_exactly_the_channels_a_run_records(built_and_run):
     assert [c.name for c in catalogue] == list(result.channels)
     names = {c.name for c in catalogue}
     expected_optional = {"headrest_force_N", "lap_force_N", "lap_dissipated_J"}
-    if case == "headrest_and_belt":
+    if case != "neither":
         assert expected_optional <= names
     else:
         assert not expected_optional & names
@@ -63,6 +66,28 @@ def test_every_channel_is_described_with_the_unit_its_name_ends_in(built_and_run
         assert info.frame and info.description, info
         assert "declares no description" not in info.description, info
         assert "{" not in info.description and "\n" not in info.description, info
+
+
+def test_the_law_per_segment_lists_each_pairs_force_contact_point_and_force_vector(
+        built_and_run):
+    case, catalogue, _ = built_and_run
+    info = {c.name: c for c in catalogue}
+    located = {name for name in info if re.fullmatch(r".+_(point_[xyz]_m|force_[xyz]_N)", name)}
+    if case != "law_per_segment":
+        assert not located, "the law per sphere records no contact points"
+        return
+    chest = "seatback_chest"
+    assert info[f"{chest}_force_N"].unit == "N" and "chest" in info[f"{chest}_force_N"].description
+    for axis in "xyz":
+        point, force = info[f"{chest}_point_{axis}_m"], info[f"{chest}_force_{axis}_N"]
+        assert (point.unit, point.frame, force.unit, force.frame) == ("m", "B1", "N", "B1")
+        assert f"{axis} coordinate of the contact point of chest on the seatback" in (
+            point.description)
+        assert f"{axis} component of the force of the seatback plane on chest" in (
+            force.description)
+    # headrest_22deg's pairs per segment: seat pan 3, seatback 5, headrest 1, floor 2
+    assert len(located) == 6 * 11
+    assert not any(name.startswith("seatback_back_upper") for name in info)
 
 
 def test_an_element_that_describes_nothing_says_so_rather_than_guessing():

@@ -396,3 +396,161 @@ def test_static_html_turns_the_seatback(yielding, tmp_path):
     # the panels cover a few per cent of the region; turned by degrees they leave part of it
     assert _changed(start, still) > 0.01, "the seatback panels are not drawn"
     assert _changed(start, opened) > 0.005, "the seatback panels do not turn"
+
+
+def _hand_contact_point(result, plane, plane_body, spheres, k):
+    """The penetration-weighted contact point [m] of ``spheres`` at sample ``k``, or None.
+
+    Written from the law's definition (PlaneContact): a sphere whose centre projects inside
+    the rectangle penetrates by ``x = max(r - (c - o)·n, 0)`` at ``c - (r - x/2)·n``; the
+    segment's point is the mean of those weighted by ``x``. ``None`` when none penetrates.
+    """
+    if plane_body is None:
+        turn, shift = np.eye(3), np.zeros(3)
+    else:
+        turn = result.body_rotation[k, plane_body - 1]
+        shift = result.joint_position[k, plane_body - 1]
+    o, n = shift + turn @ plane.origin, turn @ plane.normal
+    u, v = turn @ plane.u, turn @ plane.v
+    points, depths = [], []
+    for sphere in spheres:
+        b = sphere.joint_id - 1
+        c = result.joint_position[k, b] + result.body_rotation[k, b] @ sphere.center
+        inside = abs((c - o) @ u) < plane.half_u and abs((c - o) @ v) < plane.half_v
+        x = max(sphere.radius - (c - o) @ n, 0.0) if inside else 0.0
+        points.append(c - (sphere.radius - 0.5 * x) * n)
+        depths.append(x)
+    if sum(depths) == 0.0:
+        return None
+    return np.average(points, axis=0, weights=depths)
+
+
+def _spheres(sim):
+    return {s.name: s for s in sim.occupant.spheres}
+
+
+def _segment_run(name, duration):
+    """A run of scenario ``name`` with the law per segment, no settling, 0.5 ms samples."""
+    scenario = rearimpact.load_scenario(ROOT / f"scenarios/{name}.toml").replace(
+        contact_law_per="segment", duration=duration, settle_time=0.0, output_interval=5e-4)
+    sim = rearimpact.build(scenario)
+    return sim, rearimpact.simulate(sim)
+
+
+@pytest.fixture(scope="module")
+def per_segment(tmp_path_factory):
+    """60 ms of headrest_22deg with the law per segment, saved, reloaded and drawn from the
+    saved drawing alone (no scenario)."""
+    sim, result = _segment_run("headrest_22deg", 0.06)
+    out = tmp_path_factory.mktemp("segment")
+    result.save(out)
+    loaded = rearimpact.Result.load(out)
+    return sim, loaded, playback.build_scene(loaded), out
+
+
+def _check_pair_arrows(sim, result, scene, contacts):
+    """Check each pair's arrow against the law's definition in every frame; return the
+    pairs that carried force.
+
+    Position: against :func:`_hand_contact_point` from the recorded body motion, in the
+    frames where the pair carries at least 1 N. Both are float64 sums of a few products
+    of the same recorded kinematics (the element's from its right-hand-side evaluation,
+    the result's from the RNEA placements). The weighted mean is ill-conditioned at
+    touch (at t = 0 the spheres are posed on the seat, 3e-17 m deep, 6e-13 N); from 1 N
+    (20 µm on K0 = 48 570 N/m) a 1e-16 m rounding of a depth moves the point by 1e-12 m
+    per 0.1 m of sphere spread, so 1e-9 m is rounding. Direction: along the recorded
+    force and within the friction cone about the plane normal (Coulomb,
+    ``|F_t| <= mu·F_n``), 1e-9 for rounding.
+    Length: ARROW_SCALE per newton of the element's own magnitude channel, 1e-9 relative.
+    """
+    stride = 2
+    loaded = set()
+    for element in (e for e in sim.elements if getattr(e, "name", None) in contacts):
+        for pair in element.pair_names:
+            path = f"overlays/contact_forces/{element.name}/{pair}"
+            position = _track(scene, path, "position")
+            axis = Rotation.from_quat(_track(scene, path, "quaternion")).apply([0.0, 1.0, 0.0])
+            length = _track(scene, path, "scale")[:, 1]
+            force = result.channel(f"{element.name}_{pair}_force_N")[::stride]
+            np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6),
+                                       rtol=1e-9, err_msg=path)
+            spheres = [_spheres(sim)[name] for name, seg in
+                       zip(element.sphere_names, element.segments, strict=True) if seg == pair]
+            for frame, k in enumerate(range(0, len(result.time), stride)):
+                if force[frame] < 1.0:
+                    continue
+                loaded.add((element.name, pair))
+                expected = _hand_contact_point(result, element.plane, element.plane_body,
+                                               spheres, k)
+                assert expected is not None, (path, result.time[k])
+                np.testing.assert_allclose(position[frame], expected, atol=1e-9,
+                                           err_msg=f"{path} at {result.time[k]} s")
+                turn = (np.eye(3) if element.plane_body is None
+                        else result.body_rotation[k, element.plane_body - 1])
+                n = turn @ element.plane.normal
+                recorded = [result.channel(f"{element.name}_{pair}_force_{a}_N")[k]
+                            for a in "xyz"]
+                np.testing.assert_allclose(axis[frame], recorded / np.linalg.norm(recorded),
+                                           atol=1e-9, err_msg=path)
+                normal = axis[frame] @ n
+                tangential = np.linalg.norm(axis[frame] - normal * n)
+                assert normal > 0.0, (path, result.time[k])
+                assert tangential <= element.law.mu * normal * (1 + 1e-9), (path, tangential)
+    return loaded
+
+
+def test_segment_arrows_sit_at_the_pairs_contact_point_along_the_force(per_segment):
+    sim, result, scene, _ = per_segment
+    contacts = ("seat_pan", "seatback", "headrest", "floor")
+    drawn = {p.entries[-2:] for p in scene.animation.clips
+             if p.entries[:3] == ("meshcat", "overlays", "contact_forces")}
+    pairs = {(e.name, pair) for e in sim.elements if getattr(e, "name", None) in contacts
+             for pair in e.pair_names}
+    assert drawn == pairs and len(pairs) == 11
+    loaded = _check_pair_arrows(sim, result, scene, contacts)
+    # in 60 ms the pelvis, mid torso and chest load the seat and the feet the floor
+    assert {("seat_pan", "pelvis"), ("seatback", "chest"), ("floor", "foot_left")} <= loaded
+    sliding = result.channel("seat_pan_pelvis_force_x_N")
+    assert np.max(np.abs(sliding)) > 100.0, "friction tilts the pelvis arrow in this run"
+
+
+def test_segment_arrows_follow_the_yielding_seatback():
+    sim, result = _segment_run("euroncap_medium_yielding", 0.08)
+    scene = playback.build_scene(result)
+    angle = sim.occupant.model.idx_qs[sim.occupant.model.getJointId("seatback")]
+    # 1 deg at the chest, 0.5 m above the pivot, moves the plane by 9 mm >> 1e-9 m
+    assert np.max(result.q[:, angle]) > np.radians(1.0), "the seatback opens in this run"
+    loaded = _check_pair_arrows(sim, result, scene, ("seatback", "headrest"))
+    assert ("seatback", "chest") in loaded
+
+
+def test_sphere_arrows_stay_at_the_sphere_along_the_normal(run, scene):
+    sim, result, _ = run
+    assert not [name for name in result.channels if "_point_" in name]
+    seatback = next(e for e in sim.elements if getattr(e, "name", None) == "seatback")
+    sphere = _spheres(sim)["back_upper"]
+    path = "overlays/contact_forces/seatback/back_upper"
+    position, quaternion = _track(scene, path, "position"), _track(scene, path, "quaternion")
+    n, o, r = seatback.plane.normal, seatback.plane.origin, sphere.radius
+    for frame, k in enumerate(range(0, len(result.time), 2)):
+        b = sphere.joint_id - 1
+        c = result.joint_position[k, b] + result.body_rotation[k, b] @ sphere.center
+        x = max(r - (c - o) @ n, 0.0)
+        # the same formula on the same float64 kinematics: rounding, 1e-9 m
+        np.testing.assert_allclose(position[frame], c - (r - 0.5 * x) * n, atol=1e-9)
+        np.testing.assert_allclose(Rotation.from_quat(quaternion[frame]).apply([0, 1, 0]), n,
+                                   atol=1e-9)
+
+
+@needs_chromium
+def test_static_html_draws_the_segment_arrows(per_segment, tmp_path):
+    """With the occupant hidden, the arrows are drawn at 60 ms; hiding them blanks them."""
+    _, _, _, out = per_segment
+    page = tmp_path / "segment.html"
+    assert main(["view", str(out), "--speed", "0.05", "--html", str(page)]) == 0
+    url = page.resolve().as_uri()
+    arrows = _screenshot(f"{url}?t=0.06&hide=meshcat/occupant", tmp_path / "arrows.png", 2000)
+    none = _screenshot(f"{url}?t=0.06&hide=meshcat/occupant,meshcat/overlays/contact_forces",
+                       tmp_path / "none.png", 2000)
+    # eleven cones, the seatback's about 0.3 m long: well over 0.2 % of the region
+    assert _changed(arrows, none) > 0.002
