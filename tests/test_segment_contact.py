@@ -65,9 +65,14 @@ def test_split_with_the_same_deepest_penetration_keeps_the_force():
     assert out.points[0] == pytest.approx([-1 / 60, 0.0, -1 / 240], rel=RTOL)
     channels = element.channels(kin_for([0, 0, 0.09], linear=[0, 0, -0.1]),
                                 element.initial_memory())
+    # the law per segment also records the pair's contact point [m] and force [N] in B1
     assert channels == pytest.approx({"pan_force_N": 485.7, "pan_normal_force_N": 485.7,
                                       "pan_max_penetration_m": 0.01,
-                                      "pan_pelvis_force_N": 485.7}, rel=RTOL)
+                                      "pan_pelvis_force_N": 485.7,
+                                      "pan_pelvis_point_x_m": -1 / 60, "pan_pelvis_point_y_m": 0.0,
+                                      "pan_pelvis_point_z_m": -1 / 240,
+                                      "pan_pelvis_force_x_N": 0.0, "pan_pelvis_force_y_N": 0.0,
+                                      "pan_pelvis_force_z_N": 485.7}, rel=RTOL)
 
 
 def test_two_spheres_pressing_equally_give_one_law():
