@@ -74,9 +74,6 @@ def test_written_files_reload(tmp_path):
     assert report["cases"]["headrest_22deg"]["paper_deg"] == 30.2
 
 
-@pytest.mark.xfail(strict=True, reason="joints_calibrated.toml predates the extension-only "
-                   "neck_laws (flexion keeps its joints.toml value): the lead recalibrates "
-                   "after merging branch neck, then removes this mark")
 def test_shipped_calibrated_set_matches_its_report():
     report = tomllib.loads((DATA / "calibration.toml").read_text())
     values = report["parameters"]
@@ -118,8 +115,8 @@ def test_progress_reports_each_evaluation_of_the_budget_and_the_worst_residual(m
     for line, (_, _, worst) in zip(lines, calls, strict=True):
         residuals = [float(r) for r in line.split("residuals [")[1].split("]")[0].split(",")]
         expected = max(residuals, key=abs)
-        # 0.005 deg: the log rounds the residuals to 0.01 deg
-        assert worst == pytest.approx(expected, abs=0.005), line
+        # 0.005 deg: the log rounds the residuals to 0.01 deg (so a tie may flip the sign)
+        assert abs(worst) == pytest.approx(abs(expected), abs=0.005), line
     assert abs(calls[-1][2]) < abs(calls[0][2])
 
 
@@ -153,8 +150,11 @@ def test_energy_balance_failure_fails_naming_the_case(energy_failure):
         calibration.calibrate(SCENARIOS, workers=1, max_evaluations=2)
     message = str(info.value)
     path = SCENARIOS / "headrest_22deg.toml"
-    assert message.startswith(f"calibrate: case headrest_22deg ({path}) failed with backset "
-                              "= 0.136, neck_extension_scale = 0.5, ")
+    held = calibration.shipped_values()
+    assert message.startswith(f"calibrate: case headrest_22deg ({path}) failed with ")
+    for p in calibration.PARAMETERS:  # the fitted ones at their start, the others as held
+        value = p.start if p.name in calibration.DEFAULT_PARAMETERS else held[p.name]
+        assert f"{p.name} = {value:.4g}" in message.split(": SimulationError")[0], message
     assert message.endswith(f": SimulationError: {path}: {ENERGY_MESSAGE}")
     assert "\n" not in message
 
@@ -247,7 +247,7 @@ def test_a_case_without_headrest_runs_once_per_value_of_the_other_parameters(
         """The stand-in, noting each run (in the worker: a file, not a list)."""
         with record.open("a") as stream:
             stream.write(f"{case.stem} {values['neck_extension_scale']!r} "
-                         f"{values['neck_extension_stop_deg']!r} {values['backset']!r}\n")
+                         f"{values['head_level']!r} {values['backset']!r}\n")
         return offset_peak(case, values)
 
     monkeypatch.setattr(calibration, "peak_rotation", counting)
@@ -307,7 +307,10 @@ def test_cli_leave_one_out_writes_a_table_that_reads_back(tmp_path, monkeypatch)
         "calibration.toml", "joints_calibrated.toml", "leave_one_out.csv"]
     report = tomllib.loads((out / "calibration.toml").read_text())
     assert report["fitted_parameters"] == list(calibration.DEFAULT_PARAMETERS)
-    assert report["parameters"]["head_level"] == calibration.shipped_values()["head_level"]
+    held = [p for p in calibration.PARAMETERS if p.name not in calibration.DEFAULT_PARAMETERS]
+    assert held
+    for p in held:
+        assert report["parameters"][p.name] == calibration.shipped_values()[p.name]
 
 
 def test_cli_leave_one_out_with_fit_is_one_line_before_any_run(tmp_path, capsys, monkeypatch):
@@ -320,5 +323,6 @@ def test_cli_leave_one_out_with_fit_is_one_line_before_any_run(tmp_path, capsys,
 
 def test_a_parameter_neither_fitted_nor_held_is_refused_before_any_run(monkeypatch):
     monkeypatch.setattr(calibration, "peak_rotation", None)
-    with pytest.raises(calibration.CalibrationError, match=r"no value for head_level"):
+    with pytest.raises(calibration.CalibrationError,
+                       match=r"no value for neck_extension_stop_deg"):
         calibration.calibrate(SCENARIOS, workers=1, held={"backset": 0.1})

@@ -33,13 +33,13 @@ def _scenario(name: str, **changes):
         duration=0.005, settle_time=0.0, **changes)
 
 
-@pytest.fixture(scope="module", params=["headrest_and_belt", "neither", "law_per_segment"])
+@pytest.fixture(scope="module", params=["headrest_and_belt", "neither", "law_per_sphere"])
 def built_and_run(request):
     if request.param == "headrest_and_belt":
         scenario = _scenario("headrest_22deg")
         assert scenario.seat.headrest and scenario.belts
-    elif request.param == "law_per_segment":
-        scenario = _scenario("headrest_22deg", contact_law_per="segment")
+    elif request.param == "law_per_sphere":
+        scenario = _scenario("headrest_22deg", contact_law_per="sphere")
     else:
         scenario = _scenario("no_headrest_22deg", belts=())
         assert not scenario.seat.headrest
@@ -73,8 +73,13 @@ def test_the_law_per_segment_lists_each_pairs_force_contact_point_and_force_vect
     case, catalogue, _ = built_and_run
     info = {c.name: c for c in catalogue}
     located = {name for name in info if re.fullmatch(r".+_(point_[xyz]_m|force_[xyz]_N)", name)}
-    if case != "law_per_segment":
+    if case == "law_per_sphere":
         assert not located, "the law per sphere records no contact points"
+        return
+    # six channels per segment-plane pair: three point and three force components
+    pairs = {re.sub(r"_(point_[xyz]_m|force_[xyz]_N)$", "", name) for name in located}
+    assert len(located) == 6 * len(pairs) and pairs
+    if case != "headrest_and_belt":
         return
     chest = "seatback_chest"
     assert info[f"{chest}_force_N"].unit == "N" and "chest" in info[f"{chest}_force_N"].description

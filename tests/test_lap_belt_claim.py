@@ -1,10 +1,11 @@
 """Huang (1998): "lap belts efficiently prevent the occupant sliding upward along the seatback".
 
 The claim as the model answers it, in the paper run whose pelvis ramps furthest (dv_9.6,
-ΔV 9.6 m/s): with the loose lap belt the pelvis ramps 37.1 mm (peak at 189 ms, belt
-1.1 kN), without it 40.9 mm (at 214 ms), measured 2026-12-16. The belt takes up its 50 mm
-of slack only at the top of the ramp, so it trims the ramp by about a tenth rather than
-preventing it; the per-segment contact law of issue 16 may change that.
+ΔV 9.6 m/s): with the loose lap belt the pelvis ramps 76.2 mm (peak at 204 ms, belt
+1.33 kN), without it 84.3 mm (at 241 ms), measured 2026-12-16 with Huang's contact law per
+segment (with the law per sphere, 37.1 against 40.9 mm, belt 1.1 kN). The belt takes up its
+50 mm of slack only near the top of the ramp, so it trims the ramp by about a tenth rather
+than preventing it.
 """
 
 from pathlib import Path

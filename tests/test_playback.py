@@ -40,9 +40,10 @@ REGION = (slice(150, 650), slice(380, 900))
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
-    """An 80 ms headrest_22deg run (short settling, 0.5 ms samples), saved."""
+    """An 80 ms headrest_22deg run (short settling, 0.5 ms samples), saved, with the contact
+    law per sphere (one arrow per sphere; the default per segment: ``per_segment``)."""
     scenario = rearimpact.load_scenario(ROOT / "scenarios/headrest_22deg.toml").replace(
-        duration=0.08, settle_time=0.05, output_interval=5e-4)
+        duration=0.08, settle_time=0.05, output_interval=5e-4, contact_law_per="sphere")
     sim = rearimpact.build(scenario)
     result = rearimpact.simulate(sim)
     out = tmp_path_factory.mktemp("run")

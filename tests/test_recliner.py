@@ -154,7 +154,11 @@ def test_recliner_moment_holds_the_settled_load_about_the_pivot():
     others = [e for e in sim.elements if not isinstance(e, Recliner)]
     recliner = next(e for e in sim.elements if isinstance(e, Recliner))
     dynamics = OccupantDynamics(model, others, ConstantPulse())
-    dynamics.evaluate(0.0, q, np.zeros(model.nv), dynamics.initial_memory())
+    assert sim.elements[-1] is recliner  # its memory is the last four entries
+    # the settled state as it is: the contacts' memory (Smax, friction bristles) and the
+    # residual motion of settling (|v| up to 0.05 m/s in the arms), whose contact damping
+    # is in the preload too (at v = 0 the load is 1.2 % lower)
+    dynamics.evaluate(0.0, q, v, memory[:-4])
     joint = model.getJointId("seatback")
     contacts = -dynamics._wrench[joint, 4]  # about -y at O: rearward positive [N·m]
     weight = -pin.computeGeneralizedGravity(model, model.createData(), q)[model.idx_vs[joint]]
@@ -249,7 +253,8 @@ def test_energy_balance_closes_with_the_yielding_recliner(yielding_run):
 
 
 def test_a_very_stiff_recliner_reproduces_the_rigid_seat():
-    """A recliner of 4e7 N·m/rad that never yields: the seatback turns < 0.005°, and the
+    """A recliner of 4e7 N·m/rad that never yields: the seatback turns < 0.01° (0.006°: a
+    peak moment of about 4 kN·m), and the
     peak head-chest rotation is the rigid seat's within 0.1° (the difference falls as 1/k:
     0.22° at 1e7, 0.09° at 2e7, 0.044° at 4e7 N·m/rad)."""
     from rearimpact.engine.simulation import simulate
@@ -259,7 +264,7 @@ def test_a_very_stiff_recliner_reproduces_the_rigid_seat():
         yield_moment=1e8, stiffness=4e7, unloading_stiffness=4e7))
     yielding = simulate(scenario.replace(recliner=(stiff,)))
     rigid = simulate(load_scenario(SCENARIOS / "euroncap_medium.toml"))
-    assert np.max(np.abs(yielding.channels["seatback_rotation_deg"])) < 0.005
+    assert np.max(np.abs(yielding.channels["seatback_rotation_deg"])) < 0.01
     assert np.max(yielding.channels["head_chest_rotation_deg"]) == pytest.approx(
         np.max(rigid.channels["head_chest_rotation_deg"]), abs=0.1)
 

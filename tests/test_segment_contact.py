@@ -153,8 +153,8 @@ def _scenario(**contact):
 
 
 def test_law_per_key_default_choice_and_refusal():
-    assert _scenario().contact_law_per == "sphere"
-    assert _scenario(law_per="segment").contact_law_per == "segment"
+    assert _scenario().contact_law_per == "segment"
+    assert _scenario(law_per="sphere").contact_law_per == "sphere"
     with pytest.raises(ScenarioError) as error:
         _scenario(law_per="body")
     message = str(error.value)
@@ -165,8 +165,8 @@ def test_law_per_key_default_choice_and_refusal():
 
 
 def test_segment_build_pairs_channels_and_settling_key():
-    per_sphere = rearimpact.build(_scenario())
-    per_segment = rearimpact.build(_scenario(law_per="segment"))
+    per_sphere = rearimpact.build(_scenario(law_per="sphere"))
+    per_segment = rearimpact.build(_scenario())
     back = {e.name: e for e in per_segment.elements}["seatback"]
     assert back.pair_names == ("pelvis", "mid_torso", "chest", "upper_arm_left",
                                "upper_arm_right")
@@ -180,7 +180,7 @@ def test_segment_build_pairs_channels_and_settling_key():
 def test_segment_run_completes_with_energy_check():
     # 20 ms with a short settle: simulate() refuses a run whose energy balance does not
     # close or whose elements create energy (check_energy)
-    scenario = _scenario(law_per="segment").replace(duration=0.02, settle_time=0.05,
+    scenario = _scenario().replace(duration=0.02, settle_time=0.05,
                                                     output_interval=1e-3)
     result = rearimpact.simulate(scenario)
     assert np.all(np.isfinite(result.channel("seatback_force_N")))

@@ -276,6 +276,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
                            scenario.path)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
     carrier = {plane: body for body in mounted_bodies(scenario) for plane in body.planes}
+    role_of = {link: role for role, link in occupant.roles.links.items()}
     for name, plane in planes.items():
         spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))
         body = carrier.get(name)
@@ -284,7 +285,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
             scenario.contacts[name].law, [s.joint_id for s in spheres],
             [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
             None if body is None else occupant.link_joint[body.name],
-            segments=[s.link for s in spheres] if scenario.contact_law_per == "segment" else None,
+            segments=([role_of.get(s.link, s.link) for s in spheres]
+                      if scenario.contact_law_per == "segment" else None),
         ))
     context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
         0.0, q, np.zeros(model.nv)), occupant.joint_id, occupant.link_placement,
