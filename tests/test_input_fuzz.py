@@ -24,7 +24,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from rearimpact.cli import main
@@ -236,8 +236,12 @@ def test_mutated_pulse_tables_load_or_fail_on_one_line(data):
         check_pulse(pulse)
 
 
-SHORT = (SEEDS["viano.toml"].replace("duration = 0.3", "duration = 0.005")
-         .replace("settle_time = 0.4", "settle_time = 0.0"))
+def short(seed: str) -> str:
+    """A seed scenario shortened to a 5 ms run without settling."""
+    return (SEEDS[seed].replace("duration = 0.3", "duration = 0.005")
+            .replace("settle_time = 0.4", "settle_time = 0.0"))
+
+
 NEAR_VALID = {
     ("pulse", "peak_g"): st.floats(-5.0, 150.0),
     ("pulse", "delta_v"): st.floats(-1.0, 40.0) | st.just(1e308),
@@ -246,13 +250,30 @@ NEAR_VALID = {
     ("posture", "head_level"): st.floats(-0.5, 1.5) | st.booleans(),
     ("name", ): st.sampled_from(["ok_name", "../up", "a/b", ".x"]),
 }
+RECLINER_NUMBERS = (st.floats(-1e3, 1e5) | st.floats(allow_nan=True, allow_infinity=True)
+                    | st.sampled_from([0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7e308]))
+NEAR_VALID_YIELDING = {
+    **{("seat", "recliner", key): RECLINER_NUMBERS
+       for key in ("yield_moment", "stiffness", "hardening", "unloading_stiffness", "damping",
+                   "mass", "com_height", "com_behind", "pitch_inertia")},
+    ("contact", "law_per"): st.sampled_from(["sphere", "segment", "segments", ""]),
+    ("joints", "neck", "y", "k1_neg"): RECLINER_NUMBERS,
+    ("joints", "neck", "y", "k1"): st.floats(0.0, 100.0),
+}
+"""Values near and far from the allowed ones of the yielding seed's new tables (a
+``k1`` beside the seed's ``k1_neg`` is a symmetric key beside one of its sides)."""
 
 
-@settings(max_examples=8, deadline=None, derandomize=True, database=None)
-@given(st.dictionaries(st.sampled_from(sorted(NEAR_VALID)), st.none(), min_size=1, max_size=3)
-       .flatmap(lambda keys: st.fixed_dictionaries({k: NEAR_VALID[k] for k in keys})))
-def test_cli_run_exits_0_or_2_and_writes_all_or_nothing(changes):
-    data = tomllib.loads(SHORT)
+def changed_values(near_valid: dict) -> st.SearchStrategy[dict]:
+    """One to three of the ``near_valid`` keys, each with a value of its strategy."""
+    return (st.dictionaries(st.sampled_from(sorted(near_valid)), st.none(), min_size=1,
+                            max_size=3)
+            .flatmap(lambda keys: st.fixed_dictionaries({k: near_valid[k] for k in keys})))
+
+
+def run_exits_0_or_2(seed: str, changes: dict) -> None:
+    """Run the shortened ``seed`` with ``changes``: exit 0 with both files, or 2 with one line."""
+    data = tomllib.loads(short(seed))
     for (*tables, key), value in changes.items():
         node = data
         for table in tables:
@@ -274,3 +295,16 @@ def test_cli_run_exits_0_or_2_and_writes_all_or_nothing(changes):
         lines = stderr.getvalue().splitlines()
         assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), lines
         assert written == [], written
+
+
+@settings(max_examples=8, deadline=None, derandomize=True, database=None)
+@given(changed_values(NEAR_VALID))
+def test_cli_run_exits_0_or_2_and_writes_all_or_nothing(changes):
+    run_exits_0_or_2("viano.toml", changes)
+
+
+@settings(max_examples=8, deadline=None, derandomize=True, database=None)
+@given(changed_values(NEAR_VALID_YIELDING))
+@example({("seat", "recliner", "yield_moment"): 1e-320})
+def test_cli_run_of_the_new_tables_exits_0_or_2_and_writes_all_or_nothing(changes):
+    run_exits_0_or_2("yielding.toml", changes)

@@ -113,7 +113,12 @@ class ReclinerLaw:
                              "energy)")
 
     def loading(self, phi: float) -> float:
-        """Return ``mL(φ)`` [N·m] at a rotation ``φ`` >= 0 [rad] on the loading curve."""
+        """Return ``mL(φ)`` [N·m] at a rotation ``φ`` >= 0 [rad] on the loading curve.
+
+        In Python floats: ``k0·φ/M_y`` overflows to ``inf`` (``tanh`` 1) without a warning
+        for a yield moment of a few 1e-320 N·m, where a numpy ``φ`` would warn.
+        """
+        phi = float(phi)
         return (self.yield_moment * math.tanh(self.stiffness * phi / self.yield_moment)
                 + self.hardening * phi)
 
