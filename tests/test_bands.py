@@ -316,3 +316,29 @@ def test_the_shipped_bands_study_draws_its_bands_on_figs_14_and_15(tmp_path):
     assert "## Uncertainty bands" in summary and "Latin hypercube" in summary
     for stem in ("fig14_head_chest_rotation_headrest", "fig15_head_chest_rotation_no_headrest"):
         assert (out / f"{stem}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_reproduce_refuses_bands_shorter_than_its_runs_before_any_run(tmp_path, fake,
+                                                                     monkeypatch, capsys):
+    """A study run of 0.1 s curves (the fake's) banded on runs of 0.2 s: refused in one line.
+
+    The curves end at 100 ms; a run 0.2 s long would draw them over half its figure and
+    tabulate their maxima as the band of the whole run's maximum.
+    """
+    sweep(load_study(write_study(tmp_path)), tmp_path / "out")
+
+    def no_runs(*args, **kwargs):
+        raise AssertionError("reproduce started its runs")
+
+    monkeypatch.setattr(rearimpact.apps.reproduce, "run_all", no_runs)
+    status = main(["reproduce", "--out", str(tmp_path / "rep"), "--scenarios", str(SCENARIOS),
+                   "--bands", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert status == 2 and len(err) == 1, err
+    assert ("its headrest_22deg curves end at 100 ms, before the reproduced run's end at "
+            "300 ms") in err[0], err[0]
+    assert not (tmp_path / "rep").exists()
+    with pytest.raises(ResultError, match="curves end at 100 ms, before the reproduced run's "
+                       "end at 200 ms"):
+        reproduce(tmp_path / "rep", SCENARIOS, bands_dir=tmp_path / "out",
+                  overrides=dict(duration=0.2))

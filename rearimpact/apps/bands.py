@@ -200,6 +200,27 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
     return StudyBands(directory, study, bands, metrics, meaning(study, cases)[1])
 
 
+def check_duration(bands: StudyBands, durations: Mapping[str, float]) -> None:
+    """Raise unless each band's curves last as long as the run they are drawn beside.
+
+    Args:
+        bands: the bands (:func:`load_bands`).
+        durations: the reproduced runs' durations [s], by scenario name.
+
+    Raises:
+        ResultError: a band's curves end more than one curve interval before its run (a
+            study run shortened by ``simulation.duration``): its maxima would be those of
+            the first part of the run only.
+    """
+    interval = bands.study.curves.interval
+    for name, band in bands.bands.items():
+        end, duration = float(band.time[-1]), durations[name]
+        if end < duration - interval * (1 + 1e-9):
+            raise _fail(bands.directory, f"its {name} curves end at {end * 1e3:g} ms, before "
+                        f"the reproduced run's end at {duration * 1e3:g} ms (a study run "
+                        "as long as the reproduced runs is needed)")
+
+
 def _nominal(metric: Metric, run: Any) -> float:
     """The metric's value in a reproduce run (NaN when that run does not have it)."""
     if metric.channel:

@@ -23,14 +23,14 @@ from __future__ import annotations
 
 import csv
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from rearimpact.apps.bands import Band, load_bands, write_bands
+from rearimpact.apps.bands import Band, check_duration, load_bands, write_bands
 from rearimpact.apps.huang1998 import PAPER_MAXIMA
 from rearimpact.apps.leave_one_out_table import SHIPPED_TABLE, Table, read_table, summary_lines
 from rearimpact.apps.neck_loads import neck_load_lines
@@ -168,6 +168,17 @@ def _simulate_one(path: Path, overrides: dict | None) -> Run:
     criteria = injury_criteria(result).as_dict()
     return Run(path.stem, np.asarray(result.time, dtype=float), channels,
                time.perf_counter() - start, criteria)
+
+
+def _durations(scenario_dir: Path, names: Iterable[str],
+               overrides: dict | None) -> dict[str, float]:
+    """Return the duration [s] each scenario ``names`` runs for with ``overrides``."""
+    from rearimpact.config.scenario import load_scenario
+
+    if overrides and "duration" in overrides:
+        return dict.fromkeys(names, float(overrides["duration"]))
+    return {name: load_scenario(Path(scenario_dir) / f"{name}.toml").duration
+            for name in names}
 
 
 def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | None = None,
@@ -380,7 +391,8 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
             overlaid on their figures and rated in the summary.
         progress: called with (runs done, runs in all) as each run finishes.
         bands_dir: a finished study run whose Fig 14-15 bands to draw and tabulate
-            (:func:`rearimpact.apps.bands.load_bands`), read before any run starts.
+            (:func:`rearimpact.apps.bands.load_bands`), read before any run starts; its
+            curves must last as long as the runs (:func:`~rearimpact.apps.bands.check_duration`).
         leave_one_out: the leave-one-out table to show (default: the shipped one;
             ``None``: none).
 
@@ -396,6 +408,8 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
     curves = read_curves(validation_dir) if validation_dir else []
     check_curves(curves)
     bands = load_bands(bands_dir, scenario_dir) if bands_dir is not None else None
+    if bands is not None:
+        check_duration(bands, _durations(scenario_dir, bands.bands, overrides))
     table = None if leave_one_out is None else (read_table(leave_one_out), Path(leave_one_out))
     runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir = Path(out_dir)
