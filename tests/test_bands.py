@@ -342,3 +342,15 @@ def test_reproduce_refuses_bands_shorter_than_its_runs_before_any_run(tmp_path, 
                        "end at 200 ms"):
         reproduce(tmp_path / "rep", SCENARIOS, bands_dir=tmp_path / "out",
                   overrides=dict(duration=0.2))
+
+
+def test_bases_naming_one_file_twice_are_refused(tmp_path):
+    """Two spellings of one scenario file would run every point on it twice."""
+    path = write_study(tmp_path)
+    twice = (SCENARIOS / "studies" / ".." / "headrest_22deg.toml").as_posix()
+    path.write_text(path.read_text().replace(
+        (SCENARIOS / "no_headrest_22deg.toml").as_posix(), twice))
+    with pytest.raises(ScenarioError, match=r"bases\[1\] = '.*studies/\.\./headrest_22deg"
+                       r"\.toml'; allowed: a scenario file not already in bases \(it is "
+                       r"bases\[0\]\)"):
+        load_study(path)

@@ -508,8 +508,15 @@ def _bases(top: Table) -> tuple[Path, ...]:
     if (not isinstance(listed, list) or not listed or not all(isinstance(x, str) for x in listed)
             or len(set(listed)) != len(listed)):
         raise top.fail("bases", listed, "allowed: a non-empty list of distinct scenario files")
-    return tuple(Table(top.path, "", {f"bases[{i}]": v}).file(f"bases[{i}]")
-                 for i, v in enumerate(listed))
+    files: list[Path] = []
+    for i, value in enumerate(listed):
+        entry = Table(top.path, "", {f"bases[{i}]": value})
+        file = entry.file(f"bases[{i}]")
+        if file in files:
+            raise entry.fail(f"bases[{i}]", value, "allowed: a scenario file not already in "
+                             f"bases (it is bases[{files.index(file)}])")
+        files.append(file)
+    return tuple(files)
 
 
 def _metrics(path: Path, raw: Any, curves: Curves | None = None) -> tuple[Metric, ...]:
