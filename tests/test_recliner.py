@@ -291,3 +291,17 @@ def test_recliner_fast_path_applies_what_its_couple_does(tmp_path):
     np.testing.assert_allclose(fast, generic, atol=1e-9)
     assert power == pytest.approx(expected, rel=1e-12)
     assert generic[1, 4] > 0.0  # loaded past φm = 0.1: the moment resists rearward rotation
+
+
+def test_assess_of_a_rigid_seat_says_why_the_seatback_rows_are_missing(tmp_path, capsys):
+    """A rigid seat's table names the seatback rows as not available, not silently short."""
+    from rearimpact.cli import main
+    from rearimpact.engine.simulation import simulate
+
+    rigid = load_scenario(SCENARIOS / "euroncap_medium.toml")
+    simulate(rigid.replace(duration=0.005, settle_time=0.0)).save(tmp_path / "run")
+    assert main(["assess", str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    for row in ("seatback dynamic opening", "seatback permanent set"):
+        line = next((line for line in out.splitlines() if row in line), "")
+        assert "not available: a rigid seatback (no [seat.recliner])" in line, out

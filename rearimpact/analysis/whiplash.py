@@ -19,7 +19,8 @@ seatback permanent set      ``recliner_permanent_set_deg`` at the end       none
 ==========================  ==============================================  ========  ======
 
 W is the Euro NCAP whiplash window of :mod:`rearimpact.analysis.injury`. The seatback rows
-exist only for a yielding seatback (``[seat.recliner]``); a rigid seatback opens 0°.
+have values only for a yielding seatback (``[seat.recliner]``); for a rigid one they are
+listed as not available (:data:`RIGID`).
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ ROWS = ("NIC", "Nkm", "T1 x-acceleration", "upper_neck fx max", "upper_neck fx m
 """The injury criteria the assessment lists, in its order."""
 OPENING = "seatback_rotation_deg"
 SET = "recliner_permanent_set_deg"
+SEATBACK_ROWS = ("seatback dynamic opening", "seatback permanent set")
+"""The seatback rows, in their order."""
+RIGID = "a rigid seatback (no [seat.recliner]): it neither opens nor keeps a set"
+"""Why a rigid seat's result has no seatback rows."""
 
 
 @dataclass(frozen=True)
@@ -66,11 +71,11 @@ def seatback_rows(result: Result) -> list[CriterionValue]:
     if OPENING in channels:
         rotation = channels[OPENING]
         k = int(np.argmax(rotation))
-        rows.append(CriterionValue("seatback dynamic opening", float(rotation[k]), "deg",
+        rows.append(CriterionValue(SEATBACK_ROWS[0], float(rotation[k]), "deg",
                                    float(result.time[k]), "none", None,
                                    "peak rotation from the settled angle, rearward"))
     if SET in channels:
-        rows.append(CriterionValue("seatback permanent set", float(channels[SET][-1]), "deg",
+        rows.append(CriterionValue(SEATBACK_ROWS[1], float(channels[SET][-1]), "deg",
                                    float(result.time[-1]), "none", None,
                                    "the recliner law's set of the largest rotation"))
     return rows
@@ -83,6 +88,7 @@ def assess(result: Result) -> WhiplashAssessment:
     rows.update((row.name, row) for row in seatback_rows(result))
     unavailable = {name: _reason(criteria.unavailable, name) for name in ROWS
                    if name not in rows}
+    unavailable |= {name: RIGID for name in SEATBACK_ROWS if name not in rows}
     return WhiplashAssessment(rows, unavailable)
 
 
