@@ -83,7 +83,8 @@ def _assess(args: argparse.Namespace) -> int:
     from rearimpact.results.result import Result
 
     result = Result.load(args.result_dir)
-    print(f"{result.metadata.get('name', args.result_dir)}: {result.metadata['pulse']}")
+    pulse = result.metadata.get("pulse", "pulse not recorded")
+    print(f"{result.metadata.get('name', args.result_dir)}: {pulse}")
     for line in assess(result).lines():
         print(line)
     return 0

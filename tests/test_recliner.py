@@ -305,3 +305,18 @@ def test_assess_of_a_rigid_seat_says_why_the_seatback_rows_are_missing(tmp_path,
     for row in ("seatback dynamic opening", "seatback permanent set"):
         line = next((line for line in out.splitlines() if row in line), "")
         assert "not available: a rigid seatback (no [seat.recliner])" in line, out
+
+
+def test_assess_of_a_result_without_a_recorded_pulse_prints_its_table(short_yielding_run,
+                                                                      tmp_path, capsys):
+    """A result saved from Python without the ``pulse`` metadata: no KeyError traceback."""
+    import dataclasses
+
+    from rearimpact.cli import main
+
+    metadata = {k: v for k, v in short_yielding_run.metadata.items() if k != "pulse"}
+    dataclasses.replace(short_yielding_run, metadata=metadata).save(tmp_path / "run")
+    assert main(["assess", str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("euroncap_medium_yielding: pulse not recorded\n"), out
+    assert "seatback dynamic opening" in out
