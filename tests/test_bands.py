@@ -354,3 +354,13 @@ def test_bases_naming_one_file_twice_are_refused(tmp_path):
                        r"\.toml'; allowed: a scenario file not already in bases \(it is "
                        r"bases\[0\]\)"):
         load_study(path)
+
+
+def test_bands_beside_a_missing_reproduced_scenario_say_it_is_missing(tmp_path, fake):
+    """``--scenarios`` without the banded scenario (e.g. the default relative folder from
+    another directory): the reproduced file is named as missing, not as another scenario."""
+    sweep(load_study(write_study(tmp_path)), tmp_path / "out")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ResultError, match=r"the reproduced scenario .*empty/headrest_22deg"
+                       r"\.toml does not exist"):
+        load_bands(tmp_path / "out", tmp_path / "empty")

@@ -150,7 +150,7 @@ def _study(directory: Path) -> Study:
 
 
 def _same_file(a: Path, b: Path) -> bool:
-    return b.is_file() and (a.resolve() == b.resolve() or a.read_bytes() == b.read_bytes())
+    return a.resolve() == b.resolve() or a.read_bytes() == b.read_bytes()
 
 
 def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) -> StudyBands:
@@ -165,8 +165,8 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
     Raises:
         ResultError: ``directory`` is missing, not a study run, stores no
             :data:`CHANNEL` curves, runs no Fig 14-15 scenario (or another file of that
-            name than ``scenario_dir``'s), has no finished case of one, or a finished case
-            has no curve file. One line each.
+            name than ``scenario_dir``'s, or one ``scenario_dir`` lacks), has no finished
+            case of one, or a finished case has no curve file. One line each.
     """
     directory = Path(directory)
     study = _study(directory)
@@ -176,7 +176,12 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
                     "scenario")
     for base in study.bases:
         mine = Path(scenario_dir or "") / base.name
-        if scenario_dir is not None and base.stem in PAPER_MAXIMA and not _same_file(base, mine):
+        if scenario_dir is None or base.stem not in PAPER_MAXIMA:
+            continue
+        if not mine.is_file():
+            raise _fail(directory, f"the reproduced scenario {mine} does not exist (its "
+                        f"curves are of {base}; give reproduce --scenarios the folder)")
+        if not _same_file(base, mine):
             raise _fail(directory, f"its curves are of {base}, another scenario than the "
                         f"reproduced {mine}")
     columns, rows = read_table(directory / TABLE)
