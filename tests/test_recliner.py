@@ -296,3 +296,32 @@ def test_recliner_fast_path_applies_what_its_couple_does(tmp_path):
     np.testing.assert_allclose(fast, generic, atol=1e-9)
     assert power == pytest.approx(expected, rel=1e-12)
     assert generic[1, 4] > 0.0  # loaded past φm = 0.1: the moment resists rearward rotation
+
+
+def test_assess_of_a_rigid_seat_says_why_the_seatback_rows_are_missing(tmp_path, capsys):
+    """A rigid seat's table names the seatback rows as not available, not silently short."""
+    from rearimpact.cli import main
+    from rearimpact.engine.simulation import simulate
+
+    rigid = load_scenario(SCENARIOS / "euroncap_medium.toml")
+    simulate(rigid.replace(duration=0.005, settle_time=0.0)).save(tmp_path / "run")
+    assert main(["assess", str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    for row in ("seatback dynamic opening", "seatback permanent set"):
+        line = next((line for line in out.splitlines() if row in line), "")
+        assert "not available: a rigid seatback (no [seat.recliner])" in line, out
+
+
+def test_assess_of_a_result_without_a_recorded_pulse_prints_its_table(short_yielding_run,
+                                                                      tmp_path, capsys):
+    """A result saved from Python without the ``pulse`` metadata: no KeyError traceback."""
+    import dataclasses
+
+    from rearimpact.cli import main
+
+    metadata = {k: v for k, v in short_yielding_run.metadata.items() if k != "pulse"}
+    dataclasses.replace(short_yielding_run, metadata=metadata).save(tmp_path / "run")
+    assert main(["assess", str(tmp_path / "run")]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("euroncap_medium_yielding: pulse not recorded\n"), out
+    assert "seatback dynamic opening" in out

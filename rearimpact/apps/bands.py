@@ -150,7 +150,7 @@ def _study(directory: Path) -> Study:
 
 
 def _same_file(a: Path, b: Path) -> bool:
-    return b.is_file() and (a.resolve() == b.resolve() or a.read_bytes() == b.read_bytes())
+    return a.resolve() == b.resolve() or a.read_bytes() == b.read_bytes()
 
 
 def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) -> StudyBands:
@@ -165,8 +165,8 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
     Raises:
         ResultError: ``directory`` is missing, not a study run, stores no
             :data:`CHANNEL` curves, runs no Fig 14-15 scenario (or another file of that
-            name than ``scenario_dir``'s), has no finished case of one, or a finished case
-            has no curve file. One line each.
+            name than ``scenario_dir``'s, or one ``scenario_dir`` lacks), has no finished
+            case of one, or a finished case has no curve file. One line each.
     """
     directory = Path(directory)
     study = _study(directory)
@@ -176,7 +176,12 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
                     "scenario")
     for base in study.bases:
         mine = Path(scenario_dir or "") / base.name
-        if scenario_dir is not None and base.stem in PAPER_MAXIMA and not _same_file(base, mine):
+        if scenario_dir is None or base.stem not in PAPER_MAXIMA:
+            continue
+        if not mine.is_file():
+            raise _fail(directory, f"the reproduced scenario {mine} does not exist (its "
+                        f"curves are of {base}; give reproduce --scenarios the folder)")
+        if not _same_file(base, mine):
             raise _fail(directory, f"its curves are of {base}, another scenario than the "
                         f"reproduced {mine}")
     columns, rows = read_table(directory / TABLE)
@@ -198,6 +203,27 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
                                            for row in done]) for m in study.metrics}
     cases = sum(band.cases for band in bands.values())
     return StudyBands(directory, study, bands, metrics, meaning(study, cases)[1])
+
+
+def check_duration(bands: StudyBands, durations: Mapping[str, float]) -> None:
+    """Raise unless each band's curves last as long as the run they are drawn beside.
+
+    Args:
+        bands: the bands (:func:`load_bands`).
+        durations: the reproduced runs' durations [s], by scenario name.
+
+    Raises:
+        ResultError: a band's curves end more than one curve interval before its run (a
+            study run shortened by ``simulation.duration``): its maxima would be those of
+            the first part of the run only.
+    """
+    interval = bands.study.curves.interval
+    for name, band in bands.bands.items():
+        end, duration = float(band.time[-1]), durations[name]
+        if end < duration - interval * (1 + 1e-9):
+            raise _fail(bands.directory, f"its {name} curves end at {end * 1e3:g} ms, before "
+                        f"the reproduced run's end at {duration * 1e3:g} ms (a study run "
+                        "as long as the reproduced runs is needed)")
 
 
 def _nominal(metric: Metric, run: Any) -> float:
