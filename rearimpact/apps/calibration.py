@@ -108,10 +108,12 @@ the head turns before it meets the headrest (the backset) and how hard the neck 
 the way (the extension stiffness); the spread of the maxima over the seatback angles by the
 extension range the initial head posture leaves (``head_level``, a posture the paper's
 photographs imply). The extension stop is held at its published onset: with the literature
-law no paper run reaches it (each neck joint extends at most about 21° of its 35°), so the
-maxima carry no information on it, and its stiffness (Hybrid III corridor, 123 N·m/rad²)
-is too low to hold the head even where it is reached. The earlier default fitted the stop
-angle instead, to 14°, far inside the published 64-76° extension range of motion."""
+law no paper run reaches it (the lower neck joint, which takes most of the extension,
+reaches 28° of its 35° in the 9° case without headrest and 32.5° in viano_09deg, measured
+from the anatomical posture on the shipped fit), so the maxima carry no information on it,
+and its stiffness (Hybrid III corridor, 123 N·m/rad²) is too low to hold the head even where
+it is reached. The earlier default fitted the stop angle instead, to 14° per joint (28° for
+the neck), far inside the published 64-76° extension range of motion."""
 
 
 def parameters_named(names: Iterable[str]) -> tuple[Parameter, ...]:
