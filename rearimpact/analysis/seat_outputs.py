@@ -34,26 +34,31 @@ def seat_channels(result: Result) -> dict[str, np.ndarray]:
     planes = drawing.get("planes", {})
     head = Roles.from_metadata(result.metadata).link("head")
     if HEADREST in planes and head in names:
-        origin, normal = _placed(result, planes[HEADREST],
-                                 drawing.get("plane_bodies", {}).get(HEADREST))
+        plane = planes[HEADREST]
+        origin, normal = placed_plane(result.body_rotation, result.joint_position,
+                                      drawing.get("plane_bodies", {}).get(HEADREST),
+                                      plane["origin"], plane["normal"])
         com = result.com_position[:, names.index(head)]
         face_x = origin[:, 0] - (com[:, 2] - origin[:, 2]) * normal[:, 2] / normal[:, 0]
         out["head_headrest_distance_m"] = com[:, 0] - face_x
     return out
 
 
-def _placed(result: Result, plane: dict, body: int | None) -> tuple[np.ndarray, np.ndarray]:
-    """Return the (n, 3) B1 origin [m] and normal of a drawn plane at every sample.
+def placed_plane(rotation: np.ndarray, position: np.ndarray, body: int | None,
+                 origin, normal) -> tuple[np.ndarray, np.ndarray]:
+    """Return the (m, 3) B1 origin [m] and normal of a plane at m samples.
 
     Args:
-        result: the run.
-        plane: the plane as the drawing stores it, in B1 or in its body's joint frame.
-        body: Pinocchio joint id of the body carrying it, ``None`` for a fixed plane.
+        rotation: (m, b, 3, 3) body rotations (:attr:`Result.body_rotation` or frames of it).
+        position: (m, b, 3) joint-frame origins [m] (:attr:`Result.joint_position`).
+        body: Pinocchio joint id of the body carrying the plane, ``None`` for a fixed plane.
+        origin: (3,) the plane's origin [m], in B1 or in its body's joint frame.
+        normal: (3,) its unit normal, likewise.
     """
-    n = len(result.time)
+    origin, normal = np.asarray(origin, dtype=float), np.asarray(normal, dtype=float)
+    m = len(rotation)
     if body is None:
-        rotation, position = np.broadcast_to(np.eye(3), (n, 3, 3)), np.zeros((n, 3))
-    else:
-        rotation, position = result.body_rotation[:, body - 1], result.joint_position[:, body - 1]
-    return (position + rotation @ np.asarray(plane["origin"], dtype=float),
-            rotation @ np.asarray(plane["normal"], dtype=float))
+        return np.broadcast_to(origin, (m, 3)), np.broadcast_to(normal, (m, 3))
+    turn = rotation[:, body - 1]
+    return (position[:, body - 1] + np.einsum("mij,j->mi", turn, origin),
+            np.einsum("mij,j->mi", turn, normal))

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from rearimpact.analysis.seat_outputs import placed_plane
 from rearimpact.engine.drawing import Drawing, drawing_of
 from rearimpact.exceptions import RearImpactError
 from rearimpact.model.occupant import VisualShape
@@ -361,15 +362,6 @@ def _add_path(builder: _Builder, result, drawing: Drawing, entry: dict, index, r
                         np.column_stack((thick, length, thick)))
 
 
-def _plane_normal(drawing: Drawing, contact: str, rotation: np.ndarray) -> np.ndarray:
-    """Return (m, 3) the B1 normal of the plane of ``contact`` in every frame."""
-    plane = drawing.planes[contact]
-    body = drawing.plane_bodies.get(contact)
-    if body is None:
-        return np.broadcast_to(plane.normal, (len(rotation), 3))
-    return np.einsum("mij,j->mi", rotation[:, body - 1], plane.normal)
-
-
 def _add_arrow(builder: _Builder, path: str, point: np.ndarray, direction: np.ndarray,
                force: np.ndarray) -> None:
     """Animate a cone under ``path``, its tip at ``point`` (m, 3) [m], along ``direction``.
@@ -390,10 +382,8 @@ def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict
     """Draw a ``plane_contact`` entry: a force arrow at each sphere, along the normal."""
     contact = entry["name"]
     plane = drawing.planes[contact]
-    body = drawing.plane_bodies.get(contact)
-    n = _plane_normal(drawing, contact, rotation)
-    face = (np.broadcast_to(plane.origin, (len(index), 3)) if body is None
-            else _world(rotation, origin, body, plane.origin))
+    face, n = placed_plane(rotation, origin, drawing.plane_bodies.get(contact), plane.origin,
+                           plane.normal)
     for name in entry["spheres"]:
         channel = f"{contact}_{name}_force_N"
         if channel not in result.channels:
@@ -414,7 +404,9 @@ def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, i
     plane normal while the force is zero.
     """
     contact = entry["name"]
-    n = _plane_normal(drawing, contact, rotation)
+    plane = drawing.planes[contact]
+    _, n = placed_plane(rotation, origin, drawing.plane_bodies.get(contact), plane.origin,
+                        plane.normal)
     for name in entry["pairs"]:
         stem = f"{contact}_{name}"
         point, force = (np.column_stack([result.channels[f"{stem}_{quantity}_{axis}_{unit}"]
