@@ -253,7 +253,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         scenario = scenario.replace(occupant=Path(occupant_path).resolve())
     occupant = load_occupant(scenario.occupant)
     occupant.check_roles()
-    occupant = with_mounted_bodies(occupant, mounted_bodies(scenario))
+    bodies = mounted_bodies(scenario)
+    occupant = with_mounted_bodies(occupant, bodies)
     model = occupant.model
     headrest = ("headrest",) if scenario.seat.headrest else ()
     for name in ("seat_pan", "seatback", "floor", *headrest):
@@ -275,7 +276,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
     laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
                            scenario.path)
     elements: list[ForceElement] = [_joint_resistance(scenario, occupant, laws, q)]
-    carrier = {plane: body for body in mounted_bodies(scenario) for plane in body.planes}
+    carrier = {plane: body for body in bodies for plane in body.planes}
     role_of = {link: role for role, link in occupant.roles.links.items()}
     for name, plane in planes.items():
         spheres = occupant.spheres_on(_contact_links(scenario, occupant, name))

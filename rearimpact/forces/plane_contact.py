@@ -787,11 +787,11 @@ class PlaneContact(ForceElement):
         self.radii = rad
         self.sphere_names = names
         self.segments = None if segments is None else _checked_segments(name, ids, segments)
-        members = ([[i] for i in range(len(ids))] if self.segments is None else
-                   [[i for i, seg in enumerate(self.segments) if seg == label]
-                    for label in dict.fromkeys(self.segments)])
         self.pair_names = names if self.segments is None else tuple(
             dict.fromkeys(self.segments))
+        members = ([[i] for i in range(len(ids))] if self.segments is None else
+                   [[i for i, seg in enumerate(self.segments) if seg == label]
+                    for label in self.pair_names])
         self.pair_order = np.array([i for m in members for i in m])
         self.pair_bounds = np.cumsum([0, *map(len, members)])
         self._pair_body_index = np.searchsorted(np.array(self.bodies),

@@ -303,7 +303,7 @@ class ReclinerType(ElementType):
         """Read the recliner table (the ranges of :class:`ReclinerLaw`, named per key)."""
         law = {key: table.raw(key) for key in ("yield_moment", "stiffness",
                                                "unloading_stiffness")}
-        law |= {key: table.raw(key, 0.0) for key in ("hardening", "damping")}
+        law |= {key: table.raw(key, getattr(ReclinerLaw, key)) for key in ("hardening", "damping")}
         body = {key: table.raw(key, getattr(ReclinerSpec, key))
                 for key in ("mass", "com_height", "com_behind", "pitch_inertia")}
         return finish(table, lambda: ReclinerSpec(name, ReclinerLaw(**law), **body))
