@@ -178,10 +178,15 @@ def _cell(value: Value | float) -> str:
     return str(value)
 
 
+def _case_cells(study: Study, case: Case) -> list[str]:
+    """The cells that say which case a row is, after its id: its base, then its values."""
+    return [*_base_column(study, case), *(_cell(case.values[k]) for k in study.parameters)]
+
+
 def _row(study: Study, outcome: CaseOutcome) -> list[str]:
     case = study.cases[outcome.index]
     metric_columns = [c for m in study.metrics for c in m.columns]
-    return [case.id, *_base_column(study, case), *(_cell(case.values[k]) for k in study.parameters),
+    return [case.id, *_case_cells(study, case),
             *(_cell(outcome.values.get(c, math.nan)) for c in metric_columns),
             "ok" if outcome.ok else "failed", f"{outcome.wall:.3f}", outcome.error]
 
@@ -224,8 +229,7 @@ def recorded_rows(study: Study, path: Path) -> dict[int, list[str]]:
     recorded: dict[int, list[str]] = {}
     for row in rows:
         case = ids.get(row[0]) if len(row) == len(expected) else None
-        cells = ([*_base_column(study, case), *(_cell(case.values[k]) for k in study.parameters)]
-                 if case else None)
+        cells = _case_cells(study, case) if case else None
         if case is None or row[1:1 + len(cells)] != cells or case.index in recorded:
             raise ScenarioError(f"{path}: row {row} is not a case of {study.path} (or is "
                                 "repeated); allowed: a table written by the same study")
