@@ -288,10 +288,10 @@ def _contacts(table: Table) -> dict[str, ContactSpec]:
     return out
 
 
-def _joint_values(top: Table, joints: Path) -> LawValues:
-    """Read ``[joints]`` (:func:`read_law_values`) and check the joint set takes the values."""
+def _joint_values(top: Table, laws: dict) -> LawValues:
+    """Read ``[joints]`` (:func:`read_law_values`) and check the joint set ``laws`` takes them."""
     values = read_law_values(top.table("joints", {}))
-    with_law_values(load_joint_laws(joints), values, top.path)
+    with_law_values(laws, values, top.path)
     return values
 
 
@@ -432,7 +432,8 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     joints = JOINT_SETS.get(joints_key)
     if joints is None:
         joints = occ.file("joints")
-    if not load_joint_laws(joints):
+    laws = load_joint_laws(joints)
+    if not laws:
         raise occ.fail("joints", joints_key, f"allowed: a joints file with a table per joint "
                        f"(see {JOINT_SETS['literature']}); {joints} has none")
     occ.done()
@@ -449,7 +450,7 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     law_per = contact.string("law_per", "segment", choices=LAW_PER)
     contacts = _contacts(contact)
     elements = _elements(top, {"seat": seat_table})
-    joint_values = _joint_values(top, joints)
+    joint_values = _joint_values(top, laws)
     top.done()
     with top.fields():
         return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
