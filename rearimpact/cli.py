@@ -371,7 +371,7 @@ def _add_calibrate(sub: argparse._SubParsersAction) -> None:
                      help="comma-separated parameters to fit, from backset, "
                      "neck_extension_scale, neck_extension_stop_deg, head_level; the others "
                      "are held at their values in the shipped calibration.toml (default: "
-                     "backset,neck_extension_scale,neck_extension_stop_deg)")
+                     "backset,neck_extension_scale,head_level)")
     cal.add_argument("--leave-one-out", action="store_true",
                      help="fit all six cases, then each five; write the prediction of each "
                      "left-out case to --out/leave_one_out.csv (not with --fit)")

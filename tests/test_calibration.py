@@ -326,3 +326,11 @@ def test_a_parameter_neither_fitted_nor_held_is_refused_before_any_run(monkeypat
     with pytest.raises(calibration.CalibrationError,
                        match=r"no value for neck_extension_stop_deg"):
         calibration.calibrate(SCENARIOS, workers=1, held={"backset": 0.1})
+
+
+def test_calibrate_help_names_the_default_parameters(capsys):
+    """The help text (kept free of the simulation imports) says what is fitted by default."""
+    with pytest.raises(SystemExit):
+        main(["calibrate", "--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert f"(default: {','.join(calibration.DEFAULT_PARAMETERS)})" in help_text
