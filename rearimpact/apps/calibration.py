@@ -16,17 +16,18 @@ are predictions, and the parameters not chosen are held at their shipped values
 - ``head_level`` [-]: fraction of the seatback recline the initial neck flexion takes
   out of the head's pitch (1: head level, 0: in line with the torso).
 
-Fitted by default (:data:`DEFAULT_PARAMETERS`): the backset and the neck extension
-stiffness and stop, the three material and geometric unknowns each maximum depends on;
-``head_level`` is a posture (how the occupant sits), held at its shipped value. The fit
-first minimises ``Σ r²`` (Gauss-Newton converges fast from the start values), then
-``Σ r⁴`` from there (residuals ``r·|r|`` [deg²]), which weights the worst case as an
-acceptance band of ±3° on every case does. Each evaluation runs the cases shortened to
-200 ms (every peak occurs before 130 ms) with RK4 at 0.4 ms and 1 ms output, which moves
-the peaks by < 0.05°. The runs of one evaluation and the points of one finite-difference
-Jacobian go to the process pool together, and a case's peak is run once per distinct
-set of the values it depends on (a case without headrest does not depend on the
-backset); the fit is that of scipy's own finite differences, evaluation for evaluation.
+Fitted by default (:data:`DEFAULT_PARAMETERS`): the backset, the neck extension stiffness
+and ``head_level``; the extension stop is held at its published onset (why: the docstring
+of :data:`DEFAULT_PARAMETERS`). The fit first minimises ``Σ r²`` (Gauss-Newton converges
+fast from the start values), then ``Σ r⁴`` from there (residuals ``r·|r|`` [deg²]), which
+weights the worst case as an acceptance band of ±3° on every case does. Each evaluation
+runs the cases shortened to 200 ms (every peak occurs before 155 ms) with RK4 at 0.4 ms
+and 1 ms output, which moves the peaks by < 0.05° (headrest 35°: 18.742° against 18.745°
+over 300 ms at 0.1 ms output; no headrest 9°: 45.0155° against 45.0156°, at the fitted
+values). The runs of one evaluation and the points of one finite-difference Jacobian go to
+the process pool together, and a case's peak is run once per distinct set of the values it
+depends on (a case without headrest does not depend on the backset); the fit is that of
+scipy's own finite differences, evaluation for evaluation.
 
 :func:`leave_one_out` fits all six cases, then each set of five warm-started from that
 fit, and predicts the left-out case (:mod:`rearimpact.apps.leave_one_out_table` writes
