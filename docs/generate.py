@@ -42,7 +42,9 @@ from rearimpact.config.scenario import (
 )
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces import belt, plane_contact, recliner, spring
-from rearimpact.forces.joint_resistance import (
+from rearimpact.forces.registry import ELEMENT_TYPES
+from rearimpact.model import rig, seat
+from rearimpact.model.joint_laws import (
     AXIS_KEYS,
     AXIS_SPANS,
     JOINT_AXES,
@@ -50,8 +52,6 @@ from rearimpact.forces.joint_resistance import (
     SIDES,
     AxisLaw,
 )
-from rearimpact.forces.registry import ELEMENT_TYPES
-from rearimpact.model import rig, seat
 from rearimpact.pulses.shapes import DATA_DIR, PULSE_LIMITS, STANDARD_PULSES
 from rearimpact.results.result import Result
 

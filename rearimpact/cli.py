@@ -274,7 +274,7 @@ def _scale(args: argparse.Namespace) -> int:
 
 
 def _calibrate(args: argparse.Namespace) -> int:
-    from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
+    from rearimpact.model.joint_laws import DEFAULT_JOINTS_FILE
     from rearimpact.outputs import write_file
     from rearimpact.paper.calibration import (
         DEFAULT_PARAMETERS,

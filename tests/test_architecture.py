@@ -45,6 +45,10 @@ def copy_of_tree(tmp_path: Path) -> Path:
     # results below analysis: the Result.injury_criteria cycle this layering removed
     ("results/result.py", "from rearimpact.analysis import injury",
      "rearimpact.results is not allowed to import rearimpact.analysis"),
+    # model below forces: the seat's planes, the mounted bodies and the joint laws are the
+    # model's own, the force elements apply them
+    ("model/seat.py", "from rearimpact.forces import plane_contact",
+     "rearimpact.model is not allowed to import rearimpact.forces"),
     # a function-level import counts as much as a module-level one
     ("model/seat.py", "def _f():\n    from rearimpact.engine import simulation",
      "rearimpact.model is not allowed to import rearimpact.engine"),

@@ -18,10 +18,11 @@ from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import integrate
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
+from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, PlaneContact
+from rearimpact.model.plane import Plane
 
 RTOL = 1e-12
-BACK = Plane(origin=(0, 0, 0.5), normal=(1, 0, 0), u=(0, 0, 1), half_u=0.5, half_v=0.5)
+BACK = Plane(origin=(0, 0, 0.5), normal=(1, 0, 0), u_axis=(0, 0, 1), half_u=0.5, half_v=0.5)
 STATIC = dataclasses.replace(SEAT_PAN, c=0.0, mu=0.0)
 
 

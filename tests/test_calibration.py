@@ -16,7 +16,7 @@ from rearimpact.cli import main
 from rearimpact.config.scenario import load_scenario
 from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import RearImpactError, SimulationError
-from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
+from rearimpact.model.joint_laws import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.outputs import MANIFEST
 from rearimpact.paper.huang1998 import PAPER_MAXIMA
 from rearimpact.paper.leave_one_out_table import read_table

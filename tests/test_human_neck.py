@@ -16,7 +16,7 @@ import pytest
 
 from rearimpact.config.scenario import JOINT_SETS, load_scenario
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.joint_resistance import AxisLaw, load_joint_laws
+from rearimpact.model.joint_laws import AxisLaw, load_joint_laws
 from rearimpact.studies import human_neck
 
 DATA = Path(human_neck.__file__).resolve().parents[1] / "data"

@@ -14,7 +14,7 @@ from rearimpact.config.scenario import load_scenario
 from rearimpact.config.study import load_study
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.joint_resistance import load_joint_laws
+from rearimpact.model.joint_laws import load_joint_laws
 from rearimpact.studies.sweep import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,13 +10,8 @@ from scipy.optimize import brentq
 
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import BodyKinematics
-from rearimpact.forces.joint_resistance import (
-    DEFAULT_JOINTS_FILE,
-    JOINT_AXES,
-    AxisLaw,
-    JointResistance,
-    load_joint_laws,
-)
+from rearimpact.forces.joint_resistance import JointResistance
+from rearimpact.model.joint_laws import DEFAULT_JOINTS_FILE, JOINT_AXES, AxisLaw, load_joint_laws
 
 Y_AXIS = np.array([0.0, 1.0, 0.0])
 NO_MEMORY = np.zeros(0)

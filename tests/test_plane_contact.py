@@ -19,14 +19,14 @@ from rearimpact.forces.plane_contact import (
     SEAT_PAN,
     SEATBACK,
     ContactLaw,
-    Plane,
     PlaneContact,
     PlaneContactGroup,
 )
+from rearimpact.model.plane import Plane
 
 RTOL = 1e-12
 SPRING = dataclasses.replace(SEAT_PAN, c=0.0, mu=0.0)
-FLOOR = Plane(origin=(0, 0, 0), normal=(0, 0, 1), u=(1, 0, 0), half_u=0.5, half_v=0.5)
+FLOOR = Plane(origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 0), half_u=0.5, half_v=0.5)
 
 
 def kin_for(positions, linear=None, angular=None, rotations=None, joint_ids=(3,)):
@@ -401,14 +401,14 @@ def test_contact_law_rejects_bad_values(changes):
 
 
 def test_plane_validation_and_normalisation():
-    plane = Plane(origin=(0, 0, 0), normal=(0, 0, 2), u=(3, 0, 0), half_u=1, half_v=np.inf)
-    assert plane.normal == pytest.approx([0, 0, 1]) and plane.v == pytest.approx([0, 1, 0])
+    plane = Plane(origin=(0, 0, 0), normal=(0, 0, 2), u_axis=(3, 0, 0), half_u=1, half_v=np.inf)
+    assert plane.normal == pytest.approx([0, 0, 1]) and plane.v_axis == pytest.approx([0, 1, 0])
     with pytest.raises(ScenarioError, match="perpendicular"):
-        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u=(1, 0, 1), half_u=1, half_v=1)
+        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 1), half_u=1, half_v=1)
     with pytest.raises(ScenarioError, match="half_u"):
-        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u=(1, 0, 0), half_u=0, half_v=1)
+        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 0), half_u=0, half_v=1)
     with pytest.raises(ScenarioError, match="taper"):
-        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u=(1, 0, 0), half_u=1, half_v=0.5, taper=0.6)
+        Plane(origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 0), half_u=1, half_v=0.5, taper=0.6)
 
 
 @pytest.mark.parametrize(

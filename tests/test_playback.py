@@ -173,7 +173,7 @@ def test_seat_panels_have_real_size_and_angle(run, scene):
             (2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0)), abs=1e-12)
         pose = np.array(statics[f"/meshcat/seat/{name}"]["matrix"]).reshape(4, 4).T
         np.testing.assert_allclose(pose[:3, 2], plane.normal, atol=1e-12)
-        np.testing.assert_allclose(pose[:3, 0], plane.u, atol=1e-12)
+        np.testing.assert_allclose(pose[:3, 0], plane.u_axis, atol=1e-12)
         front = pose[:3, 3] + 0.5 * geometry["depth"] * pose[:3, 2]
         np.testing.assert_allclose(front, plane.origin, atol=1e-12)
 
@@ -422,7 +422,7 @@ def _hand_contact_point(result, plane, plane_body, spheres, k):
         turn = result.body_rotation[k, plane_body - 1]
         shift = result.joint_position[k, plane_body - 1]
     o, n = shift + turn @ plane.origin, turn @ plane.normal
-    u, v = turn @ plane.u, turn @ plane.v
+    u, v = turn @ plane.u_axis, turn @ plane.v_axis
     points, depths, weights = [], [], []
     for sphere in spheres:
         b = sphere.joint_id - 1

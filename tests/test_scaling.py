@@ -11,8 +11,8 @@ import rearimpact
 from rearimpact.cli import main
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ModelError
-from rearimpact.forces.joint_resistance import load_joint_laws
 from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.joint_laws import load_joint_laws
 from rearimpact.model.occupant import load_occupant
 from rearimpact.model.scaling import (
     FEMALE_05,

@@ -14,7 +14,7 @@ import pytest
 
 import rearimpact
 from rearimpact.engine import settled_states, simulation
-from rearimpact.forces.joint_resistance import load_joint_laws
+from rearimpact.model.joint_laws import load_joint_laws
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENARIO = ROOT / "scenarios" / "viano_22deg.toml"

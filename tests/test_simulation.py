@@ -15,10 +15,12 @@ from rearimpact.engine.integrators import integrate
 from rearimpact.engine.recording import record
 from rearimpact.engine.simulation import ENERGY_TOLERANCE
 from rearimpact.forces.base import BodyKinematics
-from rearimpact.forces.joint_resistance import JointResistance, load_joint_laws
-from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, Plane, PlaneContact
+from rearimpact.forces.joint_resistance import JointResistance
+from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.joint_laws import load_joint_laws
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.plane import Plane
 from rearimpact.model.seat import SeatSpec
 
 ROOT = Path(__file__).resolve().parent.parent

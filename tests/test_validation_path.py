@@ -19,8 +19,8 @@ from rearimpact.config.scenario import ContactSpec, load_scenario
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw, BeltSpec
 from rearimpact.forces.element_type import PointSpec
-from rearimpact.forces.joint_resistance import AxisLaw, load_joint_laws
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw
+from rearimpact.model.joint_laws import AxisLaw, load_joint_laws
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.shapes import make_pulse
 

@@ -59,7 +59,7 @@ Layout (every key optional unless marked; paths relative to the scenario file)::
             { link = "pelvis", point = [0.1, -0.14, 0.0] }, { anchor = [-0.1, -0.25, -0.1] }]
 
     [joints.neck.y]                         # values replacing the joint set's: see
-    k1_neg = 40.0                           # rearimpact.forces.joint_resistance.read_law_values
+    k1_neg = 40.0                           # rearimpact.model.joint_laws.read_law_values
 
     [springs.tether]                        # see rearimpact/forces/spring.py
     from = { link = "head", point = [-0.1, 0.0, 0.05] }
@@ -100,14 +100,14 @@ from pathlib import Path
 from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.joint_resistance import (
+from rearimpact.forces.plane_contact import LAW_PER, SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.registry import ELEMENT_TYPES
+from rearimpact.model.joint_laws import (
     LawValues,
     load_joint_laws,
     read_law_values,
     with_law_values,
 )
-from rearimpact.forces.plane_contact import LAW_PER, SEAT_PAN, SEATBACK, ContactLaw
-from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.rig import RigSpec
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.shapes import (

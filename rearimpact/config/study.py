@@ -60,7 +60,7 @@ Keys are dotted scenario keys (``seat.backset``, ``pulse.delta_v``, ``belts.lap.
 ``occupant.urdf``), quoted or written as TOML dotted keys. A value of a joint law is the
 scenario key ``joints.<joint>.<axis>.<key>`` (``joints.<joint>.<key>`` for a revolute
 joint): it replaces that value of the joint set the base scenario names
-(:func:`rearimpact.forces.joint_resistance.read_law_values`), e.g.
+(:func:`rearimpact.model.joint_laws.read_law_values`), e.g.
 ``"joints.neck.y.k1_neg" = [10.0, 75.0]`` the extension stiffness [N·m/rad] of both neck
 joints (the group ``neck``), ``"joints.neck.y.lower"`` their extension stop [rad]; the
 varied laws are part of each case's settled-state key. A key must be one the scenario

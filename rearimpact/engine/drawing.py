@@ -22,8 +22,9 @@ import numpy as np
 
 from rearimpact.exceptions import ResultError, ScenarioError
 from rearimpact.forces.element_type import DRAWING_KINDS, BodyPoint
-from rearimpact.forces.plane_contact import Plane, PlaneContact
+from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.model.occupant import ContactSphere, VisualShape
+from rearimpact.model.plane import Plane
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence
@@ -74,7 +75,7 @@ class Drawing:
                          "center": np.asarray(s.center).tolist(), "radius": float(s.radius)}
                         for s in self.spheres.values()],
             "planes": {name: {"origin": p.origin.tolist(), "normal": p.normal.tolist(),
-                              "u": p.u.tolist(), "half_u": p.half_u, "half_v": p.half_v,
+                              "u": p.u_axis.tolist(), "half_u": p.half_u, "half_v": p.half_v,
                               "taper": p.taper} for name, p in self.planes.items()},
             "elements": list(self.elements),
             **moving,

@@ -40,16 +40,12 @@ from rearimpact.engine.rest_check import check_rest
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import BodyKinematics, ForceElement
 from rearimpact.forces.element_type import BuildContext, MountedBody
-from rearimpact.forces.joint_resistance import (
-    JointLaw,
-    JointResistance,
-    load_joint_laws,
-    with_law_values,
-)
+from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.muscle_tone import MuscleTone
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.joint_laws import JointLaw, load_joint_laws, with_law_values
 from rearimpact.model.mounted import with_mounted_bodies
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.rig import held_link, held_on_sled, rig_configuration, sled_links

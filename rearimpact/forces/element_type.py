@@ -15,9 +15,10 @@ its stored energy and its drawing entry (:meth:`~rearimpact.forces.base.ForceEle
 one of :data:`DRAWING_KINDS`).
 
 A type may also add rigid bodies to the multibody model (:meth:`ElementType.mounted_bodies`:
-:class:`MountedBody` records, each on a revolute joint on the vehicle, such as the seatback of
-:mod:`rearimpact.forces.recliner`), and may live in a sub-table of one of the scenario's own
-tables (:attr:`ElementType.parent`: ``[seat.recliner]``) instead of ``[table.NAME]`` tables.
+:class:`~rearimpact.model.mounted.MountedBody` records, each on a revolute joint on the
+vehicle, such as the seatback of :mod:`rearimpact.forces.recliner`), and may live in a
+sub-table of one of the scenario's own tables (:attr:`ElementType.parent`:
+``[seat.recliner]``) instead of ``[table.NAME]`` tables.
 
 Body points of a spec are :class:`PointSpec` records (``{anchor = [x, y, z]}`` in B1 or
 ``{link = "...", point = [x, y, z]}`` in the link frame), read by :func:`read_point` and
@@ -39,6 +40,7 @@ import numpy as np
 from rearimpact.checks import NAME_RULE, FieldError, is_name, is_number
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import BodyKinematics, ForceElement
+from rearimpact.model.mounted import MountedBody
 from rearimpact.toml_reader import Table
 
 _Spec = TypeVar("_Spec")
@@ -149,33 +151,6 @@ def finish(table: Table, make_spec: Callable[[], _Spec]) -> _Spec:
     table.done()
     with table.fields():
         return make_spec()
-
-
-@dataclass(frozen=True, eq=False)
-class MountedBody:
-    """A rigid body on a revolute joint on the vehicle (a child of the universe).
-
-    Every vector is in B1 at the joint's zero angle, which is the body's design position:
-    the joint frame then coincides with B1, so geometry given in B1 at q = 0 is geometry in
-    the body's frame.
-
-    Attributes:
-        name: the body's link and joint name.
-        pivot: a point of the joint axis [m].
-        axis: unit joint axis (the positive rotation) [-].
-        mass: [kg], > 0.
-        com: mass centre [m].
-        inertia: (3, 3) inertia about the mass centre [kg·m²].
-        planes: the seat planes that move with the body (by contact name).
-    """
-
-    name: str
-    pivot: np.ndarray
-    axis: np.ndarray
-    mass: float
-    com: np.ndarray
-    inertia: np.ndarray
-    planes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

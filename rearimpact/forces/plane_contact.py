@@ -47,6 +47,7 @@ from rearimpact.forces.base import (
     helper_kernel,
     kernel,
 )
+from rearimpact.model.plane import Plane
 
 DEFAULT_CONTACT_DAMPING = 200.0  # [N·s/m]
 _TINY = 1e-300
@@ -179,85 +180,6 @@ one segment together); see :class:`PlaneContact`."""
 
 SEAT_PAN = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.02, E=0.56, mu=0.65)
 SEATBACK = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.06, E=0.56, mu=0.65)
-
-
-def _vector(owner: str, key: str, value: object) -> np.ndarray:
-    arr = np.array(value, dtype=float)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ScenarioError(
-            f"{owner}: {key} = {value!r} is not allowed; {key} must be 3 finite numbers"
-        )
-    return arr
-
-
-@dataclass(frozen=True, eq=False)
-class Plane:
-    """A finite rectangle, in the vehicle frame B1 or in the joint frame of a plane body.
-
-    The coordinates are those of the frame the plane is fixed in: B1 for a fixed plane,
-    the joint frame of its body for one attached to a body (``plane_body`` of
-    :class:`PlaneContact`).
-
-    A sphere interacts only while its centre projects inside the rectangle. At the border
-    its penetration ``x`` is either cut (``taper = 0``: a centre projecting outside gets no
-    force, one exactly on the border the full force, and a sphere leaving while pressed
-    loses its stored energy at once) or faded to ``y = w·x``, a rounded rim: each in-plane
-    coordinate ``a`` gives the factor ``smoothstep(clip((half - |a|) / taper, 0, 1))`` of
-    ``w``, so force and stored energy fall smoothly (C¹) to zero over a band of width
-    ``taper`` inside the border. The force is the gradient of the energy in ``y``, so in
-    the band it has an in-plane part ``Fn·x·∇w`` that pushes the sphere off the rim, and a
-    sphere sliding off gets back the energy the contact stored. ``normal`` and ``u`` are
-    normalised on construction.
-
-    Attributes:
-        origin: centre of the rectangle [m].
-        normal: unit normal pointing out of the surface toward the occupant.
-        u: unit in-plane axis; the second axis is ``v = normal × u``.
-        half_u: half extent along ``u`` [m] (``inf`` for unbounded).
-        half_v: half extent along ``v`` [m] (``inf`` for unbounded).
-        taper: width of the fade band inside the border [m].
-    """
-
-    origin: np.ndarray
-    normal: np.ndarray
-    u: np.ndarray
-    half_u: float
-    half_v: float
-    taper: float = 0.0
-
-    def __post_init__(self) -> None:
-        owner = "plane"
-        origin = _vector(owner, "origin", self.origin)
-        normal = _vector(owner, "normal", self.normal)
-        u = _vector(owner, "u", self.u)
-        for key, vec in (("normal", normal), ("u", u)):
-            if np.linalg.norm(vec) < 1e-9:
-                raise ScenarioError(
-                    f"{owner}: {key} = {vec.tolist()} is not allowed; it must be nonzero"
-                )
-        normal = normal / np.linalg.norm(normal)
-        u = u / np.linalg.norm(u)
-        if abs(float(normal @ u)) > 1e-6:
-            raise ScenarioError(
-                f"{owner}: u = {u.tolist()} is not allowed; it must be perpendicular to "
-                f"normal = {normal.tolist()} (|u·n| = {abs(float(normal @ u)):.3g})"
-            )
-        u = u - (normal @ u) * normal
-        u = u / np.linalg.norm(u)
-        check_fields(self, owner, dict.fromkeys(
-            ("half_u", "half_v"), Span(**POSITIVE, unit="m", inf_ok=True)))
-        check_fields(self, owner, {"taper": Span(0.0, min(self.half_u, self.half_v), "m")})
-        for key, arr in (("origin", origin), ("normal", normal), ("u", u)):
-            arr.flags.writeable = False
-            object.__setattr__(self, key, arr)
-        object.__setattr__(self, "half_u", float(self.half_u))
-        object.__setattr__(self, "half_v", float(self.half_v))
-        object.__setattr__(self, "taper", float(self.taper))
-
-    @property
-    def v(self) -> np.ndarray:
-        """Second in-plane unit axis, ``normal × u``."""
-        return np.cross(self.normal, self.u)
 
 
 _PLANE_COLUMNS = 27
@@ -813,7 +735,7 @@ def _checked_plane_body(name: str, plane_body: object) -> int | None:
 def _packed(plane: Plane, law: ContactLaw) -> np.ndarray:
     """Return the plane and its law as the flat row :func:`_contact_kernel` reads."""
     return np.concatenate([
-        plane.origin, plane.normal, plane.u, plane.v,
+        plane.origin, plane.normal, plane.u_axis, plane.v_axis,
         [plane.half_u, plane.half_v, plane.taper],
         [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
          law.slip_distance, law.damping_depth, law.thickness, law.frame_stiffness],

@@ -2,7 +2,7 @@
 
 ``[seat.recliner]`` makes the seatback (with the head restraint fixed to it) a rigid body
 on a revolute joint at the seat reference point O about the vehicle y axis
-(:class:`~rearimpact.forces.element_type.MountedBody`), and this element the recliner
+(:class:`~rearimpact.model.mounted.MountedBody`), and this element the recliner
 that holds it::
 
     [seat.recliner]
@@ -68,7 +68,8 @@ import numpy as np
 
 from rearimpact.checks import FieldError, Span, check_fields
 from rearimpact.forces.base import BodyKinematics, ChannelPattern, Contribution, ForceElement
-from rearimpact.forces.element_type import BuildContext, ElementType, MountedBody, finish
+from rearimpact.forces.element_type import BuildContext, ElementType, finish
+from rearimpact.model.mounted import MountedBody
 from rearimpact.toml_reader import Table
 
 SEATBACK = "seatback"

@@ -305,7 +305,7 @@ def _add_seat(builder: _Builder, result: Result, drawing: Drawing) -> None:
     """
     for name, plane in drawing.planes.items():
         frame = np.eye(4)
-        frame[:3, :3] = np.column_stack((plane.u, plane.v, plane.normal))
+        frame[:3, :3] = np.column_stack((plane.u_axis, plane.v_axis, plane.normal))
         frame[:3, 3] = plane.origin - 0.5 * PANEL_THICKNESS * plane.normal
         size = [2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0), PANEL_THICKNESS]
         body = drawing.plane_bodies.get(name)

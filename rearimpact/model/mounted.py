@@ -12,13 +12,40 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 
 from rearimpact.exceptions import ModelError
-from rearimpact.forces.element_type import MountedBody
 from rearimpact.model.occupant import Occupant
+
+
+@dataclass(frozen=True, eq=False)
+class MountedBody:
+    """A rigid body on a revolute joint on the vehicle (a child of the universe).
+
+    Every vector is in B1 at the joint's zero angle, which is the body's design position:
+    the joint frame then coincides with B1, so geometry given in B1 at q = 0 is geometry in
+    the body's frame.
+
+    Attributes:
+        name: the body's link and joint name.
+        pivot: a point of the joint axis [m].
+        axis: unit joint axis (the positive rotation) [-].
+        mass: [kg], > 0.
+        com: mass centre [m].
+        inertia: (3, 3) inertia about the mass centre [kg·m²].
+        planes: the seat planes that move with the body (by contact name).
+    """
+
+    name: str
+    pivot: np.ndarray
+    axis: np.ndarray
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+    planes: tuple[str, ...] = ()
 
 
 def with_mounted_bodies(occupant: Occupant, bodies: Sequence[MountedBody]) -> Occupant:

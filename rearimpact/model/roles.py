@@ -23,7 +23,7 @@ playback path), ``upper_arm_left``/``_right`` (laid on the seatback at posing),
 ``thigh_*`` (seat pan contact), ``shank_*`` and ``foot_*`` (floor contact, stature).
 
 Joint roles (:data:`JOINT_ROLES`) are the keys of a joints TOML
-(:data:`~rearimpact.forces.joint_resistance.JOINT_AXES`): each law acts on its role's
+(:data:`~rearimpact.model.joint_laws.JOINT_AXES`): each law acts on its role's
 joint. Posing flexes ``hip_*``, ``knee_*``, ``elbow_*``, ``lower_neck`` and
 ``upper_neck`` and swings ``shoulder_*``; ``lower_neck`` is T1 for NIC; ``upper_neck``,
 ``lower_neck`` and ``lumbar`` are the load-cell sections.
@@ -36,7 +36,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from rearimpact.exceptions import ModelError, ResultError
-from rearimpact.forces.joint_resistance import JOINT_AXES
+from rearimpact.model.joint_laws import JOINT_AXES
 
 LINK_ROLES = ("pelvis", "mid_torso", "chest", "neck", "head", "upper_arm_left",
               "upper_arm_right", "thigh_left", "thigh_right", "shank_left", "shank_right",

@@ -43,13 +43,13 @@ import pinocchio as pin
 from lxml import etree
 
 from rearimpact.exceptions import ModelError
-from rearimpact.forces.joint_resistance import (
+from rearimpact.model.anthropometry import REFERENCE, TABLES, Anthropometry, fmt, urdf_text
+from rearimpact.model.joint_laws import (
     DEFAULT_JOINTS_FILE,
     AxisLaw,
     load_joint_laws,
     symmetric_key,
 )
-from rearimpact.model.anthropometry import REFERENCE, TABLES, Anthropometry, fmt, urdf_text
 from rearimpact.model.occupant import Occupant, load_occupant
 from rearimpact.model.urdf_reader import parse_xml
 from rearimpact.outputs import check_file, write_file, write_text

@@ -19,7 +19,7 @@ point O: the line where the seat-pan and seatback surfaces meet, on the seat cen
 - Floor: horizontal, at ``floor_height`` (z in B1), or at the lowest foot sphere of the
   initial posture when not given.
 - Edges: the pan, seatback and headrest fade their contact over ``edge_taper`` inside
-  each border (:class:`~rearimpact.forces.plane_contact.Plane`), a cushion's rounded rim:
+  each border (:class:`~rearimpact.model.plane.Plane`), a cushion's rounded rim:
   a sphere that slides off an edge loses its force and stored energy continuously, and
   the fade's gradient pushes it off the rim, so the contact stays conservative.
 
@@ -58,8 +58,8 @@ from rearimpact.checks import (
     is_number,
 )
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import Plane
 from rearimpact.model.occupant import Occupant
+from rearimpact.model.plane import Plane
 
 PAN_BEHIND = 0.10  # [m] pan extent behind the seat reference point
 

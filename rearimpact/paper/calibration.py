@@ -60,7 +60,7 @@ from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.engine.simulation import build, simulate
 from rearimpact.exceptions import CalibrationError, RearImpactError
-from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE, load_joint_laws
+from rearimpact.model.joint_laws import DEFAULT_JOINTS_FILE, load_joint_laws
 from rearimpact.paper.huang1998 import PAPER_MAXIMA
 from rearimpact.paper.leave_one_out_table import Row, Table
 from rearimpact.studies.pool import process_pool

@@ -46,7 +46,7 @@ from scipy.optimize import least_squares, minimize
 from rearimpact.config.scenario import JOINT_SETS
 from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import CalibrationError
-from rearimpact.forces.joint_resistance import DEFAULT_JOINTS_FILE
+from rearimpact.model.joint_laws import DEFAULT_JOINTS_FILE
 from rearimpact.outputs import check_file, write_text
 from rearimpact.validation.experiment import load_experiment
 from rearimpact.validation.scoring import score
