@@ -10,7 +10,7 @@ Also the checks every input reader shares (the study and pulse readers use them 
   accepted;
 - :func:`~rearimpact.checks.show`, :func:`printable`: a value or a path as it appears in
   a one-line message;
-- :func:`located`: prefix an error with its file.
+- :func:`errors_prefixed_by`: prefix an error with its file.
 
 Ranges and cross-field rules are the records' own (:mod:`rearimpact.checks`); a
 :class:`Table` checks types and names, and :meth:`Table.fields` names the file and the
@@ -35,8 +35,8 @@ from rearimpact.checks import (
 )
 from rearimpact.exceptions import ScenarioError
 
-__all__ = ["MISSING", "NAME_RULE", "Table", "decode_text", "is_file", "is_name",
-           "is_number", "located", "printable", "read_bytes", "read_toml", "show"]
+__all__ = ["MISSING", "NAME_RULE", "Table", "decode_text", "errors_prefixed_by", "is_file",
+           "is_name", "is_number", "printable", "read_bytes", "read_toml", "show"]
 
 MISSING = object()
 BOM = "\ufeff"
@@ -121,7 +121,7 @@ def read_toml(path: Path) -> dict[str, Any]:
 
 
 @contextmanager
-def located(where: Path | str, section: str = "") -> Iterator[None]:
+def errors_prefixed_by(where: Path | str, section: str = "") -> Iterator[None]:
     """Prefix a ScenarioError raised in the block with ``where`` (and ``section``)."""
     try:
         yield

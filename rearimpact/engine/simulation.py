@@ -1,11 +1,12 @@
 """Build a scenario into an inspectable simulation, then run it.
 
-:func:`build` loads the occupant, lays out the seat, poses the occupant in it and creates
-the force elements (joint resistance, muscle tone, one plane contact per seat plane, then
-the elements of every registered table,
-:data:`~rearimpact.forces.registry.ELEMENT_TYPES`: belts,
-springs, the recliner). An element type may mount a body on the vehicle (the seatback on its
-recliner): it is added to the occupant's model, and the seat planes it carries move with it
+:func:`build` has the model assemble the occupant in its seat in one call
+(:func:`~rearimpact.model.assembly.assemble`: loaded, the mounted bodies added, posed, the
+seat planes laid out), then composes the force elements on that value (joint resistance,
+muscle tone, one plane contact per seat plane, then the elements of every registered
+table, :data:`~rearimpact.forces.registry.ELEMENT_TYPES`: belts, springs, the recliner).
+An element type may mount a body on the vehicle (the seatback on its recliner): it is
+added to the occupant's model, and the seat planes it carries move with it
 (:class:`~rearimpact.forces.plane_contact.PlaneContact` ``plane_body``).
 :func:`simulate` then
 
@@ -39,31 +40,21 @@ from rearimpact.engine.recording import record
 from rearimpact.engine.rest_check import check_rest
 from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import BodyKinematics, ForceElement
-from rearimpact.forces.element_type import BuildContext, MountedBody
+from rearimpact.forces.element_type import BuildContext
 from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.muscle_tone import MuscleTone
-from rearimpact.forces.plane_contact import Plane, PlaneContact
+from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.model.assembly import Assembly, assemble
 from rearimpact.model.joint_laws import JointLaw, load_joint_laws, with_law_values
-from rearimpact.model.mounted import with_mounted_bodies
-from rearimpact.model.occupant import Occupant, load_occupant
-from rearimpact.model.rig import held_link, held_on_sled, rig_configuration, sled_links
-from rearimpact.model.seat import (
-    arm_links,
-    back_plane,
-    floor_plane,
-    headrest_plane,
-    pan_plane,
-    place_in_seat,
-    posed_configuration,
-    rest_arms,
-    seatback_normal,
-    sphere_centres,
-)
+from rearimpact.model.mounted import MountedBody
+from rearimpact.model.occupant import Occupant
+from rearimpact.model.plane import Plane
+from rearimpact.model.rig import sled_links
 from rearimpact.pulses.shapes import Pulse
 from rearimpact.results.result import Result
-from rearimpact.toml_reader import located
+from rearimpact.toml_reader import errors_prefixed_by
 
 SETTLE_INTEGRATOR = IntegratorSettings(method="rk4", step=5e-4)
 """Settling needs rest, not accuracy: RK4 at 0.5 ms reaches the same settled state as at
@@ -169,8 +160,7 @@ class Simulation:
         Raises:
             ScenarioError: the initial posture lies beyond a stop of ``laws``.
         """
-        joints = _joint_resistance(self.scenario, self.occupant, laws, self.q_initial)
-        tone = _muscle_tone(self.scenario, self.occupant, joints, self.q_initial)
+        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial)
         elements = [joints if isinstance(e, JointResistance)
                     else tone if isinstance(e, MuscleTone) else e for e in self.elements]
         return dataclasses.replace(self, elements=elements, joint_laws=dict(laws),
@@ -182,9 +172,77 @@ def _identity(elements) -> tuple:
     return (id(elements), tuple(map(id, elements)))
 
 
-def _joint_resistance(
-    scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw], q: np.ndarray
-) -> JointResistance:
+def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
+    """Build the simulation of ``scenario`` (optionally with another occupant URDF).
+
+    With ``occupant_path`` the simulation's scenario names that occupant, so the result
+    records the occupant it ran. The stages each take values and return one: the occupant
+    assembled in its seat (:func:`_assembly`), its joint laws, then the elements composed
+    on it: the joint resistance and muscle tone, one plane contact per seat plane, and the
+    elements of the registered tables. A scenario with a ``[rig]`` holds a body on the sled
+    (:mod:`rearimpact.model.rig`): the simulation's occupant is then the reduced one, and
+    without a ``[seat]`` it has no seat planes; a contact leaves out the spheres of the
+    bodies welded to the sled (they move with the seat), and a contact left without
+    spheres is not built.
+    """
+    if occupant_path is not None:
+        return build(scenario.replace(occupant=Path(occupant_path).resolve()))
+    assembly = _assembly(scenario)
+    laws = _joint_laws(scenario, assembly.occupant)
+    elements = [*_joint_elements(scenario, assembly.occupant, laws, assembly.configuration),
+                *_contact_elements(scenario, assembly), *_registered_elements(scenario, assembly)]
+    return Simulation(scenario, assembly.occupant, dict(assembly.planes), elements,
+                      assembly.configuration, laws, _identity(elements))
+
+
+def _assembly(scenario: Scenario) -> Assembly:
+    """Return the scenario's occupant posed in its seat, or held by its rig (one pass).
+
+    Raises:
+        ModelError: a bad occupant, or a contact's link without a sphere; ScenarioError: a
+            seatback contact of the arms only, a bad posture or rig.
+    """
+    links = {contact: spec.links for contact, spec in scenario.contacts.items()}
+    return assemble(scenario.occupant, scenario.seat, scenario.posture, links,
+                    mounted_bodies(scenario), scenario.rig, scenario.path)
+
+
+def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:
+    """Return the bodies the scenario's elements mount on the vehicle (the seatback)."""
+    return tuple(body for table, specs in scenario.elements.items() for spec in specs
+                 for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat))
+
+
+def _joint_laws(scenario: Scenario, occupant: Occupant) -> dict[str, JointLaw]:
+    """Return the scenario's joint laws, its ``[joints]`` values applied.
+
+    On a rig, only those of the joints the reduced occupant keeps (the welded ones are gone).
+    """
+    laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
+                           scenario.path)
+    if scenario.rig is None:
+        return laws
+    return {joint: law for joint, law in laws.items()
+            if occupant.model.existJointName(occupant.roles.joint(joint))}
+
+
+def _joint_elements(scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw],
+                    q: np.ndarray) -> tuple[JointResistance, MuscleTone]:
+    """Return the joint resistance of ``laws`` and the muscle tone holding the posture ``q``.
+
+    The joints of the bodies mounted on the vehicle get neither (no joint law, no tone).
+
+    Raises:
+        ScenarioError: ``q`` lies beyond a stop of ``laws``; ModelError: a law for a
+            joint the occupant makes fixed.
+    """
+    mounted = frozenset(body.name for body in mounted_bodies(scenario))
+    joints = _joint_resistance(scenario, occupant, laws, q, mounted)
+    return joints, _muscle_tone(occupant, joints, q, mounted)
+
+
+def _joint_resistance(scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw],
+                      q: np.ndarray, mounted: frozenset[str]) -> JointResistance:
     """Return the joint resistance, its laws measured from the URDF zero pose.
 
     The laws' angles (springs and stops) are measured from the occupant's URDF zero pose,
@@ -203,9 +261,9 @@ def _joint_resistance(
             f"{scenario.joints}: joint law(s) for {fixed}, which {occupant.path} makes fixed "
             "(a fixed joint has no motion to resist); remove the laws or make the joints move"
         )
-    with located(scenario.joints):
+    with errors_prefixed_by(scenario.joints):
         element = JointResistance("joints", occupant.model, laws, pin.neutral(occupant.model),
-                                  _mounted_joints(scenario))
+                                  mounted)
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -216,135 +274,61 @@ def _joint_resistance(
     return element
 
 
-def _mounted_joints(scenario: Scenario) -> frozenset[str]:
-    """Return the joints of the bodies mounted on the vehicle: no joint law, no tone."""
-    return frozenset(body.name for body in mounted_bodies(scenario))
-
-
-def _muscle_tone(scenario: Scenario, occupant: Occupant, joints: JointResistance,
-                 q: np.ndarray) -> MuscleTone:
+def _muscle_tone(occupant: Occupant, joints: JointResistance, q: np.ndarray,
+                 mounted: frozenset[str]) -> MuscleTone:
     """Return the muscle tone holding the initial posture ``q`` against ``joints`` and more."""
     model = occupant.model
     rest = np.zeros(model.nv)
     kin = BodyKinematics(0.0, q, rest, np.zeros(0, dtype=int), np.zeros((0, 3, 3)),
                          np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
     passive = joints.evaluate(kin, np.zeros(0)).tau
-    return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive,
-                      _mounted_joints(scenario))
+    return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive, mounted)
 
 
-def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:
-    """Return the bodies the scenario's elements mount on the vehicle (the seatback)."""
-    return tuple(body for table, specs in scenario.elements.items() for spec in specs
-                 for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat))
+def _contact_elements(scenario: Scenario, assembly: Assembly) -> list[PlaneContact]:
+    """Return one plane contact per seat plane that has spheres to meet it.
 
-
-def _contact_links(scenario: Scenario, occupant: Occupant, contact: str) -> tuple[str, ...]:
-    """Return the links of a contact: the names the scenario gives, link roles resolved."""
-    return tuple(occupant.roles.link(name) for name in scenario.contacts[contact].links)
-
-
-def _planes(scenario: Scenario, occupant: Occupant, q: np.ndarray) -> dict[str, Plane]:
-    seat = scenario.seat
-    planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
-    if seat.headrest:
-        links = _contact_links(scenario, occupant, "headrest")
-        centres, radii = sphere_centres(occupant, q, links)
-        head_back = float(np.min(centres @ seatback_normal(seat) - radii))
-        planes["headrest"] = headrest_plane(seat, head_back)
-    floor_links = _contact_links(scenario, occupant, "floor")
-    height = seat.floor_height
-    if height is None:
-        centres, radii = sphere_centres(occupant, q, floor_links)
-        height = float(np.min(centres[:, 2] - radii))
-    planes["floor"] = floor_plane(height)
-    return planes
-
-
-def _in_body_frame(plane: Plane, body: MountedBody) -> Plane:
-    """Return ``plane`` (B1) in the joint frame of ``body`` at angle 0 (B1 moved to the pivot)."""
-    return dataclasses.replace(plane, origin=plane.origin - body.pivot)
-
-
-def _seated_configuration(scenario: Scenario, occupant: Occupant) -> np.ndarray:
-    """Return the occupant posed in the scenario's seat (:mod:`rearimpact.model.seat`).
-
-    Raises:
-        ModelError: a contact's link without a sphere; ScenarioError: a seatback contact
-            of the arms only, or a bad posture.
+    A plane a mounted body carries is given in the body's frame and moves with it
+    (``plane_body``); with ``contact_law_per = "segment"`` the spheres are grouped by the
+    role of their link (else by the link).
     """
-    headrest = ("headrest",) if scenario.seat.headrest else ()
-    for name in ("seat_pan", "seatback", "floor", *headrest):
-        occupant.contact_spheres(_contact_links(scenario, occupant, name), f"the {name} contact")
-    q = posed_configuration(occupant, scenario.seat, scenario.posture, scenario.path)
-    arms = arm_links(occupant)
-    trunk = tuple(link for link in _contact_links(scenario, occupant, "seatback")
-                  if link not in arms)
-    if not trunk:
-        raise ScenarioError(
-            f"{scenario.path}: [contact.seatback] links = "
-            f"{list(scenario.contacts['seatback'].links)}; the seat places the occupant by its "
-            f"trunk: name a link other than {' and '.join(sorted(arms))}"
-        )
-    q = place_in_seat(occupant, q, scenario.seat, _contact_links(scenario, occupant, "seat_pan"),
-                      trunk)
-    return rest_arms(occupant, q, scenario.seat, scenario.posture)
-
-
-def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
-    """Build the simulation of ``scenario`` (optionally with another occupant URDF).
-
-    With ``occupant_path`` the simulation's scenario names that occupant, so the result
-    records the occupant it ran. A scenario with a ``[rig]`` holds a body on the sled
-    (:mod:`rearimpact.model.rig`): the simulation's occupant is then the reduced one, and
-    without a ``[seat]`` it has no seat planes; a contact leaves out the spheres of the
-    bodies welded to the sled (they move with the seat), and a contact left without
-    spheres is not built.
-    """
-    if occupant_path is not None:
-        scenario = scenario.replace(occupant=Path(occupant_path).resolve())
-    occupant = load_occupant(scenario.occupant)
-    occupant.check_roles()
-    bodies = mounted_bodies(scenario)
-    occupant = with_mounted_bodies(occupant, bodies)
-    rig = scenario.rig
-    seated = rig is None or rig.seated
-    if seated:
-        q = _seated_configuration(scenario, occupant)
-    else:
-        q = rig_configuration(occupant, rig, scenario.posture, scenario.path)
-    laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
-                           scenario.path)
-    if rig is not None:
-        occupant, q = held_on_sled(occupant, q, held_link(occupant, rig, scenario.path))
-        laws = {joint: law for joint, law in laws.items()
-                if occupant.model.existJointName(occupant.roles.joint(joint))}
-    model = occupant.model
-    planes = _planes(scenario, occupant, q) if seated else {}
-    joints = _joint_resistance(scenario, occupant, laws, q)
-    elements: list[ForceElement] = [joints, _muscle_tone(scenario, occupant, joints, q)]
-    carrier = {plane: body for body in bodies for plane in body.planes}
+    occupant = assembly.occupant
     role_of = {link: role for role, link in occupant.roles.links.items()}
-    for name, plane in planes.items():
-        spheres = [s for s in occupant.spheres_on(_contact_links(scenario, occupant, name))
-                   if s.joint_id != 0]
+    per_segment = scenario.contact_law_per == "segment"
+    elements = []
+    for name in assembly.planes:
+        spheres = assembly.contact_spheres(name)
         if not spheres:
             continue
-        body = carrier.get(name)
+        body = assembly.plane_body(name)
         elements.append(PlaneContact(
-            name, plane if body is None else _in_body_frame(plane, body),
-            scenario.contacts[name].law, [s.joint_id for s in spheres],
-            [s.center for s in spheres], [s.radius for s in spheres], [s.name for s in spheres],
+            name, assembly.contact_plane(name), scenario.contacts[name].law,
+            [s.joint_id for s in spheres], [s.center for s in spheres],
+            [s.radius for s in spheres], [s.name for s in spheres],
             None if body is None else occupant.link_joint[body.name],
-            segments=([role_of.get(s.link, s.link) for s in spheres]
-                      if scenario.contact_law_per == "segment" else None),
+            segments=[role_of.get(s.link, s.link) for s in spheres] if per_segment else None,
         ))
-    context = BuildContext(scenario.path, OccupantDynamics(model, [], _RestPulse()).kinematics(
-        0.0, q, np.zeros(model.nv)), occupant.joint_id, occupant.link_placement,
-        occupant.roles.link, scenario.seat.back_angle_deg)
-    for table, specs in scenario.elements.items():
-        elements.extend(ELEMENT_TYPES[table].build(spec, context) for spec in specs)
-    return Simulation(scenario, occupant, planes, elements, q, laws, _identity(elements))
+    return elements
+
+
+def _registered_elements(scenario: Scenario, assembly: Assembly) -> list[ForceElement]:
+    """Return the elements of every registered table (:data:`ELEMENT_TYPES`), in order."""
+    context = _build_context(scenario, assembly)
+    return [ELEMENT_TYPES[table].build(spec, context)
+            for table, specs in scenario.elements.items() for spec in specs]
+
+
+def _build_context(scenario: Scenario, assembly: Assembly) -> BuildContext:
+    """Return what the element types' build hooks get: the occupant at its posed ``q``."""
+    occupant = assembly.occupant
+    return BuildContext(scenario.path, _posed_kinematics(occupant.model, assembly.configuration),
+                        occupant.joint_id, occupant.link_placement, occupant.roles.link,
+                        scenario.seat.back_angle_deg)
+
+
+def _posed_kinematics(model: pin.Model, q: np.ndarray) -> BodyKinematics:
+    """Return every joint's B1 kinematics at ``q`` at rest (slot = Pinocchio joint id)."""
+    return OccupantDynamics(model, [], _RestPulse()).kinematics(0.0, q, np.zeros(model.nv))
 
 
 def _settle(

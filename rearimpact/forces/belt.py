@@ -37,7 +37,7 @@ from rearimpact.forces.element_type import (
     positions_at,
     read_point,
 )
-from rearimpact.toml_reader import Table, located
+from rearimpact.toml_reader import Table, errors_prefixed_by
 
 DEFAULT_K_STRAIN = 1.4e5  # [N]
 _MIN_SEGMENT = 1e-6  # [m]
@@ -391,5 +391,5 @@ class BeltType(ElementType):
         """Return the belt, its initial path length measured in the posed configuration."""
         purpose = f"belt '{spec.name}'"
         path = [context.attach(p, purpose) for p in spec.path]
-        with located(context.scenario):
+        with errors_prefixed_by(context.scenario):
             return Belt.measured(spec.name, spec.law, path, context.kinematics)
