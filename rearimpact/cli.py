@@ -306,8 +306,8 @@ def _calibrate(args: argparse.Namespace) -> int:
                        progress=lambda done, budget, worst: bar.update(
                            postfix=f"worst residual {worst:+.2f} deg"))
         if args.leave_one_out:
-            loo = leave_one_out(_scenario_folder(args), **options)
-            result = loo.all_cases
+            cross_validation = leave_one_out(_scenario_folder(args), **options)
+            result = cross_validation.all_cases
         else:
             result = calibrate(_scenario_folder(args), fitted=args.fit or FITTED, **options)
     written = [write_file(out / "joints_calibrated.toml",
@@ -324,12 +324,13 @@ def _calibrate(args: argparse.Namespace) -> int:
     if args.leave_one_out:
         from rearimpact.paper.leave_one_out_table import summary_lines, write_table
 
-        table = loo.table(_scenario_folder(args))
+        table = cross_validation.table(_scenario_folder(args))
         written.append(write_file(out / "leave_one_out.csv", lambda p: write_table(table, p),
                                   "--out", replace=replace))
         print("\n".join(summary_lines(table, out / "leave_one_out.csv")[2:]))
-    evaluations = result.evaluations + (sum(c.evaluations for c in loo.left_out.values())
-                                        if args.leave_one_out else 0)
+    evaluations = result.evaluations + (
+        sum(c.evaluations for c in cross_validation.left_out.values())
+        if args.leave_one_out else 0)
     print(f"wrote {', '.join(map(str, written))} in {time.perf_counter() - start:.0f} s "
           f"({evaluations} evaluations)")
     for line in copy_instructions(result, _scenario_folder(args)):
@@ -554,14 +555,14 @@ def _add_assess(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_channels(sub: argparse._SubParsersAction) -> None:
-    cha = sub.add_parser("channels", help="list the channels a scenario's run records: "
-                         "name, unit, frame, description")
-    cha.add_argument("scenario", nargs="?", type=_scenario, default=DEFAULT_SCENARIO,
-                     help="scenario TOML file or shipped scenario name (default: "
-                     f"{DEFAULT_SCENARIO})")
-    cha.add_argument("--occupant", type=_existing_file, help="occupant URDF replacing the "
-                     "scenario's")
-    cha.set_defaults(handler=_channels)
+    channels = sub.add_parser("channels", help="list the channels a scenario's run records: "
+                              "name, unit, frame, description")
+    channels.add_argument("scenario", nargs="?", type=_scenario, default=DEFAULT_SCENARIO,
+                          help="scenario TOML file or shipped scenario name (default: "
+                          f"{DEFAULT_SCENARIO})")
+    channels.add_argument("--occupant", type=_existing_file, help="occupant URDF replacing the "
+                          "scenario's")
+    channels.set_defaults(handler=_channels)
 
 
 def _add_plot(sub: argparse._SubParsersAction) -> None:
@@ -573,16 +574,16 @@ def _add_plot(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_view(sub: argparse._SubParsersAction) -> None:
-    vie = sub.add_parser("view", help="play a saved result in a browser (Meshcat)")
-    vie.add_argument("result_dir", help="directory holding result.npz (from 'run --out')")
-    vie.add_argument("--speed", type=_positive_float, default=1.0, help="playback speed, "
-                     "1 = real time (default); 0.05 stretches a 0.3 s event to 6 s")
-    vie.add_argument("--html", metavar="FILE", help="write one self-contained HTML file "
-                     "instead of starting a server")
-    vie.add_argument("--open", action="store_true", help="open it in the default browser")
-    vie.add_argument("--host", default="127.0.0.1", help="address the live viewer listens "
-                     "on (default 127.0.0.1, this machine only; another address warns)")
-    vie.set_defaults(handler=_view)
+    view = sub.add_parser("view", help="play a saved result in a browser (Meshcat)")
+    view.add_argument("result_dir", help="directory holding result.npz (from 'run --out')")
+    view.add_argument("--speed", type=_positive_float, default=1.0, help="playback speed, "
+                      "1 = real time (default); 0.05 stretches a 0.3 s event to 6 s")
+    view.add_argument("--html", metavar="FILE", help="write one self-contained HTML file "
+                      "instead of starting a server")
+    view.add_argument("--open", action="store_true", help="open it in the default browser")
+    view.add_argument("--host", default="127.0.0.1", help="address the live viewer listens "
+                      "on (default 127.0.0.1, this machine only; another address warns)")
+    view.set_defaults(handler=_view)
 
 
 def _add_reproduce(sub: argparse._SubParsersAction) -> None:
@@ -649,34 +650,34 @@ def _add_export(sub: argparse._SubParsersAction) -> None:
 
 
 def _add_scale(sub: argparse._SubParsersAction) -> None:
-    sca = sub.add_parser("scale", help="write an occupant URDF (and joint laws) scaled to a "
-                         "stature and mass")
-    sca.add_argument("--stature", type=float, required=True, help="standing height [m]")
-    sca.add_argument("--mass", type=float, required=True, help="body mass [kg]")
-    sca.add_argument("--sex", choices=("female", "male"), help="de Leva segment table "
-                     "(default male)")
-    sca.add_argument("--sitting-height", type=float, help="erect sitting height [m] "
-                     "(default: the 50th male's ratio to stature)")
-    sca.add_argument("--from", dest="source", type=_existing_file, help="scale this URDF "
-                     "instead of generating one")
-    sca.add_argument("-o", "--out", required=True, help="URDF to write")
-    sca.set_defaults(handler=_scale)
+    scale = sub.add_parser("scale", help="write an occupant URDF (and joint laws) scaled to a "
+                           "stature and mass")
+    scale.add_argument("--stature", type=float, required=True, help="standing height [m]")
+    scale.add_argument("--mass", type=float, required=True, help="body mass [kg]")
+    scale.add_argument("--sex", choices=("female", "male"), help="de Leva segment table "
+                       "(default male)")
+    scale.add_argument("--sitting-height", type=float, help="erect sitting height [m] "
+                       "(default: the 50th male's ratio to stature)")
+    scale.add_argument("--from", dest="source", type=_existing_file, help="scale this URDF "
+                       "instead of generating one")
+    scale.add_argument("-o", "--out", required=True, help="URDF to write")
+    scale.set_defaults(handler=_scale)
 
 
 def _add_sweep(sub: argparse._SubParsersAction) -> None:
-    swp = sub.add_parser("sweep", help="run a parameter study; stream one table row per case")
-    swp.add_argument("study", type=_study, help="study TOML file, or the name of a shipped "
-                     "one (rearimpact scenarios lists them)")
-    swp.add_argument("--out", required=True, help="output directory")
-    _add_executor_options(swp)
-    swp.add_argument("--resume", action="store_true", help="skip the cases already in the "
-                     "table of --out")
-    swp.add_argument("--retry-failed", action="store_true", help="resume, running the "
-                     "failed cases of the table again")
-    swp.add_argument("--save-results", action="store_true", help="also save each case's "
-                     "result in --out/cases/")
-    swp.add_argument("--plot", action="store_true", help="draw PNG plots of the metrics")
-    swp.set_defaults(handler=_sweep)
+    sweep = sub.add_parser("sweep", help="run a parameter study; stream one table row per case")
+    sweep.add_argument("study", type=_study, help="study TOML file, or the name of a shipped "
+                       "one (rearimpact scenarios lists them)")
+    sweep.add_argument("--out", required=True, help="output directory")
+    _add_executor_options(sweep)
+    sweep.add_argument("--resume", action="store_true", help="skip the cases already in the "
+                       "table of --out")
+    sweep.add_argument("--retry-failed", action="store_true", help="resume, running the "
+                       "failed cases of the table again")
+    sweep.add_argument("--save-results", action="store_true", help="also save each case's "
+                       "result in --out/cases/")
+    sweep.add_argument("--plot", action="store_true", help="draw PNG plots of the metrics")
+    sweep.set_defaults(handler=_sweep)
 
 
 def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
