@@ -1,6 +1,10 @@
 """Test-session settings shared by every test module."""
 
 import pytest
+from helpers.studies import FakeResult
+
+import rearimpact.engine.simulation
+from rearimpact.exceptions import SimulationError
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -9,6 +13,21 @@ def settled_state_cache(tmp_path_factory):
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("REARIMPACT_CACHE_DIR", str(tmp_path_factory.mktemp("settled")))
         yield
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    """Replace simulate by FakeResult; (35 deg, 0.1 m) diverges; return the names simulated."""
+    calls: list[str] = []
+
+    def simulate(scenario):
+        calls.append(scenario.name)
+        if (scenario.seat.back_angle_deg, scenario.seat.backset) == (35.0, 0.1):
+            raise SimulationError("integration diverged at t = 0.04 s")
+        return FakeResult(scenario)
+
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
+    return calls
 
 
 SLOW_MODULES = ("test_paper.py", "test_anthropometry_runs.py")

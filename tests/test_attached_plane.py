@@ -12,7 +12,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
-from models import ConstantPulse
+from helpers.models import ConstantPulse
 
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.engine.dynamics import OccupantDynamics

@@ -4,32 +4,20 @@ Tolerances of 1e-12 relative are floating-point round-off on a few operations.
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 import pytest
+from helpers.kinematics import kin_for as kinematics
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.belt import Belt, BeltLaw
 from rearimpact.forces.element_type import BodyPoint
 
 RTOL = 1e-12
+kin_for = functools.partial(kinematics, joint_ids=(4,))
+"""Kinematics of slot joint 4 (the body these elements hang on) unless told otherwise."""
 K = 1.4e5  # [N], the default k_strain
-
-
-def kin_for(positions, linear=None, joint_ids=(4,)):
-    positions = np.atleast_2d(np.asarray(positions, dtype=float))
-    n = len(positions)
-    return BodyKinematics(
-        t=0.0,
-        q=np.zeros(0),
-        v=np.zeros(0),
-        joint_ids=np.array(joint_ids),
-        rotation=np.tile(np.eye(3), (n, 1, 1)),
-        position=positions,
-        linear=np.zeros((n, 3)) if linear is None else np.atleast_2d(np.asarray(linear, float)),
-        angular=np.zeros((n, 3)),
-    )
 
 
 def straight(law=None):

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.cli import SHORT
 
 import rearimpact
 from rearimpact.cli import main
 from rearimpact.engine.channel_catalogue import channel_catalogue
 from rearimpact.forces.base import Contribution, ForceElement
-from tests.test_cli import SHORT
 
 ROOT = Path(__file__).resolve().parents[1]
 UNIT_OF_SUFFIX = {

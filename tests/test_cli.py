@@ -17,23 +17,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.cli import LAP, RESULT_FILES, SHORT, URDF, assert_clean_failure, write
 
 import rearimpact
 import rearimpact.engine.simulation
 from rearimpact.cli import main
 from rearimpact.outputs import MANIFEST
 
-ROOT = Path(__file__).resolve().parents[1]
-URDF = ROOT / "urdf" / "occupant_50m.urdf"
-LAP = "[belts.lap]"
-SHORT = (
-    (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml").read_text()
-    .replace('urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"')
-    .replace("\nduration = 0.3\n", "\nduration = 0.02\n")
-    .replace("settle_time = 0.4", "settle_time = 0.05")
-    .replace("output_interval = 1e-4", "output_interval = 1e-3")
-)
-RESULT_FILES = ("result.npz", "channels.csv", "criteria.json")
 CHANNELS = (
     "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg", "head_accel_g",
     "chest_accel_g", "lap_force_N", "seat_pan_force_N", "seatback_force_N",
@@ -49,29 +39,11 @@ def test_short_run_ran_what_the_edited_file_asks(short_run):
     assert Path(result.metadata["occupant"]) == URDF
 
 
-def write(tmp_path: Path, text: str, name: str = "scenario.toml") -> Path:
-    path = tmp_path / name
-    path.write_text(text)
-    return path
-
-
 def zero_mass_urdf(tmp_path: Path) -> Path:
     text = URDF.read_text()
     first_mass = text.index("<mass value=")
     end = text.index("/>", first_mass)
     return write(tmp_path, text[:first_mass] + '<mass value="0.0" ' + text[end:], "zero.urdf")
-
-
-def assert_clean_failure(tmp_path: Path, out: Path, status: int, captured) -> str:
-    """Check status 2, one error line and nothing left behind; return the message."""
-    assert status == 2
-    lines = captured.err.splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith("rearimpact: error: "), lines[0]
-    assert "Traceback" not in captured.err + captured.out
-    assert not any((out / name).exists() for name in RESULT_FILES)
-    assert not list(tmp_path.glob(".rearimpact-*")), "staging directory left behind"
-    return lines[0].removeprefix("rearimpact: error: ")
 
 
 BAD_SCENARIOS = {

@@ -3,7 +3,7 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from models import ConstantPulse, joint, link, write_urdf
+from helpers.models import ConstantPulse, joint, link, write_urdf
 
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.constants import G as STANDARD_GRAVITY

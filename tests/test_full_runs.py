@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from models import ConstantPulse
+from helpers.models import ConstantPulse
 
 import rearimpact
 from rearimpact.config.integrator_settings import IntegratorSettings

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_plane_contact import FLOOR, contact, kin_for
+from helpers.contacts import FLOOR, contact
+from helpers.kinematics import kin_for
 
 from rearimpact.config.scenario import HEADREST, read_scenario_data, scenario_from_data
 from rearimpact.exceptions import ScenarioError

@@ -12,11 +12,7 @@ import re
 
 import numpy as np
 import pytest
-
-from rearimpact.cli import main
-from rearimpact.exceptions import ChannelError
-from rearimpact.io.iso_mme import ISO_MME_CHANNELS, read_iso_mme, write_iso_mme
-from tests.test_injury import (
+from helpers.results import (
     A_HEAD,
     A_T1,
     F0,
@@ -30,6 +26,10 @@ from tests.test_injury import (
     synthetic,
     with_sample,
 )
+
+from rearimpact.cli import main
+from rearimpact.exceptions import ChannelError
+from rearimpact.io.iso_mme import ISO_MME_CHANNELS, read_iso_mme, write_iso_mme
 
 
 def test_codes_are_sixteen_characters_and_unique():

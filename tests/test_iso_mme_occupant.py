@@ -21,14 +21,14 @@ import subprocess
 from pathlib import Path
 
 import pytest
+from helpers.cli import SHORT, write
+from helpers.results import synthetic
 
 from rearimpact.cli import main
 from rearimpact.engine.provenance import occupant_description
 from rearimpact.io.iso_mme import read_iso_mme, write_iso_mme
 from rearimpact.model.occupant import load_occupant
 from rearimpact.model.scaling import write_scaled
-from tests.test_cli import SHORT, write
-from tests.test_injury import synthetic
 
 ROOT = Path(__file__).resolve().parents[1]
 SHIPPED = {

@@ -9,11 +9,11 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+from helpers.studies import write_study
 
 import rearimpact.studies.sweep
 from rearimpact.config.study import load_study
 from rearimpact.studies.sweep import LONG_DESIGN, long_design_line, parallel_cases, run_sweep
-from tests.test_sweep import fake, write_study  # noqa: F401 (fake is a fixture)
 
 
 def test_a_design_within_the_limit_is_not_warned_about():
@@ -62,9 +62,9 @@ def test_the_csv_written_a_chunk_at_a_time_holds_every_number(tmp_path, monkeypa
     import csv
 
     import numpy as np
+    from helpers.results import synthetic
 
     import rearimpact.results.result as result_module
-    from tests.test_injury import synthetic
 
     monkeypatch.setattr(result_module, "CSV_CHUNK", 7)
     result = synthetic(duration=0.05)

@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yourdfpy
-from models import joint, link, write_urdf
+from helpers.models import joint, link, write_urdf
 
 from rearimpact.exceptions import ModelError
 from rearimpact.model.occupant import Occupant, load_occupant

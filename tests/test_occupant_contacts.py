@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 
 import pytest
-from test_cli import LAP, SHORT, URDF, assert_clean_failure, write
+from helpers.cli import LAP, SHORT, URDF, assert_clean_failure, write
 
 from rearimpact.cli import main
 

@@ -14,6 +14,8 @@ import warnings
 from pathlib import Path
 
 import pytest
+from helpers.results import synthetic
+from helpers.studies import write_study
 
 import rearimpact.cli
 from rearimpact.cli import main
@@ -23,8 +25,6 @@ from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.io.iso_mme import occupant_code
 from rearimpact.pulses.shapes import Tabulated
 from rearimpact.studies.sweep import check_scheduler_address
-from tests.test_injury import synthetic
-from tests.test_sweep import write_study
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from processes import children, expect_workers_to_exit, wait_for
+from helpers.processes import children, expect_workers_to_exit, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,9 +40,10 @@ def test_workers_exit_when_the_parent_is_killed(tmp_path, command):
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
 def test_the_viewer_server_exits_when_view_is_killed(tmp_path):
     pytest.importorskip("meshcat")
+    from helpers.cli import SHORT, write
+
     from rearimpact.config.scenario import load_scenario
     from rearimpact.engine.simulation import simulate
-    from tests.test_cli import SHORT, write
 
     simulate(load_scenario(write(tmp_path, SHORT))).save(tmp_path / "res")
     process = subprocess.Popen(

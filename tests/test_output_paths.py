@@ -11,6 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.cli import SHORT, write
+from helpers.results import synthetic, with_sample
+from helpers.studies import write_study
 
 import rearimpact.engine.simulation
 import rearimpact.studies.sweep
@@ -18,9 +21,6 @@ from rearimpact.cli import main
 from rearimpact.exceptions import ChannelError
 from rearimpact.io import playback
 from rearimpact.io.iso_mme import read_iso_mme, write_iso_mme
-from tests.test_cli import SHORT, write
-from tests.test_injury import synthetic, with_sample
-from tests.test_sweep import write_study
 
 READ_ONLY = Path("/sys/rearimpact-test")
 

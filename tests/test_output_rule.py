@@ -18,6 +18,8 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers.cli import SHORT, write
+from helpers.results import synthetic
 
 import rearimpact.engine.simulation
 import rearimpact.paper.calibration
@@ -27,9 +29,6 @@ from rearimpact.cli import main
 from rearimpact.exceptions import OutputError
 from rearimpact.io import playback
 from rearimpact.results.result import Result
-from tests.test_cli import SHORT, write
-from tests.test_injury import synthetic
-from tests.test_sweep import fake  # noqa: F401 (a fixture)
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
@@ -302,9 +301,10 @@ def test_a_later_save_removes_the_staging_of_a_killed_one(tmp_path):
 def test_a_resumed_sweep_removes_the_staging_of_a_killed_case_save(tmp_path, fake):  # noqa: F811
     from concurrent.futures import ThreadPoolExecutor
 
+    from helpers.studies import write_study
+
     from rearimpact.config.study import load_study
     from rearimpact.studies.sweep import run_sweep
-    from tests.test_sweep import write_study
 
     study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     out = tmp_path / "out"

@@ -12,9 +12,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from helpers.contacts import FLOOR, SPRING, contact, moment_about
+from helpers.kinematics import kin_for
 
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.plane_contact import (
     SEAT_PAN,
     SEATBACK,
@@ -25,41 +26,12 @@ from rearimpact.forces.plane_contact import (
 )
 
 RTOL = 1e-12
-SPRING = dataclasses.replace(SEAT_PAN, c=0.0, mu=0.0)
-FLOOR = Plane(origin=(0, 0, 0), normal=(0, 0, 1), u=(1, 0, 0), half_u=0.5, half_v=0.5)
-
-
-def kin_for(positions, linear=None, angular=None, rotations=None, joint_ids=(3,)):
-    positions = np.atleast_2d(np.asarray(positions, dtype=float))
-    n = len(positions)
-    zeros = np.zeros((n, 3))
-    return BodyKinematics(
-        t=0.0,
-        q=np.zeros(0),
-        v=np.zeros(0),
-        joint_ids=np.array(joint_ids),
-        rotation=np.tile(np.eye(3), (n, 1, 1)) if rotations is None else np.asarray(rotations),
-        position=positions,
-        linear=zeros if linear is None else np.atleast_2d(np.asarray(linear, dtype=float)),
-        angular=zeros if angular is None else np.atleast_2d(np.asarray(angular, dtype=float)),
-    )
-
-
-def contact(law=SPRING, plane=FLOOR, center=(0.0, 0.0, 0.0), radius=0.1):
-    element = PlaneContact("pan", plane, law, [3], [center], [radius], ["pelvis"])
-    element.bind({3: 0})
-    return element
 
 
 def normal_force(element, z, vz, memory=None, x=0.0):
     memory = element.initial_memory() if memory is None else np.asarray(memory)
     out = element.evaluate(kin_for([x, 0.0, z], linear=[0.0, 0.0, vz]), memory)
     return out.forces[:, 2].sum()
-
-
-def moment_about(out, origin):
-    """Resultant moment [N·m] of a contribution's point forces about ``origin``."""
-    return np.cross(out.points - np.asarray(origin), out.forces).sum(axis=0)
 
 
 def test_loading_below_s_is_k0_xp():

@@ -20,6 +20,7 @@ import matplotlib.image
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.playback import frames
 from scipy.spatial.transform import Rotation
 
 import rearimpact
@@ -56,14 +57,6 @@ def scene(run):
     """The run's scene at real time, one frame per millisecond (every second sample)."""
     sim, result, _ = run
     return playback.build_scene(result, sim)
-
-
-def _track(scene, name, prop):
-    key = tuple(p for p in f"{playback.ROOT}/{name}".split("/") if p)
-    for clip_path, clip in scene.animation.clips.items():
-        if clip_path.entries == key:
-            return np.array(clip.tracks[prop].values)
-    raise KeyError(name)
 
 
 def _lowered(scene, kind):
@@ -139,8 +132,8 @@ def test_transforms_at_a_frame_equal_pinocchio_placements(run, scene):
     pin.forwardKinematics(model, data, result.q[sample])
     statics = _lowered(scene, "set_transform")
     for b, body in enumerate(result.body_names):
-        position = _track(scene, f"occupant/{body}", "position")[k]
-        quaternion = _track(scene, f"occupant/{body}", "quaternion")[k]
+        position = frames(scene, f"occupant/{body}", "position")[k]
+        quaternion = frames(scene, f"occupant/{body}", "quaternion")[k]
         omi = data.oMi[b + 1]
         # the result stores float64 kinematics from the same Pinocchio model; 1e-9 m / rad
         # allows for the quaternion round trip only
@@ -149,8 +142,8 @@ def test_transforms_at_a_frame_equal_pinocchio_placements(run, scene):
                                    atol=1e-9)
     for k_shape, shape in enumerate(sim.occupant.visuals):
         body = result.body_names[shape.joint_id - 1]
-        node = _pose(_track(scene, f"occupant/{body}", "position")[k],
-                     _track(scene, f"occupant/{body}", "quaternion")[k])
+        node = _pose(frames(scene, f"occupant/{body}", "position")[k],
+                     frames(scene, f"occupant/{body}", "quaternion")[k])
         local = np.array(statics[f"/meshcat/occupant/{body}/{k_shape:02d}_{shape.link}_"
                                  f"{shape.kind}"]["matrix"]).reshape(4, 4).T
         world = node @ local
@@ -190,8 +183,8 @@ def test_belt_segments_join_their_path_points(run, scene):
                   for p in belt.path]
         for i, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
             name = f"belts/{belt.name}/{i}"
-            pose = _pose(_track(scene, name, "position")[k], _track(scene, name, "quaternion")[k])
-            length = _track(scene, name, "scale")[k][1]
+            pose = _pose(frames(scene, name, "position")[k], frames(scene, name, "quaternion")[k])
+            length = frames(scene, name, "scale")[k][1]
             ends = [pose[:3, 3] + s * 0.5 * length * pose[:3, 1] for s in (-1, 1)]
             # Pinocchio vs the result's stored kinematics: same float64 values, 1e-9 m
             np.testing.assert_allclose(ends, [a, b], atol=1e-9)
@@ -200,7 +193,7 @@ def test_belt_segments_join_their_path_points(run, scene):
 def test_contact_arrows_scale_with_the_sphere_force(run, scene):
     sim, result, _ = run
     force = result.channel("seatback_back_upper_force_N")[::2]
-    length = _track(scene, "overlays/contact_forces/seatback/back_upper", "scale")[:, 1]
+    length = frames(scene, "overlays/contact_forces/seatback/back_upper", "scale")[:, 1]
     assert force.max() > 100.0, "the upper back loads the seatback in this run"
     np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6),
                                rtol=1e-12)
@@ -371,7 +364,7 @@ def test_moving_seatback_and_headrest_are_drawn_in_the_seatback_frame(yielding):
         np.testing.assert_allclose(pose.reshape(4, 4).T[:3, 2], sim.planes[name].normal,
                                    atol=1e-12)
     assert "/meshcat/seat/seat_pan" in objects
-    quaternion = _track(scene, "occupant/seatback", "quaternion")
+    quaternion = frames(scene, "occupant/seatback", "quaternion")
     angle = sim.occupant.model.idx_qs[sim.occupant.model.getJointId("seatback")]
     q = result.q[::2, angle]
     assert np.max(q) > np.radians(3.0), "the seatback opens by degrees in this run"
@@ -501,9 +494,9 @@ def _check_pair_arrows(sim, result, scene, contacts, tolerance=FLOAT64):
     for element in (e for e in sim.elements if getattr(e, "name", None) in contacts):
         for pair in element.pair_names:
             path = f"overlays/contact_forces/{element.name}/{pair}"
-            position = _track(scene, path, "position")
-            axis = Rotation.from_quat(_track(scene, path, "quaternion")).apply([0.0, 1.0, 0.0])
-            length = _track(scene, path, "scale")[:, 1]
+            position = frames(scene, path, "position")
+            axis = Rotation.from_quat(frames(scene, path, "quaternion")).apply([0.0, 1.0, 0.0])
+            length = frames(scene, path, "scale")[:, 1]
             force = result.channel(f"{element.name}_{pair}_force_N")[::stride]
             np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6),
                                        rtol=tolerance["length"], err_msg=path)
@@ -566,7 +559,7 @@ def test_sphere_arrows_stay_at_the_sphere_along_the_normal(run, scene):
     seatback = next(e for e in sim.elements if getattr(e, "name", None) == "seatback")
     sphere = _spheres(sim)["back_upper"]
     path = "overlays/contact_forces/seatback/back_upper"
-    position, quaternion = _track(scene, path, "position"), _track(scene, path, "quaternion")
+    position, quaternion = frames(scene, path, "position"), frames(scene, path, "quaternion")
     n, o, r = seatback.plane.normal, seatback.plane.origin, sphere.radius
     for frame, k in enumerate(range(0, len(result.time), 2)):
         b = sphere.joint_id - 1

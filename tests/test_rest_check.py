@@ -14,6 +14,7 @@ import dataclasses
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.cli import SHORT, write
 
 from rearimpact.config.scenario import load_scenario
 from rearimpact.engine.rest_check import (
@@ -25,7 +26,6 @@ from rearimpact.engine.rest_check import (
 )
 from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import RearImpactError, SimulationError
-from tests.test_cli import SHORT, write
 
 LEVER = np.array([0.0, 0.0, -0.4])  # [m] mass centre below the hinge
 

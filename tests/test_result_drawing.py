@@ -16,12 +16,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.cli import SHORT, URDF, write
+from helpers.studies import BASE
 
 from rearimpact.cli import main
 from rearimpact.io import playback
 from rearimpact.results.result import Result
-from tests.test_cli import SHORT, URDF, write
-from tests.test_sweep import BASE
 
 pytest.importorskip("meshcat")
 

@@ -16,14 +16,14 @@ from tempfile import mkdtemp
 
 import numpy as np
 import pytest
+from helpers.cli import SHORT, write
+from helpers.results import synthetic
 
 import rearimpact.engine.simulation
 from rearimpact.cli import main
 from rearimpact.exceptions import OutputError, ResultError, SimulationError
 from rearimpact.outputs import MANIFEST
 from rearimpact.results.result import ARRAY_FIELDS, Result
-from tests.test_cli import SHORT, write
-from tests.test_injury import synthetic
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from models import ConstantPulse, joint, link, write_urdf
+from helpers.models import ConstantPulse, joint, link, write_urdf
 from scipy.special import ellipk
 
 from rearimpact.config.integrator_settings import IntegratorSettings

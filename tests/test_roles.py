@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_cli import SHORT, URDF, assert_clean_failure, write
+from helpers.cli import SHORT, URDF, assert_clean_failure, write
 
 import rearimpact
 from rearimpact.analysis.injury import HEAD_LINK, SECTION_LOADS, T1_JOINT

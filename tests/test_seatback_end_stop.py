@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from helpers.models import ConstantPulse
+from helpers.recliner import BACK_ANGLE, RK4, YIELDING, seatback_alone
 
 from rearimpact.config.scenario import load_scenario, read_scenario_data, scenario_from_data
 from rearimpact.engine.dynamics import OccupantDynamics
@@ -26,8 +28,6 @@ from rearimpact.forces.recliner import (
     ReclinerSpec,
 )
 from rearimpact.report.summary import seatback_lines
-from tests.models import ConstantPulse
-from tests.test_recliner import BACK_ANGLE, RK4, YIELDING, seatback_alone
 
 STOP = EndStop(angle=0.5, stiffness=1.0e5, damping=2.0e3)
 

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_plane_contact import FLOOR, SPRING, kin_for, moment_about
+from helpers.contacts import FLOOR, SPRING, moment_about
+from helpers.kinematics import kin_for
 
 import rearimpact
 from rearimpact.config.scenario import read_scenario_data, scenario_from_data

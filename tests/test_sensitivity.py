@@ -288,7 +288,7 @@ def test_shipped_study_runs_morris_at_ci_size(tmp_path):
 def test_sensitivity_imports_salib_only_to_draw_a_design(argv, light):
     """--help and an argument error import no heavy module; a study refused for its design
     type (its base scenario loaded, so the model's libraries are in) imports no SALib."""
-    from tests.test_startup import imported_after
+    from helpers.imports import imported_after
 
     code = ("import sys\nfrom rearimpact.cli import main\n"
             f"try:\n    assert main({argv!r}) == 2\nexcept SystemExit as exc:\n"

@@ -10,7 +10,7 @@ the centres, ``M11 = I1 + m1·a1² + I2 + m2·(l1² + a2² + 2·l1·a2·cos q2)`
 import numpy as np
 import pinocchio as pin
 import pytest
-from models import joint, link
+from helpers.models import joint, link
 
 from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.settling_damper import SettlingDamper

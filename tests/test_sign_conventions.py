@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.models import ConstantPulse
 
 from rearimpact.config.scenario import load_scenario
 from rearimpact.engine.dynamics import OccupantDynamics
@@ -25,7 +26,6 @@ from rearimpact.engine.simulation import build
 from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.forces.recliner import SEATBACK, Recliner
-from tests.models import ConstantPulse
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from models import ConstantPulse
+from helpers.models import ConstantPulse
 
 import rearimpact
 from rearimpact.config.integrator_settings import IntegratorSettings

@@ -7,11 +7,14 @@ relative are round-off on a few operations, 1e-6 those of central differences.
 
 from __future__ import annotations
 
+import functools
 import json
 
 import numpy as np
 import pytest
-from models import ConstantPulse, joint, link, write_urdf
+from helpers.cli import SHORT, write
+from helpers.kinematics import kin_for as kinematics
+from helpers.models import ConstantPulse, joint, link, write_urdf
 
 import rearimpact
 from rearimpact.cli import main
@@ -26,10 +29,10 @@ from rearimpact.forces.registry import ELEMENT_TYPES, register
 from rearimpact.forces.spring import Spring, SpringLaw, SpringType
 from rearimpact.model.occupant import load_occupant
 from rearimpact.model.seat import SeatSpec
-from tests.test_belt import kin_for
-from tests.test_cli import SHORT, write
 
 RTOL = 1e-12
+kin_for = functools.partial(kinematics, joint_ids=(4,))
+"""Kinematics of slot joint 4 (the body these elements hang on) unless told otherwise."""
 ENDS = (BodyPoint((0.0, 0.0, 0.0), body=4), BodyPoint((0.0, 0.0, 0.0)))
 TINY = (SHORT.replace("\nduration = 0.02\n", "\nduration = 0.005\n")
         .replace("settle_time = 0.05", "settle_time = 0.0"))
@@ -204,8 +207,9 @@ def test_an_unknown_link_names_the_spring(tmp_path):
 
 def test_the_drawing_carries_the_spring_and_playback_draws_it(tmp_path):
     pytest.importorskip("meshcat")
+    from helpers.playback import frames
+
     from rearimpact.io import playback
-    from tests.test_playback import _track
 
     sim = rearimpact.build(rearimpact.load_scenario(scenario_with(tmp_path)))
     result = rearimpact.simulate(sim)
@@ -222,7 +226,7 @@ def test_the_drawing_carries_the_spring_and_playback_draws_it(tmp_path):
     assert "/meshcat/springs/tether/0" in paths and "/meshcat/belts/lap/0" in paths
     # the drawn segment spans the simulated length (frame k is sample k, 1 ms apart);
     # playback stores float32 tracks: 1e-6 m
-    length = _track(scene, "springs/tether/0", "scale")[:, 1]
+    length = frames(scene, "springs/tether/0", "scale")[:, 1]
     np.testing.assert_allclose(length, result.channel("tether_length_m"), atol=1e-6)
 
 

@@ -13,8 +13,8 @@ import io
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-import numpy as np
 import pytest
+from helpers.studies import BASE, FakeResult, write_study
 
 import rearimpact.engine.simulation
 from rearimpact.cli import main
@@ -31,45 +31,6 @@ from rearimpact.studies.sweep import (
     run_case,
     run_sweep,
 )
-
-ROOT = Path(__file__).resolve().parents[1]
-BASE = ROOT / "scenarios" / "headrest_22deg.toml"
-SHORT = ('[fixed]\n"simulation.duration" = 0.02\n"simulation.settle_time" = 0.02\n'
-         '"simulation.output_interval" = 1e-3\n')
-GRID = '[design]\ntype = "grid"\n[design.parameters]\n"seat.back_angle_deg" = {angles}\n' \
-       '"seat.backset" = [0.0, 0.1]\n'
-
-
-def write_study(tmp_path: Path, angles: str, metrics: str) -> Path:
-    path = tmp_path / "study.toml"
-    path.write_text(f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}'
-                    f'{GRID.format(angles=angles)}{metrics}')
-    return path
-
-
-class FakeResult:
-    def __init__(self, scenario):
-        self.time = np.linspace(0.0, 0.1, 11)
-        a, b = scenario.seat.back_angle_deg, scenario.seat.backset
-        self.channels = {"fake_deg": a * (1.0 + b) * np.sin(np.pi * self.time / 0.1)}
-
-    def channel(self, name):
-        return self.channels[name]
-
-
-@pytest.fixture
-def fake(monkeypatch):
-    """Replace simulate by FakeResult; (35 deg, 0.1 m) diverges; return the names simulated."""
-    calls: list[str] = []
-
-    def simulate(scenario):
-        calls.append(scenario.name)
-        if (scenario.seat.back_angle_deg, scenario.seat.backset) == (35.0, 0.1):
-            raise SimulationError("integration diverged at t = 0.04 s")
-        return FakeResult(scenario)
-
-    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
-    return calls
 
 
 def rows(out: Path) -> list[dict[str, str]]:
@@ -199,7 +160,7 @@ def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypa
     """Each case's head feels a constant ``a / 3`` g for seatback angle ``a``: HIC36 is
     then ``0.036 s · (a/3)^2.5`` by hand (a constant passes CFC 1000 unchanged: round-off
     only, 1e-9)."""
-    from tests.test_injury import synthetic
+    from helpers.results import synthetic
 
     monkeypatch.setattr(rearimpact.engine.simulation, "simulate", lambda scenario: synthetic(
         constant_head_g=scenario.seat.back_angle_deg / 3))

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
-from processes import children, expect_workers_to_exit, wait_for
+from helpers.processes import children, expect_workers_to_exit, wait_for
 
 import rearimpact.studies.sweep
 from rearimpact.cli import main

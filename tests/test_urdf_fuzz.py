@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.cli import SHORT
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from lxml import etree
-from test_cli import SHORT
 
 from rearimpact.exceptions import RearImpactError
 from rearimpact.model.occupant import MAX_SPHERE_RADIUS, Occupant, load_occupant

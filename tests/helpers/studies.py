@@ -1,0 +1,31 @@
+"""A small grid study of headrest_22deg, and a stand-in result that no simulation made."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[2]
+BASE = ROOT / "scenarios" / "headrest_22deg.toml"
+SHORT = ('[fixed]\n"simulation.duration" = 0.02\n"simulation.settle_time" = 0.02\n'
+         '"simulation.output_interval" = 1e-3\n')
+GRID = '[design]\ntype = "grid"\n[design.parameters]\n"seat.back_angle_deg" = {angles}\n' \
+       '"seat.backset" = [0.0, 0.1]\n'
+
+
+def write_study(tmp_path: Path, angles: str, metrics: str) -> Path:
+    path = tmp_path / "study.toml"
+    path.write_text(f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}'
+                    f'{GRID.format(angles=angles)}{metrics}')
+    return path
+
+
+class FakeResult:
+    def __init__(self, scenario):
+        self.time = np.linspace(0.0, 0.1, 11)
+        a, b = scenario.seat.back_angle_deg, scenario.seat.backset
+        self.channels = {"fake_deg": a * (1.0 + b) * np.sin(np.pi * self.time / 0.1)}
+
+    def channel(self, name):
+        return self.channels[name]
