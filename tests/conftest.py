@@ -1,10 +1,10 @@
-"""Test-session settings shared by every test module."""
+"""Test-session settings and the fixtures that more than one test module uses.
+
+The fixtures import the package when used, so that collecting the suite stays light.
+"""
 
 import pytest
 from helpers.studies import FakeResult
-
-import rearimpact.engine.simulation
-from rearimpact.exceptions import SimulationError
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -18,6 +18,9 @@ def settled_state_cache(tmp_path_factory):
 @pytest.fixture
 def fake(monkeypatch):
     """Replace simulate by FakeResult; (35 deg, 0.1 m) diverges; return the names simulated."""
+    import rearimpact.engine.simulation
+    from rearimpact.exceptions import SimulationError
+
     calls: list[str] = []
 
     def simulate(scenario):
@@ -28,6 +31,27 @@ def fake(monkeypatch):
 
     monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
     return calls
+
+
+@pytest.fixture
+def no_simulation(monkeypatch):
+    """Make any simulation fail the test: for commands that must refuse before running."""
+    import rearimpact.engine.simulation
+
+    def simulate(*args, **kwargs):
+        raise AssertionError("simulated although the command should have refused first")
+
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    """An empty disk cache of settled states (returned) and an empty in-memory one."""
+    from rearimpact.engine import settled_states
+
+    monkeypatch.setenv(settled_states.CACHE_ENV, str(tmp_path))
+    monkeypatch.setattr(settled_states, "_memory", type(settled_states._memory)())
+    return tmp_path
 
 
 SLOW_MODULES = ("test_paper.py", "test_anthropometry_runs.py")

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.studies import BASE, ISHIGAMI_S1, ISHIGAMI_ST, SHIPPED
 from scipy.stats import qmc
 
 from rearimpact.cli import main
@@ -28,10 +29,6 @@ from rearimpact.studies.converged_sobol import (
 from rearimpact.studies.polynomial_chaos import chaos_indices
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE = ROOT / "scenarios" / "headrest_22deg.toml"
-SHIPPED = ROOT / "scenarios" / "studies" / "paper_unknowns.toml"
-ISHIGAMI_S1 = np.array([0.3139, 0.4424, 0.0])
-ISHIGAMI_ST = np.array([0.5576, 0.4424, 0.2437])
 """Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008)."""
 
 

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.messages import one_line
 
 from rearimpact.cli import main
 from rearimpact.config.scenario import load_scenario
@@ -49,13 +50,6 @@ def write(tmp_path: Path, content: str | bytes, name: str = "variant.toml") -> P
         content = content.encode()
     path.write_bytes(content)
     return path
-
-
-def one_line(message: str, *parts: str) -> str:
-    assert len(message.splitlines()) == 1, f"not one line: {message!r}"
-    for part in parts:
-        assert part in message, f"{part!r} not in {message!r}"
-    return message
 
 
 def fails(path: Path, *parts: str, load=load_scenario) -> str:

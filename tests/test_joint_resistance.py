@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.kinematics import generalised
 from scipy.optimize import brentq
 
 from rearimpact.exceptions import ModelError, ScenarioError
-from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.joint_resistance import (
     DEFAULT_JOINTS_FILE,
     JOINT_AXES,
@@ -38,11 +38,6 @@ def build_model(joints: list[tuple[str, str]], seed: int = 0) -> pin.Model:
         parent = model.addJoint(parent, joint_model, placement, name)
         model.appendBodyToJoint(parent, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
     return model
-
-
-def kinematics(q: np.ndarray, v: np.ndarray) -> BodyKinematics:
-    none = np.zeros((0, 3))
-    return BodyKinematics(0.0, q, v, np.zeros(0, dtype=int), np.zeros((0, 3, 3)), none, none, none)
 
 
 def random_law(rng: np.random.Generator, e_stop: float = 0.0, sided: bool = False) -> AxisLaw:
@@ -88,7 +83,7 @@ def revolute_moment(theta: float, rate: float) -> float:
     q, v = q0.copy(), np.zeros(model.nv)
     q[iq] += theta
     v[iv] = rate
-    tau = element.evaluate(kinematics(q, v), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, v), NO_MEMORY).tau
     assert tau.shape == (model.nv,)
     others = np.delete(tau, iv)
     assert np.all(others == 0.0), "a revolute law must load only its own coordinate"
@@ -157,7 +152,7 @@ def test_springs_and_stops_are_measured_from_the_reference() -> None:
     element = JointResistance("joints", model, {"knee": REV_LAW}, reference)
     q, v = reference.copy(), np.zeros(model.nv)
     q[iq], v[iv] = 0.85, 1.0
-    tau = element.evaluate(kinematics(q, v), NO_MEMORY).tau[iv]
+    tau = element.evaluate(generalised(q, v), NO_MEMORY).tau[iv]
     expected = -(10.0 * 0.55 + 5.0 * 0.55**3 + 100.0 * 0.15**2 + 2.0 * 1.0)
     # Hand value; rounding on O(10) sums is ~1e-14.
     assert tau == pytest.approx(expected, abs=1e-12)
@@ -174,7 +169,7 @@ def test_spherical_small_angle_is_linear_spring() -> None:
     theta = 1e-4 * rng.standard_normal(3)
     q = q0.copy()
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(theta))
-    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     expected = -np.array([law.k1_pos for law in laws]) * theta
     # J_r^-T = I - [θ]x/2 + O(θ²), k3θ³ ~ 1e-12·k3: the deviation is at most about
     # |θ|·|k1θ|/2 (1e-4 relative); allow twice that.
@@ -198,7 +193,7 @@ def test_finite_rotation_about_one_axis_gives_axis_moment(axis: int) -> None:
     theta[axis] = angle
     q = q0.copy()
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(theta))
-    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     law = laws[axis]
     excess = angle - math.copysign(0.5, angle)
     stop = law.k_stop_upper * excess * abs(excess) * (1.0 - law.e_stop_upper / 2.0)  # at rest
@@ -225,16 +220,16 @@ def test_spherical_moments_are_energy_consistent(seed: int, sided: bool) -> None
         else:
             q[iq] = q0[iq] + rng.uniform(-1.5, 1.5)
     zero_v = np.zeros(model.nv)
-    kin = kinematics(q, zero_v)
+    kin = generalised(q, zero_v)
     tau = element.evaluate(kin, NO_MEMORY).tau
     eps = 1e-6
     for _ in range(5):
         dv = rng.standard_normal(model.nv)
         v_plus = element.stored_energy(
-            kinematics(pin.integrate(model, q, eps * dv), zero_v), NO_MEMORY
+            generalised(pin.integrate(model, q, eps * dv), zero_v), NO_MEMORY
         )
         v_minus = element.stored_energy(
-            kinematics(pin.integrate(model, q, -eps * dv), zero_v), NO_MEMORY
+            generalised(pin.integrate(model, q, -eps * dv), zero_v), NO_MEMORY
         )
         dV = (v_plus - v_minus) / (2 * eps)
         work = float(tau @ dv)
@@ -261,7 +256,7 @@ def test_spherical_moment_is_inverse_jacobian_transpose_of_gradient(size: float)
         grad[a] = (law.k1_pos * theta[a] + law.k3_pos * theta[a] ** 3
                    + law.k_stop_upper * excess * abs(excess))
     expected = -pin.Jlog3(pin.exp3(theta)).T @ grad
-    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     # Pinocchio's Jlog3 is an independent closed form; the quaternion round trip costs a
     # few ulp of θ, so agreement to 1e-9 relative (plus 1e-14 N·m) is rounding only.
     np.testing.assert_allclose(
@@ -291,7 +286,7 @@ def test_each_side_has_its_own_stiffness_and_stop(theta: float, expected: float)
     element = JointResistance("joints", model, {"knee": SIDED_LAW}, q.copy())
     iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
     q[iq] = theta
-    kin = kinematics(q, np.zeros(model.nv))
+    kin = generalised(q, np.zeros(model.nv))
     assert element.evaluate(kin, NO_MEMORY).tau[iv] == pytest.approx(expected, abs=1e-12)
     excess = max(-0.5 - theta, theta - 0.4, 0.0)
     energy = (5.0 * theta**2 + 0.5 * theta**4 + 100.0 / 3 * excess**3 if theta < 0
@@ -308,7 +303,7 @@ def test_a_flexion_only_law_acts_on_positive_y_only(flexion: float) -> None:
     iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
     q = q0.copy()
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(np.array([0.0, flexion, 0.0])))
-    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau[iv : iv + 3]
+    tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau[iv : iv + 3]
     # About the y axis alone J_r is the identity: the moment is -50·θ_y exactly (rounding).
     expected = [0.0, -50.0 * flexion if flexion > 0 else 0.0, 0.0]
     np.testing.assert_allclose(tau, expected, rtol=0, atol=1e-12)
@@ -332,7 +327,7 @@ def test_spherical_spring_and_stop_share_the_rotation_vector_from_the_reference(
     stop = gain * excess * abs(excess)
     assert np.any(excess != 0.0), "test premise: some axis is past its stop"
     expected = -(pin.Jlog3(pin.exp3(theta)).T @ (elastic + stop))
-    tau = element.evaluate(kinematics(q, np.zeros(model.nv)), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     # Pinocchio's Jlog3/log3 are independent closed forms: rounding only.
     np.testing.assert_allclose(tau[iv : iv + 3], expected, rtol=1e-9,
                                atol=1e-9 * np.abs(expected).max())
@@ -353,7 +348,7 @@ def test_spherical_stop_unloads_on_the_rotation_vector_rate() -> None:
     assert v[iv + 1] > 0.0, "test premise: ω_y alone would say loading"
     grad = np.array([5.0 * 0.6, 10.0 * 0.8 + 200.0 * 0.3**2 * (1.0 - 0.5), 5.0 * 0.6])
     expected = -pin.Jlog3(pin.exp3(theta)).T @ grad
-    tau = element.evaluate(kinematics(q, v), NO_MEMORY).tau
+    tau = element.evaluate(generalised(q, v), NO_MEMORY).tau
     # Closed forms on both sides; rounding only (~1e-15 of ~20 N·m).
     np.testing.assert_allclose(tau[iv : iv + 3], expected, rtol=0, atol=1e-12)
 
@@ -371,7 +366,7 @@ def test_rotation_vector_matches_log3() -> None:
         if k == 2:
             quat = 1.3 * quat  # not normalised
         q[iq : iq + 4] = quat
-    channels = element.channels(kinematics(q, np.zeros(model.nv)), NO_MEMORY)
+    channels = element.channels(generalised(q, np.zeros(model.nv)), NO_MEMORY)
     for j in range(2, model.njoints):
         iq, name = model.joints[j].idx_q, model.names[j]
         expected = np.degrees(pin.log3(rotation_of(q0, iq).T @ rotation_of(q, iq)))
@@ -384,7 +379,7 @@ def test_neutral_posture_gives_zero_moment_and_energy() -> None:
     rng = np.random.default_rng(9)
     laws = [tuple(random_law(rng, e_stop=0.5) for _ in range(3)) for _ in range(3)]
     model, q0, element = spherical_element(laws, seed=10, n_revolute=2)
-    kin = kinematics(q0, np.zeros(model.nv))
+    kin = generalised(q0, np.zeros(model.nv))
     assert np.all(element.evaluate(kin, NO_MEMORY).tau == 0.0)
     assert element.stored_energy(kin, NO_MEMORY) == 0.0
 
@@ -397,7 +392,7 @@ def test_flexion_channels_report_angle_and_moment() -> None:
     q = q0.copy()
     set_rotation(q, model.joints[2].idx_q, pin.exp3(np.array([0.0, 0.2, 0.0])))
     q[model.joints[3].idx_q] = -0.1
-    channels = element.channels(kinematics(q, np.zeros(model.nv)), NO_MEMORY)
+    channels = element.channels(generalised(q, np.zeros(model.nv)), NO_MEMORY)
     assert set(channels) == {
         "neck_lateral_deg",
         "neck_flexion_deg",
@@ -479,7 +474,7 @@ def test_shipped_joint_laws_load_and_drive_a_full_model() -> None:
     element = JointResistance("joints", model, laws, pin.neutral(model))
     rng = np.random.default_rng(11)
     q = pin.integrate(model, pin.neutral(model), 0.3 * rng.standard_normal(model.nv))
-    kin = kinematics(q, rng.standard_normal(model.nv))
+    kin = generalised(q, rng.standard_normal(model.nv))
     assert np.all(np.isfinite(element.evaluate(kin, NO_MEMORY).tau))
     assert len(element.channels(kin, NO_MEMORY)) == 8 * 4 + 6 * 2
 

@@ -35,7 +35,7 @@ def test_the_estimate_counts_whole_rounds_of_workers():
     assert line is not None and "about 3.6 h" in line
 
 
-def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, capsys):  # noqa: F811
+def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, capsys):
     monkeypatch.setattr(rearimpact.studies.sweep, "LONG_DESIGN", 0.0)
     study = load_study(write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     with ThreadPoolExecutor(2) as pool:

@@ -15,14 +15,12 @@ import functools
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers.kinematics import generalised
 
 from rearimpact.config.scenario import load_scenario
 from rearimpact.engine.simulation import _settle, build, simulate
-from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.muscle_tone import HOLD_FREQUENCY, MuscleTone
-
-NO_CONTACT = np.zeros((0, 3))
 
 
 def chain_model() -> pin.Model:
@@ -37,11 +35,6 @@ def chain_model() -> pin.Model:
         model.appendBodyToJoint(parent, pin.Inertia.FromSphere(1.0, 0.05),
                                 pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.1])))
     return model
-
-
-def kinematics(q: np.ndarray, v: np.ndarray) -> BodyKinematics:
-    return BodyKinematics(0.0, q, v, np.zeros(0, dtype=int), np.zeros((0, 3, 3)), NO_CONTACT,
-                          NO_CONTACT, NO_CONTACT)
 
 
 def posed(model: pin.Model, neck: np.ndarray, knee: float) -> np.ndarray:
@@ -69,12 +62,12 @@ def test_tone_starts_as_the_opposite_of_the_passive_moments() -> None:
     held = posed(model, np.array([0.05, 0.3, -0.1]), 0.4)
     tone = MuscleTone("tone", model, pin.neutral(model), held, PASSIVE)
     memory = tone.initial_memory()
-    tau = tone.evaluate(kinematics(held, np.zeros(model.nv)), memory).tau
+    tau = tone.evaluate(generalised(held, np.zeros(model.nv)), memory).tau
     np.testing.assert_allclose(tau, -PASSIVE, atol=1e-12)
     # m0 on the angles: τ·ω = m·θ̇ with ω = J_r(θ)·θ̇, J_r from Pinocchio's Jexp3
     theta = np.r_[0.05, 0.3, -0.1]
     np.testing.assert_allclose(memory[1:4], -pin.Jexp3(theta).T @ PASSIVE[6:9], atol=1e-12)
-    settled = tone.settled(kinematics(held, np.zeros(model.nv)), memory)
+    settled = tone.settled(generalised(held, np.zeros(model.nv)), memory)
     np.testing.assert_allclose(settled[1:], memory[1:], atol=1e-9)
 
 
@@ -83,7 +76,7 @@ def test_servo_holds_the_posed_angles_with_its_stiffness(tone_setup) -> None:
     theta_held = np.r_[0.05, 0.3, -0.1, 0.4]
     theta = np.r_[0.2, -0.5, 0.3, 0.1]
     q = posed(model, theta[:3], theta[3])
-    tau = tone.evaluate(kinematics(q, np.zeros(model.nv)), tone.initial_memory()).tau
+    tau = tone.evaluate(generalised(q, np.zeros(model.nv)), tone.initial_memory()).tau
     mass = pin.crba(model, model.createData(), held)
     stiffness = HOLD_FREQUENCY**2 / np.diag(np.linalg.inv(mass))[6:]
     moment = -stiffness * (theta - theta_held)
@@ -97,7 +90,7 @@ def test_settled_freezes_the_servo_moment_as_a_constant_tone(tone_setup) -> None
     model, held, tone = tone_setup
     theta_settled = np.r_[0.04, 0.31, -0.1, 0.38]
     settled_q = posed(model, theta_settled[:3], theta_settled[3])
-    memory = tone.settled(kinematics(settled_q, np.zeros(model.nv)), tone.initial_memory())
+    memory = tone.settled(generalised(settled_q, np.zeros(model.nv)), tone.initial_memory())
     mass = pin.crba(model, model.createData(), held)
     stiffness = HOLD_FREQUENCY**2 / np.diag(np.linalg.inv(mass))[6:]
     m = -stiffness * (theta_settled - np.r_[0.05, 0.3, -0.1, 0.4])
@@ -106,10 +99,10 @@ def test_settled_freezes_the_servo_moment_as_a_constant_tone(tone_setup) -> None
     np.testing.assert_allclose(memory[1:], m, rtol=1e-9, atol=1e-9)
     theta = np.r_[-0.6, 0.9, 0.2, -0.7]  # far from the posture: the moment does not follow
     q = posed(model, theta[:3], theta[3])
-    tau = tone.evaluate(kinematics(q, np.zeros(model.nv)), memory).tau
+    tau = tone.evaluate(generalised(q, np.zeros(model.nv)), memory).tau
     expected = np.r_[pin.Jlog3(pin.exp3(theta[:3])).T @ m[:3], m[3]]
     np.testing.assert_allclose(tau[6:], expected, rtol=1e-9)
-    channels = tone.channels(kinematics(q, np.zeros(model.nv)), memory)
+    channels = tone.channels(generalised(q, np.zeros(model.nv)), memory)
     assert channels["knee_tone_Nm"] == pytest.approx(m[3], rel=1e-12)
     assert channels["neck_tone_Nm"] == pytest.approx(m[1], rel=1e-12)
     assert channels["neck_tone_moment_Nm"] == pytest.approx(expected[1], rel=1e-12)
@@ -123,15 +116,15 @@ def test_the_work_of_the_tone_is_minus_the_change_of_its_potential(tone_setup,
     rng = np.random.default_rng(3)
     memory = tone.initial_memory()
     if not holding:
-        memory = tone.settled(kinematics(posed(model, np.r_[0.0, 0.25, 0.0], 0.3),
+        memory = tone.settled(generalised(posed(model, np.r_[0.0, 0.25, 0.0], 0.3),
                                          np.zeros(model.nv)), memory)
     q = posed(model, np.r_[0.3, -0.8, 0.4], -0.5)
     zero = np.zeros(model.nv)
-    tau = tone.evaluate(kinematics(q, zero), memory).tau
+    tau = tone.evaluate(generalised(q, zero), memory).tau
     for _ in range(4):
         dv, eps = rng.standard_normal(model.nv), 1e-6
-        plus = tone.stored_energy(kinematics(pin.integrate(model, q, eps * dv), zero), memory)
-        minus = tone.stored_energy(kinematics(pin.integrate(model, q, -eps * dv), zero), memory)
+        plus = tone.stored_energy(generalised(pin.integrate(model, q, eps * dv), zero), memory)
+        minus = tone.stored_energy(generalised(pin.integrate(model, q, -eps * dv), zero), memory)
         # Central difference of a smooth potential of size ~10 J: error ~eps² and rounding
         # ~1e-16·10/eps = 1e-9.
         assert float(tau @ dv) == pytest.approx(-(plus - minus) / (2 * eps), rel=1e-6, abs=1e-7)
@@ -194,7 +187,7 @@ def test_tone_is_what_holds_the_settled_neck_against_gravity(path: str) -> None:
     assert not np.any(contact.forces), "premise: the head does not touch the headrest"
     joints = next(e for e in sim.elements if isinstance(e, JointResistance))
     tone = next(e for e in sim.elements if isinstance(e, MuscleTone))
-    kin = kinematics(q, zero)
+    kin = generalised(q, zero)
     passive = joints.evaluate(kin, np.zeros(0)).tau
     held = tone.evaluate(kin, memories[tone.name]).tau
     gravity_model = model.copy()

@@ -36,14 +36,7 @@ def parse(path: Path) -> yourdfpy.Robot:
 def link_full(name, mass=1.0, inertia="0.01 0.01 0.01 0 0 0", extra=""):
     """A link whose inertia is given as 'ixx iyy izz ixy ixz iyz' (off-diagonals allowed)."""
     ixx, iyy, izz, ixy, ixz, iyz = inertia.split()
-    return f"""
-  <link name="{name}">
-    <inertial>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="{mass}"/>
-      <inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="{ixy}" ixz="{ixz}" iyz="{iyz}"/>
-    </inertial>{extra}
-  </link>"""
+    return link(name, mass, ixx=ixx, iyy=iyy, izz=izz, ixy=ixy, ixz=ixz, iyz=iyz, extra=extra)
 
 
 def sphere(name, xyz="0 0 0", radius=0.05):

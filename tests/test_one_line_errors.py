@@ -14,6 +14,7 @@ import warnings
 from pathlib import Path
 
 import pytest
+from helpers.cli import one_error_line
 from helpers.results import synthetic
 from helpers.studies import write_study
 
@@ -27,14 +28,6 @@ from rearimpact.pulses.shapes import Tabulated
 from rearimpact.studies.sweep import check_scheduler_address
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def one_error_line(capsys) -> str:
-    captured = capsys.readouterr()
-    lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), captured.err
-    assert "Traceback" not in captured.err + captured.out
-    return lines[0]
 
 
 def test_a_tls_scheduler_without_certificates_is_one_line(monkeypatch):

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers.cli import SHORT, write
+from helpers.cli import SHORT, one_error_line, write
 from helpers.results import synthetic, with_sample
 from helpers.studies import write_study
 
@@ -51,26 +51,11 @@ def _bad_target(kind: str, tmp_path: Path) -> tuple[Path, str]:
 KINDS = ("an existing file", "a path under a file", "a read-only location")
 
 
-def _one_error_line(captured) -> str:
-    lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), captured.err
-    assert "Traceback" not in captured.err + captured.out
-    return lines[0]
-
-
-@pytest.fixture
-def no_simulation(monkeypatch):
-    def simulate(*args, **kwargs):
-        raise AssertionError("simulated although the output location is bad")
-
-    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
-
-
 @pytest.mark.parametrize("kind", KINDS)
 def test_run_refuses_a_bad_out_before_simulating(kind, tmp_path, capsys, no_simulation):
     out, expected = _bad_target(kind, tmp_path)
     status = main(["run", str(write(tmp_path, SHORT)), "--out", str(out)])
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert status == 2
     assert f"--out {out}" in line and expected in line
     assert (tmp_path / "taken.txt").read_text() == "a file"
@@ -82,7 +67,7 @@ def test_run_refuses_a_directory_that_holds_no_result(tmp_path, capsys, no_simul
     out.mkdir()
     (out / "notes.txt").write_text("not ours")
     assert main(["run", str(write(tmp_path, SHORT)), "--out", str(out)]) == 2
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert f"--out {out}: holds notes.txt, not written by rearimpact" in line
     assert [p.name for p in out.iterdir()] == ["notes.txt"]
 
@@ -96,7 +81,7 @@ def test_sweep_refuses_a_bad_out_before_the_study(kind, tmp_path, capsys, monkey
     out, expected = _bad_target(kind, tmp_path)
     study = write_study(tmp_path, "[10.0]", '[[metrics]]\nchannel = "neck_rotation_deg"\n')
     assert main(["sweep", str(study), "--out", str(out)]) == 2
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert f"--out {out}" in line and expected in line
 
 
@@ -111,7 +96,7 @@ def saved(tmp_path) -> Path:
 def test_export_refuses_a_bad_target(kind, saved, tmp_path, capsys):
     target, expected = _bad_target(kind, tmp_path)
     assert main(["export", str(saved), "--iso-mme", str(target)]) == 2
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert f"--iso-mme {target}" in line and expected in line
 
 
@@ -120,7 +105,7 @@ def test_export_refuses_a_folder_with_a_file_of_the_user_up_front(saved, tmp_pat
     target.mkdir()
     (target / "report.docx").write_text("the user's")
     assert main(["export", str(saved), "--iso-mme", str(target)]) == 2
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert f"--iso-mme {target}: holds report.docx, not written by rearimpact" in line
     assert [p.name for p in target.iterdir()] == ["report.docx"]
 
@@ -165,5 +150,5 @@ def test_view_html_refuses_a_bad_path(kind, saved, tmp_path, capsys, no_scene):
         page, expected = _bad_target(kind, tmp_path)
         page = page / "page.html" if kind == "a read-only location" else page
     assert main(["view", str(saved), "--html", str(page)]) == 2
-    line = _one_error_line(capsys.readouterr())
+    line = one_error_line(capsys)
     assert f"--html {page}" in line and expected in line

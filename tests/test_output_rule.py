@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import pytest
-from helpers.cli import SHORT, write
+from helpers.cli import SHORT, one_error_line, write
 from helpers.results import synthetic
 
 import rearimpact.engine.simulation
@@ -38,22 +38,6 @@ def snapshot(folder: Path) -> dict[str, bytes | None]:
     """Every entry under ``folder`` and the bytes of each file (None for a folder)."""
     return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
             for p in sorted(folder.rglob("*"))}
-
-
-def one_error_line(capsys) -> str:
-    captured = capsys.readouterr()
-    lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), captured.err
-    assert "Traceback" not in captured.err + captured.out
-    return lines[0]
-
-
-@pytest.fixture
-def no_simulation(monkeypatch):
-    def simulate(*args, **kwargs):
-        raise AssertionError("simulated although the output was refused")
-
-    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
 
 
 @pytest.fixture
@@ -298,7 +282,7 @@ def test_a_later_save_removes_the_staging_of_a_killed_one(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["res"]
 
 
-def test_a_resumed_sweep_removes_the_staging_of_a_killed_case_save(tmp_path, fake):  # noqa: F811
+def test_a_resumed_sweep_removes_the_staging_of_a_killed_case_save(tmp_path, fake):
     from concurrent.futures import ThreadPoolExecutor
 
     from helpers.studies import write_study

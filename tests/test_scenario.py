@@ -12,6 +12,7 @@ import re
 from pathlib import Path
 
 import pytest
+from helpers.messages import one_line
 
 from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.exceptions import ScenarioError
@@ -40,11 +41,7 @@ def fails(tmp_path: Path, text: str, *parts: str) -> str:
     path.write_text(text)
     with pytest.raises(ScenarioError, match=re.escape(str(path.resolve()))) as info:
         load_scenario(path)
-    message = str(info.value)
-    for part in parts:
-        assert part in message, f"{part!r} not in {message!r}"
-    assert "\n" not in message, f"message is not one line: {message!r}"
-    return message
+    return one_line(str(info.value), *parts)
 
 
 def test_base_variant_loads(tmp_path):

@@ -10,6 +10,7 @@ spheres' ``y_i``; sphere ``i`` carries the share ``∂Y/∂y_i = (y_i/Y)^(p-1)``
 
 import dataclasses
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
@@ -228,11 +229,61 @@ def test_segment_build_pairs_channels_and_settling_key():
     assert per_sphere.settling_key() != per_segment.settling_key()
 
 
-def test_segment_run_completes_with_energy_check():
-    # 20 ms with a short settle: simulate() refuses a run whose energy balance does not
-    # close or whose elements create energy (check_energy)
-    scenario = _scenario().replace(duration=0.02, settle_time=0.05,
-                                                    output_interval=1e-3)
-    result = rearimpact.simulate(scenario)
-    assert np.all(np.isfinite(result.channel("seatback_force_N")))
-    assert result.channel("seat_pan_pelvis_force_N").max() > 100.0
+STANDARD_G = 9.80665  # [m/s²]
+VIANO_PEAK, VIANO_DELTA_V = 10.0 * STANDARD_G, 4.2
+"""viano_22deg's half-sine pulse as its header states it: 10 g peak [m/s²], ΔV [m/s]."""
+PAIRS = {"seat_pan": ("pelvis", "thigh_left", "thigh_right"),
+         "seatback": ("pelvis", "mid_torso", "chest", "upper_arm_left", "upper_arm_right"),
+         "floor": ("foot_left", "foot_right")}
+"""The contact pairs of viano_22deg (bases/huang1998.toml) by plane: every force from outside
+the occupant but the lap belt, gravity and the pulse."""
+
+
+def urdf_masses(path: Path) -> dict[str, float]:
+    """Link masses [kg] read from the URDF's XML itself, not through the package's loader."""
+    links = ElementTree.parse(path).getroot().iter("link")
+    return {link.get("name"): float(link.find("inertial/mass").get("value")) for link in links
+            if link.find("inertial") is not None}
+
+
+def half_sine_velocity(t: np.ndarray, peak: float, delta_v: float) -> np.ndarray:
+    """Vehicle velocity change [m/s] of a half-sine pulse: a = A·sin(πt/T), T = π·ΔV/(2A)."""
+    length = np.pi * delta_v / (2 * peak)
+    u = np.clip(t, 0.0, length)
+    return peak * length / np.pi * (1.0 - np.cos(np.pi * u / length))
+
+
+@pytest.fixture(scope="module")
+def segment_run():
+    """20 ms of viano_22deg, one law per segment (the default), after a 50 ms settle, sampled
+    at every 0.4 ms RK4 step so that the force channels can be integrated in time; simulate()
+    itself refuses a run whose energy balance does not close (check_energy)."""
+    scenario = _scenario()
+    return rearimpact.simulate(scenario.replace(
+        duration=0.02, settle_time=0.05, output_interval=scenario.integrator.step))
+
+
+@pytest.mark.parametrize("axis", [0, 2], ids=["x", "z"])
+def test_segment_run_momentum_change_is_the_impulse_of_the_seat_gravity_and_pulse(
+        segment_run, axis):
+    """Newton for the whole occupant in the vehicle frame B1, whose forward acceleration a(t)
+    acts as the field -a·x̂: Σ m_i Δv_i = ∫ (Σ F_contact - M·g·ẑ) dt - M·ΔV_sled(t) x̂, with
+    the masses from the URDF text, the pulse from its closed form, and the contact forces from
+    the pair channels (trapezoid rule over the 0.4 ms samples). Joint elements and muscle
+    tone are internal and drop out.
+
+    Tolerance 0.02 N·s: the trapezoid rule on the sampled forces is off by 0.004 N·s (x) and
+    0.0004 N·s (z) here, while the smallest term, the seat pan's or the floor's 0.2 N·s along
+    x, or a sign error in g (2·M·g·t = 31 N·s), or the pulse in g instead of m/s² (66 N·s)
+    are all far outside it."""
+    r = segment_run
+    assert not r.channel("lap_force_N").any(), "the lap belt loaded: the balance needs it"
+    masses = urdf_masses(Path(r.metadata["occupant"]))
+    m = np.array([masses[name] for name in r.body_names])
+    momentum = np.einsum("b,nb->n", m, r.com_velocity[:, :, axis])
+    force = sum(r.channel(f"{plane}_{pair}_force_{'xyz'[axis]}_N")
+                for plane, pairs in PAIRS.items() for pair in pairs)
+    contact = np.concatenate([[0.0], np.cumsum(np.diff(r.time) * (force[1:] + force[:-1]) / 2)])
+    field = (-m.sum() * half_sine_velocity(r.time, VIANO_PEAK, VIANO_DELTA_V) if axis == 0
+             else -m.sum() * STANDARD_G * r.time)
+    np.testing.assert_allclose(momentum - momentum[0], contact + field, rtol=0, atol=0.02)

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.studies import BASE, ISHIGAMI_S1, ISHIGAMI_ST, SHIPPED
 
 import rearimpact.engine.simulation
 import rearimpact.exceptions
@@ -32,8 +33,6 @@ from rearimpact.studies.sensitivity import (
 from rearimpact.studies.sweep import TABLE, local_executor, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-BASE = ROOT / "scenarios" / "headrest_22deg.toml"
-SHIPPED = ROOT / "scenarios" / "studies" / "paper_unknowns.toml"
 SHORT = ('[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
          '"simulation.output_interval" = 1e-3\n')
 PI = repr(math.pi)
@@ -52,12 +51,6 @@ def read_indices(path: Path) -> dict[tuple[str, str], dict[str, float]]:
         return {(r["parameter"], r["metric"]): {k: float(v or "nan") for k, v in r.items()
                                                 if k not in ("parameter", "metric")}
                 for r in csv.DictReader(handle)}
-
-
-ISHIGAMI_S1 = (0.3139, 0.4424, 0.0)
-ISHIGAMI_ST = (0.5576, 0.4424, 0.2437)
-"""Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008,
-as SALib.test_functions.Ishigami states them)."""
 
 
 def test_ishigami_indices_through_the_wrapper_match_the_analytic_values(tmp_path):

@@ -22,14 +22,6 @@ SHORT = dict(duration=0.01, settle_time=0.05)
 
 
 @pytest.fixture
-def cache(tmp_path, monkeypatch):
-    """An empty disk cache and an empty in-memory cache."""
-    monkeypatch.setenv(settled_states.CACHE_ENV, str(tmp_path))
-    monkeypatch.setattr(settled_states, "_memory", type(settled_states._memory)())
-    return tmp_path
-
-
-@pytest.fixture
 def settling_runs(monkeypatch):
     """Count the integrations that settle (pulse at rest) as opposed to event runs."""
     calls = []

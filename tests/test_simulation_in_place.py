@@ -15,16 +15,9 @@ import pinocchio as pin
 import pytest
 
 import rearimpact
-from rearimpact.engine import settled_states
 
 SCENARIO = "scenarios/viano_22deg.toml"
 SHORT = dict(duration=0.002, output_interval=1e-3)  # the shipped 0.4 s of settling
-
-
-@pytest.fixture
-def cache(tmp_path, monkeypatch):
-    monkeypatch.setenv(settled_states.CACHE_ENV, str(tmp_path))
-    monkeypatch.setattr(settled_states, "_memory", type(settled_states._memory)())
 
 
 @pytest.fixture

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers.messages import one_line
 
 from rearimpact.config.scenario import load_scenario, read_scenario_data, scenario_from_data
 from rearimpact.config.study import Metric, load_study
@@ -32,11 +33,7 @@ def study(tmp_path: Path, body: str, metrics: str = METRICS):
 def fails(tmp_path: Path, body: str, *parts: str) -> str:
     with pytest.raises(ScenarioError) as info:
         study(tmp_path, body)
-    message = str(info.value)
-    for part in parts:
-        assert part in message, f"{part!r} not in {message!r}"
-    assert "\n" not in message, f"message is not one line: {message!r}"
-    return message
+    return one_line(str(info.value), *parts)
 
 
 def test_scenario_from_data_is_load_scenario():

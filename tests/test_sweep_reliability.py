@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from helpers.cli import error_line
 from helpers.processes import children, expect_workers_to_exit, wait_for
 
 import rearimpact.studies.sweep
@@ -52,12 +53,6 @@ def sweep_process(study: Path, out: Path, *options: str) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def one_error_line(stderr: str) -> str:
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), stderr
-    return lines[0]
-
-
 def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
     study = write_study(tmp_path, SHORT, TWO)
     out = tmp_path / "out"
@@ -65,7 +60,7 @@ def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
         second = sweep_process(study, out, "--workers", "1", "--resume")
         _, err = second.communicate(timeout=300)
         assert second.returncode == 2, err
-        line = one_error_line(err)
+        line = error_line(err)
         assert f"{out}: in use by another sweep (pid {os.getpid()} on " \
                f"{socket.gethostname()} since " in line
         assert not (out / TABLE).exists()
@@ -88,7 +83,7 @@ def test_sweep_running_on_out_refuses_another_and_its_lock_dies_with_it(tmp_path
         # the second sweep needs a few seconds to start; the first has 8 cases of 1-2 s
         assert main(["sweep", str(study), "--out", str(out), "--workers", "1",
                      "--resume"]) == 2
-        line = one_error_line(capsys.readouterr().err)
+        line = error_line(capsys.readouterr().err)
         assert f"{out}: in use by another sweep (pid {first.pid} on " in line, line
         assert first.poll() is None, "the first sweep ended before the second was refused"
     finally:
@@ -126,7 +121,7 @@ def test_malformed_scheduler_address_is_one_line_before_anything_runs(tmp_path, 
     for address in ("not a url", "tcp://[::1"):
         out = tmp_path / "out"
         assert main(["sweep", str(study), "--out", str(out), "--scheduler", address]) == 2
-        line = one_error_line(capsys.readouterr().err)
+        line = error_line(capsys.readouterr().err)
         assert f"--scheduler {address!r}: " in line and "allowed: an address such as" in line
         assert not out.exists()
 
@@ -159,7 +154,7 @@ def test_dask_sweep_whose_only_worker_dies_ends_with_one_line(tmp_path, capsys, 
         thread.join(timeout=120)
         assert not thread.is_alive(), "the sweep hangs after its only worker died"
     assert status == [2]
-    line = one_error_line(capsys.readouterr().err)
+    line = error_line(capsys.readouterr().err)
     assert "has had no worker for 3 s" in line and "run again with --resume" in line
     assert read_table(out / TABLE)[1] == []
 
@@ -170,7 +165,7 @@ def test_unusable_out_is_one_line_before_any_case(tmp_path, capsys):
     afile.write_text("not a directory")
     for out in (afile, afile / "out"):
         assert main(["sweep", str(study), "--out", str(out), "--workers", "1"]) == 2
-        line = one_error_line(capsys.readouterr().err)
+        line = error_line(capsys.readouterr().err)
         assert line.startswith(f"rearimpact: error: --out {out}: "), line
         assert "allowed: a directory or a path that can be created" in line, line
     assert afile.read_text() == "not a directory"
@@ -181,5 +176,5 @@ def test_resuming_a_table_that_is_a_directory_is_one_line(tmp_path, capsys):
     out = tmp_path / "out"
     (out / TABLE).mkdir(parents=True)
     assert main(["sweep", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 2
-    line = one_error_line(capsys.readouterr().err)
+    line = error_line(capsys.readouterr().err)
     assert f"{out / TABLE}: is a directory; allowed: a file name" in line, line

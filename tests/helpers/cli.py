@@ -23,13 +23,26 @@ def write(tmp_path: Path, text: str, name: str = "scenario.toml") -> Path:
     return path
 
 
+def error_line(stderr: str) -> str:
+    """Check that ``stderr`` is one ``rearimpact: error:`` line, no traceback; return it."""
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), stderr
+    assert "Traceback" not in stderr
+    return lines[0]
+
+
+def one_error_line(capsys) -> str:
+    """Read what an in-process command printed; check :func:`error_line`; return the line."""
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.out
+    return error_line(captured.err)
+
+
 def assert_clean_failure(tmp_path: Path, out: Path, status: int, captured) -> str:
     """Check status 2, one error line and nothing left behind; return the message."""
     assert status == 2
-    lines = captured.err.splitlines()
-    assert len(lines) == 1, captured.err
-    assert lines[0].startswith("rearimpact: error: "), lines[0]
-    assert "Traceback" not in captured.err + captured.out
+    line = error_line(captured.err)
+    assert "Traceback" not in captured.out
     assert not any((out / name).exists() for name in RESULT_FILES)
     assert not list(tmp_path.glob(".rearimpact-*")), "staging directory left behind"
-    return lines[0].removeprefix("rearimpact: error: ")
+    return line.removeprefix("rearimpact: error: ")

@@ -22,3 +22,10 @@ def kin_for(positions, linear=None, angular=None, rotations=None, joint_ids=(3,)
         linear=zeros if linear is None else np.atleast_2d(np.asarray(linear, dtype=float)),
         angular=zeros if angular is None else np.atleast_2d(np.asarray(angular, dtype=float)),
     )
+
+
+def generalised(q, v):
+    """Kinematics of the generalised state alone, ``q`` and ``v``, with no body slots (for
+    joint elements)."""
+    none = np.zeros((0, 3))
+    return BodyKinematics(0.0, q, v, np.zeros(0, dtype=int), np.zeros((0, 3, 3)), none, none, none)

@@ -14,7 +14,7 @@ LINK = """
     <inertial>
       <origin xyz="{com}" rpy="0 0 0"/>
       <mass value="{mass}"/>
-      <inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/>
+      <inertia ixx="{ixx}" iyy="{iyy}" izz="{izz}" ixy="{ixy}" ixz="{ixz}" iyz="{iyz}"/>
     </inertial>{extra}
   </link>"""
 
@@ -28,8 +28,10 @@ JOINT = """
   </joint>"""
 
 
-def link(name, mass=1.0, com="0 0 0", ixx=0.01, iyy=0.01, izz=0.01, extra=""):
-    return LINK.format(name=name, mass=mass, com=com, ixx=ixx, iyy=iyy, izz=izz, extra=extra)
+def link(name, mass=1.0, com="0 0 0", ixx=0.01, iyy=0.01, izz=0.01, extra="", ixy=0, ixz=0,
+         iyz=0):
+    return LINK.format(name=name, mass=mass, com=com, ixx=ixx, iyy=iyy, izz=izz, ixy=ixy,
+                       ixz=ixz, iyz=iyz, extra=extra)
 
 
 def joint(name, parent, child, type="revolute", xyz="0 0 0", axis="0 1 0"):

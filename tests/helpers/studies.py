@@ -1,4 +1,5 @@
-"""A small grid study of headrest_22deg, and a stand-in result that no simulation made."""
+"""Studies: a small grid of headrest_22deg, the shipped paper study, a stand-in result that
+no simulation made, and the Ishigami function's known Sobol indices."""
 
 from __future__ import annotations
 
@@ -8,10 +9,15 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
+SHIPPED = ROOT / "scenarios" / "studies" / "paper_unknowns.toml"
 SHORT = ('[fixed]\n"simulation.duration" = 0.02\n"simulation.settle_time" = 0.02\n'
          '"simulation.output_interval" = 1e-3\n')
 GRID = '[design]\ntype = "grid"\n[design.parameters]\n"seat.back_angle_deg" = {angles}\n' \
        '"seat.backset" = [0.0, 0.1]\n'
+ISHIGAMI_S1 = np.array([0.3139, 0.4424, 0.0])
+ISHIGAMI_ST = np.array([0.5576, 0.4424, 0.2437])
+"""Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008,
+as SALib.test_functions.Ishigami states them)."""
 
 
 def write_study(tmp_path: Path, angles: str, metrics: str) -> Path:
