@@ -4,7 +4,7 @@ The fixtures import the package when used, so that collecting the suite stays li
 """
 
 import pytest
-from helpers.studies import FakeResult
+from helpers.studies import fake_simulate
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -17,19 +17,11 @@ def settled_state_cache(tmp_path_factory):
 
 @pytest.fixture
 def fake(monkeypatch):
-    """Replace simulate by FakeResult; (35 deg, 0.1 m) diverges; return the names simulated."""
+    """Replace simulate by :func:`helpers.studies.fake_simulate`; return the names simulated."""
     import rearimpact.engine.simulation
-    from rearimpact.exceptions import SimulationError
 
     calls: list[str] = []
-
-    def simulate(scenario):
-        calls.append(scenario.name)
-        if (scenario.seat.back_angle_deg, scenario.seat.backset) == (35.0, 0.1):
-            raise SimulationError("integration diverged at t = 0.04 s")
-        return FakeResult(scenario)
-
-    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", simulate)
+    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", fake_simulate(calls))
     return calls
 
 

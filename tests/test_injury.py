@@ -61,25 +61,34 @@ def test_window_ends_at_head_restraint_contact_end():
     assert c.values["NIC"].window == c.window
 
 
-def test_known_answers():
-    c = injury_criteria(synthetic(), strict=True).values
+@pytest.fixture(scope="module")
+def known():
+    """The criteria of the synthetic result, every one required (``strict``)."""
+    return injury_criteria(synthetic(), strict=True).values
+
+
+@pytest.mark.parametrize("name, expected, rel", [
     # NIC peaks inside the window (76 ms), where the 5 Hz bumps are smooth: CFC 60
     # (corner 100 Hz) changes them by < 1e-4 there; 1e-3 adds margin for the sampling
-    assert c["NIC"].value == pytest.approx(fine_nic_max(0.0898), rel=1e-3)
+    ("NIC", fine_nic_max(0.0898), 1e-3),
     # Nkm: anterior shear with extension at the load peak, NEA = F0/845 + M0/47.5; the
     # 20 Hz bump passes CFC 600 unchanged to 1e-4
-    assert c["Nkm"].value == pytest.approx(F0 / SCHMITT_2002.shear_anterior
-                                           + M0 / SCHMITT_2002.extension, rel=1e-4)
-    assert "NEA" in c["Nkm"].note
-    assert c["Nkm"].time == pytest.approx(S_LOAD + T_LOAD / 2, abs=1e-4)
-    assert c["Nij"].value == pytest.approx(0.5 * F0 / 6806.0 + M0 / 135.0, rel=1e-4)
-    assert c["T1 x-acceleration"].value == pytest.approx(A_T1 / G, rel=1e-4)
-    assert c["upper_neck fx max"].value == pytest.approx(F0, rel=1e-4)
-    assert c["upper_neck my min"].value == pytest.approx(-M0, rel=1e-4)
-    assert c["head-to-torso rotation"].value == pytest.approx(10.0, rel=1e-6)
+    ("Nkm", F0 / SCHMITT_2002.shear_anterior + M0 / SCHMITT_2002.extension, 1e-4),
+    ("Nij", 0.5 * F0 / 6806.0 + M0 / 135.0, 1e-4),
+    ("T1 x-acceleration", A_T1 / G, 1e-4),
+    ("upper_neck fx max", F0, 1e-4),
+    ("upper_neck my min", -M0, 1e-4),
+    ("head-to-torso rotation", 10.0, 1e-6),
     # the head only moves forward: rearmost at t = 0, rebound = its final velocity
-    assert c["head rebound velocity"].value == pytest.approx(2 * A_HEAD * T_HEAD / math.pi,
-                                                             rel=1e-12)
+    ("head rebound velocity", 2 * A_HEAD * T_HEAD / math.pi, 1e-12),
+])
+def test_known_answers(known, name, expected, rel):
+    assert known[name].value == pytest.approx(expected, rel=rel)
+
+
+def test_nkm_is_the_nea_mode_at_the_load_peak(known):
+    assert "NEA" in known["Nkm"].note
+    assert known["Nkm"].time == pytest.approx(S_LOAD + T_LOAD / 2, abs=1e-4)
 
 
 def test_constant_acceleration_gives_the_analytic_hic():

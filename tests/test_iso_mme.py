@@ -53,43 +53,71 @@ def _parse(path):
     return header, np.array(values)
 
 
-def test_written_files_hold_the_analytic_channels_in_iso_units(tmp_path):
-    """The files, parsed by hand rather than by our reader, hold the synthetic result's
-    closed-form half-sines (test_injury.bump): head 40 m/s² and T1 100 m/s² over 100 ms
-    from t = 0, upper-neck shear 300 N from 40 ms; ten significant digits are written
-    (relative round-off 5e-10). Units are the ISO/TS 13499 strings, e.g. ``m/(s*s)``."""
-    result = synthetic(duration=0.05)
-    mme = write_iso_mme(result, tmp_path / "iso")
-    assert mme == tmp_path / "iso" / "synthetic.mme"
-    info, _ = _parse(mme)
-    assert info["Data format edition number"] == "1.6"
-    channel_list, _ = _parse(tmp_path / "iso" / "Channel" / "synthetic.chn")
-    files = {value.split(" / ")[0]: tmp_path / "iso" / "Channel" / f"synthetic.{key[-3:]}"
+SAMPLES = np.arange(501) * 1e-4
+"""The sample times [s] of ``synthetic(duration=0.05)``."""
+EXPECTED = {
+    "11HEAD000000ACX0": ("m/(s*s)", bump(SAMPLES, A_HEAD, S_HEAD, T_HEAD)[0]),
+    "11THSP010000ACX0": ("m/(s*s)", bump(SAMPLES, A_T1, 0.0, T_T1)[0]),
+    "11NECKUP0000FOX0": ("N", F0 * bump(SAMPLES, 1.0, S_LOAD, T_LOAD)[0]),
+    "11NECKUP0000MOY0": ("Nm", -M0 * bump(SAMPLES, 1.0, S_LOAD, T_LOAD)[0]),
+    "10SLED000000ACX0": ("m/(s*s)", np.zeros_like(SAMPLES)),
+}
+"""Channels of the synthetic result by code, with their ISO/TS 13499 unit and closed-form
+half-sines (helpers.results.bump): head 40 m/s² and T1 100 m/s² over 100 ms from t = 0,
+upper-neck shear 300 N from 40 ms. The result records no occupant: dummy field 00 (not
+defined), not VH."""
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    """``(folder, mme, files)``: where ``synthetic(duration=0.05)`` was written, the .mme file
+    returned, and the channel files by code as the channel list names them (parsed by hand,
+    not by our reader)."""
+    folder = tmp_path_factory.mktemp("written") / "iso"
+    mme = write_iso_mme(synthetic(duration=0.05), folder)
+    channel_list, _ = _parse(folder / "Channel" / "synthetic.chn")
+    files = {value.split(" / ")[0]: folder / "Channel" / f"synthetic.{key[-3:]}"
              for key, value in channel_list.items() if key.startswith("Name of channel")}
-    assert channel_list["Number of channels"] == str(len(files)) == "15"
-    t = np.arange(501) * 1e-4
-    # the synthetic result records no occupant: dummy field 00 (not defined), not VH
-    expected = {
-        "11HEAD000000ACX0": ("m/(s*s)", bump(t, A_HEAD, S_HEAD, T_HEAD)[0]),
-        "11THSP010000ACX0": ("m/(s*s)", bump(t, A_T1, 0.0, T_T1)[0]),
-        "11NECKUP0000FOX0": ("N", F0 * bump(t, 1.0, S_LOAD, T_LOAD)[0]),
-        "11NECKUP0000MOY0": ("Nm", -M0 * bump(t, 1.0, S_LOAD, T_LOAD)[0]),
-        "10SLED000000ACX0": ("m/(s*s)", np.zeros_like(t)),
-    }
-    for code, (unit, values) in expected.items():
-        header, written = _parse(files[code])
-        assert header["Channel code"] == code
-        assert header["Unit"] == unit, code
-        assert float(header["Sampling interval"]) == 1e-4
-        assert float(header["Time of first sample"]) == 0.0
-        assert header["Number of samples"] == "501"
-        np.testing.assert_allclose(written, values, rtol=1e-9, atol=1e-12, err_msg=code)
-    # the head bump peaks at 50 ms, the last sample
-    assert float(_parse(files["11HEAD000000ACX0"])[0]["Time of maximum value"]) == 0.05
-    # our reader sees the same numbers
-    read = read_iso_mme(tmp_path / "iso")
+    assert channel_list["Number of channels"] == str(len(files))
+    return folder, mme, files
+
+
+def test_the_mme_file_is_named_after_the_result_in_edition_1_6(written):
+    folder, mme, _ = written
+    assert mme == folder / "synthetic.mme"
+    assert _parse(mme)[0]["Data format edition number"] == "1.6"
+
+
+def test_the_channel_list_names_fifteen_files(written):
+    assert len(written[2]) == 15
+
+
+@pytest.mark.parametrize("code", EXPECTED)
+def test_a_channel_header_states_its_code_unit_and_sampling(written, code):
+    header, _ = _parse(written[2][code])
+    assert (header["Channel code"], header["Unit"]) == (code, EXPECTED[code][0])
+    assert float(header["Sampling interval"]) == 1e-4
+    assert float(header["Time of first sample"]) == 0.0
+    assert header["Number of samples"] == "501"
+
+
+@pytest.mark.parametrize("code", EXPECTED)
+def test_a_channel_holds_its_closed_form_values(written, code):
+    """Ten significant digits are written: relative round-off 5e-10."""
+    np.testing.assert_allclose(_parse(written[2][code])[1], EXPECTED[code][1], rtol=1e-9,
+                               atol=1e-12)
+
+
+def test_the_time_of_maximum_is_the_head_bumps_last_sample(written):
+    """The head bump rises until 50 ms, the last sample."""
+    assert float(_parse(written[2]["11HEAD000000ACX0"])[0]["Time of maximum value"]) == 0.05
+
+
+def test_our_reader_reads_the_numbers_written(written):
+    folder, _, files = written
+    read = read_iso_mme(folder)
     assert set(read.channels) == set(files)
-    for code in expected:
+    for code in EXPECTED:
         np.testing.assert_array_equal(read.channels[code].values, _parse(files[code])[1])
 
 

@@ -8,6 +8,7 @@ value and what is allowed.
 
 from __future__ import annotations
 
+import functools
 import re
 from pathlib import Path
 
@@ -209,33 +210,61 @@ def _comment_numbers(path: Path) -> tuple[float, float]:
     return float(delta_v.group(1)), float(angle.group(1))
 
 
-@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_shipped_scenario_matches_its_comments_and_name(path):
-    scenario = load_scenario(path)
+shipped = functools.cache(load_scenario)
+"""A shipped scenario, loaded once for the checks of it below."""
+each_shipped = pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+
+
+@each_shipped
+def test_shipped_scenario_is_named_after_its_file_and_seats_the_50m(path):
+    scenario = shipped(path)
     assert isinstance(scenario, Scenario)
-    assert scenario.name == path.stem
-    assert scenario.occupant == URDF
-    delta_v, angle = _comment_numbers(path)
+    assert (scenario.name, scenario.occupant) == (path.stem, URDF)
+
+
+@each_shipped
+def test_shipped_scenario_pulse_is_the_one_its_comment_states(path):
+    scenario = shipped(path)
+    delta_v, _ = _comment_numbers(path)
     if path.stem.startswith("euroncap") or path.stem in SEAT_VARIANTS:
         from rearimpact.pulses.shapes import standard_pulse
 
         assert scenario.pulse == standard_pulse(SEAT_VARIANTS.get(path.stem, path.stem)).nominal
-        assert scenario.seat.headrest is True
         # the comment states delta-V rounded to 0.01 m/s
         assert scenario.pulse.delta_v == pytest.approx(delta_v, abs=0.005)
     else:
         assert delta_v in (4.2, 6.4, 9.6)
         # delta-V = 2 * peak * T / pi is computed from the file's two specifiers: rounding
         assert scenario.pulse.delta_v == pytest.approx(delta_v, rel=1e-9)
+    if path.stem.startswith("viano"):
+        # "10 g peak" in the comment; peak is given directly, so exact up to rounding
+        assert scenario.pulse.peak == pytest.approx(10.0 * 9.80665, rel=1e-12)
+
+
+@each_shipped
+def test_shipped_scenario_seatback_angle_is_the_one_its_comment_and_name_state(path):
+    scenario = shipped(path)
+    _, angle = _comment_numbers(path)
     assert scenario.seat.back_angle_deg == angle
     named = re.search(r"(\d+)deg$", path.stem)
     if named:
         assert scenario.seat.back_angle_deg == float(named.group(1))
-    if path.stem.startswith(("headrest", "no_headrest")):
-        assert scenario.seat.headrest is path.stem.startswith("headrest")
-    if path.stem.startswith("viano"):
-        # "10 g peak" in the comment; peak is given directly, so exact up to rounding
-        assert scenario.pulse.peak == pytest.approx(10.0 * 9.80665, rel=1e-12)
+
+
+def _implied_headrest(stem: str) -> bool | None:
+    """Whether the seat of a shipped file has a headrest, where its name or protocol says:
+    Euro NCAP seats have one; ``headrest_*`` and ``no_headrest_*`` say so; else None."""
+    if stem.startswith("euroncap") or stem in SEAT_VARIANTS:
+        return True
+    return stem.startswith("headrest") if stem.startswith(("headrest", "no_headrest")) else None
+
+
+HEADREST_IMPLIED = {p.stem: h for p in SCENARIOS if (h := _implied_headrest(p.stem)) is not None}
+
+
+@pytest.mark.parametrize("stem", HEADREST_IMPLIED)
+def test_shipped_scenario_has_the_headrest_its_name_or_protocol_implies(stem):
+    assert shipped(ROOT / "scenarios" / f"{stem}.toml").seat.headrest is HEADREST_IMPLIED[stem]
 
 
 def test_posture_naming_an_unknown_joint_is_rejected(tmp_path):

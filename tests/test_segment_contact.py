@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from helpers.contacts import FLOOR, SPRING, moment_about
 from helpers.kinematics import kin_for
+from helpers.messages import one_line
 
 import rearimpact
 from rearimpact.config.scenario import read_scenario_data, scenario_from_data
@@ -204,29 +205,54 @@ def _scenario(**contact):
     return scenario_from_data(data, ROOT / "scenarios/viano_22deg.toml")
 
 
-def test_law_per_key_default_choice_and_refusal():
-    assert _scenario().contact_law_per == "segment"
-    assert _scenario(law_per="sphere").contact_law_per == "sphere"
+@pytest.mark.parametrize("contact, law_per", [({}, "segment"), ({"law_per": "sphere"}, "sphere")])
+def test_law_per_is_segment_unless_the_file_says_sphere(contact, law_per):
+    assert _scenario(**contact).contact_law_per == law_per
+
+
+def test_an_unknown_law_per_is_one_line_naming_the_file_the_key_and_the_choices():
     with pytest.raises(ScenarioError) as error:
         _scenario(law_per="body")
-    message = str(error.value)
-    assert "viano_22deg.toml" in message and "contact.law_per = 'body'" in message
-    assert "allowed: one of sphere, segment" in message and "\n" not in message
+    one_line(str(error.value), "viano_22deg.toml", "contact.law_per = 'body'",
+             "allowed: one of sphere, segment")
+
+
+def test_replace_refuses_an_unknown_law_per():
     with pytest.raises(ScenarioError, match="contact.law_per"):
         _scenario().replace(contact_law_per="body")
 
 
-def test_segment_build_pairs_channels_and_settling_key():
-    per_sphere = rearimpact.build(_scenario(law_per="sphere"))
-    per_segment = rearimpact.build(_scenario())
-    back = {e.name: e for e in per_segment.elements}["seatback"]
-    assert back.pair_names == ("pelvis", "mid_torso", "chest", "upper_arm_left",
-                               "upper_arm_right")
-    assert back.initial_memory().shape == (5,)
-    assert "seatback_chest_force_N" in back.channel_names
-    old = {e.name: e for e in per_sphere.elements}["seatback"]
-    assert old.segments is None and len(old.pair_names) == 10
-    assert per_sphere.settling_key() != per_segment.settling_key()
+@pytest.fixture(scope="module")
+def seatbacks():
+    """The seatback contact of viano_22deg built with the law per sphere and per segment,
+    and the two simulations' settling keys."""
+    per_sphere, per_segment = rearimpact.build(_scenario(law_per="sphere")), rearimpact.build(
+        _scenario())
+    back = {name: {e.name: e for e in sim.elements}["seatback"]
+            for name, sim in (("sphere", per_sphere), ("segment", per_segment))}
+    return back, {"sphere": per_sphere.settling_key(), "segment": per_segment.settling_key()}
+
+
+def test_the_segment_law_pairs_the_seatback_with_its_five_segments(seatbacks):
+    assert seatbacks[0]["segment"].pair_names == ("pelvis", "mid_torso", "chest",
+                                                  "upper_arm_left", "upper_arm_right")
+
+
+def test_the_segment_law_keeps_one_friction_state_per_segment(seatbacks):
+    assert seatbacks[0]["segment"].initial_memory().shape == (5,)
+
+
+def test_the_segment_law_records_a_force_per_segment(seatbacks):
+    assert "seatback_chest_force_N" in seatbacks[0]["segment"].channel_names
+
+
+def test_the_sphere_law_pairs_each_of_the_ten_spheres(seatbacks):
+    back = seatbacks[0]["sphere"]
+    assert back.segments is None and len(back.pair_names) == 10
+
+
+def test_the_law_per_choice_changes_the_settling_key(seatbacks):
+    assert seatbacks[1]["sphere"] != seatbacks[1]["segment"]
 
 
 STANDARD_G = 9.80665  # [m/s²]

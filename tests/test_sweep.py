@@ -14,7 +14,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
-from helpers.studies import BASE, FakeResult, write_study
+from helpers.studies import BASE, FakeResult, fake_simulate, write_study
 
 import rearimpact.engine.simulation
 from rearimpact.cli import main
@@ -38,37 +38,81 @@ def rows(out: Path) -> list[dict[str, str]]:
         return list(csv.DictReader(handle))
 
 
-def test_failures_are_recorded_and_the_others_complete(tmp_path, fake):
-    study = load_study(write_study(tmp_path, "[9.0, 35.0, 70.0]",
-                                   '[[metrics]]\nchannel = "fake_deg"\n'))
-    with ThreadPoolExecutor(2) as pool:
-        summary = run_sweep(study, tmp_path / "out", pool)
-    table = rows(tmp_path / "out")
-    assert [r["case"] for r in table] == [f"case_{i:04d}" for i in range(6)]
+METRIC = '[[metrics]]\nchannel = "fake_deg"\n'
+CASES = [f"case_{i:04d}" for i in range(6)]
+"""The six cases of the 3 x 2 grid of back angles [9, 35, 70] deg and backsets [0, 0.1] m."""
+
+
+@pytest.fixture(scope="module")
+def failing_sweep(tmp_path_factory):
+    """``(study, out, summary)`` of the 3 x 2 grid on the fake simulate, in two threads:
+    case 3 (35 deg, 0.1 m) diverges, cases 4 and 5 (70 deg) are out of range."""
+    out = tmp_path_factory.mktemp("failing") / "out"
+    study = load_study(write_study(out.parent, "[9.0, 35.0, 70.0]", METRIC))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(rearimpact.engine.simulation, "simulate", fake_simulate([]))
+        with ThreadPoolExecutor(2) as pool:
+            summary = run_sweep(study, out, pool)
+    return study, out, summary
+
+
+def test_the_table_has_a_row_per_case_in_order_under_its_header(failing_sweep):
+    study, out, _ = failing_sweep
+    table = rows(out)
+    assert [r["case"] for r in table] == CASES
     assert list(table[0]) == header(study)
-    assert set(summary.failed) == {"case_0003", "case_0004", "case_0005"}
-    assert "SimulationError: integration diverged" in summary.failed["case_0003"]
-    assert "seat.back_angle_deg = 70.0; allowed: a number in [0, 60]" in \
-        summary.failed["case_0004"]
-    assert "3 of 6 ok, 3 failed" in summary.lines()[0]
-    for r in table:
+
+
+def test_the_failed_cases_are_the_diverging_and_the_invalid_ones(failing_sweep):
+    assert set(failing_sweep[2].failed) == {"case_0003", "case_0004", "case_0005"}
+
+
+@pytest.mark.parametrize("case, cause", [
+    ("case_0003", "SimulationError: integration diverged"),
+    ("case_0004", "seat.back_angle_deg = 70.0; allowed: a number in [0, 60]"),
+])
+def test_a_failed_case_records_its_cause(failing_sweep, case, cause):
+    assert cause in failing_sweep[2].failed[case]
+
+
+def test_the_summary_counts_the_ok_and_failed_cases(failing_sweep):
+    assert "3 of 6 ok, 3 failed" in failing_sweep[2].lines()[0]
+
+
+def test_a_failed_row_has_no_metric(failing_sweep):
+    failed = [r for r in rows(failing_sweep[1]) if r["case"] in failing_sweep[2].failed]
+    assert [(r["status"], r["fake_deg_max"]) for r in failed] == [("failed", "")] * 3
+
+
+def test_an_ok_row_holds_the_peak_of_its_channel_and_its_time(failing_sweep):
+    """The fake channel is a·(1 + b)·sin(πt/0.1 s): its peak a·(1 + b) at 50 ms (1e-12:
+    sin(π/2) = 1 times a (1 + b) computed in floats)."""
+    ok = [r for r in rows(failing_sweep[1]) if r["case"] not in failing_sweep[2].failed]
+    assert len(ok) == 3
+    for r in ok:
         a, b = float(r["seat.back_angle_deg"]), float(r["seat.backset"])
-        if r["case"] in summary.failed:
-            assert (r["status"], r["fake_deg_max"]) == ("failed", "")
-        else:
-            assert r["status"] == "ok" and r["error"] == ""
-            # 1e-12: the peak sample is sin(pi/2) = 1 times a (1 + b), computed in floats
-            assert float(r["fake_deg_max"]) == pytest.approx(a * (1 + b), rel=1e-12)
-            assert float(r["fake_deg_max_time_s"]) == pytest.approx(0.05, abs=1e-15)
+        assert (r["status"], r["error"]) == ("ok", ""), r
+        assert float(r["fake_deg_max"]) == pytest.approx(a * (1 + b), rel=1e-12)
+        assert float(r["fake_deg_max_time_s"]) == pytest.approx(0.05, abs=1e-15)
+
+
+def test_retry_failed_runs_the_failed_cases_again_and_only_they_simulate(tmp_path, fake):
+    study = load_study(write_study(tmp_path, "[9.0, 35.0, 70.0]", METRIC))
+    with ThreadPoolExecutor(2) as pool:
+        run_sweep(study, tmp_path / "out", pool)
     fake.clear()
     with ThreadPoolExecutor(2) as pool:
         retry = run_sweep(study, tmp_path / "out", pool, resume=True, retry_failed=True)
     assert sorted(retry.ran) == [3, 4, 5] and fake == ["t_case_0003"]
-    assert [r["case"] for r in rows(tmp_path / "out")] == [f"case_{i:04d}" for i in range(6)]
-    written = plot_sweep(study, tmp_path / "out")
-    names = sorted(p.name for p in written)
-    assert names == ["fake_deg_max_heatmap.png", "fake_deg_max_vs_seat-back_angle_deg.png",
-                     "fake_deg_max_vs_seat-backset.png"]
+    assert [r["case"] for r in rows(tmp_path / "out")] == CASES
+
+
+def test_plot_sweep_draws_a_heatmap_and_one_line_plot_per_parameter(failing_sweep):
+    study, out, _ = failing_sweep
+    written = plot_sweep(study, out)
+    assert sorted(p.name for p in written) == [
+        "fake_deg_max_heatmap.png", "fake_deg_max_vs_seat-back_angle_deg.png",
+        "fake_deg_max_vs_seat-backset.png"]
     for path in written:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 

@@ -76,29 +76,57 @@ def eye_if_none(matrix):
     return np.eye(4) if matrix is None else matrix
 
 
-def test_reader_reads_what_yourdfpy_reads(every_urdf):
+@pytest.fixture(scope="module")
+def readings(every_urdf):
+    """``(path, ours, yourdfpy's)`` for every file; link and joint names already match."""
+    pairs = []
     for path in every_urdf:
         mine, ref = read_urdf(path), yourdfpy_robot(path)
-        assert mine.name == ref.name
         assert [lk.name for lk in mine.links] == [lk.name for lk in ref.links], path
-        for a, b in zip(mine.links, ref.links, strict=True):
-            where = f"{path.name}: {a.name}"
-            assert a.inertial.mass == b.inertial.mass, where
-            assert np.array_equal(a.inertial.origin, b.inertial.origin), where
-            assert np.array_equal(a.inertial.inertia, b.inertial.inertia), where
-            assert len(a.spheres) == len(b.collisions), where
-            for s, c in zip(a.spheres, b.collisions, strict=True):
-                assert (s.name, s.radius) == (c.name, c.geometry.sphere.radius), where
-                assert np.array_equal(s.origin, eye_if_none(c.origin)), where
-            assert len(a.visuals) == len(b.visuals), where
-            for v, w in zip(a.visuals, b.visuals, strict=True):
-                shape = getattr(w.geometry, v.kind)
-                size = {"box": lambda g: tuple(g.size), "cylinder": lambda g: (g.radius, g.length),
-                        "sphere": lambda g: (g.radius,)}[v.kind](shape)
-                assert v.size == size, where
-                assert np.array_equal(v.origin, eye_if_none(w.origin)), where
-                assert v.rgba == tuple(w.material.color.rgba), where
         assert [j.name for j in mine.joints] == [j.name for j in ref.joints], path
+        pairs.append((path, mine, ref))
+    return pairs
+
+
+def linked(readings):
+    """``(where, our link, yourdfpy's link)`` over every link of every file."""
+    return [(f"{path.name}: {a.name}", a, b) for path, mine, ref in readings
+            for a, b in zip(mine.links, ref.links, strict=True)]
+
+
+def test_reader_reads_the_robot_name_yourdfpy_reads(readings):
+    assert [mine.name for _, mine, _ in readings] == [ref.name for _, _, ref in readings]
+
+
+def test_reader_reads_the_inertials_yourdfpy_reads(readings):
+    for where, a, b in linked(readings):
+        assert a.inertial.mass == b.inertial.mass, where
+        assert np.array_equal(a.inertial.origin, b.inertial.origin), where
+        assert np.array_equal(a.inertial.inertia, b.inertial.inertia), where
+
+
+def test_reader_reads_the_collision_spheres_yourdfpy_reads(readings):
+    for where, a, b in linked(readings):
+        assert len(a.spheres) == len(b.collisions), where
+        for s, c in zip(a.spheres, b.collisions, strict=True):
+            assert (s.name, s.radius) == (c.name, c.geometry.sphere.radius), where
+            assert np.array_equal(s.origin, eye_if_none(c.origin)), where
+
+
+def test_reader_reads_the_visuals_yourdfpy_reads(readings):
+    for where, a, b in linked(readings):
+        assert len(a.visuals) == len(b.visuals), where
+        for v, w in zip(a.visuals, b.visuals, strict=True):
+            shape = getattr(w.geometry, v.kind)
+            size = {"box": lambda g: tuple(g.size), "cylinder": lambda g: (g.radius, g.length),
+                    "sphere": lambda g: (g.radius,)}[v.kind](shape)
+            assert v.size == size, where
+            assert np.array_equal(v.origin, eye_if_none(w.origin)), where
+            assert v.rgba == tuple(w.material.color.rgba), where
+
+
+def test_reader_reads_the_joints_yourdfpy_reads(readings):
+    for path, mine, ref in readings:
         for a, b in zip(mine.joints, ref.joints, strict=True):
             where = f"{path.name}: {a.name}"
             assert (a.type, a.parent, a.child) == (b.type, b.parent, b.child), where

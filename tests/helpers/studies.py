@@ -35,3 +35,17 @@ class FakeResult:
 
     def channel(self, name):
         return self.channels[name]
+
+
+def fake_simulate(calls: list[str]):
+    """A stand-in for ``simulate`` that appends each scenario's name to ``calls``, raises
+    the integrator's SimulationError for (35 deg, 0.1 m) and else returns a FakeResult."""
+    from rearimpact.exceptions import SimulationError
+
+    def simulate(scenario):
+        calls.append(scenario.name)
+        if (scenario.seat.back_angle_deg, scenario.seat.backset) == (35.0, 0.1):
+            raise SimulationError("integration diverged at t = 0.04 s")
+        return FakeResult(scenario)
+
+    return simulate
