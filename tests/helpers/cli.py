@@ -14,10 +14,13 @@ SHORT = (
     .replace("settle_time = 0.4", "settle_time = 0.05")
     .replace("output_interval = 1e-4", "output_interval = 1e-3")
 )
+"""viano_22deg as a user's file with the checkout's occupant: 20 ms after 50 ms of settling,
+sampled every 1 ms (a few seconds to run)."""
 RESULT_FILES = ("result.npz", "channels.csv", "criteria.json")
 
 
 def write(tmp_path: Path, text: str, name: str = "scenario.toml") -> Path:
+    """Write ``text`` to ``tmp_path / name``; return the path."""
     path = tmp_path / name
     path.write_text(text)
     return path
