@@ -9,11 +9,11 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+from helpers.studies import write_study
 
 import rearimpact.studies.sweep
 from rearimpact.config.study import load_study
 from rearimpact.studies.sweep import LONG_DESIGN, long_design_line, parallel_cases, run_sweep
-from tests.test_sweep import fake, write_study  # noqa: F401 (fake is a fixture)
 
 
 def test_a_design_within_the_limit_is_not_warned_about():
@@ -35,7 +35,7 @@ def test_the_estimate_counts_whole_rounds_of_workers():
     assert line is not None and "about 3.6 h" in line
 
 
-def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, capsys):  # noqa: F811
+def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, capsys):
     monkeypatch.setattr(rearimpact.studies.sweep, "LONG_DESIGN", 0.0)
     study = load_study(write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     with ThreadPoolExecutor(2) as pool:
@@ -62,9 +62,9 @@ def test_the_csv_written_a_chunk_at_a_time_holds_every_number(tmp_path, monkeypa
     import csv
 
     import numpy as np
+    from helpers.results import synthetic
 
     import rearimpact.results.result as result_module
-    from tests.test_injury import synthetic
 
     monkeypatch.setattr(result_module, "CSV_CHUNK", 7)
     result = synthetic(duration=0.05)

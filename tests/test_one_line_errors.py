@@ -14,6 +14,9 @@ import warnings
 from pathlib import Path
 
 import pytest
+from helpers.cli import one_error_line
+from helpers.results import synthetic
+from helpers.studies import write_study
 
 import rearimpact.cli
 from rearimpact.cli import main
@@ -23,18 +26,8 @@ from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.io.iso_mme import occupant_code
 from rearimpact.pulses.shapes import Tabulated
 from rearimpact.studies.sweep import check_scheduler_address
-from tests.test_injury import synthetic
-from tests.test_sweep import write_study
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def one_error_line(capsys) -> str:
-    captured = capsys.readouterr()
-    lines = captured.err.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("rearimpact: error: "), captured.err
-    assert "Traceback" not in captured.err + captured.out
-    return lines[0]
 
 
 def test_a_tls_scheduler_without_certificates_is_one_line(monkeypatch):

@@ -10,10 +10,13 @@ spheres' ``y_i``; sphere ``i`` carries the share ``∂Y/∂y_i = (y_i/Y)^(p-1)``
 
 import dataclasses
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pytest
-from test_plane_contact import FLOOR, SPRING, kin_for, moment_about
+from helpers.contacts import FLOOR, SPRING, moment_about
+from helpers.kinematics import kin_for
+from helpers.messages import one_line
 
 import rearimpact
 from rearimpact.config.scenario import read_scenario_data, scenario_from_data
@@ -202,36 +205,111 @@ def _scenario(**contact):
     return scenario_from_data(data, ROOT / "scenarios/viano_22deg.toml")
 
 
-def test_law_per_key_default_choice_and_refusal():
-    assert _scenario().contact_law_per == "segment"
-    assert _scenario(law_per="sphere").contact_law_per == "sphere"
+@pytest.mark.parametrize("contact, law_per", [({}, "segment"), ({"law_per": "sphere"}, "sphere")])
+def test_law_per_is_segment_unless_the_file_says_sphere(contact, law_per):
+    assert _scenario(**contact).contact_law_per == law_per
+
+
+def test_an_unknown_law_per_is_one_line_naming_the_file_the_key_and_the_choices():
     with pytest.raises(ScenarioError) as error:
         _scenario(law_per="body")
-    message = str(error.value)
-    assert "viano_22deg.toml" in message and "contact.law_per = 'body'" in message
-    assert "allowed: one of sphere, segment" in message and "\n" not in message
+    one_line(str(error.value), "viano_22deg.toml", "contact.law_per = 'body'",
+             "allowed: one of sphere, segment")
+
+
+def test_replace_refuses_an_unknown_law_per():
     with pytest.raises(ScenarioError, match="contact.law_per"):
         _scenario().replace(contact_law_per="body")
 
 
-def test_segment_build_pairs_channels_and_settling_key():
-    per_sphere = rearimpact.build(_scenario(law_per="sphere"))
-    per_segment = rearimpact.build(_scenario())
-    back = {e.name: e for e in per_segment.elements}["seatback"]
-    assert back.pair_names == ("pelvis", "mid_torso", "chest", "upper_arm_left",
-                               "upper_arm_right")
-    assert back.initial_memory().shape == (5,)
-    assert "seatback_chest_force_N" in back.channel_names
-    old = {e.name: e for e in per_sphere.elements}["seatback"]
-    assert old.segments is None and len(old.pair_names) == 10
-    assert per_sphere.settling_key() != per_segment.settling_key()
+@pytest.fixture(scope="module")
+def seatbacks():
+    """The seatback contact of viano_22deg built with the law per sphere and per segment,
+    and the two simulations' settling keys."""
+    per_sphere, per_segment = rearimpact.build(_scenario(law_per="sphere")), rearimpact.build(
+        _scenario())
+    back = {name: {e.name: e for e in sim.elements}["seatback"]
+            for name, sim in (("sphere", per_sphere), ("segment", per_segment))}
+    return back, {"sphere": per_sphere.settling_key(), "segment": per_segment.settling_key()}
 
 
-def test_segment_run_completes_with_energy_check():
-    # 20 ms with a short settle: simulate() refuses a run whose energy balance does not
-    # close or whose elements create energy (check_energy)
-    scenario = _scenario().replace(duration=0.02, settle_time=0.05,
-                                                    output_interval=1e-3)
-    result = rearimpact.simulate(scenario)
-    assert np.all(np.isfinite(result.channel("seatback_force_N")))
-    assert result.channel("seat_pan_pelvis_force_N").max() > 100.0
+def test_the_segment_law_pairs_the_seatback_with_its_five_segments(seatbacks):
+    assert seatbacks[0]["segment"].pair_names == ("pelvis", "mid_torso", "chest",
+                                                  "upper_arm_left", "upper_arm_right")
+
+
+def test_the_segment_law_keeps_one_friction_state_per_segment(seatbacks):
+    assert seatbacks[0]["segment"].initial_memory().shape == (5,)
+
+
+def test_the_segment_law_records_a_force_per_segment(seatbacks):
+    assert "seatback_chest_force_N" in seatbacks[0]["segment"].channel_names
+
+
+def test_the_sphere_law_pairs_each_of_the_ten_spheres(seatbacks):
+    back = seatbacks[0]["sphere"]
+    assert back.segments is None and len(back.pair_names) == 10
+
+
+def test_the_law_per_choice_changes_the_settling_key(seatbacks):
+    assert seatbacks[1]["sphere"] != seatbacks[1]["segment"]
+
+
+STANDARD_G = 9.80665  # [m/s²]
+VIANO_PEAK, VIANO_DELTA_V = 10.0 * STANDARD_G, 4.2
+"""viano_22deg's half-sine pulse as its header states it: 10 g peak [m/s²], ΔV [m/s]."""
+PAIRS = {"seat_pan": ("pelvis", "thigh_left", "thigh_right"),
+         "seatback": ("pelvis", "mid_torso", "chest", "upper_arm_left", "upper_arm_right"),
+         "floor": ("foot_left", "foot_right")}
+"""The contact pairs of viano_22deg (bases/huang1998.toml) by plane: every force from outside
+the occupant but the lap belt, gravity and the pulse."""
+
+
+def urdf_masses(path: Path) -> dict[str, float]:
+    """Link masses [kg] read from the URDF's XML itself, not through the package's loader."""
+    links = ElementTree.parse(path).getroot().iter("link")
+    return {link.get("name"): float(link.find("inertial/mass").get("value")) for link in links
+            if link.find("inertial") is not None}
+
+
+def half_sine_velocity(t: np.ndarray, peak: float, delta_v: float) -> np.ndarray:
+    """Vehicle velocity change [m/s] of a half-sine pulse: a = A·sin(πt/T), T = π·ΔV/(2A)."""
+    length = np.pi * delta_v / (2 * peak)
+    u = np.clip(t, 0.0, length)
+    return peak * length / np.pi * (1.0 - np.cos(np.pi * u / length))
+
+
+@pytest.fixture(scope="module")
+def segment_run():
+    """20 ms of viano_22deg, one law per segment (the default), after a 50 ms settle, sampled
+    at every 0.4 ms RK4 step so that the force channels can be integrated in time; simulate()
+    itself refuses a run whose energy balance does not close (check_energy)."""
+    scenario = _scenario()
+    return rearimpact.simulate(scenario.replace(
+        duration=0.02, settle_time=0.05, output_interval=scenario.integrator.step))
+
+
+@pytest.mark.parametrize("axis", [0, 2], ids=["x", "z"])
+def test_segment_run_momentum_change_is_the_impulse_of_the_seat_gravity_and_pulse(
+        segment_run, axis):
+    """Newton for the whole occupant in the vehicle frame B1, whose forward acceleration a(t)
+    acts as the field -a·x̂: Σ m_i Δv_i = ∫ (Σ F_contact - M·g·ẑ) dt - M·ΔV_sled(t) x̂, with
+    the masses from the URDF text, the pulse from its closed form, and the contact forces from
+    the pair channels (trapezoid rule over the 0.4 ms samples). Joint elements and muscle
+    tone are internal and drop out.
+
+    Tolerance 0.02 N·s: the trapezoid rule on the sampled forces is off by 0.004 N·s (x) and
+    0.0004 N·s (z) here, while the smallest term, the seat pan's or the floor's 0.2 N·s along
+    x, or a sign error in g (2·M·g·t = 31 N·s), or the pulse in g instead of m/s² (66 N·s)
+    are all far outside it."""
+    r = segment_run
+    assert not r.channel("lap_force_N").any(), "the lap belt loaded: the balance needs it"
+    masses = urdf_masses(Path(r.metadata["occupant"]))
+    m = np.array([masses[name] for name in r.body_names])
+    momentum = np.einsum("b,nb->n", m, r.com_velocity[:, :, axis])
+    force = sum(r.channel(f"{plane}_{pair}_force_{'xyz'[axis]}_N")
+                for plane, pairs in PAIRS.items() for pair in pairs)
+    contact = np.concatenate([[0.0], np.cumsum(np.diff(r.time) * (force[1:] + force[:-1]) / 2)])
+    field = (-m.sum() * half_sine_velocity(r.time, VIANO_PEAK, VIANO_DELTA_V) if axis == 0
+             else -m.sum() * STANDARD_G * r.time)
+    np.testing.assert_allclose(momentum - momentum[0], contact + field, rtol=0, atol=0.02)
