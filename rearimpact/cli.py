@@ -68,12 +68,11 @@ def _scenario_folder(args: argparse.Namespace) -> Path:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from rearimpact.analysis.injury import injury_criteria
-    from rearimpact.analysis.whiplash import seatback_rows
     from rearimpact.config.scenario import load_scenario
     from rearimpact.engine.simulation import build, simulate
     from rearimpact.progress import PhaseProgress
     from rearimpact.report.criteria_file import write_criteria
+    from rearimpact.report.figures import run_figures
     from rearimpact.report.summary import summary_lines
     from rearimpact.results.result import Result
 
@@ -91,12 +90,11 @@ def _run(args: argparse.Namespace) -> int:
         bar.close()
     wall = time.perf_counter() - start
     result.save(out, "--out", inputs, with_csv=True)
-    criteria = write_criteria(out, injury_criteria(result), result.metadata)
+    figures = run_figures(result)
+    criteria = write_criteria(out, figures.criteria, result.metadata)
     print(f"{scenario.name}: simulated {scenario.duration * 1e3:.0f} ms in {wall:.2f} s")
-    for line in summary_lines(result):
+    for line in summary_lines(result, figures):
         print(line)
-    for row in seatback_rows(result):
-        print(row.line())
     print(f"wrote {out / 'result.npz'}, {out / 'channels.csv'} and {criteria}")
     if args.view:
         from rearimpact.io.playback import view

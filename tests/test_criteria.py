@@ -172,7 +172,7 @@ def test_published_intercepts():
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, True, "47.5"])
 def test_intercepts_must_be_positive(bad):
-    with pytest.raises(ScenarioError, match=r"NkmIntercepts.extension is .*finite number > 0"):
+    with pytest.raises(ScenarioError, match=r"NkmIntercepts.extension = .*; allowed: a finite"):
         NkmIntercepts(shear_anterior=845.0, shear_posterior=845.0, flexion=88.1, extension=bad)
 
 
@@ -342,13 +342,13 @@ def test_bad_window(window):
 
 
 def test_running_integral_is_scipys_cumulative_trapezoid():
-    """The hand-written running integral (kept to avoid importing scipy.integrate, 1.2 s)
+    """The hand-written running integral (kept to avoid importing scipy.integrate)
     equals SciPy's bit for bit: both halve the step exactly, so no rounding differs."""
-    from scipy.integrate import cumulative_trapezoid
+    from scipy.integrate import cumulative_trapezoid as scipy_cumulative_trapezoid
 
-    from rearimpact.analysis.criteria import _cumulative_trapezoid
+    from rearimpact.analysis.criteria.series import cumulative_trapezoid
 
     x = np.random.default_rng(1).normal(scale=100.0, size=3001)
     for dt in (1e-4, 3.3e-5, 0.1):
-        np.testing.assert_array_equal(_cumulative_trapezoid(x, dt),
-                                      cumulative_trapezoid(x, dx=dt, initial=0))
+        np.testing.assert_array_equal(cumulative_trapezoid(x, dt),
+                                      scipy_cumulative_trapezoid(x, dx=dt, initial=0))

@@ -19,7 +19,8 @@ import pytest
 from test_cli import SHORT, URDF, assert_clean_failure, write
 
 import rearimpact
-from rearimpact.analysis.injury import HEAD_LINK, SECTION_LOADS, T1_JOINT
+from rearimpact.analysis.criteria.sections import SECTION_LOADS
+from rearimpact.analysis.injury import HEAD_LINK, T1_JOINT
 from rearimpact.cli import main
 from rearimpact.config.scenario import CONTACT_DEFAULTS
 from rearimpact.engine.section_forces import SECTIONS

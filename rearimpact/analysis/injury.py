@@ -15,21 +15,12 @@ Head-to-T1 rotation is ``head_chest_rotation_deg`` (:mod:`rearimpact.analysis.sa
 the chest body. Section loads are the ``upper_neck_*``, ``lower_neck_*`` and ``lumbar_*``
 channels (:mod:`rearimpact.engine.section_forces`, J211 axes).
 
-:func:`injury_criteria` computes, with the filter and window of each definition:
-
-========================  =========================================  ========  ==========
-criterion                 channels                                   filter    window
-========================  =========================================  ========  ==========
-NIC (Boström 1996)        head CG, T1 x-acceleration (vehicle)       CFC 60    W
-Nkm (Schmitt 2002)        upper neck Fx, My                          CFC 600   W
-Nij (FMVSS 208)           upper neck Fz, My                          CFC 600   record
-HIC15, HIC36 (FMVSS 208)  head CG acceleration resultant             CFC 1000  record
-T1 x-acceleration peak    T1 x-acceleration (vehicle)                CFC 60    W
-neck load peaks           upper/lower neck, lumbar Fx, Fz, My        CFC 600   W
-head-to-torso rotation    head_chest_rotation_deg (FMVSS 202a 12°)   none      record
-head rebound velocity     head CG x-velocity relative to the vehicle none      record
-T-HRC start / end         headrest contact force > 1 N               none      record
-========================  =========================================  ========  ==========
+:func:`injury_criteria` computes every registered criterion, with the filter and window
+of its definition: the family modules of :mod:`rearimpact.analysis.criteria` (neck: NIC,
+Nkm, Nij; head: HIC15, HIC36, head-to-torso rotation, head rebound velocity; t1: T1
+x-acceleration; sections: upper neck, lower neck and lumbar load peaks; seat: T-HRC start
+and end, seatback dynamic opening and permanent set) list each one's channels, filter and
+window.
 
 W, the Euro NCAP whiplash window, runs from the start of the record to the end of the
 first head-restraint contact, T-HRC(end); without head-restraint contact it is the first
@@ -40,26 +31,19 @@ removes content above the class's corner, as it would from a test channel.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from rearimpact.analysis.criteria import (
-    NIC_DEFAULT_DURATION,
-    TIME_RTOL,
-    head_rebound_velocity,
+from rearimpact.analysis.criteria import registered
+from rearimpact.analysis.criteria.head import HEAD_LINK
+from rearimpact.analysis.criteria.registry import Criterion, CriterionValue, Inputs
+from rearimpact.analysis.criteria.seat import (
+    HEADREST_CHANNEL,
     head_restraint_contact,
-    head_torso_rotation_peak,
-    hic,
-    nic,
-    nij,
-    nkm,
-    peak,
+    whiplash_window,
 )
-from rearimpact.analysis.filters import cfc_filter
-from rearimpact.constants import G
+from rearimpact.analysis.criteria.series import TIME_RTOL, Window
 from rearimpact.exceptions import ChannelError
 from rearimpact.model.roles import Roles
 from rearimpact.results.result import Result
@@ -72,15 +56,9 @@ __all__ = [
     "injury_criteria",
 ]
 
-HEADREST_CHANNEL = "headrest_force_N"
 T1_JOINT = "lower_neck"
 """Joint role whose centre is T1."""
-HEAD_LINK = "head"
-"""Link role of the head."""
-SECTION_LOADS = ("upper_neck", "lower_neck", "lumbar")
 _J211 = np.array([1.0, -1.0, -1.0])
-
-Window = tuple[float, float] | None
 
 
 def criteria_channels(result: Result) -> dict[str, np.ndarray]:
@@ -109,38 +87,6 @@ def criteria_channels(result: Result) -> dict[str, np.ndarray]:
 
 
 @dataclass(frozen=True)
-class CriterionValue:
-    """One computed criterion.
-
-    Attributes:
-        name: key, e.g. ``"NIC"``.
-        value: the value, in ``unit``.
-        unit: unit of ``value`` (``""`` if dimensionless).
-        time: when the value occurs [s], or None.
-        filter: CFC class applied to the inputs, or ``"none"``.
-        window: ``(start, end)`` searched [s], or None for the whole record.
-        note: reference and any detail (mode, limit).
-    """
-
-    name: str
-    value: float
-    unit: str
-    time: float | None
-    filter: str
-    window: Window
-    note: str = ""
-
-    def line(self) -> str:
-        """One formatted summary line."""
-        at = "" if self.time is None else f" at {self.time * 1e3:6.1f} ms"
-        span = "record" if self.window is None else (
-            f"{self.window[0] * 1e3:.0f}-{self.window[1] * 1e3:.1f} ms")
-        unit = f" {self.unit}" if self.unit else ""
-        detail = f"{self.filter}, {span}" + (f"; {self.note}" if self.note else "")
-        return f"  {self.name:<26} {self.value:10.4g}{unit:<7}{at:<12} ({detail})"
-
-
-@dataclass(frozen=True)
 class InjuryCriteria:
     """The criteria of one result.
 
@@ -160,7 +106,7 @@ class InjuryCriteria:
 
     def summary_lines(self) -> list[str]:
         """Return the formatted criteria, then one line per unavailable criterion."""
-        lines = ["injury criteria (loads in SAE J211 axes, on the distal part):"]
+        lines = ["injury and seat criteria (loads in SAE J211 axes, on the distal part):"]
         for name, c in self.values.items():
             pair = self.values.get(name.removesuffix(" max") + " min")
             if name.endswith(" min") and name.removesuffix(" min") + " max" in self.values:
@@ -187,15 +133,14 @@ class _Collector:
         self.values: dict[str, CriterionValue] = {}
         self.unavailable: dict[str, str] = {}
 
-    def add(self, names: tuple[str, ...], compute: Callable[..., Iterable[CriterionValue]],
-            *args) -> None:
-        """Add the values of ``compute(*args)``, or mark ``names`` unavailable."""
+    def add(self, criterion: Criterion, run: Inputs) -> None:
+        """Add the values of ``criterion``, or list it as unavailable."""
         try:
-            values = list(compute(*args))
+            values = list(criterion.compute(criterion, run))
         except ChannelError as exc:
             if self.strict:
                 raise
-            for name in names:
+            for name in criterion.listed_as:
                 self.unavailable[name] = str(exc)
             return
         self.values.update((value.name, value) for value in values)
@@ -213,39 +158,21 @@ def _uniform_step(t: np.ndarray) -> float:
     return dt
 
 
-def _filtered(result: Result, name: str, dt: float, cfc: int) -> np.ndarray:
-    """Channel ``name`` filtered with CFC ``cfc``; errors name the channel."""
-    if name not in result.channels:
-        raise ChannelError(f"the result has no channel '{name}'")
-    try:
-        return cfc_filter(result.channels[name], dt, cfc)
-    except ChannelError as exc:
-        raise ChannelError(f"channel {name}: {exc}") from exc
-
-
-def _whiplash_window(result: Result, collect: _Collector) -> Window:
-    """W: record start to T-HRC(end), or the first 150 ms without contact."""
-    t = result.time
-    contact = None
+def _inputs(result: Result, t: np.ndarray, dt: float, strict: bool) -> Inputs:
+    """The inputs of every criterion: the head-restraint contact and the window W."""
+    contact, error = None, None
     if HEADREST_CHANNEL in result.channels:
-        def contact_times():
-            nonlocal contact
+        try:
             contact = head_restraint_contact(t, result.channels[HEADREST_CHANNEL])
-            if contact is None:
-                return []
-            return [CriterionValue(name, when, "s", None, "none", None,
-                                   "first head-restraint contact, force > 1 N")
-                    for name, when in (("T-HRC start", contact[0]), ("T-HRC end", contact[1]))]
-
-        collect.add(("T-HRC start", "T-HRC end"), contact_times)
-    t0 = float(t[0])
-    if contact is not None and contact[1] > t0:
-        return t0, contact[1]
-    return t0, t0 + NIC_DEFAULT_DURATION
+        except ChannelError as exc:
+            if strict:
+                raise
+            error = exc
+    return Inputs(result, t, dt, whiplash_window(t, contact), contact, error)
 
 
 def injury_criteria(result: Result, strict: bool = False) -> InjuryCriteria:
-    """Compute every criterion of the module docstring that the result's channels allow.
+    """Compute every registered criterion that the result's channels allow.
 
     Args:
         result: a simulation result (uniform time base).
@@ -253,9 +180,10 @@ def injury_criteria(result: Result, strict: bool = False) -> InjuryCriteria:
             as unavailable.
 
     Returns:
-        The criteria; those that could not be computed (missing channel, non-finite
-        sample, sample rate too low for the filter, record too short for the window, no
-        rebound) are in ``unavailable`` with the reason.
+        The criteria, in registration order; those that could not be computed (missing
+        channel, non-finite sample, sample rate too low for the filter, record too short
+        for the window, no rebound) are in ``unavailable`` with the reason. A criterion
+        that does not apply (no head-restraint contact, a rigid seatback) is in neither.
 
     Raises:
         ChannelError: the time base is not uniform; with ``strict``, any criterion error.
@@ -263,101 +191,7 @@ def injury_criteria(result: Result, strict: bool = False) -> InjuryCriteria:
     t = np.asarray(result.time, dtype=float)
     dt = _uniform_step(t)
     collect = _Collector(strict)
-    run = _Inputs(result, t, dt, _whiplash_window(result, collect))
-    collect.add(("NIC",), _nic, run)
-    collect.add(("Nkm",), _nkm, run)
-    collect.add(("Nij",), _nij, run)
-    collect.add(("HIC15",), _hic, run, 0.015)
-    collect.add(("HIC36",), _hic, run, 0.036)
-    collect.add(("T1 x-acceleration",), _t1_acceleration, run)
-    collect.add(("head-to-torso rotation",), _head_torso_rotation, run)
-    for section in SECTION_LOADS:
-        collect.add((f"{section} loads",), _section_loads, run, section)
-    collect.add(("head rebound velocity",), _head_rebound, run)
+    run = _inputs(result, t, dt, strict)
+    for criterion in registered():
+        collect.add(criterion, run)
     return InjuryCriteria(collect.values, collect.unavailable, run.window)
-
-
-@dataclass(frozen=True)
-class _Inputs:
-    """What every criterion reads: the result, its time base [s], step [s], window W."""
-
-    result: Result
-    t: np.ndarray
-    dt: float
-    window: Window
-
-    def filtered(self, name: str, cfc: int) -> np.ndarray:
-        """Channel ``name`` filtered with CFC ``cfc``; errors name the channel."""
-        return _filtered(self.result, name, self.dt, cfc)
-
-
-def _nic(run: _Inputs) -> Iterator[CriterionValue]:
-    f, w = run.filtered, run.window
-    value, at = nic(run.t, f("head_cg_ax_vehicle_m_s2", 60), f("t1_ax_vehicle_m_s2", 60),
-                    window=w)
-    yield CriterionValue("NIC", value, "m²/s²", at, "CFC 60", w,
-                         "Boström et al. 1996; v_rel integrated from t0")
-
-
-def _nkm(run: _Inputs) -> Iterator[CriterionValue]:
-    f, w = run.filtered, run.window
-    modes = nkm(run.t, f("upper_neck_fx_N", 600), f("upper_neck_my_Nm", 600), window=w)
-    mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
-    yield CriterionValue("Nkm", modes["max"][0], "", modes["max"][1], "CFC 600", w,
-                         f"Schmitt et al. 2002, mode {mode}, intercepts 845 N, "
-                         "88.1 / 47.5 N·m")
-
-
-def _nij(run: _Inputs) -> Iterator[CriterionValue]:
-    f = run.filtered
-    modes = nij(run.t, f("upper_neck_fz_N", 600), f("upper_neck_my_Nm", 600))
-    mode = next(k for k, v in modes.items() if k != "max" and v == modes["max"])
-    yield CriterionValue("Nij", modes["max"][0], "", modes["max"][1], "CFC 600", None,
-                         f"FMVSS 208 HIII 50M intercepts, mode {mode}")
-
-
-def _hic(run: _Inputs, span: float) -> Iterator[CriterionValue]:
-    axes = np.column_stack([run.filtered(f"head_cg_a{axis}_m_s2", 1000) for axis in "xyz"])
-    value, t1, t2 = hic(run.t, np.linalg.norm(axes, axis=1) / G, span)
-    yield CriterionValue(f"HIC{span * 1e3:.0f}", value, "", t1, "CFC 1000", None,
-                         f"FMVSS 208; interval {t1 * 1e3:.1f}-{t2 * 1e3:.1f} ms")
-
-
-def _t1_acceleration(run: _Inputs) -> Iterator[CriterionValue]:
-    value, at = peak(run.t, run.filtered("t1_ax_vehicle_m_s2", 60), run.window)
-    yield CriterionValue("T1 x-acceleration", value / G, "g", at, "CFC 60", run.window,
-                         "Euro NCAP whiplash")
-
-
-def _section_loads(run: _Inputs, section: str) -> Iterator[CriterionValue]:
-    t, w = run.t, run.window
-    for comp, unit in (("fx", "N"), ("fz", "N"), ("my", "N·m")):
-        x = run.filtered(f"{section}_{comp}_{unit.replace('·', '')}", 600)
-        hi, t_hi = peak(t, x, w)
-        lo, t_lo = peak(t, -x, w)
-        yield CriterionValue(f"{section} {comp} max", hi, unit, t_hi, "CFC 600", w,
-                             "J211 axes, load on the distal part")
-        yield CriterionValue(f"{section} {comp} min", -lo, unit, t_lo, "CFC 600", w,
-                             "J211 axes, load on the distal part")
-
-
-def _head_torso_rotation(run: _Inputs) -> Iterator[CriterionValue]:
-    channels = run.result.channels
-    if "head_chest_rotation_deg" not in channels:
-        raise ChannelError("the result has no channel 'head_chest_rotation_deg'")
-    rel = np.radians(channels["head_chest_rotation_deg"])
-    value, at = head_torso_rotation_peak(run.t, rel, np.zeros_like(rel))
-    yield CriterionValue("head-to-torso rotation", math.degrees(value), "deg", at, "none",
-                         None, "rearward positive; FMVSS 202a limit 12°")
-
-
-def _head_rebound(run: _Inputs) -> Iterator[CriterionValue]:
-    result = run.result
-    names, head = list(result.body_names), Roles.from_metadata(result.metadata).link(HEAD_LINK)
-    if head not in names:
-        raise ChannelError(f"the result has no body '{head}' (role '{HEAD_LINK}')")
-    b = names.index(head)
-    value, at = head_rebound_velocity(run.t, result.com_position[:, b, 0],
-                                      result.com_velocity[:, b, 0])
-    yield CriterionValue("head rebound velocity", value, "m/s", at, "none", None,
-                         "head CG, relative to the vehicle, after the rearmost excursion")

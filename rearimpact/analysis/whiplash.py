@@ -14,8 +14,8 @@ upper_neck fx max / min     injury criteria (shear, J211 axes)              CFC 
 upper_neck fz max / min     injury criteria (tension +, J211 axes)          CFC 600   W
 head rebound velocity       injury criteria                                 none      record
 T-HRC start / end           injury criteria, headrest force > 1 N           none      record
-seatback dynamic opening    peak ``seatback_rotation_deg``                  none      record
-seatback permanent set      ``recliner_permanent_set_deg`` at the end       none      record
+seatback dynamic opening    injury criteria (seat)                          none      record
+seatback permanent set      injury criteria (seat)                          none      record
 ==========================  ==============================================  ========  ======
 
 W is the Euro NCAP whiplash window of :mod:`rearimpact.analysis.injury`. The seatback rows
@@ -27,8 +27,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
 from rearimpact.analysis.injury import CriterionValue, injury_criteria
 from rearimpact.results.result import Result
 
@@ -36,8 +34,6 @@ ROWS = ("NIC", "Nkm", "T1 x-acceleration", "upper_neck fx max", "upper_neck fx m
         "upper_neck fz max", "upper_neck fz min", "head rebound velocity", "T-HRC start",
         "T-HRC end")
 """The injury criteria the assessment lists, in its order."""
-OPENING = "seatback_rotation_deg"
-SET = "recliner_permanent_set_deg"
 SEATBACK_ROWS = ("seatback dynamic opening", "seatback permanent set")
 """The seatback rows, in their order."""
 RIGID = "a rigid seatback (no [seat.recliner]): it neither opens nor keeps a set"
@@ -64,28 +60,11 @@ class WhiplashAssessment:
         return lines
 
 
-def seatback_rows(result: Result) -> list[CriterionValue]:
-    """Return the seatback's dynamic opening and permanent set (none for a rigid seat)."""
-    channels = result.channels
-    rows = []
-    if OPENING in channels:
-        rotation = channels[OPENING]
-        k = int(np.argmax(rotation))
-        rows.append(CriterionValue(SEATBACK_ROWS[0], float(rotation[k]), "deg",
-                                   float(result.time[k]), "none", None,
-                                   "peak rotation from the settled angle, rearward"))
-    if SET in channels:
-        rows.append(CriterionValue(SEATBACK_ROWS[1], float(channels[SET][-1]), "deg",
-                                   float(result.time[-1]), "none", None,
-                                   "the recliner law's set of the largest rotation"))
-    return rows
-
-
 def assess(result: Result) -> WhiplashAssessment:
     """Return the whiplash seat assessment of ``result`` (see the module docstring)."""
     criteria = injury_criteria(result)
-    rows = {name: criteria.values[name] for name in ROWS if name in criteria.values}
-    rows.update((row.name, row) for row in seatback_rows(result))
+    rows = {name: criteria.values[name] for name in ROWS + SEATBACK_ROWS
+            if name in criteria.values}
     unavailable = {name: _reason(criteria.unavailable, name) for name in ROWS
                    if name not in rows}
     unavailable |= {name: RIGID for name in SEATBACK_ROWS if name not in rows}

@@ -2,8 +2,8 @@
 
 A run is converged when refining the integrator does not move what it reports: with the
 RK4 step quartered (or, for the adaptive ``dopri5``, its tolerances tightened 100x), every
-figure of the run summary (:func:`rearimpact.report.summary.summary_lines`) must agree
-within the rule of :func:`compare`.
+figure the run reports (:func:`rearimpact.report.figures.run_figures`, the list the
+summary prints and ``criteria.json`` holds) must agree within the rule of :func:`compare`.
 
 - :func:`reported_figures`: the figures of one result, by name.
 - :func:`refined`: the same scenario with a finer integrator.
@@ -23,16 +23,13 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
-from rearimpact.analysis.injury import injury_criteria
+from rearimpact.analysis.criteria import registered
 from rearimpact.config.scenario import Scenario, load_scenario
 from rearimpact.exceptions import ScenarioError
-from rearimpact.report.summary import SUMMARY_CHANNELS
+from rearimpact.report.figures import run_figures
 from rearimpact.results.result import Result
 
 __all__ = [
-    "ROTATION_CRITERIA",
     "Deviation",
     "check",
     "compare",
@@ -41,11 +38,10 @@ __all__ = [
     "quantity",
     "refined",
     "reported_figures",
+    "rotation_criteria",
     "worst",
 ]
 
-ROTATION_CRITERIA = frozenset({"head-to-torso rotation"})
-"""Injury criteria reported in degrees (channel figures carry their unit in the name)."""
 
 ROTATION = "rotation"
 VALUE = "value"
@@ -57,42 +53,33 @@ DOPRI5_TIGHTENING = 100.0
 """How much :func:`refined` tightens the adaptive method's rtol and atol."""
 
 
-def _channel_figure(name: str) -> str:
-    return f"peak {name}"
-
-
 def reported_figures(result: Result) -> dict[str, float]:
-    """Return every figure the run summary prints, by name.
+    """Return every figure the run reports, by name (:mod:`rearimpact.report.figures`).
 
-    - ``"peak <channel>"``: for each summary channel and each contact or belt force channel
-      the summary lists (:func:`rearimpact.report.summary.summary_lines`), the signed sample
-      of largest magnitude, as printed;
-    - each injury criterion under its own name (:meth:`InjuryCriteria.as_dict`), including
-      both extremes ``<section> <comp> max`` / ``min`` of the section loads, the head
-      rebound velocity, the head-to-torso rotation and the T-HRC times;
-    - each criterion the summary reports as not available, under the name it prints, as
-      NaN (so a criterion computed in one run and not the other is seen by :func:`compare`).
-
-    The energy residual and the step counts of the summary's last two lines describe the
-    numerical solution itself, not the occupant, and are left out.
+    - ``"peak <channel>"``: for each summary channel and each contact or belt force channel,
+      the signed sample of largest magnitude, as printed;
+    - each registered criterion under its own name, including both extremes
+      ``<section> <comp> max`` / ``min`` of the section loads, the head rebound velocity,
+      the head-to-torso rotation, the T-HRC times and the seatback rows;
+    - each criterion reported as not available, under the name it prints, as NaN (so a
+      criterion computed in one run and not the other is seen by :func:`compare`).
 
     Use :func:`figure_kind` for the kind of a figure (rotations are in degrees).
     """
-    figures: dict[str, float] = {}
-    forces = tuple(f"{element}_force_N" for element in result.metadata.get("elements", ()))
-    for name in SUMMARY_CHANNELS + forces:
-        if name in result.channels:
-            x = np.asarray(result.channels[name], dtype=float)
-            figures[_channel_figure(name)] = float(x[int(np.argmax(np.abs(x)))])
-    criteria = injury_criteria(result)
-    figures.update((name, float(value)) for name, value in criteria.as_dict().items())
-    figures.update((name, math.nan) for name in criteria.unavailable)
-    return figures
+    return run_figures(result).numbers()
+
+
+def rotation_criteria() -> frozenset[str]:
+    """Return the registered criteria reported in degrees.
+
+    Channel figures carry their unit in their name (``peak chest_rotation_deg``).
+    """
+    return frozenset(c.name for c in registered() if c.unit == "deg")
 
 
 def figure_kind(name: str) -> str:
     """Return ``"rotation"`` for a figure in degrees, ``"value"`` for any other figure."""
-    if name in ROTATION_CRITERIA or name.endswith("_deg"):
+    if name.endswith("_deg") or name in rotation_criteria():
         return ROTATION
     return VALUE
 

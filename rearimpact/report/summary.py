@@ -1,38 +1,35 @@
 """The short summary ``rearimpact run`` prints after a run.
 
-Pulse, peaks of the standard channels, injury criteria, energy balance, integrator
-effort, whether the run started settled (:mod:`rearimpact.engine.rest_check`) and whether
-a yielding seatback stayed in a plausible range.
+Pulse, the run's figures (:mod:`rearimpact.report.figures`: peaks of the standard
+channels and forces, the injury and seat criteria), energy balance, integrator effort,
+whether the run started settled (:mod:`rearimpact.engine.rest_check`) and whether a
+yielding seatback stayed in a plausible range.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from rearimpact.analysis.injury import injury_criteria
 from rearimpact.engine.rest_check import Rest
 from rearimpact.forces.recliner import PLAUSIBLE_ROTATION_DEG
 from rearimpact.forces.recliner import RECLINER_NAME as RECLINER
+from rearimpact.report.figures import RunFigures, run_figures
 from rearimpact.results.result import Result
 
-SUMMARY_CHANNELS = (
-    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
-    "head_accel_g", "chest_accel_g",
-)
-"""The channels whose peaks the summary lists, before each force element's force."""
 
+def summary_lines(result: Result, figures: RunFigures | None = None) -> list[str]:
+    """Return the short run summary: pulse, the run's figures, energy, integrator.
 
-def summary_lines(result: Result) -> list[str]:
-    """Return the short run summary: pulse, peaks of the standard channels, energy."""
+    Args:
+        result: the run.
+        figures: its figures (:func:`rearimpact.report.figures.run_figures`), if already
+            computed.
+    """
     meta = result.metadata
+    figures = run_figures(result) if figures is None else figures
     lines = [f"pulse: {meta['pulse']}"]
-    forces = tuple(f"{element}_force_N" for element in meta.get("elements", ()))
-    for name in SUMMARY_CHANNELS + forces:
-        if name in result.channels:
-            x = result.channels[name]
-            k = int(np.argmax(np.abs(x)))
-            lines.append(f"  peak {name:<28} {x[k]:10.3f} at {result.time[k] * 1e3:6.1f} ms")
-    lines.extend(injury_criteria(result).summary_lines())
+    lines += [peak.line() for peak in figures.peaks]
+    lines += figures.criteria.summary_lines()
     residual = np.max(np.abs(result.energy["residual"]))
     scale = max(np.max(np.abs(result.energy["pulse_work"])), 1.0)
     lines.append(f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
