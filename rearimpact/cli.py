@@ -213,7 +213,7 @@ def _positive_float(text: str) -> float:
 
 
 def _reproduce(args: argparse.Namespace) -> int:
-    from rearimpact.paper.reproduce import RUNS, reproduce
+    from rearimpact.paper.reproduce import RUNS, overview_lines, reproduce
     from rearimpact.progress import Bar
 
     start = time.perf_counter()
@@ -223,7 +223,7 @@ def _reproduce(args: argparse.Namespace) -> int:
                         progress=lambda done, total: bar.update(),
                         bands_dir=Path(args.bands) if args.bands else None)
     wall = time.perf_counter() - start
-    print((out / "summary.md").read_text(encoding="utf-8"))
+    print("\n".join(overview_lines(out)))
     tables = "summary.md, summary.csv and bands.csv" if args.bands else "summary.md and summary.csv"
     print(f"wrote Figs 6-15, {tables} to {out} in {wall:.1f} s wall time")
     return 0

@@ -25,6 +25,7 @@ from rearimpact.paper.reproduce import (
     FIGSIZE,
     FIGURES,
     RUNS,
+    overview_lines,
     reproduce,
     run_all,
 )
@@ -94,6 +95,17 @@ def test_summary_md_compares_the_six_published_maxima(short_reproduction):
         # 0.05 deg: every cell is rounded to 0.1 deg.
         assert float(model_cell) == pytest.approx(model[name], abs=0.05)
         assert float(diff_cell) == pytest.approx(model[name] - paper, abs=0.051)
+
+
+def test_the_printed_overview_is_the_maxima_table_and_where_the_summary_is(short_reproduction):
+    lines = overview_lines(short_reproduction)
+    rows = [line for line in lines if re.match(r"\| 1[45] \| ", line)]
+    assert sorted(row.split(" | ")[1] for row in rows) == sorted(PAPER_MAXIMA)
+    assert lines[-1] == f"full summary: {short_reproduction / 'summary.md'}"
+    assert len(lines) == 1 + 2 + len(PAPER_MAXIMA) + 1  # heading, table head, rows, path
+    summary = (short_reproduction / "summary.md").read_text(encoding="utf-8")
+    assert "## Injury criteria" in summary
+    assert not any("Injury criteria" in line for line in lines)
 
 
 def test_missing_scenario_file_is_named(tmp_path):

@@ -270,6 +270,9 @@ def _peak_header() -> list[str]:
     return ["scenario"] + [f"{c}_{part}" for c in CHANNELS for part in ("peak", "time_ms")]
 
 
+MAXIMA_HEADING = "## Published maxima of head rotation relative to chest (Figs 14-15)"
+"""The heading of ``summary.md``'s first table, the paper's maxima beside the model's."""
+
 SUMMARY_CRITERIA = ("NIC", "Nkm", "Nij", "HIC15", "T1 x-acceleration",
                     "head-to-torso rotation", "upper_neck fx max", "upper_neck fz max",
                     "upper_neck my min")
@@ -347,7 +350,7 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
     text = [
         "# Huang (1998) reproduction",
         "",
-        "## Published maxima of head rotation relative to chest (Figs 14-15)",
+        MAXIMA_HEADING,
         "",
         *comparison,
         "",
@@ -374,6 +377,20 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
     ]
     write_text(out_dir / "summary.md", "\n".join(text))
     return comparison
+
+
+def overview_lines(out_dir: Path) -> list[str]:
+    """Return the short overview ``rearimpact reproduce`` prints.
+
+    The published maxima beside the model's (the first table of ``summary.md`` in
+    ``out_dir``) and where the full summary is.
+    """
+    path = Path(out_dir) / "summary.md"
+    text = path.read_text(encoding="utf-8").split("\n")
+    start = text.index(MAXIMA_HEADING)
+    end = next(k for k in range(start + 1, len(text)) if text[k].startswith("## "))
+    table = [line for line in text[start + 1:end] if line]
+    return [MAXIMA_HEADING.removeprefix("## ") + ":", *table, f"full summary: {path}"]
 
 
 def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
