@@ -131,3 +131,11 @@ def test_a_taken_name_and_a_bad_window_are_refused():
         criteria.register(nic)
     with pytest.raises(ValueError, match="window = 'whole'; allowed: 'W', 'record'"):
         Criterion("x", "", (), None, "whole", _chest_peak)
+
+
+def test_an_unknown_channel_is_a_channel_error_listing_the_channels(yielding_run):
+    with pytest.raises(ChannelError, match=r"channel = 'no_such' is not in the result; "
+                                           r"allowed: .*chest_accel_g") as caught:
+        yielding_run.channel("no_such")
+    assert not isinstance(caught.value, KeyError)  # str() is the sentence, not its repr
+    assert str(caught.value).startswith("channel = 'no_such'")

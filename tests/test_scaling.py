@@ -139,8 +139,8 @@ def test_female_table_is_used_for_female_occupants():
 
 
 @pytest.mark.parametrize(("stature", "mass", "message"), [
-    (-1.7, 70.0, "stature = -1.7 m is not allowed; allowed: a human stature from 0.5 to 2.5 m"),
-    (1.7, 0.0, "mass = 0 kg is not allowed; allowed: a human mass from 10 to 300 kg"),
+    (-1.7, 70.0, "stature = -1.7 m; allowed: a human stature from 0.5 to 2.5 m"),
+    (1.7, 0.0, "mass = 0 kg; allowed: a human mass from 10 to 300 kg"),
     (float("nan"), 70.0, "stature = nan m"),
     (0.3, 70.0, "stature = 0.3 m"),
     (1.7, 1e300, "mass = 1e[+]300 kg"),
@@ -206,7 +206,7 @@ def test_cli_scale_writes_urdf_and_joint_laws(tmp_path, capsys):
     assert load_occupant(out).mass == pytest.approx(90.0, rel=5e-3)
     assert load_joint_laws(tmp_path / "tall.joints.toml").keys() == load_joint_laws().keys()
     assert main(["scale", "--stature", "-1", "--mass", "90", "-o", str(out)]) == 2
-    assert "stature = -1 m is not allowed" in capsys.readouterr().err
+    assert "stature = -1 m; allowed: " in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("option, value", [

@@ -92,7 +92,7 @@ def _checked_path(name: str, law: BeltLaw,
                   path: Sequence[BodyPoint]) -> tuple[str, tuple[BodyPoint, ...]]:
     """Return the name and path of a belt, or raise naming what is wrong with them."""
     if not isinstance(name, str) or not name:
-        raise ScenarioError(f"belt: name = {name!r} is not allowed; it must be a nonempty string")
+        raise ScenarioError(f"belt: name = {name!r}; allowed: a nonempty string")
     if not isinstance(law, BeltLaw):
         raise ScenarioError(f"belt '{name}': law must be a BeltLaw, got {type(law).__name__}")
     path = tuple(path)

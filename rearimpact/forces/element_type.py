@@ -87,7 +87,7 @@ class BodyPoint:
             isinstance(body, bool) or not isinstance(body, int | np.integer) or body < 1
         ):
             raise ScenarioError(
-                f"body point: body = {self.body!r} is not allowed; it must be None "
+                f"body point: body = {self.body!r}; allowed: None "
                 "(vehicle-fixed) or a Pinocchio joint id >= 1"
             )
         pos.flags.writeable = False

@@ -233,13 +233,13 @@ class Plane:
         for key, vec in (("normal", normal), ("u", u)):
             if np.linalg.norm(vec) < 1e-9:
                 raise ScenarioError(
-                    f"{owner}: {key} = {vec.tolist()} is not allowed; it must be nonzero"
+                    f"{owner}: {key} = {vec.tolist()}; allowed: a nonzero vector"
                 )
         normal = normal / np.linalg.norm(normal)
         u = u / np.linalg.norm(u)
         if abs(float(normal @ u)) > 1e-6:
             raise ScenarioError(
-                f"{owner}: u = {u.tolist()} is not allowed; it must be perpendicular to "
+                f"{owner}: u = {u.tolist()}; allowed: a vector perpendicular to "
                 f"normal = {normal.tolist()} (|u·n| = {abs(float(normal @ u)):.3g})"
             )
         u = u - (normal @ u) * normal
@@ -780,7 +780,7 @@ def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str
     labels = tuple(segments) if isinstance(segments, list | tuple) else ()
     if len(labels) != len(ids) or not all(isinstance(s, str) and s for s in labels):
         raise ScenarioError(
-            f"plane contact '{name}': segments = {segments!r} is not allowed; it must be "
+            f"plane contact '{name}': segments = {segments!r}; allowed: "
             f"{len(ids)} nonempty strings, the segment of each sphere"
         )
     for label in dict.fromkeys(labels):
@@ -804,7 +804,7 @@ def _checked_plane_body(name: str, plane_body: object) -> int | None:
     if isinstance(plane_body, bool) or not isinstance(plane_body, int | np.integer) or (
             plane_body < 1):
         raise ScenarioError(
-            f"plane contact '{name}': plane_body = {plane_body!r} is not allowed; it must be "
+            f"plane contact '{name}': plane_body = {plane_body!r}; allowed: "
             "None (a plane fixed in B1) or a Pinocchio joint id >= 1"
         )
     return int(plane_body)
@@ -954,7 +954,7 @@ class PlaneContact(ForceElement):
         """
         if not isinstance(name, str) or not name:
             raise ScenarioError(
-                f"plane contact: name = {name!r} is not allowed; it must be a nonempty string"
+                f"plane contact: name = {name!r}; allowed: a nonempty string"
             )
         if not isinstance(plane, Plane) or not isinstance(law, ContactLaw):
             raise ScenarioError(

@@ -248,7 +248,7 @@ def build_scene(
     """
     for key, value in (("speed", speed), ("frame_step", frame_step)):
         if not (np.isfinite(value) and value > 0):
-            raise RearImpactError(f"playback {key} = {value!r} is not allowed; it must be > 0")
+            raise RearImpactError(f"playback {key} = {value!r}; allowed: > 0")
     mc = _meshcat()
     drawing = _drawing(result, simulation)
     index = _frame_indices(result, frame_step)

@@ -350,7 +350,7 @@ def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None =
             ("stature", stature, STATURE_RANGE, "m"), ("mass", mass, MASS_RANGE, "kg"),
             ("sitting height", sitting_height, SITTING_HEIGHT_RANGE, "m")):
         if value is not None and not low <= value <= high:
-            raise ModelError(f"{name} = {value:g} {unit} is not allowed; allowed: a human "
+            raise ModelError(f"{name} = {value:g} {unit}; allowed: a human "
                              f"{name} from {low:g} to {high:g} {unit}")
     out = check_file(out, "--out", inputs=() if source is None else (source,))
     joints = check_file(out.with_name(f"{out.stem}.joints.toml"), "--out (joint laws)",

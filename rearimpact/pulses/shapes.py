@@ -378,7 +378,7 @@ class Trapezoid(_PiecewiseLinear):
                                          "fall": PHASE})
         if self.rise + self.plateau + self.fall <= 0.0:
             raise ScenarioError(
-                "Trapezoid: rise + plateau + fall = 0 is not allowed; it must be > 0 [s]"
+                "Trapezoid: rise + plateau + fall = 0; allowed: > 0 [s]"
             )
         _check_physical("Trapezoid", peak_g=self.peak_accel / G,
                         duration=self.rise + self.plateau + self.fall)
@@ -435,7 +435,7 @@ def _check_peak(
         i = bad[0]
         in_g = "" if unit == "g" else f" ({hi_g:g} g)"
         raise ScenarioError(
-            f"{where}: {labels[i]}: {name} = {float(values[i])!r} is not allowed; allowed: "
+            f"{where}: {labels[i]}: {name} = {float(values[i])!r}; allowed: "
             f"a magnitude <= {hi:g} {unit}{in_g}"
         )
 
@@ -557,7 +557,7 @@ def _check_cell(where: str, name: str, value: float, before: list[float],
         raise ScenarioError(_step_message(where, value, before[-1]))
     if name in peaks and abs(value) > peaks[name][0]:
         limit, unit = peaks[name]
-        raise ScenarioError(f"{where}: {name} = {value!r} is not allowed; allowed: a "
+        raise ScenarioError(f"{where}: {name} = {value!r}; allowed: a "
                             f"magnitude <= {limit:g} {unit}")
 
 
@@ -728,7 +728,7 @@ def make_pulse(
     if shape == "trapezoid" and params["rise_fraction"] + params["fall_fraction"] > 1.0:
         raise ScenarioError(
             f"{owner}: rise_fraction + fall_fraction = "
-            f"{params['rise_fraction'] + params['fall_fraction']!r} is not allowed; it must be <= 1"
+            f"{params['rise_fraction'] + params['fall_fraction']!r}; allowed: <= 1"
         )
     k = spec.form_factor(params)
     peak = values["peak_g"] * G if "peak_g" in values else None

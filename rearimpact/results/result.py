@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import orjson
 
-from rearimpact.exceptions import RearImpactError, ResultError
+from rearimpact.exceptions import ChannelError, RearImpactError, ResultError
 from rearimpact.outputs import check_target, replace_directory
 
 FRAMES = ("B1", "R")
@@ -149,10 +149,15 @@ class Result:
         return replace(self, channels={**self.channels, **extra})
 
     def channel(self, name: str) -> np.ndarray:
-        """Return a channel by name, or raise naming the available ones."""
+        """Return a channel by name.
+
+        Raises:
+            ChannelError: the result has no channel ``name``; the message lists those it has.
+        """
         if name in self.channels:
             return self.channels[name]
-        raise KeyError(f"no channel '{name}'; available: {', '.join(sorted(self.channels))}")
+        raise ChannelError(f"channel = '{name}' is not in the result; allowed: "
+                           f"{', '.join(sorted(self.channels))}")
 
     def body_index(self, link: str) -> int:
         """Index of a body (link name) in the per-body arrays."""

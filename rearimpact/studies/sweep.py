@@ -135,7 +135,8 @@ def _measure(result, metrics: tuple[Metric, ...]) -> dict[str, float]:
             value, at = math.nan, math.nan
         else:
             known = [*criteria.values, *criteria.unavailable]
-            raise KeyError(f"no criterion '{m.criterion}'; available: {', '.join(known)}")
+            raise ScenarioError(f"criterion = '{m.criterion}' is not computed; allowed: "
+                                f"{', '.join(known)}")
         out.update(zip(m.columns, (float(value), float(at)), strict=True))
     return out
 
@@ -155,8 +156,7 @@ def run_case(task: CaseTask) -> CaseOutcome:
         if task.save_dir is not None:
             result.save(task.save_dir, clean_staging=False)
     except Exception as exc:
-        text = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        message = " ".join(f"{type(exc).__name__}: {text}".split())
+        message = " ".join(f"{type(exc).__name__}: {exc}".split())
         return CaseOutcome(task.index, {}, message, time.perf_counter() - start)
     return CaseOutcome(task.index, values, "", time.perf_counter() - start, curves)
 
