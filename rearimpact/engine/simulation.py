@@ -197,6 +197,7 @@ def _joint_resistance(
     TOML keys them, by joint role (or joint name).
 
     Raises:
+        ModelError: a law for a joint the occupant's URDF makes fixed.
         ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
             more than the joint's range of motion).
     """
