@@ -102,10 +102,9 @@ class ContactLaw:
     within about 1 ms. The integrator advances ``q`` and ``N_f`` with the motion. The
     earlier regularisation
     ``-mu·Fn·Δvt/sqrt(|Δvt|² + v_slip²)`` behaves at rest like a damper of ``mu·Fn/v_slip``
-    (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a 0.1 ms step: the
-    floor force moved 4 % from 0.1 ms to 25 µs; with the bristle the rate ``|Δvt|/δ``
-    bounds the stiffness (1000 1/s at 2 m/s sliding) and the viano_22deg floor force agrees
-    within 0.5 % between 0.4 and 0.1 ms steps.
+    (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a fixed step; with
+    the bristle the rate ``|Δvt|/δ`` bounds the stiffness (1000 1/s at 2 m/s sliding).
+    What the change did to the step-size convergence: ``docs/results.md`` (History).
 
     Attributes:
         K0: linear stiffness [N/m].
@@ -123,27 +122,23 @@ class ContactLaw:
             band, 25 µm for ``A`` = 20 mm and ``ω`` = 50 rad/s (a 20 kg segment on
             ``K0``), against impact approach speeds of 1-5 m/s; so the loops of Eqs 4-5
             are met outside a sliver of each reversal. A band much narrower than the
-            speed change of one integration step (1 mm/s earlier) turns the switch into a
-            step discontinuity that fixed-step integration samples differently at every
-            step size (forces and criteria moved by 5 % when the step was quartered).
+            speed change of one integration step turns the switch into a step
+            discontinuity that fixed-step integration samples differently at every step
+            size.
         slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
             default 2 mm is an assumption (padding and clothing shear before the body
             slides), large enough to keep the bristle rate resolvable at a 0.4 ms step.
-            Loads depend on it (viano_22deg NIC 25.5 m²/s² at 2 mm, 20.7 at 10 mm,
-            measured before the damping ramp); the shipped calibration was fitted with
-            2 mm.
+            Loads depend on it (``docs/results.md``, History); the shipped calibration
+            was fitted with 2 mm.
         damping_depth: penetration over which the loading damping builds up linearly
             from zero to ``c·Δvn`` [m]. Eq 1 read literally puts the full ``c·Δvn`` on at
             first touch: a head meeting the headrest at 4 m/s takes 800 N at zero
             deformation, a force step that fixed-step integration places differently at
-            every step size (HIC15 moved 2 % and peak loads 1-2.4 % from a 0.4 to a
-            0.1 ms step in 7 of the 15 shipped scenarios). A foam's viscous force grows
-            with the contact area from zero, as in Hunt and Crossley's (1975) damping
-            proportional to penetration; the default 5 mm (a quarter of the seat pan's
-            ``S``) puts the ramp over 1-5 ms of a 1-5 m/s approach, resolved by the
-            0.4 ms step. It moved the six maxima of Figs 14-15 by at most 0.8 deg
-            (headrest runs) and converged every shipped scenario (worst figure 20 % of
-            the 1 % allowance).
+            every step size. A foam's viscous force grows with the contact area from
+            zero, as in Hunt and Crossley's (1975) damping proportional to penetration;
+            the default 5 mm (a quarter of the seat pan's ``S``) puts the ramp over
+            1-5 ms of a 1-5 m/s approach, resolved by the 0.4 ms step. What it changed:
+            ``docs/results.md`` (History).
         thickness: the padding's thickness over a frame [m]; ``inf`` (the default): no
             frame, Huang's law alone.
         frame_stiffness: stiffness of the frame behind the padding [N/m], an elastic

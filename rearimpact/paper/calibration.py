@@ -102,19 +102,18 @@ PARAMETERS = (
 ``data/joints.toml`` as published (scale 1, extension stop 35° per joint: the Hybrid III
 corridor law with the volunteer extension range of motion, 70° for the whole neck), the
 earlier fit's head level, and a backset near where the per-segment seatback contact puts
-the 22° headrest maximum (found by hand, 2026-12-16: 0.18 m gives 29.4° against 30.2°)."""
+the 22° headrest maximum (``docs/calibration.md``)."""
 DEFAULT_PARAMETERS = ("backset", "neck_extension_scale", "head_level")
 """The parameters fitted unless others are named. The headrest maxima are set by how far
 the head turns before it meets the headrest (the backset) and how hard the neck resists on
 the way (the extension stiffness); the spread of the maxima over the seatback angles by the
 extension range the initial head posture leaves (``head_level``, a posture the paper's
 photographs imply). The extension stop is held at its published onset: with the literature
-law no paper run reaches it (the lower neck joint, which takes most of the extension,
-reaches 28° of its 35° in the 9° case without headrest and 32.5° in viano_09deg, measured
-from the anatomical posture on the shipped fit), so the maxima carry no information on it,
-and its stiffness (Hybrid III corridor, 123 N·m/rad²) is too low to hold the head even where
-it is reached. The earlier default fitted the stop angle instead, to 14° per joint (28° for
-the neck), far inside the published 64-76° extension range of motion."""
+law no paper run reaches it (the lower neck joint, which takes most of the extension, stays
+below its 35°: ``docs/calibration.md``), so the maxima carry no information on it, and its
+stiffness (Hybrid III corridor, 123 N·m/rad²) is too low to hold the head even where it is
+reached. Fitting the stop angle instead put it far inside the published 64-76° extension
+range of motion (``docs/calibration.md``)."""
 
 
 def parameters_named(names: Iterable[str]) -> tuple[Parameter, ...]:
