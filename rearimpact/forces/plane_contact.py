@@ -738,8 +738,8 @@ def _checked_spheres(
     k = ids.shape[0] if ids.ndim == 1 else -1
     if k < 1 or not np.issubdtype(ids.dtype, np.integer) or np.any(ids < 1):
         raise ScenarioError(
-            f"plane contact '{name}': body_ids = {np.asarray(body_ids).tolist()} is not "
-            "allowed; it must be a nonempty list of Pinocchio joint ids >= 1"
+            f"plane contact '{name}': body_ids = {np.asarray(body_ids).tolist()}; "
+            "allowed: a nonempty list of Pinocchio joint ids >= 1"
         )
     ctr = np.array(centers, dtype=float)
     if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):

@@ -107,7 +107,7 @@ def refined(scenario: Scenario, factor: float = 4, tighten: float = DOPRI5_TIGHT
     """
     for key, value in (("factor", factor), ("tighten", tighten)):
         if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-            raise ValueError(f"refined: {key} = {value!r}; it must be a finite number > 0")
+            raise ValueError(f"refined: {key} = {value!r}; allowed: a finite number > 0")
     settings = scenario.integrator
     if settings.method == "rk4":
         finer = dataclasses.replace(settings, step=settings.step / factor)

@@ -15,8 +15,10 @@ criteria can be read without loading the result or recomputing them::
       "unavailable": {"head rebound velocity": "no rebound ..."}
     }
 
-The values are those of :func:`rearimpact.analysis.injury.injury_criteria` (units in
-``unit``, times and windows in seconds; a non-finite value is ``null``).
+The values are the criteria of the run's figures (:mod:`rearimpact.report.figures`):
+every registered criterion of :func:`rearimpact.analysis.injury.injury_criteria`, the
+seatback rows of a yielding seat included (units in ``unit``, times and windows in
+seconds; a non-finite value is ``null``).
 """
 
 from __future__ import annotations

@@ -64,7 +64,7 @@ def hic(t: np.ndarray, a_resultant_g: np.ndarray, max_window: float) -> tuple[fl
     """
     t, (a,) = checked_channels(t, a_resultant_g=a_resultant_g)
     if not (math.isfinite(max_window) and max_window > 0.0):
-        raise ChannelError(f"hic: max_window is {max_window!r}; it must be a finite number > 0 [s]")
+        raise ChannelError(f"hic: max_window = {max_window!r}; allowed: a finite number > 0 [s]")
     dt = step(t)
     duration = t[-1] - t[0]
     if duration < max_window * (1.0 - TIME_RTOL):

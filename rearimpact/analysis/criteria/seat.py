@@ -65,7 +65,7 @@ def head_restraint_contact(
     t, (f,) = checked_channels(t, contact_force=contact_force)
     if not (math.isfinite(threshold) and threshold >= 0.0):
         raise ChannelError(
-            f"head_restraint_contact: threshold is {threshold!r}; it must be finite and >= 0 [N]"
+            f"head_restraint_contact: threshold = {threshold!r}; allowed: a finite number >= 0 [N]"
         )
     above = f > threshold
     if not above.any():

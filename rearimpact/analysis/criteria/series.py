@@ -124,7 +124,7 @@ def window_mask(t: np.ndarray, window: Window, default_duration: float | None) -
     start, end = (float(w) for w in window)
     tol = TIME_RTOL * step(t)
     if not (math.isfinite(start) and math.isfinite(end) and start < end):
-        raise ChannelError(f"window is {window!r}; it must be (start, end) with start < end [s]")
+        raise ChannelError(f"window = {window!r}; allowed: (start, end) with start < end [s]")
     if start < t[0] - tol or end > t[-1] + tol:
         raise ChannelError(
             f"window ({start:.6g}, {end:.6g}) s is not inside the record "
