@@ -251,6 +251,7 @@ def _joint_resistance(scenario: Scenario, occupant: Occupant, laws: dict[str, Jo
     TOML keys them, by joint role (or joint name).
 
     Raises:
+        ModelError: a law for a joint the occupant's URDF makes fixed.
         ScenarioError: ``q`` lies beyond a stop (the seat recline or the posture asks for
             more than the joint's range of motion).
     """

@@ -19,7 +19,7 @@ def _vector(owner: str, key: str, value: object) -> np.ndarray:
     arr = np.array(value, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
         raise ScenarioError(
-            f"{owner}: {key} = {value!r} is not allowed; {key} must be 3 finite numbers"
+            f"{owner}: {key} = {value!r}; allowed: 3 finite numbers"
         )
     return arr
 
@@ -67,13 +67,13 @@ class Plane:
         for key, vec in (("normal", normal), ("u_axis", u)):
             if np.linalg.norm(vec) < 1e-9:
                 raise ScenarioError(
-                    f"{owner}: {key} = {vec.tolist()} is not allowed; it must be nonzero"
+                    f"{owner}: {key} = {vec.tolist()}; allowed: a nonzero vector"
                 )
         normal = normal / np.linalg.norm(normal)
         u = u / np.linalg.norm(u)
         if abs(float(normal @ u)) > 1e-6:
             raise ScenarioError(
-                f"{owner}: u_axis = {u.tolist()} is not allowed; it must be perpendicular to "
+                f"{owner}: u_axis = {u.tolist()}; allowed: a vector perpendicular to "
                 f"normal = {normal.tolist()} (|u_axis·n| = {abs(float(normal @ u)):.3g})"
             )
         u = u - (normal @ u) * normal
