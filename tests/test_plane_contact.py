@@ -184,7 +184,7 @@ def bristle(element, kin, state):
     wrench, power, rate = np.zeros((1, 6)), np.zeros(1), np.zeros(4)
     group.apply(kin, np.zeros(1), np.asarray(state, dtype=float), wrench, None, power, rate)
     lost = np.zeros((1, 3))
-    group.dissipation(lost)
+    group.booked_power(kin, np.zeros(1), lost)
     return group.out[0, 4:7].copy(), rate, group.out[0, 13], lost[0, 2], power[0]
 
 

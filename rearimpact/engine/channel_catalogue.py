@@ -39,11 +39,15 @@ RECORDER_PATTERNS = (
     ChannelPattern("(?P<element>.+)_dissipated_(?P<term>[a-z]+)_J", "J", "-",
                    "energy force element {element} booked as dissipated by its {term} "
                    "since t = 0, from its law's own terms"),
+    ChannelPattern("(?P<element>.+)_active_(?P<term>[a-z]+)_J", "J", "-",
+                   "work force element {element} did on the occupant from its own source "
+                   "({term}) since t = 0, booked from its own state (active work)"),
     ChannelPattern("(?P<element>.+)_dissipated_J", "J", "-",
                    "energy dissipated by force element {element} since t = 0"),
     ChannelPattern("(?P<element>.+)_energy_defect_J", "J", "-",
-                   "work of force element {element} on the bodies that its stored and "
-                   "booked dissipated energy do not account for, since t = 0"),
+                   "work of force element {element} on the bodies that its stored energy, "
+                   "booked dissipated energy and booked active work do not account for, "
+                   "since t = 0"),
     ChannelPattern("(?P<joint>.+)_f(?P<axis>[xyz])_N", "N", _J211,
                    "{joint} section force along {axis}: what a load cell there reads"),
     ChannelPattern("(?P<joint>.+)_m(?P<axis>[xyz])_Nm", "N·m", _J211,

@@ -30,6 +30,10 @@ from rearimpact.pulses.shapes import Pulse
 
 _GRAVITY = np.array([0.0, 0.0, -G])
 _GRAVITY.flags.writeable = False
+DISSIPATED = "dissipated"
+"""The kind of a booked power that a passive law dissipates (>= 0)."""
+ACTIVE = "active"
+"""The kind of a booked power that an active element delivers from its own source."""
 
 
 @kernel
@@ -144,7 +148,7 @@ class OccupantDynamics:
         self.channel_names = tuple(name for e in self.elements for name in e.channel_names)
         self._plan = []
         self._booking = []
-        terms: list[tuple[int, str]] = []
+        terms: list[tuple[int, str, str]] = []
         memory_at = power_at = channel_at = state_at = 0
         for group, state in zip(self.groups, self._initial_states, strict=True):
             size = sum(next(sizes) for _ in group.elements)
@@ -153,17 +157,22 @@ class OccupantDynamics:
                                slice(power_at, power_at + len(group.elements)),
                                slice(channel_at, channel_at + channels),
                                slice(state_at, state_at + len(state))))
-            if group.dissipation_terms:
-                count = len(group.elements) * len(group.dissipation_terms)
-                self._booking.append((group, slice(len(terms), len(terms) + count)))
-                terms.extend((power_at + i, term) for i in range(len(group.elements))
-                             for term in group.dissipation_terms)
+            kinds = ([(term, DISSIPATED) for term in group.dissipation_terms]
+                     + [(term, ACTIVE) for term in group.active_terms])
+            if kinds:
+                count = len(group.elements) * len(kinds)
+                self._booking.append((group, slice(memory_at, memory_at + size),
+                                      slice(len(terms), len(terms) + count)))
+                terms.extend((power_at + i, term, kind) for i in range(len(group.elements))
+                             for term, kind in kinds)
             memory_at += size
             power_at += len(group.elements)
             channel_at += channels
             state_at += len(state)
         self.booked_terms = tuple(terms)
-        """``(element index, term)`` of each booked dissipated power, in rate order."""
+        """``(element index, term, kind)`` of each booked power, in rate order; ``kind``
+        :data:`DISSIPATED` (a passive law's loss) or :data:`ACTIVE` (an active element's
+        delivered power)."""
         self.fext = pin.StdVec_Force()
         for _ in range(n):
             self.fext.append(pin.Force.Zero())
@@ -186,8 +195,8 @@ class OccupantDynamics:
     def n_power(self) -> int:
         """Number of power channels.
 
-        Each element's power, then each booked dissipated power (:attr:`booked_terms`),
-        then the pulse's.
+        Each element's power, then each booked power (:attr:`booked_terms`), then the
+        pulse's.
         """
         return len(self.elements) + len(self.booked_terms) + 1
 
@@ -256,9 +265,9 @@ class OccupantDynamics:
 
         Returns:
             ``(a, rates)``: ``a`` (nv,); ``rates`` (n_states + n_power,) holds the rates of
-            the element states, then the power of each element, then each dissipated
-            power the elements book (:attr:`booked_terms`) and, last, the power of the
-            fictitious force -m·a(t)·x̂ in B1 [W].
+            the element states, then the power of each element, then each power the
+            elements book (:attr:`booked_terms`: dissipated and active) and, last, the
+            power of the fictitious force -m·a(t)·x̂ in B1 [W].
         """
         kin = self.kinematics(t, q, v)
         wrench, tau = self._wrench, self._tau
@@ -271,8 +280,9 @@ class OccupantDynamics:
             group.apply(kin, memory[at], state[state_at], wrench, tau, power[power_at],
                         rates[state_at])
         booked = power[len(self.elements):-1]
-        for group, at in self._booking:
-            group.dissipation(booked[at].reshape(len(group.elements), -1))
+        for group, memory_at, at in self._booking:
+            group.booked_power(kin, memory[memory_at],
+                               booked[at].reshape(len(group.elements), -1))
         _write_wrenches(wrench, kin.rotation, self._fext)
         sled = self.pulse.acceleration(t)
         self._field[0] = self.gravity[0] - sled

@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from rearimpact.analysis.derived import derived_channels
-from rearimpact.engine.dynamics import OccupantDynamics
+from rearimpact.engine.dynamics import ACTIVE, OccupantDynamics
 from rearimpact.engine.integrators import Trajectory
 from rearimpact.engine.section_forces import SectionForces
 from rearimpact.forces.base import ForceElement
@@ -65,9 +65,13 @@ def dissipated_channel(element: ForceElement) -> str:
     return f"{element.name}_dissipated_J"
 
 
-def term_channel(element: ForceElement, term: str) -> str:
-    """Return the name of the channel of what an element books as dissipated in ``term``."""
-    return f"{element.name}_dissipated_{term}_J"
+def term_channel(element: ForceElement, term: str, kind: str) -> str:
+    """Return the name of the channel of what an element books in ``term`` of ``kind``.
+
+    ``<name>_dissipated_<term>_J`` for a dissipated term, ``<name>_active_<term>_J`` for
+    an active one (see :data:`~rearimpact.engine.dynamics.ACTIVE`).
+    """
+    return f"{element.name}_{kind}_{term}_J"
 
 
 def defect_channel(element: ForceElement) -> str:
@@ -76,8 +80,8 @@ def defect_channel(element: ForceElement) -> str:
 
 
 def _booking_elements(dynamics: OccupantDynamics) -> list[int]:
-    """Indices of the elements that book their dissipation, in order."""
-    return list(dict.fromkeys(i for i, _ in dynamics.booked_terms))
+    """Indices of the elements that book their powers, in order."""
+    return list(dict.fromkeys(i for i, _, _ in dynamics.booked_terms))
 
 
 def recorded_channel_names(dynamics: OccupantDynamics, roles: Roles) -> tuple[str, ...]:
@@ -89,7 +93,7 @@ def recorded_channel_names(dynamics: OccupantDynamics, roles: Roles) -> tuple[st
     """
     elements = dynamics.elements
     return (*dynamics.channel_names, *map(dissipated_channel, elements),
-            *(term_channel(elements[i], term) for i, term in dynamics.booked_terms),
+            *(term_channel(elements[i], term, kind) for i, term, kind in dynamics.booked_terms),
             *(defect_channel(elements[i]) for i in _booking_elements(dynamics)),
             *_sections(dynamics.model, roles).channel_names)
 
@@ -110,7 +114,7 @@ def record(
     """Build the result of a run.
 
     Its channels are the elements' channels, each element's dissipated energy, what the
-    elements that book their dissipation book in each term, those elements' energy
+    elements book in each term (dissipated or active), those elements' energy
     defects (see :func:`_energy_balance`), the section loads, then the derived channels
     (:func:`~rearimpact.analysis.derived.derived_channels`).
 
@@ -141,8 +145,8 @@ def record(
     elements, ne = dynamics.elements, len(dynamics.elements)
     for i, element in enumerate(elements):
         channels[dissipated_channel(element)] = dissipated[:, i]
-    for k, (i, term) in enumerate(dynamics.booked_terms):
-        channels[term_channel(elements[i], term)] = trajectory.work[:, ne + k]
+    for k, (i, term, kind) in enumerate(dynamics.booked_terms):
+        channels[term_channel(elements[i], term, kind)] = trajectory.work[:, ne + k]
     for i in _booking_elements(dynamics):
         channels[defect_channel(elements[i])] = defect[:, i]
     channels.update(sections.channels(samples.loads))
@@ -213,19 +217,20 @@ def _energy_balance(
 ) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
     """Return the energy terms [J], each element's dissipated energy and energy defect [J].
 
-    An element that books its dissipation (:attr:`OccupantDynamics.booked_terms`) has
-    its dissipated energy from its law's own terms, integrated alongside the motion; its
-    defect ``-work - Δstored - dissipated`` is zero only if its forces are the gradient of
-    the energy it stores and its law names every loss. Any other element's dissipated
-    energy is ``-work - Δstored`` (defect zero by definition). The residual
-    ``ΔKE + ΔPE + Σ Δstored + Σ dissipated - pulse work`` therefore holds the booking
-    elements' defects as well as the integration's error and the work of any load that
-    no element reports.
+    An element that books its powers (:attr:`OccupantDynamics.booked_terms`) has its
+    dissipated energy and its active work from its law's own terms, integrated alongside
+    the motion; its defect ``-work - Δstored - dissipated + active`` is zero only if its
+    forces are the gradient of the energy it stores and its law names every loss and
+    every source. An element that books nothing (a user's element without terms) has
+    ``-work - Δstored`` as its dissipated energy (defect zero by definition). The residual
+    ``ΔKE + ΔPE + Σ Δstored + Σ dissipated - pulse work - active work`` therefore holds
+    the booking elements' defects as well as the integration's error and the work of any
+    load that no element reports.
 
     Args:
         dynamics: the ODE that produced the trajectory.
         trajectory: sampled states, with the work of each element and of the pulse and
-            the dissipated energy booked by each element.
+            the dissipated energy and active work booked by each element.
         stored: (n, elements) stored energy of each element [J].
         velocity: (n, nb, 6) local spatial velocity of each body.
         com_position: (n, nb, 3) body mass centres in B1 [m].
@@ -242,13 +247,14 @@ def _energy_balance(
     potential = -np.einsum("b,tbi,i->t", masses, com_position, dynamics.gravity)
     elastic = stored - stored[0]
     work = trajectory.work[:, :ne]
-    booked = np.zeros_like(work)
-    for k, (i, _) in enumerate(dynamics.booked_terms):
-        booked[:, i] += trajectory.work[:, ne + k]
+    booked, active = np.zeros_like(work), np.zeros_like(work)
+    for k, (i, _, kind) in enumerate(dynamics.booked_terms):
+        (active if kind == ACTIVE else booked)[:, i] += trajectory.work[:, ne + k]
     unbooked = -work - elastic
     books = np.isin(np.arange(ne), _booking_elements(dynamics))
     dissipated = np.where(books, booked, unbooked)
-    defect = np.where(books, unbooked - booked, 0.0)
+    defect = np.where(books, unbooked - booked + active, 0.0)
+    active_work = active.sum(axis=1)
     pulse_work = trajectory.work[:, -1]
     mechanical = kinetic + potential - kinetic[0] - potential[0]
     energy = {
@@ -257,7 +263,9 @@ def _energy_balance(
         "elastic": stored.sum(axis=1),
         "dissipated": dissipated.sum(axis=1),
         "pulse_work": pulse_work,
-        "residual": mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work,
+        "active_work": active_work,
+        "residual": (mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work
+                     - active_work),
     }
     return energy, dissipated, defect
 

@@ -388,7 +388,7 @@ def _settle(
     return q, v, memory, state
 
 
-ENERGY_TOLERANCE = 3e-4
+ENERGY_TOLERANCE = 1e-4
 """Largest energy-account defect a run may end with, as a fraction of the largest pulse
 work (at least 1 J): the residual of the whole balance, each booking element's defect and
 each element's fall of dissipated energy (see :func:`energy_failure`). What the shipped

@@ -315,6 +315,16 @@ class ForceElement(ABC):
     name: str
     bodies: tuple[int, ...] = ()
     channel_patterns: ClassVar[tuple[ChannelPattern, ...]] = ()
+    dissipation_terms: ClassVar[tuple[str, ...]] = ()
+    """The terms in which :meth:`booked_power` books the power the element's law
+    dissipates, from the law's own state (a damper's ``c·ω²``, a stop's hysteresis, a
+    yield's plastic moment times its plastic rate), each non-negative for a passive law.
+    An element without terms (none of the shipped ones) has its dissipated energy taken
+    as what its work leaves after its stored energy, which no check can contradict."""
+    active_terms: ClassVar[tuple[str, ...]] = ()
+    """The terms in which :meth:`booked_power` books the power an active element (muscle
+    tone) delivers to the occupant from its own source; the energy account counts it as
+    active work, not as a negative dissipation."""
 
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the slot of each requested body in :class:`BodyKinematics` arrays.
@@ -390,6 +400,19 @@ class ForceElement(ABC):
         out[:] = [values[name] for name in self.channel_names]
         return self.stored_energy(kin, memory)
 
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the power [W] of each of :attr:`dissipation_terms` then :attr:`active_terms`.
+
+        Called right after :meth:`apply` at the same state (it may reuse what
+        :meth:`apply` computed). Only an element with terms is asked.
+
+        Args:
+            kin: the state.
+            memory: the element's history (read-only).
+            out: (len(dissipation_terms) + len(active_terms),) output.
+        """
+        raise NotImplementedError(f"{type(self).__name__} books no power terms")
+
     def drawing(self) -> dict | None:
         """Return what playback draws of the element, or ``None`` (the default: nothing).
 
@@ -423,11 +446,12 @@ class ElementGroup(ABC):
     """
 
     elements: tuple[ForceElement, ...]
-    dissipation_terms: ClassVar[tuple[str, ...]] = ()
-    """The terms in which :meth:`dissipation` books each element's dissipated power from
-    its own law (e.g. hysteresis, damping, friction). Without terms an element's
-    dissipated energy is taken as what its work leaves after its stored energy, which no
-    check can contradict."""
+    dissipation_terms: tuple[str, ...] = ()
+    """The terms in which :meth:`booked_power` books each element's dissipated power from
+    its own law (see :attr:`ForceElement.dissipation_terms`)."""
+    active_terms: tuple[str, ...] = ()
+    """The terms in which :meth:`booked_power` books each element's active power (see
+    :attr:`ForceElement.active_terms`)."""
 
     def initial_state(self) -> np.ndarray:
         """Return the continuous states at the start of a run (default: none)."""
@@ -439,16 +463,19 @@ class ElementGroup(ABC):
               rate: np.ndarray) -> None:
         """Add the loads to ``wrench`` and ``tau``; write the powers [W] and state rates."""
 
-    def dissipation(self, out: np.ndarray) -> None:
-        """Write the dissipated power [W] at the state of the last :meth:`apply`.
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the booked powers [W] at the state of the last :meth:`apply`.
 
         Args:
-            out: (len(elements), len(dissipation_terms)) output, each element's power
-                in each term; each is non-negative for a passive law.
+            kin: that state.
+            memory: the memories that :meth:`apply` was given (read-only).
+            out: (len(elements), len(dissipation_terms) + len(active_terms)) output, each
+                element's power in each term; a dissipated one is non-negative for a
+                passive law.
 
-        Implemented by the groups that have :attr:`dissipation_terms`.
+        Implemented by the groups that have terms.
         """
-        raise NotImplementedError(f"{type(self).__name__} does not book its dissipation")
+        raise NotImplementedError(f"{type(self).__name__} books no power terms")
 
     @abstractmethod
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
@@ -466,10 +493,16 @@ class SingleElement(ElementGroup):
     def __init__(self, element: ForceElement) -> None:
         self.elements = (element,)
         self.element = element
+        self.dissipation_terms = element.dissipation_terms
+        self.active_terms = element.active_terms
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """See :meth:`ForceElement.apply`."""
         power[0] = self.element.apply(kin, memory, wrench, tau)
+
+    def booked_power(self, kin, memory, out) -> None:
+        """See :meth:`ForceElement.booked_power`."""
+        self.element.booked_power(kin, memory, out[0])
 
     def advance_memory(self, kin, memory) -> np.ndarray:
         """See :meth:`ForceElement.advance_memory`."""

@@ -121,7 +121,7 @@ def _belt_kernel(
     path: np.ndarray,
     vectors: np.ndarray,
     wrench: np.ndarray,
-) -> tuple[float, float, float]:
+) -> tuple[float, float, float, float, float]:
     """Evaluate the belt (see :class:`Belt` and :class:`BeltLaw`).
 
     Scalar code, which compiles fast (see :mod:`rearimpact.forces.base`).
@@ -146,8 +146,10 @@ def _belt_kernel(
             forces are added.
 
     Returns:
-        ``(tension, length, power)``: tension [N], path length ``L`` [m] and the power of
-        the webbing forces [W].
+        ``(tension, length, power, hysteresis, damping)``: tension [N], path length ``L``
+        [m], the power of the webbing forces [W], and the power [W] the unloading
+        hysteresis and the damping dissipate (:data:`DISSIPATION_TERMS`; see
+        :class:`Belt`).
     """
     forces, body, body_vel = vectors[0], vectors[1], vectors[2]
     points, vel, unit = path[0], path[1], path[2]
@@ -174,15 +176,18 @@ def _belt_kernel(
         rate += (unit[i, 0] * (vel[i + 1, 0] - vel[i, 0])
                  + unit[i, 1] * (vel[i + 1, 1] - vel[i, 1])
                  + unit[i, 2] * (vel[i + 1, 2] - vel[i, 2]))
-    tension = 0.0
+    tension = hysteresis = damped = 0.0
     strain = length / rest_length - 1.0
     if strain > 0.0:
         k_strain, unloading, damping, v_switch = law[0], law[1], law[2], law[3]
         w = clip(rate / v_switch, 0.0, 1.0)
         elastic = k_strain * strain * (unloading + (1.0 - unloading) * w)
         tension = elastic + damping * rate
+        hysteresis = k_strain * strain * (1.0 - unloading) * w * rate
+        damped = damping * rate * rate
         if 0.0 > tension:
             tension = 0.0
+            damped = -elastic * rate
     power = 0.0
     for i in range(len(rows)):
         r = rows[i]
@@ -196,7 +201,11 @@ def _belt_kernel(
         add_point_force(wrench, slots[i], position, body[i], forces[i])
         power += forces[i, 0] * body_vel[i, 0] + forces[i, 1] * body_vel[i, 1] + (
             forces[i, 2] * body_vel[i, 2])
-    return tension, length, power
+    return tension, length, power, hysteresis, damped
+
+
+DISSIPATION_TERMS = ("hysteresis", "damping")
+"""What a belt books its dissipated power in: its unloading loop and its damper."""
 
 
 class Belt(ForceElement):
@@ -209,6 +218,12 @@ class Belt(ForceElement):
     path length is given, or measured in a state by :meth:`measured` (what :class:`BeltType`
     does with the posed configuration); the element keeps it (no memory).
 
+    The webbing stores ``½·unloading·k_strain·L0·e²`` (the unloading branch) and books what
+    it dissipates from its own state: the loading branch's excess over the unloading one,
+    ``k_strain·e·(1 - unloading)·w·dL/dt`` (``hysteresis``), and the damper's
+    ``(T - T_elastic)·dL/dt``, which is ``damping·(dL/dt)²`` or, where the clamp ``T >= 0``
+    holds, ``-T_elastic·dL/dt`` (``damping``); both are non-negative.
+
     Attributes:
         name: element name; channels start with it.
         law: the webbing properties.
@@ -216,6 +231,7 @@ class Belt(ForceElement):
         rest_length: ``L0`` = initial path length + slack [m].
     """
 
+    dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
         ChannelPattern("{element}_force_N", "N", "along the webbing",
                        "tension of the {element} belt (zero while slack)"),
@@ -292,8 +308,14 @@ class Belt(ForceElement):
 
     def apply(self, kin, memory, wrench, tau) -> float:
         """Add the webbing forces to ``wrench``; return their power [W]."""
-        self._tension, self._path_length, power = self._state(kin, wrench)
+        self._tension, self._path_length, power, *booked = self._state(kin, wrench)
+        self._booked = booked
         return power
+
+    def booked_power(self, kin, memory, out) -> None:
+        """Write the hysteresis's and the damper's dissipated power [W] from the last
+        :meth:`apply`."""
+        out[0], out[1] = self._booked
 
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
@@ -321,7 +343,8 @@ class Belt(ForceElement):
         out = np.empty(3)
         return out, self.record(kin, EMPTY, out)
 
-    def _state(self, kin: BodyKinematics, wrench: np.ndarray) -> tuple[float, float, float]:
+    def _state(self, kin: BodyKinematics,
+               wrench: np.ndarray) -> tuple[float, float, float, float, float]:
         """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``."""
         return _belt_kernel(
             kin.rotation,

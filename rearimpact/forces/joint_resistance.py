@@ -13,6 +13,13 @@ neck's unloaded zero, the passive joint curves from the anatomical angles; see
   (energy dissipated in the stop); and
 * its angular velocity ``ω`` with a viscous moment ``−c·ω``.
 
+The element books what it dissipates from its own state (:data:`DISSIPATION_TERMS`): the
+dampers ``Σ c·ω²`` and the stops' hysteresis ``(gain − k_rest)·δ·|δ|·dδ/dt``, the stop
+moment's excess over its moment at rest (gain ``k_rest = k_stop·(1 − e_stop/2)``), which
+is non-negative because the gain exceeds ``k_rest`` exactly while the excess grows. The
+stop stores ``⅓·k_rest·|δ|³``; a loading-unloading loop dissipates the area between the
+two branches.
+
 The seated posture differs from the reference (the recline, the levelled head); what holds
 it there is muscle tone, a separate element
 (:class:`~rearimpact.forces.muscle_tone.MuscleTone`), not a shifted spring zero.
@@ -23,7 +30,8 @@ in the child joint frame (x lateral bending, y flexion, z axial rotation). Its e
 stop moments derive from the potential ``V = Σ_axes ½k1θ² + ¼k3θ⁴ + ⅓k_stop·|δ|³`` (each
 term with the stiffness of its side; C¹ at θ = 0 and at the stops): the generalised force
 conjugate to the local angular velocity ``ω = J_r(θ)·θ̇`` is ``τ = −J_r(θ)^(−T)·∇_θV``, so
-that the joints do exactly the work ``−dV``.
+that the joints do exactly the work ``−dV``, the stops with the gain at rest in ``V``
+and the rest of their moment booked as hysteresis.
 """
 
 from __future__ import annotations
@@ -76,6 +84,8 @@ JOINT_AXES: dict[str, int] = {
     "ankle_right": 1,
 }
 SPHERICAL_AXIS_NAMES = ("lateral", "flexion", "axial")
+DISSIPATION_TERMS = ("damping", "hysteresis")
+"""What a joint set books its dissipated power in: its dampers and its stops."""
 _SPHERICAL = "JointModelSpherical"
 _REVOLUTE = {"JointModelRevoluteUnaligned", "JointModelRX", "JointModelRY", "JointModelRZ"}
 _FREE_FLYER = "JointModelFreeFlyer"
@@ -281,16 +291,30 @@ def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
 
 
 @helper_kernel
-def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
-    """Return axis ``a``'s stop moment [N·m] at ``angle`` [rad] and excess ``rate`` [rad/s].
+def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> tuple[float, float]:
+    """Return axis ``a``'s stop moment [N·m] and the power [W] its hysteresis dissipates.
 
-    The gains are the lower stop's (rows 7-10) below it, else the upper stop's (11-14).
+    At ``angle`` [rad] and excess ``rate`` [rad/s]. The gains are the lower stop's (rows
+    7-10) below it, else the upper stop's (11-14). The stop stores ``⅓·k_rest·|δ|³``
+    (``k_rest`` the gain at rest, row 8 or 12), so it dissipates
+    ``(gain - k_rest)·δ·|δ|·dδ/dt``, non-negative: the gain exceeds ``k_rest`` exactly
+    while the excess grows.
     """
     excess = angle - clip(angle, laws[5, a], laws[6, a])
     g = 7 if excess < 0.0 else 11
     gain = clip(laws[g + 1, a] + math.copysign(laws[g + 3, a], excess) * rate, laws[g + 2, a],
                 laws[g, a])
-    return gain * excess * abs(excess)
+    moment = gain * excess * abs(excess)
+    return moment, (gain - laws[g + 1, a]) * excess * abs(excess) * rate
+
+
+@helper_kernel
+def _resisted(laws: np.ndarray, a: int, angle: float, rate: float,
+              booked: np.ndarray) -> float:
+    """Return axis ``a``'s spring and stop moment [N·m]; add the stop's loss to ``booked``."""
+    stop, lost = _stop_moment(laws, a, angle, rate)
+    booked[1] += lost
+    return _elastic_moment(laws, a, angle) + stop
 
 
 @kernel
@@ -304,6 +328,7 @@ def _joint_kernel(
     laws: np.ndarray,
     axes: np.ndarray,
     tau: np.ndarray,
+    booked: np.ndarray,
 ) -> float:
     """Evaluate the joint resistance (see :class:`JointResistance`).
 
@@ -322,10 +347,13 @@ def _joint_kernel(
         axes: (2, n_axes) output: the angle ``θ`` from the reference posture [rad] and the
             resisting generalised force [N·m] per axis; overwritten.
         tau: (nv,) generalised forces; the joint moments [N·m] are added.
+        booked: (2,) output: the power [W] the dampers (``Σ c·ω²``) and the stops'
+            hysteresis dissipate (:data:`DISSIPATION_TERMS`); overwritten.
 
     Returns:
         The power of the joint moments [W].
     """
+    booked[0] = booked[1] = 0.0
     theta, resistance = axes[0], axes[1]
     n_spherical = len(quat_rows)
     for i in range(n_spherical):
@@ -334,12 +362,9 @@ def _joint_kernel(
         w0, w1, w2 = v[v_index[o]], v[v_index[o + 1]], v[v_index[o + 2]]
         r0, r1, r2 = jr_inverse(theta, o, coef, 1.0, w0, w1, w2)
         e0, e1, e2 = jr_inverse(
-            theta, o, coef, -1.0,
-            _elastic_moment(laws, o, theta[o]) + _stop_moment(laws, o, theta[o], r0),
-            _elastic_moment(laws, o + 1, theta[o + 1])
-            + _stop_moment(laws, o + 1, theta[o + 1], r1),
-            _elastic_moment(laws, o + 2, theta[o + 2])
-            + _stop_moment(laws, o + 2, theta[o + 2], r2))
+            theta, o, coef, -1.0, _resisted(laws, o, theta[o], r0, booked),
+            _resisted(laws, o + 1, theta[o + 1], r1, booked),
+            _resisted(laws, o + 2, theta[o + 2], r2, booked))
         resistance[o] = e0 + laws[4, o] * w0
         resistance[o + 1] = e1 + laws[4, o + 1] * w1
         resistance[o + 2] = e2 + laws[4, o + 2] * w2
@@ -347,12 +372,13 @@ def _joint_kernel(
         a, j = 3 * n_spherical + i, q_index[n_spherical + i]
         theta[a] = q[j] - q_offset[i]
         w = v[v_index[a]]
-        resistance[a] = (_elastic_moment(laws, a, theta[a])
-                         + _stop_moment(laws, a, theta[a], w) + laws[4, a] * w)
+        resistance[a] = _resisted(laws, a, theta[a], w, booked) + laws[4, a] * w
     power = 0.0
     for a in range(len(v_index)):
+        w = v[v_index[a]]
         tau[v_index[a]] -= resistance[a]
-        power -= resistance[a] * v[v_index[a]]
+        power -= resistance[a] * w
+        booked[0] += laws[4, a] * w * w
     return power
 
 
@@ -369,8 +395,9 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         out: (n + m,) output: the angles, then the negated flexion-axis moments.
 
     Returns:
-        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_stop·|excess|³``, the elastic and stop potential, each
-        term with the stiffness of its side.
+        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_rest·|excess|³``, the elastic and stop potential, each
+        term with the stiffness of its side, ``k_rest = k_stop·(1 − e_stop/2)`` the stop's
+        gain at rest (see :func:`_stop_moment`).
     """
     n = axes.shape[1]
     energy = 0.0
@@ -381,7 +408,7 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         side = 0 if theta < 0.0 else 1
         signed = theta - clip(theta, laws[5, i], laws[6, i])
         excess = abs(signed)
-        k_stop = laws[7, i] if signed < 0.0 else laws[11, i]
+        k_stop = laws[8, i] if signed < 0.0 else laws[12, i]
         energy += (t2 * (0.5 * laws[side, i] + 0.25 * laws[2 + side, i] * t2)
                    + excess * excess * excess * k_stop / 3.0)
     for j in range(len(flexion_axes)):
@@ -491,6 +518,7 @@ class JointResistance(ForceElement):
             axes, or ``q_reference`` has the wrong shape.
     """
 
+    dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
         ChannelPattern("(?P<joint>.+)_flexion_moment_Nm", "N·m", "child joint frame, y axis",
                        "moment of the {joint} joint's spring, stop and damper on its child "
@@ -523,6 +551,7 @@ class JointResistance(ForceElement):
         self._set_indices(model, spherical, revolute, q_reference)
         self._set_names(names, len(spherical))
         self.axes = np.zeros((2, len(self._v_index)))
+        self._booked = np.zeros(len(DISSIPATION_TERMS))
         self._nv = model.nv
 
     def _set_laws(self, axis_laws: list[AxisLaw]) -> None:
@@ -568,13 +597,14 @@ class JointResistance(ForceElement):
 
     def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
         """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
-        return self._run_kernel(kin.q, kin.v, self.axes, tau)
+        return self._run_kernel(kin.q, kin.v, self.axes, tau, self._booked)
 
     def _run_kernel(self, q: np.ndarray, v: np.ndarray, axes: np.ndarray,
-                    tau: np.ndarray) -> float:
-        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, adding to ``tau``."""
+                    tau: np.ndarray, booked: np.ndarray) -> float:
+        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes`` and ``booked``, adding to
+        ``tau``."""
         return _joint_kernel(q, v, self._quat_rows, self._q_index, self._q_offset,
-                             self._v_index, self._laws, axes, tau)
+                             self._v_index, self._laws, axes, tau, booked)
 
     def _stop_excess(self, theta: np.ndarray) -> np.ndarray:
         """Return each axis's signed angle beyond its stops (0 inside them) [rad]."""
@@ -588,7 +618,8 @@ class JointResistance(ForceElement):
             22.5° from the URDF zero pose)"``; empty when every axis is within its range.
         """
         axes, rest = np.empty_like(self.axes), np.zeros(self._nv)
-        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv))
+        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv),
+                         np.zeros(len(DISSIPATION_TERMS)))
         theta = axes[0]
         bad = np.flatnonzero(np.abs(self._stop_excess(theta)) > tolerance)
         return [
@@ -607,6 +638,10 @@ class JointResistance(ForceElement):
         """Add the joint moments to ``tau``; return their power [W]."""
         return self._resistance(kin, tau)
 
+    def booked_power(self, kin, memory, out) -> None:
+        """Write the dampers' and the stops' dissipated power [W] from the last :meth:`apply`."""
+        out[:] = self._booked
+
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
         return _record_kernel(self.axes, self._flexion_axes, self._laws, out)
@@ -624,7 +659,7 @@ class JointResistance(ForceElement):
         )
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
-        """Return ``V`` [J]: elastic plus stop potential on the loading curve."""
+        """Return ``V`` [J]: elastic plus stop potential with the stops' gain at rest."""
         return self._evaluated_record(kin, memory)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:

@@ -28,14 +28,14 @@ not against gravity.
 The angles are those of the joint laws: per spherical joint the rotation vector ``θ`` of
 the child from the reference orientation (x lateral, y flexion, z axial), per revolute
 joint its angle. A constant moment ``m`` on ``θ`` is the generalised force
-``τ = J_r(θ)^(−T)·m`` conjugate to the local angular velocity, and it derives from the
-potential ``V = −m·θ``: the work the tone does on the occupant is exactly ``−ΔV``. The
-element reports ``V`` as its stored energy through the standard interface
-(:meth:`~rearimpact.forces.base.ForceElement.stored_energy`), so the energy account books
-the tone's work as a change of that potential, not as dissipation: its dissipated energy
-is zero up to quadrature (the servo acts only while settling, before the account
-starts). A tone that varied in time (an activated muscle) would do work no
-potential holds; this one does not vary.
+``τ = J_r(θ)^(−T)·m`` conjugate to the local angular velocity. The tone is active: the
+muscles deliver its work from their own source, so the element stores nothing of it and
+books it as **active work** (:attr:`~rearimpact.forces.base.ForceElement.active_terms`),
+the power ``Σ m·dθ/dt`` from its own state, ``dθ/dt = J_r(θ)^(−1)·ω`` (a tone that varied
+in time would be booked the same way). The energy account subtracts it from the balance
+instead of counting it as stored or dissipated, and checks it against the work of the
+forces the element applies (its defect). The settling servo is elastic: it stores
+``½·K·(θ − θi)²`` while it acts, and nothing after.
 
 Channels, named by joint as the joint resistance names its own (so that an occupant's
 joint names carry over): ``<joint>_tone_moment_Nm``, the tone's moment on the joint's child
@@ -75,7 +75,7 @@ the stiff spring does not (measurements in docs/neck.md)."""
 def _tone_kernel(q: np.ndarray, v: np.ndarray, quat_rows: np.ndarray, q_index: np.ndarray,
                  q_offset: np.ndarray, v_index: np.ndarray, held: np.ndarray,
                  stiffness: np.ndarray, memory: np.ndarray,
-                 axes: np.ndarray, tau: np.ndarray) -> float:
+                 axes: np.ndarray, tau: np.ndarray, booked: np.ndarray) -> float:
     """Evaluate the tone (or, while ``memory[0]`` is 1, the settling servo).
 
     Args:
@@ -92,12 +92,15 @@ def _tone_kernel(q: np.ndarray, v: np.ndarray, quat_rows: np.ndarray, q_index: n
         axes: (3, n_axes) output: ``θ`` [rad], the moment ``m`` on ``θ`` [N·m] and the
             generalised force ``τ`` [N·m] of each axis; overwritten.
         tau: (nv,) generalised forces; the tone's are added.
+        booked: (1,) output: the tone's active power ``Σ m·dθ/dt`` [W] (the servo's
+            elastic moment not included), the angle rates from ``v``; overwritten.
 
     Returns:
         The power of the tone (or servo) on the occupant [W].
     """
     theta, moment, force = axes[0], axes[1], axes[2]
     holding = 1.0 if memory[0] != 0.0 else 0.0
+    active = 0.0
     n_spherical = len(quat_rows)
     for i in range(n_spherical):
         o, j = 3 * i, q_index[i]
@@ -106,11 +109,16 @@ def _tone_kernel(q: np.ndarray, v: np.ndarray, quat_rows: np.ndarray, q_index: n
             moment[a] = memory[1 + a] - stiffness[a] * (theta[a] - held[a]) * holding
         force[o], force[o + 1], force[o + 2] = jr_inverse(theta, o, coef, -1.0, moment[o],
                                                           moment[o + 1], moment[o + 2])
+        r0, r1, r2 = jr_inverse(theta, o, coef, 1.0, v[v_index[o]], v[v_index[o + 1]],
+                                v[v_index[o + 2]])
+        active += memory[1 + o] * r0 + memory[2 + o] * r1 + memory[3 + o] * r2
     for i in range(len(q_offset)):
         a = 3 * n_spherical + i
         theta[a] = q[q_index[n_spherical + i]] - q_offset[i]
         moment[a] = memory[1 + a] - stiffness[a] * (theta[a] - held[a]) * holding
         force[a] = moment[a]
+        active += memory[1 + a] * v[v_index[a]]
+    booked[0] = active
     power = 0.0
     for a in range(len(v_index)):
         tau[v_index[a]] += force[a]
@@ -140,6 +148,7 @@ class MuscleTone(ForceElement):
             joint resistance does not support.
     """
 
+    active_terms = ("work",)
     channel_patterns = (
         ChannelPattern("(?P<joint>.+)_tone_moment_Nm", "N·m",
                        "child joint frame, y axis",
@@ -174,6 +183,7 @@ class MuscleTone(ForceElement):
         self._flexion = np.r_[3 * np.arange(len(spherical)) + 1,
                               np.arange(3 * len(spherical), len(self._v_index))].astype(int)
         self.axes = np.zeros((3, len(self._v_index)))
+        self._booked = np.zeros(1)
         self._nv = model.nv
         self._held = self.angles(np.asarray(q_held, dtype=float))
         self._start = self._on_angles(-np.asarray(passive, dtype=float)[self._v_index],
@@ -195,7 +205,7 @@ class MuscleTone(ForceElement):
         _tone_kernel(np.ascontiguousarray(q, dtype=float), rest, self._quat_rows,
                      self._q_index, self._q_offset, self._v_index, rest[self._v_index],
                      rest[self._v_index], np.zeros(1 + len(self._v_index)), axes,
-                     np.zeros(self._nv))
+                     np.zeros(self._nv), np.zeros(1))
         return axes[0].copy()
 
     def _on_angles(self, tau: np.ndarray, n_spherical: int) -> np.ndarray:
@@ -225,16 +235,20 @@ class MuscleTone(ForceElement):
         """Add the tone's generalised forces to ``tau``; return their power [W]."""
         return _tone_kernel(kin.q, kin.v, self._quat_rows, self._q_index, self._q_offset,
                             self._v_index, self._held, self._stiffness, memory, self.axes,
-                            tau)
+                            tau, self._booked)
+
+    def booked_power(self, kin, memory, out) -> None:
+        """Write the tone's active power ``Σ m·dθ/dt`` [W] from the last :meth:`apply`."""
+        out[0] = self._booked[0]
 
     def record(self, kin, memory, out) -> float:
-        """Write the channels from the last :meth:`apply`; return the potential [J]."""
+        """Write the channels from the last :meth:`apply`; return the servo's energy [J]."""
         n = len(self.joint_names)
         out[:n] = self.axes[2, self._flexion]
         out[n:] = memory[1 + self._flexion]
         theta = self.axes[0]
-        servo = 0.5 * np.sum(self._stiffness * (theta - self._held) ** 2) if memory[0] else 0.0
-        return float(servo - np.dot(memory[1:], theta))
+        return float(0.5 * np.sum(self._stiffness * (theta - self._held) ** 2)
+                     if memory[0] else 0.0)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the tone as generalised forces ``tau`` (nv,) [N·m]."""
@@ -243,7 +257,10 @@ class MuscleTone(ForceElement):
         return Contribution(tau=tau)
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
-        """Return ``V = −m·θ`` [J] (plus the servo's ``½·K·(θ − θi)²`` while settling)."""
+        """Return the servo's ``½·K·(θ − θi)²`` while settling, else 0 [J].
+
+        The tone itself stores nothing: its work is active work (:meth:`booked_power`).
+        """
         self.apply(kin, memory, None, np.zeros(len(kin.v)))
         return self.record(kin, memory, np.empty(len(self._keys)))
 

@@ -665,7 +665,7 @@ class PlaneContactGroup(ElementGroup):
     The spheres of all planes are packed into one table, each element's in the order of its
     pairs (spheres or segments); the memories (one ``Smax`` per pair), the friction states
     (:data:`_STATE_COLUMNS` per pair) and the channels follow the elements' order. The
-    group books each plane's dissipated power from its law (:meth:`dissipation`).
+    group books each plane's dissipated power from its law (:meth:`booked_power`).
 
     Args:
         elements: the contacts, in order.
@@ -710,7 +710,7 @@ class PlaneContactGroup(ElementGroup):
                         self.out, wrench, power, self._dissipation,
                         rate.reshape(-1, _STATE_COLUMNS))
 
-    def dissipation(self, out: np.ndarray) -> None:
+    def booked_power(self, kin, memory, out) -> None:
         """Write each plane's dissipated power [W] by term from the last :meth:`apply`.
 
         Hysteresis, damping and friction (:data:`DISSIPATION_TERMS`) from the law's own
@@ -879,7 +879,7 @@ class PlaneContact(ForceElement):
     ``Smax`` (the unloading curve drops as the memory grows; ``¼·[(1 - H)·K0·(3Y - (Y - S))
     + K1·(Y - S)²]`` beyond ``S``), and the friction's loss (:class:`ContactLaw`). Each is
     non-negative for a passive law; the group reports their sum
-    (:meth:`PlaneContactGroup.dissipation`), and the run's energy account checks that
+    (:meth:`PlaneContactGroup.booked_power`), and the run's energy account checks that
     the work done equals the change of stored energy plus that.
 
     The memory holds the maximum ``Y`` of each pair (zeros at start). Within a step the

@@ -27,7 +27,10 @@ resisting rearward rotation is ``M = P + m(φ) + c·φ̇`` with
 
 The stored energy is ``P·φ + ½·k_u·(φ - φp)²``, what unloading gives back; everything else
 the occupant puts in is dissipated (yield and damping), which is non-negative because the
-loading slope never exceeds ``k_u``.
+loading slope never exceeds ``k_u``. The element books it from its own state
+(:data:`DISSIPATION_TERMS`): ``plastic``, the plastic moment times the plastic rate,
+``mL(φ)·dφp/dt = mL·(1 - mL'(φ)/k_u)·φ̇`` on the loading curve (0 on the elastic line);
+``damping``, ``c·φ̇²``; ``stop``, the end stop's ``(Ms - k_s·δ)·δ̇`` (below).
 
 End stop. However weak the recliner, the seatback cannot turn past its end stop: at the
 absolute angle ``stop_angle_deg`` from vertical (default :data:`STOP_ANGLE_DEG`, 90°:
@@ -95,6 +98,8 @@ STOP_DAMPING = 2.0e3
 PLAUSIBLE_ROTATION_DEG = 32.0
 """Largest seatback rotation of a plausible production seat [deg]: the dynamic seatback
 deflection at which Euro NCAP caps the whiplash score (seat-neck-data.md §1, [R6], M)."""
+DISSIPATION_TERMS = ("plastic", "damping", "stop")
+"""What a recliner books its dissipated power in: yield, its damper, its end stop."""
 
 LAW_SPANS = {
     "yield_moment": Span(0.0, unit="N·m", lo_open=True),
@@ -151,6 +156,18 @@ class ReclinerLaw:
         return (self.yield_moment * math.tanh(self.stiffness * phi / self.yield_moment)
                 + self.hardening * phi)
 
+    def plastic_power(self, phi: float, largest: float, rate: float) -> float:
+        """Return the power [W] the yield dissipates, ``mL(φ)·dφp/dt``, at rate ``rate``.
+
+        On the loading curve (``φ >= largest``) ``dφp/dt = (1 - mL'(φ)/k_u)·φ̇``, with
+        ``mL' = k0·sech²(k0·φ/M_y) + k_h``; on the elastic line the set does not move.
+        """
+        if phi < largest:
+            return 0.0
+        slope = self.stiffness / math.cosh(self.stiffness * phi / self.yield_moment) ** 2
+        return self.loading(phi) * (1.0 - (slope + self.hardening)
+                                    / self.unloading_stiffness) * rate
+
     def permanent_set(self, largest: float) -> float:
         """Return ``φp`` [rad] after the largest rotation ``largest`` >= 0 [rad]."""
         return largest - self.loading(largest) / self.unloading_stiffness
@@ -193,6 +210,13 @@ class EndStop:
         if depth <= 0.0:
             return 0.0
         return max(0.0, self.stiffness * depth + self.damping * rate)
+
+    def lost_power(self, angle: float, rate: float) -> float:
+        """Return the power [W] the stop dissipates, ``(Ms - k_s·δ)·δ̇`` (0 outside it)."""
+        depth = angle - self.angle
+        if depth <= 0.0:
+            return 0.0
+        return (self.moment(angle, rate) - self.stiffness * depth) * rate
 
     def energy(self, angle: float) -> float:
         """Return the elastic energy ``½·k_s·δ²`` [J] the stop gives back."""
@@ -269,6 +293,7 @@ class Recliner(ForceElement):
         stop: the end stop (default: none, for a bare law in tests).
     """
 
+    dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
         ChannelPattern("{element}_moment_Nm", "N·m", "about -y at O",
                        "recliner moment resisting rearward seatback rotation (preload, "
@@ -315,6 +340,18 @@ class Recliner(ForceElement):
         return (preload + self.law.moment(phi, largest) + self.law.damping * rate
                 + self.stop.moment(angle, rate),
                 preload * phi + self.law.energy(phi, largest) + self.stop.energy(angle))
+
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the yield's, the damper's and the end stop's dissipated power [W].
+
+        While the occupant settles, the hold spring's damper (``HOLD_DAMPING·φ̇²``).
+        """
+        angle, rate = self.angle(kin)
+        if memory[0]:
+            out[:] = (0.0, HOLD_DAMPING * rate * rate, 0.0)
+            return
+        out[:] = (self.law.plastic_power(angle - memory[1], memory[3], rate),
+                  self.law.damping * rate * rate, self.stop.lost_power(angle, rate))
 
     def settled(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return the memory at t = 0: the hold spring's moment becomes the preload."""

@@ -5,8 +5,8 @@ only the physical dampers the arms and the soft contacts ring for seconds. This 
 adds ``tau = -c ⊙ v`` with ``c_i = M_ii / time_constant`` from the diagonal of the joint-
 space mass matrix at the posed configuration, so that every coordinate, heavy pelvis and
 light forearm alike, loses its velocity on the same time scale and the settling phase
-reaches static equilibrium quickly. It stores no energy; all its work is dissipated. It is
-never part of the pulse phase.
+reaches static equilibrium quickly. It stores no energy; it books the power it
+dissipates, ``Σ c_i·v_i²``, from the state. It is never part of the pulse phase.
 """
 
 from __future__ import annotations
@@ -32,10 +32,15 @@ class SettlingDamper(ForceElement):
         self.coefficients = np.diag(mass_matrix) / time_constant
 
     channel_names = ()
+    dissipation_terms = ("damping",)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return ``tau = -c ⊙ v``."""
         return Contribution(tau=-self.coefficients * kin.v)
+
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the dissipated power ``Σ c_i·v_i²`` [W]."""
+        out[0] = float(np.dot(self.coefficients, kin.v * kin.v))
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """A damper stores nothing [J]."""

@@ -20,7 +20,11 @@ undefined and the spring applies no force. The stored energy is the work of the 
 force from ``L0``, ``½·k·(L - L0)² + P·(L - L0)`` (for a tension-only spring the integral
 of the clipped elastic force); the damper dissipates ``c·L̇²``, so the power on the
 occupant is ``-dV/dt - c·L̇²`` wherever the spring is taut (and no more than ``-dV/dt``
-where a tension-only spring's damper would push).
+where a tension-only spring's damper would push). The element books that loss from its
+own state as its ``damping`` term: ``(T - T_elastic)·L̇``, ``c·L̇²`` or, where the clamp
+holds a tension-only spring at ``T = 0`` while its damper would push, ``-T_elastic·L̇``
+(``T_elastic`` the elastic force the potential derives from, ``max(k·(L - L0) + P, 0)``
+for a tension-only spring).
 """
 
 from __future__ import annotations
@@ -89,6 +93,15 @@ class SpringLaw:
             return elastic + self.damping * rate
         return max(elastic + self.damping * rate, 0.0) if elastic > 0.0 else 0.0
 
+    def damper_power(self, rest_length: float, length: float, rate: float) -> float:
+        """Return the power [W] the damper dissipates at ``length`` [m] and ``rate`` [m/s]."""
+        if not self.tension_only:
+            return self.damping * rate * rate
+        elastic = self.stiffness * (length - rest_length) + self.preload
+        if elastic <= 0.0:
+            return 0.0
+        return (self.tension(rest_length, length, rate) - elastic) * rate
+
     def potential(self, rest_length: float, length: float) -> float:
         """Return the work [J] of the elastic force from ``rest_length`` to ``length``."""
         k, p, x = self.stiffness, self.preload, length - rest_length
@@ -133,6 +146,8 @@ class Spring(ForceElement):
         ends: the ``from`` and ``to`` points.
         rest_length: ``L0`` [m].
     """
+
+    dissipation_terms = ("damping",)
 
     def __init__(self, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint],
                  rest_length: float) -> None:
@@ -193,6 +208,12 @@ class Spring(ForceElement):
         forces = np.array([tension * unit, -tension * unit])[on]
         return Contribution(slots=self._slots, forces=forces, points=points[on],
                             point_velocities=velocities[on])
+
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the damper's dissipated power [W] (0 below :data:`MIN_LENGTH`)."""
+        _, _, _, length, rate, _ = self._state(kin)
+        out[0] = 0.0 if length < MIN_LENGTH else self.law.damper_power(
+            self.rest_length, length, rate)
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return the work of the elastic force from the rest length [J]."""
