@@ -12,6 +12,7 @@ the pulse work; the shipped scenarios close to at most 7.6e-5 (docs/energy.md).
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 from pathlib import Path
 
@@ -30,7 +31,10 @@ from rearimpact.engine.simulation import (
 )
 from rearimpact.exceptions import SimulationError
 from rearimpact.forces.base import Contribution, ForceElement
+from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.plane_contact import PlaneContact
+from rearimpact.forces.settling_damper import SettlingDamper
+from rearimpact.forces.spring import Spring, SpringLaw
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = dict(duration=0.12, output_interval=5e-4)
@@ -161,3 +165,76 @@ def test_the_shipped_run_passes_and_a_coarse_step_is_blamed_on_the_integration()
     assert failure is not None
     with pytest.raises(SimulationError, match="the cause is the integration: at half the step"):
         check_energy(result, lambda: _event(sim, _finer(coarse), settled))
+
+
+def element_named(sim, name: str):
+    return next(e for e in sim.elements if e.name == name)
+
+
+def flip_joint_damping(sim):
+    """Every joint damper at minus a tenth of its c (the whole c unstabilises the neck)."""
+    element_named(sim, "joints")._laws[4] *= -0.1
+    return sim, "joints"
+
+
+def flip_belt_damping(sim):
+    """The lap belt (undamped as shipped) damped by -2000 N·s/m while taut."""
+    element_named(sim, "lap")._law[2] = -2000.0
+    return sim, "lap"
+
+
+def flip_recliner_damping(sim):
+    recliner = element_named(sim, "recliner")
+    law = copy.copy(recliner.law)
+    object.__setattr__(law, "damping", -law.damping)
+    recliner.law = law
+    return sim, "recliner"
+
+
+def add_negative_tether(sim):
+    """A pure damper (k = 0, c = -200 N·s/m) from the head to an anchor 1 m ahead of it."""
+    model = sim.occupant.model
+    head = model.getJointId("upper_neck")
+    law = SpringLaw(stiffness=0.0, damping=200.0)
+    object.__setattr__(law, "damping", -200.0)
+    ends = (BodyPoint((0.0, 0.0, 0.0), body=head), BodyPoint((1.5, 0.0, 1.0)))
+    return dataclasses.replace(sim, elements=[
+        *sim.elements, Spring("tether", law, ends, rest_length=1.0)]), "tether"
+
+
+def add_negative_settling_damper(sim):
+    """The settling damper, flipped to minus a hundredth, acting in the event."""
+    damper = SettlingDamper(sim.occupant.model, sim.q_initial)
+    damper.coefficients *= -0.01
+    return dataclasses.replace(sim, elements=[*sim.elements, damper]), "settling_damper"
+
+
+@pytest.mark.parametrize(("flip", "duration"), [
+    (flip_joint_damping, 0.12), (flip_belt_damping, 0.2), (flip_recliner_damping, 0.12),
+    (add_negative_tether, 0.12), (add_negative_settling_damper, 0.12)])
+def test_a_flipped_damping_sign_of_each_element_family_is_refused_naming_it(flip, duration):
+    """Each family books its damper from its own state, so a damper that pushes energy in
+    makes its booked damping fall: refused, naming the element, not blaming the step. The
+    lap belt is taut from about 0.16 s on, so its run goes to 0.2 s."""
+    sim, settled = short_run("euroncap_medium", duration=duration)
+    sim, name = flip(sim)
+    message = refusal(sim, settled)
+    assert f"element '{name}' gave back energy its damping had dissipated" in message, message
+    assert "the cause is not the step" in message, message
+
+
+def test_muscle_tone_booking_its_active_work_with_the_wrong_sign_is_refused():
+    """The tone's active work is booked from its own state and checked against the work of
+    its forces: booked with the wrong sign, its defect names it, not the step."""
+    sim, settled = short_run("euroncap_medium")
+    tone = element_named(sim, "muscle_tone")
+    booked = tone.booked_power
+
+    def flipped(kin, memory, out):
+        booked(kin, memory, out)
+        out *= -1.0
+
+    tone.booked_power = flipped
+    message = refusal(sim, settled)
+    assert "element 'muscle_tone' does not account for its work: defect" in message, message
+    assert "the cause is not the step" in message, message

@@ -2,8 +2,8 @@
 
 Known answers: the generalised force of a moment ``m`` on a spherical joint's rotation
 vector is ``J_r(θ)^(−T)·m``, with ``J_r^(−1)`` taken from Pinocchio's ``Jlog3`` (an
-independent closed form); the tone's work equals minus the change of its potential
-``−m·θ`` (central differences); and on the settled occupant the tone plus the passive
+independent closed form); the tone's work equals its booked active work ``m·dθ`` less
+the settling servo's stored energy (central differences); and on the settled occupant the tone plus the passive
 joint moments equal the generalised gravity of Pinocchio's RNEA at the neck, where nothing
 else loads the head (static equilibrium, computed without the simulator's code).
 """
@@ -116,9 +116,10 @@ def test_settled_freezes_the_servo_moment_as_a_constant_tone(tone_setup) -> None
 
 
 @pytest.mark.parametrize("holding", [True, False])
-def test_the_work_of_the_tone_is_minus_the_change_of_its_potential(tone_setup,
-                                                                   holding: bool) -> None:
-    """No energy is created or lost: dissipated = −work − ΔV = 0 along any motion."""
+def test_the_work_of_the_tone_is_its_active_work_less_the_servos_stored_energy(
+        tone_setup, holding: bool) -> None:
+    """Along any motion ``dv``: τ·dv = m·dθ − dV_servo, and the booked active power is
+    m·dθ; dθ and dV_servo by central differences of the angles and the servo's energy."""
     model, held, tone = tone_setup
     rng = np.random.default_rng(3)
     memory = tone.initial_memory()
@@ -128,13 +129,21 @@ def test_the_work_of_the_tone_is_minus_the_change_of_its_potential(tone_setup,
     q = posed(model, np.r_[0.3, -0.8, 0.4], -0.5)
     zero = np.zeros(model.nv)
     tau = tone.evaluate(kinematics(q, zero), memory).tau
+    active = np.empty(1)
     for _ in range(4):
         dv, eps = rng.standard_normal(model.nv), 1e-6
-        plus = tone.stored_energy(kinematics(pin.integrate(model, q, eps * dv), zero), memory)
-        minus = tone.stored_energy(kinematics(pin.integrate(model, q, -eps * dv), zero), memory)
-        # Central difference of a smooth potential of size ~10 J: error ~eps² and rounding
+        ahead, behind = pin.integrate(model, q, eps * dv), pin.integrate(model, q, -eps * dv)
+        rotation = (tone.angles(ahead) - tone.angles(behind)) / (2 * eps)
+        servo = (tone.stored_energy(kinematics(ahead, zero), memory)
+                 - tone.stored_energy(kinematics(behind, zero), memory)) / (2 * eps)
+        tone.apply(kinematics(q, dv), memory, None, np.zeros(model.nv))
+        tone.booked_power(kinematics(q, dv), memory, active)
+        # Central differences of smooth functions of size ~10: error ~eps² and rounding
         # ~1e-16·10/eps = 1e-9.
-        assert float(tau @ dv) == pytest.approx(-(plus - minus) / (2 * eps), rel=1e-6, abs=1e-7)
+        tone_work = float(memory[1:] @ rotation)
+        assert active[0] == pytest.approx(tone_work, rel=1e-6, abs=1e-7)
+        assert float(tau @ dv) == pytest.approx(tone_work - servo, rel=1e-6, abs=1e-7)
+    assert holding or tone.stored_energy(kinematics(q, zero), memory) == 0.0
 
 
 SEATED = ("scenarios/dv_9.6.toml", "scenarios/euroncap_medium.toml")
@@ -207,9 +216,13 @@ def test_tone_is_what_holds_the_settled_neck_against_gravity(path: str) -> None:
 
 
 @pytest.mark.slow
-def test_tone_dissipates_nothing_in_a_run() -> None:
-    """The energy account books the tone's work as its potential: dissipated ≈ 0."""
+def test_tone_books_its_work_as_active_work_in_a_run() -> None:
+    """The energy account books the tone's work as active work, which its forces' work
+    matches (defect below 1e-4 of the pulse work); it dissipates nothing."""
     result = simulate(load_scenario("scenarios/euroncap_medium.toml"))
-    dissipated = result.channels["muscle_tone_dissipated_J"]
     scale = float(np.max(np.abs(result.energy["pulse_work"])))
-    assert float(np.max(np.abs(dissipated))) < 1e-4 * scale
+    assert np.all(result.channels["muscle_tone_dissipated_J"] == 0.0)
+    assert np.max(np.abs(result.channels["muscle_tone_energy_defect_J"])) < 1e-4 * scale
+    active = result.channels["muscle_tone_active_work_J"]
+    assert np.array_equal(active, result.energy["active_work"])
+    assert np.max(np.abs(active)) > 1.0  # premise: the tone does work in the event
