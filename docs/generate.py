@@ -411,8 +411,8 @@ def channels() -> str:
               "`channels.csv` also holds the terms of the energy balance (`result.energy`), "
               "each a column `energy_<term>_J` [J]: "
               + ", ".join(f"`energy_{t}_J`" for t in terms)
-              + ". The residual (kinetic + potential + elastic + dissipated − pulse work, "
-              "from its value at t = 0) is what a run checks.", ""]
+              + ". The residual (kinetic + potential + elastic + dissipated − pulse work "
+              "− active work, from its value at t = 0) is what a run checks.", ""]
     return "\n".join(lines)
 
 

@@ -65,7 +65,7 @@ def test_runs_300_ms_with_closed_energy_balance(runs, occupant, scenario):
     r = runs[occupant, scenario]
     assert r["time_end"] == pytest.approx(0.3)
     # RK4 at 0.4 ms: the work-energy residual stays within the energy check's allowance
-    # (simulation.ENERGY_TOLERANCE, 3e-4 of the pulse work; 2.5e-5 measured for the 5F in
+    # (simulation.ENERGY_TOLERANCE, 1e-4 of the pulse work; 2.5e-5 measured for the 5F in
     # viano_22deg, whose neck stops are stiffer relative to its head inertia)
     assert r["residual"] < ENERGY_TOLERANCE * r["pulse_work"]
     # no element creates energy beyond that allowance

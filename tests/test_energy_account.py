@@ -1,13 +1,15 @@
 """The energy account checks physics: elastic contacts book nothing, broken laws are refused.
 
-Each plane contact books what it dissipates from its own law, term by term (hysteresis,
-damping, friction); its energy defect ``-work - Δstored - booked`` is zero only if its
-forces are the gradient of its stored energy. The run's residual
-``ΔKE + ΔPE + Σ Δstored + Σ dissipated - pulse work`` then also catches a load whose work
-no element reports. Runs are euroncap_medium cut to 0.12 s (the head meets the headrest
-at about 50 ms and leaves it by 100 ms), from the shipped settled state; the broken law
-is put in after settling, as it would act in the event. ``ENERGY_TOLERANCE`` is 3e-4 of
-the pulse work; the shipped scenarios close to at most 7.6e-5 (docs/energy.md).
+Every element books what it dissipates from its own state, term by term (a contact's
+hysteresis, damping, friction; a joint set's dampers and stops; ...), and the muscle
+tone its active work; an element's energy defect ``-work - Δstored - booked + active``
+is zero only if its forces are the gradient of its stored energy and it books every
+loss. The run's residual ``ΔKE + ΔPE + Σ Δstored + Σ dissipated - pulse work - active
+work`` then also catches a load whose work no element reports. Runs are euroncap_medium
+cut to 0.12 s (the head meets the headrest at about 50 ms and leaves it by 100 ms), from
+the shipped settled state; the broken law is put in after settling, as it would act in
+the event. ``ENERGY_TOLERANCE`` is 1e-4 of the pulse work; the shipped scenarios close
+to at most 9.3e-5 (docs/energy.md).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """A run whose energy account does not hold is a failure in run, sweep, calibrate, reproduce.
 
 Provoked for real, not by a stand-in: RK4 at 2.5 ms over a 40 ms run without settling
-leaves an element's energy defect above the allowed 3e-4 of the pulse work in every
+leaves an element's energy defect above the allowed 1e-4 of the pulse work in every
 shipped scenario (the floor's 0.02 J, 3.5e-4, in headrest_22deg; larger steps diverge
 first, the contact friction's 1 ms load lag being stiff for RK4 beyond about 2.8 ms).
 headrest_22deg at 2 ms closes the account, so the sweep has one case of each. The

@@ -3,9 +3,10 @@
 Known answers: the generalised force of a moment ``m`` on a spherical joint's rotation
 vector is ``J_r(θ)^(−T)·m``, with ``J_r^(−1)`` taken from Pinocchio's ``Jlog3`` (an
 independent closed form); the tone's work equals its booked active work ``m·dθ`` less
-the settling servo's stored energy (central differences); and on the settled occupant the tone plus the passive
-joint moments equal the generalised gravity of Pinocchio's RNEA at the neck, where nothing
-else loads the head (static equilibrium, computed without the simulator's code).
+the settling servo's stored energy (central differences); and on the settled occupant
+the tone plus the passive joint moments equal the generalised gravity of Pinocchio's
+RNEA at the neck, where nothing else loads the head (static equilibrium, computed
+without the simulator's code).
 """
 
 from __future__ import annotations

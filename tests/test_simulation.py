@@ -145,11 +145,15 @@ def _short(name="viano_22deg", **changes):
 
 
 class _AntiDamper(SettlingDamper):
-    """A damper with the wrong sign: it pushes every coordinate along its velocity."""
+    """A damper with the wrong sign: it pushes every coordinate along its velocity, and
+    books that (negative) loss from its state as its law says."""
 
     def apply(self, kin, memory, wrench, tau) -> float:
         tau += self.coefficients * kin.v
         return float(self.coefficients @ (kin.v * kin.v))
+
+    def booked_power(self, kin, memory, out) -> None:
+        out[0] = -float(self.coefficients @ (kin.v * kin.v))
 
 
 def test_energy_generating_element_is_refused():

@@ -391,8 +391,8 @@ def _settle(
 ENERGY_TOLERANCE = 1e-4
 """Largest energy-account defect a run may end with, as a fraction of the largest pulse
 work (at least 1 J): the residual of the whole balance, each booking element's defect and
-each element's fall of dissipated energy (see :func:`energy_failure`). What the shipped
-scenarios reach at their steps is in docs/energy.md."""
+each element's fall of dissipated energy (see :func:`energy_failure`). Issue 22's bound;
+what the shipped scenarios reach at their steps is in docs/energy.md."""
 
 
 @dataclass(frozen=True)
@@ -448,13 +448,14 @@ def energy_measure(result: Result, channel: str) -> float:
 def energy_failure(result: Result) -> EnergyFailure | None:
     """Return what breaks the run's energy account, or ``None`` if it holds.
 
-    In order: an element that books its dissipation whose work its stored and booked
-    dissipated energy do not account for (its force is not the gradient of its energy,
-    or its law loses energy it does not book); an element whose dissipated energy, or
-    what it books in one term (``<name>_dissipated_<term>_J``: its damping, say), falls
-    (its law creates energy); the residual of the whole balance ``ΔKE + ΔPE + Σ Δstored
-    + Σ dissipated - pulse work`` (the integration, or a load whose work no element
-    reports). Each is allowed :data:`ENERGY_TOLERANCE` of the largest pulse work.
+    In order: a booking element whose work its stored energy, booked dissipated energy
+    and booked active work do not account for (its force is not the gradient of its
+    energy, or its law loses energy it does not book); an element whose dissipated
+    energy, or what it books in one term (``<name>_dissipated_<term>_J``: its damping,
+    say), falls (its law creates energy); the residual of the whole balance ``ΔKE + ΔPE +
+    Σ Δstored + Σ dissipated - pulse work - active work`` (the integration, or a load
+    whose work no element reports). Each is allowed :data:`ENERGY_TOLERANCE` of the
+    largest pulse work.
     """
     scale = _energy_scale(result)
     allowed = ENERGY_TOLERANCE * scale

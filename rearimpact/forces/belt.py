@@ -313,8 +313,7 @@ class Belt(ForceElement):
         return power
 
     def booked_power(self, kin, memory, out) -> None:
-        """Write the hysteresis's and the damper's dissipated power [W] from the last
-        :meth:`apply`."""
+        """Write the hysteresis's and the damper's dissipated power [W] (last :meth:`apply`)."""
         out[0], out[1] = self._booked
 
     def record(self, kin, memory, out) -> float:

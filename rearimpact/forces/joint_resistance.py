@@ -601,8 +601,7 @@ class JointResistance(ForceElement):
 
     def _run_kernel(self, q: np.ndarray, v: np.ndarray, axes: np.ndarray,
                     tau: np.ndarray, booked: np.ndarray) -> float:
-        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes`` and ``booked``, adding to
-        ``tau``."""
+        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, ``booked``, ``tau``."""
         return _joint_kernel(q, v, self._quat_rows, self._q_index, self._q_offset,
                              self._v_index, self._laws, axes, tau, booked)
 

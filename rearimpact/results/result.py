@@ -83,7 +83,7 @@ class Result:
             a read-only :class:`Channels` mapping of non-writeable arrays (a dict given
             to the constructor is copied into one). Their units, frames and meanings:
             :func:`rearimpact.engine.channel_catalogue.channel_catalogue`.
-        energy: kinetic, potential, elastic, dissipated, pulse_work, residual [J].
+        energy: kinetic, potential, elastic, dissipated, pulse_work, active_work, residual [J].
         metadata: JSON-serialisable facts about the run (scenario, occupant, integrator).
     """
 
