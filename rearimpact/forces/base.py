@@ -303,13 +303,19 @@ class ForceElement(ABC):
     shipped elements override the two with one compiled kernel call each, and
     :meth:`group` lets a type evaluate all its instances in one call.
 
-    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first;
-    then, at the same state and before any other evaluation, possibly
-    :meth:`advance_memory` (at the end of an accepted step) or :meth:`record` (at an
-    output sample). Both may reuse what :meth:`apply` computed. The force an element
-    applies at the end state of a step must not depend on whether it is given the memory
-    before or after :meth:`advance_memory` of that step (true of a running maximum used
-    as ``max(memory, current)``), so the simulator never evaluates a state twice.
+    An element books the power its law dissipates from its own state, term by term
+    (:attr:`dissipation_terms`, :meth:`booked_power`; an active one what it delivers,
+    :attr:`active_terms`), so that the run's energy account checks its work against its
+    law rather than defining its loss as what the work leaves.
+
+    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first, then
+    :meth:`booked_power` if the element has terms; then, at the same state and before any
+    other evaluation, possibly :meth:`advance_memory` (at the end of an accepted step) or
+    :meth:`record` (at an output sample). Both may reuse what :meth:`apply` computed. The
+    force an element applies at the end state of a step must not depend on whether it is
+    given the memory before or after :meth:`advance_memory` of that step (true of a running
+    maximum used as ``max(memory, current)``), so the simulator never evaluates a state
+    twice.
     """
 
     name: str
