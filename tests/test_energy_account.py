@@ -33,14 +33,15 @@ from rearimpact.engine.simulation import (
 )
 from rearimpact.exceptions import SimulationError
 from rearimpact.forces.base import Contribution, ForceElement
+from rearimpact.forces.belt import DAMPING as BELT_DAMPING
 from rearimpact.forces.element_type import BodyPoint
-from rearimpact.forces.plane_contact import PlaneContact
+from rearimpact.forces.joint_resistance import DAMPING as JOINT_DAMPING
+from rearimpact.forces.plane_contact import LAW_C, LAW_MU, PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.forces.spring import Spring, SpringLaw
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = dict(duration=0.12, output_interval=5e-4)
-DAMPING, FRICTION = 21, 20  # columns of c and mu in a packed plane (plane_contact)
 
 
 def short_run(name: str, law_per: str = "segment", elastic: bool = False, **short):
@@ -100,7 +101,7 @@ def refusal(sim, settled) -> str:
 
 def test_a_flipped_damping_sign_is_refused_naming_the_element_not_the_step():
     sim, settled = short_run("euroncap_medium")
-    contact(sim, "seatback").packed_plane[DAMPING] *= -1.0
+    contact(sim, "seatback").packed_plane[LAW_C] *= -1.0
     message = refusal(sim, settled)
     assert "element 'seatback' gave back energy its damping had dissipated" in message
     assert "the cause is not the step" in message and "creates energy in its damping" in message
@@ -108,7 +109,7 @@ def test_a_flipped_damping_sign_is_refused_naming_the_element_not_the_step():
 
 def test_a_flipped_friction_sign_is_refused_naming_the_element_not_the_step():
     sim, settled = short_run("euroncap_medium")
-    contact(sim, "seat_pan").packed_plane[FRICTION] *= -1.0
+    contact(sim, "seat_pan").packed_plane[LAW_MU] *= -1.0
     message = refusal(sim, settled)
     assert "element 'seat_pan' gave back energy its friction had dissipated" in message
     assert "the cause is not the step" in message
@@ -175,13 +176,13 @@ def element_named(sim, name: str):
 
 def flip_joint_damping(sim):
     """Every joint damper at minus a tenth of its c (the whole c unstabilises the neck)."""
-    element_named(sim, "joints")._laws[4] *= -0.1
+    element_named(sim, "joints")._laws[JOINT_DAMPING] *= -0.1
     return sim, "joints"
 
 
 def flip_belt_damping(sim):
     """The lap belt (undamped as shipped) damped by -2000 N·s/m while taut."""
-    element_named(sim, "lap")._law[2] = -2000.0
+    element_named(sim, "lap")._law[BELT_DAMPING] = -2000.0
     return sim, "lap"
 
 

@@ -16,8 +16,8 @@ numpy call costs more than the arithmetic, so the force laws are numba kernels (
 on first use and cached on disk). :func:`kernel` compiles them with numpy's floating-point
 semantics, :func:`helper_kernel` the small functions only kernels call;
 :func:`rigid_points` and :func:`rigid_velocities` are the shared point kinematics,
-callable from Python and from other kernels, :func:`add_point_force` and :func:`clip`
-kernel helpers.
+callable from Python and from other kernels, :func:`point_velocity` (one point),
+:func:`add_point_force` and :func:`clip` kernel helpers.
 
 The first run after installation compiles every kernel, so they are scalar loops over
 explicit indices: numba takes several times longer to compile array expressions, array
@@ -114,15 +114,30 @@ def rigid_velocities(
         out: (k, 3) output; overwritten.
     """
     for k in range(len(slots)):
-        s = slots[k]
-        r0 = points[k, 0] - position[s, 0]
-        r1 = points[k, 1] - position[s, 1]
-        r2 = points[k, 2] - position[s, 2]
-        w0, w1, w2 = angular[s, 0], angular[s, 1], angular[s, 2]
-        out[k, 0] = linear[s, 0] + (w1 * r2 - w2 * r1)
-        out[k, 1] = linear[s, 1] + (w2 * r0 - w0 * r2)
-        out[k, 2] = linear[s, 2] + (w0 * r1 - w1 * r0)
+        point_velocity(linear, angular, position, slots[k], points[k], out[k])
     return out
+
+
+@helper_kernel
+def point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray, slot: int,
+                   point: np.ndarray, out: np.ndarray) -> None:
+    """Write the B1 velocity [m/s] ``v + ω × (p - o)`` of ``slot``'s body point at ``point``.
+
+    Args:
+        linear: (n, 3) velocity of each slot's joint-frame origin ``o`` [m/s].
+        angular: (n, 3) angular velocity ``ω`` of each slot [rad/s].
+        position: (n, 3) joint-frame origin ``o`` of each slot in B1 [m].
+        slot: the body's slot.
+        point: (3,) B1 position ``p`` of the point [m].
+        out: (3,) output; overwritten.
+    """
+    r0 = point[0] - position[slot, 0]
+    r1 = point[1] - position[slot, 1]
+    r2 = point[2] - position[slot, 2]
+    w0, w1, w2 = angular[slot, 0], angular[slot, 1], angular[slot, 2]
+    out[0] = linear[slot, 0] + (w1 * r2 - w2 * r1)
+    out[1] = linear[slot, 1] + (w2 * r0 - w0 * r2)
+    out[2] = linear[slot, 2] + (w0 * r1 - w1 * r0)
 
 
 @helper_kernel

@@ -41,6 +41,14 @@ from rearimpact.toml_reader import Table, located
 
 DEFAULT_K_STRAIN = 1.4e5  # [N]
 _MIN_SEGMENT = 1e-6  # [m]
+K_STRAIN, UNLOADING, DAMPING, V_SWITCH = 0, 1, 2, 3
+"""Entries of the packed law :func:`_belt_kernel` reads (:class:`BeltLaw`, SI units)."""
+POINTS, VELOCITIES, UNITS = 0, 1, 2
+"""Layers of the path work array: the path points [m], their velocities [m/s] and each
+segment's unit vector."""
+FORCES, POSITIONS, POINT_VELOCITIES = 0, 1, 2
+"""Layers of the output vectors: each body-fixed point's force [N], position [m] and
+velocity [m/s]."""
 
 
 LAW_SPANS = {
@@ -134,7 +142,7 @@ def _belt_kernel(
         slots: (k,) body slot of each body-fixed point.
         local: (k, 3) body-fixed points in their joint frames [m].
         rows: (k,) path index of each body-fixed point.
-        law: ``(k_strain, unloading, damping, v_switch)`` in SI units.
+        law: ``(k_strain, unloading, damping, v_switch)`` in SI units (:data:`K_STRAIN` ...).
         rest_length: ``L0`` [m].
         path: (3, m, 3) work array: the path points [m], their velocities [m/s] and the
             unit vector of each segment (row ``i`` from point ``i`` to ``i + 1``). The
@@ -151,8 +159,8 @@ def _belt_kernel(
         hysteresis and the damping dissipate (:data:`DISSIPATION_TERMS`; see
         :class:`Belt`).
     """
-    forces, body, body_vel = vectors[0], vectors[1], vectors[2]
-    points, vel, unit = path[0], path[1], path[2]
+    forces, body, body_vel = vectors[FORCES], vectors[POSITIONS], vectors[POINT_VELOCITIES]
+    points, vel, unit = path[POINTS], path[VELOCITIES], path[UNITS]
     rigid_points(rotation, position, slots, local, body)
     rigid_velocities(linear, angular, position, slots, body, body_vel)
     for i in range(len(rows)):
@@ -179,7 +187,8 @@ def _belt_kernel(
     tension = hysteresis = damped = 0.0
     strain = length / rest_length - 1.0
     if strain > 0.0:
-        k_strain, unloading, damping, v_switch = law[0], law[1], law[2], law[3]
+        k_strain, unloading = law[K_STRAIN], law[UNLOADING]
+        damping, v_switch = law[DAMPING], law[V_SWITCH]
         w = clip(rate / v_switch, 0.0, 1.0)
         elastic = k_strain * strain * (unloading + (1.0 - unloading) * w)
         tension = elastic + damping * rate
@@ -267,7 +276,7 @@ class Belt(ForceElement):
         self._rows = rows
         self._local = np.array([self.path[i].position for i in rows])
         self._path = np.zeros((3, len(self.path), 3))
-        self._path[0] = [p.position if p.body is None else np.zeros(3) for p in self.path]
+        self._path[POINTS] = [p.position if p.body is None else np.zeros(3) for p in self.path]
         self._law = np.array([law.k_strain, law.unloading, law.damping, law.v_switch])
         self.rest_length = float(initial_length) + law.slack
         self._keys = (f"{name}_force_N", f"{name}_length_m", f"{name}_strain")

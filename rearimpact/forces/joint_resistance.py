@@ -86,6 +86,13 @@ JOINT_AXES: dict[str, int] = {
 SPHERICAL_AXIS_NAMES = ("lateral", "flexion", "axial")
 DISSIPATION_TERMS = ("damping", "hysteresis")
 """What a joint set books its dissipated power in: its dampers and its stops."""
+K1_NEG, K1_POS, K3_NEG, K3_POS, DAMPING, LOWER, UPPER = 0, 1, 2, 3, 4, 5, 6
+"""Rows of the kernels' axis laws (:func:`_joint_kernel`): the :class:`AxisLaw` fields."""
+LOWER_STOP, UPPER_STOP = 7, 11
+"""First row of each stop's gains, from which :data:`STOP_K` ... :data:`STOP_SLOPE`."""
+STOP_K, STOP_REST, STOP_UNLOADING, STOP_SLOPE = 0, 1, 2, 3
+"""Offsets of a stop's gains: ``k_stop``, at rest ``k_stop·(1 − e/2)``, unloading
+``k_stop·(1 − e)``, per excess rate ``k_stop·e/(2·STOP_RATE_BAND)``."""
 _SPHERICAL = "JointModelSpherical"
 _REVOLUTE = {"JointModelRevoluteUnaligned", "JointModelRX", "JointModelRY", "JointModelRZ"}
 _FREE_FLYER = "JointModelFreeFlyer"
@@ -284,28 +291,29 @@ def jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x
 def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
     """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at ``theta`` [N·m].
 
-    ``k1, k3`` are the negative side's (rows 0, 2) for ``θ < 0``, else the positive's.
+    ``k1, k3`` are the negative side's for ``θ < 0``, else the positive's.
     """
     side = 0 if theta < 0.0 else 1
-    return theta * (laws[side, a] + laws[2 + side, a] * (theta * theta))
+    return theta * (laws[K1_NEG + side, a] + laws[K3_NEG + side, a] * (theta * theta))
 
 
 @helper_kernel
 def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> tuple[float, float]:
     """Return axis ``a``'s stop moment [N·m] and the power [W] its hysteresis dissipates.
 
-    At ``angle`` [rad] and excess ``rate`` [rad/s]. The gains are the lower stop's (rows
-    7-10) below it, else the upper stop's (11-14). The stop stores ``⅓·k_rest·|δ|³``
-    (``k_rest`` the gain at rest, row 8 or 12), so it dissipates
+    At ``angle`` [rad] and excess ``rate`` [rad/s]. The gains are the lower stop's below it,
+    else the upper stop's. The stop stores ``⅓·k_rest·|δ|³`` (``k_rest`` the gain at
+    rest, :data:`STOP_REST`), so it dissipates
     ``(gain - k_rest)·δ·|δ|·dδ/dt``, non-negative: the gain exceeds ``k_rest`` exactly
     while the excess grows.
     """
-    excess = angle - clip(angle, laws[5, a], laws[6, a])
-    g = 7 if excess < 0.0 else 11
-    gain = clip(laws[g + 1, a] + math.copysign(laws[g + 3, a], excess) * rate, laws[g + 2, a],
-                laws[g, a])
+    excess = angle - clip(angle, laws[LOWER, a], laws[UPPER, a])
+    g = LOWER_STOP if excess < 0.0 else UPPER_STOP
+    rest = laws[g + STOP_REST, a]
+    gain = clip(rest + math.copysign(laws[g + STOP_SLOPE, a], excess) * rate,
+                laws[g + STOP_UNLOADING, a], laws[g + STOP_K, a])
     moment = gain * excess * abs(excess)
-    return moment, (gain - laws[g + 1, a]) * excess * abs(excess) * rate
+    return moment, (gain - rest) * excess * abs(excess) * rate
 
 
 @helper_kernel
@@ -343,7 +351,8 @@ def _joint_kernel(
         v_index: (n_axes,) index in ``v`` of each axis.
         laws: (15, n_axes) rows ``k1_neg, k1_pos, k3_neg, k3_pos, c, lower, upper``, then
             for the lower and then the upper stop ``k_stop`` and the stop gains at rest,
-            unloading and per excess rate, in SI units.
+            unloading and per excess rate, in SI units (:data:`K1_NEG` ...
+            :data:`UPPER_STOP`, :data:`STOP_K` ...).
         axes: (2, n_axes) output: the angle ``θ`` from the reference posture [rad] and the
             resisting generalised force [N·m] per axis; overwritten.
         tau: (nv,) generalised forces; the joint moments [N·m] are added.
@@ -365,20 +374,20 @@ def _joint_kernel(
             theta, o, coef, -1.0, _resisted(laws, o, theta[o], r0, booked),
             _resisted(laws, o + 1, theta[o + 1], r1, booked),
             _resisted(laws, o + 2, theta[o + 2], r2, booked))
-        resistance[o] = e0 + laws[4, o] * w0
-        resistance[o + 1] = e1 + laws[4, o + 1] * w1
-        resistance[o + 2] = e2 + laws[4, o + 2] * w2
+        resistance[o] = e0 + laws[DAMPING, o] * w0
+        resistance[o + 1] = e1 + laws[DAMPING, o + 1] * w1
+        resistance[o + 2] = e2 + laws[DAMPING, o + 2] * w2
     for i in range(len(q_offset)):
         a, j = 3 * n_spherical + i, q_index[n_spherical + i]
         theta[a] = q[j] - q_offset[i]
         w = v[v_index[a]]
-        resistance[a] = _resisted(laws, a, theta[a], w, booked) + laws[4, a] * w
+        resistance[a] = _resisted(laws, a, theta[a], w, booked) + laws[DAMPING, a] * w
     power = 0.0
     for a in range(len(v_index)):
         w = v[v_index[a]]
         tau[v_index[a]] -= resistance[a]
         power -= resistance[a] * w
-        booked[0] += laws[4, a] * w * w
+        booked[0] += laws[DAMPING, a] * w * w
     return power
 
 
@@ -406,10 +415,10 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         out[i] = theta * (180.0 / np.pi)
         t2 = theta * theta
         side = 0 if theta < 0.0 else 1
-        signed = theta - clip(theta, laws[5, i], laws[6, i])
+        signed = theta - clip(theta, laws[LOWER, i], laws[UPPER, i])
         excess = abs(signed)
-        k_stop = laws[8, i] if signed < 0.0 else laws[12, i]
-        energy += (t2 * (0.5 * laws[side, i] + 0.25 * laws[2 + side, i] * t2)
+        k_stop = laws[(LOWER_STOP if signed < 0.0 else UPPER_STOP) + STOP_REST, i]
+        energy += (t2 * (0.5 * laws[K1_NEG + side, i] + 0.25 * laws[K3_NEG + side, i] * t2)
                    + excess * excess * excess * k_stop / 3.0)
     for j in range(len(flexion_axes)):
         out[n + j] = -axes[1, flexion_axes[j]]

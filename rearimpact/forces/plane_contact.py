@@ -46,6 +46,7 @@ from rearimpact.forces.base import (
     clip,
     helper_kernel,
     kernel,
+    point_velocity,
 )
 
 DEFAULT_CONTACT_DAMPING = 200.0  # [N·s/m]
@@ -260,48 +261,61 @@ class Plane:
         return np.cross(self.normal, self.u)
 
 
-_PLANE_COLUMNS = 27
-"""Row layout of a packed plane: origin, normal, u, v (3 each) in the frame the plane is
-fixed in, half_u, half_v, taper, then the law ``K0, K1, S, H, 1 - H, mu, c, v_switch,
-slip_distance, damping_depth, thickness, frame_stiffness``."""
-_FRAME_COLUMNS = 12
-"""Row layout of a plane placed in B1: origin [m], normal, u, v (3 each)."""
-_SPHERE_COLUMNS = 23
-"""Row layout of a sphere's scratch output: ``y = w·x`` [m], ``x`` [m], edge weight ``w``
-[-], gradient of ``y`` with respect to the centre [-] (3), centre [m], contact point [m],
-velocity of the sphere's body point at the centre [m/s] and of the plane body's point
-there [m/s] (3 each, B1), ``dy/dt`` [m/s], force share ``∂Y/∂y`` [-], force on the sphere's
-body at its centre [N] (3, B1)."""
-_OUT_COLUMNS = 24
-"""Row layout of a pair's (sphere's or segment's) output: ``Y`` [m], normal share
-``A = Σ s_i·w_i`` [-], normal force ``A·Fn`` [N], unloading-curve energy ``V`` [J], then
-the resultant force on the body [N], contact point [m] and the body point's velocity
-[m/s] in B1 (3 each), then the friction bristles' elastic energy [J], then the velocity of
-the plane body's point at the contact point [m/s] (zero for a fixed plane), the friction
-force [N] (B1), the hysteresis's dissipated power [W], ``dY/dt`` [m/s], the damping's and
-the friction's dissipated power [W]."""
+PLANE_COLUMNS = 27
+"""Row layout of a packed plane, in the frame the plane is fixed in: :data:`ORIGIN` [m],
+:data:`NORMAL`, :data:`AXIS_U`, :data:`AXIS_V` (3 each), :data:`HALF_U`, :data:`HALF_V`,
+:data:`TAPER` [m], then the law from :data:`LAW_K0` to :data:`LAW_FRAME_STIFFNESS` (SI
+units)."""
+ORIGIN, NORMAL, AXIS_U, AXIS_V = 0, 3, 6, 9
+"""First column of the plane's origin, normal and in-plane axes (3 each); also the layout
+of a plane placed in B1 (:data:`FRAME_COLUMNS`)."""
+HALF_U, HALF_V, TAPER = 12, 13, 14
+LAW_K0, LAW_K1, LAW_S, LAW_H, LAW_ONE_MINUS_H, LAW_MU, LAW_C = 15, 16, 17, 18, 19, 20, 21
+LAW_V_SWITCH, LAW_SLIP_DISTANCE, LAW_DAMPING_DEPTH = 22, 23, 24
+LAW_THICKNESS, LAW_FRAME_STIFFNESS = 25, 26
+"""Columns of the law (:class:`ContactLaw`; ``LAW_H`` its ``H = 1 - E``)."""
+FRAME_COLUMNS = 12
+"""Row layout of a plane placed in B1: :data:`ORIGIN` [m], :data:`NORMAL`, :data:`AXIS_U`,
+:data:`AXIS_V` (3 each)."""
+SPHERE_COLUMNS = 23
+"""Row layout of a sphere's scratch output (the columns below, B1 vectors of 3)."""
+SPHERE_Y, SPHERE_X, SPHERE_WEIGHT, SPHERE_GRADIENT = 0, 1, 2, 3
+"""Faded penetration ``y = w·x`` [m], penetration ``x`` [m], edge weight ``w`` [-] and the
+gradient of ``y`` with respect to the centre [-] (3)."""
+SPHERE_CENTRE, SPHERE_POINT, SPHERE_VELOCITY, SPHERE_PLANE_VELOCITY = 6, 9, 12, 15
+"""Centre [m], contact point [m], velocity of the sphere's body point at the centre and of
+the plane body's point there [m/s] (3 each)."""
+SPHERE_RATE, SPHERE_SHARE, SPHERE_FORCE = 18, 19, 20
+"""``dy/dt`` [m/s], force share ``∂Y/∂y`` [-], force on the sphere's body at its centre
+[N] (3)."""
+PAIR_COLUMNS = 24
+"""Row layout of a pair's (sphere's or segment's) output (the columns below)."""
+PAIR_Y, PAIR_SHARE, PAIR_NORMAL, PAIR_ENERGY = 0, 1, 2, 3
+"""``Y`` [m], normal share ``A = Σ s_i·w_i`` [-], normal force ``A·Fn`` [N] and the
+unloading-curve energy ``V`` [J]."""
+PAIR_FORCE, PAIR_POINT, PAIR_VELOCITY, PAIR_BRISTLE_ENERGY = 4, 7, 10, 13
+"""Resultant force on the body [N], contact point [m], the body point's velocity [m/s]
+(3 each, B1) and the friction bristles' elastic energy [J]."""
+PAIR_PLANE_VELOCITY, PAIR_FRICTION = 14, 17
+"""Velocity of the plane body's point at the contact point [m/s] (zero for a fixed plane)
+and the friction force [N] (3 each, B1)."""
+PAIR_HYSTERESIS, PAIR_RATE, PAIR_DAMPING, PAIR_FRICTION_LOSS = 20, 21, 22, 23
+"""The hysteresis's dissipated power [W], ``dY/dt`` [m/s], the damping's and the
+friction's dissipated power [W]."""
 DISSIPATION_TERMS = ("hysteresis", "damping", "friction")
 """What a plane contact books its dissipated power in, term by term."""
-_STATE_COLUMNS = 4
-"""Continuous states of a pair: the bristle load ``q`` [N] (3, B1) and the lagged normal
-force ``N_f`` [N] (see :class:`ContactLaw`)."""
+STATE_COLUMNS = 4
+"""Continuous states of a pair: the bristle load ``q`` [N] (3, B1, from
+:data:`STATE_BRISTLE`) and the lagged normal force ``N_f`` [N] (:data:`STATE_LOAD`; see
+:class:`ContactLaw`)."""
+STATE_BRISTLE, STATE_LOAD = 0, 3
+PAIR_SLOT, PAIR_PLANE, PAIR_FIRST, PAIR_END = 0, 1, 2, 3
+"""Columns of a pair in the group's pair table: body slot, plane row, first and
+one-past-last sphere."""
 SMOOTH_MAX_POWER = 16.0
 """Exponent ``p`` of the segment's smooth maximum ``Y = (Σ y_i^p)^(1/p)`` [-]."""
 LOAD_LAG = 1e-3
 """Time constant ``τ`` [s] over which the friction's normal load ``N_f`` follows ``N``."""
-
-
-@helper_kernel
-def _point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray, slot: int,
-                    point: np.ndarray, out: np.ndarray) -> None:
-    """Write the B1 velocity [m/s] ``v + ω × (p - o)`` of slot's body point at ``point``."""
-    r0 = point[0] - position[slot, 0]
-    r1 = point[1] - position[slot, 1]
-    r2 = point[2] - position[slot, 2]
-    w0, w1, w2 = angular[slot, 0], angular[slot, 1], angular[slot, 2]
-    out[0] = linear[slot, 0] + (w1 * r2 - w2 * r1)
-    out[1] = linear[slot, 1] + (w2 * r0 - w0 * r2)
-    out[2] = linear[slot, 2] + (w0 * r1 - w1 * r0)
 
 
 @helper_kernel
@@ -313,7 +327,7 @@ def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, 
     placement of its body's slot, ``x_B1 = o + R·x`` for the origin and ``R·x`` for axes.
     """
     if slot < 0:
-        for i in range(_FRAME_COLUMNS):
+        for i in range(FRAME_COLUMNS):
             frame[i] = plane[i]
         return
     for a in range(4):
@@ -340,7 +354,7 @@ def _edge_fade(margin: float, taper: float) -> tuple[float, float]:
 def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndarray,
                      angular: np.ndarray, slot: int, plane_slot: int, sphere: np.ndarray,
                      plane: np.ndarray, frame: np.ndarray, row: np.ndarray) -> None:
-    """Write one sphere's scratch row (:data:`_SPHERE_COLUMNS`).
+    """Write one sphere's scratch row (:data:`SPHERE_COLUMNS`).
 
     The sphere's penetration ``x = max(r - h, 0)`` (``h`` its centre's height above the
     plane) faded by the edge weight ``w`` to ``y = w·x``, the gradient of ``y`` with
@@ -355,84 +369,95 @@ def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndar
         slot: the sphere's body slot.
         plane_slot: the plane's body slot, -1 for a fixed plane.
         sphere: (4,) centre in the body joint frame [m] and radius [m].
-        plane: (27,) the packed plane (:data:`_PLANE_COLUMNS`).
-        frame: (12,) the plane placed in B1 (:data:`_FRAME_COLUMNS`).
+        plane: (27,) the packed plane (:data:`PLANE_COLUMNS`).
+        frame: (12,) the plane placed in B1 (:data:`FRAME_COLUMNS`).
         row: (23,) output.
     """
     radius = sphere[3]
     for i in range(3):
-        row[6 + i] = position[slot, i] + (rotation[slot, i, 0] * sphere[0]
-                                          + rotation[slot, i, 1] * sphere[1]
-                                          + rotation[slot, i, 2] * sphere[2])
-    rel0, rel1, rel2 = row[6] - frame[0], row[7] - frame[1], row[8] - frame[2]
-    a_u = rel0 * frame[6] + rel1 * frame[7] + rel2 * frame[8]
-    a_v = rel0 * frame[9] + rel1 * frame[10] + rel2 * frame[11]
-    gu, dgu = _edge_fade(plane[12] - abs(a_u), plane[14])
-    gv, dgv = _edge_fade(plane[13] - abs(a_v), plane[14])
+        row[SPHERE_CENTRE + i] = position[slot, i] + (rotation[slot, i, 0] * sphere[0]
+                                                      + rotation[slot, i, 1] * sphere[1]
+                                                      + rotation[slot, i, 2] * sphere[2])
+    rel0 = row[SPHERE_CENTRE] - frame[ORIGIN]
+    rel1 = row[SPHERE_CENTRE + 1] - frame[ORIGIN + 1]
+    rel2 = row[SPHERE_CENTRE + 2] - frame[ORIGIN + 2]
+    a_u = rel0 * frame[AXIS_U] + rel1 * frame[AXIS_U + 1] + rel2 * frame[AXIS_U + 2]
+    a_v = rel0 * frame[AXIS_V] + rel1 * frame[AXIS_V + 1] + rel2 * frame[AXIS_V + 2]
+    gu, dgu = _edge_fade(plane[HALF_U] - abs(a_u), plane[TAPER])
+    gv, dgv = _edge_fade(plane[HALF_V] - abs(a_v), plane[TAPER])
     weight = gu * gv
     x = 0.0
     if weight > 0.0:
-        x = clip(radius - (rel0 * frame[3] + rel1 * frame[4] + rel2 * frame[5]), 0.0, np.inf)
-    row[0], row[1], row[2] = weight * x, x, weight
+        x = clip(radius - (rel0 * frame[NORMAL] + rel1 * frame[NORMAL + 1]
+                           + rel2 * frame[NORMAL + 2]), 0.0, np.inf)
+    row[SPHERE_Y], row[SPHERE_X], row[SPHERE_WEIGHT] = weight * x, x, weight
     du = -np.sign(a_u) * dgu * gv * x
     dv = -np.sign(a_v) * dgv * gu * x
     nw = weight if x > 0.0 else 0.0
     for i in range(3):
-        row[3 + i] = -nw * frame[3 + i] + du * frame[6 + i] + dv * frame[9 + i]
-        row[9 + i] = row[6 + i] - (radius - 0.5 * x) * frame[3 + i]
-    _point_velocity(linear, angular, position, slot, row[6:9], row[12:15])
+        row[SPHERE_GRADIENT + i] = (-nw * frame[NORMAL + i] + du * frame[AXIS_U + i]
+                                    + dv * frame[AXIS_V + i])
+        row[SPHERE_POINT + i] = row[SPHERE_CENTRE + i] - (radius - 0.5 * x) * frame[NORMAL + i]
+    centre = row[SPHERE_CENTRE:SPHERE_CENTRE + 3]
+    point_velocity(linear, angular, position, slot, centre,
+                   row[SPHERE_VELOCITY:SPHERE_VELOCITY + 3])
+    plane_velocity = row[SPHERE_PLANE_VELOCITY:SPHERE_PLANE_VELOCITY + 3]
     if plane_slot >= 0:
-        _point_velocity(linear, angular, position, plane_slot, row[6:9], row[15:18])
+        point_velocity(linear, angular, position, plane_slot, centre, plane_velocity)
     else:
-        row[15] = row[16] = row[17] = 0.0
-    row[18] = (row[3] * (row[12] - row[15]) + row[4] * (row[13] - row[16])
-               + row[5] * (row[14] - row[17]))
+        plane_velocity[0] = plane_velocity[1] = plane_velocity[2] = 0.0
+    g, v = SPHERE_GRADIENT, SPHERE_VELOCITY
+    row[SPHERE_RATE] = (row[g] * (row[v] - plane_velocity[0])
+                        + row[g + 1] * (row[v + 1] - plane_velocity[1])
+                        + row[g + 2] * (row[v + 2] - plane_velocity[2]))
 
 
 @helper_kernel
 def _smooth_max(spheres: np.ndarray) -> float:
-    """Return ``Y = (Σ y_i^p)^(1/p)`` [m] and write each share ``∂Y/∂y_i`` into column 19.
+    """Return ``Y = (Σ y_i^p)^(1/p)`` [m] and write each share ``∂Y/∂y_i``.
 
     ``p`` is :data:`SMOOTH_MAX_POWER`; one sphere gives ``Y = y`` and share 1 (0 while it
-    does not penetrate).
+    does not penetrate). The shares go to column :data:`SPHERE_SHARE`.
     """
     top = 0.0
     for i in range(len(spheres)):
-        top = clip(top, spheres[i, 0], np.inf)
+        top = clip(top, spheres[i, SPHERE_Y], np.inf)
     if top == 0.0:
         for i in range(len(spheres)):
-            spheres[i, 19] = 0.0
+            spheres[i, SPHERE_SHARE] = 0.0
         return 0.0
     total = 0.0
     for i in range(len(spheres)):
-        total += (spheres[i, 0] / top) ** SMOOTH_MAX_POWER
+        total += (spheres[i, SPHERE_Y] / top) ** SMOOTH_MAX_POWER
     y = top * total ** (1.0 / SMOOTH_MAX_POWER)
     for i in range(len(spheres)):
-        spheres[i, 19] = (spheres[i, 0] / y) ** (SMOOTH_MAX_POWER - 1.0)
+        spheres[i, SPHERE_SHARE] = (spheres[i, SPHERE_Y] / y) ** (SMOOTH_MAX_POWER - 1.0)
     return y
 
 
 @helper_kernel
-def _normal_law(pl: np.ndarray, y: float, rate: float, smax_memory: float,
+def _normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
                 row: np.ndarray) -> float:
     """Return Huang's normal force ``Fn`` [N] on ``Y`` (Eqs 4-7, damping while loading).
 
     A law with a finite ``thickness`` adds its frame's elastic force to both curves.
 
-    Writes ``V`` (column 3) of the pair's row, ``V = ∫0^Y F_unload(x; Smax) dx`` with
-    ``Smax = max(memory, Y)``, and the dissipated power ``Fn·dY/dt - dV/dt`` [W] in two
-    parts: the hysteresis's (column 20; the loading excess over the unloading curve and
-    the fall of that curve as ``Smax`` grows) and the damping's (column 22).
+    Writes ``V`` (:data:`PAIR_ENERGY`) of the pair's row, ``V = ∫0^Y F_unload(x; Smax) dx``
+    with ``Smax = max(memory, Y)``, and the dissipated power ``Fn·dY/dt - dV/dt`` [W] in
+    two parts: the hysteresis's (:data:`PAIR_HYSTERESIS`; the loading excess over the
+    unloading curve and the fall of that curve as ``Smax`` grows) and the damping's
+    (:data:`PAIR_DAMPING`).
 
     Args:
-        pl: (27,) the packed plane and law (:data:`_PLANE_COLUMNS`).
+        plane: (27,) the packed plane and law (:data:`PLANE_COLUMNS`).
         y: the pair's penetration ``Y`` [m].
         rate: ``dY/dt`` [m/s].
         smax_memory: ``Smax`` of the last accepted step [m].
-        row: (22,) the pair's output row.
+        row: (24,) the pair's output row.
     """
-    k0, k1, s_lin, h, one_minus_h = pl[15], pl[16], pl[17], pl[18], pl[19]
-    c, v_switch, depth = pl[21], pl[22], pl[24]
+    k0, k1, s_lin, h, one_minus_h = (plane[LAW_K0], plane[LAW_K1], plane[LAW_S], plane[LAW_H],
+                                     plane[LAW_ONE_MINUS_H])
+    c, v_switch, depth = plane[LAW_C], plane[LAW_V_SWITCH], plane[LAW_DAMPING_DEPTH]
     smax = clip(smax_memory, y, np.inf)
     over = clip(y - s_lin, 0.0, np.inf)
     span = smax - s_lin
@@ -440,70 +465,88 @@ def _normal_law(pl: np.ndarray, y: float, rate: float, smax_memory: float,
     cubic = (one_minus_h * k0 * smax + k1 * span * span) * rho**3
     load = k0 * y + k1 * over * over
     unload = h * k0 * y + cubic
-    bottomed = clip(y - pl[25], 0.0, np.inf)
-    frame = pl[26] * bottomed
-    row[3] = 0.5 * h * k0 * y * y + 0.25 * cubic * over + 0.5 * frame * bottomed
+    bottomed = clip(y - plane[LAW_THICKNESS], 0.0, np.inf)
+    frame = plane[LAW_FRAME_STIFFNESS] * bottomed
+    row[PAIR_ENERGY] = 0.5 * h * k0 * y * y + 0.25 * cubic * over + 0.5 * frame * bottomed
     w = clip(rate / v_switch, 0.0, 1.0)
     damping = c * rate * clip(y / depth, -np.inf, 1.0)
     fn = unload + w * (load - unload + damping) + frame
     hardening = 0.0
     if y >= smax_memory and over > 0.0:
         hardening = 0.25 * (one_minus_h * k0 * (3.0 * y - over) + k1 * over * over)
-    row[20] = (w * (load - unload) + hardening) * rate
-    row[22] = w * damping * rate
+    row[PAIR_HYSTERESIS] = (w * (load - unload) + hardening) * rate
+    row[PAIR_DAMPING] = w * damping * rate
     return fn
 
 
 @helper_kernel
-def _friction(pl: np.ndarray, normal: float, t0: float, t1: float, t2: float,
+def _friction(plane: np.ndarray, normal: float, t0: float, t1: float, t2: float,
               frame: np.ndarray, turn: np.ndarray, state: np.ndarray, steady: bool,
               rate: np.ndarray, row: np.ndarray) -> None:
-    """Write the friction force (columns 17-19), its stored energy (13), add its power.
+    """Write the friction force, its stored energy and its dissipated power.
 
     Coulomb's ``mu·N_f`` through the bristle load ``q`` (see :class:`ContactLaw`): force
-    ``-mu·q``, stored ``½·mu·δ·|q|²/N_f``, dissipated power
-    ``mu·|Δvt|·|q|²/N_f + ½·mu·δ·|q|²·|dN_f/dt|/N_f²`` in column 23. ``q`` turns with
-    a moving plane (the rate's ``-n·(dn/dt·q)``), so it stays in the plane: a bristle
-    load with a normal part would do work the law does not book.
+    ``-mu·q`` (:data:`PAIR_FRICTION`), stored ``½·mu·δ·|q|²/N_f``
+    (:data:`PAIR_BRISTLE_ENERGY`), dissipated power ``mu·|Δvt|·|q|²/N_f + ½·mu·δ·|q|²·
+    |dN_f/dt|/N_f²`` (:data:`PAIR_FRICTION_LOSS`). ``q`` turns with a moving plane (the
+    rate's ``-n·(dn/dt·q)``), so it stays in the plane: a bristle load with a normal part
+    would do work the law does not book.
 
     Args:
-        pl: (27,) the packed plane and law.
+        plane: (27,) the packed plane and law.
         normal: the pair's normal force ``N`` [N].
         t0: the tangential sliding velocity ``Δvt`` along B1 x [m/s].
         t1: ``Δvt`` along B1 y [m/s].
         t2: ``Δvt`` along B1 z [m/s].
-        frame: (12,) the plane placed in B1 (its normal at 3-5).
+        frame: (12,) the plane placed in B1.
         turn: (3,) the angular velocity of the plane's body [rad/s] (zero if fixed).
-        state: (4,) ``q`` [N] and ``N_f`` [N].
+        state: (4,) ``q`` [N] and ``N_f`` [N] (:data:`STATE_COLUMNS`).
         steady: take ``q = N·Δvt/|Δvt|`` and ``N_f = N`` (Coulomb's law) instead.
         rate: (4,) output, ``dq/dt`` [N/s] and ``dN_f/dt`` [N/s].
-        row: (22,) the pair's output row.
+        row: (24,) the pair's output row.
     """
-    mu, slip = pl[20], pl[23]
+    mu, slip = plane[LAW_MU], plane[LAW_SLIP_DISTANCE]
     speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
     if steady:
         scale = normal / speed if speed > 0.0 else 0.0
         q0, q1, q2, nf = t0 * scale, t1 * scale, t2 * scale, normal
     else:
-        q0, q1, q2, nf = state[0], state[1], state[2], state[3]
+        q0, q1, q2 = state[STATE_BRISTLE], state[STATE_BRISTLE + 1], state[STATE_BRISTLE + 2]
+        nf = state[STATE_LOAD]
     load_rate = (normal - nf) / LOAD_LAG
-    rate[3] = load_rate
+    rate[STATE_LOAD] = load_rate
     shrink = clip(load_rate, -np.inf, 0.0) / nf if nf > _TINY else 0.0
-    n0, n1, n2 = frame[3], frame[4], frame[5]
+    n0, n1, n2 = frame[NORMAL], frame[NORMAL + 1], frame[NORMAL + 2]
     d0 = turn[1] * n2 - turn[2] * n1
     d1 = turn[2] * n0 - turn[0] * n2
     d2 = turn[0] * n1 - turn[1] * n0
     carried = d0 * q0 + d1 * q1 + d2 * q2
-    rate[0] = shrink * q0 + (nf * t0 - speed * q0) / slip - carried * n0
-    rate[1] = shrink * q1 + (nf * t1 - speed * q1) / slip - carried * n1
-    rate[2] = shrink * q2 + (nf * t2 - speed * q2) / slip - carried * n2
+    rate[STATE_BRISTLE] = shrink * q0 + (nf * t0 - speed * q0) / slip - carried * n0
+    rate[STATE_BRISTLE + 1] = shrink * q1 + (nf * t1 - speed * q1) / slip - carried * n1
+    rate[STATE_BRISTLE + 2] = shrink * q2 + (nf * t2 - speed * q2) / slip - carried * n2
     q2sum = q0 * q0 + q1 * q1 + q2 * q2
-    row[17], row[18], row[19] = -mu * q0, -mu * q1, -mu * q2
+    row[PAIR_FRICTION], row[PAIR_FRICTION + 1], row[PAIR_FRICTION + 2] = (-mu * q0, -mu * q1,
+                                                                          -mu * q2)
     if nf > _TINY:
-        row[13] = 0.5 * mu * slip * q2sum / nf
-        row[23] = mu * q2sum * (speed + 0.5 * slip * abs(load_rate) / nf) / nf
+        row[PAIR_BRISTLE_ENERGY] = 0.5 * mu * slip * q2sum / nf
+        row[PAIR_FRICTION_LOSS] = mu * q2sum * (speed + 0.5 * slip * abs(load_rate) / nf) / nf
     else:
-        row[13] = row[23] = 0.0
+        row[PAIR_BRISTLE_ENERGY] = row[PAIR_FRICTION_LOSS] = 0.0
+
+
+@helper_kernel
+def _add_with_reaction(wrench: np.ndarray, slot: int, plane_slot: int, position: np.ndarray,
+                       point: np.ndarray, force: np.ndarray) -> None:
+    """Add ``force`` [N] at ``point`` [m] to ``slot``, its reaction to an attached plane's.
+
+    The reaction ``-force`` goes to ``plane_slot`` if it is >= 0; ``force`` is left as
+    given.
+    """
+    add_point_force(wrench, slot, position, point, force)
+    if plane_slot >= 0:
+        force[0], force[1], force[2] = -force[0], -force[1], -force[2]
+        add_point_force(wrench, plane_slot, position, point, force)
+        force[0], force[1], force[2] = -force[0], -force[1], -force[2]
 
 
 @kernel
@@ -537,17 +580,18 @@ def _contact_kernel(
         position: (n, 3) :attr:`BodyKinematics.position` [m].
         linear: (n, 3) :attr:`BodyKinematics.linear` [m/s].
         angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
-        pairs: (g, 4) body slot, plane row, first and one-past-last sphere of each pair.
+        pairs: (g, 4) body slot, plane row, first and one-past-last sphere of each pair
+            (:data:`PAIR_SLOT` ... :data:`PAIR_END`).
         geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
-        planes: (P, 27) packed planes (:data:`_PLANE_COLUMNS`), SI units.
+        planes: (P, 27) packed planes (:data:`PLANE_COLUMNS`), SI units.
         plane_slots: (P,) body slot each plane is attached to, -1 for a fixed plane.
-        frames: (P, 12) scratch: the planes placed in B1 (:data:`_FRAME_COLUMNS`).
+        frames: (P, 12) scratch: the planes placed in B1 (:data:`FRAME_COLUMNS`).
         memory: (g,) maximum penetration ``Smax`` of the last accepted step [m].
-        state: (g, 4) friction states of each pair (:data:`_STATE_COLUMNS`).
+        state: (g, 4) friction states of each pair (:data:`STATE_COLUMNS`).
         steady: take every bristle in its steady sliding state (Coulomb's law) instead of
             ``state``.
-        spheres: (k, 23) per-sphere output (:data:`_SPHERE_COLUMNS`), overwritten.
-        out: (g, 22) per-pair output (:data:`_OUT_COLUMNS`), overwritten.
+        spheres: (k, 23) per-sphere output (:data:`SPHERE_COLUMNS`), overwritten.
+        out: (g, 24) per-pair output (:data:`PAIR_COLUMNS`), overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
             forces are added (and their reactions on attached planes' bodies).
         power: (P,) power of each plane's forces on both bodies [W], overwritten.
@@ -559,61 +603,68 @@ def _contact_kernel(
         power[p] = dissipation[p, 0] = dissipation[p, 1] = dissipation[p, 2] = 0.0
         _place_plane(rotation, position, planes[p], plane_slots[p], frames[p])
     for j in range(len(pairs)):
-        s, plane, first, last = pairs[j, 0], pairs[j, 1], pairs[j, 2], pairs[j, 3]
-        pl, fr, ps, row = planes[plane], frames[plane], plane_slots[plane], out[j]
+        body, p = pairs[j, PAIR_SLOT], pairs[j, PAIR_PLANE]
+        first, last = pairs[j, PAIR_FIRST], pairs[j, PAIR_END]
+        plane, frame, plane_slot, row = planes[p], frames[p], plane_slots[p], out[j]
         for i in range(first, last):
-            _sphere_on_plane(rotation, position, linear, angular, s, ps, geometry[i], pl, fr,
-                             spheres[i])
+            _sphere_on_plane(rotation, position, linear, angular, body, plane_slot,
+                             geometry[i], plane, frame, spheres[i])
         y = _smooth_max(spheres[first:last])
         y_rate = share = p0 = p1 = p2 = 0.0
         for i in range(first, last):
-            a = spheres[i, 19] * spheres[i, 2]
-            y_rate += spheres[i, 19] * spheres[i, 18]
+            a = spheres[i, SPHERE_SHARE] * spheres[i, SPHERE_WEIGHT]
+            y_rate += spheres[i, SPHERE_SHARE] * spheres[i, SPHERE_RATE]
             share += a
-            p0 += a * spheres[i, 9]
-            p1 += a * spheres[i, 10]
-            p2 += a * spheres[i, 11]
+            p0 += a * spheres[i, SPHERE_POINT]
+            p1 += a * spheres[i, SPHERE_POINT + 1]
+            p2 += a * spheres[i, SPHERE_POINT + 2]
         if share > 0.0:
-            row[7], row[8], row[9] = p0 / share, p1 / share, p2 / share
+            row[PAIR_POINT], row[PAIR_POINT + 1], row[PAIR_POINT + 2] = (p0 / share, p1 / share,
+                                                                         p2 / share)
         else:
-            row[7], row[8], row[9] = spheres[last - 1, 9], spheres[last - 1, 10], spheres[
-                last - 1, 11]
-        fn = _normal_law(pl, y, y_rate, memory[j], row)
-        row[0], row[1], row[2], row[21] = y, share, share * fn, y_rate
-        row[4] = row[5] = row[6] = 0.0
-        for i in range(first, last):
-            sp = spheres[i]
-            f = -fn * sp[19]
             for a in range(3):
-                sp[20 + a] = f * sp[3 + a]
-                row[4 + a] += sp[20 + a]
-            add_point_force(wrench, s, position, sp[6:9], sp[20:23])
-            power[plane] += (sp[20] * (sp[12] - sp[15]) + sp[21] * (sp[13] - sp[16])
-                             + sp[22] * (sp[14] - sp[17]))
-            if ps >= 0:
-                sp[20], sp[21], sp[22] = -sp[20], -sp[21], -sp[22]
-                add_point_force(wrench, ps, position, sp[6:9], sp[20:23])
-                sp[20], sp[21], sp[22] = -sp[20], -sp[21], -sp[22]
-        _point_velocity(linear, angular, position, s, row[7:10], row[10:13])
-        if ps >= 0:
-            _point_velocity(linear, angular, position, ps, row[7:10], row[14:17])
+                row[PAIR_POINT + a] = spheres[last - 1, SPHERE_POINT + a]
+        fn = _normal_law(plane, y, y_rate, memory[j], row)
+        row[PAIR_Y], row[PAIR_SHARE], row[PAIR_NORMAL], row[PAIR_RATE] = (y, share, share * fn,
+                                                                          y_rate)
+        row[PAIR_FORCE] = row[PAIR_FORCE + 1] = row[PAIR_FORCE + 2] = 0.0
+        for i in range(first, last):
+            sphere = spheres[i]
+            f = -fn * sphere[SPHERE_SHARE]
+            for a in range(3):
+                sphere[SPHERE_FORCE + a] = f * sphere[SPHERE_GRADIENT + a]
+                row[PAIR_FORCE + a] += sphere[SPHERE_FORCE + a]
+            _add_with_reaction(wrench, body, plane_slot, position,
+                               sphere[SPHERE_CENTRE:SPHERE_CENTRE + 3],
+                               sphere[SPHERE_FORCE:SPHERE_FORCE + 3])
+            v, w, force = SPHERE_VELOCITY, SPHERE_PLANE_VELOCITY, SPHERE_FORCE
+            power[p] += (sphere[force] * (sphere[v] - sphere[w])
+                         + sphere[force + 1] * (sphere[v + 1] - sphere[w + 1])
+                         + sphere[force + 2] * (sphere[v + 2] - sphere[w + 2]))
+        point = row[PAIR_POINT:PAIR_POINT + 3]
+        body_velocity = row[PAIR_VELOCITY:PAIR_VELOCITY + 3]
+        plane_velocity = row[PAIR_PLANE_VELOCITY:PAIR_PLANE_VELOCITY + 3]
+        point_velocity(linear, angular, position, body, point, body_velocity)
+        if plane_slot >= 0:
+            point_velocity(linear, angular, position, plane_slot, point, plane_velocity)
         else:
-            row[14] = row[15] = row[16] = 0.0
-        d0, d1, d2 = row[10] - row[14], row[11] - row[15], row[12] - row[16]
-        vn = -(d0 * fr[3] + d1 * fr[4] + d2 * fr[5])
-        _friction(pl, share * fn, d0 + vn * fr[3], d1 + vn * fr[4], d2 + vn * fr[5], fr,
-                  angular[ps] if ps >= 0 else _STILL, state[j], steady, rate[j], row)
-        add_point_force(wrench, s, position, row[7:10], row[17:20])
-        if ps >= 0:
-            row[17], row[18], row[19] = -row[17], -row[18], -row[19]
-            add_point_force(wrench, ps, position, row[7:10], row[17:20])
-            row[17], row[18], row[19] = -row[17], -row[18], -row[19]
+            plane_velocity[0] = plane_velocity[1] = plane_velocity[2] = 0.0
+        d0 = body_velocity[0] - plane_velocity[0]
+        d1 = body_velocity[1] - plane_velocity[1]
+        d2 = body_velocity[2] - plane_velocity[2]
+        vn = -(d0 * frame[NORMAL] + d1 * frame[NORMAL + 1] + d2 * frame[NORMAL + 2])
+        _friction(plane, share * fn, d0 + vn * frame[NORMAL], d1 + vn * frame[NORMAL + 1],
+                  d2 + vn * frame[NORMAL + 2], frame,
+                  angular[plane_slot] if plane_slot >= 0 else _STILL, state[j], steady,
+                  rate[j], row)
+        friction = row[PAIR_FRICTION:PAIR_FRICTION + 3]
+        _add_with_reaction(wrench, body, plane_slot, position, point, friction)
         for a in range(3):
-            row[4 + a] += row[17 + a]
-        power[plane] += row[17] * d0 + row[18] * d1 + row[19] * d2
-        dissipation[plane, 0] += row[20]
-        dissipation[plane, 1] += row[22]
-        dissipation[plane, 2] += row[23]
+            row[PAIR_FORCE + a] += friction[a]
+        power[p] += friction[0] * d0 + friction[1] * d1 + friction[2] * d2
+        dissipation[p, 0] += row[PAIR_HYSTERESIS]
+        dissipation[p, 1] += row[PAIR_DAMPING]
+        dissipation[p, 2] += row[PAIR_FRICTION_LOSS]
 
 
 @kernel
@@ -622,7 +673,7 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
     """Reduce :func:`_contact_kernel`'s output to each plane's channels and stored energy.
 
     Args:
-        out: (g, 22) per-pair output (:data:`_OUT_COLUMNS`).
+        out: (g, 24) per-pair output (:data:`PAIR_COLUMNS`).
         ranges: (P, 2) first and one-past-last pair of each plane.
         located: (P,) whether a plane's channels go on with its pairs' contact points and
             forces (the law per segment).
@@ -637,24 +688,25 @@ def _contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
         f0 = f1 = f2 = normal = energy = 0.0
         deepest = 0.0
         for j in range(ranges[p, 0], ranges[p, 1]):
-            f0 += out[j, 4]
-            f1 += out[j, 5]
-            f2 += out[j, 6]
-            normal += out[j, 2]
-            deepest = clip(deepest, out[j, 0], np.inf)
-            energy += out[j, 3] + out[j, 13]
+            f0 += out[j, PAIR_FORCE]
+            f1 += out[j, PAIR_FORCE + 1]
+            f2 += out[j, PAIR_FORCE + 2]
+            normal += out[j, PAIR_NORMAL]
+            deepest = clip(deepest, out[j, PAIR_Y], np.inf)
+            energy += out[j, PAIR_ENERGY] + out[j, PAIR_BRISTLE_ENERGY]
         channels[c] = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
         channels[c + 1] = normal
         channels[c + 2] = deepest
         c += 3
         for j in range(ranges[p, 0], ranges[p, 1]):
-            channels[c] = np.sqrt(out[j, 4] ** 2 + out[j, 5] ** 2 + out[j, 6] ** 2)
+            channels[c] = np.sqrt(out[j, PAIR_FORCE] ** 2 + out[j, PAIR_FORCE + 1] ** 2
+                                  + out[j, PAIR_FORCE + 2] ** 2)
             c += 1
         if located[p]:
             for j in range(ranges[p, 0], ranges[p, 1]):
                 for i in range(3):
-                    channels[c + i] = out[j, 7 + i]
-                    channels[c + 3 + i] = out[j, 4 + i]
+                    channels[c + i] = out[j, PAIR_POINT + i]
+                    channels[c + 3 + i] = out[j, PAIR_FORCE + i]
                 c += 6
         stored[p] = energy
 
@@ -664,7 +716,7 @@ class PlaneContactGroup(ElementGroup):
 
     The spheres of all planes are packed into one table, each element's in the order of its
     pairs (spheres or segments); the memories (one ``Smax`` per pair), the friction states
-    (:data:`_STATE_COLUMNS` per pair) and the channels follow the elements' order. The
+    (:data:`STATE_COLUMNS` per pair) and the channels follow the elements' order. The
     group books each plane's dissipated power from its law (:meth:`booked_power`).
 
     Args:
@@ -689,26 +741,26 @@ class PlaneContactGroup(ElementGroup):
         )
         self._planes = np.array([e.packed_plane for e in self.elements])
         self._plane_slots = np.array([e.plane_slot for e in self.elements], dtype=np.int64)
-        self._frames = np.zeros((len(self.elements), _FRAME_COLUMNS))
+        self._frames = np.zeros((len(self.elements), FRAME_COLUMNS))
         ends = np.cumsum([len(e.pair_names) for e in self.elements])
         self._ranges = np.column_stack(
             [ends - [len(e.pair_names) for e in self.elements], ends])
         self._located = np.array([e.segments is not None for e in self.elements])
-        self.spheres = np.zeros((len(self._geometry), _SPHERE_COLUMNS))
-        self.out = np.zeros((len(self._pairs), _OUT_COLUMNS))
+        self.spheres = np.zeros((len(self._geometry), SPHERE_COLUMNS))
+        self.out = np.zeros((len(self._pairs), PAIR_COLUMNS))
         self._dissipation = np.zeros((len(self.elements), len(DISSIPATION_TERMS)))
 
     def initial_state(self) -> np.ndarray:
         """Return relaxed friction states, ``q = 0`` and ``N_f = 0`` for every pair."""
-        return np.zeros(_STATE_COLUMNS * len(self._pairs))
+        return np.zeros(STATE_COLUMNS * len(self._pairs))
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
         _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
                         self._geometry, self._planes, self._plane_slots, self._frames,
-                        memory, state.reshape(-1, _STATE_COLUMNS), self.steady, self.spheres,
+                        memory, state.reshape(-1, STATE_COLUMNS), self.steady, self.spheres,
                         self.out, wrench, power, self._dissipation,
-                        rate.reshape(-1, _STATE_COLUMNS))
+                        rate.reshape(-1, STATE_COLUMNS))
 
     def booked_power(self, kin, memory, out) -> None:
         """Write each plane's dissipated power [W] by term from the last :meth:`apply`.
@@ -720,7 +772,7 @@ class PlaneContactGroup(ElementGroup):
 
     def advance_memory(self, kin, memory) -> np.ndarray:
         """Return ``max(Smax, Y)`` per pair [m] from the last :meth:`apply`."""
-        return np.maximum(memory, self.out[:, 0])
+        return np.maximum(memory, self.out[:, PAIR_Y])
 
     def record(self, kin, memory, channels, stored) -> None:
         """Write each plane's channels and stored energy from the last :meth:`apply`."""
@@ -810,8 +862,13 @@ def _checked_plane_body(name: str, plane_body: object) -> int | None:
     return int(plane_body)
 
 
+def _vectors(rows: np.ndarray, first: int) -> np.ndarray:
+    """Return the (k, 3) vectors of ``rows`` that start at column ``first``."""
+    return rows[:, first:first + 3]
+
+
 def _packed(plane: Plane, law: ContactLaw) -> np.ndarray:
-    """Return the plane and its law as the flat row :func:`_contact_kernel` reads."""
+    """Return the plane and its law as the flat row the kernel reads (:data:`PLANE_COLUMNS`)."""
     return np.concatenate([
         plane.origin, plane.normal, plane.u, plane.v,
         [plane.half_u, plane.half_v, plane.taper],
@@ -1032,7 +1089,7 @@ class PlaneContact(ForceElement):
 
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return ``max(Smax, Y)`` per pair [m]."""
-        return np.maximum(memory, self._contact(kin, memory)[1][:, 0])
+        return np.maximum(memory, self._contact(kin, memory)[1][:, PAIR_Y])
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the contact forces: one row per sphere, then one per pair.
@@ -1044,9 +1101,10 @@ class PlaneContact(ForceElement):
         """
         spheres, out = self._contact(kin, memory)
         slots = np.concatenate([self._sphere_slots, self.pair_slots])
-        forces = np.concatenate([spheres[:, 20:23], out[:, 17:20]])
-        points = np.concatenate([spheres[:, 6:9], out[:, 7:10]])
-        velocities = np.concatenate([spheres[:, 12:15], out[:, 10:13]])
+        forces = np.concatenate([_vectors(spheres, SPHERE_FORCE), _vectors(out, PAIR_FRICTION)])
+        points = np.concatenate([_vectors(spheres, SPHERE_CENTRE), _vectors(out, PAIR_POINT)])
+        velocities = np.concatenate([_vectors(spheres, SPHERE_VELOCITY),
+                                     _vectors(out, PAIR_VELOCITY)])
         if self.plane_body is None:
             return Contribution(slots=slots, forces=forces, points=points,
                                 point_velocities=velocities)
@@ -1055,7 +1113,8 @@ class PlaneContact(ForceElement):
             forces=np.concatenate([forces, -forces]),
             points=np.concatenate([points, points]),
             point_velocities=np.concatenate(
-                [velocities, spheres[:, 15:18], out[:, 14:17]]))
+                [velocities, _vectors(spheres, SPHERE_PLANE_VELOCITY),
+                 _vectors(out, PAIR_PLANE_VELOCITY)]))
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return ``∫0^Y F_unload(x; Smax) dx`` plus the bristles' energy, over the pairs [J].
