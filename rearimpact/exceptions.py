@@ -21,6 +21,10 @@ class SimulationError(RearImpactError):
     """The integration diverged or could not proceed."""
 
 
+class UnboundElementError(RearImpactError):
+    """A force element was evaluated before it learnt its body slots (``bind``)."""
+
+
 class ChannelError(RearImpactError):
     """A time history is unusable for the requested operation (criterion, filter, export)."""
 

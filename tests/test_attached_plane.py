@@ -119,11 +119,12 @@ def test_rotating_plane_damps_with_omega_cross_r():
     # contact point p = (-0.005, 0, 0.5); plane point velocity ω × p = (0.1, 0, 0.001).
     # Δv = -(0.1, 0, 0.001): Δvn = 0.1 m/s (loading, w = 1), damping 200·0.1 (Xp beyond
     # the 5 mm depth): Fn = 485.7 + 20 = 505.7 N. Sliding Δvt = (0, 0, -0.001): Coulomb
-    # friction +0.65·505.7 along z. Power F·Δv = -(50.57 + 0.328705) W. Rows: the normal
-    # force at the centre, the friction at p, then both reactions on the recliner.
+    # friction +0.65·505.7 along z (the bristles in steady sliding, q = N·Δvt/|Δvt|,
+    # N_f = N). Power F·Δv = -(50.57 + 0.328705) W. Rows: the normal force at the centre,
+    # the friction at p, then both reactions on the recliner.
     dyn, element = setup()
     kin = dyn.kinematics(0.0, *state(0.0, [0.09, 0.0, 0.5], omega=0.2))
-    out = element.evaluate(kin, element.initial_memory())
+    out = element.evaluate(kin, element.initial_memory(), [0.0, 0.0, -505.7, 505.7])
     normal, friction = np.array([505.7, 0.0, 0.0]), np.array([0.0, 0.0, 0.65 * 505.7])
     assert out.slots.tolist() == [2, 2, 1, 1]
     assert out.forces == pytest.approx(np.array([normal, friction, -normal, -friction]),

@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from rearimpact.exceptions import ScenarioError
+from rearimpact.exceptions import ScenarioError, UnboundElementError
 from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.plane_contact import (
     SEAT_PAN,
@@ -164,9 +164,10 @@ def test_normal_force_never_negative():
 
 
 def test_friction_opposes_sliding_with_coulomb_magnitude():
-    # evaluated alone, the bristles are in their steady sliding state: Coulomb exactly
+    # the bristles in their steady sliding state q = N_f·Δvt/|Δvt|, N_f = N: Coulomb exactly
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
-    out = element.evaluate(kin_for([0, 0, 0.09], linear=[2.0, 0, -0.1]), np.zeros(1))
+    sliding = [485.7, 0.0, 0.0, 485.7]
+    out = element.evaluate(kin_for([0, 0, 0.09], linear=[2.0, 0, -0.1]), np.zeros(1), sliding)
     fx, fy, fz = out.forces.sum(axis=0)
     assert fz == pytest.approx(485.7, rel=RTOL)
     assert fy == 0.0
@@ -296,7 +297,8 @@ def test_force_acts_at_contact_point_with_moment():
     # p = (0.05, 0, -0.005); F = (-0.65·485.7, 0, 485.7) (Coulomb, steady sliding);
     # moment about the origin: My = 0.295·315.705 - 0.05·485.7
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0), center=(0.05, 0.0, -0.2))
-    out = element.evaluate(kin_for([0, 0, 0.29], linear=[1.0, 0, -0.1]), np.zeros(1))
+    out = element.evaluate(kin_for([0, 0, 0.29], linear=[1.0, 0, -0.1]), np.zeros(1),
+                           [485.7, 0.0, 0.0, 485.7])
     assert out.points[1] == pytest.approx([0.05, 0.0, -0.005], abs=1e-15)
     assert out.forces.sum(axis=0) == pytest.approx([-315.705, 0.0, 485.7], rel=1e-12)
     moment = moment_about(out, [0, 0, 0.29])
@@ -452,3 +454,23 @@ def test_elastic_sphere_sliding_off_an_edge_gets_back_its_stored_energy(taper):
         assert np.max(np.abs(np.diff(fx))) < 1.0  # continuous: < 1 N per 75 µm
     else:
         assert work == 0.0
+
+
+def test_evaluating_an_unbound_contact_is_a_named_error():
+    """Before bind() there are no body slots: a named error, not an AttributeError."""
+    element = PlaneContact("pan", FLOOR, SPRING, [3], [(0.0, 0.0, 0.0)], [0.1], ["pelvis"])
+    with pytest.raises(UnboundElementError, match=r"PlaneContact 'pan': evaluated before bind"):
+        element.evaluate(kin_for([0, 0, 0.09]), element.initial_memory())
+    with pytest.raises(UnboundElementError, match="grouped before bind"):
+        PlaneContactGroup([element])
+
+
+def test_evaluate_applies_what_the_simulator_does_with_its_friction_state():
+    """evaluate() runs the simulator's kernel: relaxed bristles (the start of a run) give
+    no friction however fast the sphere slides, and a given bristle load q gives -mu·q."""
+    element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
+    kin = kin_for([0, 0, 0.09], linear=[2.0, 0, 0.0])
+    relaxed = element.evaluate(kin, np.zeros(1)).forces.sum(axis=0)
+    assert relaxed == pytest.approx([0.0, 0.0, 0.44 * 485.7], rel=RTOL)
+    loaded = element.evaluate(kin, np.zeros(1), [100.0, -50.0, 0.0, 200.0])
+    assert loaded.forces.sum(axis=0) == pytest.approx([-65.0, 32.5, 0.44 * 485.7], rel=RTOL)

@@ -36,9 +36,9 @@ def segment(centers, radii=None, law=SPRING, segments=True):
     return element
 
 
-def evaluate(element, position, linear=(0.0, 0.0, 0.0), memory=None):
+def evaluate(element, position, linear=(0.0, 0.0, 0.0), memory=None, state=None):
     memory = element.initial_memory() if memory is None else np.asarray(memory, float)
-    return element.evaluate(kin_for(position, linear=linear), memory)
+    return element.evaluate(kin_for(position, linear=linear), memory, state)
 
 
 P = 16.0  # SMOOTH_MAX_POWER
@@ -54,8 +54,10 @@ def smooth_max(depths):
 
 def test_one_sphere_segment_is_the_sphere_law():
     # a segment of one sphere: Y = Xp exactly, the law per sphere's force
-    out = evaluate(segment([LEFT], law=SEAT_PAN), [0, 0, 0.09], [1.0, 0, -0.5])
-    # Fn = 485.7 + 200·0.5 = 585.7 N, friction -0.65·585.7 along x (steady sliding)
+    # Fn = 485.7 + 200·0.5 = 585.7 N, friction -0.65·585.7 along x (the bristles in their
+    # steady sliding state q = N·Δvt/|Δvt|, N_f = N)
+    out = evaluate(segment([LEFT], law=SEAT_PAN), [0, 0, 0.09], [1.0, 0, -0.5],
+                   state=[585.7, 0.0, 0.0, 585.7])
     assert out.forces.sum(axis=0) == pytest.approx([-0.65 * 585.7, 0.0, 585.7], rel=RTOL)
 
 

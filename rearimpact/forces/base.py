@@ -39,6 +39,8 @@ from typing import ClassVar, TypeVar
 import numba
 import numpy as np
 
+from rearimpact.exceptions import UnboundElementError
+
 EMPTY = np.zeros(0)
 _F = TypeVar("_F", bound=Callable)
 
@@ -335,6 +337,8 @@ class ForceElement(ABC):
 
     name: str
     bodies: tuple[int, ...] = ()
+    slots: np.ndarray | None = None
+    """The slot of each of :attr:`bodies`, from :meth:`bind`; ``None`` before."""
     channel_patterns: ClassVar[tuple[ChannelPattern, ...]] = ()
     dissipation_terms: ClassVar[tuple[str, ...]] = ()
     """The terms in which :meth:`booked_power` books the power the element's law
@@ -354,6 +358,21 @@ class ForceElement(ABC):
         ``self.slots`` as an int array aligned with ``self.bodies``.
         """
         self.slots = np.array([slots[b] for b in self.bodies], dtype=int)
+
+    def require_bound(self, call: str) -> None:
+        """Refuse a call that needs the body slots before :meth:`bind` gave them.
+
+        Args:
+            call: what was asked of the element, for the message (``"evaluated"``).
+
+        Raises:
+            UnboundElementError: :meth:`bind` has not been called.
+        """
+        if self.bodies and self.slots is None:
+            raise UnboundElementError(
+                f"{type(self).__name__} '{self.name}': {call} before bind(); allowed: after "
+                "element.bind(slots), which OccupantDynamics (the simulator) calls for "
+                "every element it is given")
 
     def initial_memory(self) -> np.ndarray:
         """Return the element's history state at the start of a run (default: none)."""

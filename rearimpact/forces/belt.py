@@ -281,6 +281,8 @@ class Belt(ForceElement):
         self.rest_length = float(initial_length) + law.slack
         self._keys = (f"{name}_force_N", f"{name}_length_m", f"{name}_strain")
         self._vectors = np.zeros((3, len(rows), 3))
+        self._point_slots: np.ndarray | None = None
+        self._booked = (0.0, 0.0)
 
     @classmethod
     def measured(cls, name: str, law: BeltLaw, path: Sequence[BodyPoint],
@@ -353,7 +355,12 @@ class Belt(ForceElement):
 
     def _state(self, kin: BodyKinematics,
                wrench: np.ndarray) -> tuple[float, float, float, float, float]:
-        """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``."""
+        """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+        """
+        self.require_bound("evaluated")
         return _belt_kernel(
             kin.rotation,
             kin.position,

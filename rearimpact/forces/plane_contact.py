@@ -481,7 +481,7 @@ def _normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
 
 @helper_kernel
 def _friction(plane: np.ndarray, normal: float, t0: float, t1: float, t2: float,
-              frame: np.ndarray, turn: np.ndarray, state: np.ndarray, steady: bool,
+              frame: np.ndarray, turn: np.ndarray, state: np.ndarray,
               rate: np.ndarray, row: np.ndarray) -> None:
     """Write the friction force, its stored energy and its dissipated power.
 
@@ -501,18 +501,13 @@ def _friction(plane: np.ndarray, normal: float, t0: float, t1: float, t2: float,
         frame: (12,) the plane placed in B1.
         turn: (3,) the angular velocity of the plane's body [rad/s] (zero if fixed).
         state: (4,) ``q`` [N] and ``N_f`` [N] (:data:`STATE_COLUMNS`).
-        steady: take ``q = N·Δvt/|Δvt|`` and ``N_f = N`` (Coulomb's law) instead.
         rate: (4,) output, ``dq/dt`` [N/s] and ``dN_f/dt`` [N/s].
         row: (24,) the pair's output row.
     """
     mu, slip = plane[LAW_MU], plane[LAW_SLIP_DISTANCE]
     speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-    if steady:
-        scale = normal / speed if speed > 0.0 else 0.0
-        q0, q1, q2, nf = t0 * scale, t1 * scale, t2 * scale, normal
-    else:
-        q0, q1, q2 = state[STATE_BRISTLE], state[STATE_BRISTLE + 1], state[STATE_BRISTLE + 2]
-        nf = state[STATE_LOAD]
+    q0, q1, q2 = state[STATE_BRISTLE], state[STATE_BRISTLE + 1], state[STATE_BRISTLE + 2]
+    nf = state[STATE_LOAD]
     load_rate = (normal - nf) / LOAD_LAG
     rate[STATE_LOAD] = load_rate
     shrink = clip(load_rate, -np.inf, 0.0) / nf if nf > _TINY else 0.0
@@ -562,7 +557,6 @@ def _contact_kernel(
     frames: np.ndarray,
     memory: np.ndarray,
     state: np.ndarray,
-    steady: bool,
     spheres: np.ndarray,
     out: np.ndarray,
     wrench: np.ndarray,
@@ -588,8 +582,6 @@ def _contact_kernel(
         frames: (P, 12) scratch: the planes placed in B1 (:data:`FRAME_COLUMNS`).
         memory: (g,) maximum penetration ``Smax`` of the last accepted step [m].
         state: (g, 4) friction states of each pair (:data:`STATE_COLUMNS`).
-        steady: take every bristle in its steady sliding state (Coulomb's law) instead of
-            ``state``.
         spheres: (k, 23) per-sphere output (:data:`SPHERE_COLUMNS`), overwritten.
         out: (g, 24) per-pair output (:data:`PAIR_COLUMNS`), overwritten.
         wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
@@ -655,8 +647,7 @@ def _contact_kernel(
         vn = -(d0 * frame[NORMAL] + d1 * frame[NORMAL + 1] + d2 * frame[NORMAL + 2])
         _friction(plane, share * fn, d0 + vn * frame[NORMAL], d1 + vn * frame[NORMAL + 1],
                   d2 + vn * frame[NORMAL + 2], frame,
-                  angular[plane_slot] if plane_slot >= 0 else _STILL, state[j], steady,
-                  rate[j], row)
+                  angular[plane_slot] if plane_slot >= 0 else _STILL, state[j], rate[j], row)
         friction = row[PAIR_FRICTION:PAIR_FRICTION + 3]
         _add_with_reaction(wrench, body, plane_slot, position, point, friction)
         for a in range(3):
@@ -721,15 +712,14 @@ class PlaneContactGroup(ElementGroup):
 
     Args:
         elements: the contacts, in order.
-        steady: evaluate with the bristles in their steady sliding state (Coulomb's law)
-            instead of the integrated state, as a single element evaluated on its own is.
     """
 
     dissipation_terms = DISSIPATION_TERMS
 
-    def __init__(self, elements: Sequence[PlaneContact], steady: bool = False) -> None:
+    def __init__(self, elements: Sequence[PlaneContact]) -> None:
         self.elements = tuple(elements)
-        self.steady = steady
+        for element in self.elements:
+            element.require_bound("grouped")
         sizes = np.cumsum([0, *[len(e.radii) for e in self.elements]])
         self._pairs = np.concatenate(
             [np.column_stack([e.pair_slots, np.full(len(e.pair_names), p),
@@ -758,7 +748,7 @@ class PlaneContactGroup(ElementGroup):
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
         _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
                         self._geometry, self._planes, self._plane_slots, self._frames,
-                        memory, state.reshape(-1, STATE_COLUMNS), self.steady, self.spheres,
+                        memory, state.reshape(-1, STATE_COLUMNS), self.spheres,
                         self.out, wrench, power, self._dissipation,
                         rate.reshape(-1, STATE_COLUMNS))
 
@@ -1036,6 +1026,12 @@ class PlaneContact(ForceElement):
                     for label in self.pair_names])
         self.pair_order = np.array([i for m in members for i in m])
         self.pair_bounds = np.cumsum([0, *map(len, members)])
+        self.pair_slots: np.ndarray | None = None
+        """Body slot of each pair, from :meth:`bind`."""
+        self.plane_slot: int | None = None
+        """Body slot of the plane's body (-1: fixed in B1), from :meth:`bind`."""
+        self._sphere_slots: np.ndarray | None = None
+        self._alone: PlaneContactGroup | None = None
         self._pair_body_index = np.searchsorted(np.array(self.bodies),
                                                 [ids[m[0]] for m in members])
         self.packed_plane = _packed(plane, law)
@@ -1081,25 +1077,46 @@ class PlaneContact(ForceElement):
         self._sphere_slots = np.repeat(self.pair_slots, np.diff(self.pair_bounds))
         self.plane_slot = -1 if self.plane_body is None else int(
             self.slots[self.bodies.index(self.plane_body)])
-        self._alone = PlaneContactGroup([self], steady=True)
+        self._alone = PlaneContactGroup([self])
 
     def initial_memory(self) -> np.ndarray:
         """Return zero maximum penetration for every pair [m]."""
         return np.zeros(len(self.pair_names))
 
+    def initial_state(self) -> np.ndarray:
+        """Return the friction states the simulator starts from: relaxed bristles.
+
+        ``q = 0`` [N] and ``N_f = 0`` [N] for every pair (:data:`STATE_COLUMNS` each, in
+        pair order), the layout :meth:`evaluate` takes.
+        """
+        return np.zeros(STATE_COLUMNS * len(self.pair_names))
+
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return ``max(Smax, Y)`` per pair [m]."""
-        return np.maximum(memory, self._contact(kin, memory)[1][:, PAIR_Y])
+        return np.maximum(memory, self._contact(kin, memory, None)[1][:, PAIR_Y])
 
-    def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
+    def evaluate(self, kin: BodyKinematics, memory: np.ndarray,
+                 state: np.ndarray | None = None) -> Contribution:
         """Return the contact forces: one row per sphere, then one per pair.
 
         A sphere's row is its share of the normal (and edge) force at its centre; a pair's
         row its friction at the pair's contact point. An attached plane adds the opposite
         forces on the plane's body at the same points, with the plane body points'
-        velocities.
+        velocities. The same kernel call as the simulator's, with the friction in
+        ``state``.
+
+        Args:
+            kin: the state.
+            memory: ``Smax`` of each pair [m].
+            state: the pairs' friction states, bristle load ``q`` [N] (3, B1) and lagged
+                normal load ``N_f`` [N] each, as the simulator integrates them (layout of
+                :meth:`initial_state`); ``None``: relaxed, as at the start of a run, so no
+                friction yet.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
         """
-        spheres, out = self._contact(kin, memory)
+        spheres, out = self._contact(kin, memory, state)
         slots = np.concatenate([self._sphere_slots, self.pair_slots])
         forces = np.concatenate([_vectors(spheres, SPHERE_FORCE), _vectors(out, PAIR_FRICTION)])
         points = np.concatenate([_vectors(spheres, SPHERE_CENTRE), _vectors(out, PAIR_POINT)])
@@ -1116,34 +1133,50 @@ class PlaneContact(ForceElement):
                 [velocities, _vectors(spheres, SPHERE_PLANE_VELOCITY),
                  _vectors(out, PAIR_PLANE_VELOCITY)]))
 
-    def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
+    def stored_energy(self, kin: BodyKinematics, memory: np.ndarray,
+                      state: np.ndarray | None = None) -> float:
         """Return ``∫0^Y F_unload(x; Smax) dx`` plus the bristles' energy, over the pairs [J].
 
         With ``Smax`` the larger of the memory and ``Y``, in closed form
         ``H·K0·Y²/2 + K2·(Y - S)⁴/4`` (the cubic term only beyond ``S``). Along the
         unloading curve at fixed ``Smax`` the normal forces are exactly its gradient.
         Loading beyond ``S`` dissipates even with ``E = 0``, since the unloading cubic
-        lies below the loading parabola for ``Y < Smax``. Evaluated alone the bristles
-        are in steady sliding (``½·mu·N·δ`` where sliding).
+        lies below the loading parabola for ``Y < Smax``. The bristles store
+        ``½·mu·δ·|q|²/N_f`` of the friction ``state`` (:meth:`evaluate`; none relaxed).
         """
-        return self._reduced(kin, memory)[1]
+        return self._reduced(kin, memory, state)[1]
 
-    def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
-        """Return the resultant [N], summed normal [N] and per-pair [N] forces, max Y [m]."""
-        return dict(zip(self._names, self._reduced(kin, memory)[0].tolist(), strict=True))
+    def channels(self, kin: BodyKinematics, memory: np.ndarray,
+                 state: np.ndarray | None = None) -> dict[str, float]:
+        """Return the resultant [N], summed normal [N] and per-pair [N] forces, max Y [m].
 
-    def _contact(self, kin: BodyKinematics,
-                 memory: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return the per-sphere and per-pair output of this element alone (steady)."""
+        With the friction ``state`` of :meth:`evaluate`.
+        """
+        return dict(zip(self._names, self._reduced(kin, memory, state)[0].tolist(),
+                        strict=True))
+
+    def _contact(self, kin: BodyKinematics, memory: np.ndarray,
+                 state: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+        """Return the per-sphere and per-pair output of this element alone.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+        """
+        self.require_bound("evaluated")
         wrench = np.zeros((len(kin.position), 6))
-        state = self._alone.initial_state()
+        state = self.initial_state() if state is None else np.asarray(state, dtype=float)
+        if state.shape != (STATE_COLUMNS * len(self.pair_names),):
+            raise ScenarioError(
+                f"plane contact '{self.name}': state has shape {state.shape}; it must be "
+                f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair")
         rate = np.empty_like(state)
         self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)
         return self._alone.spheres.copy(), self._alone.out.copy()
 
-    def _reduced(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[np.ndarray, float]:
+    def _reduced(self, kin: BodyKinematics, memory: np.ndarray,
+                 state: np.ndarray | None) -> tuple[np.ndarray, float]:
         """Return the channel values and the stored energy [J] in state ``kin``."""
-        self._contact(kin, memory)
+        self._contact(kin, memory, state)
         channels, stored = np.empty(len(self._names)), np.empty(1)
         self._alone.record(kin, memory, channels, stored)
         return channels, float(stored[0])

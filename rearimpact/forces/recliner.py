@@ -325,7 +325,12 @@ class Recliner(ForceElement):
         return np.array([1.0, 0.0, 0.0, 0.0])
 
     def angle(self, kin: BodyKinematics) -> tuple[float, float]:
-        """Return the joint angle [rad] and its rate [rad/s], rearward positive."""
+        """Return the joint angle [rad] and its rate [rad/s], rearward positive.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+        """
+        self.require_bound("evaluated")
         s = self.slots[0]
         rotation = kin.rotation[s]
         return (math.atan2(-rotation[0, 2], rotation[2, 2]), -float(kin.angular[s, 1]))

@@ -165,6 +165,7 @@ class Spring(ForceElement):
         self._on_body = [i for i, p in enumerate(ends) if p.body is not None]
         self._local = np.array([ends[i].position for i in self._on_body])
         self._keys = (f"{name}_force_N", f"{name}_length_m")
+        self._slots: np.ndarray | None = None
 
     @classmethod
     def measured(cls, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint],
@@ -187,7 +188,12 @@ class Spring(ForceElement):
         return self._keys
 
     def _state(self, kin: BodyKinematics):
-        """Return the end points [m], their velocities [m/s], ``u``, ``L``, ``L̇`` and ``T``."""
+        """Return the end points [m], their velocities [m/s], ``u``, ``L``, ``L̇`` and ``T``.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+        """
+        self.require_bound("evaluated")
         points = np.array([p.position for p in self.ends])
         velocities = np.zeros((2, 3))
         points[self._on_body] = kin.points(self._slots, self._local)
