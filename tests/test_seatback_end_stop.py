@@ -128,7 +128,9 @@ def collapsing_run():
     data = read_scenario_data(high)
     data["seat"]["recliner"] = {"yield_moment": 1e-300, "stiffness": 1e-300,
                                 "unloading_stiffness": 1e-300}
-    data["integrator"] = {"method": "rk4", "step": 1e-4}  # the stop's impact needs it
+    # the stop's impact needs it: at 0.1 ms the residual is 1.1e-4 of the pulse work, above
+    # the 1e-4 allowed (0.16 J, 0.033 J at 0.05 ms)
+    data["integrator"] = {"method": "rk4", "step": 5e-5}
     return simulate(scenario_from_data(data, high))
 
 

@@ -157,8 +157,13 @@ class _AntiDamper(SettlingDamper):
 
 
 def test_energy_generating_element_is_refused():
-    """An element whose dissipated energy falls (it creates energy) ends the run."""
-    sim = rearimpact.build(_short())
+    """An element whose dissipated energy falls (it creates energy) ends the run.
+
+    At 0.2 ms: without settling the occupant drops onto the seat, and at the shipped 0.4 ms
+    the seatback's energy defect (0.063 J, 1.6e-4 of the pulse work, the integration's)
+    would be refused before the anti-damper is looked at.
+    """
+    sim = rearimpact.build(_short(integrator=IntegratorSettings("rk4", 2e-4)))
     sim.elements.append(_AntiDamper(sim.occupant.model, sim.q_initial, time_constant=1.0))
     sim.elements[-1].name = "anti_damper"
     with pytest.raises(rearimpact.SimulationError, match="element 'anti_damper' gave back"):

@@ -162,9 +162,10 @@ class ReclinerLaw:
         On the loading curve (``φ >= largest``) ``dφp/dt = (1 - mL'(φ)/k_u)·φ̇``, with
         ``mL' = k0·sech²(k0·φ/M_y) + k_h``; on the elastic line the set does not move.
         """
+        phi = float(phi)
         if phi < largest:
             return 0.0
-        slope = self.stiffness / math.cosh(self.stiffness * phi / self.yield_moment) ** 2
+        slope = self.stiffness * (1.0 - math.tanh(self.stiffness * phi / self.yield_moment) ** 2)
         return self.loading(phi) * (1.0 - (slope + self.hardening)
                                     / self.unloading_stiffness) * rate
 
