@@ -147,16 +147,25 @@ def _short(name="viano_22deg", **changes):
 
 
 class _AntiDamper(SettlingDamper):
-    """A damper with the wrong sign: it pushes every coordinate along its velocity."""
+    """A damper with the wrong sign: it pushes every coordinate along its velocity, and
+    books that (negative) loss from its state as its law says."""
 
     def apply(self, kin, memory, wrench, tau) -> float:
         tau += self.coefficients * kin.v
         return float(self.coefficients @ (kin.v * kin.v))
 
+    def booked_power(self, kin, memory, out) -> None:
+        out[0] = -float(self.coefficients @ (kin.v * kin.v))
+
 
 def test_energy_generating_element_is_refused():
-    """An element whose dissipated energy falls (it creates energy) ends the run."""
-    sim = rearimpact.build(_short())
+    """An element whose dissipated energy falls (it creates energy) ends the run.
+
+    At 0.2 ms: without settling the occupant drops onto the seat, and at the shipped 0.4 ms
+    the seatback's energy defect (0.063 J, 1.6e-4 of the pulse work, the integration's)
+    would be refused before the anti-damper is looked at.
+    """
+    sim = rearimpact.build(_short(integrator=IntegratorSettings("rk4", 2e-4)))
     sim.elements.append(_AntiDamper(sim.occupant.model, sim.q_initial, time_constant=1.0))
     sim.elements[-1].name = "anti_damper"
     with pytest.raises(rearimpact.SimulationError, match="element 'anti_damper' gave back"):

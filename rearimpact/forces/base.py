@@ -16,8 +16,8 @@ numpy call costs more than the arithmetic, so the force laws are numba kernels (
 on first use and cached on disk). :func:`kernel` compiles them with numpy's floating-point
 semantics, :func:`helper_kernel` the small functions only kernels call;
 :func:`rigid_points` and :func:`rigid_velocities` are the shared point kinematics,
-callable from Python and from other kernels, :func:`add_point_force` and :func:`clip`
-kernel helpers.
+callable from Python and from other kernels, :func:`point_velocity` (one point),
+:func:`add_point_force` and :func:`clip` kernel helpers.
 
 The first run after installation compiles every kernel, so they are scalar loops over
 explicit indices: numba takes several times longer to compile array expressions, array
@@ -38,6 +38,8 @@ from typing import ClassVar, TypeVar
 
 import numba
 import numpy as np
+
+from rearimpact.exceptions import UnboundElementError
 
 EMPTY = np.zeros(0)
 _F = TypeVar("_F", bound=Callable)
@@ -114,15 +116,30 @@ def rigid_velocities(
         out: (k, 3) output; overwritten.
     """
     for k in range(len(slots)):
-        s = slots[k]
-        r0 = points[k, 0] - position[s, 0]
-        r1 = points[k, 1] - position[s, 1]
-        r2 = points[k, 2] - position[s, 2]
-        w0, w1, w2 = angular[s, 0], angular[s, 1], angular[s, 2]
-        out[k, 0] = linear[s, 0] + (w1 * r2 - w2 * r1)
-        out[k, 1] = linear[s, 1] + (w2 * r0 - w0 * r2)
-        out[k, 2] = linear[s, 2] + (w0 * r1 - w1 * r0)
+        point_velocity(linear, angular, position, slots[k], points[k], out[k])
     return out
+
+
+@helper_kernel
+def point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray, slot: int,
+                   point: np.ndarray, out: np.ndarray) -> None:
+    """Write the B1 velocity [m/s] ``v + ω × (p - o)`` of ``slot``'s body point at ``point``.
+
+    Args:
+        linear: (n, 3) velocity of each slot's joint-frame origin ``o`` [m/s].
+        angular: (n, 3) angular velocity ``ω`` of each slot [rad/s].
+        position: (n, 3) joint-frame origin ``o`` of each slot in B1 [m].
+        slot: the body's slot.
+        point: (3,) B1 position ``p`` of the point [m].
+        out: (3,) output; overwritten.
+    """
+    r0 = point[0] - position[slot, 0]
+    r1 = point[1] - position[slot, 1]
+    r2 = point[2] - position[slot, 2]
+    w0, w1, w2 = angular[slot, 0], angular[slot, 1], angular[slot, 2]
+    out[0] = linear[slot, 0] + (w1 * r2 - w2 * r1)
+    out[1] = linear[slot, 1] + (w2 * r0 - w0 * r2)
+    out[2] = linear[slot, 2] + (w0 * r1 - w1 * r0)
 
 
 @helper_kernel
@@ -303,18 +320,36 @@ class ForceElement(ABC):
     shipped elements override the two with one compiled kernel call each, and
     :meth:`group` lets a type evaluate all its instances in one call.
 
-    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first;
-    then, at the same state and before any other evaluation, possibly
-    :meth:`advance_memory` (at the end of an accepted step) or :meth:`record` (at an
-    output sample). Both may reuse what :meth:`apply` computed. The force an element
-    applies at the end state of a step must not depend on whether it is given the memory
-    before or after :meth:`advance_memory` of that step (true of a running maximum used
-    as ``max(memory, current)``), so the simulator never evaluates a state twice.
+    An element books the power its law dissipates from its own state, term by term
+    (:attr:`dissipation_terms`, :meth:`booked_power`; an active one what it delivers,
+    :attr:`active_terms`), so that the run's energy account checks its work against its
+    law rather than defining its loss as what the work leaves.
+
+    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first, then
+    :meth:`booked_power` if the element has terms; then, at the same state and before any
+    other evaluation, possibly :meth:`advance_memory` (at the end of an accepted step) or
+    :meth:`record` (at an output sample). Both may reuse what :meth:`apply` computed. The
+    force an element applies at the end state of a step must not depend on whether it is
+    given the memory before or after :meth:`advance_memory` of that step (true of a running
+    maximum used as ``max(memory, current)``), so the simulator never evaluates a state
+    twice.
     """
 
     name: str
     bodies: tuple[int, ...] = ()
+    slots: np.ndarray | None = None
+    """The slot of each of :attr:`bodies`, from :meth:`bind`; ``None`` before."""
     channel_patterns: ClassVar[tuple[ChannelPattern, ...]] = ()
+    dissipation_terms: ClassVar[tuple[str, ...]] = ()
+    """The terms in which :meth:`booked_power` books the power the element's law
+    dissipates, from the law's own state (a damper's ``c·ω²``, a stop's hysteresis, a
+    yield's plastic moment times its plastic rate), each non-negative for a passive law.
+    An element without terms (none of the shipped ones) has its dissipated energy taken
+    as what its work leaves after its stored energy, which no check can contradict."""
+    active_terms: ClassVar[tuple[str, ...]] = ()
+    """The terms in which :meth:`booked_power` books the power an active element (muscle
+    tone) delivers to the occupant from its own source; the energy account counts it as
+    active work, not as a negative dissipation."""
 
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the slot of each requested body in :class:`BodyKinematics` arrays.
@@ -323,6 +358,21 @@ class ForceElement(ABC):
         ``self.slots`` as an int array aligned with ``self.bodies``.
         """
         self.slots = np.array([slots[b] for b in self.bodies], dtype=int)
+
+    def require_bound(self, call: str) -> None:
+        """Refuse a call that needs the body slots before :meth:`bind` gave them.
+
+        Args:
+            call: what was asked of the element, for the message (``"evaluated"``).
+
+        Raises:
+            UnboundElementError: :meth:`bind` has not been called.
+        """
+        if self.bodies and self.slots is None:
+            raise UnboundElementError(
+                f"{type(self).__name__} '{self.name}': {call} before bind(); allowed: after "
+                "element.bind(slots), which OccupantDynamics (the simulator) calls for "
+                "every element it is given")
 
     def initial_memory(self) -> np.ndarray:
         """Return the element's history state at the start of a run (default: none)."""
@@ -390,6 +440,19 @@ class ForceElement(ABC):
         out[:] = [values[name] for name in self.channel_names]
         return self.stored_energy(kin, memory)
 
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the power [W] of each of :attr:`dissipation_terms` then :attr:`active_terms`.
+
+        Called right after :meth:`apply` at the same state (it may reuse what
+        :meth:`apply` computed). Only an element with terms is asked.
+
+        Args:
+            kin: the state.
+            memory: the element's history (read-only).
+            out: (len(dissipation_terms) + len(active_terms),) output.
+        """
+        raise NotImplementedError(f"{type(self).__name__} books no power terms")
+
     def drawing(self) -> dict | None:
         """Return what playback draws of the element, or ``None`` (the default: nothing).
 
@@ -423,11 +486,12 @@ class ElementGroup(ABC):
     """
 
     elements: tuple[ForceElement, ...]
-    dissipation_terms: ClassVar[tuple[str, ...]] = ()
-    """The terms in which :meth:`dissipation` books each element's dissipated power from
-    its own law (e.g. hysteresis, damping, friction). Without terms an element's
-    dissipated energy is taken as what its work leaves after its stored energy, which no
-    check can contradict."""
+    dissipation_terms: tuple[str, ...] = ()
+    """The terms in which :meth:`booked_power` books each element's dissipated power from
+    its own law (see :attr:`ForceElement.dissipation_terms`)."""
+    active_terms: tuple[str, ...] = ()
+    """The terms in which :meth:`booked_power` books each element's active power (see
+    :attr:`ForceElement.active_terms`)."""
 
     def initial_state(self) -> np.ndarray:
         """Return the continuous states at the start of a run (default: none)."""
@@ -439,16 +503,19 @@ class ElementGroup(ABC):
               rate: np.ndarray) -> None:
         """Add the loads to ``wrench`` and ``tau``; write the powers [W] and state rates."""
 
-    def dissipation(self, out: np.ndarray) -> None:
-        """Write the dissipated power [W] at the state of the last :meth:`apply`.
+    def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
+        """Write the booked powers [W] at the state of the last :meth:`apply`.
 
         Args:
-            out: (len(elements), len(dissipation_terms)) output, each element's power
-                in each term; each is non-negative for a passive law.
+            kin: that state.
+            memory: the memories that :meth:`apply` was given (read-only).
+            out: (len(elements), len(dissipation_terms) + len(active_terms)) output, each
+                element's power in each term; a dissipated one is non-negative for a
+                passive law.
 
-        Implemented by the groups that have :attr:`dissipation_terms`.
+        Implemented by the groups that have terms.
         """
-        raise NotImplementedError(f"{type(self).__name__} does not book its dissipation")
+        raise NotImplementedError(f"{type(self).__name__} books no power terms")
 
     @abstractmethod
     def advance_memory(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
@@ -466,10 +533,16 @@ class SingleElement(ElementGroup):
     def __init__(self, element: ForceElement) -> None:
         self.elements = (element,)
         self.element = element
+        self.dissipation_terms = element.dissipation_terms
+        self.active_terms = element.active_terms
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """See :meth:`ForceElement.apply`."""
         power[0] = self.element.apply(kin, memory, wrench, tau)
+
+    def booked_power(self, kin, memory, out) -> None:
+        """See :meth:`ForceElement.booked_power`."""
+        self.element.booked_power(kin, memory, out[0])
 
     def advance_memory(self, kin, memory) -> np.ndarray:
         """See :meth:`ForceElement.advance_memory`."""

@@ -41,6 +41,14 @@ from rearimpact.toml_reader import Table, errors_prefixed_by
 
 DEFAULT_K_STRAIN = 1.4e5  # [N]
 _MIN_SEGMENT = 1e-6  # [m]
+K_STRAIN, UNLOADING, DAMPING, V_SWITCH = 0, 1, 2, 3
+"""Entries of the packed law :func:`_belt_kernel` reads (:class:`BeltLaw`, SI units)."""
+POINTS, VELOCITIES, UNITS = 0, 1, 2
+"""Layers of the path work array: the path points [m], their velocities [m/s] and each
+segment's unit vector."""
+FORCES, POSITIONS, POINT_VELOCITIES = 0, 1, 2
+"""Layers of the output vectors: each body-fixed point's force [N], position [m] and
+velocity [m/s]."""
 
 
 LAW_SPANS = {
@@ -121,7 +129,7 @@ def _belt_kernel(
     path: np.ndarray,
     vectors: np.ndarray,
     wrench: np.ndarray,
-) -> tuple[float, float, float]:
+) -> tuple[float, float, float, float, float]:
     """Evaluate the belt (see :class:`Belt` and :class:`BeltLaw`).
 
     Scalar code, which compiles fast (see :mod:`rearimpact.forces.base`).
@@ -134,7 +142,7 @@ def _belt_kernel(
         slots: (k,) body slot of each body-fixed point.
         local: (k, 3) body-fixed points in their joint frames [m].
         rows: (k,) path index of each body-fixed point.
-        law: ``(k_strain, unloading, damping, v_switch)`` in SI units.
+        law: ``(k_strain, unloading, damping, v_switch)`` in SI units (:data:`K_STRAIN` ...).
         rest_length: ``L0`` [m].
         path: (3, m, 3) work array: the path points [m], their velocities [m/s] and the
             unit vector of each segment (row ``i`` from point ``i`` to ``i + 1``). The
@@ -146,11 +154,13 @@ def _belt_kernel(
             forces are added.
 
     Returns:
-        ``(tension, length, power)``: tension [N], path length ``L`` [m] and the power of
-        the webbing forces [W].
+        ``(tension, length, power, hysteresis, damping)``: tension [N], path length ``L``
+        [m], the power of the webbing forces [W], and the power [W] the unloading
+        hysteresis and the damping dissipate (:data:`DISSIPATION_TERMS`; see
+        :class:`Belt`).
     """
-    forces, body, body_vel = vectors[0], vectors[1], vectors[2]
-    points, vel, unit = path[0], path[1], path[2]
+    forces, body, body_vel = vectors[FORCES], vectors[POSITIONS], vectors[POINT_VELOCITIES]
+    points, vel, unit = path[POINTS], path[VELOCITIES], path[UNITS]
     rigid_points(rotation, position, slots, local, body)
     rigid_velocities(linear, angular, position, slots, body, body_vel)
     for i in range(len(rows)):
@@ -174,15 +184,19 @@ def _belt_kernel(
         rate += (unit[i, 0] * (vel[i + 1, 0] - vel[i, 0])
                  + unit[i, 1] * (vel[i + 1, 1] - vel[i, 1])
                  + unit[i, 2] * (vel[i + 1, 2] - vel[i, 2]))
-    tension = 0.0
+    tension = hysteresis = damped = 0.0
     strain = length / rest_length - 1.0
     if strain > 0.0:
-        k_strain, unloading, damping, v_switch = law[0], law[1], law[2], law[3]
+        k_strain, unloading = law[K_STRAIN], law[UNLOADING]
+        damping, v_switch = law[DAMPING], law[V_SWITCH]
         w = clip(rate / v_switch, 0.0, 1.0)
         elastic = k_strain * strain * (unloading + (1.0 - unloading) * w)
         tension = elastic + damping * rate
+        hysteresis = k_strain * strain * (1.0 - unloading) * w * rate
+        damped = damping * rate * rate
         if 0.0 > tension:
             tension = 0.0
+            damped = -elastic * rate
     power = 0.0
     for i in range(len(rows)):
         r = rows[i]
@@ -196,7 +210,11 @@ def _belt_kernel(
         add_point_force(wrench, slots[i], position, body[i], forces[i])
         power += forces[i, 0] * body_vel[i, 0] + forces[i, 1] * body_vel[i, 1] + (
             forces[i, 2] * body_vel[i, 2])
-    return tension, length, power
+    return tension, length, power, hysteresis, damped
+
+
+DISSIPATION_TERMS = ("hysteresis", "damping")
+"""What a belt books its dissipated power in: its unloading loop and its damper."""
 
 
 class Belt(ForceElement):
@@ -209,6 +227,12 @@ class Belt(ForceElement):
     path length is given, or measured in a state by :meth:`measured` (what :class:`BeltType`
     does with the posed configuration); the element keeps it (no memory).
 
+    The webbing stores ``½·unloading·k_strain·L0·e²`` (the unloading branch) and books what
+    it dissipates from its own state: the loading branch's excess over the unloading one,
+    ``k_strain·e·(1 - unloading)·w·dL/dt`` (``hysteresis``), and the damper's
+    ``(T - T_elastic)·dL/dt``, which is ``damping·(dL/dt)²`` or, where the clamp ``T >= 0``
+    holds, ``-T_elastic·dL/dt`` (``damping``); both are non-negative.
+
     Attributes:
         name: element name; channels start with it.
         law: the webbing properties.
@@ -216,6 +240,7 @@ class Belt(ForceElement):
         rest_length: ``L0`` = initial path length + slack [m].
     """
 
+    dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
         ChannelPattern("{element}_force_N", "N", "along the webbing",
                        "tension of the {element} belt (zero while slack)"),
@@ -251,11 +276,13 @@ class Belt(ForceElement):
         self._rows = rows
         self._local = np.array([self.path[i].position for i in rows])
         self._path = np.zeros((3, len(self.path), 3))
-        self._path[0] = [p.position if p.body is None else np.zeros(3) for p in self.path]
+        self._path[POINTS] = [p.position if p.body is None else np.zeros(3) for p in self.path]
         self._law = np.array([law.k_strain, law.unloading, law.damping, law.v_switch])
         self.rest_length = float(initial_length) + law.slack
         self._keys = (f"{name}_force_N", f"{name}_length_m", f"{name}_strain")
         self._vectors = np.zeros((3, len(rows), 3))
+        self._point_slots: np.ndarray | None = None
+        self._booked = (0.0, 0.0)
 
     @classmethod
     def measured(cls, name: str, law: BeltLaw, path: Sequence[BodyPoint],
@@ -292,8 +319,13 @@ class Belt(ForceElement):
 
     def apply(self, kin, memory, wrench, tau) -> float:
         """Add the webbing forces to ``wrench``; return their power [W]."""
-        self._tension, self._path_length, power = self._state(kin, wrench)
+        self._tension, self._path_length, power, *booked = self._state(kin, wrench)
+        self._booked = booked
         return power
+
+    def booked_power(self, kin, memory, out) -> None:
+        """Write the hysteresis's and the damper's dissipated power [W] (last :meth:`apply`)."""
+        out[0], out[1] = self._booked
 
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
@@ -321,8 +353,14 @@ class Belt(ForceElement):
         out = np.empty(3)
         return out, self.record(kin, EMPTY, out)
 
-    def _state(self, kin: BodyKinematics, wrench: np.ndarray) -> tuple[float, float, float]:
-        """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``."""
+    def _state(self, kin: BodyKinematics,
+               wrench: np.ndarray) -> tuple[float, float, float, float, float]:
+        """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+        """
+        self.require_bound("evaluated")
         return _belt_kernel(
             kin.rotation,
             kin.position,

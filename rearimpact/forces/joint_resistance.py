@@ -13,6 +13,13 @@ neck's unloaded zero, the passive joint curves from the anatomical angles; see
   (energy dissipated in the stop); and
 * its angular velocity ``ω`` with a viscous moment ``−c·ω``.
 
+The element books what it dissipates from its own state (:data:`DISSIPATION_TERMS`): the
+dampers ``Σ c·ω²`` and the stops' hysteresis ``(gain − k_rest)·δ·|δ|·dδ/dt``, the stop
+moment's excess over its moment at rest (gain ``k_rest = k_stop·(1 − e_stop/2)``), which
+is non-negative because the gain exceeds ``k_rest`` exactly while the excess grows. The
+stop stores ``⅓·k_rest·|δ|³``; a loading-unloading loop dissipates the area between the
+two branches.
+
 The seated posture differs from the reference (the recline, the levelled head); what holds
 it there is muscle tone, a separate element
 (:class:`~rearimpact.forces.muscle_tone.MuscleTone`), not a shifted spring zero.
@@ -23,7 +30,8 @@ in the child joint frame (x lateral bending, y flexion, z axial rotation). Its e
 stop moments derive from the potential ``V = Σ_axes ½k1θ² + ¼k3θ⁴ + ⅓k_stop·|δ|³`` (each
 term with the stiffness of its side; C¹ at θ = 0 and at the stops): the generalised force
 conjugate to the local angular velocity ``ω = J_r(θ)·θ̇`` is ``τ = −J_r(θ)^(−T)·∇_θV``, so
-that the joints do exactly the work ``−dV``.
+that the joints do exactly the work ``−dV``, the stops with the gain at rest in ``V``
+and the rest of their moment booked as hysteresis.
 """
 
 from __future__ import annotations
@@ -54,6 +62,15 @@ Narrow in angle: a joint reversing in its stop at excess ``δ`` and frequency ``
 earlier 0.01 rad/s was far below the rate change of one integration step, a switch that
 fixed-step integration resolved differently at every step size."""
 SPHERICAL_AXIS_NAMES = ("lateral", "flexion", "axial")
+DISSIPATION_TERMS = ("damping", "hysteresis")
+"""What a joint set books its dissipated power in: its dampers and its stops."""
+K1_NEG, K1_POS, K3_NEG, K3_POS, DAMPING, LOWER, UPPER = 0, 1, 2, 3, 4, 5, 6
+"""Rows of the kernels' axis laws (:func:`_joint_kernel`): the :class:`AxisLaw` fields."""
+LOWER_STOP, UPPER_STOP = 7, 11
+"""First row of each stop's gains, from which :data:`STOP_K` ... :data:`STOP_SLOPE`."""
+STOP_K, STOP_REST, STOP_UNLOADING, STOP_SLOPE = 0, 1, 2, 3
+"""Offsets of a stop's gains: ``k_stop``, at rest ``k_stop·(1 − e/2)``, unloading
+``k_stop·(1 − e)``, per excess rate ``k_stop·e/(2·STOP_RATE_BAND)``."""
 _SPHERICAL = "JointModelSpherical"
 _REVOLUTE = {"JointModelRevoluteUnaligned", "JointModelRX", "JointModelRY", "JointModelRZ"}
 _FREE_FLYER = "JointModelFreeFlyer"
@@ -152,23 +169,38 @@ def jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x
 def _elastic_moment(laws: np.ndarray, a: int, theta: float) -> float:
     """Return the spring moment ``θ·(k1 + k3·θ²)`` of axis ``a`` at ``theta`` [N·m].
 
-    ``k1, k3`` are the negative side's (rows 0, 2) for ``θ < 0``, else the positive's.
+    ``k1, k3`` are the negative side's for ``θ < 0``, else the positive's.
     """
     side = 0 if theta < 0.0 else 1
-    return theta * (laws[side, a] + laws[2 + side, a] * (theta * theta))
+    return theta * (laws[K1_NEG + side, a] + laws[K3_NEG + side, a] * (theta * theta))
 
 
 @helper_kernel
-def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> float:
-    """Return axis ``a``'s stop moment [N·m] at ``angle`` [rad] and excess ``rate`` [rad/s].
+def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> tuple[float, float]:
+    """Return axis ``a``'s stop moment [N·m] and the power [W] its hysteresis dissipates.
 
-    The gains are the lower stop's (rows 7-10) below it, else the upper stop's (11-14).
+    At ``angle`` [rad] and excess ``rate`` [rad/s]. The gains are the lower stop's below it,
+    else the upper stop's. The stop stores ``⅓·k_rest·|δ|³`` (``k_rest`` the gain at
+    rest, :data:`STOP_REST`), so it dissipates
+    ``(gain - k_rest)·δ·|δ|·dδ/dt``, non-negative: the gain exceeds ``k_rest`` exactly
+    while the excess grows.
     """
-    excess = angle - clip(angle, laws[5, a], laws[6, a])
-    g = 7 if excess < 0.0 else 11
-    gain = clip(laws[g + 1, a] + math.copysign(laws[g + 3, a], excess) * rate, laws[g + 2, a],
-                laws[g, a])
-    return gain * excess * abs(excess)
+    excess = angle - clip(angle, laws[LOWER, a], laws[UPPER, a])
+    g = LOWER_STOP if excess < 0.0 else UPPER_STOP
+    rest = laws[g + STOP_REST, a]
+    gain = clip(rest + math.copysign(laws[g + STOP_SLOPE, a], excess) * rate,
+                laws[g + STOP_UNLOADING, a], laws[g + STOP_K, a])
+    moment = gain * excess * abs(excess)
+    return moment, (gain - rest) * excess * abs(excess) * rate
+
+
+@helper_kernel
+def _resisted(laws: np.ndarray, a: int, angle: float, rate: float,
+              booked: np.ndarray) -> float:
+    """Return axis ``a``'s spring and stop moment [N·m]; add the stop's loss to ``booked``."""
+    stop, lost = _stop_moment(laws, a, angle, rate)
+    booked[1] += lost
+    return _elastic_moment(laws, a, angle) + stop
 
 
 @kernel
@@ -182,6 +214,7 @@ def _joint_kernel(
     laws: np.ndarray,
     axes: np.ndarray,
     tau: np.ndarray,
+    booked: np.ndarray,
 ) -> float:
     """Evaluate the joint resistance (see :class:`JointResistance`).
 
@@ -196,14 +229,18 @@ def _joint_kernel(
         v_index: (n_axes,) index in ``v`` of each axis.
         laws: (15, n_axes) rows ``k1_neg, k1_pos, k3_neg, k3_pos, c, lower, upper``, then
             for the lower and then the upper stop ``k_stop`` and the stop gains at rest,
-            unloading and per excess rate, in SI units.
+            unloading and per excess rate, in SI units (:data:`K1_NEG` ...
+            :data:`UPPER_STOP`, :data:`STOP_K` ...).
         axes: (2, n_axes) output: the angle ``θ`` from the reference posture [rad] and the
             resisting generalised force [N·m] per axis; overwritten.
         tau: (nv,) generalised forces; the joint moments [N·m] are added.
+        booked: (2,) output: the power [W] the dampers (``Σ c·ω²``) and the stops'
+            hysteresis dissipate (:data:`DISSIPATION_TERMS`); overwritten.
 
     Returns:
         The power of the joint moments [W].
     """
+    booked[0] = booked[1] = 0.0
     theta, resistance = axes[0], axes[1]
     n_spherical = len(quat_rows)
     for i in range(n_spherical):
@@ -212,25 +249,23 @@ def _joint_kernel(
         w0, w1, w2 = v[v_index[o]], v[v_index[o + 1]], v[v_index[o + 2]]
         r0, r1, r2 = jr_inverse(theta, o, coef, 1.0, w0, w1, w2)
         e0, e1, e2 = jr_inverse(
-            theta, o, coef, -1.0,
-            _elastic_moment(laws, o, theta[o]) + _stop_moment(laws, o, theta[o], r0),
-            _elastic_moment(laws, o + 1, theta[o + 1])
-            + _stop_moment(laws, o + 1, theta[o + 1], r1),
-            _elastic_moment(laws, o + 2, theta[o + 2])
-            + _stop_moment(laws, o + 2, theta[o + 2], r2))
-        resistance[o] = e0 + laws[4, o] * w0
-        resistance[o + 1] = e1 + laws[4, o + 1] * w1
-        resistance[o + 2] = e2 + laws[4, o + 2] * w2
+            theta, o, coef, -1.0, _resisted(laws, o, theta[o], r0, booked),
+            _resisted(laws, o + 1, theta[o + 1], r1, booked),
+            _resisted(laws, o + 2, theta[o + 2], r2, booked))
+        resistance[o] = e0 + laws[DAMPING, o] * w0
+        resistance[o + 1] = e1 + laws[DAMPING, o + 1] * w1
+        resistance[o + 2] = e2 + laws[DAMPING, o + 2] * w2
     for i in range(len(q_offset)):
         a, j = 3 * n_spherical + i, q_index[n_spherical + i]
         theta[a] = q[j] - q_offset[i]
         w = v[v_index[a]]
-        resistance[a] = (_elastic_moment(laws, a, theta[a])
-                         + _stop_moment(laws, a, theta[a], w) + laws[4, a] * w)
+        resistance[a] = _resisted(laws, a, theta[a], w, booked) + laws[DAMPING, a] * w
     power = 0.0
     for a in range(len(v_index)):
+        w = v[v_index[a]]
         tau[v_index[a]] -= resistance[a]
-        power -= resistance[a] * v[v_index[a]]
+        power -= resistance[a] * w
+        booked[0] += laws[DAMPING, a] * w * w
     return power
 
 
@@ -247,8 +282,9 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         out: (n + m,) output: the angles, then the negated flexion-axis moments.
 
     Returns:
-        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_stop·|excess|³``, the elastic and stop potential, each
-        term with the stiffness of its side.
+        ``Σ ½·k1·θ² + ¼·k3·θ⁴ + ⅓·k_rest·|excess|³``, the elastic and stop potential, each
+        term with the stiffness of its side, ``k_rest = k_stop·(1 − e_stop/2)`` the stop's
+        gain at rest (see :func:`_stop_moment`).
     """
     n = axes.shape[1]
     energy = 0.0
@@ -257,10 +293,10 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         out[i] = theta * (180.0 / np.pi)
         t2 = theta * theta
         side = 0 if theta < 0.0 else 1
-        signed = theta - clip(theta, laws[5, i], laws[6, i])
+        signed = theta - clip(theta, laws[LOWER, i], laws[UPPER, i])
         excess = abs(signed)
-        k_stop = laws[7, i] if signed < 0.0 else laws[11, i]
-        energy += (t2 * (0.5 * laws[side, i] + 0.25 * laws[2 + side, i] * t2)
+        k_stop = laws[(LOWER_STOP if signed < 0.0 else UPPER_STOP) + STOP_REST, i]
+        energy += (t2 * (0.5 * laws[K1_NEG + side, i] + 0.25 * laws[K3_NEG + side, i] * t2)
                    + excess * excess * excess * k_stop / 3.0)
     for j in range(len(flexion_axes)):
         out[n + j] = -axes[1, flexion_axes[j]]
@@ -369,6 +405,7 @@ class JointResistance(ForceElement):
             axes, or ``q_reference`` has the wrong shape.
     """
 
+    dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
         ChannelPattern("(?P<joint>.+)_flexion_moment_Nm", "N·m", "child joint frame, y axis",
                        "moment of the {joint} joint's spring, stop and damper on its child "
@@ -401,6 +438,7 @@ class JointResistance(ForceElement):
         self._set_indices(model, spherical, revolute, q_reference)
         self._set_names(names, len(spherical))
         self.axes = np.zeros((2, len(self._v_index)))
+        self._booked = np.zeros(len(DISSIPATION_TERMS))
         self._nv = model.nv
 
     def _set_laws(self, axis_laws: list[AxisLaw]) -> None:
@@ -446,13 +484,13 @@ class JointResistance(ForceElement):
 
     def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
         """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
-        return self._run_kernel(kin.q, kin.v, self.axes, tau)
+        return self._run_kernel(kin.q, kin.v, self.axes, tau, self._booked)
 
     def _run_kernel(self, q: np.ndarray, v: np.ndarray, axes: np.ndarray,
-                    tau: np.ndarray) -> float:
-        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, adding to ``tau``."""
+                    tau: np.ndarray, booked: np.ndarray) -> float:
+        """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, ``booked``, ``tau``."""
         return _joint_kernel(q, v, self._quat_rows, self._q_index, self._q_offset,
-                             self._v_index, self._laws, axes, tau)
+                             self._v_index, self._laws, axes, tau, booked)
 
     def _stop_excess(self, theta: np.ndarray) -> np.ndarray:
         """Return each axis's signed angle beyond its stops (0 inside them) [rad]."""
@@ -466,7 +504,8 @@ class JointResistance(ForceElement):
             22.5° from the URDF zero pose)"``; empty when every axis is within its range.
         """
         axes, rest = np.empty_like(self.axes), np.zeros(self._nv)
-        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv))
+        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv),
+                         np.zeros(len(DISSIPATION_TERMS)))
         theta = axes[0]
         bad = np.flatnonzero(np.abs(self._stop_excess(theta)) > tolerance)
         return [
@@ -485,6 +524,10 @@ class JointResistance(ForceElement):
         """Add the joint moments to ``tau``; return their power [W]."""
         return self._resistance(kin, tau)
 
+    def booked_power(self, kin, memory, out) -> None:
+        """Write the dampers' and the stops' dissipated power [W] from the last :meth:`apply`."""
+        out[:] = self._booked
+
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
         return _record_kernel(self.axes, self._flexion_axes, self._laws, out)
@@ -502,7 +545,7 @@ class JointResistance(ForceElement):
         )
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
-        """Return ``V`` [J]: elastic plus stop potential on the loading curve."""
+        """Return ``V`` [J]: elastic plus stop potential with the stops' gain at rest."""
         return self._evaluated_record(kin, memory)[1]
 
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
