@@ -23,7 +23,11 @@ The rule every command that writes follows, kept here in one place:
   (``flock``) on a sibling file ``<staging>.owner`` for its whole life; the kernel drops
   it when the owner dies, even by SIGKILL, so a later write into the same folder removes
   the staging folders whose owner is gone (:func:`remove_stale_staging`) and only those:
-  one without its owner file, or whose owner still holds the lock, is left alone.
+  one whose owner still holds the lock is left alone. Versions before the owner file
+  left staging folders without one; such a folder is removed only when its name is
+  exactly this module's pattern (``.rearimpact-<tag>-<8 hex digits>``, a real folder)
+  and nothing in it has changed for :data:`ORPHAN_AGE` (a save lasts seconds, so such a
+  folder is a killed run's, not a live one's).
 
 Checks raise :class:`~rearimpact.exceptions.OutputError` (one line: the option, the path,
 what is wrong, what is allowed) before anything is simulated or written.
@@ -32,10 +36,12 @@ what is wrong, what is allowed) before anything is simulated or written.
 from __future__ import annotations
 
 import os
+import re
 import secrets
 import shutil
 import socket
 import tempfile
+import time
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -48,6 +54,11 @@ MANIFEST = ".rearimpact-written"
 :data:`MANIFEST_HEADER`; names are only ever appended."""
 MANIFEST_HEADER = "# rearimpact-written/1"
 OWNER_SUFFIX = ".owner"
+ORPHAN_AGE = 24 * 3600.0
+"""How long a staging folder without an owner file (made by a version before the owner
+lock) must have been left untouched before it is removed as a killed run's [s]."""
+ORPHAN_NAME = re.compile(r"\.rearimpact-.+-[0-9a-f]{8}")
+"""The name of a staging folder (:func:`_staging`), the only kind removed without an owner."""
 HIDDEN_OWN = (MANIFEST,)
 """Entries of a folder that belong to this module's bookkeeping, never to a user."""
 
@@ -465,18 +476,25 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
     """Remove the staging folders in ``parent`` whose owning process has died.
 
     Only entries this module made are touched: a ``.rearimpact-*.owner`` file whose lock
-    no process holds (its owner ended, even by SIGKILL), and the staging folder it names.
+    no process holds (its owner ended, even by SIGKILL), and the staging folder it names;
+    and a staging folder of an older version (no owner file, the staging name pattern,
+    nothing in it changed for :data:`ORPHAN_AGE`).
 
     Returns:
         The staging folders removed.
     """
     parent = Path(parent)
-    removed: list[Path] = []
     try:
-        owners = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)
-                  and p.name.endswith(OWNER_SUFFIX) and p.is_file()]
+        entries = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)]
     except OSError:
-        return removed
+        return []
+    owners = [p for p in entries if p.name.endswith(OWNER_SUFFIX) and p.is_file()]
+    return _remove_unlocked(owners) + _remove_orphans(entries)
+
+
+def _remove_unlocked(owners: list[Path]) -> list[Path]:
+    """Remove the owner files no process holds a lock on, and the folders they name."""
+    removed: list[Path] = []
     for owner in owners:
         try:
             fd = os.open(owner, os.O_RDWR)
@@ -494,3 +512,26 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
         finally:
             os.close(fd)
     return removed
+
+
+def _remove_orphans(entries: list[Path], now: float | None = None) -> list[Path]:
+    """Remove the staging folders without an owner file untouched for :data:`ORPHAN_AGE`."""
+    now = time.time() if now is None else now
+    removed = []
+    for folder in entries:
+        if (ORPHAN_NAME.fullmatch(folder.name) and folder.is_dir() and not folder.is_symlink()
+                and not folder.with_name(folder.name + OWNER_SUFFIX).exists()
+                and now - _last_change(folder) > ORPHAN_AGE):
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
+
+
+def _last_change(folder: Path) -> float:
+    """The latest modification time of ``folder`` and of everything in it [s since epoch]."""
+    latest = folder.lstat().st_mtime
+    for root, dirs, files in os.walk(folder):
+        for name in (*dirs, *files):
+            with suppress(OSError):
+                latest = max(latest, os.lstat(os.path.join(root, name)).st_mtime)
+    return latest

@@ -319,3 +319,47 @@ def test_a_resumed_sweep_removes_the_staging_of_a_killed_case_save(tmp_path, fak
         run_sweep(study, out, pool, resume=True)
     assert not stale.exists()
     assert list((out / "cases").iterdir()) == []
+
+
+def _aged(folder: Path, seconds: float) -> Path:
+    """Set the times of ``folder`` and everything in it ``seconds`` into the past."""
+    then = time.time() - seconds
+    for path in (*folder.rglob("*"), folder):
+        os.utime(path, (then, then), follow_symlinks=False)
+    return folder
+
+
+def test_an_old_staging_folder_without_owner_file_is_removed_once_old_enough(tmp_path):
+    """Versions before the owner lock left ``.rearimpact-res-<hex>`` folders with no owner
+    file; the cleanup before the fix looked only at owner files, so they stayed forever."""
+    old = tmp_path / ".rearimpact-res-0a1b2c3d"
+    (old / "sub").mkdir(parents=True)
+    (old / "sub" / "result.npz").write_bytes(b"x" * 100)
+    _aged(old, outputs.ORPHAN_AGE + 60)
+    recent = tmp_path / ".rearimpact-case_003-deadbeef"
+    recent.mkdir()
+    (recent / "result.npz").write_bytes(b"x")
+    _aged(recent, outputs.ORPHAN_AGE + 60)
+    (recent / "result.npz").write_bytes(b"still being written")
+    users = [tmp_path / name for name in (".rearimpact-notes", ".rearimpact-res-0A1B2C3D",
+                                          ".rearimpact-res-0a1b2c3")]
+    for folder in users:
+        folder.mkdir()
+        _aged(folder, outputs.ORPHAN_AGE + 60)
+    link = tmp_path / ".rearimpact-res-11111111"
+    link.symlink_to(users[0])
+    assert outputs.remove_stale_staging(tmp_path) == [old]
+    assert not old.exists()
+    assert recent.is_dir() and link.is_symlink() and all(f.is_dir() for f in users)
+
+
+def test_an_old_staging_folder_with_a_held_owner_lock_is_kept(tmp_path):
+    live, running = _start_stager(tmp_path)
+    try:
+        _aged(running, outputs.ORPHAN_AGE + 60)
+        assert outputs.remove_stale_staging(tmp_path) == []
+        assert running.is_dir()
+    finally:
+        live.kill()
+        live.wait(10)
+        live.stdout.close()
