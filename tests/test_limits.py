@@ -1,4 +1,5 @@
-"""Limits that hold: a sweep warns when its design would take hours at its measured rate.
+"""Limits that hold: a sweep warns when its design would take hours at its measured rate,
+and a case whose worker hangs is recorded as failed instead of stalling the sweep.
 
 (The memory of a run at the longest allowed duration is measured by
 benchmarks/bench_memory.py, too slow for the suite.)
@@ -6,14 +7,17 @@ benchmarks/bench_memory.py, too slow for the suite.)
 
 from __future__ import annotations
 
-from concurrent.futures import ThreadPoolExecutor
+import statistics
+import time
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
 
 import pytest
 
-import rearimpact.studies.sweep
 from rearimpact.config.study import load_study
-from rearimpact.studies.sweep import LONG_DESIGN, long_design_line, parallel_cases, run_sweep
-from tests.test_sweep import fake, write_study  # noqa: F401 (fake is a fixture)
+from rearimpact.studies import case_time, sweep
+from rearimpact.studies.case_time import LONG_DESIGN, long_design_line
+from rearimpact.studies.sweep import parallel_cases, run_sweep
+from tests.test_sweep import fake, rows, write_study  # noqa: F401 (fake is a fixture)
 
 
 def test_a_design_within_the_limit_is_not_warned_about():
@@ -24,8 +28,8 @@ def test_a_design_within_the_limit_is_not_warned_about():
 def test_a_design_beyond_the_limit_is_warned_about_with_its_estimate():
     # 1000 cases of 60 s on 4 workers: 250 rounds, 15000 s = 4.2 h
     assert long_design_line(60.0, 1000, 4) == (
-        "rearimpact: warning: at the rate of the first case (60.0 s, 4 at a time) the 1000 "
-        "cases take about 4.2 h; Ctrl-C stops the sweep and --resume continues it")
+        "rearimpact: warning: at the rate of the first case (60.0 s a case, 4 at a time) the "
+        "1000 cases take about 4.2 h; Ctrl-C stops the sweep and --resume continues it")
     assert LONG_DESIGN == 3 * 3600.0
 
 
@@ -36,7 +40,7 @@ def test_the_estimate_counts_whole_rounds_of_workers():
 
 
 def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, capsys):  # noqa: F811
-    monkeypatch.setattr(rearimpact.studies.sweep, "LONG_DESIGN", 0.0)
+    monkeypatch.setattr(case_time, "LONG_DESIGN", 0.0)
     study = load_study(write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     with ThreadPoolExecutor(2) as pool:
         assert parallel_cases(pool) == 2
@@ -76,3 +80,100 @@ def test_the_csv_written_a_chunk_at_a_time_holds_every_number(tmp_path, monkeypa
     np.testing.assert_array_equal(values[:, 0], result.time)
     for name, column in result.channels.items():
         np.testing.assert_array_equal(values[:, header.index(name)], column)
+
+
+def test_a_stored_rate_warns_before_the_first_case(tmp_path, fake, monkeypatch, capsys):  # noqa: F811
+    """Before, the warning came only once the first case was in."""
+    monkeypatch.setattr(case_time, "LONG_DESIGN", 0.0)
+    path = write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n')
+    case_time.store_rate(path, 250.0)  # [s/s]: 0.04 s simulated per case -> 10 s a case
+    study = load_study(path)
+    seen_before_first_case = []
+
+    def on_case(case, outcome):
+        if not seen_before_first_case:
+            seen_before_first_case.append(capsys.readouterr().err)
+
+    with ThreadPoolExecutor(2) as pool:
+        run_sweep(study, tmp_path / "out", pool, on_case=on_case)
+    assert ("rearimpact: warning: at the rate of an earlier sweep of this study (10.0 s a "
+            "case, 2 at a time) the 4 cases take about 0.0 h") in seen_before_first_case[0]
+    assert "rate of the first case" not in seen_before_first_case[0] + capsys.readouterr().err
+
+
+def test_a_sweep_stores_its_measured_rate(tmp_path, fake):  # noqa: F811
+    path = write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n')
+    with ThreadPoolExecutor(1) as pool:
+        run_sweep(load_study(path), tmp_path / "out", pool)
+    walls = [float(r["wall_s"]) for r in rows(tmp_path / "out")]
+    # the median wall per 0.04 s simulated (20 ms settling + 20 ms); wall_s has 3 decimals
+    assert case_time.stored_rate(path) == pytest.approx(statistics.median(walls) / 0.04,
+                                                        abs=0.0005 / 0.04)
+
+
+class HangingExecutor(Executor):
+    """Runs every case at once in the calling thread, except case 0, whose future never
+    completes: a worker that is alive (its future is not failed) but never answers."""
+
+    def submit(self, fn, /, *args, **kwargs):
+        future = Future()
+        if args[0].index != 0:
+            future.set_result(fn(*args, **kwargs))
+        return future
+
+
+@pytest.fixture
+def quick_hang(monkeypatch):
+    """A hung case is declared after 0.3 s without a finished case (not minutes)."""
+    monkeypatch.setattr(case_time, "HUNG_MINIMUM", 0.3)
+    monkeypatch.setattr(sweep, "POLL_INTERVAL", 0.05)
+
+
+def test_a_hung_case_is_recorded_as_failed_and_retried(tmp_path, fake, quick_hang,  # noqa: F811
+                                                       monkeypatch, capsys):
+    """Before, the sweep waited for case 0 forever."""
+    study = load_study(write_study(tmp_path, "[9.0, 20.0]",
+                                   '[[metrics]]\nchannel = "fake_deg"\n'))
+    start = time.monotonic()
+    summary = run_sweep(study, tmp_path / "out", HangingExecutor())
+    assert time.monotonic() - start < 20
+    table = {r["case"]: r for r in rows(tmp_path / "out")}
+    assert table["case_0000"]["status"] == "failed"
+    assert table["case_0000"]["error"].startswith("hung: no case finished for ")
+    assert "--retry-failed runs it again" in table["case_0000"]["error"]
+    assert "\n" not in table["case_0000"]["error"]
+    assert [r["status"] for c, r in sorted(table.items())][1:] == ["ok"] * 3
+    assert list(summary.failed) == ["case_0000"]
+    monkeypatch.setattr(case_time, "LONG_DESIGN", 0.0)
+    capsys.readouterr()
+    with ThreadPoolExecutor(1) as pool:
+        again = run_sweep(study, tmp_path / "out", pool, resume=True, retry_failed=True)
+    assert again.failed == {} and again.ran == (0,)
+    assert "at the rate of the cases already in the table" in capsys.readouterr().err
+
+
+def sleeps_on_case_0(task):
+    """A worker's case function that never returns for case 0 (a hung worker)."""
+    if task.index == 0:
+        time.sleep(3600)
+    return sweep.CaseOutcome(task.index, {"fake_deg": 1.0, "fake_deg_time_s": 0.05}, "", 0.01)
+
+
+def test_a_hung_local_worker_is_killed_and_the_sweep_ends(tmp_path, fake, quick_hang,  # noqa: F811
+                                                          monkeypatch):
+    monkeypatch.setattr(sweep, "run_case", sleeps_on_case_0)
+    study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
+    start = time.monotonic()
+    with sweep.local_executor(2) as pool:
+        summary = run_sweep(study, tmp_path / "out", pool)
+        processes = list(pool._processes.values())
+    assert time.monotonic() - start < 60
+    assert list(summary.failed) == ["case_0000"] and summary.failed["case_0000"].startswith(
+        "hung: ")
+    assert not any(p.is_alive() for p in processes)
+
+
+def test_the_hang_deadline_follows_the_slowest_case():
+    assert case_time.hung_after(None) == case_time.UNMEASURED_LIMIT
+    assert case_time.hung_after(1.0) == case_time.HUNG_MINIMUM
+    assert case_time.hung_after(60.0) == 60.0 * case_time.HUNG_FACTOR

@@ -25,11 +25,18 @@ channel: any exception of its run) is recorded with its error and the sweep goes
 Before the first case runs, the study's metrics are checked against a short run of its
 first valid case (:func:`~rearimpact.studies.study_check.check_metrics`) and the output directory is
 locked (:mod:`rearimpact.studies.dir_lock`) for the whole sweep, so that a second sweep on it is
-refused naming the first. When the first case is in, a design that would take more than
-:data:`LONG_DESIGN` at its rate is warned about on stderr. Local workers end when the
-sweep process dies (:mod:`rearimpact.studies.pool`); a Dask cluster that has had no worker for
+refused naming the first. A design that would take more than
+:data:`~rearimpact.studies.case_time.LONG_DESIGN` is warned about on stderr: before its first
+case at the rate of earlier runs when one is known, else when the first case is in
+(:mod:`rearimpact.studies.case_time`). Local workers end when the sweep process dies
+(:mod:`rearimpact.studies.pool`); a Dask cluster that has had no worker for
 :data:`LOST_WORKER_GRACE` ends the sweep with an error (the rows so far stay, for
-``--resume``).
+``--resume``). The warnings a case raises in its worker are issued again in the sweep's
+process (:mod:`rearimpact.studies.case_warnings`). Cases of a worker that is alive but
+hung (no case finished for
+:func:`~rearimpact.studies.case_time.hung_after`) are recorded as failed, ``hung: ...``,
+and the sweep ends (``--retry-failed`` runs them again); a local pool's workers are then
+killed.
 """
 
 from __future__ import annotations
@@ -40,6 +47,7 @@ import math
 import os
 import sys
 import time
+import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from contextlib import contextmanager
@@ -53,6 +61,8 @@ from rearimpact.config.study import Case, Curves, Metric, Study, Value, load_stu
 from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.outputs import check_files, claim, remove_stale_staging, write_file, write_text
 from rearimpact.progress import Bar
+from rearimpact.studies import case_time
+from rearimpact.studies.case_warnings import kept_warnings
 from rearimpact.studies.curves import CURVES, curve_path, resample, write_curves
 from rearimpact.studies.dir_lock import locked
 from rearimpact.studies.pool import process_pool
@@ -104,6 +114,8 @@ class CaseOutcome:
         wall: wall-clock time of the case [s].
         curves: the resampled time histories (:func:`~rearimpact.studies.curves.resample`)
             of a finished case whose task asked for them, else empty.
+        warnings: the texts of the warnings the case raised, each once
+            (:func:`~rearimpact.studies.case_warnings.kept_warnings`).
     """
 
     index: int
@@ -111,6 +123,7 @@ class CaseOutcome:
     error: str
     wall: float
     curves: dict[str, np.ndarray] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
     @property
     def ok(self) -> bool:
@@ -146,19 +159,22 @@ def run_case(task: CaseTask) -> CaseOutcome:
     from rearimpact.engine.simulation import simulate
 
     start = time.perf_counter()
-    try:
-        result = simulate(scenario_from_data(task.data, task.scenario_path))
-        values = _measure(result, task.metrics)
-        curves = {} if task.curves is None else resample(
-            np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
-            task.curves)
-        if task.save_dir is not None:
-            result.save(task.save_dir, clean_staging=False)
-    except Exception as exc:
-        text = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        message = " ".join(f"{type(exc).__name__}: {text}".split())
-        return CaseOutcome(task.index, {}, message, time.perf_counter() - start)
-    return CaseOutcome(task.index, values, "", time.perf_counter() - start, curves)
+    with kept_warnings() as raised:
+        try:
+            result = simulate(scenario_from_data(task.data, task.scenario_path))
+            values = _measure(result, task.metrics)
+            curves = {} if task.curves is None else resample(
+                np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
+                task.curves)
+            if task.save_dir is not None:
+                result.save(task.save_dir, clean_staging=False)
+        except Exception as exc:
+            text = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
+            message = " ".join(f"{type(exc).__name__}: {text}".split())
+            return CaseOutcome(task.index, {}, message, time.perf_counter() - start,
+                               warnings=tuple(dict.fromkeys(raised)))
+    return CaseOutcome(task.index, values, "", time.perf_counter() - start, curves,
+                       tuple(dict.fromkeys(raised)))
 
 
 def header(study: Study) -> list[str]:
@@ -401,7 +417,14 @@ def run_sweep(
         tasks = [CaseTask(case.index, study.base_of(case), study.case_data(case), study.metrics,
                           out / CASES / case.id if save_results else None, study.curves)
                  for case in pending]
-        ran, case_wall = _stream_rows(study, table, executor, tasks, recorded, on_case)
+        rate, source = _known_rate(study, recorded, status)
+        parallel = parallel_cases(executor) if tasks else 1
+        if rate is not None and tasks:
+            longest = max(case_time.simulated_seconds(t.data) for t in tasks)
+            _warn(case_time.long_design_line(rate * longest, len(tasks), parallel, source))
+        ran, case_wall, walls = _stream_rows(study, table, executor, tasks, recorded, on_case,
+                                             rate, parallel)
+        case_time.store_rate(study.path, case_time.rate_of(walls))
         _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
         if plot:
             plot_sweep(study, out)
@@ -455,6 +478,30 @@ def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
     return recorded
 
 
+def _known_rate(study: Study, recorded: dict[int, list[str]], status: int
+                ) -> tuple[float | None, str]:
+    """The rate [s/s] of the table's finished rows, else the stored one, and its source."""
+    wall = header(study).index("wall_s")
+    rate = case_time.rate_of((_number(row[wall]), case_time.simulated_seconds(
+        study.case_data(study.cases[i]))) for i, row in recorded.items() if row[status] == "ok")
+    if rate is not None:
+        return rate, "the cases already in the table"
+    return case_time.stored_rate(study.path), "an earlier sweep of this study"
+
+
+def _number(cell: str) -> float:
+    """A table cell as a number, NaN when it is none (a hand-edited table)."""
+    try:
+        return float(cell)
+    except ValueError:
+        return math.nan
+
+
+def _warn(line: str | None) -> None:
+    if line is not None:
+        print(line, file=sys.stderr, flush=True)
+
+
 def _stream_rows(
     study: Study,
     table: Path,
@@ -462,14 +509,31 @@ def _stream_rows(
     tasks: list[CaseTask],
     recorded: dict[int, list[str]],
     on_case: Callable[[Case, CaseOutcome], None] | None,
-) -> tuple[list[int], float]:
+    rate: float | None = None,
+    parallel: int = 1,
+) -> tuple[list[int], float, list[tuple[float, float]]]:
     """Run ``tasks`` and append each row to ``table`` (and ``recorded``) as it finishes.
 
     A finished case's outcome (its curves too) is let go once its row is on disk: memory
-    holds the pending cases, not the finished ones.
+    holds the pending cases, not the finished ones. When no case has finished for
+    :func:`~rearimpact.studies.case_time.hung_after` the slowest case (measured, else
+    estimated from ``rate``), the unfinished cases are recorded as failed (hung) and the
+    executor's work is abandoned (:func:`_abandon`).
+
+    Args:
+        study: the study.
+        table: the results table, appended to.
+        executor: runs the cases.
+        tasks: the cases to run.
+        recorded: the table's rows by case index, updated as rows are written.
+        on_case: as for :func:`run_sweep`.
+        rate: the known wall time per simulated second [s/s], or None; without it the
+            long-design warning is given when the first case is in.
+        parallel: cases the executor runs at once.
 
     Returns:
-        The indices of the cases run, in finishing order, and their summed wall time [s].
+        The indices of the cases run, in finishing order, their summed wall time [s],
+        and the (wall [s], simulated [s]) pairs of the finished ones.
 
     Raises:
         RearImpactError: the executor failed (:func:`_stopped`); unfinished tasks are
@@ -477,12 +541,17 @@ def _stream_rows(
     """
     ran: list[int] = []
     case_wall = 0.0
+    walls: list[tuple[float, float]] = []
     check = getattr(executor, "check", None)
-    warn_long = len(tasks) > 1
+    warn_long = rate is None and len(tasks) > 1
+    slowest = None if rate is None else rate * max(
+        (case_time.simulated_seconds(t.data) for t in tasks), default=0.0)
     with table.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         out = table.parent
-        waiting = {executor.submit(run_case, task) for task in tasks}
+        pending = {executor.submit(run_case, task): task for task in tasks}
+        waiting = set(pending)
+        last = time.monotonic()
         try:
             while waiting:
                 done, waiting = wait(waiting, POLL_INTERVAL, FIRST_COMPLETED)
@@ -493,7 +562,18 @@ def _stream_rows(
                         (future.result() for future in done), key=lambda o: o.index)
                 except Exception as exc:
                     raise _stopped(study, table, recorded, exc) from exc
+                now = time.monotonic()
+                if done:
+                    last = now
+                elif now - last > case_time.hung_after(slowest):
+                    message = case_time.hung_message(now - last, slowest)
+                    outcomes = [CaseOutcome(pending[f].index, {}, message, now - last)
+                                for f in sorted(waiting, key=lambda f: pending[f].index)]
+                    waiting = set()
+                    _abandon(executor)
                 for outcome in outcomes:
+                    for text in outcome.warnings:
+                        warnings.warn(text, stacklevel=1)
                     row = _row(study, outcome)
                     if outcome.curves:
                         write_curves(out, row[0], outcome.curves)
@@ -503,20 +583,30 @@ def _stream_rows(
                     recorded[outcome.index] = row
                     ran.append(outcome.index)
                     case_wall += outcome.wall
+                    if outcome.ok:
+                        slowest = max(slowest or 0.0, outcome.wall)
+                        walls.append((outcome.wall, case_time.simulated_seconds(
+                            study.case_data(study.cases[outcome.index]))))
                     if warn_long:
                         warn_long = False
-                        _warn_if_long(outcome.wall, len(tasks), parallel_cases(executor))
+                        _warn(case_time.long_design_line(outcome.wall, len(tasks), parallel))
                     if on_case is not None:
                         on_case(study.cases[outcome.index], outcome)
         finally:
             for future in waiting:
                 future.cancel()
-    return ran, case_wall
+    return ran, case_wall, walls
 
 
-LONG_DESIGN = 3 * 3600.0
-"""A sweep expected to take longer than this [s] at the rate of its first case is warned
-about when that case is in."""
+def _abandon(executor: Executor) -> None:
+    """Stop waiting for an executor's hung work.
+
+    A local pool's workers are killed (its shutdown would wait for them forever); a Dask
+    cluster's futures are cancelled by the caller and its workers are the cluster's.
+    """
+    if isinstance(executor, ProcessPoolExecutor):
+        for process in list((getattr(executor, "_processes", None) or {}).values()):
+            process.kill()
 
 
 def parallel_cases(executor: Executor) -> int:
@@ -527,26 +617,6 @@ def parallel_cases(executor: Executor) -> int:
         except (OSError, TimeoutError):
             return 1
     return max(int(getattr(executor, "_max_workers", 1) or 1), 1)
-
-
-def long_design_line(first_wall: float, cases: int, parallel: int) -> str | None:
-    """The warning for ``cases`` cases at ``first_wall`` [s] each on ``parallel`` workers.
-
-    Returns:
-        One line when the estimate exceeds :data:`LONG_DESIGN`, else None.
-    """
-    estimate = first_wall * math.ceil(cases / parallel)
-    if not estimate > LONG_DESIGN:
-        return None
-    return (f"rearimpact: warning: at the rate of the first case ({first_wall:.1f} s, "
-            f"{parallel} at a time) the {cases} cases take about {estimate / 3600:.1f} h; "
-            "Ctrl-C stops the sweep and --resume continues it")
-
-
-def _warn_if_long(first_wall: float, cases: int, parallel: int) -> None:
-    line = long_design_line(first_wall, cases, parallel)
-    if line is not None:
-        print(line, file=sys.stderr, flush=True)
 
 
 def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
