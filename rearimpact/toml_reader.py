@@ -144,7 +144,9 @@ class Table:
     def __init__(self, path: Path, prefix: str, data: Any,
                  options: dict[str, str] | None = None) -> None:
         if not isinstance(data, dict):
-            raise ScenarioError(f"{path}: '{prefix}' must be a table, got {show(data)}")
+            where = prefix or "the document"
+            raise ScenarioError(f"{path}: {where} = {show(data)}; allowed: a table of keys"
+                                + (f" ([{prefix}])" if prefix else ""))
         self.path, self.prefix, self.data = path, prefix, data
         self.options = dict(options or {})
         self.allowed: list[str] = []
