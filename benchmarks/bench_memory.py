@@ -2,8 +2,9 @@
 
 Runs a shipped scenario (default scenarios/viano_22deg.toml) in a fresh process with
 ``[simulation] duration`` at the largest value the reader allows (5 s; output every
-0.1 ms: 50 001 samples of every channel), saves the result and loads it back, then
-prints the peak resident memory of that process (``ru_maxrss``) and whether it is below
+0.1 ms: 50 001 samples of every channel), saves the result, lets it go and loads it
+back (as ``run`` then ``assess`` would, in one process), then prints the peak resident
+memory of that process (``ru_maxrss``) and whether it is below
 the 1 GB limit of issue 27. A run the energy check refuses still reports its peak (the
 memory was used before the refusal).
 
@@ -34,6 +35,7 @@ except RearImpactError as exc:
 else:
     with tempfile.TemporaryDirectory() as folder:
         result.save(folder + "/res")
+        del result  # as a later command (assess, plot) would load it: one result at a time
         again = Result.load(folder + "/res")
     print(f"samples {len(again.time)}, channels {len(again.channels)}")
 """
