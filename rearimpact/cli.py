@@ -703,12 +703,18 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit:  # --help, --version or a usage error, printed by argparse
+        if not _flushed_stdout():
+            return BROKEN_PIPE_STATUS
+        raise
     handler: Callable[[argparse.Namespace], int] = args.handler
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")
         try:
             status = handler(args)
+            sys.stdout.flush()
         except RearImpactError as exc:
             print(f"rearimpact: error: {exc}", file=sys.stderr)
             return 2
@@ -726,6 +732,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 BROKEN_PIPE_STATUS = 141
 """Exit status when the reader of stdout went away (``| head``): 128 + SIGPIPE, as a shell
 command killed by the signal reports."""
+
+
+def _flushed_stdout() -> bool:
+    """Flush stdout; False, with stdout silenced, when its reader has gone."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
+        return False
+    return True
 
 
 def _silence_stdout() -> None:

@@ -192,3 +192,34 @@ def test_warnings_of_a_finished_command_are_one_line_each_without_source(monkeyp
     assert main(["channels"]) == 0
     assert capsys.readouterr().err.splitlines() == [
         "rearimpact: warning: divide by zero encountered in divide"]
+
+
+@pytest.mark.parametrize("reader", ["head -1", "true"])
+def test_assess_into_a_closed_pipe_ends_quietly(tmp_path, reader):
+    """``assess RES | head -1`` and a reader gone before the first line (``| true``) end
+    with nothing on stderr: no BrokenPipeError traceback, no 'Exception ignored' at exit
+    (before: the buffered output was flushed after ``main`` returned, which printed that
+    and exited 120). Status 141 when the write failed; 0 when ``head`` took the whole
+    small output before it left."""
+    synthetic(duration=0.2).save(tmp_path / "res")
+    script = ("import sys; from rearimpact.cli import main; "
+              f"sys.exit(main(['assess', {str(tmp_path / 'res')!r}]))")
+    command = f"(sleep 0.5; {sys.executable} -c \"{script}\"; echo status $? >&2) | {reader}"
+    process = subprocess.run(command, shell=True, capture_output=True, text=True, cwd=ROOT,
+                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+                             timeout=120)
+    assert process.stderr in ("status 141\n", "status 0\n" if reader != "true" else ""), \
+        process.stderr
+    assert process.stdout == ("" if reader == "true" else process.stdout.splitlines()[0] + "\n")
+
+
+@pytest.mark.parametrize("arguments", [["--help"], ["--version"], ["sweep", "--help"]])
+def test_help_into_a_closed_pipe_ends_quietly(arguments):
+    """argparse prints and exits; the flush at exit found the reader gone and printed
+    'Exception ignored ... BrokenPipeError' (status 120) before the fix."""
+    script = f"import sys; from rearimpact.cli import main; sys.exit(main({arguments!r}))"
+    command = f"(sleep 0.5; {sys.executable} -c \"{script}\"; echo status $? >&2) | true"
+    process = subprocess.run(command, shell=True, capture_output=True, text=True, cwd=ROOT,
+                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+                             timeout=120)
+    assert process.stderr == "status 141\n", process.stderr
