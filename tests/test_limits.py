@@ -17,7 +17,7 @@ from rearimpact.config.study import load_study
 from rearimpact.studies import case_time, sweep
 from rearimpact.studies.case_time import LONG_DESIGN, long_design_line
 from rearimpact.studies.sweep import parallel_cases, run_sweep
-from tests.test_sweep import fake, rows, write_study  # noqa: F401 (fake is a fixture)
+from tests.test_sweep import ROOT, fake, rows, write_study  # noqa: F401 (fake is a fixture)
 
 
 def test_a_design_within_the_limit_is_not_warned_about():
@@ -177,3 +177,20 @@ def test_the_hang_deadline_follows_the_slowest_case():
     assert case_time.hung_after(None) == case_time.UNMEASURED_LIMIT
     assert case_time.hung_after(1.0) == case_time.HUNG_MINIMUM
     assert case_time.hung_after(60.0) == 60.0 * case_time.HUNG_FACTOR
+
+
+@pytest.mark.slow
+def test_a_hung_dask_worker_is_detected(tmp_path, fake, quick_hang, monkeypatch):  # noqa: F811
+    """A Dask worker (a LocalCluster's process) whose case sleeps forever: the case is
+    recorded as hung and the sweep, the client and the cluster all end."""
+    distributed = pytest.importorskip("distributed")
+    monkeypatch.setenv("PYTHONPATH", str(ROOT))  # the workers import this module
+    monkeypatch.setattr(sweep, "run_case", sleeps_on_case_0)
+    study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, host="127.0.0.1",
+                                  dashboard_address=None, processes=True) as cluster, \
+            distributed.Client(cluster.scheduler_address) as client:
+        summary = run_sweep(study, tmp_path / "out", sweep.DaskExecutor(client))
+    assert list(summary.failed) == ["case_0000"]
+    assert summary.failed["case_0000"].startswith("hung: no case finished for ")
+    assert [r["status"] for r in rows(tmp_path / "out")] == ["failed", "ok"]
