@@ -4,7 +4,8 @@ Every user error (bad scenario, bad URDF, divergence, energy balance) prints one
 stderr and exits with status 2; nothing is written for a run that did not finish. Python
 warnings raised on the way (numpy, SciPy, SALib) are collected: dropped when the command
 ends in such an error, else printed once each after the output, one line, without the
-source path. The
+source path; deprecation warnings (a library's about another's API, such as pyzmq's when
+meshcat imports it) are not shown, as Python's defaults do. The
 long commands draw a progress bar on stderr when it is a terminal
 (:mod:`rearimpact.progress`). Parsing the arguments imports no simulation module, so
 ``--help`` and argument errors answer at once.
@@ -712,6 +713,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     handler: Callable[[argparse.Namespace], int] = args.handler
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")
+        for category in (DeprecationWarning, PendingDeprecationWarning):
+            warnings.filterwarnings("ignore", category=category)
         try:
             status = handler(args)
             sys.stdout.flush()

@@ -223,3 +223,44 @@ def test_help_into_a_closed_pipe_ends_quietly(arguments):
                              env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
                              timeout=120)
     assert process.stderr == "status 141\n", process.stderr
+
+
+@pytest.fixture(scope="module")
+def drawable():
+    """A 10 ms headrest_22deg run without settling: a result that carries its drawing."""
+    import rearimpact
+
+    scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
+        duration=0.01, settle_time=0.0, output_interval=1e-3)
+    return rearimpact.simulate(rearimpact.build(scenario))
+
+
+def test_view_html_prints_no_library_deprecation_warning(drawable, tmp_path):
+    """meshcat imports pyzmq's deprecated ``zmq.eventloop.ioloop``: the CLI, collecting
+    warnings with the 'default' action, printed 'rearimpact: warning: zmq.eventloop.ioloop
+    is deprecated in pyzmq 17...' after every ``view --html`` (in a fresh process)."""
+    pytest.importorskip("meshcat")
+    drawable.save(tmp_path / "res")
+    script = ("import sys; from rearimpact.cli import main; "
+              f"sys.exit(main(['view', {str(tmp_path / 'res')!r}, '--html', "
+              f"{str(tmp_path / 'v.html')!r}]))")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          cwd=ROOT, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+                          timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == "", done.stderr
+    assert (tmp_path / "v.html").is_file()
+
+
+def test_view_of_a_result_without_its_contact_point_channels_draws_the_rest(
+        drawable, tmp_path, capsys):
+    """Fuzzing ``view`` with edited results: one whose channels lack a contact pair's
+    point and force channels (``seat_pan_pelvis_point_x_m``...) raised a KeyError
+    traceback; the pair's arrow is now left out, as a sphere's without its channel is."""
+    pytest.importorskip("meshcat")
+    kept = {k: v for k, v in drawable.channels.items() if "_point_" not in k}
+    assert len(kept) < len(drawable.channels)
+    type(drawable)(**{**drawable.__dict__, "channels": kept}).save(tmp_path / "res")
+    assert main(["view", str(tmp_path / "res"), "--html", str(tmp_path / "v.html")]) == 0
+    assert "Traceback" not in capsys.readouterr().err
+    assert (tmp_path / "v.html").is_file()

@@ -79,6 +79,8 @@ def _corrupt(kind: str, npz: Path, target: Path) -> None:
         _rewritten(npz, target, metadata=np.asarray("{not json"))
     elif kind == "metadata not an object":
         _rewritten(npz, target, metadata=np.asarray("[1, 2]"))
+    elif kind == "metadata nested 100 000 deep":
+        _rewritten(npz, target, metadata=np.asarray("[" * 100_000 + "]" * 100_000))
     elif kind == "mismatched array lengths":
         _rewritten(npz, target, sled=np.zeros((n - 1, 3)))
     elif kind == "channel names and values disagree":
@@ -102,6 +104,7 @@ CORRUPTIONS = {
     "object array": "not a readable result file",
     "bad JSON metadata": "metadata is not valid JSON",
     "metadata not an object": "metadata is list; expected a JSON object",
+    "metadata nested 100 000 deep": "metadata nests too deep to read",
     "mismatched array lengths": "Result.sled has shape",
     "channel names and values disagree": "channels_values has shape",
     "text where numbers belong": "q holds <U1; expected real numbers",

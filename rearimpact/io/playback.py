@@ -407,7 +407,8 @@ def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, i
     """Draw a ``contact_pairs`` entry: an arrow per pair at its recorded contact point.
 
     The arrow points along the pair's recorded force (normal and friction), along the
-    plane normal while the force is zero.
+    plane normal while the force is zero. A pair whose channels the result lacks is not
+    drawn (as a sphere without its force channel in :func:`_add_contact_arrows`).
     """
     contact = entry["name"]
     plane = drawing.planes[contact]
@@ -415,9 +416,12 @@ def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, i
                         plane.normal)
     for name in entry["pairs"]:
         stem = f"{contact}_{name}"
-        point, force = (np.column_stack([result.channels[f"{stem}_{quantity}_{axis}_{unit}"]
-                                         [index] for axis in "xyz"])
-                        for quantity, unit in (("point", "m"), ("force", "N")))
+        columns = [[f"{stem}_{quantity}_{axis}_{unit}" for axis in "xyz"]
+                   for quantity, unit in (("point", "m"), ("force", "N"))]
+        if not all(c in result.channels for group in columns for c in group):
+            continue
+        point, force = (np.column_stack([result.channels[c][index] for c in group])
+                        for group in columns)
         size = np.linalg.norm(force, axis=1)
         direction = np.where(size[:, None] > 0.0, force, n)
         _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, direction,

@@ -399,6 +399,9 @@ def _metadata(path: Path, array: np.ndarray) -> dict:
         metadata = json.loads(str(array))
     except ValueError as exc:
         raise ResultError(f"{path}: metadata is not valid JSON ({exc})") from None
+    except RecursionError:
+        raise ResultError(f"{path}: metadata nests too deep to read; expected the JSON "
+                          "object rearimpact writes") from None
     if not isinstance(metadata, dict):
         raise ResultError(f"{path}: metadata is {type(metadata).__name__}; expected a JSON "
                           "object")
