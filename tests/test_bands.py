@@ -367,3 +367,38 @@ def test_bands_beside_a_missing_reproduced_scenario_say_it_is_missing(tmp_path, 
     with pytest.raises(ResultError, match=r"the reproduced scenario .*empty/headrest_22deg"
                        r"\.toml does not exist"):
         load_bands(tmp_path / "out", tmp_path / "empty")
+
+
+STORED_CURVE_DAMAGE = {
+    "not a zip": (lambda p, t, x: p.write_bytes(b"PK\x03\x04" + bytes(100)),
+                  "no stored curve 'head_chest_rotation_deg' of case_0001"),
+    "a single array": (lambda p, t, x: np.save(p.with_suffix(".npy"), t)
+                       or p.with_suffix(".npy").replace(p),
+                       "no stored curve 'head_chest_rotation_deg' of case_0001"),
+    "a shorter curve": (lambda p, t, x: np.savez(p, time=t, **{CHANNEL: x[:5]}),
+                        r"head_chest_rotation_deg holds float64 of shape \(5,\); allowed: "
+                        "one real number per stored time"),
+    "text for numbers": (lambda p, t, x: np.savez(p, time=t, **{CHANNEL: x.astype(str)}),
+                         "head_chest_rotation_deg holds <U"),
+    "a 2-D curve": (lambda p, t, x: np.savez(p, time=t, **{CHANNEL: np.stack([x, x], 1)}),
+                    r"of shape \(\d+, 2\)"),
+    "times not increasing": (lambda p, t, x: np.savez(p, time=t[::-1], **{CHANNEL: x}),
+                             "time is not finite and increasing"),
+}
+
+
+@pytest.mark.parametrize("damage", list(STORED_CURVE_DAMAGE))
+def test_damaged_stored_curves_are_one_line_each(tmp_path, fake, damage):
+    """Fuzzing reproduce --bands with edited curve files: a curve of another length, a 2-D
+    one, text, a file that is not a zip of arrays raised ValueError, BadZipFile or
+    TypeError tracebacks; each is now a ResultError naming the file."""
+    out = tmp_path / "out"
+    sweep(load_study(write_study(tmp_path)), out)
+    path = curve_path(out, "case_0001")
+    with np.load(path) as stored:
+        t, x = stored["time"], stored[CHANNEL]
+    write, match = STORED_CURVE_DAMAGE[damage]
+    write(path, t, x)
+    with pytest.raises(ResultError, match=match) as info:
+        load_bands(out)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)

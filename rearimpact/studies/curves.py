@@ -19,6 +19,7 @@ between them (by up to about ``|dx/dt| interval / 2``), so each curve channel al
 from __future__ import annotations
 
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -71,18 +72,14 @@ def read_curves(out: Path, case_ids: list[str], channel: str) -> tuple[np.ndarra
     """Return the stored time [s] and ``channel``'s curves, shape (cases, times).
 
     Raises:
-        ResultError: a case has no curve file, not that channel, or other times.
+        ResultError: a case has no curve file, one that is not a zip of arrays, not that
+            channel, times that are not finite and increasing, a curve that is not one
+            real number per time, or other times than the first case's.
     """
     time, rows = None, []
     for case_id in case_ids:
         path = curve_path(out, case_id)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                t, x = data["time"], data[channel]
-        except (OSError, KeyError, ValueError) as exc:
-            raise ResultError(f"{path}: no stored curve {channel!r} of {case_id} ({exc}); "
-                              "allowed: a curve file written by rearimpact sweep or "
-                              "sensitivity (run it again with --resume)") from None
+        t, x = _stored_curve(path, case_id, channel)
         if time is None:
             time = t
         elif t.shape != time.shape or not np.array_equal(t, time):
@@ -90,3 +87,24 @@ def read_curves(out: Path, case_ids: list[str], channel: str) -> tuple[np.ndarra
                               "the curves of one study run")
         rows.append(x)
     return (np.zeros(0) if time is None else time), np.array(rows, dtype=float)
+
+
+def _stored_curve(path: Path, case_id: str, channel: str) -> tuple[np.ndarray, np.ndarray]:
+    """Read and check one case's ``time`` and ``channel`` from its curve file."""
+    allowed = ("allowed: a curve file written by rearimpact sweep or sensitivity (run it "
+               "again with --resume)")
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            t, x = data["time"], data[channel]
+    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, TypeError,
+            AttributeError) as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ResultError(f"{path}: no stored curve {channel!r} of {case_id} ({reason}); "
+                          f"{allowed}") from None
+    for name, array in (("time", t), (channel, x)):
+        if array.ndim != 1 or array.dtype.kind not in "iuf" or array.shape != t.shape:
+            raise ResultError(f"{path}: {name} holds {array.dtype} of shape {array.shape}; "
+                              f"allowed: one real number per stored time; {allowed}")
+    if t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        raise ResultError(f"{path}: time is not finite and increasing; {allowed}")
+    return t, x
