@@ -49,8 +49,7 @@ from rearimpact.studies.sensitivity import (
 from rearimpact.studies.sweep import (
     TABLE,
     SweepProgress,
-    dask_executor,
-    local_executor,
+    executor_for,
     read_table,
     run_sweep,
 )
@@ -183,7 +182,7 @@ def run_converged_sobol(
     """
     out = Path(out)
     runs = max(len(study.cases), recorded_size(out / TABLE) if resume else 0)
-    context = dask_executor(scheduler) if scheduler else local_executor(workers)
+    context = executor_for(scheduler, workers)
     notes: list[str] = []
     with context as executor:
         while True:

@@ -39,8 +39,7 @@ from rearimpact.studies.sweep import (
     TABLE,
     SweepProgress,
     SweepSummary,
-    dask_executor,
-    local_executor,
+    executor_for,
     read_table,
     run_sweep,
 )
@@ -283,7 +282,7 @@ def run_sensitivity(
     out = Path(out)
     check_files(out, [INDICES, SAMPLES, *(f"{m.name}.png" for m in study.metrics)], "--out")
     bar = SweepProgress() if progress else None
-    context = dask_executor(scheduler) if scheduler else local_executor(workers)
+    context = executor_for(scheduler, workers)
     try:
         with context as executor:
             summary = run_sweep(study, out, executor, resume, on_case=bar,

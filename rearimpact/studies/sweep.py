@@ -739,6 +739,15 @@ def dask_executor(address: str) -> Iterator[DaskExecutor]:
         client.close()
 
 
+def executor_for(scheduler: str | None, workers: int | None):
+    """The executor context of ``--scheduler`` (Dask) if given, else of ``--workers``.
+
+    An empty ``--scheduler ''`` (an unset shell variable) is an address to check, not
+    the local pool: :func:`check_scheduler_address` refuses it.
+    """
+    return dask_executor(scheduler) if scheduler is not None else local_executor(workers)
+
+
 def _numeric(values: list[Value]) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
 
@@ -889,7 +898,7 @@ def run_study(
     """
     study = load_study(study_path)
     bar = SweepProgress() if progress else None
-    context = dask_executor(scheduler) if scheduler else local_executor(workers)
+    context = executor_for(scheduler, workers)
     try:
         with context as executor:
             return run_sweep(study, Path(out), executor, resume, save_results, bar,
