@@ -40,6 +40,7 @@ import re
 import secrets
 import shutil
 import socket
+import stat
 import tempfile
 import time
 from collections.abc import Callable, Iterable
@@ -168,10 +169,18 @@ _read_manifests: dict[Path, tuple[tuple[int, int, int], frozenset[str]]] = {}
 folder written thousands of times (a sweep's ``curves/``) is not read again each time."""
 
 
+NO_FOLLOW = getattr(os, "O_NOFOLLOW", 0)
+"""Open flag refusing a symbolic link: the manifest and owner files are only ever this
+module's regular files (a link could point at any file, the system's when run as root)."""
+
+
 def _stamp(path: Path) -> tuple[int, int, int] | None:
+    """The (inode, size, mtime) of the regular file ``path``; None if absent or a link."""
     try:
-        st = os.stat(path)
+        st = os.lstat(path)
     except OSError:
+        return None
+    if not stat.S_ISREG(st.st_mode):
         return None
     return st.st_ino, st.st_size, st.st_mtime_ns
 
@@ -186,7 +195,9 @@ def _listed(folder: Path) -> frozenset[str]:
     if known is not None and known[0] == stamp:
         return known[1]
     try:
-        lines = path.read_text(encoding="utf-8").split("\n")
+        fd = os.open(path, os.O_RDONLY | NO_FOLLOW)
+        with os.fdopen(fd, encoding="utf-8") as handle:
+            lines = handle.read().split("\n")
     except (OSError, ValueError):
         return frozenset()
     names = frozenset(line for line in lines[1:] if line) \
@@ -305,7 +316,12 @@ def claim(folder: Path, names: Iterable[str]) -> None:
     path = folder / MANIFEST
     read = _read_manifests.get(path)
     data = ("" if listed else MANIFEST_HEADER + "\n") + "".join(n + "\n" for n in new)
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | NO_FOLLOW, 0o644)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot record what rearimpact wrote here "
+                          f"({exc.strerror or exc}; a link or not a file is never written "
+                          "to); allowed: a folder without it (remove it)") from None
     try:
         size = os.fstat(fd).st_size
         if size and not listed:
@@ -488,7 +504,8 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
         entries = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)]
     except OSError:
         return []
-    owners = [p for p in entries if p.name.endswith(OWNER_SUFFIX) and p.is_file()]
+    owners = [p for p in entries
+              if p.name.endswith(OWNER_SUFFIX) and p.is_file() and not p.is_symlink()]
     return _remove_unlocked(owners) + _remove_orphans(entries)
 
 
@@ -497,7 +514,7 @@ def _remove_unlocked(owners: list[Path]) -> list[Path]:
     removed: list[Path] = []
     for owner in owners:
         try:
-            fd = os.open(owner, os.O_RDWR)
+            fd = os.open(owner, os.O_RDWR | NO_FOLLOW)
         except OSError:
             continue
         try:

@@ -24,7 +24,7 @@ import rearimpact.paper.calibration
 import rearimpact.paper.reproduce
 from rearimpact import outputs
 from rearimpact.cli import main
-from rearimpact.exceptions import OutputError
+from rearimpact.exceptions import OutputError, RearImpactError
 from rearimpact.io import playback
 from rearimpact.results.result import Result
 from tests.test_cli import SHORT, write
@@ -363,3 +363,40 @@ def test_an_old_staging_folder_with_a_held_owner_lock_is_kept(tmp_path):
         live.kill()
         live.wait(10)
         live.stdout.close()
+
+
+def test_a_lock_file_that_is_a_link_is_never_written_through(tmp_path, capsys):
+    """Fuzzing files left in an output folder: ``.rearimpact.lock`` as a link to another
+    file made the sweep truncate and write that file (run as root, a link to /etc/passwd
+    replaced the system's user table with 'pid ... on ... since ...')."""
+    from rearimpact.studies.dir_lock import LOCK_FILE, locked
+
+    victim = tmp_path / "precious.txt"
+    victim.write_text("the user's own text\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / LOCK_FILE).symlink_to(victim)
+    with pytest.raises(RearImpactError, match=r"\.rearimpact\.lock is not the lock file "
+                       r"rearimpact makes \(a link or not a regular file\), so it is never "
+                       r"written; allowed: a directory without it"):
+        with locked(out):
+            pass
+    assert victim.read_text() == "the user's own text\n"
+    assert (out / LOCK_FILE).is_symlink()
+
+
+def test_a_manifest_that_is_a_link_is_neither_trusted_nor_written_through(tmp_path):
+    """``.rearimpact-written`` as a link: writing a file into the folder appended its name
+    to the link's target."""
+    victim = tmp_path / "precious.txt"
+    victim.write_text(f"{outputs.MANIFEST_HEADER}\nnotes.txt\n")
+    folder = tmp_path / "out"
+    folder.mkdir()
+    (folder / outputs.MANIFEST).symlink_to(victim)
+    (folder / "notes.txt").write_text("mine")
+    with pytest.raises(OutputError, match="is an existing file not written by rearimpact"):
+        outputs.write_text(folder / "notes.txt", "replaced")  # the link's list is not proof
+    with pytest.raises(OutputError, match="cannot record what rearimpact wrote here"):
+        outputs.write_text(folder / "new.txt", "x")
+    assert victim.read_text() == f"{outputs.MANIFEST_HEADER}\nnotes.txt\n"
+    assert (folder / "notes.txt").read_text() == "mine" and not (folder / "new.txt").exists()

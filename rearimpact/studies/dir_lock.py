@@ -62,10 +62,23 @@ class DirectoryLocked(RearImpactError):
     """Another process holds the lock of the directory."""
 
 
+NO_FOLLOW = getattr(os, "O_NOFOLLOW", 0)
+"""Open flag refusing a symbolic link (the lock file is written: a link could point at
+any file of the user, or of the system when run as root)."""
+
+
 def _open_locked(path: Path, what: str) -> int:
-    """Open and lock ``path``, retrying if the holder removed it in between; return its fd."""
+    """Open and lock ``path``, retrying if the holder removed it in between; return its fd.
+
+    Raises:
+        RearImpactError: ``path`` is a symbolic link or not a regular file.
+    """
     while True:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        if path.is_symlink() or (path.exists() and not path.is_file()):
+            raise RearImpactError(f"--out {path.parent}: {path.name} is not the lock file "
+                                  "rearimpact makes (a link or not a regular file), so it is "
+                                  "never written; allowed: a directory without it (remove it)")
+        fd = os.open(path, os.O_RDWR | os.O_CREAT | NO_FOLLOW, 0o644)
         if not _try_lock(fd):
             with os.fdopen(fd, encoding="utf-8", errors="replace") as handle:
                 holder = " ".join(handle.read().split()) or "a process that is starting"
@@ -97,7 +110,7 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
     try:
         directory.mkdir(parents=True, exist_ok=True)
         fd = _open_locked(path, what)
-    except DirectoryLocked:
+    except (DirectoryLocked, RearImpactError):
         raise
     except OSError as exc:
         raise RearImpactError(f"--out {directory}: cannot use it as an output directory "
