@@ -78,7 +78,7 @@ def is_file(path: Path) -> bool:
 def read_bytes(path: Path) -> bytes:
     """Return the bytes of ``path``; a missing or unreadable file is a ScenarioError."""
     if not is_file(path):
-        raise ScenarioError(f"{path}: file not found")
+        raise ScenarioError(f"{path}: file not found; allowed: an existing, readable file")
     try:
         return path.read_bytes()
     except OSError as exc:

@@ -24,6 +24,7 @@ import numpy as np
 from rearimpact.config.scenario import Scenario
 from rearimpact.engine.channel_catalogue import channel_catalogue
 from rearimpact.engine.simulation import build, simulate
+from rearimpact.exceptions import ScenarioError
 from rearimpact.outputs import check_target, replace_directory
 from rearimpact.results.result import Result
 from rearimpact.validation.experiment import Curve, Experiment, check_channels, load_experiment
@@ -68,7 +69,11 @@ def prepare(folders: Sequence[Path], out: Path, duration: float | None = None,
         experiment = load_experiment(folder)
         scenario = experiment.scenario
         if duration is not None:
-            scenario = scenario.replace(duration=duration)
+            try:
+                scenario = scenario.replace(duration=duration)
+            except ScenarioError as exc:
+                raise ScenarioError(f"--duration {duration:g} for {experiment.id}: "
+                                    f"{exc}") from None
         units = {c.name: c.unit for c in channel_catalogue(build(scenario))}
         prepared.append(Prepared(experiment, scenario, check_channels(experiment, units)))
     return tuple(prepared)
