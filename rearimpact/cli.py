@@ -4,7 +4,8 @@ Every user error (bad scenario, bad URDF, divergence, energy balance) prints one
 stderr and exits with status 2; nothing is written for a run that did not finish. Python
 warnings raised on the way (numpy, SciPy, SALib) are collected: dropped when the command
 ends in such an error, else printed once each after the output, one line, without the
-source path. The
+source path; deprecation warnings (a library's about another's API, such as pyzmq's when
+meshcat imports it) are not shown, as Python's defaults do. The
 long commands draw a progress bar on stderr when it is a terminal
 (:mod:`rearimpact.progress`). Parsing the arguments imports no simulation module, so
 ``--help`` and argument errors answer at once.
@@ -358,7 +359,7 @@ def _calibration_out(args: argparse.Namespace, joints_file: Path) -> tuple[Path,
         raise OutputError(f"--out {Path(args.out).absolute()}: is the shipped calibration "
                           "folder; allowed: another folder, or this one with --replace-shipped")
     names = CALIBRATION_FILES if args.leave_one_out else CALIBRATION_FILES[:2]
-    out = check_files(args.out, names, "--out", (args.scenarios, joints_file), replace)
+    out = check_files(args.out, names, "--out", (_scenario_folder(args), joints_file), replace)
     return out, replace
 
 
@@ -702,12 +703,20 @@ def _add_sensitivity(sub: argparse._SubParsersAction) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit:  # --help, --version or a usage error, printed by argparse
+        if not _flushed_stdout():
+            return BROKEN_PIPE_STATUS
+        raise
     handler: Callable[[argparse.Namespace], int] = args.handler
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")
+        for category in (DeprecationWarning, PendingDeprecationWarning):
+            warnings.filterwarnings("ignore", category=category)
         try:
             status = handler(args)
+            sys.stdout.flush()
         except RearImpactError as exc:
             print(f"rearimpact: error: {exc}", file=sys.stderr)
             return 2
@@ -725,6 +734,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 BROKEN_PIPE_STATUS = 141
 """Exit status when the reader of stdout went away (``| head``): 128 + SIGPIPE, as a shell
 command killed by the signal reports."""
+
+
+def _flushed_stdout() -> bool:
+    """Flush stdout; False, with stdout silenced, when its reader has gone."""
+    try:
+        sys.stdout.flush()
+    except BrokenPipeError:
+        _silence_stdout()
+        return False
+    return True
 
 
 def _silence_stdout() -> None:

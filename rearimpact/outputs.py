@@ -23,7 +23,11 @@ The rule every command that writes follows, kept here in one place:
   (``flock``) on a sibling file ``<staging>.owner`` for its whole life; the kernel drops
   it when the owner dies, even by SIGKILL, so a later write into the same folder removes
   the staging folders whose owner is gone (:func:`remove_stale_staging`) and only those:
-  one without its owner file, or whose owner still holds the lock, is left alone.
+  one whose owner still holds the lock is left alone. Versions before the owner file
+  left staging folders without one; such a folder is removed only when its name is
+  exactly this module's pattern (``.rearimpact-<tag>-<8 hex digits>``, a real folder)
+  and nothing in it has changed for :data:`ORPHAN_AGE` (a save lasts seconds, so such a
+  folder is a killed run's, not a live one's).
 
 Checks raise :class:`~rearimpact.exceptions.OutputError` (one line: the option, the path,
 what is wrong, what is allowed) before anything is simulated or written.
@@ -32,10 +36,13 @@ what is wrong, what is allowed) before anything is simulated or written.
 from __future__ import annotations
 
 import os
+import re
 import secrets
 import shutil
 import socket
+import stat
 import tempfile
+import time
 from collections.abc import Callable, Iterable
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -48,6 +55,11 @@ MANIFEST = ".rearimpact-written"
 :data:`MANIFEST_HEADER`; names are only ever appended."""
 MANIFEST_HEADER = "# rearimpact-written/1"
 OWNER_SUFFIX = ".owner"
+ORPHAN_AGE = 24 * 3600.0
+"""How long a staging folder without an owner file (made by a version before the owner
+lock) must have been left untouched before it is removed as a killed run's [s]."""
+ORPHAN_NAME = re.compile(r"\.rearimpact-.+-[0-9a-f]{8}")
+"""The name of a staging folder (:func:`_staging`), the only kind removed without an owner."""
 HIDDEN_OWN = (MANIFEST,)
 """Entries of a folder that belong to this module's bookkeeping, never to a user."""
 
@@ -157,10 +169,18 @@ _read_manifests: dict[Path, tuple[tuple[int, int, int], frozenset[str]]] = {}
 folder written thousands of times (a sweep's ``curves/``) is not read again each time."""
 
 
+NO_FOLLOW = getattr(os, "O_NOFOLLOW", 0)
+"""Open flag refusing a symbolic link: the manifest and owner files are only ever this
+module's regular files (a link could point at any file, the system's when run as root)."""
+
+
 def _stamp(path: Path) -> tuple[int, int, int] | None:
+    """The (inode, size, mtime) of the regular file ``path``; None if absent or a link."""
     try:
-        st = os.stat(path)
+        st = os.lstat(path)
     except OSError:
+        return None
+    if not stat.S_ISREG(st.st_mode):
         return None
     return st.st_ino, st.st_size, st.st_mtime_ns
 
@@ -175,7 +195,9 @@ def _listed(folder: Path) -> frozenset[str]:
     if known is not None and known[0] == stamp:
         return known[1]
     try:
-        lines = path.read_text(encoding="utf-8").split("\n")
+        fd = os.open(path, os.O_RDONLY | NO_FOLLOW)
+        with os.fdopen(fd, encoding="utf-8") as handle:
+            lines = handle.read().split("\n")
     except (OSError, ValueError):
         return frozenset()
     names = frozenset(line for line in lines[1:] if line) \
@@ -294,7 +316,12 @@ def claim(folder: Path, names: Iterable[str]) -> None:
     path = folder / MANIFEST
     read = _read_manifests.get(path)
     data = ("" if listed else MANIFEST_HEADER + "\n") + "".join(n + "\n" for n in new)
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o644)
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | NO_FOLLOW, 0o644)
+    except OSError as exc:
+        raise OutputError(f"{path}: cannot record what rearimpact wrote here "
+                          f"({exc.strerror or exc}; a link or not a file is never written "
+                          "to); allowed: a folder without it (remove it)") from None
     try:
         size = os.fstat(fd).st_size
         if size and not listed:
@@ -465,21 +492,29 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
     """Remove the staging folders in ``parent`` whose owning process has died.
 
     Only entries this module made are touched: a ``.rearimpact-*.owner`` file whose lock
-    no process holds (its owner ended, even by SIGKILL), and the staging folder it names.
+    no process holds (its owner ended, even by SIGKILL), and the staging folder it names;
+    and a staging folder of an older version (no owner file, the staging name pattern,
+    nothing in it changed for :data:`ORPHAN_AGE`).
 
     Returns:
         The staging folders removed.
     """
     parent = Path(parent)
-    removed: list[Path] = []
     try:
-        owners = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)
-                  and p.name.endswith(OWNER_SUFFIX) and p.is_file()]
+        entries = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)]
     except OSError:
-        return removed
+        return []
+    owners = [p for p in entries
+              if p.name.endswith(OWNER_SUFFIX) and p.is_file() and not p.is_symlink()]
+    return _remove_unlocked(owners) + _remove_orphans(entries)
+
+
+def _remove_unlocked(owners: list[Path]) -> list[Path]:
+    """Remove the owner files no process holds a lock on, and the folders they name."""
+    removed: list[Path] = []
     for owner in owners:
         try:
-            fd = os.open(owner, os.O_RDWR)
+            fd = os.open(owner, os.O_RDWR | NO_FOLLOW)
         except OSError:
             continue
         try:
@@ -494,3 +529,26 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
         finally:
             os.close(fd)
     return removed
+
+
+def _remove_orphans(entries: list[Path], now: float | None = None) -> list[Path]:
+    """Remove the staging folders without an owner file untouched for :data:`ORPHAN_AGE`."""
+    now = time.time() if now is None else now
+    removed = []
+    for folder in entries:
+        if (ORPHAN_NAME.fullmatch(folder.name) and folder.is_dir() and not folder.is_symlink()
+                and not folder.with_name(folder.name + OWNER_SUFFIX).exists()
+                and now - _last_change(folder) > ORPHAN_AGE):
+            shutil.rmtree(folder, ignore_errors=True)
+            removed.append(folder)
+    return removed
+
+
+def _last_change(folder: Path) -> float:
+    """The latest modification time of ``folder`` and of everything in it [s since epoch]."""
+    latest = folder.lstat().st_mtime
+    for root, dirs, files in os.walk(folder):
+        for name in (*dirs, *files):
+            with suppress(OSError):
+                latest = max(latest, os.lstat(os.path.join(root, name)).st_mtime)
+    return latest

@@ -78,7 +78,7 @@ def is_file(path: Path) -> bool:
 def read_bytes(path: Path) -> bytes:
     """Return the bytes of ``path``; a missing or unreadable file is a ScenarioError."""
     if not is_file(path):
-        raise ScenarioError(f"{path}: file not found")
+        raise ScenarioError(f"{path}: file not found; allowed: an existing, readable file")
     try:
         return path.read_bytes()
     except OSError as exc:
@@ -144,7 +144,9 @@ class Table:
     def __init__(self, path: Path, prefix: str, data: Any,
                  options: dict[str, str] | None = None) -> None:
         if not isinstance(data, dict):
-            raise ScenarioError(f"{path}: '{prefix}' must be a table, got {show(data)}")
+            where = prefix or "the document"
+            raise ScenarioError(f"{path}: {where} = {show(data)}; allowed: a table of keys"
+                                + (f" ([{prefix}])" if prefix else ""))
         self.path, self.prefix, self.data = path, prefix, data
         self.options = dict(options or {})
         self.allowed: list[str] = []

@@ -8,13 +8,11 @@ run four real 20 ms cases (after 20 ms of settling) through ``rearimpact sweep``
 
 from __future__ import annotations
 
-import csv
 import io
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 
 import pytest
-from helpers.studies import BASE, FakeResult, fake_simulate, write_study
+from helpers.studies import BASE, FakeResult, fake_simulate, rows, write_study
 
 import rearimpact.engine.simulation
 from rearimpact.cli import main
@@ -31,12 +29,6 @@ from rearimpact.studies.sweep import (
     run_case,
     run_sweep,
 )
-
-
-def rows(out: Path) -> list[dict[str, str]]:
-    with (out / TABLE).open(newline="") as handle:
-        return list(csv.DictReader(handle))
-
 
 METRIC = '[[metrics]]\nchannel = "fake_deg"\n'
 CASES = [f"case_{i:04d}" for i in range(6)]

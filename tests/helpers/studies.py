@@ -3,6 +3,7 @@ no simulation made, and the Ishigami function's known Sobol indices."""
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 
 import numpy as np
@@ -49,3 +50,11 @@ def fake_simulate(calls: list[str]):
         return FakeResult(scenario)
 
     return simulate
+
+
+def rows(out: Path) -> list[dict[str, str]]:
+    """The rows of the sweep table in ``out``, as dictionaries by column."""
+    from rearimpact.studies.sweep import TABLE
+
+    with (out / TABLE).open(newline="") as handle:
+        return list(csv.DictReader(handle))
