@@ -91,10 +91,6 @@ BELT_LOADED = ("viano_35deg", "dv_9.6")
 """The paper runs whose pelvis ramps far enough to take up the lap belt's slack."""
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "regression of the 2026-12-23 merges, not yet understood: the lap belt now loads in 11 of "
-    "the 12 paper runs (1.0-2.4 kN, first at 140-200 ms, after the ramp has peaked: in the "
-    "rebound), where it loaded only in viano_35deg and dv_9.6; see the closing note"))
 def test_the_lap_belt_loads_only_where_the_pelvis_ramps_most_and_only_at_the_top(runs):
     """In the twelve paper runs the belt tension, measured independently of the ramp, stays
     zero except in the two runs that ramp most: viano_35deg (38 mm, belt 0.97 kN from

@@ -46,7 +46,7 @@ from rearimpact.forces.joint_resistance import (
     load_joint_laws,
     with_law_values,
 )
-from rearimpact.forces.muscle_tone import MuscleTone
+from rearimpact.forces.muscle_tone import HELD_JOINT_ROLES, MuscleTone
 from rearimpact.forces.plane_contact import Plane, PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
@@ -233,8 +233,9 @@ def _muscle_tone(scenario: Scenario, occupant: Occupant, joints: JointResistance
     kin = BodyKinematics(0.0, q, rest, np.zeros(0, dtype=int), np.zeros((0, 3, 3)),
                          np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
     passive = joints.evaluate(kin, np.zeros(0)).tau
+    servoed = frozenset(occupant.roles.joint(role) for role in HELD_JOINT_ROLES)
     return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive,
-                      _mounted_joints(scenario))
+                      _mounted_joints(scenario), servoed)
 
 
 def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:

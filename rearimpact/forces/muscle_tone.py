@@ -10,20 +10,30 @@ spring zero.
 
 The tone starts as the opposite of the passive joint moments at the posed configuration,
 ``m0`` per axis (what the springs and stops apply there), so that the posture is held
-against its own joint laws from the first instant, with or without settling. While the
-occupant settles (:mod:`rearimpact.engine.simulation`), the element adds a stiff servo
-spring that holds every resisted joint axis at its posed angle ``θi`` against gravity and
-the seat too: moment ``m = m0 − K·(θ − θi)`` per axis, ``K = I_a·ω²`` with
-``I_a = 1/(M⁻¹)_aa`` the axis's effective inertia (every other coordinate free; ``M`` the
-joint-space mass matrix at the posed configuration) and ``ω`` = :data:`HOLD_FREQUENCY`;
-the settling damper (:mod:`rearimpact.forces.settling_damper`) brings it to rest.
-:meth:`MuscleTone.settled` then freezes that moment as the **tone** ``m``, constant for
-the rest of the run: at t = 0 the tone is what holds the settled posture in static
-equilibrium against the passive joint laws, gravity and the seat (the posture deflected
-by gravity and the seat over ``K``). The tone does not follow the motion (no reflex: the
-event is over before the neck muscles' reflex time); a run without settling
-(``settle_time = 0``) keeps ``m0``, which holds the posture against the joint laws but
-not against gravity.
+against its own joint laws from the first instant, with or without settling. That is the
+whole tone of the joints whose distal segments the seat carries (the trunk on the
+seatback, the thighs on the pan, the feet on the floor, the arms on the lap): the seat,
+not muscle, holds them against gravity, so they settle into it as the seat and their
+joint laws let them. The head is the one segment the seat does not carry at rest (the
+backset leaves a gap to the head restraint); at the joints of :data:`HELD_JOINT_ROLES`
+muscle holds it against gravity too. While the occupant settles
+(:mod:`rearimpact.engine.simulation`), the element adds there a stiff servo spring that
+holds each axis at its posed angle ``θi``: moment ``m = m0 − K·(θ − θi)`` per axis,
+``K = I_a·ω²`` with ``I_a = 1/(M⁻¹)_aa`` the axis's effective inertia (every other
+coordinate free; ``M`` the joint-space mass matrix at the posed configuration) and ``ω``
+= :data:`HOLD_FREQUENCY`; the settling damper
+(:mod:`rearimpact.forces.settling_damper`) brings it to rest. :meth:`MuscleTone.settled`
+then freezes that moment as the **tone** ``m``, constant for the rest of the run: at
+t = 0 the tone is what holds the settled head in static equilibrium against the passive
+joint laws and gravity (the posture deflected by the head's weight over ``K``). The tone
+does not follow the motion (no reflex: the event is over before the neck muscles' reflex
+time); a run without settling (``settle_time = 0``) keeps ``m0``, which holds the posture
+against the joint laws but not against gravity.
+
+A constant tone that also held the seated body against the seat's reactions would keep
+pushing once the seat unloads: frozen against the seat pan, the hip and knee tones drive
+the pelvis forward and up into the lap belt in the rebound, where the volunteers' belt
+stays slack (docs/neck.md). Hence the servo only where the seat does not carry the body.
 
 The angles are those of the joint laws: per spherical joint the rotation vector ``θ`` of
 the child from the reference orientation (x lateral, y flexion, z axial), per revolute
@@ -62,6 +72,10 @@ from rearimpact.forces.joint_resistance import (
     rotation_rows,
     rotation_vector,
 )
+
+HELD_JOINT_ROLES = ("lower_neck", "upper_neck")
+"""Roles of the joints whose tone holds the settled posture against gravity (the head's):
+the settling servo acts on their axes only; every other joint's tone stays ``m0``."""
 
 HOLD_FREQUENCY = 1000.0
 """Natural frequency of the settling servo on every axis [rad/s]. The servo deflects by
@@ -134,6 +148,8 @@ class MuscleTone(ForceElement):
         passive: (nv,) the generalised force the joint laws apply at ``q_held`` at rest
             [N·m]; ``m0`` is the opposite of it on each axis's angle.
         free: joints left without tone (a body mounted on the vehicle).
+        servoed: the joints whose tone holds the posture against gravity and the seat
+            too (the settling servo acts on their axes); ``None``: every joint.
 
     Raises:
         ScenarioError: a configuration of the wrong shape; ModelError: a joint type the
@@ -154,7 +170,8 @@ class MuscleTone(ForceElement):
 
     def __init__(self, name: str, model: pin.Model, q_reference: np.ndarray,
                  q_held: np.ndarray, passive: np.ndarray,
-                 free: frozenset[str] = frozenset()) -> None:
+                 free: frozenset[str] = frozenset(),
+                 servoed: frozenset[str] | None = None) -> None:
         self.name = name
         for label, config, size in (("q_reference", q_reference, model.nq),
                                     ("q_held", q_held, model.nq), ("passive", passive, model.nv)):
@@ -180,7 +197,10 @@ class MuscleTone(ForceElement):
                                       len(spherical))
         mass = pin.crba(model, model.createData(), np.asarray(q_held, dtype=float))
         inertia = 1.0 / np.diag(np.linalg.inv(0.5 * (mass + mass.T)))[self._v_index]
-        self._stiffness = inertia * HOLD_FREQUENCY**2
+        axis_joint = [name for name in self.joint_names[:len(spherical)] for _ in range(3)]
+        axis_joint += list(self.joint_names[len(spherical):])
+        servo = np.array([servoed is None or name in servoed for name in axis_joint])
+        self._stiffness = np.where(servo, inertia * HOLD_FREQUENCY**2, 0.0)
         self._keys = (tuple(f"{n}_tone_moment_Nm" for n in self.joint_names)
                       + tuple(f"{n}_tone_Nm" for n in self.joint_names))
 
