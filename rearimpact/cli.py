@@ -359,7 +359,8 @@ def _calibration_out(args: argparse.Namespace, joints_file: Path) -> tuple[Path,
         raise OutputError(f"--out {Path(args.out).absolute()}: is the shipped calibration "
                           "folder; allowed: another folder, or this one with --replace-shipped")
     names = CALIBRATION_FILES if args.leave_one_out else CALIBRATION_FILES[:2]
-    out = check_files(args.out, names, "--out", (args.scenarios, joints_file), replace)
+    inputs = (joints_file,) if args.scenarios is None else (args.scenarios, joints_file)
+    out = check_files(args.out, names, "--out", inputs, replace)
     return out, replace
 
 

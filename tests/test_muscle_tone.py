@@ -137,6 +137,25 @@ def test_the_work_of_the_tone_is_minus_the_change_of_its_potential(tone_setup,
         assert float(tau @ dv) == pytest.approx(-(plus - minus) / (2 * eps), rel=1e-6, abs=1e-7)
 
 
+def test_the_servo_acts_only_on_the_servoed_joints() -> None:
+    """With the neck servoed, the knee's tone stays m0 however far it settles."""
+    model = chain_model()
+    held = posed(model, np.array([0.05, 0.3, -0.1]), 0.4)
+    tone = MuscleTone("tone", model, pin.neutral(model), held, PASSIVE,
+                      servoed=frozenset({"neck"}))
+    start = tone.initial_memory()
+    theta = np.r_[0.1, 0.2, 0.0, 0.9]
+    q = posed(model, theta[:3], theta[3])
+    memory = tone.settled(kinematics(q, np.zeros(model.nv)), start)
+    assert memory[4] == start[4] == -PASSIVE[9]
+    mass = pin.crba(model, model.createData(), held)
+    stiffness = HOLD_FREQUENCY**2 / np.diag(np.linalg.inv(mass))[6:9]
+    # the neck's servo moment is added to its m0, exactly as with every joint servoed
+    np.testing.assert_allclose(memory[1:4],
+                               start[1:4] - stiffness * (theta[:3] - np.r_[0.05, 0.3, -0.1]),
+                               rtol=1e-9)
+
+
 SEATED = ("scenarios/dv_9.6.toml", "scenarios/euroncap_medium.toml")
 
 
@@ -204,6 +223,26 @@ def test_tone_is_what_holds_the_settled_neck_against_gravity(path: str) -> None:
                            for n in ("lower_neck", "upper_neck")])
     np.testing.assert_allclose(held[neck] + passive[neck], gravity[neck], atol=0.05)
     assert np.abs(held[neck]).max() > 0.5, "premise: the tone carries the flexed neck"
+
+
+@pytest.mark.parametrize("path", SEATED)
+def test_the_seat_not_the_tone_carries_the_body_below_the_neck(path: str) -> None:
+    """After settling, every axis but the neck's keeps its starting tone m0 (what cancels
+    its own joint law at the posed angle), so no tone frozen against the seat pushes the
+    hips, knees or trunk once the seat unloads; the neck's tone has taken up the head's
+    weight. Were every joint servoed, gravity and the seat would change the hip and lumbar
+    tones by N·m."""
+    sim, _, _, memories = settled(path)
+    tone = next(e for e in sim.elements if isinstance(e, MuscleTone))
+    n_spherical = 3 * sum(1 for n in tone.joint_names
+                          if not n.startswith(("knee", "elbow", "ankle")))
+    axis_joint = [n for n in tone.joint_names[:n_spherical // 3] for _ in range(3)]
+    axis_joint += list(tone.joint_names[n_spherical // 3:])
+    neck = np.array([n in ("lower_neck", "upper_neck") for n in axis_joint])
+    start, frozen = tone.initial_memory()[1:], memories[tone.name][1:]
+    assert {"hip_left", "knee_left", "lumbar"} <= set(axis_joint)
+    np.testing.assert_array_equal(frozen[~neck], start[~neck])
+    assert np.abs(frozen[neck] - start[neck]).max() > 0.1, "premise: the neck's servo acted"
 
 
 @pytest.mark.slow

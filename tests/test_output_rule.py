@@ -173,7 +173,11 @@ def test_export_into_its_result_folder_is_refused(saved, capsys):
     assert snapshot(saved) == before
 
 
-def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize("scenarios", [["--scenarios", str(ROOT / "scenarios")], []],
+                         ids=["given", "shipped"])
+def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, capsys,
+                                                        scenarios):
+    """Also with the shipped scenarios (no --scenarios), which once gave a TypeError."""
     def calibrate(*args, **kwargs):
         raise AssertionError("calibrated although --out holds a file of the user")
 
@@ -181,8 +185,7 @@ def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, ca
     out = tmp_path / "cal"
     out.mkdir()
     (out / "calibration.toml").write_text("# my own notes")
-    assert main(["calibrate", "--out", str(out), "--scenarios",
-                 str(ROOT / "scenarios")]) == 2
+    assert main(["calibrate", "--out", str(out), *scenarios]) == 2
     assert "calibration.toml: is an existing file not written by rearimpact" in \
         one_error_line(capsys)
     assert (out / "calibration.toml").read_text() == "# my own notes"
