@@ -212,14 +212,18 @@ def add_negative_settling_damper(sim):
     return dataclasses.replace(sim, elements=[*sim.elements, damper]), "settling_damper"
 
 
-@pytest.mark.parametrize(("flip", "duration"), [
-    (flip_joint_damping, 0.12), (flip_belt_damping, 0.2), (flip_recliner_damping, 0.12),
-    (add_negative_tether, 0.12), (add_negative_settling_damper, 0.12)])
-def test_a_flipped_damping_sign_of_each_element_family_is_refused_naming_it(flip, duration):
+@pytest.mark.parametrize(("flip", "scenario", "duration"), [
+    (flip_joint_damping, "euroncap_medium", 0.12), (flip_belt_damping, "viano_35deg", 0.17),
+    (flip_recliner_damping, "euroncap_medium", 0.12),
+    (add_negative_tether, "euroncap_medium", 0.12),
+    (add_negative_settling_damper, "euroncap_medium", 0.12)])
+def test_a_flipped_damping_sign_of_each_element_family_is_refused_naming_it(flip, scenario,
+                                                                            duration):
     """Each family books its damper from its own state, so a damper that pushes energy in
     makes its booked damping fall: refused, naming the element, not blaming the step. The
-    lap belt is taut from about 0.16 s on, so its run goes to 0.2 s."""
-    sim, settled = short_run("euroncap_medium", duration=duration)
+    lap belt stays slack in euroncap_medium; in viano_35deg it is taut from 148 ms on (the
+    pelvis at the top of its ramp), so that run goes to 0.17 s."""
+    sim, settled = short_run(scenario, duration=duration)
     sim, name = flip(sim)
     message = refusal(sim, settled)
     assert f"element '{name}' gave back energy its damping had dissipated" in message, message

@@ -42,7 +42,7 @@ from rearimpact.exceptions import ModelError, ScenarioError, SimulationError
 from rearimpact.forces.base import BodyKinematics, ForceElement
 from rearimpact.forces.element_type import BuildContext
 from rearimpact.forces.joint_resistance import JointResistance
-from rearimpact.forces.muscle_tone import MuscleTone
+from rearimpact.forces.muscle_tone import HELD_JOINT_ROLES, MuscleTone
 from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.forces.settling_damper import SettlingDamper
@@ -283,7 +283,8 @@ def _muscle_tone(occupant: Occupant, joints: JointResistance, q: np.ndarray,
     kin = BodyKinematics(0.0, q, rest, np.zeros(0, dtype=int), np.zeros((0, 3, 3)),
                          np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
     passive = joints.evaluate(kin, np.zeros(0)).tau
-    return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive, mounted)
+    servoed = frozenset(occupant.roles.joint(role) for role in HELD_JOINT_ROLES)
+    return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive, mounted, servoed)
 
 
 def _contact_elements(scenario: Scenario, assembly: Assembly) -> list[PlaneContact]:
