@@ -118,6 +118,21 @@ def _hermite_basis(theta: np.ndarray, h: float) -> np.ndarray:
                       (t3 - t2) * h])
 
 
+def _combination(row: np.ndarray) -> Callable[[np.ndarray, int], np.ndarray]:
+    """Return ``combine(k, i)``, the stage combination ``row @ k[:i]`` of a tableau row.
+
+    A row with one nonzero coefficient ``c`` at ``j`` (every stage of classical RK4)
+    becomes ``c * k[j]``: the product ``row @ k[:i]`` sums ``c·k[j]`` with exact zeros
+    (``0·k`` for finite ``k``), so both give the same doubles, without a matrix product's
+    call. Any other row keeps the product.
+    """
+    nonzero = np.flatnonzero(row)
+    if len(nonzero) == 1:
+        j, c = int(nonzero[0]), float(row[nonzero[0]])
+        return lambda k, i: c * k[j]
+    return lambda k, i: row @ k[:i]
+
+
 class _Stepper:
     """One run's integration state: dynamics, tableau, counters and divergence checks."""
 
@@ -130,6 +145,22 @@ class _Stepper:
         pulse = dynamics.pulse
         scale = 0.5 * dynamics.mass * (abs(pulse.delta_v) + 10.0) ** 2
         self.energy_limit = 100.0 * scale
+        self._stage_plan = [(float(c), _combination(self.tab.a[i, :i]))
+                            for i, c in enumerate(self.tab.c)]
+        self._buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def _stages(self, nz: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return the stage-rate arrays ``kq``, ``kv`` (s, nv) and ``kz`` (s, nz), reused.
+
+        A step reads only the stages it has written and returns copies (FSAL's last
+        stage too), so one set serves every step.
+        """
+        found = self._buffers.get(nz)
+        if found is None:
+            s, nv = len(self.tab.c), self.model.nv
+            found = self._buffers[nz] = (np.empty((s, nv)), np.empty((s, nv)),
+                                         np.empty((s, nz)))
+        return found
 
     def rhs(self, t, q, v, memory, z):
         self.n_rhs += 1
@@ -146,23 +177,17 @@ class _Stepper:
     def step(self, t, q0, v0, z0, h, memory, first):
         """Take one step of length h; return (q1, v1, z1, delta, stage data, error)."""
         tab = self.tab
-        s = len(tab.c)
-        nv = self.model.nv
-        kq = np.empty((s, nv))
-        kv = np.empty((s, nv))
-        kz = np.empty((s, len(z0)))
-        for i in range(s):
-            if i == 0:
-                kq[0] = v0
-                kv[0], kz[0] = first
-                continue
-            ai = tab.a[i, :i]
-            delta = h * (ai @ kq[:i])
-            vi = v0 + h * (ai @ kv[:i])
-            zi = z0 + h * (ai @ kz[:i])
-            qi = pin.integrate(self.model, q0, delta)
-            kv[i], kz[i] = self.rhs(t + tab.c[i] * h, qi, vi, memory, zi)
-            kq[i] = self.tangent_rate(q0, qi, vi)
+        kq, kv, kz = self._stages(len(z0))
+        kq[0] = v0
+        kv[0], kz[0] = first
+        model, rhs, tangent_rate = self.model, self.rhs, self.tangent_rate
+        for i, (ci, combine) in enumerate(self._stage_plan[1:], 1):
+            delta = h * combine(kq, i)
+            vi = v0 + h * combine(kv, i)
+            zi = z0 + h * combine(kz, i)
+            qi = pin.integrate(model, q0, delta)
+            kv[i], kz[i] = rhs(t + ci * h, qi, vi, memory, zi)
+            kq[i] = tangent_rate(q0, qi, vi)
         delta = h * (tab.b @ kq)
         v1 = v0 + h * (tab.b @ kv)
         z1 = z0 + h * (tab.b @ kz)
@@ -170,7 +195,7 @@ class _Stepper:
         error = None
         if tab.b_err is not None:
             error = (h * (tab.b_err @ kq), h * (tab.b_err @ kv))
-        last = (kv[-1], kz[-1]) if tab.fsal else None
+        last = (kv[-1].copy(), kz[-1].copy()) if tab.fsal else None
         return q1, v1, z1, delta, last, error
 
     def check(self, t: float, q: np.ndarray, v: np.ndarray) -> None:
