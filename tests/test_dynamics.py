@@ -8,7 +8,7 @@ from helpers.models import ConstantPulse, joint, link, write_urdf
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.constants import G as STANDARD_GRAVITY
 from rearimpact.engine.dynamics import OccupantDynamics
-from rearimpact.engine.integrators import integrate
+from rearimpact.engine.integrators import TABLEAUS, _combination, integrate
 from rearimpact.engine.recording import record
 from rearimpact.exceptions import SimulationError
 from rearimpact.model.occupant import load_occupant
@@ -205,3 +205,41 @@ def test_samples_between_steps_follow_the_exact_free_fall(tmp_path):
     assert np.allclose(q[3:7], [0, 0, 0, 1])  # the base starts unrotated: local = B1 axes
     np.testing.assert_allclose(traj.q[:, :3] - q[:3], 0.5 * np.outer(times**2, g), atol=1e-12)
     np.testing.assert_allclose(traj.v[:, :3], np.outer(times, g), atol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["rk4", "dopri5"])
+def test_stage_combinations_equal_the_tableau_row_products(method):
+    """Each stage's ``combine(k, i)`` gives the doubles of ``a[i, :i] @ k[:i]`` exactly.
+
+    RK4's stages (one nonzero coefficient each) take the product's shortcut ``c * k[j]``,
+    DOPRI5's keep the product; a wrong index or coefficient, or a shortcut that rounds
+    differently from the product, changes at least one double of random stage rates.
+    """
+    tab = TABLEAUS[method]
+    k = np.random.default_rng(7).normal(size=(len(tab.c), 36)) * 10.0 ** np.arange(-6, 6, 1 / 3)
+    for i in range(1, len(tab.c)):
+        combine = _combination(tab.a[i, :i])
+        assert np.array_equal(combine(k, i), tab.a[i, :i] @ k[:i]), (method, i)
+
+
+
+def test_adaptive_samples_between_steps_carry_the_step_start_rates(tmp_path):
+    """DOPRI5 samples inside its steps against RK4 at 1e-4 s, on a swinging pendulum.
+
+    The Hermite interpolant uses the rates at each step's start, carried over from the
+    previous step's last stage (first same as last) and at a rejection reused for the
+    retry. With them the samples lie within 3e-4 rad/s of the reference at these steps of
+    about 40 ms (measured 4e-5: the cubic interpolant's error). A start rate overwritten
+    by the step's own stages (a stage array handed on as a view, not a copy) puts a wrong
+    slope into every interpolant and a wrong start into every retry: 3e-2 rad/s.
+    """
+    occ = pendulum(tmp_path)
+    model = occ.model
+    dyn = OccupantDynamics(model, [], ConstantPulse())
+    q, v = start_state(model)
+    times = np.linspace(0.0, 0.5, 501)
+    ref = integrate(dyn, IntegratorSettings("rk4", 1e-4), q, v, times)
+    tr = integrate(dyn, IntegratorSettings("dopri5", 1e-2, rtol=1e-6, atol=1e-8,
+                                           max_step=0.05), q, v, times)
+    assert tr.n_steps < 50 and tr.n_rejected > 0
+    assert np.abs(tr.v - ref.v).max() < 3e-4

@@ -8,6 +8,7 @@ from __future__ import annotations
 import importlib.metadata
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 from helpers.imports import imported_after
@@ -83,3 +84,24 @@ def test_what_an_extender_needs_is_exported():
 def test_submodules_load_on_attribute_access_as_when_imported_eagerly():
     code = "import rearimpact\nassert callable(rearimpact.analysis.filters.cfc_filter)"
     assert "scipy" not in imported_after(code)
+
+
+def test_run_loads_no_study_plot_or_viewer_library(tmp_path):
+    """``rearimpact run`` (a 10 ms run, outputs written) imports none of the libraries
+    that only studies (Dask, SALib, chaospy), plots (matplotlib) or the viewer (meshcat)
+    need; each costs a run from 0.1 to over 1 s of start-up."""
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(
+        f"base = {str(Path(rearimpact.__file__).parents[1] / 'scenarios/viano_22deg.toml')!r}\n"
+        'name = "short"\n[simulation]\nduration = 0.01\nsettle_time = 0.0\n'
+        "output_interval = 1e-3\n")
+    code = ("from rearimpact.cli import main\n"
+            f"assert main(['run', {str(scenario)!r}, '--out', {str(tmp_path / 'out')!r}]) "
+            "in (0, None)")
+    later = ("dask", "distributed", "SALib", "chaospy", "matplotlib", "meshcat")
+    probe = f"import sys\n{code}\nprint(','.join(m for m in {later!r} if m in sys.modules))"
+    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "out" / "result.npz").is_file()
+    assert proc.stdout.splitlines()[-1] == ""
