@@ -14,7 +14,8 @@ of its Python bindings would.
 
 Printed, as the best and median of several alternating runs: ``rearimpact.simulate``
 with the settled state reused (a sweep, a rerun, the disk cache) and computed (the first
-run of a seat and posture), MuJoCo's run, and the ratios.
+run of a seat and posture), the event's integration alone (no recording), MuJoCo's run,
+and the ratios, run by run.
 
 Needs ``pip install mujoco`` (the ``bench`` extra). Run from the repository root:
 ``python benchmarks/bench_mujoco.py [SCENARIO]``.
@@ -30,6 +31,8 @@ import pinocchio as pin
 
 import rearimpact
 from rearimpact.engine import settled_states
+from rearimpact.engine.integrators import integrate
+from rearimpact.engine.simulation import _settle
 from rearimpact.forces.plane_contact import PlaneContact
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -144,12 +147,17 @@ def main() -> None:
     model = mj.MjModel.from_xml_string(mjcf(sim))
     data = mj.MjData(model)
     qpos0 = mujoco_qpos(sim.occupant.model, result.q[0])
+    data.qpos[:] = qpos0
+    mj.mj_forward(model, data)
+    at_start = data.ncon
     kept = mujoco_run(mj, model, data, qpos0, scenario.pulse, scenario.duration)
     print(f"{scenario.name}: MuJoCo {mj.__version__} model: {model.nbody - 1} bodies, "
           f"{model.nq} qpos, {model.ngeom} geoms, mass {sum(model.body_mass):.2f} kg "
           f"(rearimpact {pin.computeTotalMass(sim.occupant.model):.2f} kg); "
-          f"{data.ncon} contacts at the end; finite: {bool(np.isfinite(kept).all())}")
-    walls = {"reused": [], "computed": [], "mujoco": []}
+          f"{at_start} contacts at t = 0, {data.ncon} at the end; "
+          f"finite: {bool(np.isfinite(kept).all())}")
+    walls = {"reused": [], "computed": [], "integration": [], "mujoco": []}
+    times = np.linspace(0.0, scenario.duration, scenario.samples + 1)
     for _ in range(REPEATS):
         t = time.perf_counter()
         rearimpact.simulate(sim)
@@ -158,18 +166,24 @@ def main() -> None:
         t = time.perf_counter()
         rearimpact.simulate(sim)
         walls["computed"].append(time.perf_counter() - t)
+        q0, v0, memory, state = _settle(sim)
+        t = time.perf_counter()
+        integrate(sim.dynamics(scenario.pulse), scenario.integrator, q0, v0, times, memory,
+                  state)
+        walls["integration"].append(time.perf_counter() - t)
         t = time.perf_counter()
         mujoco_run(mj, model, data, qpos0, scenario.pulse, scenario.duration)
         walls["mujoco"].append(time.perf_counter() - t)
     for name, label in (("reused", "rearimpact.simulate, settled state reused"),
                         ("computed", "rearimpact.simulate, settling computed"),
+                        ("integration", "rearimpact's event integration alone"),
                         ("mujoco", f"MuJoCo RK4 at {STEP:g} s, Python loop")):
         print(f"  {label:<44} best {min(walls[name]):.3f} s, "
               f"median {np.median(walls[name]):.3f} s")
     mujoco = np.array(walls["mujoco"])
-    for name in ("reused", "computed"):
+    for name in ("reused", "computed", "integration"):
         ratio = np.array(walls[name]) / mujoco
-        print(f"  ratio to MuJoCo, settling {name:<8}: median {np.median(ratio):.2f} "
+        print(f"  ratio to MuJoCo, {name:<12}: median {np.median(ratio):.2f} "
               f"(run by run {', '.join(f'{r:.2f}' for r in ratio)})")
 
 
