@@ -113,13 +113,15 @@ def mujoco_run(mj, model, data, qpos0, pulse, duration: float) -> np.ndarray:
     n = int(round(duration / STEP))
     kept = np.empty((n + 1, model.nq + 2 * model.nv))
     gravity = model.opt.gravity
-    g = gravity.copy()
+    g = gravity[0]
     for k in range(n + 1):
+        if k:
+            gravity[0] = g - pulse.acceleration(data.time)
+            mj.mj_step(model, data)
         kept[k, :model.nq] = data.qpos
         kept[k, model.nq:model.nq + model.nv] = data.qvel
         kept[k, model.nq + model.nv:] = data.qacc
-        gravity[0] = g[0] - pulse.acceleration(data.time)
-        mj.mj_step(model, data)
+    gravity[0] = g
     return kept
 
 
