@@ -68,7 +68,7 @@ def mjcf(sim) -> str:
                                  'contype="1" conaffinity="0"/>')
         plane = element.plane
         half = [min(plane.half_u, 5.0), min(plane.half_v, 5.0), 0.05]
-        frame = np.column_stack([plane.u, plane.v, plane.normal])
+        frame = np.column_stack([plane.u_axis, plane.v_axis, plane.normal])
         centre = plane.origin - 0.05 * plane.normal
         planes.append(f'<geom type="box" size="{_vec(half)}" pos="{_vec(centre)}" '
                       f'quat="{_quat_wxyz(frame)}" contype="0" conaffinity="1"/>')
