@@ -52,7 +52,8 @@ from rearimpact.model.joint_laws import (
     SIDES,
     AxisLaw,
 )
-from rearimpact.pulses.shapes import DATA_DIR, PULSE_LIMITS, STANDARD_PULSES
+from rearimpact.pulses.limits import PULSE_LIMITS
+from rearimpact.pulses.standard_pulses import DATA_DIR, STANDARD_PULSES
 from rearimpact.results.result import Result
 
 REFERENCE = Path(__file__).resolve().parent / "reference"
@@ -267,10 +268,10 @@ def scenario_format() -> str:
     standard, _ = allowed_keys("pulse", {"shape": next(iter(STANDARD_PULSES))})
     lines += ["", f"- `shape = \"table\"`: keys {', '.join(f'`{k}`' for k in table_keys)}; "
               "`file` is a CSV of time [s] and acceleration [g] "
-              "(`rearimpact.pulses.shapes.Tabulated`).",
+              "(`rearimpact.pulses.tabulated.Tabulated`).",
               f"- `shape` one of {', '.join(f'`{k}`' for k in STANDARD_PULSES)}: keys "
               f"{', '.join(f'`{k}`' for k in standard)} only (the nominal pulse of the "
-              "standard, `rearimpact/pulses/shapes.py`)."]
+              "standard, `rearimpact/pulses/standard_pulses.py`)."]
 
     lines += ["", "## [seat]", "", *seat_doc(), ""]
     lines += key_table(allowed_keys("seat"), record_defaults(seat.SeatSpec()),

@@ -25,7 +25,8 @@ from rearimpact.config.study import load_study
 from rearimpact.constants import G
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
-from rearimpact.pulses.shapes import HalfSine, Tabulated, Trapezoid, Triangle, make_pulse
+from rearimpact.pulses.analytic import HalfSine, Trapezoid, Triangle, make_pulse
+from rearimpact.pulses.tabulated import Tabulated
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"

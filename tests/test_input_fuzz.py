@@ -34,7 +34,8 @@ from rearimpact.config.study import MAX_CASES, load_study
 from rearimpact.constants import G
 from rearimpact.exceptions import RearImpactError
 from rearimpact.outputs import MANIFEST
-from rearimpact.pulses.shapes import PULSE_LIMITS, Tabulated
+from rearimpact.pulses.limits import PULSE_LIMITS
+from rearimpact.pulses.tabulated import Tabulated
 from rearimpact.toml_reader import is_name
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -4,20 +4,12 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
+from rearimpact.constants import KMH, G
 from rearimpact.exceptions import ScenarioError
-from rearimpact.pulses.shapes import (
-    KMH,
-    STANDARD_PULSES,
-    Corridor,
-    G,
-    HalfSine,
-    Tabulated,
-    Trapezoid,
-    Triangle,
-    in_corridor,
-    make_pulse,
-    standard_pulse,
-)
+from rearimpact.pulses.analytic import HalfSine, Trapezoid, Triangle, make_pulse
+from rearimpact.pulses.corridor import Corridor, in_corridor
+from rearimpact.pulses.standard_pulses import STANDARD_PULSES, standard_pulse
+from rearimpact.pulses.tabulated import Tabulated
 
 TABLE_T = np.array([0.0, 0.01, 0.025, 0.04, 0.07, 0.09])
 TABLE_A = np.array([0.0, 30.0, 95.0, 60.0, 20.0, 5.0])
@@ -37,7 +29,7 @@ PULSES = {
 
 def breakpoints(pulse):
     """Kinks of the acceleration, so quad integrates each smooth piece separately."""
-    return pulse._knots.t if hasattr(pulse, "_knot_values") else None
+    return pulse.knots.t if hasattr(pulse, "_knot_values") else None
 
 
 # quad on smooth (polynomial or sine) pieces reaches round-off; 1e-10 relative leaves margin.

@@ -195,7 +195,7 @@ def test_shipped_scenarios_are_the_paper_runs_and_the_standard_pulses():
     registered standard pulses, or a seat variant of one (:data:`SEAT_VARIANTS`), and each
     of those has its file: a stray, renamed or missing scenario is named."""
     from rearimpact.paper.reproduce import RUNS
-    from rearimpact.pulses.shapes import STANDARD_PULSES
+    from rearimpact.pulses.standard_pulses import STANDARD_PULSES
 
     assert len(RUNS) == 12
     assert {p.stem for p in SCENARIOS} == {*RUNS, *STANDARD_PULSES, *SEAT_VARIANTS}
@@ -227,7 +227,7 @@ def test_shipped_scenario_pulse_is_the_one_its_comment_states(path):
     scenario = shipped(path)
     delta_v, _ = _comment_numbers(path)
     if path.stem.startswith("euroncap") or path.stem in SEAT_VARIANTS:
-        from rearimpact.pulses.shapes import standard_pulse
+        from rearimpact.pulses.standard_pulses import standard_pulse
 
         assert scenario.pulse == standard_pulse(SEAT_VARIANTS.get(path.stem, path.stem)).nominal
         # the comment states delta-V rounded to 0.01 m/s

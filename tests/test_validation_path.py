@@ -22,7 +22,7 @@ from rearimpact.forces.element_type import PointSpec
 from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw
 from rearimpact.model.joint_laws import AxisLaw, load_joint_laws
 from rearimpact.model.seat import Posture, SeatSpec
-from rearimpact.pulses.shapes import make_pulse
+from rearimpact.pulses.analytic import make_pulse
 
 ROOT = Path(__file__).resolve().parents[1]
 VIANO = ROOT / "scenarios" / "viano_22deg.toml"

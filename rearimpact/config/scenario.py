@@ -83,7 +83,7 @@ names and names the file and dotted key in a record's error, so a :class:`Scenar
 or ``replace``d in Python is refused with the same message tail. ``name`` (it names the
 output folder), element names, link names and posture joint keys are plain names
 (:data:`~rearimpact.checks.NAME_RULE`); the pulse ranges and the directions the model
-supports are in :mod:`rearimpact.pulses.shapes` and ``scenarios/README.md``.
+supports are in :mod:`rearimpact.pulses.limits` and ``scenarios/README.md``.
 
 Link and joint names (contact ``links``, a belt point's ``link``, ``[posture]`` keys) may
 be roles (:mod:`rearimpact.model.roles`): at build a role means the link or joint the
@@ -110,15 +110,11 @@ from rearimpact.model.joint_laws import (
 )
 from rearimpact.model.rig import RigSpec
 from rearimpact.model.seat import Posture, SeatSpec
-from rearimpact.pulses.shapes import (
-    ACCEL_UNITS,
-    PULSE_LIMITS,
-    STANDARD_PULSES,
-    TIME_UNITS,
-    Pulse,
-    Tabulated,
-    make_pulse,
-)
+from rearimpact.pulses.analytic import make_pulse
+from rearimpact.pulses.limits import PULSE_LIMITS
+from rearimpact.pulses.pulse import Pulse
+from rearimpact.pulses.standard_pulses import STANDARD_PULSES
+from rearimpact.pulses.tabulated import ACCEL_UNITS, TIME_UNITS, Tabulated
 from rearimpact.shipped import default_occupant, scenario_file
 from rearimpact.toml_reader import (
     NAME_RULE,

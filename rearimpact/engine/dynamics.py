@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from rearimpact.constants import G
 from rearimpact.forces.base import BodyKinematics, ElementGroup, ForceElement, kernel
-from rearimpact.pulses.shapes import Pulse
+from rearimpact.pulses.pulse import Pulse
 
 _GRAVITY = np.array([0.0, 0.0, -G])
 _GRAVITY.flags.writeable = False

@@ -22,7 +22,7 @@ from rearimpact.engine.section_forces import SectionForces
 from rearimpact.forces.base import ForceElement
 from rearimpact.model.roles import Roles
 from rearimpact.model.seat import SeatSpec
-from rearimpact.pulses.shapes import Pulse
+from rearimpact.pulses.pulse import Pulse
 from rearimpact.results.result import Result
 
 

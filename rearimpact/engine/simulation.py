@@ -52,7 +52,7 @@ from rearimpact.model.mounted import MountedBody
 from rearimpact.model.occupant import Occupant
 from rearimpact.model.plane import Plane
 from rearimpact.model.rig import sled_links
-from rearimpact.pulses.shapes import Pulse
+from rearimpact.pulses.pulse import Pulse
 from rearimpact.results.result import Result
 from rearimpact.toml_reader import errors_prefixed_by
 

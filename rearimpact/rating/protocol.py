@@ -296,7 +296,7 @@ def _read(path: Path) -> Protocol:
 
 
 def _pulses(table: Table, kind: str) -> dict[str, PulseSpec]:
-    from rearimpact.pulses.shapes import STANDARD_PULSES
+    from rearimpact.pulses.standard_pulses import STANDARD_PULSES
 
     if not table.data:
         raise ProtocolError(f"{table.path}: [pulses] is empty; allowed: one table per pulse")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rearimpact.pulses.shapes import Pulse
+from rearimpact.pulses.pulse import Pulse
 
 LINK = """
   <link name="{name}">
