@@ -11,9 +11,10 @@ import rearimpact
 from rearimpact.cli import main
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ModelError
-from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.anthropometry import REFERENCE
 from rearimpact.model.joint_laws import load_joint_laws
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.occupant_generator import urdf_text
 from rearimpact.model.scaling import (
     FEMALE_05,
     MALE_95,

@@ -31,8 +31,9 @@ import yourdfpy
 from helpers.models import joint, link, write_urdf
 
 from rearimpact.exceptions import ModelError
-from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.anthropometry import REFERENCE
 from rearimpact.model.occupant import load_occupant
+from rearimpact.model.occupant_generator import urdf_text
 from rearimpact.model.scaling import FEMALE_05, MALE_95, scale_urdf, scaled_anthropometry
 from rearimpact.model.urdf_reader import read_urdf
 

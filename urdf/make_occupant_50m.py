@@ -2,14 +2,15 @@
 
 Run ``python urdf/make_occupant_50m.py`` to regenerate the file next to this script; the
 output is deterministic, so a regenerated file is byte-identical to the committed one.
-The generator and its constants (each with its source or assumption) are in
-:mod:`rearimpact.model.anthropometry`; this script writes its reference occupant
-:data:`~rearimpact.model.anthropometry.REFERENCE`.
+The generator is :mod:`rearimpact.model.occupant_generator`, its assumed dimensions (each
+with its source or assumption) are in :mod:`rearimpact.model.anthropometry`; this script
+writes the reference occupant :data:`~rearimpact.model.anthropometry.REFERENCE`.
 """
 
 from pathlib import Path
 
-from rearimpact.model.anthropometry import REFERENCE, urdf_text
+from rearimpact.model.anthropometry import REFERENCE
+from rearimpact.model.occupant_generator import urdf_text
 
 
 def main() -> None:

@@ -160,7 +160,9 @@ class Simulation:
         Raises:
             ScenarioError: the initial posture lies beyond a stop of ``laws``.
         """
-        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial)
+        mounted = frozenset(body.name for body in mounted_bodies(self.scenario))
+        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial,
+                                       mounted)
         elements = [joints if isinstance(e, JointResistance)
                     else tone if isinstance(e, MuscleTone) else e for e in self.elements]
         return dataclasses.replace(self, elements=elements, joint_laws=dict(laws),
@@ -189,7 +191,8 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         return build(scenario.replace(occupant=Path(occupant_path).resolve()))
     assembly = _assembly(scenario)
     laws = _joint_laws(scenario, assembly.occupant)
-    elements = [*_joint_elements(scenario, assembly.occupant, laws, assembly.configuration),
+    elements = [*_joint_elements(scenario, assembly.occupant, laws, assembly.configuration,
+                                 assembly.mounted_joints),
                 *_contact_elements(scenario, assembly), *_registered_elements(scenario, assembly)]
     return Simulation(scenario, assembly.occupant, dict(assembly.planes), elements,
                       assembly.configuration, laws, _identity(elements))
@@ -227,16 +230,16 @@ def _joint_laws(scenario: Scenario, occupant: Occupant) -> dict[str, JointLaw]:
 
 
 def _joint_elements(scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw],
-                    q: np.ndarray) -> tuple[JointResistance, MuscleTone]:
+                    q: np.ndarray, mounted: frozenset[str]) -> tuple[JointResistance, MuscleTone]:
     """Return the joint resistance of ``laws`` and the muscle tone holding the posture ``q``.
 
-    The joints of the bodies mounted on the vehicle get neither (no joint law, no tone).
+    The ``mounted`` joints, those of the bodies mounted on the vehicle, get neither (no
+    joint law, no tone).
 
     Raises:
         ScenarioError: ``q`` lies beyond a stop of ``laws``; ModelError: a law for a
             joint the occupant makes fixed.
     """
-    mounted = frozenset(body.name for body in mounted_bodies(scenario))
     joints = _joint_resistance(scenario, occupant, laws, q, mounted)
     return joints, _muscle_tone(occupant, joints, q, mounted)
 

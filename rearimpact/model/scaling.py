@@ -43,7 +43,7 @@ import pinocchio as pin
 from lxml import etree
 
 from rearimpact.exceptions import ModelError
-from rearimpact.model.anthropometry import REFERENCE, TABLES, Anthropometry, fmt, urdf_text
+from rearimpact.model.anthropometry import REFERENCE, Anthropometry
 from rearimpact.model.joint_laws import (
     DEFAULT_JOINTS_FILE,
     AxisLaw,
@@ -51,7 +51,10 @@ from rearimpact.model.joint_laws import (
     symmetric_key,
 )
 from rearimpact.model.occupant import Occupant, load_occupant
+from rearimpact.model.occupant_generator import urdf_text
+from rearimpact.model.segment_tables import TABLES
 from rearimpact.model.urdf_reader import parse_xml
+from rearimpact.model.urdf_writer import fmt
 from rearimpact.outputs import check_file, write_file, write_text
 from rearimpact.shipped import shipped
 
