@@ -11,29 +11,32 @@ spring zero.
 The tone starts as the opposite of the passive joint moments at the posed configuration,
 ``m0`` per axis (what the springs and stops apply there), so that the posture is held
 against its own joint laws from the first instant, with or without settling. That is the
-whole tone of the joints whose distal segments the seat carries (the trunk on the
-seatback, the thighs on the pan, the feet on the floor, the arms on the lap): the seat,
-not muscle, holds them against gravity, so they settle into it as the seat and their
-joint laws let them. The head is the one segment the seat does not carry at rest (the
-backset leaves a gap to the head restraint); at the joints of :data:`HELD_JOINT_ROLES`
-muscle holds it against gravity too. While the occupant settles
-(:mod:`rearimpact.engine.simulation`), the element adds there a stiff servo spring that
+whole tone of the legs' joints (hips, knees, ankles), whose segments the seat pan and the
+floor carry: the seat, not muscle, holds them against gravity, so they settle into it as
+the seat and their joint laws let them (a seated person's leg muscles are quiet). The
+upper body is held by postural tone: at the joints of :data:`HELD_JOINT_ROLES` (trunk,
+shoulders, elbows, neck) muscle holds the posture against gravity and the seat too.
+While the occupant settles (:mod:`rearimpact.engine.simulation`), the element adds there
+a stiff servo spring that
 holds each axis at its posed angle ``θi``: moment ``m = m0 − K·(θ − θi)`` per axis,
 ``K = I_a·ω²`` with ``I_a = 1/(M⁻¹)_aa`` the axis's effective inertia (every other
 coordinate free; ``M`` the joint-space mass matrix at the posed configuration) and ``ω``
 = :data:`HOLD_FREQUENCY`; the settling damper
 (:mod:`rearimpact.forces.settling_damper`) brings it to rest. :meth:`MuscleTone.settled`
 then freezes that moment as the **tone** ``m``, constant for the rest of the run: at
-t = 0 the tone is what holds the settled head in static equilibrium against the passive
-joint laws and gravity (the posture deflected by the head's weight over ``K``). The tone
+t = 0 the tone is what holds the settled upper body in static equilibrium against the
+passive joint laws, gravity and the seat (the posture deflected by those loads over
+``K``). The tone
 does not follow the motion (no reflex: the event is over before the neck muscles' reflex
 time); a run without settling (``settle_time = 0``) keeps ``m0``, which holds the posture
 against the joint laws but not against gravity.
 
-A constant tone that also held the seated body against the seat's reactions would keep
-pushing once the seat unloads: frozen against the seat pan, the hip and knee tones drive
-the pelvis forward and up into the lap belt in the rebound, where the volunteers' belt
-stays slack (docs/neck.md). Hence the servo only where the seat does not carry the body.
+A constant tone that also held the legs against the seat pan's and the floor's reactions
+would keep pushing once the seat unloads: frozen, the hip and knee tones drive the pelvis
+forward and up into the lap belt in the rebound, where the volunteers' belt stays slack
+(docs/neck.md). Hence no servo at the legs. Without one at the trunk the upper body would
+creep for longer than the settling time on a soft seatback (and fall forward on an
+upright one), so the trunk and arms are held.
 
 The angles are those of the joint laws: per spherical joint the rotation vector ``θ`` of
 the child from the reference orientation (x lateral, y flexion, z axial), per revolute
@@ -73,9 +76,11 @@ from rearimpact.forces.joint_resistance import (
     rotation_vector,
 )
 
-HELD_JOINT_ROLES = ("lower_neck", "upper_neck")
-"""Roles of the joints whose tone holds the settled posture against gravity (the head's):
-the settling servo acts on their axes only; every other joint's tone stays ``m0``."""
+HELD_JOINT_ROLES = ("lumbar", "thoracic", "lower_neck", "upper_neck", "shoulder_left",
+                    "shoulder_right", "elbow_left", "elbow_right")
+"""Roles of the joints whose tone holds the settled posture against gravity and the seat
+(the upper body's): the settling servo acts on their axes only; the legs' joints keep
+``m0``."""
 
 HOLD_FREQUENCY = 1000.0
 """Natural frequency of the settling servo on every axis [rad/s]. The servo deflects by
