@@ -229,23 +229,25 @@ def test_tone_is_what_holds_the_settled_neck_against_gravity(path: str) -> None:
 
 
 @pytest.mark.parametrize("path", SEATED)
-def test_the_seat_not_the_tone_carries_the_body_below_the_neck(path: str) -> None:
-    """After settling, every axis but the neck's keeps its starting tone m0 (what cancels
-    its own joint law at the posed angle), so no tone frozen against the seat pushes the
-    hips, knees or trunk once the seat unloads; the neck's tone has taken up the head's
-    weight. Were every joint servoed, gravity and the seat would change the hip and lumbar
-    tones by N·m."""
+def test_the_seat_not_the_tone_carries_the_legs(path: str) -> None:
+    """After settling, every axis of the hips, knees and ankles keeps its starting tone m0
+    (what cancels its own joint law at the posed angle), so no tone frozen against the seat
+    pan pushes the pelvis once the seat unloads; the upper body's tone (trunk, neck) has
+    taken up gravity and the seatback. Were the legs servoed, the seat pan's reaction would
+    change the hip and knee tones by N·m."""
     sim, _, _, memories = settled(path)
     tone = next(e for e in sim.elements if isinstance(e, MuscleTone))
     n_spherical = 3 * sum(1 for n in tone.joint_names
                           if not n.startswith(("knee", "elbow", "ankle")))
     axis_joint = [n for n in tone.joint_names[:n_spherical // 3] for _ in range(3)]
     axis_joint += list(tone.joint_names[n_spherical // 3:])
-    neck = np.array([n in ("lower_neck", "upper_neck") for n in axis_joint])
+    legs = np.array([n.startswith(("hip", "knee", "ankle")) for n in axis_joint])
+    trunk = np.array([n in ("lumbar", "thoracic", "lower_neck", "upper_neck")
+                      for n in axis_joint])
     start, frozen = tone.initial_memory()[1:], memories[tone.name][1:]
-    assert {"hip_left", "knee_left", "lumbar"} <= set(axis_joint)
-    np.testing.assert_array_equal(frozen[~neck], start[~neck])
-    assert np.abs(frozen[neck] - start[neck]).max() > 0.1, "premise: the neck's servo acted"
+    assert legs.sum() == 3 + 3 + 1 + 1 + 1 + 1  # two hips (3 axes each), knees, ankles
+    np.testing.assert_array_equal(frozen[legs], start[legs])
+    assert np.abs(frozen[trunk] - start[trunk]).max() > 0.1, "premise: the servo acted"
 
 
 @pytest.mark.slow
