@@ -91,6 +91,16 @@ Time histories (``rearimpact reproduce --bands``, :mod:`rearimpact.studies.curve
 
 Each curve channel also gets a ``max`` metric (``<channel>_max``, taken at the full output
 rate) unless the study already has one.
+
+The channels each saved case result keeps (``sweep --save-results``;
+:mod:`rearimpact.studies.saved_channels`)::
+
+    [output]
+    channels = ["head_chest_rotation_deg", "headrest_force_N"]
+
+A saved result then holds these channels, those of the metrics and curves, and those the
+injury criteria read when the study has a criterion metric, besides the state and
+kinematics; without ``[output]`` it holds every channel.
 """
 
 from __future__ import annotations
@@ -199,6 +209,17 @@ class Curves:
     interval: float = CURVE_INTERVAL
 
 
+def _channel_list(table: Table, key: str) -> tuple[str, ...]:
+    """Read ``key`` of ``table``: a non-empty list of distinct channel names."""
+    channels = table.raw(key)
+    ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c
+                                                         for c in channels)
+    if not ok or len(set(channels)) != len(channels):
+        raise table.fail(key, channels, "allowed: a non-empty list of distinct channel "
+                         "names (rearimpact channels lists them)")
+    return tuple(channels)
+
+
 @dataclass(frozen=True)
 class Study:
     """A validated study (see the module docstring for the file).
@@ -219,6 +240,8 @@ class Study:
         bases: every base scenario file (``(base,)`` for a study with one).
         bases_data: their parsed tables.
         curves: the time histories each case stores, or None.
+        output_channels: the channels ``[output]`` asks a saved case result to keep, or
+            None for every channel.
     """
 
     path: Path
@@ -236,6 +259,7 @@ class Study:
     bases: tuple[Path, ...] = ()
     bases_data: tuple[dict, ...] = ()
     curves: Curves | None = None
+    output_channels: tuple[str, ...] | None = None
 
     def base_of(self, case: Case) -> Path:
         """Return the base scenario file of ``case``."""
@@ -493,17 +517,23 @@ def _curves(top: Table) -> Curves | None:
     if raw is None:
         return None
     table = Table(top.path, "curves", raw)
-    channels = table.raw("channels")
-    ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c
-                                                         for c in channels)
-    if not ok or len(set(channels)) != len(channels):
-        raise table.fail("channels", channels, "allowed: a non-empty list of distinct channel "
-                         "names (rearimpact channels lists them)")
+    channels = _channel_list(table, "channels")
     interval = table.raw("interval", CURVE_INTERVAL)
     if not (is_number(interval) and not isinstance(interval, bool) and 1e-5 <= interval <= 0.05):
         raise table.fail("interval", interval, "allowed: a number of seconds in [1e-05, 0.05]")
     table.done()
-    return Curves(tuple(channels), float(interval))
+    return Curves(channels, float(interval))
+
+
+def _output(top: Table) -> tuple[str, ...] | None:
+    """Read the optional ``[output]`` table: the channels a saved case result keeps."""
+    raw = top.raw("output", None)
+    if raw is None:
+        return None
+    table = Table(top.path, "output", raw)
+    channels = _channel_list(table, "channels")
+    table.done()
+    return channels
 
 
 def _bases(top: Table) -> tuple[Path, ...]:
@@ -589,6 +619,7 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
         keys, values = {"grid": _grid, "list": _list}[kind](design)
     design.done()
     curves = _curves(top)
+    output_channels = _output(top)
     metrics = _metrics(path, top.raw("metrics"), curves)
     top.done()
     if len(bases) > 1 and kind == "sensitivity":
@@ -608,5 +639,5 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
     points = ((v, b) for v in values for b in range(len(bases)))
     cases = tuple(Case(i, v, b) for i, (v, b) in enumerate(points))
     return Study(path, name, description, bases[0], bases_data[0], fixed, kind, keys, cases,
-                 metrics, dists, sampling, bases, bases_data, curves)
+                 metrics, dists, sampling, bases, bases_data, curves, output_channels)
 

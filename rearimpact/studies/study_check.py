@@ -48,6 +48,8 @@ def _probe(study: Study):
 def check_metrics(study: Study) -> None:
     """Raise unless every metric names a channel or criterion a short run of the study makes.
 
+    The ``[output] channels`` entries are checked against the same run.
+
     The run is the first case whose values the scenario parser accepts, for
     :data:`PROBE_SAMPLES` samples of :data:`PROBE_STEP` with no settling (its channels and
     criteria names do not depend on the duration). A study none of whose cases the parser
@@ -74,3 +76,10 @@ def check_metrics(study: Study) -> None:
             raise ScenarioError(
                 f"{study.path}: {where} {name!r} is not a {kind} of "
                 f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")
+    for name in study.output_channels or ():
+        if name not in result.channels:
+            close = difflib.get_close_matches(name, result.channels, n=3)
+            hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
+            raise ScenarioError(
+                f"{study.path}: [output] channels entry {name!r} is not a channel of "
+                f"{study.base.name}'s results{hint}; allowed: {', '.join(sorted(result.channels))}")

@@ -56,6 +56,7 @@ from rearimpact.progress import Bar
 from rearimpact.studies.curves import CURVES, curve_path, resample, write_curves
 from rearimpact.studies.dir_lock import locked
 from rearimpact.studies.pool import process_pool
+from rearimpact.studies.saved_channels import keep_channels, saved_channels
 from rearimpact.studies.study_check import check_metrics
 
 SCHEDULER_SCHEMES = ("tcp", "tls")
@@ -83,6 +84,8 @@ class CaseTask:
         metrics: what to measure.
         save_dir: where to save the full result, or None.
         curves: the time histories to return, or None.
+        saved_channels: the channels the saved result keeps, or None for every channel
+            (:mod:`~rearimpact.studies.saved_channels`).
     """
 
     index: int
@@ -91,6 +94,7 @@ class CaseTask:
     metrics: tuple[Metric, ...]
     save_dir: Path | None = None
     curves: Curves | None = None
+    saved_channels: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -154,7 +158,7 @@ def run_case(task: CaseTask) -> CaseOutcome:
             np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
             task.curves)
         if task.save_dir is not None:
-            result.save(task.save_dir, clean_staging=False)
+            keep_channels(result, task.saved_channels).save(task.save_dir, clean_staging=False)
     except Exception as exc:
         message = " ".join(f"{type(exc).__name__}: {exc}".split())
         return CaseOutcome(task.index, {}, message, time.perf_counter() - start)
@@ -399,7 +403,8 @@ def run_sweep(
         if on_start is not None:
             on_start(len(pending))
         tasks = [CaseTask(case.index, study.base_of(case), study.case_data(case), study.metrics,
-                          out / CASES / case.id if save_results else None, study.curves)
+                          out / CASES / case.id if save_results else None, study.curves,
+                          saved_channels(study))
                  for case in pending]
         ran, case_wall = _stream_rows(study, table, executor, tasks, recorded, on_case)
         _write_table(table, columns, [recorded[i] for i in sorted(recorded)])
