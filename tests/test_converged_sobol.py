@@ -26,7 +26,7 @@ from rearimpact.studies.converged_sobol import (
     next_size,
     recorded_size,
 )
-from rearimpact.studies.polynomial_chaos import chaos_indices
+from rearimpact.studies.polynomial_chaos import basis, chaos_indices, multi_indices
 
 ROOT = Path(__file__).resolve().parents[1]
 """Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008)."""
@@ -77,6 +77,66 @@ def test_swapped_inputs_fail_the_ishigami_check():
     u = sobol_points(3, 256)
     chaos = chaos_indices(u, ishigami(u[:, [1, 0, 2]]))
     assert abs(chaos.S1[0] - ISHIGAMI_S1[0]) > 0.1
+
+
+KINK_S1 = np.array([0.16, 0.16, 0.6, 0.0, 0.0])
+KINK_ST = np.array([0.24, 0.24, 0.6, 0.0, 0.0])
+"""Sobol indices of y = max(u1, u2) + u3 in five uniform inputs, by hand: Var max = 1/2 -
+(2/3)^2 = 1/18, Var u3 = 1/12, total 5/36; E[max | u1] = (1 + u1^2)/2 of variance
+(1/5 - 1/9)/4 = 1/45, so S1 = (1/45)/(5/36) = 0.16 and ST = (1/18 - 1/45)/(5/36) = 0.24
+for u1 and u2; S1 = ST = (1/12)/(5/36) = 0.6 for u3; u4, u5 do nothing."""
+
+
+def kinked(unit: np.ndarray) -> np.ndarray:
+    return np.maximum(unit[:, 0], unit[:, 1]) + unit[:, 2]
+
+
+def test_a_kinked_metric_from_256_runs_is_within_0_005_of_its_hand_indices():
+    """The kink along u1 = u2 (as Nkm's where its governing load mode changes): the sparse
+    expansion from 256 runs is within 0.002 of every index (measured; 0.005 asserted), each
+    ST inside its interval widened by that, and the inert inputs get no share."""
+    u = sobol_points(5, 256)
+    chaos = chaos_indices(u, kinked(u))
+    assert np.abs(chaos.S1 - KINK_S1).max() < 0.005, chaos
+    assert np.abs(chaos.ST - KINK_ST).max() < 0.005, chaos
+    assert np.all(np.abs(chaos.ST - KINK_ST) <= chaos.ST_conf + 0.005), chaos
+    assert chaos.ST[3:].max() < 0.002 and chaos.q2 > 0.99
+
+
+def test_the_kinked_metric_beats_plain_saltelli_sampling_at_more_runs():
+    """Plain sampling (SALib, 64 base points: 448 runs) misses the kinked metric's ST by
+    0.04 with intervals of +-0.2; the expansion from 256 runs by 0.002 (measured)."""
+    from SALib.analyze import sobol as analyze
+    from SALib.sample import sobol as sample
+
+    problem = {"num_vars": 5, "names": list("abcde"), "bounds": [[0.0, 1.0]] * 5}
+    unit = sample.sample(problem, 64, calc_second_order=False, seed=1)
+    plain = analyze.analyze(problem, kinked(unit), calc_second_order=False, seed=1)
+    u = sobol_points(5, 256)
+    chaos = chaos_indices(u, kinked(u))
+    plain_error = np.abs(plain["ST"] - KINK_ST).max()
+    chaos_error = np.abs(chaos.ST - KINK_ST).max()
+    assert plain_error > 4 * chaos_error, (plain_error, chaos_error)
+    assert chaos.ST_conf.max() < plain["ST_conf"].max() / 10
+
+
+def test_the_basis_is_chaospy_s_orthonormal_legendre_expansion():
+    """The terms evaluated here are chaospy.generate_expansion's (normed, uniform on
+    [0, 1]), each one of them to round-off (1e-12 on values of order 10; chaospy lists
+    them in another order)."""
+    import chaospy
+
+    u = np.random.default_rng(3).random((40, 3))
+    exponents = multi_indices(3, 5, 0.75)
+    dist = chaospy.J(*(chaospy.Uniform(0.0, 1.0) for _ in range(3)))
+    theirs = np.atleast_2d(chaospy.generate_expansion(5, dist, normed=True,
+                                                      cross_truncation=0.75)(*u.T)).T
+    ours = basis(u, exponents)
+    assert ours.shape == theirs.shape
+    distance = np.abs(ours[:, :, None] - theirs[:, None, :]).max(axis=0)
+    match = distance.argmin(axis=1)
+    assert len(set(match)) == ours.shape[1]  # one of theirs for each of ours
+    assert distance.min(axis=1).max() < 1e-12
 
 
 def test_a_linear_metric_has_the_hand_indices():
