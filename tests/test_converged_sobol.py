@@ -43,9 +43,9 @@ def sobol_points(d: int, runs: int, seed: int = 1) -> np.ndarray:
 
 
 def test_ishigami_from_256_runs_is_within_0_002_of_the_analytic_indices():
-    """256 runs (a degree-9 expansion): every S1 and ST within 0.002 of the analytic value,
-    and each ST inside its own interval widened by that 0.002 (the truncation error the
-    bootstrap does not see; the expansion's Q2 0.998 says it is small)."""
+    """256 runs (a sparse expansion, 35 terms of degree up to 20; measured error 2e-5): every
+    S1 and ST within 0.002 of the analytic value, and each ST inside its own interval
+    widened by that 0.002 (the truncation error the bootstrap does not see)."""
     chaos = chaos_indices(sobol_points(3, 256), ishigami(sobol_points(3, 256)))
     assert np.abs(chaos.S1 - ISHIGAMI_S1).max() < 0.002, chaos
     assert np.abs(chaos.ST - ISHIGAMI_ST).max() < 0.002, chaos
@@ -56,7 +56,7 @@ def test_ishigami_from_256_runs_is_within_0_002_of_the_analytic_indices():
 
 def test_the_expansion_beats_plain_saltelli_sampling_at_as_many_runs():
     """Plain sampling (SALib, 64 base points: 320 runs) misses the Ishigami indices by 0.05
-    with intervals of +-0.35; the expansion from 256 runs by 0.001 (measured; the bounds
+    with intervals of +-0.35; the expansion from 256 runs by 2e-5 (measured; the bounds
     here leave a factor 5 either way)."""
     from SALib.analyze import sobol as analyze
     from SALib.sample import sobol as sample
