@@ -5,7 +5,7 @@ fixed Saltelli sample (:mod:`rearimpact.studies.sensitivity`). Plain Saltelli sa
 thirteen ``paper_unknowns`` would need about 10^5 runs for total-index intervals 0.05
 wide; a polynomial chaos expansion fitted to the runs (:mod:`rearimpact.studies.polynomial_chaos`)
 gives them from a few hundred, when the metric is smooth enough for the expansion to hold
-it (its leave-one-out ``Q²`` is printed beside the widths).
+it (its cross-validated ``Q²`` is printed beside the widths).
 
 The design is a prefix of one scrambled Sobol' sequence in the unit cube of quantiles
 (``scipy.stats.qmc.Sobol``, seeded by the design's ``seed``), so a larger design holds
@@ -214,7 +214,7 @@ def run_converged_sobol(
     write_indices(out / INDICES, table)
     shutil.copyfile(out / TABLE, out / SAMPLES)
     charts = plot_indices(grown, table, out)
-    notes += [f"{metric}: Q2 {chaos.q2:.3f} (the surrogate's leave-one-out share of the "
+    notes += [f"{metric}: Q2 {chaos.q2:.3f} (the surrogate's cross-validated share of the "
               "variance explained; its indices cover only that share)"
               for metric, (chaos, _) in fitted.items() if chaos.q2 < 0.9]
     return SensitivityReport(summary, (out / INDICES, out / SAMPLES, *charts), tuple(notes))
