@@ -66,6 +66,7 @@ from rearimpact.studies.case_warnings import kept_warnings
 from rearimpact.studies.curves import CURVES, curve_path, resample, write_curves
 from rearimpact.studies.dir_lock import locked
 from rearimpact.studies.pool import process_pool
+from rearimpact.studies.saved_channels import keep_channels, saved_channels
 from rearimpact.studies.study_check import check_metrics
 
 SCHEDULER_SCHEMES = ("tcp", "tls")
@@ -93,6 +94,8 @@ class CaseTask:
         metrics: what to measure.
         save_dir: where to save the full result, or None.
         curves: the time histories to return, or None.
+        saved_channels: the channels the saved result keeps, or None for every channel
+            (:mod:`~rearimpact.studies.saved_channels`).
     """
 
     index: int
@@ -101,6 +104,7 @@ class CaseTask:
     metrics: tuple[Metric, ...]
     save_dir: Path | None = None
     curves: Curves | None = None
+    saved_channels: tuple[str, ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -168,7 +172,8 @@ def run_case(task: CaseTask) -> CaseOutcome:
                 np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
                 task.curves)
             if task.save_dir is not None:
-                result.save(task.save_dir, clean_staging=False)
+                keep_channels(result, task.saved_channels).save(task.save_dir,
+                                                                clean_staging=False)
         except Exception as exc:
             message = " ".join(f"{type(exc).__name__}: {exc}".split())
             return CaseOutcome(task.index, {}, message, time.perf_counter() - start,
@@ -415,7 +420,8 @@ def run_sweep(
         if on_start is not None:
             on_start(len(pending))
         tasks = [CaseTask(case.index, study.base_of(case), study.case_data(case), study.metrics,
-                          out / CASES / case.id if save_results else None, study.curves)
+                          out / CASES / case.id if save_results else None, study.curves,
+                          saved_channels(study))
                  for case in pending]
         rate, source = _known_rate(study, recorded, status)
         parallel = parallel_cases(executor) if tasks else 1
