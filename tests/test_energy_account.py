@@ -22,8 +22,10 @@ import numpy as np
 import pytest
 
 from rearimpact.config.scenario import load_scenario
+from rearimpact.engine import simulation
 from rearimpact.engine.simulation import (
     ENERGY_TOLERANCE,
+    EnergyFailure,
     _event,
     _finer,
     _settle,
@@ -245,3 +247,34 @@ def test_muscle_tone_booking_its_active_work_with_the_wrong_sign_is_refused():
     message = refusal(sim, settled)
     assert "element 'muscle_tone' does not account for its work: defect" in message, message
     assert "the cause is not the step" in message, message
+
+
+class _Stored:
+    """A stand-in run: only its scenario's name is read once the failure is known."""
+
+    metadata = {"scenario": "scenarios/x.toml"}
+
+
+SEATBACK_DEFECT = EnergyFailure(
+    "element 'seatback' does not account for its work: defect", "seatback_energy_defect_J",
+    0.04506, 0.04032, 403.2, "its forces are not the gradient of the energy it stores")
+"""A Morris case of paper_unknowns at the shipped step (2026-12-24): 0.04506 J, 0.0187 J at
+half the step."""
+
+
+@pytest.mark.parametrize(("at_half_step", "cause"), [
+    (0.0187, "the integration: at half the step it is 0.0187 J"),   # 2.4-fold, within
+    (0.0282, "the integration: at half the step it is 0.0282 J"),   # 1.6-fold, within
+    (0.0400, "the integration: at half the step it is 0.04 J"),     # within, 1.13-fold
+    (0.0440, "not the step: at half the step it is 0.044 J"),       # neither
+])
+def test_the_step_is_blamed_when_half_of_it_cures_or_lowers_the_defect(monkeypatch, at_half_step,
+                                                                        cause):
+    """A first-order integration error (a booked power that jumps) halves with the step; a
+    defect of the physics stays: blamed on the step when the finer run falls within the
+    tolerance or at least 1.5-fold."""
+    monkeypatch.setattr(simulation, "energy_failure", lambda result: SEATBACK_DEFECT)
+    monkeypatch.setattr(simulation, "energy_measure", lambda result, channel: at_half_step)
+    with pytest.raises(SimulationError) as info:
+        check_energy(_Stored(), lambda: _Stored())
+    assert f"the cause is {cause}" in str(info.value)

@@ -1,11 +1,10 @@
 """Huang (1998): "lap belts efficiently prevent the occupant sliding upward along the seatback".
 
 The claim as the model answers it, in the paper run whose pelvis ramps furthest (dv_9.6,
-ΔV 9.6 m/s): with the loose lap belt the pelvis ramps 52.0 mm (peak at 205 ms, belt
-1.04 kN at 209 ms), without it 52.4 mm (at 213 ms), measured on the model of 2026-12-24
-(muscle tone servoing the neck only, refitted). The belt takes up its 50 mm of slack only
-at the top of the ramp, so it trims the ramp by about 1 % rather than preventing it; the
-history of these figures is in docs/calibration.md.
+ΔV 9.6 m/s): with the loose lap belt the pelvis ramps 54.5 mm (peak at 203 ms, belt
+1.14 kN at 206 ms), without it 55.6 mm (at 216 ms), measured on the model of 2026-12-24
+(muscle tone holding the upper body, refitted). The belt takes up its 50 mm of slack only
+at the top of the ramp, so it trims the ramp by about 2 % rather than preventing it.
 """
 
 from pathlib import Path
@@ -26,7 +25,7 @@ def runs():
 
 def test_the_lap_belt_engages_in_dv_9_6(runs):
     belted, _ = runs
-    # [N]: the belt is taut and loaded (1.04 kN), not only past its slack; a belt that never
+    # [N]: the belt is taut and loaded (1.14 kN), not only past its slack; a belt that never
     # took up the 50 mm slack reads 0
     assert belted.channel("lap_force_N").max() > 100.0
 
@@ -36,7 +35,8 @@ def test_the_belted_pelvis_ramps_less_than_the_unbelted_one(runs):
     ramp_belted = float(np.max(belted.channel("pelvis_ramp_mm")))
     ramp_free = float(np.max(unbelted.channel("pelvis_ramp_mm")))
     # 0.3 mm: far above the 0.004 mm the ramp moved between the shipped 0.2 ms step and
-    # 0.05 ms (52.01 against 52.006 mm belted, 52.40 against 52.404 free; 2026-12-24)
+    # 0.05 ms (measured 2026-12-24 on the neck-only tone: 52.01 against 52.006 mm belted,
+    # 52.40 against 52.404 free)
     assert ramp_belted < ramp_free - 0.3, (ramp_belted, ramp_free)
     # the belt acts when it is taut: its force peaks near the belted ramp's top (13 ms
     # before it; the pelvis is still ramping, slowed, while the belt unloads)

@@ -55,9 +55,9 @@ def test_viano_rotations_start_still_peak_in_window_and_return(runs, angle, chan
 
 
 PAPER_BAND = 10.0
-"""[deg] The band the calibrated model meets on every published maximum (worst 9.5°, no
-headrest 35° and 9°, fit of 2026-12-24; 9° for the 8.4° of 2026-12-23, 5° for the 4.4° of
-2026-12-16):
+"""[deg] The band the calibrated model meets on every published maximum (worst 8.7°, no
+headrest 35° and 9°, fit of 2026-12-24, plus the 0.5° the shipped runs may differ from the
+fit's; 5° for the 4.4° of the fit of 2026-12-16):
 the ±3° goal is met on the three headrest cases only (docs/calibration.md)."""
 
 
@@ -94,9 +94,9 @@ BELT_LOADED = ("viano_35deg", "dv_9.6")
 
 def test_the_lap_belt_loads_only_where_the_pelvis_ramps_most_and_only_at_the_top(runs):
     """In the twelve paper runs the belt tension, measured independently of the ramp, stays
-    zero except in the two runs that ramp most: viano_35deg (38 mm, belt 1.0 kN from
-    148 ms, the ramp peaking at 153 ms) and dv_9.6 (52 mm, 1.0 kN from 201 ms, the ramp
-    peaking at 205 ms). There the belt takes up its slack as the pelvis nears the top of
+    zero except in the two runs that ramp most: viano_35deg (38 mm, belt 1.1 kN from
+    147 ms, the ramp peaking at 152 ms) and dv_9.6 (54 mm, 1.1 kN from 198 ms, the ramp
+    peaking at 203 ms). There the belt takes up its slack as the pelvis nears the top of
     its ramp; everywhere else the seat alone keeps the pelvis within the slack.
     """
     for name, run in runs.items():
