@@ -176,34 +176,34 @@ READING = """\
 ## Reading
 
 What the table says, and why the figures far outside the published ones are so. The
-reading was written for the model of 2026-12-23 (contacts that conserve, the head restraint
-as foam on a frame, joint laws from the URDF zero with muscle tone, the human neck on the
-Euro NCAP seats); check it against the table after a rerun.
+reading was written for the model of 2026-12-24 (contacts that conserve, the head restraint
+as foam on a frame, joint laws from the URDF zero with muscle tone holding the upper body,
+the human neck on the Euro NCAP seats); check it against the table after a rerun.
 
-- **Head acceleration and HIC15** are moderate at the Euro NCAP pulses (19–29 g, HIC15
-  below 60) with the head restraint of 50 mm foam on a frame sized by the FMVSS 202a
+- **Head acceleration and HIC15** are moderate at the Euro NCAP pulses (20–30 g, HIC15
+  below 61) with the head restraint of 50 mm foam on a frame sized by the FMVSS 202a
   headform test; with the old seat-foam law (unlimited hardening) the rigid medium pulse
-  gave 61 g. dv_9.6 still gives 71 g and HIC15 391 on the rigid seat: the head closes
-  Huang's 165 mm backset at about 5 m/s and reaches the frame.
-- **T1 on the rigid seat** (19–20 g at the medium and high pulses) is about twice the
+  gave 61 g. dv_9.6 still gives 71 g and HIC15 404 on the rigid seat: the head closes
+  Huang's calibrated 165 mm backset at about 5 m/s and reaches the frame.
+- **T1 on the rigid seat** (19.5–20.3 g at the medium and high pulses) is about twice the
   9.9 g of a production seat in the IIHS 16 km/h test [R17] and beyond the Euro NCAP
   capping values (which cap only with a late head contact, not met here): the seatback is
   rigid and the torso's contact is Huang's seat foam, so the thorax is stopped within a
-  few centimetres. On the yielding recliner T1 is 10.5–12.3 g, within 25 % of the IIHS
+  few centimetres. On the yielding recliner T1 is 10.7–12.8 g, within 30 % of the IIHS
   figure.
 - **NIC** (vehicle frame) lies within the Euro NCAP sliding scales: on the rigid seat
-  (9–15) the head, 60 mm from its restraint, is caught early; on the yielding seat
-  (19–22) the seatback turns the restraint away first and the head meets it later. The
+  (10–13) the head, 60 mm from its restraint, is caught early; on the yielding seat
+  (19–23) the seatback turns the restraint away first and the head meets it later. The
   low pulse has no Euro NCAP scale any more; the volunteers' 3.9–7.4 [R34] are at a much
   milder 6.8 km/h, a lower bound only.
 - **Upper-neck loads** lie inside the Euro NCAP scales and below the capping values with
-  the human neck (Fx− −81 … −212 N against −360 N; Nkm 0.16–0.25 against 0.78; Fz 300–700
+  the human neck (Fx− −79 … −210 N against −360 N; Nkm 0.15–0.25 against 0.78; Fz 290–690
   N); with the Hybrid III law on the same pulses Fx− reached −535 … −628 N and Nkm
   0.98–1.14, beyond capping: the dummy-corridor neck is far stiffer than a human's.
 - **dv_9.6** (34.6 km/h, a 15.4 g half-sine) is far more severe than any Euro NCAP pulse
   (24 km/h at most). No reference figure is for such a pulse. The nearest is the
   40.2 km/h sled series of [R11], lower-neck extension at 32.5 % of the IARV in seats of
-  model year 2000 and later, which the model does not compute. Its T1 (55 g rigid,
+  model year 2000 and later, which the model does not compute. Its T1 (53 g rigid,
   19 g yielding), NIC and neck loads show the trend with severity and seat yielding,
   not values to judge against the Euro NCAP limits.
 """
