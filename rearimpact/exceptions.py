@@ -22,7 +22,7 @@ class SimulationError(RearImpactError):
 
 
 class UnboundElementError(RearImpactError):
-    """A force element was evaluated before it learnt its body slots (``bind``)."""
+    """A force element was called out of order (before ``bind``, or record before apply)."""
 
 
 class ChannelError(RearImpactError):

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from helpers.kinematics import kin_for as kinematics
 
-from rearimpact.exceptions import ScenarioError
+from rearimpact.exceptions import ScenarioError, UnboundElementError
 from rearimpact.forces.belt import Belt, BeltLaw
 from rearimpact.forces.element_type import BodyPoint
 
@@ -174,3 +174,11 @@ def test_belt_rejects_bad_paths():
     with pytest.raises(ScenarioError, match="coincide"):
         Belt.measured("lap", BeltLaw(), [anchor, BodyPoint((0, 0, 0), body=4)],
                       kin_for([0, 0, 0]))
+
+
+def test_recording_before_any_apply_is_a_named_error():
+    """record() writes what the last apply() computed; before the first there is nothing to
+    write: a named error, not an AttributeError from the missing scratch."""
+    belt = straight()
+    with pytest.raises(UnboundElementError, match=r"Belt 'lap': recorded before apply\(\)"):
+        belt.record(kin_for([1.0, 0, 0]), np.zeros(0), np.zeros(3))

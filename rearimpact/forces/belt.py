@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rearimpact.checks import NAME_RULE, FieldError, Span, check_fields, check_number, is_name
-from rearimpact.exceptions import ScenarioError
+from rearimpact.exceptions import ScenarioError, UnboundElementError
 from rearimpact.forces.base import (
     EMPTY,
     BodyKinematics,
@@ -283,6 +283,8 @@ class Belt(ForceElement):
         self._vectors = np.zeros((3, len(rows), 3))
         self._point_slots: np.ndarray | None = None
         self._booked = (0.0, 0.0)
+        self._path_length: float | None = None
+        """Path length [m] of the last :meth:`apply`; ``None`` before the first."""
 
     @classmethod
     def measured(cls, name: str, law: BeltLaw, path: Sequence[BodyPoint],
@@ -328,7 +330,15 @@ class Belt(ForceElement):
         out[0], out[1] = self._booked
 
     def record(self, kin, memory, out) -> float:
-        """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
+        """Write the channels from the last :meth:`apply`; return the stored energy [J].
+
+        Raises:
+            UnboundElementError: called before any :meth:`apply`.
+        """
+        if self._path_length is None:
+            raise UnboundElementError(
+                f"Belt '{self.name}': recorded before apply(); allowed: record after apply "
+                "at the same state, the order the simulator calls them in")
         l0 = self.rest_length
         strain = self._path_length / l0 - 1.0
         out[:] = (self._tension, self._path_length, strain)
