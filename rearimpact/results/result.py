@@ -281,14 +281,18 @@ class Result:
         as float64.
 
         Raises:
-            ResultError: no ``result.npz``, or one that is not a readable zip of arrays,
-                lacks a key, holds a key of the wrong type or shape, holds metadata
-                that is not a JSON object, or is of a newer format; the message names the
-                file and the problem.
+            ResultError: ``directory`` is a file, holds no ``result.npz``, or one that is
+                not a readable zip of arrays, lacks a key, holds a key of the wrong type or
+                shape, holds metadata that is not a JSON object, or is of a newer format;
+                the message names the file and the problem.
         """
         path = Path(directory) / RESULT_FILE
+        if Path(directory).is_file():
+            raise ResultError(f"{directory}: a file, not a result folder; allowed: the folder "
+                              f"holding {RESULT_FILE} (the --out of rearimpact run)")
         if not path.is_file():
-            raise ResultError(f"{path}: no saved result here")
+            raise ResultError(f"{path}: no saved result here; allowed: the folder holding "
+                              f"{RESULT_FILE} (the --out of rearimpact run)")
         z = _read_npz(path)
         version = z.pop(FORMAT_KEY, np.asarray(1))
         if version.shape != () or version.dtype.kind not in "iu" or int(version) > FORMAT:
