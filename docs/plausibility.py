@@ -184,7 +184,7 @@ Euro NCAP seats); check it against the table after a rerun.
   below 60) with the head restraint of 50 mm foam on a frame sized by the FMVSS 202a
   headform test; with the old seat-foam law (unlimited hardening) the rigid medium pulse
   gave 61 g. dv_9.6 still gives 71 g and HIC15 391 on the rigid seat: the head closes
-  Huang's 165 mm backset at about 5 m/s and reaches the frame.
+  Huang's calibrated 163 mm backset at about 5 m/s and reaches the frame.
 - **T1 on the rigid seat** (19–20 g at the medium and high pulses) is about twice the
   9.9 g of a production seat in the IIHS 16 km/h test [R17] and beyond the Euro NCAP
   capping values (which cap only with a late head contact, not met here): the seatback is
