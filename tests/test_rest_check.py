@@ -10,6 +10,7 @@ not).
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -28,6 +29,7 @@ from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import RearImpactError, SimulationError
 
 LEVER = np.array([0.0, 0.0, -0.4])  # [m] mass centre below the hinge
+SHIPPED = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def pendulum() -> pin.Model:
@@ -115,3 +117,22 @@ def test_a_backset_the_occupant_does_not_settle_from_is_refused_naming_the_key(t
     assert "backset = -0.05" in text
     with pytest.raises(RearImpactError, match=r"seat.backset.*-0.05.*allowed.*-0.03"):
         load_scenario(write(tmp_path, text))
+
+
+NOT_SETTLING = {"headrest_09deg", "no_headrest_09deg", "viano_09deg"}
+"""Shipped scenarios that start unsettled since the muscle-tone servo holds only the neck
+(docs/neck.md): on the 9° seatback the trunk tips forward off it while settling."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [
+    pytest.param(name, marks=pytest.mark.xfail(strict=True, reason="the trunk tips forward "
+                                               "on the 9° seatback (docs/neck.md)"))
+    if name in NOT_SETTLING else name
+    for name in sorted(p.stem for p in SHIPPED.glob("*.toml"))])
+def test_every_shipped_scenario_starts_settled(name):
+    """The settling check's own bound (30 mm/s) on every shipped scenario's start."""
+    scenario = load_scenario(SHIPPED / f"{name}.toml").replace(duration=0.001,
+                                                              output_interval=0.001)
+    rest = Rest.from_json(simulate(scenario).metadata["settling"])
+    assert rest.settled, rest.summary_line()
