@@ -235,7 +235,7 @@ def test_pulse_csv_with_byte_order_mark_loads(tmp_path):
 @pytest.mark.parametrize("text, parts", [
     (PULSE.replace("0.05,10", '0.05,"' + "1" * 131_073 + '"'),
      ("line 3", "field larger than field limit (131072)")),
-    (PULSE.replace("0.05,10", '0.05,"10\n5"'), ("line 4", "column time_s = '5\"'")),
+    (PULSE.replace("0.05,10", '0.05,"10\n5"'), ("line 4", "time_s = '5\"'; allowed: a number")),
 ], ids=["long field", "quoted newline"])
 def test_csv_row_errors_name_the_line(tmp_path, text, parts):
     fails(write(tmp_path, text, "pulse.csv"), *parts, load=Tabulated.from_csv)

@@ -152,16 +152,16 @@ def write_csv(tmp_path, text, name="bad.csv"):
 @pytest.mark.parametrize(
     ("text", "needles"),
     [
-        ("time_s,accel_g\n0,0\n0.01,abc\n", ["line 3", "accel_g", "'abc'", "not a number"]),
-        ("time_s,accel_g\n0,0\n0.01,nan\n", ["line 3", "accel_g", "not a finite number"]),
+        ("time_s,accel_g\n0,0\n0.01,abc\n", ["line 3", "accel_g = 'abc'; allowed: a number"]),
+        ("time_s,accel_g\n0,0\n0.01,nan\n", ["line 3", "accel_g = nan; allowed: a finite number"]),
         ("# c\ntime_s,accel_g\n0,0\n0.02,1\n0.02,2\n", ["line 5", "strictly increasing"]),
-        ("time_s,accel_g\n0,0\n", ["1 row", "at least 2"]),
+        ("time_s,accel_g\n0,0\n", ["1 row", "allowed: at least 2"]),
         ("time_s,accel\n0,0\n0.1,1\n", ["header", "accel_g", "accel_m_s2"]),
         ("time_s,accel_g,accel_m_s2\n0,0,0\n0.1,1,9.8\n", ["one of accel_g, accel_m_s2"]),
         ("t,accel_g\n0,0\n0.1,1\n", ["needs time_s"]),
-        ("time_s,accel_g\n-0.01,0\n0.1,1\n", ["first time_s", ">= 0"]),
-        ("# only comments\n", ["no header row"]),
-        ("time_s,accel_g\n0,0\n0.01\n", ["line 3", "accel_g", "''"]),
+        ("time_s,accel_g\n-0.01,0\n0.1,1\n", ["first time_s = -0.01; allowed: >= 0"]),
+        ("# only comments\n", ["no header row; allowed: a header row"]),
+        ("time_s,accel_g\n0,0\n0.01\n", ["line 3", "accel_g = ''; allowed: a number"]),
     ],
 )
 def test_bad_csv_rows_are_reported(tmp_path, text, needles):

@@ -75,14 +75,15 @@ def _read_rows(path: Path, handle, required: tuple[str, ...], one_of: tuple[str,
                 number = float(cell)
             except ValueError:
                 raise ScenarioError(
-                    f"pulse file {path}: line {n}: column {name} = {show(cell)} is not a number"
+                    f"pulse file {path}: line {n}: {name} = {show(cell)}; allowed: a number"
                 ) from None
             check_cell(f"pulse file {path}: line {n}", name, number, values[name], peaks)
             values[name].append(number)
         labels.append(f"line {n}")
     if not names:
         raise ScenarioError(
-            f"pulse file {path}: has no header row; expected columns {required + one_of}"
+            f"pulse file {path}: has no header row; allowed: a header row naming the columns "
+            f"{required + one_of}"
         )
     return {name: np.array(v, dtype=float) for name, v in values.items()}, labels
 

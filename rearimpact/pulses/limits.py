@@ -92,13 +92,13 @@ def check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[st
         shapes = ", ".join(f"{k} {c.shape}" for k, c in columns.items())
         raise ScenarioError(f"{where}: columns must be 1-D and of equal length; got {shapes}")
     if time.size < 2:
-        raise ScenarioError(f"{where}: has {time.size} row(s); at least 2 are needed")
+        raise ScenarioError(f"{where}: has {time.size} row(s); allowed: at least 2 rows")
     for name, values in columns.items():
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = bad[0]
             raise ScenarioError(
-                f"{where}: {labels[i]}: {name} = {float(values[i])!r} is not a finite number"
+                f"{where}: {labels[i]}: {name} = {float(values[i])!r}; allowed: a finite number"
             )
     steps = np.flatnonzero(~(np.diff(time) >= TIME_STEP_FLOOR))
     if steps.size:
@@ -127,7 +127,7 @@ def check_cell(where: str, name: str, value: float, before: list[float],
                peaks: dict[str, tuple[float, str]]) -> None:
     """Check one cell as it is read: the rules of :func:`check_series` and :func:`check_peak`."""
     if not math.isfinite(value):
-        raise ScenarioError(f"{where}: {name} = {value!r} is not a finite number")
+        raise ScenarioError(f"{where}: {name} = {value!r}; allowed: a finite number")
     if name == "time_s" and before and not value - before[-1] >= TIME_STEP_FLOOR:
         raise ScenarioError(_step_message(where, value, before[-1]))
     if name in peaks and abs(value) > peaks[name][0]:

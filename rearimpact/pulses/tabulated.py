@@ -44,8 +44,8 @@ class Tabulated(PiecewiseLinear):
         check_series(where, {"time_s": time, "accel": accel}, labels)
         if time[0] < 0.0:
             raise ScenarioError(
-                f"{where}: first time_s = {float(time[0])!r} is not allowed; the pulse starts at "
-                "t >= 0, so shift the table"
+                f"{where}: first time_s = {float(time[0])!r}; allowed: >= 0 [s] (the pulse "
+                "starts at t = 0: shift the table)"
             )
         check_physical(where, duration=float(time[-1]))
         check_peak(where, "accel", accel, labels, "m/s²")
