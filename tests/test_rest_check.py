@@ -10,6 +10,7 @@ not).
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -28,6 +29,7 @@ from rearimpact.engine.simulation import simulate
 from rearimpact.exceptions import RearImpactError, SimulationError
 
 LEVER = np.array([0.0, 0.0, -0.4])  # [m] mass centre below the hinge
+SHIPPED = Path(__file__).resolve().parents[1] / "scenarios"
 
 
 def pendulum() -> pin.Model:
@@ -115,3 +117,14 @@ def test_a_backset_the_occupant_does_not_settle_from_is_refused_naming_the_key(t
     assert "backset = -0.05" in text
     with pytest.raises(RearImpactError, match=r"seat.backset.*-0.05.*allowed.*-0.03"):
         load_scenario(write(tmp_path, text))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(p.stem for p in SHIPPED.glob("*.toml")))
+def test_every_shipped_scenario_starts_settled(name):
+    """The settling check's own bound (30 mm/s) on every shipped scenario's start (with the
+    tone at the neck alone the three 9° seatbacks started at 90 mm/s, docs/neck.md)."""
+    scenario = load_scenario(SHIPPED / f"{name}.toml").replace(duration=0.001,
+                                                              output_interval=0.001)
+    rest = Rest.from_json(simulate(scenario).metadata["settling"])
+    assert rest.settled, rest.summary_line()
