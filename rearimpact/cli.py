@@ -20,6 +20,7 @@ import time
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NoReturn
 
 from rearimpact._version import __version__
 from rearimpact.exceptions import CalibrationError, OutputError, RearImpactError
@@ -502,9 +503,21 @@ def _describe(sub: argparse._SubParsersAction) -> None:
             parser.formatter_class = argparse.RawDescriptionHelpFormatter
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (and exit 2), as every bad input's."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``rearimpact: error: [subcommand: ]message; see 'prog --help'`` and exit 2,
+        as every bad input (not argparse's usage lines).
+        """
+        command = self.prog.removeprefix("rearimpact").strip()
+        where = f"{command}: " if command else ""
+        self.exit(2, f"rearimpact: error: {where}{message}; see '{self.prog} --help'\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="rearimpact", description="Simulate a seated occupant in a rear-end impact."
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")

@@ -115,11 +115,22 @@ def test_calibrate_with_bad_fit_cases_exits_2_naming_the_allowed(tmp_path, capsy
     assert not (tmp_path / "out").exists()
 
 
-def test_missing_subcommand_is_an_argparse_error(capsys):
+@pytest.mark.parametrize(("argv", "line"), [
+    ([], "rearimpact: error: the following arguments are required: command; see "
+         "'rearimpact --help'"),
+    (["run"], "rearimpact: error: run: the following arguments are required: scenario; see "
+              "'rearimpact run --help'"),
+    (["run", "viano_22deg", "--bogus"], "rearimpact: error: unrecognized arguments: --bogus; "
+                                        "see 'rearimpact --help'"),
+    (["sweep", "paper_unknowns", "--workers", "two"],
+     "rearimpact: error: sweep: argument --workers: expected a positive integer, got 'two'; "
+     "see 'rearimpact sweep --help'"),
+])
+def test_a_usage_error_is_one_line_and_exit_2(capsys, argv, line):
     with pytest.raises(SystemExit) as info:
-        main([])
+        main(argv)
     assert info.value.code == 2
-    assert "usage: rearimpact" in capsys.readouterr().err
+    assert capsys.readouterr().err == line + "\n"
 
 
 @pytest.fixture(scope="module")

@@ -35,8 +35,7 @@ def test_the_belted_pelvis_ramps_less_than_the_unbelted_one(runs):
     ramp_belted = float(np.max(belted.channel("pelvis_ramp_mm")))
     ramp_free = float(np.max(unbelted.channel("pelvis_ramp_mm")))
     # 0.3 mm: far above the 0.004 mm the ramp moved between the shipped 0.2 ms step and
-    # 0.05 ms (measured 2026-12-24 on the neck-only tone: 52.01 against 52.006 mm belted,
-    # 52.40 against 52.404 free)
+    # 0.05 ms (54.48 against 54.482 mm belted, 55.56 against 55.565 free; 2026-12-24)
     assert ramp_belted < ramp_free - 0.3, (ramp_belted, ramp_free)
     # the belt acts when it is taut: its force peaks near the belted ramp's top (13 ms
     # before it; the pelvis is still ramping, slowed, while the belt unloads)
