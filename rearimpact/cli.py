@@ -507,9 +507,7 @@ class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose usage errors are one line (and exit 2), as every bad input's."""
 
     def error(self, message: str) -> NoReturn:
-        """Print ``rearimpact: error: [subcommand: ]message; see 'prog --help'`` and exit 2,
-        as every bad input (not argparse's usage lines).
-        """
+        """Print ``rearimpact: error: [command: ]message; see 'prog --help'``, exit 2."""
         command = self.prog.removeprefix("rearimpact").strip()
         where = f"{command}: " if command else ""
         self.exit(2, f"rearimpact: error: {where}{message}; see '{self.prog} --help'\n")
