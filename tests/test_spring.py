@@ -23,7 +23,7 @@ from rearimpact.engine.drawing import Drawing, drawing_of
 from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import integrate
 from rearimpact.engine.recording import record
-from rearimpact.exceptions import ModelError, ScenarioError
+from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.registry import ELEMENT_TYPES, register
 from rearimpact.forces.spring import Spring, SpringLaw, SpringType
@@ -199,10 +199,14 @@ def test_bad_spring_tables_are_one_line_naming_file_and_key(tmp_path, capsys, ed
     assert not (tmp_path / "out").exists()
 
 
-def test_an_unknown_link_names_the_spring(tmp_path):
+def test_an_unknown_link_names_the_scenario_key_and_the_links_allowed(tmp_path):
     path = scenario_with(tmp_path, TETHER.replace('link = "head"', 'link = "hat"'))
-    with pytest.raises(ModelError, match="spring 'tether' needs a link named 'hat'"):
+    with pytest.raises(ScenarioError) as info:
         rearimpact.build(rearimpact.load_scenario(path))
+    message = str(info.value)
+    assert message.startswith(f"{path}: [springs.tether] from.link = 'hat'; allowed: a link "
+                              "of the occupant (chest, "), message
+    assert "head, " in message and message.endswith("or a link role")
 
 
 def test_the_drawing_carries_the_spring_and_playback_draws_it(tmp_path):
@@ -294,7 +298,7 @@ class _PushType(rearimpact.ElementType):
     @classmethod
     def build(cls, spec, context):
         name, point, force = spec
-        return _Push(name, context.attach(point, f"push '{name}'"), force)
+        return _Push(name, context.attach(point, f"[push.{name}] at"), force)
 
 
 def test_an_element_type_of_ones_own_is_read_built_and_run_once_registered(tmp_path,

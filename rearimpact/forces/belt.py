@@ -437,7 +437,7 @@ class BeltType(ElementType):
     @classmethod
     def build(cls, spec: BeltSpec, context: BuildContext) -> Belt:
         """Return the belt, its initial path length measured in the posed configuration."""
-        purpose = f"belt '{spec.name}'"
-        path = [context.attach(p, purpose) for p in spec.path]
+        path = [context.attach(p, f"[belts.{spec.name}] path[{i}]")
+                for i, p in enumerate(spec.path)]
         with errors_prefixed_by(context.scenario):
             return Belt.measured(spec.name, spec.law, path, context.kinematics)

@@ -175,17 +175,25 @@ class BuildContext:
     link_of: Callable[[str], str] = str
     back_angle_deg: float = 0.0
 
-    def attach(self, point: PointSpec, purpose: str) -> BodyPoint:
+    def attach(self, point: PointSpec, key: str) -> BodyPoint:
         """Return ``point`` on its body: an anchor in B1, a link point in its joint frame.
 
+        Args:
+            point: the point as the scenario gives it.
+            key: where the scenario gives it, e.g. ``[springs.tether] to``, for messages.
+
         Raises:
-            ModelError: the occupant has no such link (naming ``purpose``).
+            ScenarioError: the occupant has no such link (naming the scenario and ``key``).
         """
         position = np.array(point.position, dtype=float)
         if point.link is None:
             return BodyPoint(position)
         link = self.link_of(point.link)
-        body = self.joint_id(link, purpose)
+        if link not in self.link_placement:
+            raise ScenarioError(
+                f"{self.scenario}: {key}.link = {point.link!r}; allowed: a link of the "
+                f"occupant ({', '.join(sorted(self.link_placement))}) or a link role")
+        body = self.joint_id(link, key)
         pose = self.link_placement[link]
         return BodyPoint(pose[:3, :3] @ position + pose[:3, 3], body)
 

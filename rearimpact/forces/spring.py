@@ -258,6 +258,6 @@ class SpringType(ElementType):
     @classmethod
     def build(cls, spec: SpringSpec, context: BuildContext) -> Spring:
         """Return the spring, its default rest length measured in the posed configuration."""
-        purpose = f"spring '{spec.name}'"
-        ends = tuple(context.attach(p, purpose) for p in spec.ends)
+        ends = tuple(context.attach(p, f"[springs.{spec.name}] {end}")
+                     for p, end in zip(spec.ends, ("from", "to"), strict=True))
         return Spring.measured(spec.name, spec.law, ends, context.kinematics)
