@@ -283,7 +283,7 @@ BAD_50M = {
     "doctype_entity": (TEXT_50M.replace('<robot name="occupant_50m">',
                                         '<!DOCTYPE robot [<!ENTITY m "1.0">]>\n'
                                         '<robot name="occupant_50m">'),
-                       "a <!DOCTYPE> declaration is not allowed"),
+                       "allowed: a URDF without one (entities are refused)"),
     "two_inertials": (
         first(r'(<link name="neck">.*?)(<inertial>.*?</inertial>)', r"\1\2\2"),
         "link 'neck': 2 <inertial> elements; at most one is allowed"),

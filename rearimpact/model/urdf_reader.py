@@ -161,10 +161,11 @@ def parse_xml(path: Path, data: bytes | None = None) -> etree._ElementTree:
         source = str(path) if data is None else io.BytesIO(data)
         tree = etree.parse(source, _PARSER)
     except (etree.XMLSyntaxError, OSError) as exc:
-        raise ModelError(f"{path}: cannot parse URDF ({_one_line(str(exc))})") from None
+        raise ModelError(f"{path}: cannot parse URDF ({_one_line(str(exc))}); allowed: a "
+                         "well-formed URDF (XML) file") from None
     if tree.docinfo.internalDTD is not None or tree.docinfo.doctype:
-        raise ModelError(f"{path}: a <!DOCTYPE> declaration is not allowed in a URDF "
-                         "(entities are refused)")
+        raise ModelError(f"{path}: <!DOCTYPE> = {tree.docinfo.doctype!r}; allowed: a URDF "
+                         "without one (entities are refused)")
     return tree
 
 
