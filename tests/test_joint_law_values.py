@@ -70,9 +70,9 @@ def study(tmp_path: Path, parameters: str) -> Path:
 
 
 @pytest.mark.parametrize(("key", "valid"), [
-    ("joints.neck.y.k1_extension", "valid keys of [joints.neck.y]: k1, k1_neg, k1_pos"),
-    ("joints.necc.y.k1_neg", "valid keys of [joints]: lumbar, thoracic"),
-    ("joints.neck.w.k1_neg", "valid keys of [joints.neck]: x, y, z"),
+    ("joints.neck.y.k1_extension", "allowed: a key of [joints.neck.y]: k1, k1_neg, k1_pos"),
+    ("joints.necc.y.k1_neg", "allowed: a key of [joints]: lumbar, thoracic"),
+    ("joints.neck.w.k1_neg", "allowed: a key of [joints.neck]: x, y, z"),
 ])
 def test_unknown_joint_axis_or_key_is_refused_before_any_case(tmp_path, capsys, key, valid):
     out = tmp_path / "out"
@@ -80,7 +80,7 @@ def test_unknown_joint_axis_or_key_is_refused_before_any_case(tmp_path, capsys, 
     status = main(["sweep", str(path), "--out", str(out), "--workers", "1"])
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1, err
-    assert f"unknown scenario key {key} ({valid}" in err[0]
+    assert f"scenario key = {key!r}; {valid}" in err[0]
     assert not (out / TABLE).exists()
 
 

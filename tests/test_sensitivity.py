@@ -167,7 +167,8 @@ def test_distributions_map_quantiles_to_values():
 
 
 BAD = [
-    ('samples = 2\n', '"seat.recline" = [0.0, 1.0]\n', (), "unknown scenario key seat.recline"),
+    ('samples = 2\n', '"seat.recline" = [0.0, 1.0]\n', (),
+     "scenario key = 'seat.recline'; allowed: a key of [seat]"),
     ('samples = 2\n', '"seat.backset" = [0.1, 0.1]\n', (),
      "design.parameters.seat.backset = [0.1, 0.1]; allowed: [low, high]"),
     ('samples = 2\n', '"seat.backset" = { distribution = "lognormal", bounds = [0, 1] }\n', (),

@@ -119,16 +119,16 @@ def test_unknown_keys_named_in_one_message_with_valid_keys(tmp_path):
         tmp_path, '[fixed]\n"pulse.colour" = 1\n[design]\ntype = "grid"\n[design.parameters]\n'
                   '"seat.backrest" = [1.0]\n"seat.backset" = [0.0]\n"belts.rear.slack" = [0.0]\n'
                   '"contact.headrest.K0" = [1e4]\n',
-        "unknown scenario keys", "pulse.colour (valid keys of [pulse]: shape, peak_g, duration, "
-        "delta_v", "seat.backrest (valid keys of [seat]: back_angle_deg,",
-        "belts.rear.slack (valid keys of [belts]: lap)", str(BASE))
-    assert "seat.backset (" not in message and "contact.headrest.K0" not in message
-    assert re.search(r"\[seat\]: [^)]*\bbackset\b", message)
+        "scenario key = 'pulse.colour'; allowed: a key of [pulse]: shape, peak_g, duration, "
+        "delta_v", "scenario key = 'seat.backrest'; allowed: a key of [seat]: back_angle_deg,",
+        "scenario key = 'belts.rear.slack'; allowed: a key of [belts]: lap", str(BASE))
+    assert "'seat.backset'" not in message and "contact.headrest.K0" not in message
+    assert re.search(r"\[seat\]: [^;]*\bbackset\b", message)
 
 
 def test_key_below_a_value_is_unknown(tmp_path):
     fails(tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset.x" = [0.0]\n',
-          "unknown scenario key seat.backset.x (valid keys of [seat]:")
+          "scenario key = 'seat.backset.x'; allowed: a key of [seat]:")
 
 
 @pytest.mark.parametrize("body, parts", [

@@ -239,7 +239,7 @@ def test_cli_unknown_key_is_one_error_line(tmp_path, capsys):
                     '[design.parameters]\n"seat.recline" = [1.0]\n[[metrics]]\nchannel = "x"\n')
     assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "unknown scenario key seat.recline (valid keys of [seat]" in err[0]
+    assert len(err) == 1 and "scenario key = 'seat.recline'; allowed: a key of [seat]" in err[0]
     assert not (tmp_path / "out").exists()
 
 

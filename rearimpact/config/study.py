@@ -353,7 +353,7 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
     """Raise unless every dotted key is a value the scenario parser reads for ``base_data``.
 
     Raises:
-        ScenarioError: one message naming every unknown key and the valid keys of its table,
+        ScenarioError: one message naming every unknown key and the keys allowed in its table,
             or a key that names a table rather than a value in it.
     """
     root = _Asked(base_data)
@@ -377,12 +377,10 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
         parts = key.split(".")
         if depth < len(parts) - 1 or parts[-1] not in node.asked:
             table = ".".join(parts[:depth]) or "(top level)"
-            unknown.append(f"{key} (valid keys of [{table}]: {', '.join(node.asked)})")
+            unknown.append(f"scenario key = {key!r}; allowed: a key of [{table}]: "
+                           f"{', '.join(node.asked)}")
     if unknown:
-        raise ScenarioError(
-            f"{study_path}: unknown scenario key{'s' if len(unknown) > 1 else ''} "
-            f"{'; '.join(unknown)}; base scenario {base}"
-        )
+        raise ScenarioError(f"{study_path}: {'; '.join(unknown)} (base scenario {base})")
     for key in keys:
         table = _table_at(root, key, base)
         if table is not None:
@@ -592,7 +590,7 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
 
     Raises:
         ScenarioError: naming the file, key, bad value and what is allowed; unknown
-            scenario keys are all named in one message with the valid keys of their table.
+            scenario keys are all named in one message with the keys allowed in their table.
     """
     path = Path(path).resolve()
     top = Table(path, "", read_toml(path))
