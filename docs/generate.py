@@ -41,7 +41,7 @@ from rearimpact.config.scenario import (
     scenario_from_data,
 )
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces import belt, plane_contact, recliner, spring
+from rearimpact.forces import belt, contact_law, plane_contact, recliner, spring
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model import rig, seat
 from rearimpact.model.joint_laws import (
@@ -298,15 +298,15 @@ def scenario_format() -> str:
                        {"law_per": "segment"},
                        {"law_per": ", ".join(plane_contact.LAW_PER)},
                        {"law_per": "Huang's law per `segment`-plane pair or per `sphere`"})
-    law_docs = attribute_docs(plane_contact.ContactLaw)
-    spans = {k: str(v) for k, v in plane_contact.LAW_SPANS.items()}
+    law_docs = attribute_docs(contact_law.ContactLaw)
+    spans = {k: str(v) for k, v in contact_law.LAW_SPANS.items()}
     planes = list(CONTACT_DEFAULTS)
     keys = [allowed_keys(f"contact.{plane}")[0] for plane in planes]
     if any(k != keys[0] for k in keys):
         raise RuntimeError(f"the contact planes allow different keys: {keys}")
     lines += ["", f"### [contact.PLANE], PLANE one of {', '.join(planes)}", "",
               "The contact law of each seat plane (Huang 1998 Eqs 1-7, Table 2; "
-              "`rearimpact/forces/plane_contact.py`) and the links touching it; the "
+              "`rearimpact/forces/contact_law.py`) and the links touching it; the "
               "defaults differ by plane.", "",
               f"| key | {' | '.join(planes)} | allowed | meaning |",
               f"|---|{'---|' * len(planes)}---|---|"]

@@ -18,7 +18,8 @@ from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.engine.dynamics import OccupantDynamics
 from rearimpact.engine.integrators import integrate
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import SEAT_PAN, ContactLaw, PlaneContact
+from rearimpact.forces.contact_law import SEAT_PAN, ContactLaw
+from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.model.plane import Plane
 
 RTOL = 1e-12

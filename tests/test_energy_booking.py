@@ -25,7 +25,8 @@ from rearimpact.forces.belt import Belt, BeltLaw
 from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.joint_resistance import STOP_RATE_BAND, JointResistance
 from rearimpact.forces.muscle_tone import MuscleTone
-from rearimpact.forces.plane_contact import ContactLaw, PlaneContact, PlaneContactGroup
+from rearimpact.forces.contact_law import ContactLaw
+from rearimpact.forces.plane_contact import PlaneContact, PlaneContactGroup
 from rearimpact.forces.recliner import EndStop, Recliner, ReclinerLaw
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.forces.spring import Spring, SpringLaw

@@ -17,7 +17,7 @@ from helpers.kinematics import kin_for
 
 from rearimpact.config.scenario import HEADREST, read_scenario_data, scenario_from_data
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import ContactLaw
+from rearimpact.forces.contact_law import ContactLaw
 
 ROOT = Path(__file__).resolve().parents[1]
 FOAM = dataclasses.replace(HEADREST, c=0.0, mu=0.0)

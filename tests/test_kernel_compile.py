@@ -18,7 +18,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 OWN_MODULES = ("rearimpact.engine.dynamics", "rearimpact.forces.base", "rearimpact.forces.belt",
-               "rearimpact.forces.joint_resistance", "rearimpact.forces.plane_contact")
+               "rearimpact.forces.joint_resistance", "rearimpact.forces.contact_kernel",
+               "rearimpact.forces.contact_law", "rearimpact.forces.plane_contact")
 PROBE = """
 import json, sys
 from numba.core import event

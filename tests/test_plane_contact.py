@@ -16,13 +16,8 @@ from helpers.contacts import FLOOR, SPRING, contact, moment_about
 from helpers.kinematics import kin_for
 
 from rearimpact.exceptions import ScenarioError, UnboundElementError
-from rearimpact.forces.plane_contact import (
-    SEAT_PAN,
-    SEATBACK,
-    ContactLaw,
-    PlaneContact,
-    PlaneContactGroup,
-)
+from rearimpact.forces.contact_law import SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.plane_contact import PlaneContact, PlaneContactGroup
 from rearimpact.model.plane import Plane
 
 RTOL = 1e-12

@@ -21,7 +21,8 @@ from helpers.messages import one_line
 import rearimpact
 from rearimpact.config.scenario import read_scenario_data, scenario_from_data
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import SEAT_PAN, PlaneContact, PlaneContactGroup
+from rearimpact.forces.contact_law import SEAT_PAN
+from rearimpact.forces.plane_contact import PlaneContact, PlaneContactGroup
 
 RTOL = 1e-12
 ROOT = Path(__file__).resolve().parent.parent

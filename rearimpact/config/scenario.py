@@ -100,7 +100,8 @@ from pathlib import Path
 from rearimpact.checks import FieldError, Span, check_number
 from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import ScenarioError
-from rearimpact.forces.plane_contact import LAW_PER, SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.contact_law import SEAT_PAN, SEATBACK, ContactLaw
+from rearimpact.forces.plane_contact import LAW_PER
 from rearimpact.forces.registry import ELEMENT_TYPES
 from rearimpact.model.joint_laws import (
     LawValues,

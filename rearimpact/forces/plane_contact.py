@@ -9,32 +9,22 @@ to ``y = w·x``. The law acts on a pair's penetration ``Y``: per sphere ``Y = y`
 Huang's reading (the scenario default), per segment-plane pair with ``Y`` a smooth
 maximum of its spheres' ``y``; see :class:`PlaneContact` and :data:`LAW_PER`. Every
 force is the gradient of the stored energy along the unloading curve, so an elastic law
-stores exactly what it is given. The normal force follows Huang's hysteretic law,
-loading on Eq 4 and unloading on Eq 5 with ``K2`` from Eq 7 (``Xp`` the pair's ``Y``):
-
-* loading: ``Fn = K0·Xp`` for ``Xp <= S``, ``K0·Xp + K1·(Xp - S)²`` beyond;
-* unloading: ``Fn = H·K0·Xp`` for ``Xp <= S``, ``H·K0·Xp + K2·(Xp - S)³`` beyond, with
-  ``H = 1 - E`` and ``K2 = [(1 - H)·K0·Smax + K1·(Smax - S)²] / (Smax - S)³``.
-
-The paper prints the bracket as ``(S - Xp)``, a sign typo: only ``(Xp - S)`` makes the
-unloading curve meet the loading curve at ``Xp = Smax``, which is what Eq 7 is built for
-(``K0·Smax + K1·(Smax - S)²`` on both). Loading adds the damping force ``c·dY/dt`` of
-Eq 1, built up over the first ``damping_depth`` of penetration (see :class:`ContactLaw`);
-Coulomb friction ``mu·N`` opposite the sliding velocity (Eq 2, with sticking; see
-:class:`ContactLaw`) acts at the pair's contact point, which with the normal forces on
-the spheres is the paper's force at the mass centre plus the moment ``r × Fs`` of Eq 3.
-The law books what it dissipates from its own terms (hysteresis, damping, friction; see
-:class:`PlaneContact`), which the run's energy account checks against the work done.
+stores exactly what it is given. The law itself, Huang's hysteretic normal force (Eqs 4-7)
+with damping while loading (Eq 1) and Coulomb friction with sticking (Eq 2), is
+:mod:`rearimpact.forces.contact_law`; the kernels that apply it to every pair,
+:mod:`rearimpact.forces.contact_kernel`. Friction acts at the pair's contact point, which
+with the normal forces on the spheres is the paper's force at the mass centre plus the
+moment ``r × Fs`` of Eq 3. The law books what it dissipates from its own terms
+(hysteresis, damping, friction; see :class:`PlaneContact`), which the run's energy account
+checks against the work done.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
-from rearimpact.checks import Span, check_fields
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -42,581 +32,30 @@ from rearimpact.forces.base import (
     Contribution,
     ElementGroup,
     ForceElement,
-    add_point_force,
-    clip,
-    helper_kernel,
-    kernel,
-    point_velocity,
+)
+from rearimpact.forces.contact_kernel import contact_channels, contact_kernel
+from rearimpact.forces.contact_law import ContactLaw
+from rearimpact.forces.contact_layout import (
+    DISSIPATION_TERMS,
+    FRAME_COLUMNS,
+    PAIR_COLUMNS,
+    PAIR_FRICTION,
+    PAIR_PLANE_VELOCITY,
+    PAIR_POINT,
+    PAIR_VELOCITY,
+    PAIR_Y,
+    SPHERE_CENTRE,
+    SPHERE_COLUMNS,
+    SPHERE_FORCE,
+    SPHERE_PLANE_VELOCITY,
+    SPHERE_VELOCITY,
+    STATE_COLUMNS,
 )
 from rearimpact.model.plane import Plane
-
-DEFAULT_CONTACT_DAMPING = 200.0  # [N·s/m]
-_TINY = 1e-300
-_STILL = np.zeros(3)
-
-
-POSITIVE = dict(lo=0.0, lo_open=True)
-LAW_SPANS = {
-    "K0": Span(**POSITIVE, unit="N/m"),
-    "K1": Span(0.0, unit="N/m²"),
-    "S": Span(**POSITIVE, unit="m"),
-    "E": Span(0.0, 1.0, hi_open=True),
-    "mu": Span(0.0),
-    "c": Span(0.0, unit="N·s/m"),
-    "v_switch": Span(**POSITIVE, unit="m/s"),
-    "slip_distance": Span(**POSITIVE, unit="m"),
-    "damping_depth": Span(**POSITIVE, unit="m"),
-    "thickness": Span(**POSITIVE, unit="m", inf_ok=True),
-    "frame_stiffness": Span(0.0, unit="N/m"),
-}
-"""Allowed values of each :class:`ContactLaw` field."""
-
-
-@dataclass(frozen=True)
-class ContactLaw:
-    """Parameters of the hysteretic sphere-plane contact law (Huang 1998, Table 2).
-
-    Loading versus unloading is decided by the sign of the approach speed ``Δvn = dY/dt``
-    as in the paper, but blended to avoid chattering at rest: the loading weight is
-    ``w = clip(Δvn / v_switch, 0, 1)`` and
-    ``Fn = F_unload + w·(F_load - F_unload + c·Δvn·min(Y / damping_depth, 1))``.
-    The blend is one-sided (pure unloading for ``Δvn <= 0``) so that the element never
-    returns more energy than :meth:`PlaneContact.stored_energy` holds: at rest a sphere
-    sits on the unloading curve.
-
-    Friction is Coulomb's ``mu·N`` (Eq 2, ``N`` the pair's normal force) with sticking,
-    through a bristle load ``q`` [N] per pair (sphere or segment; a LuGre-type model
-    without Stribeck effect) and the normal load ``N_f`` it is held by, which follows
-    ``N`` with the time constant ``τ`` of :data:`LOAD_LAG`:
-    ``F_t = -mu·q``, ``dN_f/dt = (N - N_f)/τ`` and
-    ``dq/dt = (N_f·Δvt - |Δvt|·q)/δ + q·min(dN_f/dt, 0)/N_f``, ``δ`` the slip distance.
-    In steady sliding ``q = N_f·Δvt/|Δvt|``, Coulomb's law; a sphere that stops sliding
-    keeps its bristle load, a static friction force up to ``mu·N_f``, held by a presliding
-    spring of stiffness ``mu·N_f/δ`` that stores ``½·mu·δ·|q|²/N_f``. A rising load adds
-    unloaded bristles (``q`` unchanged, the deflection ``q/N_f`` falls); a falling load
-    takes bristles away with their share (``q`` falls with ``N_f``). Both only dissipate:
-    the law loses ``mu·|Δvt|·|q|²/N_f + ½·mu·δ·|q|²·|dN_f/dt|/N_f² >= 0``, so what it
-    stores is what it was given less what it books. A stiffness ``mu·N/δ`` held at the
-    current load instead (the earlier bristle ``s`` with ``F_t = -mu·N·s``) stores
-    ``½·mu·δ·|s|²·ΔN`` without work when the load rises under a deflected bristle, up to
-    0.5 J on a seatback: energy from nowhere. The lag ``τ`` (1 ms, an assumption) is what
-    makes ``dN_f/dt`` known without the accelerations; friction follows the normal load
-    within about 1 ms. The integrator advances ``q`` and ``N_f`` with the motion. The
-    earlier regularisation
-    ``-mu·Fn·Δvt/sqrt(|Δvt|² + v_slip²)`` behaves at rest like a damper of ``mu·Fn/v_slip``
-    (45 kN·s/m on a foot carrying 700 N at 1 cm/s), far too stiff for a fixed step; with
-    the bristle the rate ``|Δvt|/δ`` bounds the stiffness (1000 1/s at 2 m/s sliding).
-    What the change did to the step-size convergence: ``docs/results.md`` (History).
-
-    Attributes:
-        K0: linear stiffness [N/m].
-        K1: quadratic stiffness beyond ``S`` [N/m²].
-        S: penetration where the nonlinear part starts [m].
-        E: energy dissipation index [-]; the unloading ratio is ``H = 1 - E``.
-        mu: Coulomb friction coefficient [-].
-        c: damping while loading [N·s/m]. Not given by Huang; the default 200 N·s/m is
-            about 10 % of critical for a 20 kg segment on ``K0`` (2·0.1·sqrt(48 570·20)),
-            a calibration parameter.
-        v_switch: approach speed over which unloading blends into loading [m/s]. The
-            default 50 mm/s is narrow in displacement, not only in speed: a sphere
-            reversing from penetration depth ``A`` at contact frequency ``ω`` (so
-            deceleration ``ω²A``) spends only ``v_switch²/(2ω²A)`` of travel inside the
-            band, 25 µm for ``A`` = 20 mm and ``ω`` = 50 rad/s (a 20 kg segment on
-            ``K0``), against impact approach speeds of 1-5 m/s; so the loops of Eqs 4-5
-            are met outside a sliver of each reversal. A band much narrower than the
-            speed change of one integration step turns the switch into a step
-            discontinuity that fixed-step integration samples differently at every step
-            size.
-        slip_distance: presliding displacement ``δ`` of the friction bristles [m]; the
-            default 2 mm is an assumption (padding and clothing shear before the body
-            slides), large enough to keep the bristle rate resolvable at a 0.4 ms step.
-            Loads depend on it (``docs/results.md``, History); the shipped calibration
-            was fitted with 2 mm.
-        damping_depth: penetration over which the loading damping builds up linearly
-            from zero to ``c·Δvn`` [m]. Eq 1 read literally puts the full ``c·Δvn`` on at
-            first touch: a head meeting the headrest at 4 m/s takes 800 N at zero
-            deformation, a force step that fixed-step integration places differently at
-            every step size. A foam's viscous force grows with the contact area from
-            zero, as in Hunt and Crossley's (1975) damping proportional to penetration;
-            the default 5 mm (a quarter of the seat pan's ``S``) puts the ramp over
-            1-5 ms of a 1-5 m/s approach, resolved by the 0.4 ms step. What it changed:
-            ``docs/results.md`` (History).
-        thickness: the padding's thickness over a frame [m]; ``inf`` (the default): no
-            frame, Huang's law alone.
-        frame_stiffness: stiffness of the frame behind the padding [N/m], an elastic
-            ``frame_stiffness·(Y - thickness)`` added to both curves once the penetration
-            exceeds ``thickness`` (stored ``½·frame_stiffness·(Y - thickness)²``): a head
-            restraint's foam bottoming out on its frame and posts.
-    """
-
-    K0: float
-    K1: float
-    S: float
-    E: float
-    mu: float
-    c: float = DEFAULT_CONTACT_DAMPING
-    v_switch: float = 5e-2
-    slip_distance: float = 2e-3
-    damping_depth: float = 5e-3
-    thickness: float = np.inf
-    frame_stiffness: float = 0.0
-
-    def __post_init__(self) -> None:
-        check_fields(self, "contact law", LAW_SPANS)
-
-    @property
-    def H(self) -> float:  # noqa: N802
-        """Ratio of unloading to loading force in the linear region, ``1 - E`` [-]."""
-        return 1.0 - self.E
-
 
 LAW_PER = ("sphere", "segment")
 """What one contact law acts on: each sphere, or each segment-plane pair (the spheres of
 one segment together); see :class:`PlaneContact`."""
-
-SEAT_PAN = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.02, E=0.56, mu=0.65)
-SEATBACK = ContactLaw(K0=48_570.0, K1=32_246_220.0, S=0.06, E=0.56, mu=0.65)
-
-
-PLANE_COLUMNS = 27
-"""Row layout of a packed plane, in the frame the plane is fixed in: :data:`ORIGIN` [m],
-:data:`NORMAL`, :data:`AXIS_U`, :data:`AXIS_V` (3 each), :data:`HALF_U`, :data:`HALF_V`,
-:data:`TAPER` [m], then the law from :data:`LAW_K0` to :data:`LAW_FRAME_STIFFNESS` (SI
-units)."""
-ORIGIN, NORMAL, AXIS_U, AXIS_V = 0, 3, 6, 9
-"""First column of the plane's origin, normal and in-plane axes (3 each); also the layout
-of a plane placed in B1 (:data:`FRAME_COLUMNS`)."""
-HALF_U, HALF_V, TAPER = 12, 13, 14
-LAW_K0, LAW_K1, LAW_S, LAW_H, LAW_ONE_MINUS_H, LAW_MU, LAW_C = 15, 16, 17, 18, 19, 20, 21
-LAW_V_SWITCH, LAW_SLIP_DISTANCE, LAW_DAMPING_DEPTH = 22, 23, 24
-LAW_THICKNESS, LAW_FRAME_STIFFNESS = 25, 26
-"""Columns of the law (:class:`ContactLaw`; ``LAW_H`` its ``H = 1 - E``)."""
-FRAME_COLUMNS = 12
-"""Row layout of a plane placed in B1: :data:`ORIGIN` [m], :data:`NORMAL`, :data:`AXIS_U`,
-:data:`AXIS_V` (3 each)."""
-SPHERE_COLUMNS = 23
-"""Row layout of a sphere's scratch output (the columns below, B1 vectors of 3)."""
-SPHERE_Y, SPHERE_X, SPHERE_WEIGHT, SPHERE_GRADIENT = 0, 1, 2, 3
-"""Faded penetration ``y = w·x`` [m], penetration ``x`` [m], edge weight ``w`` [-] and the
-gradient of ``y`` with respect to the centre [-] (3)."""
-SPHERE_CENTRE, SPHERE_POINT, SPHERE_VELOCITY, SPHERE_PLANE_VELOCITY = 6, 9, 12, 15
-"""Centre [m], contact point [m], velocity of the sphere's body point at the centre and of
-the plane body's point there [m/s] (3 each)."""
-SPHERE_RATE, SPHERE_SHARE, SPHERE_FORCE = 18, 19, 20
-"""``dy/dt`` [m/s], force share ``∂Y/∂y`` [-], force on the sphere's body at its centre
-[N] (3)."""
-PAIR_COLUMNS = 24
-"""Row layout of a pair's (sphere's or segment's) output (the columns below)."""
-PAIR_Y, PAIR_SHARE, PAIR_NORMAL, PAIR_ENERGY = 0, 1, 2, 3
-"""``Y`` [m], normal share ``A = Σ s_i·w_i`` [-], normal force ``A·Fn`` [N] and the
-unloading-curve energy ``V`` [J]."""
-PAIR_FORCE, PAIR_POINT, PAIR_VELOCITY, PAIR_BRISTLE_ENERGY = 4, 7, 10, 13
-"""Resultant force on the body [N], contact point [m], the body point's velocity [m/s]
-(3 each, B1) and the friction bristles' elastic energy [J]."""
-PAIR_PLANE_VELOCITY, PAIR_FRICTION = 14, 17
-"""Velocity of the plane body's point at the contact point [m/s] (zero for a fixed plane)
-and the friction force [N] (3 each, B1)."""
-PAIR_HYSTERESIS, PAIR_RATE, PAIR_DAMPING, PAIR_FRICTION_LOSS = 20, 21, 22, 23
-"""The hysteresis's dissipated power [W], ``dY/dt`` [m/s], the damping's and the
-friction's dissipated power [W]."""
-DISSIPATION_TERMS = ("hysteresis", "damping", "friction")
-"""What a plane contact books its dissipated power in, term by term."""
-STATE_COLUMNS = 4
-"""Continuous states of a pair: the bristle load ``q`` [N] (3, B1, from
-:data:`STATE_BRISTLE`) and the lagged normal force ``N_f`` [N] (:data:`STATE_LOAD`; see
-:class:`ContactLaw`)."""
-STATE_BRISTLE, STATE_LOAD = 0, 3
-PAIR_SLOT, PAIR_PLANE, PAIR_FIRST, PAIR_END = 0, 1, 2, 3
-"""Columns of a pair in the group's pair table: body slot, plane row, first and
-one-past-last sphere."""
-SMOOTH_MAX_POWER = 16.0
-"""Exponent ``p`` of the segment's smooth maximum ``Y = (Σ y_i^p)^(1/p)`` [-]."""
-LOAD_LAG = 1e-3
-"""Time constant ``τ`` [s] over which the friction's normal load ``N_f`` follows ``N``."""
-
-
-@helper_kernel
-def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, slot: int,
-                 frame: np.ndarray) -> None:
-    """Write a packed plane's origin [m], normal, u and v in B1 into ``frame`` (12,).
-
-    A fixed plane (``slot < 0``) is copied as it is; an attached one is carried by the
-    placement of its body's slot, ``x_B1 = o + R·x`` for the origin and ``R·x`` for axes.
-    """
-    if slot < 0:
-        for i in range(FRAME_COLUMNS):
-            frame[i] = plane[i]
-        return
-    for a in range(4):
-        for i in range(3):
-            x = (rotation[slot, i, 0] * plane[3 * a] + rotation[slot, i, 1] * plane[3 * a + 1]
-                 + rotation[slot, i, 2] * plane[3 * a + 2])
-            frame[3 * a + i] = position[slot, i] + x if a == 0 else x
-
-
-@helper_kernel
-def _edge_fade(margin: float, taper: float) -> tuple[float, float]:
-    """Return the edge factor ``g`` [-] and ``dg/d(margin)`` [1/m] of one in-plane axis.
-
-    ``g = smoothstep(clip(margin / taper, 0, 1))``; with ``taper = 0`` a hard cut (1 on or
-    inside the border, 0 outside, no gradient).
-    """
-    if taper == 0.0:
-        return (1.0 if margin >= 0.0 else 0.0), 0.0
-    s = clip(margin / taper, 0.0, 1.0)
-    return s * s * (3.0 - 2.0 * s), 6.0 * s * (1.0 - s) / taper
-
-
-@helper_kernel
-def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndarray,
-                     angular: np.ndarray, slot: int, plane_slot: int, sphere: np.ndarray,
-                     plane: np.ndarray, frame: np.ndarray, row: np.ndarray) -> None:
-    """Write one sphere's scratch row (:data:`SPHERE_COLUMNS`).
-
-    The sphere's penetration ``x = max(r - h, 0)`` (``h`` its centre's height above the
-    plane) faded by the edge weight ``w`` to ``y = w·x``, the gradient of ``y`` with
-    respect to the centre ``-w·n + x·∇w``, and ``dy/dt``, the gradient dotted with the
-    centre's velocity relative to the plane body's point there.
-
-    Args:
-        rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
-        position: (n, 3) :attr:`BodyKinematics.position` [m].
-        linear: (n, 3) :attr:`BodyKinematics.linear` [m/s].
-        angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
-        slot: the sphere's body slot.
-        plane_slot: the plane's body slot, -1 for a fixed plane.
-        sphere: (4,) centre in the body joint frame [m] and radius [m].
-        plane: (27,) the packed plane (:data:`PLANE_COLUMNS`).
-        frame: (12,) the plane placed in B1 (:data:`FRAME_COLUMNS`).
-        row: (23,) output.
-    """
-    radius = sphere[3]
-    for i in range(3):
-        row[SPHERE_CENTRE + i] = position[slot, i] + (rotation[slot, i, 0] * sphere[0]
-                                                      + rotation[slot, i, 1] * sphere[1]
-                                                      + rotation[slot, i, 2] * sphere[2])
-    rel0 = row[SPHERE_CENTRE] - frame[ORIGIN]
-    rel1 = row[SPHERE_CENTRE + 1] - frame[ORIGIN + 1]
-    rel2 = row[SPHERE_CENTRE + 2] - frame[ORIGIN + 2]
-    a_u = rel0 * frame[AXIS_U] + rel1 * frame[AXIS_U + 1] + rel2 * frame[AXIS_U + 2]
-    a_v = rel0 * frame[AXIS_V] + rel1 * frame[AXIS_V + 1] + rel2 * frame[AXIS_V + 2]
-    gu, dgu = _edge_fade(plane[HALF_U] - abs(a_u), plane[TAPER])
-    gv, dgv = _edge_fade(plane[HALF_V] - abs(a_v), plane[TAPER])
-    weight = gu * gv
-    x = 0.0
-    if weight > 0.0:
-        x = clip(radius - (rel0 * frame[NORMAL] + rel1 * frame[NORMAL + 1]
-                           + rel2 * frame[NORMAL + 2]), 0.0, np.inf)
-    row[SPHERE_Y], row[SPHERE_X], row[SPHERE_WEIGHT] = weight * x, x, weight
-    du = -np.sign(a_u) * dgu * gv * x
-    dv = -np.sign(a_v) * dgv * gu * x
-    nw = weight if x > 0.0 else 0.0
-    for i in range(3):
-        row[SPHERE_GRADIENT + i] = (-nw * frame[NORMAL + i] + du * frame[AXIS_U + i]
-                                    + dv * frame[AXIS_V + i])
-        row[SPHERE_POINT + i] = row[SPHERE_CENTRE + i] - (radius - 0.5 * x) * frame[NORMAL + i]
-    centre = row[SPHERE_CENTRE:SPHERE_CENTRE + 3]
-    point_velocity(linear, angular, position, slot, centre,
-                   row[SPHERE_VELOCITY:SPHERE_VELOCITY + 3])
-    plane_velocity = row[SPHERE_PLANE_VELOCITY:SPHERE_PLANE_VELOCITY + 3]
-    if plane_slot >= 0:
-        point_velocity(linear, angular, position, plane_slot, centre, plane_velocity)
-    else:
-        plane_velocity[0] = plane_velocity[1] = plane_velocity[2] = 0.0
-    g, v = SPHERE_GRADIENT, SPHERE_VELOCITY
-    row[SPHERE_RATE] = (row[g] * (row[v] - plane_velocity[0])
-                        + row[g + 1] * (row[v + 1] - plane_velocity[1])
-                        + row[g + 2] * (row[v + 2] - plane_velocity[2]))
-
-
-@helper_kernel
-def _smooth_max(spheres: np.ndarray) -> float:
-    """Return ``Y = (Σ y_i^p)^(1/p)`` [m] and write each share ``∂Y/∂y_i``.
-
-    ``p`` is :data:`SMOOTH_MAX_POWER`; one sphere gives ``Y = y`` and share 1 (0 while it
-    does not penetrate). The shares go to column :data:`SPHERE_SHARE`.
-    """
-    top = 0.0
-    for i in range(len(spheres)):
-        top = clip(top, spheres[i, SPHERE_Y], np.inf)
-    if top == 0.0:
-        for i in range(len(spheres)):
-            spheres[i, SPHERE_SHARE] = 0.0
-        return 0.0
-    total = 0.0
-    for i in range(len(spheres)):
-        total += (spheres[i, SPHERE_Y] / top) ** SMOOTH_MAX_POWER
-    y = top * total ** (1.0 / SMOOTH_MAX_POWER)
-    for i in range(len(spheres)):
-        spheres[i, SPHERE_SHARE] = (spheres[i, SPHERE_Y] / y) ** (SMOOTH_MAX_POWER - 1.0)
-    return y
-
-
-@helper_kernel
-def _normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
-                row: np.ndarray) -> float:
-    """Return Huang's normal force ``Fn`` [N] on ``Y`` (Eqs 4-7, damping while loading).
-
-    A law with a finite ``thickness`` adds its frame's elastic force to both curves.
-
-    Writes ``V`` (:data:`PAIR_ENERGY`) of the pair's row, ``V = ∫0^Y F_unload(x; Smax) dx``
-    with ``Smax = max(memory, Y)``, and the dissipated power ``Fn·dY/dt - dV/dt`` [W] in
-    two parts: the hysteresis's (:data:`PAIR_HYSTERESIS`; the loading excess over the
-    unloading curve and the fall of that curve as ``Smax`` grows) and the damping's
-    (:data:`PAIR_DAMPING`).
-
-    Args:
-        plane: (27,) the packed plane and law (:data:`PLANE_COLUMNS`).
-        y: the pair's penetration ``Y`` [m].
-        rate: ``dY/dt`` [m/s].
-        smax_memory: ``Smax`` of the last accepted step [m].
-        row: (24,) the pair's output row.
-    """
-    k0, k1, s_lin, h, one_minus_h = (plane[LAW_K0], plane[LAW_K1], plane[LAW_S], plane[LAW_H],
-                                     plane[LAW_ONE_MINUS_H])
-    c, v_switch, depth = plane[LAW_C], plane[LAW_V_SWITCH], plane[LAW_DAMPING_DEPTH]
-    smax = clip(smax_memory, y, np.inf)
-    over = clip(y - s_lin, 0.0, np.inf)
-    span = smax - s_lin
-    rho = over / clip(span, _TINY, np.inf)
-    cubic = (one_minus_h * k0 * smax + k1 * span * span) * rho**3
-    load = k0 * y + k1 * over * over
-    unload = h * k0 * y + cubic
-    bottomed = clip(y - plane[LAW_THICKNESS], 0.0, np.inf)
-    frame = plane[LAW_FRAME_STIFFNESS] * bottomed
-    row[PAIR_ENERGY] = 0.5 * h * k0 * y * y + 0.25 * cubic * over + 0.5 * frame * bottomed
-    w = clip(rate / v_switch, 0.0, 1.0)
-    damping = c * rate * clip(y / depth, -np.inf, 1.0)
-    fn = unload + w * (load - unload + damping) + frame
-    hardening = 0.0
-    if y >= smax_memory and over > 0.0:
-        hardening = 0.25 * (one_minus_h * k0 * (3.0 * y - over) + k1 * over * over)
-    row[PAIR_HYSTERESIS] = (w * (load - unload) + hardening) * rate
-    row[PAIR_DAMPING] = w * damping * rate
-    return fn
-
-
-@helper_kernel
-def _friction(plane: np.ndarray, normal: float, t0: float, t1: float, t2: float,
-              frame: np.ndarray, turn: np.ndarray, state: np.ndarray,
-              rate: np.ndarray, row: np.ndarray) -> None:
-    """Write the friction force, its stored energy and its dissipated power.
-
-    Coulomb's ``mu·N_f`` through the bristle load ``q`` (see :class:`ContactLaw`): force
-    ``-mu·q`` (:data:`PAIR_FRICTION`), stored ``½·mu·δ·|q|²/N_f``
-    (:data:`PAIR_BRISTLE_ENERGY`), dissipated power ``mu·|Δvt|·|q|²/N_f + ½·mu·δ·|q|²·
-    |dN_f/dt|/N_f²`` (:data:`PAIR_FRICTION_LOSS`). ``q`` turns with a moving plane (the
-    rate's ``-n·(dn/dt·q)``), so it stays in the plane: a bristle load with a normal part
-    would do work the law does not book.
-
-    Args:
-        plane: (27,) the packed plane and law.
-        normal: the pair's normal force ``N`` [N].
-        t0: the tangential sliding velocity ``Δvt`` along B1 x [m/s].
-        t1: ``Δvt`` along B1 y [m/s].
-        t2: ``Δvt`` along B1 z [m/s].
-        frame: (12,) the plane placed in B1.
-        turn: (3,) the angular velocity of the plane's body [rad/s] (zero if fixed).
-        state: (4,) ``q`` [N] and ``N_f`` [N] (:data:`STATE_COLUMNS`).
-        rate: (4,) output, ``dq/dt`` [N/s] and ``dN_f/dt`` [N/s].
-        row: (24,) the pair's output row.
-    """
-    mu, slip = plane[LAW_MU], plane[LAW_SLIP_DISTANCE]
-    speed = np.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
-    q0, q1, q2 = state[STATE_BRISTLE], state[STATE_BRISTLE + 1], state[STATE_BRISTLE + 2]
-    nf = state[STATE_LOAD]
-    load_rate = (normal - nf) / LOAD_LAG
-    rate[STATE_LOAD] = load_rate
-    shrink = clip(load_rate, -np.inf, 0.0) / nf if nf > _TINY else 0.0
-    n0, n1, n2 = frame[NORMAL], frame[NORMAL + 1], frame[NORMAL + 2]
-    d0 = turn[1] * n2 - turn[2] * n1
-    d1 = turn[2] * n0 - turn[0] * n2
-    d2 = turn[0] * n1 - turn[1] * n0
-    carried = d0 * q0 + d1 * q1 + d2 * q2
-    rate[STATE_BRISTLE] = shrink * q0 + (nf * t0 - speed * q0) / slip - carried * n0
-    rate[STATE_BRISTLE + 1] = shrink * q1 + (nf * t1 - speed * q1) / slip - carried * n1
-    rate[STATE_BRISTLE + 2] = shrink * q2 + (nf * t2 - speed * q2) / slip - carried * n2
-    q2sum = q0 * q0 + q1 * q1 + q2 * q2
-    row[PAIR_FRICTION], row[PAIR_FRICTION + 1], row[PAIR_FRICTION + 2] = (-mu * q0, -mu * q1,
-                                                                          -mu * q2)
-    if nf > _TINY:
-        row[PAIR_BRISTLE_ENERGY] = 0.5 * mu * slip * q2sum / nf
-        row[PAIR_FRICTION_LOSS] = mu * q2sum * (speed + 0.5 * slip * abs(load_rate) / nf) / nf
-    else:
-        row[PAIR_BRISTLE_ENERGY] = row[PAIR_FRICTION_LOSS] = 0.0
-
-
-@helper_kernel
-def _add_with_reaction(wrench: np.ndarray, slot: int, plane_slot: int, position: np.ndarray,
-                       point: np.ndarray, force: np.ndarray) -> None:
-    """Add ``force`` [N] at ``point`` [m] to ``slot``, its reaction to an attached plane's.
-
-    The reaction ``-force`` goes to ``plane_slot`` if it is >= 0; ``force`` is left as
-    given.
-    """
-    add_point_force(wrench, slot, position, point, force)
-    if plane_slot >= 0:
-        force[0], force[1], force[2] = -force[0], -force[1], -force[2]
-        add_point_force(wrench, plane_slot, position, point, force)
-        force[0], force[1], force[2] = -force[0], -force[1], -force[2]
-
-
-@kernel
-def _contact_kernel(
-    rotation: np.ndarray,
-    position: np.ndarray,
-    linear: np.ndarray,
-    angular: np.ndarray,
-    pairs: np.ndarray,
-    geometry: np.ndarray,
-    planes: np.ndarray,
-    plane_slots: np.ndarray,
-    frames: np.ndarray,
-    memory: np.ndarray,
-    state: np.ndarray,
-    spheres: np.ndarray,
-    out: np.ndarray,
-    wrench: np.ndarray,
-    power: np.ndarray,
-    dissipation: np.ndarray,
-    rate: np.ndarray,
-) -> None:
-    """Evaluate the contact law of every sphere or segment on its plane.
-
-    A pair is one sphere (the law per sphere) or the spheres of one segment (the law per
-    segment), see :class:`PlaneContact`.
-
-    Args:
-        rotation: (n, 3, 3) :attr:`BodyKinematics.rotation`.
-        position: (n, 3) :attr:`BodyKinematics.position` [m].
-        linear: (n, 3) :attr:`BodyKinematics.linear` [m/s].
-        angular: (n, 3) :attr:`BodyKinematics.angular` [rad/s].
-        pairs: (g, 4) body slot, plane row, first and one-past-last sphere of each pair
-            (:data:`PAIR_SLOT` ... :data:`PAIR_END`).
-        geometry: (k, 4) sphere centre in its body joint frame [m] and radius [m].
-        planes: (P, 27) packed planes (:data:`PLANE_COLUMNS`), SI units.
-        plane_slots: (P,) body slot each plane is attached to, -1 for a fixed plane.
-        frames: (P, 12) scratch: the planes placed in B1 (:data:`FRAME_COLUMNS`).
-        memory: (g,) maximum penetration ``Smax`` of the last accepted step [m].
-        state: (g, 4) friction states of each pair (:data:`STATE_COLUMNS`).
-        spheres: (k, 23) per-sphere output (:data:`SPHERE_COLUMNS`), overwritten.
-        out: (g, 24) per-pair output (:data:`PAIR_COLUMNS`), overwritten.
-        wrench: (n, 6) per-slot B1 wrench about the joint-frame origin; the contact
-            forces are added (and their reactions on attached planes' bodies).
-        power: (P,) power of each plane's forces on both bodies [W], overwritten.
-        dissipation: (P, 3) power each plane's law dissipates [W] in hysteresis, damping
-            and friction (:data:`DISSIPATION_TERMS`), overwritten.
-        rate: (g, 4) rates of ``state``, overwritten.
-    """
-    for p in range(len(power)):
-        power[p] = dissipation[p, 0] = dissipation[p, 1] = dissipation[p, 2] = 0.0
-        _place_plane(rotation, position, planes[p], plane_slots[p], frames[p])
-    for j in range(len(pairs)):
-        body, p = pairs[j, PAIR_SLOT], pairs[j, PAIR_PLANE]
-        first, last = pairs[j, PAIR_FIRST], pairs[j, PAIR_END]
-        plane, frame, plane_slot, row = planes[p], frames[p], plane_slots[p], out[j]
-        for i in range(first, last):
-            _sphere_on_plane(rotation, position, linear, angular, body, plane_slot,
-                             geometry[i], plane, frame, spheres[i])
-        y = _smooth_max(spheres[first:last])
-        y_rate = share = p0 = p1 = p2 = 0.0
-        for i in range(first, last):
-            a = spheres[i, SPHERE_SHARE] * spheres[i, SPHERE_WEIGHT]
-            y_rate += spheres[i, SPHERE_SHARE] * spheres[i, SPHERE_RATE]
-            share += a
-            p0 += a * spheres[i, SPHERE_POINT]
-            p1 += a * spheres[i, SPHERE_POINT + 1]
-            p2 += a * spheres[i, SPHERE_POINT + 2]
-        if share > 0.0:
-            row[PAIR_POINT], row[PAIR_POINT + 1], row[PAIR_POINT + 2] = (p0 / share, p1 / share,
-                                                                         p2 / share)
-        else:
-            for a in range(3):
-                row[PAIR_POINT + a] = spheres[last - 1, SPHERE_POINT + a]
-        fn = _normal_law(plane, y, y_rate, memory[j], row)
-        row[PAIR_Y], row[PAIR_SHARE], row[PAIR_NORMAL], row[PAIR_RATE] = (y, share, share * fn,
-                                                                          y_rate)
-        row[PAIR_FORCE] = row[PAIR_FORCE + 1] = row[PAIR_FORCE + 2] = 0.0
-        for i in range(first, last):
-            sphere = spheres[i]
-            f = -fn * sphere[SPHERE_SHARE]
-            for a in range(3):
-                sphere[SPHERE_FORCE + a] = f * sphere[SPHERE_GRADIENT + a]
-                row[PAIR_FORCE + a] += sphere[SPHERE_FORCE + a]
-            _add_with_reaction(wrench, body, plane_slot, position,
-                               sphere[SPHERE_CENTRE:SPHERE_CENTRE + 3],
-                               sphere[SPHERE_FORCE:SPHERE_FORCE + 3])
-            v, w, force = SPHERE_VELOCITY, SPHERE_PLANE_VELOCITY, SPHERE_FORCE
-            power[p] += (sphere[force] * (sphere[v] - sphere[w])
-                         + sphere[force + 1] * (sphere[v + 1] - sphere[w + 1])
-                         + sphere[force + 2] * (sphere[v + 2] - sphere[w + 2]))
-        point = row[PAIR_POINT:PAIR_POINT + 3]
-        body_velocity = row[PAIR_VELOCITY:PAIR_VELOCITY + 3]
-        plane_velocity = row[PAIR_PLANE_VELOCITY:PAIR_PLANE_VELOCITY + 3]
-        point_velocity(linear, angular, position, body, point, body_velocity)
-        if plane_slot >= 0:
-            point_velocity(linear, angular, position, plane_slot, point, plane_velocity)
-        else:
-            plane_velocity[0] = plane_velocity[1] = plane_velocity[2] = 0.0
-        d0 = body_velocity[0] - plane_velocity[0]
-        d1 = body_velocity[1] - plane_velocity[1]
-        d2 = body_velocity[2] - plane_velocity[2]
-        vn = -(d0 * frame[NORMAL] + d1 * frame[NORMAL + 1] + d2 * frame[NORMAL + 2])
-        _friction(plane, share * fn, d0 + vn * frame[NORMAL], d1 + vn * frame[NORMAL + 1],
-                  d2 + vn * frame[NORMAL + 2], frame,
-                  angular[plane_slot] if plane_slot >= 0 else _STILL, state[j], rate[j], row)
-        friction = row[PAIR_FRICTION:PAIR_FRICTION + 3]
-        _add_with_reaction(wrench, body, plane_slot, position, point, friction)
-        for a in range(3):
-            row[PAIR_FORCE + a] += friction[a]
-        power[p] += friction[0] * d0 + friction[1] * d1 + friction[2] * d2
-        dissipation[p, 0] += row[PAIR_HYSTERESIS]
-        dissipation[p, 1] += row[PAIR_DAMPING]
-        dissipation[p, 2] += row[PAIR_FRICTION_LOSS]
-
-
-@kernel
-def _contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
-                      channels: np.ndarray, stored: np.ndarray) -> None:
-    """Reduce :func:`_contact_kernel`'s output to each plane's channels and stored energy.
-
-    Args:
-        out: (g, 24) per-pair output (:data:`PAIR_COLUMNS`).
-        ranges: (P, 2) first and one-past-last pair of each plane.
-        located: (P,) whether a plane's channels go on with its pairs' contact points and
-            forces (the law per segment).
-        channels: per plane, ``resultant [N], summed normal [N], max Y [m]`` then the
-            force magnitude of each of its pairs (spheres or segments) [N], then if
-            ``located`` each pair's contact point [m] and force [N] in B1 (3 each);
-            overwritten.
-        stored: (P,) stored energy of each plane [J]; overwritten.
-    """
-    c = 0
-    for p in range(len(ranges)):
-        f0 = f1 = f2 = normal = energy = 0.0
-        deepest = 0.0
-        for j in range(ranges[p, 0], ranges[p, 1]):
-            f0 += out[j, PAIR_FORCE]
-            f1 += out[j, PAIR_FORCE + 1]
-            f2 += out[j, PAIR_FORCE + 2]
-            normal += out[j, PAIR_NORMAL]
-            deepest = clip(deepest, out[j, PAIR_Y], np.inf)
-            energy += out[j, PAIR_ENERGY] + out[j, PAIR_BRISTLE_ENERGY]
-        channels[c] = np.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
-        channels[c + 1] = normal
-        channels[c + 2] = deepest
-        c += 3
-        for j in range(ranges[p, 0], ranges[p, 1]):
-            channels[c] = np.sqrt(out[j, PAIR_FORCE] ** 2 + out[j, PAIR_FORCE + 1] ** 2
-                                  + out[j, PAIR_FORCE + 2] ** 2)
-            c += 1
-        if located[p]:
-            for j in range(ranges[p, 0], ranges[p, 1]):
-                for i in range(3):
-                    channels[c + i] = out[j, PAIR_POINT + i]
-                    channels[c + 3 + i] = out[j, PAIR_FORCE + i]
-                c += 6
-        stored[p] = energy
 
 
 class PlaneContactGroup(ElementGroup):
@@ -663,7 +102,7 @@ class PlaneContactGroup(ElementGroup):
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
-        _contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
+        contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
                         self._geometry, self._planes, self._plane_slots, self._frames,
                         memory, state.reshape(-1, STATE_COLUMNS), self.spheres,
                         self.out, wrench, power, self._dissipation,
@@ -683,7 +122,7 @@ class PlaneContactGroup(ElementGroup):
 
     def record(self, kin, memory, channels, stored) -> None:
         """Write each plane's channels and stored energy from the last :meth:`apply`."""
-        _contact_channels(self.out, self._ranges, self._located, channels, stored)
+        contact_channels(self.out, self._ranges, self._located, channels, stored)
 
 
 def _checked_spheres(
@@ -816,21 +255,21 @@ class PlaneContact(ForceElement):
 
     **A pair's penetration and where its force acts.** ``Y`` is the smooth maximum
     ``(Σ y_i^p)^(1/p)`` of its spheres' faded penetrations (``p`` =
-    :data:`SMOOTH_MAX_POWER`; one sphere: ``Y = y``). It lies between the deepest
-    ``y_i`` and ``m^(1/p)`` times it (m spheres equally deep: 4.4 % more for two, 7.1 %
-    for three), is continuous and differentiable in the state, and a sphere entering
-    contributes nothing at first. The law gives the pair's ``Fn`` from ``Y``; sphere ``i``
-    carries ``-Fn·(∂Y/∂y_i)·∇y_i`` at its centre, with the share ``∂Y/∂y_i =
-    (y_i/Y)^(p-1)`` and ``∇y_i = -w_i·n + x_i·∇w_i`` the gradient with respect to the
-    centre (the second term only near a tapered edge). So the normal forces are exactly
-    ``-∂V/∂(position)`` of the stored energy ``V(Y)`` on the unloading curve, the point of
-    action moves continuously over the spheres as their shares change, and an elastic
-    contact gives back what it stored, whether the segment presses, turns or slides. Its
-    total normal force is ``N = Fn·Σ (∂Y/∂y_i)·w_i`` (for m spheres equally deep
-    ``m^(2/p)·Fn(y)``: a flat contact of two spheres is 9 % stiffer than one). The
-    deepest sphere's ``Xp`` with the force at the penetration-weighted point (the earlier
-    reading) stored energy that the force did not deliver while a segment turned: 48 J of
-    dv_9.6's 958 J pulse work.
+    :data:`~rearimpact.forces.contact_kernel.SMOOTH_MAX_POWER`; one sphere: ``Y = y``). It
+    lies between the deepest ``y_i`` and ``m^(1/p)`` times it (m spheres equally deep: 4.4 %
+    more for two, 7.1 % for three), is continuous and differentiable in the state, and a
+    sphere entering contributes nothing at first. The law gives the pair's ``Fn`` from
+    ``Y``; sphere ``i`` carries ``-Fn·(∂Y/∂y_i)·∇y_i`` at its centre, with the share
+    ``∂Y/∂y_i = (y_i/Y)^(p-1)`` and ``∇y_i = -w_i·n + x_i·∇w_i`` the gradient with respect
+    to the centre (the second term only near a tapered edge). So the normal forces are
+    exactly ``-∂V/∂(position)`` of the stored energy ``V(Y)`` on the unloading curve, the
+    point of action moves continuously over the spheres as their shares change, and an
+    elastic contact gives back what it stored, whether the segment presses, turns or slides.
+    Its total normal force is ``N = Fn·Σ (∂Y/∂y_i)·w_i`` (for m spheres equally deep
+    ``m^(2/p)·Fn(y)``: a flat contact of two spheres is 9 % stiffer than one). The deepest
+    sphere's ``Xp`` with the force at the penetration-weighted point (the earlier reading)
+    stored energy that the force did not deliver while a segment turned: 48 J of dv_9.6's
+    958 J pulse work.
 
     The approach rate is ``dY/dt = Σ (∂Y/∂y_i)·∇y_i·Δv_i``, ``Δv_i`` the sphere body's
     velocity at the centre relative to the plane body's point there; loading, unloading

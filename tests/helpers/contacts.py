@@ -8,7 +8,8 @@ import dataclasses
 
 import numpy as np
 
-from rearimpact.forces.plane_contact import SEAT_PAN, PlaneContact
+from rearimpact.forces.contact_law import SEAT_PAN
+from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.model.plane import Plane
 
 SPRING = dataclasses.replace(SEAT_PAN, c=0.0, mu=0.0)
