@@ -24,7 +24,7 @@ from rearimpact.studies.converged_sobol import (
     round_line,
     run_converged_sobol,
 )
-from rearimpact.studies.sweep import TABLE, read_table
+from rearimpact.studies.results_table import TABLE, read_table
 
 ROOT = Path(__file__).resolve().parent.parent
 

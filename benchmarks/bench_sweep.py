@@ -20,7 +20,8 @@ import time
 from pathlib import Path
 
 from rearimpact.config.study import load_study
-from rearimpact.studies.sweep import dask_executor, local_executor, run_sweep
+from rearimpact.studies.executors import dask_executor, local_executor
+from rearimpact.studies.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 STUDY = """name = "bench"

@@ -30,7 +30,9 @@ from rearimpact.paper.bands import CHANNEL, load_bands, table_rows
 from rearimpact.paper.huang1998 import PAPER_MAXIMA
 from rearimpact.paper.reproduce import reproduce
 from rearimpact.studies.curves import CURVES, curve_path
-from rearimpact.studies.sweep import TABLE, local_executor, read_table, run_sweep
+from rearimpact.studies.executors import local_executor
+from rearimpact.studies.results_table import TABLE, read_table
+from rearimpact.studies.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"

@@ -36,9 +36,9 @@ from rearimpact.engine.simulation import (
 from rearimpact.exceptions import SimulationError
 from rearimpact.forces.base import Contribution, ForceElement
 from rearimpact.forces.belt import DAMPING as BELT_DAMPING
+from rearimpact.forces.contact_layout import LAW_C, LAW_MU
 from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.joint_resistance import DAMPING as JOINT_DAMPING
-from rearimpact.forces.contact_layout import LAW_C, LAW_MU
 from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.forces.spring import Spring, SpringLaw

@@ -22,10 +22,10 @@ from scipy.integrate import simpson
 
 from rearimpact.forces.base import BodyKinematics
 from rearimpact.forces.belt import Belt, BeltLaw
+from rearimpact.forces.contact_law import ContactLaw
 from rearimpact.forces.element_type import BodyPoint
 from rearimpact.forces.joint_resistance import STOP_RATE_BAND, JointResistance
 from rearimpact.forces.muscle_tone import MuscleTone
-from rearimpact.forces.contact_law import ContactLaw
 from rearimpact.forces.plane_contact import PlaneContact, PlaneContactGroup
 from rearimpact.forces.recliner import EndStop, Recliner, ReclinerLaw
 from rearimpact.forces.settling_damper import SettlingDamper

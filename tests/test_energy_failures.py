@@ -20,7 +20,7 @@ from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.exceptions import RearImpactError
 from rearimpact.paper import calibration
 from rearimpact.paper.reproduce import run_all
-from rearimpact.studies.sweep import TABLE, read_table
+from rearimpact.studies.results_table import TABLE, read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"

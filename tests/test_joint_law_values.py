@@ -15,7 +15,7 @@ from rearimpact.config.study import load_study
 from rearimpact.engine.simulation import build
 from rearimpact.exceptions import ScenarioError
 from rearimpact.model.joint_laws import load_joint_laws
-from rearimpact.studies.sweep import TABLE
+from rearimpact.studies.results_table import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"

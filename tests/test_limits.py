@@ -15,9 +15,11 @@ import pytest
 from helpers.studies import ROOT, rows, write_study
 
 from rearimpact.config.study import load_study
-from rearimpact.studies import case_time, sweep
+from rearimpact.studies import case_time, executors, sweep
+from rearimpact.studies.case_run import CaseOutcome
 from rearimpact.studies.case_time import LONG_DESIGN, long_design_line
-from rearimpact.studies.sweep import parallel_cases, run_sweep
+from rearimpact.studies.executors import parallel_cases
+from rearimpact.studies.sweep import run_sweep
 
 
 def test_a_design_within_the_limit_is_not_warned_about():
@@ -53,7 +55,7 @@ def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, ca
 
 @pytest.mark.parametrize("workers", [1, 3])
 def test_parallel_cases_of_a_local_pool_are_its_workers(workers):
-    from rearimpact.studies.sweep import local_executor
+    from rearimpact.studies.executors import local_executor
 
     with local_executor(workers) as pool:
         assert parallel_cases(pool) == workers
@@ -156,7 +158,7 @@ def sleeps_on_case_0(task):
     """A worker's case function that never returns for case 0 (a hung worker)."""
     if task.index == 0:
         time.sleep(3600)
-    return sweep.CaseOutcome(task.index, {"fake_deg": 1.0, "fake_deg_time_s": 0.05}, "", 0.01)
+    return CaseOutcome(task.index, {"fake_deg": 1.0, "fake_deg_time_s": 0.05}, "", 0.01)
 
 
 def test_a_hung_local_worker_is_killed_and_the_sweep_ends(tmp_path, fake, quick_hang,  # noqa: F811
@@ -164,7 +166,7 @@ def test_a_hung_local_worker_is_killed_and_the_sweep_ends(tmp_path, fake, quick_
     monkeypatch.setattr(sweep, "run_case", sleeps_on_case_0)
     study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     start = time.monotonic()
-    with sweep.local_executor(2) as pool:
+    with executors.local_executor(2) as pool:
         summary = run_sweep(study, tmp_path / "out", pool)
         processes = list(pool._processes.values())
     assert time.monotonic() - start < 60
@@ -190,7 +192,7 @@ def test_a_hung_dask_worker_is_detected(tmp_path, fake, quick_hang, monkeypatch)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, host="127.0.0.1",
                                   dashboard_address=None, processes=True) as cluster, \
             distributed.Client(cluster.scheduler_address) as client:
-        summary = run_sweep(study, tmp_path / "out", sweep.DaskExecutor(client))
+        summary = run_sweep(study, tmp_path / "out", executors.DaskExecutor(client))
     assert list(summary.failed) == ["case_0000"]
     assert summary.failed["case_0000"].startswith("hung: no case finished for ")
     assert [r["status"] for r in rows(tmp_path / "out")] == ["failed", "ok"]

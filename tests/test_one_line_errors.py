@@ -25,7 +25,7 @@ from rearimpact.config.study import load_study
 from rearimpact.exceptions import RearImpactError, ScenarioError
 from rearimpact.io.iso_mme import occupant_code
 from rearimpact.pulses.tabulated import Tabulated
-from rearimpact.studies.sweep import check_scheduler_address
+from rearimpact.studies.executors import check_scheduler_address
 
 ROOT = Path(__file__).resolve().parents[1]
 

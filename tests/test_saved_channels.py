@@ -13,7 +13,7 @@ from rearimpact.analysis.criteria import registered
 from rearimpact.analysis.injury import injury_criteria
 from rearimpact.cli import main
 from rearimpact.results.result import Result
-from rearimpact.studies.sweep import TABLE, read_table
+from rearimpact.studies.results_table import TABLE, read_table
 
 METRICS = ('[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
            '[[metrics]]\ncriterion = "T1 x-acceleration"\n')

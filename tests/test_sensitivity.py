@@ -21,6 +21,8 @@ import rearimpact.engine.simulation
 import rearimpact.exceptions
 from rearimpact.cli import main
 from rearimpact.config.distributions import Distribution
+from rearimpact.studies.executors import local_executor
+from rearimpact.studies.results_table import TABLE
 from rearimpact.studies.sensitivity import (
     INDICES,
     SAMPLES,
@@ -30,7 +32,7 @@ from rearimpact.studies.sensitivity import (
     ranking,
     write_indices,
 )
-from rearimpact.studies.sweep import TABLE, local_executor, run_sweep
+from rearimpact.studies.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ('[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'

@@ -15,8 +15,8 @@ from rearimpact.engine.integrators import integrate
 from rearimpact.engine.recording import record
 from rearimpact.engine.simulation import ENERGY_TOLERANCE
 from rearimpact.forces.base import BodyKinematics
-from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.contact_law import SEAT_PAN, ContactLaw
+from rearimpact.forces.joint_resistance import JointResistance
 from rearimpact.forces.plane_contact import PlaneContact
 from rearimpact.forces.settling_damper import SettlingDamper
 from rearimpact.model.joint_laws import load_joint_laws

@@ -15,8 +15,8 @@ import rearimpact.engine.simulation
 from rearimpact.cli import main
 from rearimpact.config.study import MAX_CASES, load_study
 from rearimpact.exceptions import ScenarioError
+from rearimpact.studies.results_table import TABLE
 from rearimpact.studies.study_check import PROBE_SAMPLES, PROBE_STEP
-from rearimpact.studies.sweep import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"

@@ -19,16 +19,10 @@ from rearimpact.cli import main
 from rearimpact.config.study import load_study
 from rearimpact.exceptions import ScenarioError, SimulationError
 from rearimpact.results.result import Result
-from rearimpact.studies.sweep import (
-    TABLE,
-    CaseTask,
-    SweepProgress,
-    header,
-    plot_sweep,
-    read_table,
-    run_case,
-    run_sweep,
-)
+from rearimpact.studies.case_run import CaseTask, run_case
+from rearimpact.studies.results_table import TABLE, header, read_table
+from rearimpact.studies.sweep import SweepProgress, run_sweep
+from rearimpact.studies.sweep_plots import plot_sweep
 
 METRIC = '[[metrics]]\nchannel = "fake_deg"\n'
 CASES = [f"case_{i:04d}" for i in range(6)]

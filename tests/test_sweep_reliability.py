@@ -20,11 +20,11 @@ import pytest
 from helpers.cli import error_line
 from helpers.processes import children, expect_workers_to_exit, wait_for
 
-import rearimpact.studies.sweep
+import rearimpact.studies.executors
 from rearimpact.cli import main
 from rearimpact.outputs import MANIFEST
 from rearimpact.studies.dir_lock import LOCK_FILE, locked
-from rearimpact.studies.sweep import TABLE, read_table
+from rearimpact.studies.results_table import TABLE, read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
@@ -128,7 +128,7 @@ def test_malformed_scheduler_address_is_one_line_before_anything_runs(tmp_path, 
 
 def test_dask_sweep_whose_only_worker_dies_ends_with_one_line(tmp_path, capsys, monkeypatch):
     distributed = pytest.importorskip("distributed")
-    monkeypatch.setattr(rearimpact.studies.sweep, "LOST_WORKER_GRACE", 3.0)
+    monkeypatch.setattr(rearimpact.studies.executors, "LOST_WORKER_GRACE", 3.0)
     study = write_study(tmp_path, SLOW, TWO)
     out = tmp_path / "out"
     with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,

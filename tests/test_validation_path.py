@@ -18,8 +18,8 @@ from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.config.scenario import ContactSpec, load_scenario
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.belt import BeltLaw, BeltSpec
-from rearimpact.forces.element_type import PointSpec
 from rearimpact.forces.contact_law import SEAT_PAN, ContactLaw
+from rearimpact.forces.element_type import PointSpec
 from rearimpact.model.joint_laws import AxisLaw, load_joint_laws
 from rearimpact.model.seat import Posture, SeatSpec
 from rearimpact.pulses.analytic import make_pulse

@@ -35,7 +35,8 @@ from rearimpact.exceptions import RearImpactError, ResultError
 from rearimpact.outputs import write_file
 from rearimpact.paper.huang1998 import PAPER_MAXIMA
 from rearimpact.studies.curves import read_curves
-from rearimpact.studies.sweep import MANIFEST, TABLE, read_table, recorded_rows
+from rearimpact.studies.results_table import TABLE, read_table, recorded_rows
+from rearimpact.studies.sweep import MANIFEST
 
 CHANNEL = "head_chest_rotation_deg"
 """The channel of Figs 14-15 [deg]."""

@@ -36,7 +36,9 @@ import numpy as np
 
 from rearimpact.config.sampling import MIN_SAMPLES, Sampling
 from rearimpact.config.study import Case, Study
+from rearimpact.studies.executors import executor_for
 from rearimpact.studies.polynomial_chaos import ChaosIndices, chaos_indices, smallest_runs
+from rearimpact.studies.results_table import TABLE, read_table
 from rearimpact.studies.sensitivity import (
     INDICES,
     SAMPLES,
@@ -46,13 +48,7 @@ from rearimpact.studies.sensitivity import (
     plot_indices,
     write_indices,
 )
-from rearimpact.studies.sweep import (
-    TABLE,
-    SweepProgress,
-    executor_for,
-    read_table,
-    run_sweep,
-)
+from rearimpact.studies.sweep import SweepProgress, run_sweep
 
 METHOD = "sobol-pce"
 """The ``Sampling.method`` of a grown design (not a design key a study file may give)."""

@@ -35,14 +35,9 @@ from rearimpact.config.sampling import MORRIS_LEVELS, case_count, unit_problem
 from rearimpact.config.study import Study, load_study
 from rearimpact.exceptions import ScenarioError
 from rearimpact.outputs import check_files, write_file
-from rearimpact.studies.sweep import (
-    TABLE,
-    SweepProgress,
-    SweepSummary,
-    executor_for,
-    read_table,
-    run_sweep,
-)
+from rearimpact.studies.executors import executor_for
+from rearimpact.studies.results_table import TABLE, read_table
+from rearimpact.studies.sweep import SweepProgress, SweepSummary, run_sweep
 
 INDICES = "indices.csv"
 SAMPLES = "samples.csv"
@@ -170,7 +165,7 @@ def plot_indices(study: Study, rows: list[dict], out: Path) -> list[Path]:
     """Draw a bar chart of each metric's indices (with their intervals) as ``<metric>.png``."""
     from matplotlib.figure import Figure
 
-    from rearimpact.studies.sweep import DPI
+    from rearimpact.studies.sweep_plots import DPI
 
     method = study.sampling.method
     written = []

@@ -54,7 +54,7 @@ def fake_simulate(calls: list[str]):
 
 def rows(out: Path) -> list[dict[str, str]]:
     """The rows of the sweep table in ``out``, as dictionaries by column."""
-    from rearimpact.studies.sweep import TABLE
+    from rearimpact.studies.results_table import TABLE
 
     with (out / TABLE).open(newline="") as handle:
         return list(csv.DictReader(handle))
