@@ -21,7 +21,9 @@ SHIPPED = {
 """Each shipped folder and subfolder (``scenarios/bases``) as the package it becomes."""
 
 setup(
-    packages=[*find_namespace_packages(include=["rearimpact*"], exclude=["*__pycache__"]),
-              *SHIPPED],
+    packages=[
+        *find_namespace_packages(include=["rearimpact*"], exclude=["*__pycache__"]),
+        *SHIPPED,
+    ],
     package_dir=SHIPPED,
 )

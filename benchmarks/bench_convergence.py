@@ -42,17 +42,23 @@ def _describe(d) -> str:
     if not (math.isfinite(d.coarse) and math.isfinite(d.fine)):
         return f"{d.name}: available in one run only (coarse {d.coarse:g}, fine {d.fine:g})"
     unit = " deg" if d.kind == "rotation" else ""
-    return (f"{d.name}: {d.coarse:.5g} -> {d.fine:.5g}{unit} (diff {d.difference:+.3g}, "
-            f"allowed {d.allowed:.3g}, {100 * d.ratio:.0f} % of the allowance)")
+    return (
+        f"{d.name}: {d.coarse:.5g} -> {d.fine:.5g}{unit} (diff {d.difference:+.3g}, "
+        f"allowed {d.allowed:.3g}, {100 * d.ratio:.0f} % of the allowance)"
+    )
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenarios", nargs="*", type=Path,
-                        help="scenario files (default: scenarios/*.toml)")
+    parser.add_argument(
+        "scenarios", nargs="*", type=Path, help="scenario files (default: scenarios/*.toml)"
+    )
     parser.add_argument("--factor", type=float, default=4.0, help="RK4 step division")
-    parser.add_argument("--failures-only", action="store_true",
-                        help="list only the failing figures of each scenario")
+    parser.add_argument(
+        "--failures-only",
+        action="store_true",
+        help="list only the failing figures of each scenario",
+    )
     args = parser.parse_args()
     paths = args.scenarios or sorted((ROOT / "scenarios").glob("*.toml"))
     summary = []
@@ -60,8 +66,10 @@ def main() -> int:
     for path in paths:
         scenario = rearimpact.load_scenario(path)
         fine_scenario = refined(scenario, args.factor)
-        print(f"== {scenario.name}: {_settings(scenario)} against {_settings(fine_scenario)}",
-              flush=True)
+        print(
+            f"== {scenario.name}: {_settings(scenario)} against {_settings(fine_scenario)}",
+            flush=True,
+        )
         try:
             coarse, t_coarse = _timed_run(scenario)
             fine, t_fine = _timed_run(fine_scenario)
@@ -74,12 +82,18 @@ def main() -> int:
             print(line)
         failed = [d for d in deviations if not d.ok]
         w = worst(deviations)
-        verdict = ("CONVERGED" if not failed else
-                   f"NOT CONVERGED ({len(failed)} of {len(deviations)} figures fail)")
+        verdict = (
+            "CONVERGED"
+            if not failed
+            else f"NOT CONVERGED ({len(failed)} of {len(deviations)} figures fail)"
+        )
         print(f"{scenario.name}: {verdict}; worst {_describe(w)}")
-        print(f"{scenario.name}: wall time {t_coarse:.1f} s shipped "
-              f"({coarse.metadata['rhs_evaluations']} RHS), {t_fine:.1f} s refined "
-              f"({fine.metadata['rhs_evaluations']} RHS)\n", flush=True)
+        print(
+            f"{scenario.name}: wall time {t_coarse:.1f} s shipped "
+            f"({coarse.metadata['rhs_evaluations']} RHS), {t_fine:.1f} s refined "
+            f"({fine.metadata['rhs_evaluations']} RHS)\n",
+            flush=True,
+        )
         summary.append((scenario.name, w, failed, verdict))
     print("== worst deviation per scenario")
     for name, w, _failed, verdict in summary:

@@ -40,8 +40,10 @@ def worst(path: Path) -> str:
         if re.fullmatch(r".+_(energy_defect|dissipated(_[a-z]+)?)_J", channel):
             measured[channel] = energy_measure(result, channel)
     key = max(measured, key=measured.get)
-    return (f"{path.stem:26s} pulse work {scale:7.1f} J  worst {measured[key] / scale:.2e} "
-            f"({key}, {measured[key]:.3g} J)")
+    return (
+        f"{path.stem:26s} pulse work {scale:7.1f} J  worst {measured[key] / scale:.2e} "
+        f"({key}, {measured[key]:.3g} J)"
+    )
 
 
 def main() -> None:

@@ -46,12 +46,18 @@ def main() -> None:
     scenario = sys.argv[1] if len(sys.argv) > 1 else str(ROOT / "scenarios" / "viano_22deg.toml")
     duration = sys.argv[2] if len(sys.argv) > 2 else "5.0"
     with tempfile.TemporaryDirectory():
-        done = subprocess.run([sys.executable, "-c", CHILD, scenario, duration],
-                              capture_output=True, text=True, cwd=ROOT)
+        done = subprocess.run(
+            [sys.executable, "-c", CHILD, scenario, duration],
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+        )
     peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024  # Linux: kB
     print(done.stdout.strip() or done.stderr.strip().splitlines()[-1])
-    print(f"{Path(scenario).name}, duration {duration} s: peak resident memory "
-          f"{peak / 1e6:.0f} MB ({'below' if peak < LIMIT else 'ABOVE'} the 1 GB limit)")
+    print(
+        f"{Path(scenario).name}, duration {duration} s: peak resident memory "
+        f"{peak / 1e6:.0f} MB ({'below' if peak < LIMIT else 'ABOVE'} the 1 GB limit)"
+    )
 
 
 if __name__ == "__main__":

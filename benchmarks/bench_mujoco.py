@@ -62,16 +62,21 @@ def mjcf(sim) -> str:
             continue
         if element.plane_body is not None:
             raise SystemExit(f"{element.name}: a plane on a moving body is not modelled here")
-        for body, centre, radius in zip(_sphere_bodies(element), element.centers,
-                                        element.radii, strict=True):
-            spheres[body].append(f'<geom type="sphere" size="{radius:.17g}" pos="{_vec(centre)}" '
-                                 'contype="1" conaffinity="0"/>')
+        for body, centre, radius in zip(
+            _sphere_bodies(element), element.centers, element.radii, strict=True
+        ):
+            spheres[body].append(
+                f'<geom type="sphere" size="{radius:.17g}" pos="{_vec(centre)}" '
+                'contype="1" conaffinity="0"/>'
+            )
         plane = element.plane
         half = [min(plane.half_u, 5.0), min(plane.half_v, 5.0), 0.05]
         frame = np.column_stack([plane.u_axis, plane.v_axis, plane.normal])
         centre = plane.origin - 0.05 * plane.normal
-        planes.append(f'<geom type="box" size="{_vec(half)}" pos="{_vec(centre)}" '
-                      f'quat="{_quat_wxyz(frame)}" contype="0" conaffinity="1"/>')
+        planes.append(
+            f'<geom type="box" size="{_vec(half)}" pos="{_vec(centre)}" '
+            f'quat="{_quat_wxyz(frame)}" contype="0" conaffinity="1"/>'
+        )
     children: dict[int, list[int]] = {j: [] for j in range(model.njoints)}
     for j in range(1, model.njoints):
         children[model.parents[j]].append(j)
@@ -81,29 +86,36 @@ def mjcf(sim) -> str:
         inertia = model.inertias[j]
         kind = model.joints[j].shortname()
         if kind == "JointModelFreeFlyer":
-            joint = '<freejoint/>'
+            joint = "<freejoint/>"
         elif kind == "JointModelSpherical":
             joint = f'<joint type="ball" stiffness="{SPRING[0]}" damping="{SPRING[1]}"/>'
         else:
             axis = model.joints[j].extract().axis
-            joint = (f'<joint type="hinge" axis="{_vec(axis)}" stiffness="{SPRING[0]}" '
-                     f'damping="{SPRING[1]}"/>')
+            joint = (
+                f'<joint type="hinge" axis="{_vec(axis)}" stiffness="{SPRING[0]}" '
+                f'damping="{SPRING[1]}"/>'
+            )
         i = inertia.inertia
         full = _vec([i[0, 0], i[1, 1], i[2, 2], i[0, 1], i[0, 2], i[1, 2]])
         inner = "".join(body(c) for c in children[j])
-        return (f'<body name="{model.names[j]}" pos="{_vec(placement.translation)}" '
-                f'quat="{_quat_wxyz(placement.rotation)}">{joint}'
-                f'<inertial pos="{_vec(inertia.lever)}" mass="{inertia.mass:.17g}" '
-                f'fullinertia="{full}"/>{"".join(spheres[j])}{inner}</body>')
+        return (
+            f'<body name="{model.names[j]}" pos="{_vec(placement.translation)}" '
+            f'quat="{_quat_wxyz(placement.rotation)}">{joint}'
+            f'<inertial pos="{_vec(inertia.lever)}" mass="{inertia.mass:.17g}" '
+            f'fullinertia="{full}"/>{"".join(spheres[j])}{inner}</body>'
+        )
 
-    return (f'<mujoco><option timestep="{STEP}" integrator="RK4"/><worldbody>'
-            f'{"".join(planes)}{"".join(body(c) for c in children[0])}</worldbody></mujoco>')
+    return (
+        f'<mujoco><option timestep="{STEP}" integrator="RK4"/><worldbody>'
+        f"{''.join(planes)}{''.join(body(c) for c in children[0])}</worldbody></mujoco>"
+    )
 
 
 def _sphere_bodies(element: PlaneContact) -> np.ndarray:
     """The Pinocchio joint id each of the element's spheres is fixed to."""
-    return np.repeat(np.array(element.bodies)[element._pair_body_index],
-                     np.diff(element.pair_bounds))[np.argsort(element.pair_order)]
+    return np.repeat(
+        np.array(element.bodies)[element._pair_body_index], np.diff(element.pair_bounds)
+    )[np.argsort(element.pair_order)]
 
 
 def mujoco_run(mj, model, data, qpos0, pulse, duration: float) -> np.ndarray:
@@ -118,9 +130,9 @@ def mujoco_run(mj, model, data, qpos0, pulse, duration: float) -> np.ndarray:
         if k:
             gravity[0] = g - pulse.acceleration(data.time)
             mj.mj_step(model, data)
-        kept[k, :model.nq] = data.qpos
-        kept[k, model.nq:model.nq + model.nv] = data.qvel
-        kept[k, model.nq + model.nv:] = data.qacc
+        kept[k, : model.nq] = data.qpos
+        kept[k, model.nq : model.nq + model.nv] = data.qvel
+        kept[k, model.nq + model.nv :] = data.qacc
     gravity[0] = g
     return kept
 
@@ -129,7 +141,7 @@ def mujoco_qpos(pin_model, q: np.ndarray) -> np.ndarray:
     """Map a Pinocchio configuration to MuJoCo's (quaternions x, y, z, w -> w, x, y, z)."""
     out = []
     for j in range(1, pin_model.njoints):
-        part = q[pin_model.idx_qs[j]: pin_model.idx_qs[j] + pin_model.nqs[j]]
+        part = q[pin_model.idx_qs[j] : pin_model.idx_qs[j] + pin_model.nqs[j]]
         if len(part) == 7:
             part = np.r_[part[:3], part[6], part[3:6]]
         elif len(part) == 4:
@@ -153,11 +165,13 @@ def main() -> None:
     mj.mj_forward(model, data)
     at_start = data.ncon
     kept = mujoco_run(mj, model, data, qpos0, scenario.pulse, scenario.duration)
-    print(f"{scenario.name}: MuJoCo {mj.__version__} model: {model.nbody - 1} bodies, "
-          f"{model.nq} qpos, {model.ngeom} geoms, mass {sum(model.body_mass):.2f} kg "
-          f"(rearimpact {pin.computeTotalMass(sim.occupant.model):.2f} kg); "
-          f"{at_start} contacts at t = 0, {data.ncon} at the end; "
-          f"finite: {bool(np.isfinite(kept).all())}")
+    print(
+        f"{scenario.name}: MuJoCo {mj.__version__} model: {model.nbody - 1} bodies, "
+        f"{model.nq} qpos, {model.ngeom} geoms, mass {sum(model.body_mass):.2f} kg "
+        f"(rearimpact {pin.computeTotalMass(sim.occupant.model):.2f} kg); "
+        f"{at_start} contacts at t = 0, {data.ncon} at the end; "
+        f"finite: {bool(np.isfinite(kept).all())}"
+    )
     walls = {"reused": [], "computed": [], "integration": [], "mujoco": []}
     times = np.linspace(0.0, scenario.duration, scenario.samples + 1)
     for _ in range(REPEATS):
@@ -170,23 +184,25 @@ def main() -> None:
         walls["computed"].append(time.perf_counter() - t)
         q0, v0, memory, state = _settle(sim)
         t = time.perf_counter()
-        integrate(sim.dynamics(scenario.pulse), scenario.integrator, q0, v0, times, memory,
-                  state)
+        integrate(sim.dynamics(scenario.pulse), scenario.integrator, q0, v0, times, memory, state)
         walls["integration"].append(time.perf_counter() - t)
         t = time.perf_counter()
         mujoco_run(mj, model, data, qpos0, scenario.pulse, scenario.duration)
         walls["mujoco"].append(time.perf_counter() - t)
-    for name, label in (("reused", "rearimpact.simulate, settled state reused"),
-                        ("computed", "rearimpact.simulate, settling computed"),
-                        ("integration", "rearimpact's event integration alone"),
-                        ("mujoco", f"MuJoCo RK4 at {STEP:g} s, Python loop")):
-        print(f"  {label:<44} best {min(walls[name]):.3f} s, "
-              f"median {np.median(walls[name]):.3f} s")
+    for name, label in (
+        ("reused", "rearimpact.simulate, settled state reused"),
+        ("computed", "rearimpact.simulate, settling computed"),
+        ("integration", "rearimpact's event integration alone"),
+        ("mujoco", f"MuJoCo RK4 at {STEP:g} s, Python loop"),
+    ):
+        print(f"  {label:<44} best {min(walls[name]):.3f} s, median {np.median(walls[name]):.3f} s")
     mujoco = np.array(walls["mujoco"])
     for name in ("reused", "computed", "integration"):
         ratio = np.array(walls[name]) / mujoco
-        print(f"  ratio to MuJoCo, {name:<12}: median {np.median(ratio):.2f} "
-              f"(run by run {', '.join(f'{r:.2f}' for r in ratio)})")
+        print(
+            f"  ratio to MuJoCo, {name:<12}: median {np.median(ratio):.2f} "
+            f"(run by run {', '.join(f'{r:.2f}' for r in ratio)})"
+        )
 
 
 if __name__ == "__main__":

@@ -54,10 +54,13 @@ def main() -> None:
 
     dyn.evaluate(T, q, v, memory)
     loaded = sum(
-        int(np.any(g.out[:, 2] > 0.0)) for g in dyn.groups if isinstance(g, PlaneContactGroup))
+        int(np.any(g.out[:, 2] > 0.0)) for g in dyn.groups if isinstance(g, PlaneContactGroup)
+    )
     print(f"model {URDF.name}: nq = {model.nq}, nv = {model.nv}, {model.njoints - 1} joints")
-    print(f"scenario {SCENARIO.name}: {len(dyn.elements)} elements in {len(dyn.groups)} "
-          f"groups, {loaded} contact group(s) loaded in the test state")
+    print(
+        f"scenario {SCENARIO.name}: {len(dyn.elements)} elements in {len(dyn.groups)} "
+        f"groups, {loaded} contact group(s) loaded in the test state"
+    )
     print(f"first evaluate (compile or cache load): {first:9.1f} ms")
     bare_us = best_us(lambda: bare.evaluate(T, q, v, np.zeros(0)))
     print(f"RHS, no force elements:  {bare_us:9.2f} µs")
@@ -68,9 +71,10 @@ def main() -> None:
     wrench, tau = np.zeros((model.njoints, 6)), np.zeros(model.nv)
     rates = np.zeros(dyn.n_states + dyn.n_power)
     for group, at, power_at, _, state_at in dyn._plan:
-        def call(g=group, m=memory[at], s=state[state_at], p=rates[power_at],
-                 r=rates[state_at]):
+
+        def call(g=group, m=memory[at], s=state[state_at], p=rates[power_at], r=rates[state_at]):
             g.apply(kin, m, s, wrench, tau, p, r)
+
         names = "+".join(e.name for e in group.elements)
         print(f"  {names + ':':23s}{best_us(call):9.2f} µs")
 

@@ -46,13 +46,14 @@ def phases(scenario) -> dict[str, float]:
     t = time.perf_counter()
     dyn = sim.dynamics(scenario.pulse)
     n = int(round(scenario.duration / scenario.output_interval))
-    traj = rearimpact.engine.integrators.integrate(dyn, scenario.integrator, q0, v0,
-                                            np.linspace(0.0, scenario.duration, n + 1),
-                                            memory, state)
+    traj = rearimpact.engine.integrators.integrate(
+        dyn, scenario.integrator, q0, v0, np.linspace(0.0, scenario.duration, n + 1), memory, state
+    )
     times["integrate"] = time.perf_counter() - t
     t = time.perf_counter()
-    result = record(dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]},
-                    scenario.seat)
+    result = record(
+        dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]}, scenario.seat
+    )
     check_energy(result)
     times["record"] = time.perf_counter() - t
     t = time.perf_counter()
@@ -71,9 +72,11 @@ def main() -> None:
     scenario = rearimpact.load_scenario(path)
     rearimpact.simulate(scenario)  # compile / load the numba cache
     runs = [phases(scenario) for _ in range(REPEATS)]
-    print(f"{scenario.name}: {scenario.integrator.method} step {scenario.integrator.step:g} s, "
-          f"{scenario.duration * 1e3:.0f} ms event, output every {scenario.output_interval:g} s; "
-          f"best of {REPEATS} in-process runs")
+    print(
+        f"{scenario.name}: {scenario.integrator.method} step {scenario.integrator.step:g} s, "
+        f"{scenario.duration * 1e3:.0f} ms event, output every {scenario.output_interval:g} s; "
+        f"best of {REPEATS} in-process runs"
+    )
     for phase in runs[0]:
         print(f"  {phase:<10} {min(r[phase] for r in runs):7.3f} s")
     best = min(sum(r[p] for p in ("settle", "integrate", "record")) for r in runs)
@@ -86,18 +89,22 @@ def main() -> None:
             t = time.perf_counter()
             coarse = rearimpact.simulate(scenario)
             walls.append(time.perf_counter() - t)
-        print(f"rearimpact.simulate(), settling {'reused' if reuse else 'computed'}: best "
-              f"{min(walls):.3f} s, median {np.median(walls):.3f} s "
-              f"({coarse.metadata['rhs_evaluations']} RHS in the event)")
+        print(
+            f"rearimpact.simulate(), settling {'reused' if reuse else 'computed'}: best "
+            f"{min(walls):.3f} s, median {np.median(walls):.3f} s "
+            f"({coarse.metadata['rhs_evaluations']} RHS in the event)"
+        )
     fine_scenario = refined(scenario)
     fine = rearimpact.simulate(fine_scenario)
     deviations = compare(reported_figures(coarse), reported_figures(fine))
     failed = [d for d in deviations if not d.ok]
     w = worst(deviations)
-    print(f"convergence against step {fine_scenario.integrator.step:g} s: "
-          f"{len(deviations) - len(failed)} of {len(deviations)} figures within 1 % "
-          f"(rotations 0.1°); worst {w.name}: {w.coarse:.4g} vs {w.fine:.4g} "
-          f"({100 * w.ratio:.0f} % of its allowance)")
+    print(
+        f"convergence against step {fine_scenario.integrator.step:g} s: "
+        f"{len(deviations) - len(failed)} of {len(deviations)} figures within 1 % "
+        f"(rotations 0.1°); worst {w.name}: {w.coarse:.4g} vs {w.fine:.4g} "
+        f"({100 * w.ratio:.0f} % of its allowance)"
+    )
 
 
 if __name__ == "__main__":

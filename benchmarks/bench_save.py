@@ -48,16 +48,20 @@ def main() -> None:
         old = Path(tmp) / "format1.npz"
         np.savez(old, **format_1_arrays(result))
         old_size = old.stat().st_size / 1e6
-    print(f"{path.name}: {len(result.time)} samples, {len(result.channels)} channels; "
-          f"best of {REPEATS}")
+    print(
+        f"{path.name}: {len(result.time)} samples, {len(result.channels)} channels; "
+        f"best of {REPEATS}"
+    )
     print(f"  Result.save                  {save:7.3f} s")
     print(f"  Result.save(with_csv=True)   {save_csv:7.3f} s")
     print(f"  Result.write_csv             {csv:7.3f} s")
     print(f"  Result.load                  {load:7.3f} s")
     print(f"  result.npz                   {npz:7.2f} MB")
     print(f"  channels.csv                 {csv_size:7.2f} MB")
-    print(f"  format 1 (npz + csv)         {old_size + csv_size:7.2f} MB "
-          f"({old_size:.2f} + {csv_size:.2f}): {(old_size + csv_size) / npz:.1f} x result.npz")
+    print(
+        f"  format 1 (npz + csv)         {old_size + csv_size:7.2f} MB "
+        f"({old_size:.2f} + {csv_size:.2f}): {(old_size + csv_size) / npz:.1f} x result.npz"
+    )
 
 
 def format_1_arrays(result) -> dict:

@@ -29,9 +29,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         full = (result.save(Path(tmp) / "full") / RESULT_FILE).stat().st_size
         small = (kept.save(Path(tmp) / "kept") / RESULT_FILE).stat().st_size
-    print(f"{path}, case_0000: {len(result.channels)} channels, result.npz {full / 1e6:.2f} MB; "
-          f"[output] channels = {list(listed)}: {len(kept.channels)} channels, "
-          f"{small / 1e6:.2f} MB ({full / small:.2f}x smaller)")
+    print(
+        f"{path}, case_0000: {len(result.channels)} channels, result.npz {full / 1e6:.2f} MB; "
+        f"[output] channels = {list(listed)}: {len(kept.channels)} channels, "
+        f"{small / 1e6:.2f} MB ({full / small:.2f}x smaller)"
+    )
 
 
 if __name__ == "__main__":

@@ -47,18 +47,21 @@ def main() -> None:
         out = args.out or Path(tmp) / "sobol"
         before = len(read_table(out / TABLE)[1]) if (out / TABLE).exists() else 0
         start = time.perf_counter()
-        report = run_converged_sobol(study, out, args.workers, resume=args.resume,
-                                     progress=False)
+        report = run_converged_sobol(study, out, args.workers, resume=args.resume, progress=False)
         wall = time.perf_counter() - start
         runs = report.sweep.total
         grown = design(study, runs)
         fitted = fit_all(grown, out)
     ran = runs - before
-    print(f"{Path(args.study).name}: {runs} runs ({ran} by this call) in {wall:.0f} s wall on "
-          f"{args.workers} workers, {wall / max(ran, 1):.2f} s per run")
+    print(
+        f"{Path(args.study).name}: {runs} runs ({ran} by this call) in {wall:.0f} s wall on "
+        f"{args.workers} workers, {wall / max(ran, 1):.2f} s per run"
+    )
     for metric, (chaos, _) in fitted.items():
-        print(f"  {metric:<32} widest ST interval {2 * chaos.ST_conf.max():.3f} "
-              f"({grown.parameters[chaos.widest]}), Q2 {chaos.q2:.3f}")
+        print(
+            f"  {metric:<32} widest ST interval {2 * chaos.ST_conf.max():.3f} "
+            f"({grown.parameters[chaos.widest]}), Q2 {chaos.q2:.3f}"
+        )
     print(*report.notes, sep="\n")
 
 

@@ -45,8 +45,13 @@ def sweep(study, out: Path, executor, workers: int) -> dict:
     wall = time.perf_counter() - start
     assert not summary.failed, summary.failed
     n = len(summary.ran)
-    return dict(wall=wall, cases=summary.case_wall, use=summary.case_wall / (workers * wall),
-                overhead=(workers * wall - summary.case_wall) / n, n=n)
+    return dict(
+        wall=wall,
+        cases=summary.case_wall,
+        use=summary.case_wall / (workers * wall),
+        overhead=(workers * wall - summary.case_wall) / n,
+        n=n,
+    )
 
 
 def main() -> None:
@@ -65,27 +70,39 @@ def main() -> None:
     base = (ROOT / "scenarios" / "headrest_22deg.toml").as_posix()
     path.write_text(STUDY.format(base=base, fixed="\n".join(fixed)))
     study = load_study(path)
-    runs = {"local pool, 1 worker": sweep(study, tmp / "w1", local_executor(1), 1),
-            "local pool, 2 workers": sweep(study, tmp / "w2", local_executor(2), 2)}
+    runs = {
+        "local pool, 1 worker": sweep(study, tmp / "w1", local_executor(1), 1),
+        "local pool, 2 workers": sweep(study, tmp / "w2", local_executor(2), 2),
+    }
     if args.dask:
         from distributed import LocalCluster
 
-        with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                          dashboard_address=None) as cluster:
+        with LocalCluster(
+            n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None
+        ) as cluster:
             runs["Dask LocalCluster, 2 workers"] = sweep(
-                study, tmp / "dask", dask_executor(cluster.scheduler_address), 2)
-    print(f"{'executor':<30} {'cases':>5} {'wall s':>8} {'case s':>8} {'utilisation':>12} "
-          f"{'overhead s/case':>16}")
+                study, tmp / "dask", dask_executor(cluster.scheduler_address), 2
+            )
+    print(
+        f"{'executor':<30} {'cases':>5} {'wall s':>8} {'case s':>8} {'utilisation':>12} "
+        f"{'overhead s/case':>16}"
+    )
     for label, r in runs.items():
-        print(f"{label:<30} {r['n']:>5} {r['wall']:>8.2f} {r['cases']:>8.2f} "
-              f"{r['use']:>12.1%} {r['overhead']:>16.3f}")
+        print(
+            f"{label:<30} {r['n']:>5} {r['wall']:>8.2f} {r['cases']:>8.2f} "
+            f"{r['use']:>12.1%} {r['overhead']:>16.3f}"
+        )
     one, two = runs["local pool, 1 worker"], runs["local pool, 2 workers"]
-    print(f"parallel efficiency, 2 local workers: {one['wall'] / (2 * two['wall']):.1%} "
-          "(target >= 90 %)")
+    print(
+        f"parallel efficiency, 2 local workers: {one['wall'] / (2 * two['wall']):.1%} "
+        "(target >= 90 %)"
+    )
     if args.dask:
         dask = runs["Dask LocalCluster, 2 workers"]
-        print(f"Dask overhead minus local-pool overhead: "
-              f"{dask['overhead'] - two['overhead']:+.3f} s per case")
+        print(
+            f"Dask overhead minus local-pool overhead: "
+            f"{dask['overhead'] - two['overhead']:+.3f} s per case"
+        )
 
 
 if __name__ == "__main__":

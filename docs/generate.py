@@ -62,16 +62,29 @@ PROBE = "zz_probe"
 PULSE = {"shape": "half_sine", "delta_v": 4.2, "duration": 0.1}
 """A pulse the reader accepts, for the probes of the other tables."""
 ELEMENTS = {
-    "belts.lap": {"k_strain": 140000.0,
-                  "path": [{"anchor": [-0.1, 0.25, -0.12]},
-                           {"link": "pelvis", "point": [0.1, 0.14, 0.02]}]},
-    "springs.tether": {"from": {"link": "head", "point": [-0.1, 0.0, 0.05]},
-                       "to": {"anchor": [-0.35, 0.0, 0.85]}, "stiffness": 2.0e4},
+    "belts.lap": {
+        "k_strain": 140000.0,
+        "path": [{"anchor": [-0.1, 0.25, -0.12]}, {"link": "pelvis", "point": [0.1, 0.14, 0.02]}],
+    },
+    "springs.tether": {
+        "from": {"link": "head", "point": [-0.1, 0.0, 0.05]},
+        "to": {"anchor": [-0.35, 0.0, 0.85]},
+        "stiffness": 2.0e4,
+    },
     "seat.recliner": {},
 }
 """An element of each type the reader accepts (required keys found by the probe)."""
-DESCRIBED = {"occupant", "simulation", "integrator", "pulse", "seat", "posture", "contact",
-             "joints", "rig"}
+DESCRIBED = {
+    "occupant",
+    "simulation",
+    "integrator",
+    "pulse",
+    "seat",
+    "posture",
+    "contact",
+    "joints",
+    "rig",
+}
 """The tables with a section of their own; any other table the reader allows gets its keys."""
 CHANNEL_SCENARIOS = ("viano_22deg", "euroncap_medium_yielding")
 """Shipped scenarios whose channels are listed: the paper's lap-belted seat, and a
@@ -174,15 +187,21 @@ def default_text(value: object) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def key_table(keys: tuple[list[str], set[str]], defaults: dict[str, object],
-              spans: dict[str, object], docs: dict[str, str]) -> list[str]:
+def key_table(
+    keys: tuple[list[str], set[str]],
+    defaults: dict[str, object],
+    spans: dict[str, object],
+    docs: dict[str, str],
+) -> list[str]:
     """Return a Markdown table of the allowed keys: default, allowed values, meaning."""
     allowed, required = keys
     rows = ["| key | default | allowed | meaning |", "|---|---|---|---|"]
     for key in allowed:
         default = "*required*" if key in required else default_text(defaults.get(key, ""))
-        rows.append(f"| `{key}` | {cell(default)} | {cell(spans.get(key, ''))} | "
-                    f"{cell(first_sentence(docs.get(key, '')))} |")
+        rows.append(
+            f"| `{key}` | {cell(default)} | {cell(spans.get(key, ''))} | "
+            f"{cell(first_sentence(docs.get(key, '')))} |"
+        )
     return rows
 
 
@@ -214,102 +233,160 @@ def scenario_format() -> str:
         "",
     ]
     top, _ = allowed_keys("")
-    lines += key_table((["base", *[k for k in top if k in ("name", "description")]], set()),
-                       {"name": Text("the file stem"), "description": ""},
-                       {"name": "letters, digits, _ - . (it names the output folder)",
-                        "base": "a scenario file, relative to this one"},
-                       {"base": "start from that file: its tables, overridden key by key "
-                                "(sub-tables recursively, arrays and values whole)",
-                        "description": "one line, shown by `rearimpact scenarios`"})
+    lines += key_table(
+        (["base", *[k for k in top if k in ("name", "description")]], set()),
+        {"name": Text("the file stem"), "description": ""},
+        {
+            "name": "letters, digits, _ - . (it names the output folder)",
+            "base": "a scenario file, relative to this one",
+        },
+        {
+            "base": "start from that file: its tables, overridden key by key "
+            "(sub-tables recursively, arrays and values whole)",
+            "description": "one line, shown by `rearimpact scenarios`",
+        },
+    )
     tables = [k for k in top if k not in ("name", "description")]
     lines += ["", f"Tables: {', '.join(f'`[{t}]`' for t in tables)}.", ""]
 
-    lines += ["## [occupant]", "",
-              "Without it, the occupant is the shipped 50th-percentile male "
-              "(`urdf/occupant_50m.urdf`) with the calibrated joint set.", ""]
-    lines += key_table(allowed_keys("occupant"),
-                       {"urdf": Text("the shipped urdf/occupant_50m.urdf"),
-                        "joints": "calibrated"},
-                       {"urdf": "a URDF file (conventions: `urdf/README.md`)",
-                        "joints": f"{', '.join(JOINT_SETS)} or a joints TOML file"},
-                       {"urdf": "the occupant model",
-                        "joints": "joint laws: " + ", ".join(
-                            f"`{k}` (rearimpact/data/{p.name})" for k, p in JOINT_SETS.items())})
+    lines += [
+        "## [occupant]",
+        "",
+        "Without it, the occupant is the shipped 50th-percentile male "
+        "(`urdf/occupant_50m.urdf`) with the calibrated joint set.",
+        "",
+    ]
+    lines += key_table(
+        allowed_keys("occupant"),
+        {"urdf": Text("the shipped urdf/occupant_50m.urdf"), "joints": "calibrated"},
+        {
+            "urdf": "a URDF file (conventions: `urdf/README.md`)",
+            "joints": f"{', '.join(JOINT_SETS)} or a joints TOML file",
+        },
+        {
+            "urdf": "the occupant model",
+            "joints": "joint laws: "
+            + ", ".join(f"`{k}` (rearimpact/data/{p.name})" for k, p in JOINT_SETS.items()),
+        },
+    )
 
     lines += ["", "## [simulation]", ""]
-    lines += key_table(allowed_keys("simulation"),
-                       {k: getattr(Scenario, k) for k in RUN_SPANS}, RUN_SPANS,
-                       {"duration": "simulated time after the pulse starts",
-                        "output_interval": "sampling interval of the recorded channels",
-                        "settle_time": "settling into the seat before t = 0"})
+    lines += key_table(
+        allowed_keys("simulation"),
+        {k: getattr(Scenario, k) for k in RUN_SPANS},
+        RUN_SPANS,
+        {
+            "duration": "simulated time after the pulse starts",
+            "output_interval": "sampling interval of the recorded channels",
+            "settle_time": "settling into the seat before t = 0",
+        },
+    )
 
     caps = {k: f"{POSITIVE_SPANS[k]}, at most {STEP_CAPS[k].hi:g}" for k in STEP_CAPS}
     lines += ["", "## [integrator]", "", inspect.getdoc(IntegratorSettings).splitlines()[0], ""]
-    lines += key_table(allowed_keys("integrator"), record_defaults(IntegratorSettings()),
-                       {"method": "rk4, dopri5", **caps}, attribute_docs(IntegratorSettings))
+    lines += key_table(
+        allowed_keys("integrator"),
+        record_defaults(IntegratorSettings()),
+        {"method": "rk4, dopri5", **caps},
+        attribute_docs(IntegratorSettings),
+    )
 
-    lines += ["", "## [pulse] (required)", "",
-              f"`shape` is one of {', '.join(f'`{s}`' for s in PULSE_SHAPES)}; the other "
-              "keys depend on it.", ""]
-    lines += key_table(allowed_keys("pulse", PULSE), {},
-                       {"shape": ", ".join(PULSE_SHAPES),
-                        **{k: v.span() for k, v in PULSE_LIMITS.items()},
-                        **{k: "a number in [0, 1]" for k in SHAPE_PARAMETERS}},
-                       {"delta_v": "velocity change; exactly two of peak_g, duration, "
-                                   "delta_v (the third is derived and must be in range too)",
-                        "peak_g": "peak acceleration", "duration": "pulse length",
-                        "peak_fraction": "triangle: time of the peak, as a fraction of the "
-                                         "duration",
-                        "rise_fraction": "trapezoid: rise time, as a fraction of the duration",
-                        "fall_fraction": "trapezoid: fall time, as a fraction of the "
-                                         "duration"})
+    lines += [
+        "",
+        "## [pulse] (required)",
+        "",
+        f"`shape` is one of {', '.join(f'`{s}`' for s in PULSE_SHAPES)}; the other "
+        "keys depend on it.",
+        "",
+    ]
+    lines += key_table(
+        allowed_keys("pulse", PULSE),
+        {},
+        {
+            "shape": ", ".join(PULSE_SHAPES),
+            **{k: v.span() for k, v in PULSE_LIMITS.items()},
+            **{k: "a number in [0, 1]" for k in SHAPE_PARAMETERS},
+        },
+        {
+            "delta_v": "velocity change; exactly two of peak_g, duration, "
+            "delta_v (the third is derived and must be in range too)",
+            "peak_g": "peak acceleration",
+            "duration": "pulse length",
+            "peak_fraction": "triangle: time of the peak, as a fraction of the duration",
+            "rise_fraction": "trapezoid: rise time, as a fraction of the duration",
+            "fall_fraction": "trapezoid: fall time, as a fraction of the duration",
+        },
+    )
     csv = next(DATA_DIR.glob("*.csv")).as_posix()  # any existing file: read after the keys
     table_keys, _ = allowed_keys("pulse", {"shape": "table", "file": csv})
     standard, _ = allowed_keys("pulse", {"shape": next(iter(STANDARD_PULSES))})
-    lines += ["", f"- `shape = \"table\"`: keys {', '.join(f'`{k}`' for k in table_keys)}; "
-              "`file` is a CSV of time [s] and acceleration [g] "
-              "(`rearimpact.pulses.tabulated.Tabulated`).",
-              f"- `shape` one of {', '.join(f'`{k}`' for k in STANDARD_PULSES)}: keys "
-              f"{', '.join(f'`{k}`' for k in standard)} only (the nominal pulse of the "
-              "standard, `rearimpact/pulses/standard_pulses.py`)."]
+    lines += [
+        "",
+        f'- `shape = "table"`: keys {", ".join(f"`{k}`" for k in table_keys)}; '
+        "`file` is a CSV of time [s] and acceleration [g] "
+        "(`rearimpact.pulses.tabulated.Tabulated`).",
+        f"- `shape` one of {', '.join(f'`{k}`' for k in STANDARD_PULSES)}: keys "
+        f"{', '.join(f'`{k}`' for k in standard)} only (the nominal pulse of the "
+        "standard, `rearimpact/pulses/standard_pulses.py`).",
+    ]
 
     lines += ["", "## [seat]", "", *seat_doc(), ""]
-    lines += key_table(allowed_keys("seat"), record_defaults(seat.SeatSpec()),
-                       {**{k: str(v) for k, v in seat.SEAT_SPANS.items()},
-                        "headrest": "true, false",
-                        "floor_height": str(seat.FLOOR_SPAN),
-                        "recliner": "a table, [seat.recliner] below"},
-                       {"recliner": "a yielding seatback instead of the rigid one",
-                        "floor_height": "z of the floor in B1; not given: at the lowest foot "
-                                        "sphere"})
+    lines += key_table(
+        allowed_keys("seat"),
+        record_defaults(seat.SeatSpec()),
+        {
+            **{k: str(v) for k, v in seat.SEAT_SPANS.items()},
+            "headrest": "true, false",
+            "floor_height": str(seat.FLOOR_SPAN),
+            "recliner": "a table, [seat.recliner] below",
+        },
+        {
+            "recliner": "a yielding seatback instead of the rigid one",
+            "floor_height": "z of the floor in B1; not given: at the lowest foot sphere",
+        },
+    )
     lines += element_section("seat.recliner", recliner)
 
     lines += ["", "## [posture]", "", inspect.getdoc(seat.Posture).splitlines()[0], ""]
     posture_doc = attribute_docs(seat.Posture)
-    lines += key_table((["head_level", "JOINT"], set()), {"head_level": 1.0, "JOINT": 0.0},
-                       {"head_level": f"true (1), false (0) or {seat.HEAD_LEVEL}",
-                        "JOINT": f"{seat.ROTATION}, or 3 such numbers (spherical joint)"},
-                       {"head_level": posture_doc.get("head_level", ""),
-                        "JOINT": "a joint name or role: " + posture_doc.get("rotations", "")})
+    lines += key_table(
+        (["head_level", "JOINT"], set()),
+        {"head_level": 1.0, "JOINT": 0.0},
+        {
+            "head_level": f"true (1), false (0) or {seat.HEAD_LEVEL}",
+            "JOINT": f"{seat.ROTATION}, or 3 such numbers (spherical joint)",
+        },
+        {
+            "head_level": posture_doc.get("head_level", ""),
+            "JOINT": "a joint name or role: " + posture_doc.get("rotations", ""),
+        },
+    )
 
     lines += ["", "## [contact]", ""]
     contact, _ = allowed_keys("contact")
-    lines += key_table(([k for k in contact if k not in CONTACT_DEFAULTS], set()),
-                       {"law_per": "segment"},
-                       {"law_per": ", ".join(plane_contact.LAW_PER)},
-                       {"law_per": "Huang's law per `segment`-plane pair or per `sphere`"})
+    lines += key_table(
+        ([k for k in contact if k not in CONTACT_DEFAULTS], set()),
+        {"law_per": "segment"},
+        {"law_per": ", ".join(plane_contact.LAW_PER)},
+        {"law_per": "Huang's law per `segment`-plane pair or per `sphere`"},
+    )
     law_docs = attribute_docs(contact_law.ContactLaw)
     spans = {k: str(v) for k, v in contact_law.LAW_SPANS.items()}
     planes = list(CONTACT_DEFAULTS)
     keys = [allowed_keys(f"contact.{plane}")[0] for plane in planes]
     if any(k != keys[0] for k in keys):
         raise RuntimeError(f"the contact planes allow different keys: {keys}")
-    lines += ["", f"### [contact.PLANE], PLANE one of {', '.join(planes)}", "",
-              "The contact law of each seat plane (Huang 1998 Eqs 1-7, Table 2; "
-              "`rearimpact/forces/contact_law.py`) and the links touching it; the "
-              "defaults differ by plane.", "",
-              f"| key | {' | '.join(planes)} | allowed | meaning |",
-              f"|---|{'---|' * len(planes)}---|---|"]
+    lines += [
+        "",
+        f"### [contact.PLANE], PLANE one of {', '.join(planes)}",
+        "",
+        "The contact law of each seat plane (Huang 1998 Eqs 1-7, Table 2; "
+        "`rearimpact/forces/contact_law.py`) and the links touching it; the "
+        "defaults differ by plane.",
+        "",
+        f"| key | {' | '.join(planes)} | allowed | meaning |",
+        f"|---|{'---|' * len(planes)}---|---|",
+    ]
     for key in keys[0]:
         if key == "links":
             values = [", ".join(links) for _, links in CONTACT_DEFAULTS.values()]
@@ -317,26 +394,39 @@ def scenario_format() -> str:
         else:
             values = [default_text(getattr(law, key)) for law, _ in CONTACT_DEFAULTS.values()]
             allowed, meaning = spans.get(key, ""), first_sentence(law_docs.get(key, ""))
-        lines.append(f"| `{key}` | {' | '.join(map(cell, values))} | {cell(allowed)} | "
-                     f"{cell(meaning)} |")
+        lines.append(
+            f"| `{key}` | {' | '.join(map(cell, values))} | {cell(allowed)} | {cell(meaning)} |"
+        )
 
     groups = ", ".join(f"`{g}` ({', '.join(m)})" for g, m in JOINT_GROUPS.items())
-    lines += ["", "## [joints]", "",
-              "Values replacing those of the joint set: `[joints.JOINT.AXIS]` for a "
-              "spherical joint (axis `x` lateral bending, `y` flexion, `z` axial rotation), "
-              "`[joints.JOINT]` for a revolute one. Joints: "
-              f"{', '.join(f'`{j}`' for j in JOINT_AXES)}; groups: "
-              f"{groups}.", ""]
+    lines += [
+        "",
+        "## [joints]",
+        "",
+        "Values replacing those of the joint set: `[joints.JOINT.AXIS]` for a "
+        "spherical joint (axis `x` lateral bending, `y` flexion, `z` axial rotation), "
+        "`[joints.JOINT]` for a revolute one. Joints: "
+        f"{', '.join(f'`{j}`' for j in JOINT_AXES)}; groups: "
+        f"{groups}.",
+        "",
+    ]
     axis_docs = attribute_docs(AxisLaw)
     axis_spans = {k: str(AXIS_SPANS.get(k) or AXIS_SPANS[SIDES[k][0]]) for k in AXIS_KEYS}
     axis_docs.update({k: f"both sides: sets {' and '.join(sides)}" for k, sides in SIDES.items()})
     lines += key_table(allowed_keys("joints.neck.y"), {}, axis_spans, axis_docs)
-    lines += ["", "## [rig]", "", first_sentence(" ".join(
-        (inspect.getdoc(rig) or "").split("\n\n")[0].split())), ""]
-    lines += key_table(allowed_keys("rig", {"held": "chest"}),
-                       {"pitch_deg": rig.RigSpec.pitch_deg},
-                       {"held": "a link role or link name", "pitch_deg": str(rig.PITCH)},
-                       attribute_docs(rig.RigSpec))
+    lines += [
+        "",
+        "## [rig]",
+        "",
+        first_sentence(" ".join((inspect.getdoc(rig) or "").split("\n\n")[0].split())),
+        "",
+    ]
+    lines += key_table(
+        allowed_keys("rig", {"held": "chest"}),
+        {"pitch_deg": rig.RigSpec.pitch_deg},
+        {"held": "a link role or link name", "pitch_deg": str(rig.PITCH)},
+        attribute_docs(rig.RigSpec),
+    )
     lines += element_section("belts.lap", belt)
     lines += element_section("springs.tether", spring)
     listed = {"belts", "springs", "recliner"}
@@ -344,8 +434,13 @@ def scenario_format() -> str:
     if missing:
         raise RuntimeError(f"element types without a section here: {sorted(missing)}")
     for table in sorted(set(tables) - DESCRIBED - listed):
-        lines += ["", f"## [{table}]", "", "(A table this page has no notes for yet: its keys "
-                  "as the reader lists them.)", ""]
+        lines += [
+            "",
+            f"## [{table}]",
+            "",
+            "(A table this page has no notes for yet: its keys as the reader lists them.)",
+            "",
+        ]
         try:
             lines += key_table(allowed_keys(table), {}, {}, {})
         except RuntimeError as exc:
@@ -368,16 +463,27 @@ def element_section(table: str, module: object) -> list[str]:
     summary = (inspect.getdoc(module) or "").split("\n\n")[0].replace("\n", " ")
     source = f"rearimpact/forces/{module.__name__.rsplit('.', 1)[-1]}.py"
     lines = ["", f"## {header}", "", f"{summary} (`{source}`)", ""]
-    specs = [obj for obj in vars(module).values() if dataclasses.is_dataclass(obj)
-             and isinstance(obj, type) and obj.__module__ == module.__name__]
+    specs = [
+        obj
+        for obj in vars(module).values()
+        if dataclasses.is_dataclass(obj)
+        and isinstance(obj, type)
+        and obj.__module__ == module.__name__
+    ]
     defaults: dict[str, object] = {}
-    point = ("a point: {anchor = [x, y, z]} fixed in the vehicle (B1 [m]) or {link = NAME, "
-             "point = [x, y, z]} fixed in a link (its frame [m])")
-    docs: dict[str, str] = {"path": f"the webbing's path, a list of points, each {point}",
-                            "from": f"one end, {point}", "to": f"the other end, {point}"}
+    point = (
+        "a point: {anchor = [x, y, z]} fixed in the vehicle (B1 [m]) or {link = NAME, "
+        "point = [x, y, z]} fixed in a link (its frame [m])"
+    )
+    docs: dict[str, str] = {
+        "path": f"the webbing's path, a list of points, each {point}",
+        "from": f"one end, {point}",
+        "to": f"the other end, {point}",
+    }
     for spec in specs:
-        defaults.update({k: v for k, v in spec_fields(spec).items()
-                         if v is not dataclasses.MISSING})
+        defaults.update(
+            {k: v for k, v in spec_fields(spec).items() if v is not dataclasses.MISSING}
+        )
         docs.update(attribute_docs(spec))
     return lines + key_table(allowed_keys(table, ELEMENTS[table]), defaults, spans, docs)
 
@@ -387,33 +493,48 @@ def channels() -> str:
     from rearimpact.engine.channel_catalogue import channel_catalogue
     from rearimpact.engine.simulation import build
 
-    lines = ["# Channels", "",
-             "<!-- generated by docs/generate.py from the channel catalogue; do not edit -->",
-             "",
-             "What a run records, as `rearimpact channels SCENARIO` lists it: every channel's "
-             "name, unit, frame and description, from the built simulation (so the belts, "
-             "springs and contacts a scenario names add theirs). Frames: `B1` the vehicle, "
-             "`R` the ground; signs in `docs/design.md`.", ""]
+    lines = [
+        "# Channels",
+        "",
+        "<!-- generated by docs/generate.py from the channel catalogue; do not edit -->",
+        "",
+        "What a run records, as `rearimpact channels SCENARIO` lists it: every channel's "
+        "name, unit, frame and description, from the built simulation (so the belts, "
+        "springs and contacts a scenario names add theirs). Frames: `B1` the vehicle, "
+        "`R` the ground; signs in `docs/design.md`.",
+        "",
+    ]
     seen: set[str] = set()
     for name in CHANNEL_SCENARIOS:
         catalogue = channel_catalogue(build(load_scenario(name)))
         new = [c for c in catalogue if c.name not in seen]
         seen |= {c.name for c in catalogue}
-        lines += [f"## {name}" + (" (only the channels not listed above)" if len(seen) >
-                                 len(catalogue) else ""), "",
-                  f"{len(catalogue)} channels (`rearimpact channels {name}`)"
-                  + ("." if len(new) == len(catalogue) else f"; {len(new)} not listed above."),
-                  "", "| name | unit | frame | description |", "|---|---|---|---|"]
-        lines += [f"| `{c.name}` | {cell(c.unit)} | {cell(c.frame)} | {cell(c.description)} |"
-                  for c in new]
+        lines += [
+            f"## {name}"
+            + (" (only the channels not listed above)" if len(seen) > len(catalogue) else ""),
+            "",
+            f"{len(catalogue)} channels (`rearimpact channels {name}`)"
+            + ("." if len(new) == len(catalogue) else f"; {len(new)} not listed above."),
+            "",
+            "| name | unit | frame | description |",
+            "|---|---|---|---|",
+        ]
+        lines += [
+            f"| `{c.name}` | {cell(c.unit)} | {cell(c.frame)} | {cell(c.description)} |"
+            for c in new
+        ]
         lines.append("")
     terms = attribute_docs(Result)["energy"].removesuffix(" [J].").split(", ")
-    lines += ["## Energy balance", "",
-              "`channels.csv` also holds the terms of the energy balance (`result.energy`), "
-              "each a column `energy_<term>_J` [J]: "
-              + ", ".join(f"`energy_{t}_J`" for t in terms)
-              + ". The residual (kinetic + potential + elastic + dissipated − pulse work "
-              "− active work, from its value at t = 0) is what a run checks.", ""]
+    lines += [
+        "## Energy balance",
+        "",
+        "`channels.csv` also holds the terms of the energy balance (`result.energy`), "
+        "each a column `energy_<term>_J` [J]: "
+        + ", ".join(f"`energy_{t}_J`" for t in terms)
+        + ". The residual (kinetic + potential + elastic + dissipated − pulse work "
+        "− active work, from its value at t = 0) is what a run checks.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -432,10 +553,17 @@ def cli() -> str:
 def _cli_page(parser: argparse.ArgumentParser) -> str:
     """Return the command-line page of ``parser`` (help wrapped at ``COLUMNS``)."""
     python = ".".join(map(str, sys.version_info[:2]))
-    lines = ["# Command line", "",
-             f"<!-- generated by docs/generate.py from the argument parser with Python {python} "
-             "(argparse's layout depends on the version); do not edit -->",
-             "", "```", parser.format_help().rstrip(), "```", ""]
+    lines = [
+        "# Command line",
+        "",
+        f"<!-- generated by docs/generate.py from the argument parser with Python {python} "
+        "(argparse's layout depends on the version); do not edit -->",
+        "",
+        "```",
+        parser.format_help().rstrip(),
+        "```",
+        "",
+    ]
     subparsers = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     for name, sub in subparsers.choices.items():
         lines += [f"## rearimpact {name}", "", "```", sub.format_help().rstrip(), "```", ""]
@@ -462,8 +590,11 @@ def main(argv: list[str] | None = None) -> int:
             REFERENCE.mkdir(exist_ok=True)
             path.write_text(text, encoding="utf-8")
     for name in stale:
-        print(f"docs/reference/{name} differs from what docs/generate.py writes; run "
-              "python docs/generate.py", file=sys.stderr)
+        print(
+            f"docs/reference/{name} differs from what docs/generate.py writes; run "
+            "python docs/generate.py",
+            file=sys.stderr,
+        )
     return 1 if stale else 0
 
 

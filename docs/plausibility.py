@@ -30,8 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 PULSES = ("euroncap_low", "euroncap_medium", "euroncap_high", "dv_9.6")
 YIELDING = SCENARIOS / "euroncap_medium_yielding.toml"
-COLUMNS = ("head [g]", "HIC15", "T1 [g]", "NIC [m²/s²]", "Nkm", "Fx+ [N]", "Fx− [N]",
-           "Fz+ [N]")
+COLUMNS = ("head [g]", "HIC15", "T1 [g]", "NIC [m²/s²]", "Nkm", "Fx+ [N]", "Fx− [N]", "Fz+ [N]")
 
 
 @dataclass(frozen=True)
@@ -52,14 +51,17 @@ REFERENCES: dict[str, dict[str, Reference]] = {
         "NIC [m²/s²]": Reference("volunteers at a milder 6.8 km/h: 3.9–7.4 [R34]"),
     },
     "euroncap_medium": {
-        "T1 [g]": Reference("9.9 (IIHS 16 km/h example [R17]); capping 15.55 with late "
-                            "contact [R6]", 15.55),
+        "T1 [g]": Reference(
+            "9.9 (IIHS 16 km/h example [R17]); capping 15.55 with late contact [R6]", 15.55
+        ),
         "NIC [m²/s²]": Reference("Euro NCAP 11 → 24, capping 27 [R6]", 27.0),
-        "Fx+ [N]": Reference("137 (IIHS example [R17]); Euro NCAP 30 → 190, capping 290 "
-                             "[R6]", 290.0),
+        "Fx+ [N]": Reference(
+            "137 (IIHS example [R17]); Euro NCAP 30 → 190, capping 290 [R6]", 290.0
+        ),
         "Fx− [N]": Reference("capping −360 [R6]", 360.0),
-        "Fz+ [N]": Reference("678 (IIHS example [R17]); Euro NCAP 360 → 750, capping 900 "
-                             "[R6]", 900.0),
+        "Fz+ [N]": Reference(
+            "678 (IIHS example [R17]); Euro NCAP 360 → 750, capping 900 [R6]", 900.0
+        ),
         "HIC15": Reference("FMVSS 202a dynamic limit 500 at 17.3 km/h [R14]", 500.0),
     },
     "euroncap_high": {
@@ -112,23 +114,30 @@ def figures(case: tuple[str, bool]) -> dict[str, float]:
     c = injury_criteria(result).as_dict()
     return {
         "head [g]": float(np.max(result.channel("head_accel_g"))),
-        "HIC15": c["HIC15"], "T1 [g]": c["T1 x-acceleration"], "NIC [m²/s²]": c["NIC"],
-        "Nkm": c["Nkm"], "Fx+ [N]": c["upper_neck fx max"],
-        "Fx− [N]": c["upper_neck fx min"], "Fz+ [N]": c["upper_neck fz max"],
+        "HIC15": c["HIC15"],
+        "T1 [g]": c["T1 x-acceleration"],
+        "NIC [m²/s²]": c["NIC"],
+        "Nkm": c["Nkm"],
+        "Fx+ [N]": c["upper_neck fx max"],
+        "Fx− [N]": c["upper_neck fx min"],
+        "Fz+ [N]": c["upper_neck fz max"],
     }
 
 
 def _cell(value: float, reference: Reference | None) -> str:
     text = f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"
-    beyond = reference is not None and reference.high is not None and (
-        abs(value) > reference.high)
+    beyond = reference is not None and reference.high is not None and (abs(value) > reference.high)
     return f"**{text}**" if beyond else text
 
 
 def _revision() -> str:
     try:
-        return subprocess.run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"],
-                              capture_output=True, text=True, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "-C", str(ROOT), "describe", "--always", "--dirty"],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
@@ -148,7 +157,7 @@ def page(results: dict[tuple[str, bool], dict[str, float]]) -> str:
         "published limit "
         "or range in the row below it. The occupant is the model's 50th-percentile male: "
         "the Euro NCAP pulses run the typical modern seat with the human neck "
-        "(`joints = \"human\"`), dv_9.6 the paper seat with the calibrated Hybrid III "
+        '(`joints = "human"`), dv_9.6 the paper seat with the calibrated Hybrid III '
         "law; NIC here is in the vehicle frame (the rating's is in the sensor frames, "
         "docs/rating.md). The published figures are BioRID "
         "sled tests, volunteers and regulatory limits, so agreement is only expected "
@@ -162,13 +171,22 @@ def page(results: dict[tuple[str, bool], dict[str, float]]) -> str:
         for yielding in (False, True):
             row = results[(pulse, yielding)]
             cells = [_cell(row[c], refs.get(c)) for c in COLUMNS]
-            lines.append(f"| {pulse} | {'yielding' if yielding else 'rigid'} | "
-                         + " | ".join(cells) + " |")
+            lines.append(
+                f"| {pulse} | {'yielding' if yielding else 'rigid'} | " + " | ".join(cells) + " |"
+            )
         if refs:
-            lines.append(f"| {pulse} | published | " + " | ".join(
-                refs[c].text if c in refs else "–" for c in COLUMNS) + " |")
-    lines += ["", "Sources (from `/work/shared/reference/seat-neck-data.md`):", "",
-              SOURCES, READING]
+            lines.append(
+                f"| {pulse} | published | "
+                + " | ".join(refs[c].text if c in refs else "–" for c in COLUMNS)
+                + " |"
+            )
+    lines += [
+        "",
+        "Sources (from `/work/shared/reference/seat-neck-data.md`):",
+        "",
+        SOURCES,
+        READING,
+    ]
     return "\n".join(lines)
 
 

@@ -15,9 +15,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-PANELS = (("NIC", "NIC [m²/s²]"),
-          ("head_chest_rotation_peak_deg", "peak head-chest rotation [deg]\n(- flexion)"),
-          ("seatback_rotation_peak_deg", "peak seatback rotation [deg]"))
+PANELS = (
+    ("NIC", "NIC [m²/s²]"),
+    ("head_chest_rotation_peak_deg", "peak head-chest rotation [deg]\n(- flexion)"),
+    ("seatback_rotation_peak_deg", "peak seatback rotation [deg]"),
+)
 RIGID = 1e7  # [N·m]: yield moments above this stand for the rigid seat
 
 
@@ -30,8 +32,12 @@ def main(source: str, target: str) -> None:
     rigid = [r for r in rows if float(r[key]) >= RIGID]
     fig, axes = plt.subplots(1, len(PANELS), figsize=(12, 3.6), constrained_layout=True)
     for ax, (metric, label) in zip(axes, PANELS, strict=True):
-        ax.plot([float(r[key]) for r in yielding], [float(r[metric]) for r in yielding], "o-",
-                label="yielding recliner")
+        ax.plot(
+            [float(r[key]) for r in yielding],
+            [float(r[metric]) for r in yielding],
+            "o-",
+            label="yielding recliner",
+        )
         for r in rigid:
             ax.axhline(float(r[metric]), ls="--", color="k", label="rigid seat")
         ax.set_xscale("log")

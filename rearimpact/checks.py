@@ -51,10 +51,13 @@ def show(value: Any) -> str:
     list) keep their start and end and give their length.
     """
     text = repr(value)
-    if len(text) <= _SHOWN or isinstance(value, os.PathLike) or (
-            isinstance(value, str) and len(value) <= PATH_MAX):
+    if (
+        len(text) <= _SHOWN
+        or isinstance(value, os.PathLike)
+        or (isinstance(value, str) and len(value) <= PATH_MAX)
+    ):
         return text
-    return f"{text[:_SHOWN - 20]}...{text[-8:]} ({len(text)} characters)"
+    return f"{text[: _SHOWN - 20]}...{text[-8:]} ({len(text)} characters)"
 
 
 @dataclass(frozen=True)
@@ -74,8 +77,11 @@ class Span:
     def __contains__(self, value: Any) -> bool:
         if self.inf_ok and not isinstance(value, bool) and value == math.inf:
             return True
-        return is_number(value) and self.lo <= value <= self.hi and not (
-            (self.lo_open and value == self.lo) or (self.hi_open and value == self.hi))
+        return (
+            is_number(value)
+            and self.lo <= value <= self.hi
+            and not ((self.lo_open and value == self.lo) or (self.hi_open and value == self.hi))
+        )
 
     def __str__(self) -> str:
         left = "(" if self.lo_open or math.isinf(self.lo) else "["

@@ -74,6 +74,7 @@ try:
         return True
 
 except ImportError:  # Windows: no stale-staging proof; staging folders are left alone
+
     def _try_lock(fd: int) -> bool:
         return False
 
@@ -109,8 +110,13 @@ def _refuse_file(path: Path, option: str, shown: Path, allowed: str) -> None:
         raise OutputError(f"{option} {shown}: {where} an existing file; allowed: {allowed}")
 
 
-def _creatable(path: Path, option: str, create: bool = True, shown: Path | None = None,
-               allowed: str = "a directory or a path that can be created") -> None:
+def _creatable(
+    path: Path,
+    option: str,
+    create: bool = True,
+    shown: Path | None = None,
+    allowed: str = "a directory or a path that can be created",
+) -> None:
     """Check that the directory ``path`` is or can become a writable directory.
 
     With ``create``, make it (and its parents) and try a file in it; without, make and
@@ -127,16 +133,19 @@ def _creatable(path: Path, option: str, create: bool = True, shown: Path | None 
             existing = next(p for p in (path, *path.parents) if p.exists())
             os.rmdir(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=existing))
     except OSError as exc:
-        raise OutputError(f"{option} {shown}: cannot write there ({exc.strerror or exc}); "
-                          "allowed: a writable location") from None
+        raise OutputError(
+            f"{option} {shown}: cannot write there ({exc.strerror or exc}); "
+            "allowed: a writable location"
+        ) from None
 
 
 def _inside(path: Path, folder: Path) -> bool:
     return path == folder or folder in path.parents
 
 
-def check_not_input(target: str | Path, inputs: Iterable[str | Path], option: str,
-                    whole_directory: bool = False) -> None:
+def check_not_input(
+    target: str | Path, inputs: Iterable[str | Path], option: str, whole_directory: bool = False
+) -> None:
     """Refuse ``target`` if it is an input, lies inside an input folder, or contains one.
 
     Args:
@@ -160,8 +169,10 @@ def check_not_input(target: str | Path, inputs: Iterable[str | Path], option: st
             what = "contains the input"
         else:
             continue
-        raise OutputError(f"{option} {target}: {what} {source}; allowed: an output path "
-                          "that is none of the command's inputs and holds none of them")
+        raise OutputError(
+            f"{option} {target}: {what} {source}; allowed: an output path "
+            "that is none of the command's inputs and holds none of them"
+        )
 
 
 _read_manifests: dict[Path, tuple[tuple[int, int, int], frozenset[str]]] = {}
@@ -200,8 +211,11 @@ def _listed(folder: Path) -> frozenset[str]:
             lines = handle.read().split("\n")
     except (OSError, ValueError):
         return frozenset()
-    names = frozenset(line for line in lines[1:] if line) \
-        if lines[0].startswith(MANIFEST_HEADER) else frozenset()
+    names = (
+        frozenset(line for line in lines[1:] if line)
+        if lines[0].startswith(MANIFEST_HEADER)
+        else frozenset()
+    )
     _read_manifests[path] = (stamp, names)
     return names
 
@@ -209,9 +223,11 @@ def _listed(folder: Path) -> frozenset[str]:
 def _foreign(folder: Path) -> list[str]:
     """Entries of ``folder`` that its manifest does not prove rearimpact wrote."""
     listed = _listed(folder)
-    return sorted(entry.name for entry in folder.iterdir()
-                  if entry.name not in listed and entry.name not in HIDDEN_OWN
-                  and not _is_staging(entry))
+    return sorted(
+        entry.name
+        for entry in folder.iterdir()
+        if entry.name not in listed and entry.name not in HIDDEN_OWN and not _is_staging(entry)
+    )
 
 
 def _is_staging(entry: Path) -> bool:
@@ -225,12 +241,15 @@ def _is_staging(entry: Path) -> bool:
 
 def _not_ours(option: str, path: Path, names: list[str], allowed: str) -> OutputError:
     shown = ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
-    return OutputError(f"{option} {path}: holds {shown}, not written by rearimpact (so it "
-                       f"is never replaced or removed); allowed: {allowed}")
+    return OutputError(
+        f"{option} {path}: holds {shown}, not written by rearimpact (so it "
+        f"is never replaced or removed); allowed: {allowed}"
+    )
 
 
-def check_directory(path: str | Path, option: str = "--out",
-                    inputs: Iterable[str | Path] = ()) -> Path:
+def check_directory(
+    path: str | Path, option: str = "--out", inputs: Iterable[str | Path] = ()
+) -> Path:
     """Check, creating nothing, that ``path`` is or can become a writable directory.
 
     Files written into it later go through :func:`write_file`.
@@ -245,8 +264,9 @@ def check_directory(path: str | Path, option: str = "--out",
     return path
 
 
-def check_file(path: str | Path, option: str, inputs: Iterable[str | Path] = (),
-               replace: bool = False) -> Path:
+def check_file(
+    path: str | Path, option: str, inputs: Iterable[str | Path] = (), replace: bool = False
+) -> Path:
     """Check that :func:`write_file` may write ``path`` (its folder is created if needed).
 
     An existing file may be overwritten only if its folder's manifest lists it (or with
@@ -263,17 +283,23 @@ def check_file(path: str | Path, option: str, inputs: Iterable[str | Path] = (),
     _creatable(path.parent, option, shown=path, allowed="a file name in a directory")
     if path.exists() or path.is_symlink():
         if not replace and path.name not in _listed(path.parent):
-            raise OutputError(f"{option} {path}: is an existing file not written by "
-                              "rearimpact (it is never overwritten); allowed: a new file "
-                              "name, or one rearimpact wrote")
+            raise OutputError(
+                f"{option} {path}: is an existing file not written by "
+                "rearimpact (it is never overwritten); allowed: a new file "
+                "name, or one rearimpact wrote"
+            )
         if not os.access(path, os.W_OK):
-            raise OutputError(f"{option} {path}: the file is read-only; allowed: a "
-                              "writable file")
+            raise OutputError(f"{option} {path}: the file is read-only; allowed: a writable file")
     return path
 
 
-def check_files(folder: str | Path, names: Iterable[str], option: str = "--out",
-                inputs: Iterable[str | Path] = (), replace: bool = False) -> Path:
+def check_files(
+    folder: str | Path,
+    names: Iterable[str],
+    option: str = "--out",
+    inputs: Iterable[str | Path] = (),
+    replace: bool = False,
+) -> Path:
     """Check before the long work that :func:`write_file` may write ``names`` in ``folder``.
 
     Returns:
@@ -311,17 +337,20 @@ def claim(folder: Path, names: Iterable[str]) -> None:
         return
     bad = [n for n in new if "\n" in n or "\r" in n]
     if bad:
-        raise OutputError(f"{folder / bad[0]!s}: a file name with a line break; allowed: "
-                          "a name on one line")
+        raise OutputError(
+            f"{folder / bad[0]!s}: a file name with a line break; allowed: a name on one line"
+        )
     path = folder / MANIFEST
     read = _read_manifests.get(path)
     data = ("" if listed else MANIFEST_HEADER + "\n") + "".join(n + "\n" for n in new)
     try:
         fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND | NO_FOLLOW, 0o644)
     except OSError as exc:
-        raise OutputError(f"{path}: cannot record what rearimpact wrote here "
-                          f"({exc.strerror or exc}; a link or not a file is never written "
-                          "to); allowed: a folder without it (remove it)") from None
+        raise OutputError(
+            f"{path}: cannot record what rearimpact wrote here "
+            f"({exc.strerror or exc}; a link or not a file is never written "
+            "to); allowed: a folder without it (remove it)"
+        ) from None
     try:
         size = os.fstat(fd).st_size
         if size and not listed:
@@ -336,9 +365,14 @@ def claim(folder: Path, names: Iterable[str]) -> None:
         _read_manifests[path] = (stamp, listed | frozenset(new))
 
 
-def write_file(path: str | Path, write: Callable[[Path], object], option: str = "output",
-               inputs: Iterable[str | Path] = (), replace: bool = False,
-               clean_staging: bool = True) -> Path:
+def write_file(
+    path: str | Path,
+    write: Callable[[Path], object],
+    option: str = "output",
+    inputs: Iterable[str | Path] = (),
+    replace: bool = False,
+    clean_staging: bool = True,
+) -> Path:
     """Write one file through a staging folder and rename it onto ``path``.
 
     Args:
@@ -372,11 +406,15 @@ def write_file(path: str | Path, write: Callable[[Path], object], option: str = 
     return path
 
 
-def write_text(path: str | Path, text: str, option: str = "output",
-               inputs: Iterable[str | Path] = (), replace: bool = False) -> Path:
+def write_text(
+    path: str | Path,
+    text: str,
+    option: str = "output",
+    inputs: Iterable[str | Path] = (),
+    replace: bool = False,
+) -> Path:
     """Write UTF-8 ``text`` to ``path`` by :func:`write_file`."""
-    return write_file(path, lambda p: p.write_text(text, encoding="utf-8"), option,
-                      inputs, replace)
+    return write_file(path, lambda p: p.write_text(text, encoding="utf-8"), option, inputs, replace)
 
 
 def check_target(
@@ -504,8 +542,9 @@ def remove_stale_staging(parent: str | Path) -> list[Path]:
         entries = [p for p in parent.iterdir() if p.name.startswith(STAGING_PREFIX)]
     except OSError:
         return []
-    owners = [p for p in entries
-              if p.name.endswith(OWNER_SUFFIX) and p.is_file() and not p.is_symlink()]
+    owners = [
+        p for p in entries if p.name.endswith(OWNER_SUFFIX) and p.is_file() and not p.is_symlink()
+    ]
     return _remove_unlocked(owners) + _remove_orphans(entries)
 
 
@@ -536,9 +575,13 @@ def _remove_orphans(entries: list[Path], now: float | None = None) -> list[Path]
     now = time.time() if now is None else now
     removed = []
     for folder in entries:
-        if (ORPHAN_NAME.fullmatch(folder.name) and folder.is_dir() and not folder.is_symlink()
-                and not folder.with_name(folder.name + OWNER_SUFFIX).exists()
-                and now - _last_change(folder) > ORPHAN_AGE):
+        if (
+            ORPHAN_NAME.fullmatch(folder.name)
+            and folder.is_dir()
+            and not folder.is_symlink()
+            and not folder.with_name(folder.name + OWNER_SUFFIX).exists()
+            and now - _last_change(folder) > ORPHAN_AGE
+        ):
             shutil.rmtree(folder, ignore_errors=True)
             removed.append(folder)
     return removed

@@ -46,15 +46,26 @@ class Bar:
         percent: show percent and times only (a bar over a fraction), not ``k/N``.
     """
 
-    def __init__(self, total: float, desc: str = "", unit: str = "it",
-                 stream: TextIO | None = None, percent: bool = False) -> None:
+    def __init__(
+        self,
+        total: float,
+        desc: str = "",
+        unit: str = "it",
+        stream: TextIO | None = None,
+        percent: bool = False,
+    ) -> None:
         self.stream = sys.stderr if stream is None else stream
         self.enabled = is_terminal(self.stream)
         self._tqdm = None
         if self.enabled:
             self._tqdm = _tqdm_class()(
-                total=total, desc=desc, unit=unit, file=self.stream, dynamic_ncols=True,
-                mininterval=0.1, bar_format=PERCENT_FORMAT if percent else None,
+                total=total,
+                desc=desc,
+                unit=unit,
+                file=self.stream,
+                dynamic_ncols=True,
+                mininterval=0.1,
+                bar_format=PERCENT_FORMAT if percent else None,
             )
 
     def update(self, n: float = 1, postfix: str | None = None) -> None:

@@ -40,9 +40,11 @@ def shipped(folder: str) -> Path:
     for place in places:
         if place.is_dir():
             return place.resolve()
-    raise RearImpactError(f"the shipped {folder}/ folder is missing (looked in {places[0]} "
-                          f"and {places[1]}); allowed: an installed rearimpact wheel or a "
-                          "checkout of the repository (reinstall the package)")
+    raise RearImpactError(
+        f"the shipped {folder}/ folder is missing (looked in {places[0]} "
+        f"and {places[1]}); allowed: an installed rearimpact wheel or a "
+        "checkout of the repository (reinstall the package)"
+    )
 
 
 def default_occupant() -> Path:
@@ -72,9 +74,11 @@ def _named(text: str | Path, known: dict[str, Path], what: str) -> Path:
     name = str(text).removesuffix(".toml")
     if name in known:
         return known[name]
-    raise ScenarioError(f"{text}: no such file, and no shipped {what} of that name; allowed: "
-                        f"a {what} file or one of {', '.join(known)} (rearimpact scenarios "
-                        "lists them)")
+    raise ScenarioError(
+        f"{text}: no such file, and no shipped {what} of that name; allowed: "
+        f"a {what} file or one of {', '.join(known)} (rearimpact scenarios "
+        "lists them)"
+    )
 
 
 def scenario_file(text: str | Path) -> Path:
@@ -119,12 +123,18 @@ def copy_scenarios(target: str | Path, option: str = "target") -> list[Path]:
     """
     target = Path(target)
     if target.exists() or target.is_symlink():
-        raise OutputError(f"{option} {target}: exists; allowed: a folder that does not exist "
-                          "yet (the copies would mix with its files)")
+        raise OutputError(
+            f"{option} {target}: exists; allowed: a folder that does not exist "
+            "yet (the copies would mix with its files)"
+        )
     try:
-        shutil.copytree(shipped("scenarios"), target,
-                        ignore=shutil.ignore_patterns("__pycache__", "__init__.py"))
+        shutil.copytree(
+            shipped("scenarios"),
+            target,
+            ignore=shutil.ignore_patterns("__pycache__", "__init__.py"),
+        )
     except OSError as exc:
-        raise OutputError(f"{option} {target}: cannot write there ({exc}); allowed: a "
-                          "writable location") from None
+        raise OutputError(
+            f"{option} {target}: cannot write there ({exc}); allowed: a writable location"
+        ) from None
     return sorted(p for p in target.rglob("*") if p.is_file())

@@ -35,8 +35,20 @@ from rearimpact.checks import (
 )
 from rearimpact.exceptions import ScenarioError
 
-__all__ = ["MISSING", "NAME_RULE", "Table", "decode_text", "errors_prefixed_by", "is_file",
-           "is_name", "is_number", "printable", "read_bytes", "read_toml", "show"]
+__all__ = [
+    "MISSING",
+    "NAME_RULE",
+    "Table",
+    "decode_text",
+    "errors_prefixed_by",
+    "is_file",
+    "is_name",
+    "is_number",
+    "printable",
+    "read_bytes",
+    "read_toml",
+    "show",
+]
 
 MISSING = object()
 BOM = "\ufeff"
@@ -94,8 +106,9 @@ def _depth(data: Any) -> int:
             deepest = max(deepest, depth + 1)
             if deepest > MAX_DEPTH:
                 return deepest
-            stack.extend((x, depth + 1) for x in (node.values() if isinstance(node, dict)
-                                                    else node))
+            stack.extend(
+                (x, depth + 1) for x in (node.values() if isinstance(node, dict) else node)
+            )
     return deepest
 
 
@@ -107,8 +120,10 @@ def read_toml(path: Path) -> dict[str, Any]:
             tables nested deeper than :data:`MAX_DEPTH`.
     """
     text = decode_text(path, read_bytes(path))
-    too_deep = ScenarioError(f"{path}: arrays or tables nested deeper than {MAX_DEPTH} "
-                             "levels; allowed: the scenario layout (rearimpact/config/scenario.py)")
+    too_deep = ScenarioError(
+        f"{path}: arrays or tables nested deeper than {MAX_DEPTH} "
+        "levels; allowed: the scenario layout (rearimpact/config/scenario.py)"
+    )
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -141,12 +156,15 @@ class Table:
             the option (``{"samples": "--samples"}``): their messages name the option.
     """
 
-    def __init__(self, path: Path, prefix: str, data: Any,
-                 options: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, path: Path, prefix: str, data: Any, options: dict[str, str] | None = None
+    ) -> None:
         if not isinstance(data, dict):
             where = prefix or "the document"
-            raise ScenarioError(f"{path}: {where} = {show(data)}; allowed: a table of keys"
-                                + (f" ([{prefix}])" if prefix else ""))
+            raise ScenarioError(
+                f"{path}: {where} = {show(data)}; allowed: a table of keys"
+                + (f" ([{prefix}])" if prefix else "")
+            )
         self.path, self.prefix, self.data = path, prefix, data
         self.options = dict(options or {})
         self.allowed: list[str] = []
@@ -164,8 +182,10 @@ class Table:
     def fail(self, name: str, value: Any, allowed: str) -> ScenarioError:
         """Return the error for a bad value of ``name`` (named by its option if one gave it)."""
         if name in self.options:
-            return ScenarioError(f"{self.path}: {self.options[name]} {show(value)} (from the "
-                                 f"command line); {allowed}")
+            return ScenarioError(
+                f"{self.path}: {self.options[name]} {show(value)} (from the "
+                f"command line); {allowed}"
+            )
         return ScenarioError(f"{self.path}: {self.key(name)} = {show(value)}; {allowed}")
 
     def _get(self, name: str, default: Any, allowed: str = "") -> Any:
@@ -174,8 +194,7 @@ class Table:
             return self.data[name]
         if default is MISSING:
             what = allowed.removeprefix("allowed: ") or "a value (this table needs it)"
-            raise ScenarioError(f"{self.path}: missing key {self.quoted(name)}; allowed: "
-                                f"{what}")
+            raise ScenarioError(f"{self.path}: missing key {self.quoted(name)}; allowed: {what}")
         return default
 
     @contextmanager
@@ -219,14 +238,16 @@ class Table:
             return None
         path = Path(os.path.abspath(self.path.parent / value))
         if not is_file(path):
-            raise self.fail(name, value,
-                            f"allowed: an existing file (looked for {printable(path)})")
+            raise self.fail(
+                name, value, f"allowed: an existing file (looked for {printable(path)})"
+            )
         return path.resolve()
 
     def table(self, name: str, default: Any = MISSING) -> Table:
         """Read a sub-table (``{}`` when absent and ``default`` is not MISSING)."""
-        value = self._get(name, {} if default is not MISSING else MISSING,
-                          f"a [{self.key(name)}] table")
+        value = self._get(
+            name, {} if default is not MISSING else MISSING, f"a [{self.key(name)}] table"
+        )
         return Table(self.path, self.key(name), value)
 
     def raw(self, name: str, default: Any = MISSING, allowed: str = "") -> Any:

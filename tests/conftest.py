@@ -77,12 +77,19 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         module = item.path.name
         if module in SLOW_MODULES or getattr(item, "originalname", item.name) in SLOW_TESTS.get(
-                module, ()):
+            module, ()
+        ):
             item.add_marker(pytest.mark.slow)
         if getattr(item, "module", None) is not None:
             modules[module] = item.module
-    stale = [f"{module}::{name}" for module, names in SLOW_TESTS.items() if module in modules
-             for name in names if not hasattr(modules[module], name)]
+    stale = [
+        f"{module}::{name}"
+        for module, names in SLOW_TESTS.items()
+        if module in modules
+        for name in names
+        if not hasattr(modules[module], name)
+    ]
     if stale:
-        raise pytest.UsageError("tests/conftest.py SLOW_TESTS names tests that do not exist: "
-                                + ", ".join(stale))
+        raise pytest.UsageError(
+            "tests/conftest.py SLOW_TESTS names tests that do not exist: " + ", ".join(stale)
+        )

@@ -20,29 +20,40 @@ def _run(occupant: str, scenario: str) -> dict:
     """Run one occupant (with its scaled joint laws, if any) in one scenario; summarise."""
     sc = rearimpact.load_scenario(ROOT / "scenarios" / f"{scenario}.toml")
     joints = ROOT / "urdf" / f"{occupant}.joints.toml"
-    sc = sc.replace(occupant=ROOT / "urdf" / f"{occupant}.urdf",
-                    joints=joints if joints.exists() else sc.joints)
+    sc = sc.replace(
+        occupant=ROOT / "urdf" / f"{occupant}.urdf", joints=joints if joints.exists() else sc.joints
+    )
     sim = build(sc)
     occ = sim.occupant
     data = occ.model.createData()
     pin.forwardKinematics(occ.model, data, sim.q_initial)
-    head = data.oMi[occ.joint_id("head", "the test")].act(occ.model.inertias[
-        occ.joint_id("head", "the test")].lever)
+    head = data.oMi[occ.joint_id("head", "the test")].act(
+        occ.model.inertias[occ.joint_id("head", "the test")].lever
+    )
+
     def gap(contact: str, plane: str) -> float:
         spheres = occ.spheres_on(sc.contacts[contact].links)
         p = sim.planes[plane]
-        return float(min((data.oMi[s.joint_id].act(s.center) - p.origin) @ p.normal - s.radius
-                         for s in spheres))
+        return float(
+            min(
+                (data.oMi[s.joint_id].act(s.center) - p.origin) @ p.normal - s.radius
+                for s in spheres
+            )
+        )
 
-    gaps = {"pan": gap("seat_pan", "seat_pan"), "back": gap("seatback", "seatback"),
-            "floor": gap("floor", "floor")}
+    gaps = {
+        "pan": gap("seat_pan", "seat_pan"),
+        "back": gap("seatback", "seatback"),
+        "floor": gap("floor", "floor"),
+    }
     r = simulate(sim)
     return {
         "time_end": float(r.time[-1]),
         "pulse_work": float(r.energy["pulse_work"][-1]),
         "residual": float(np.max(np.abs(r.energy["residual"]))),
-        "dissipated_min": {e: float(r.channel(f"{e}_dissipated_J").min())
-                           for e in r.metadata["elements"]},
+        "dissipated_min": {
+            e: float(r.channel(f"{e}_dissipated_J").min()) for e in r.metadata["elements"]
+        },
         "head_chest_peak": float(r.channel("head_chest_rotation_deg").max()),
         "head_up_seatback": float(head @ seatback_up(sc.seat)),
         "head_top_gap": float(head @ seatback_up(sc.seat) - sc.seat.headrest_top),

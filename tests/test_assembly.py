@@ -10,12 +10,23 @@ from rearimpact.model.rig import RigSpec
 from rearimpact.model.seat import Posture, SeatSpec, sphere_centres
 from rearimpact.shipped import default_occupant
 
-LINKS = {"seat_pan": ("pelvis", "thigh_left", "thigh_right"), "seatback": ("pelvis", "chest"),
-         "headrest": ("head",), "floor": ("foot_left", "foot_right")}
+LINKS = {
+    "seat_pan": ("pelvis", "thigh_left", "thigh_right"),
+    "seatback": ("pelvis", "chest"),
+    "headrest": ("head",),
+    "floor": ("foot_left", "foot_right"),
+}
 """Contact links as a scenario names them: link roles."""
 PIVOT = np.array([0.05, 0.0, -0.02])
-SEATBACK_BODY = MountedBody("seatback", PIVOT, np.array([0.0, -1.0, 0.0]), 10.0,
-                            np.array([-0.1, 0.0, 0.4]), np.eye(3), ("seatback", "headrest"))
+SEATBACK_BODY = MountedBody(
+    "seatback",
+    PIVOT,
+    np.array([0.0, -1.0, 0.0]),
+    10.0,
+    np.array([-0.1, 0.0, 0.4]),
+    np.eye(3),
+    ("seatback", "headrest"),
+)
 
 
 def gap(assembly, contact: str, links: tuple[str, ...]) -> float:
@@ -32,8 +43,9 @@ def seated():
 
 def test_contact_links_are_resolved_from_the_roles_the_urdf_declares(seated):
     roles = seated.occupant.roles.links
-    assert seated.contact_links == {name: tuple(roles[r] for r in given)
-                                    for name, given in LINKS.items()}
+    assert seated.contact_links == {
+        name: tuple(roles[r] for r in given) for name, given in LINKS.items()
+    }
 
 
 def test_the_pelvis_just_touches_the_pan_and_the_trunk_the_seatback(seated):

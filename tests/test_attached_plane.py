@@ -31,8 +31,11 @@ def two_bodies():
     """Return the model and its recliner and ball joint ids."""
     model = pin.Model()
     recliner = model.addJoint(0, pin.JointModelRY(), pin.SE3.Identity(), "recliner")
-    model.appendBodyToJoint(recliner, pin.Inertia(5.0, np.array([0.0, 0.0, 0.5]),
-                                                  np.diag([0.4, 0.4, 0.05])), pin.SE3.Identity())
+    model.appendBodyToJoint(
+        recliner,
+        pin.Inertia(5.0, np.array([0.0, 0.0, 0.5]), np.diag([0.4, 0.4, 0.05])),
+        pin.SE3.Identity(),
+    )
     ball = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "ball")
     model.appendBodyToJoint(ball, pin.Inertia.FromSphere(2.0, 0.1), pin.SE3.Identity())
     return model, recliner, ball
@@ -41,8 +44,9 @@ def two_bodies():
 def setup(law=SEAT_PAN):
     """Return the dynamics and its one attached-plane contact (no gravity, no pulse)."""
     model, recliner, ball = two_bodies()
-    element = PlaneContact("back", BACK, law, [ball], [[0.0, 0.0, 0.0]], [0.1], ["ball"],
-                           plane_body=recliner)
+    element = PlaneContact(
+        "back", BACK, law, [ball], [[0.0, 0.0, 0.0]], [0.1], ["ball"], plane_body=recliner
+    )
     dyn = OccupantDynamics(model, [element], ConstantPulse(), gravity=np.zeros(3))
     return dyn, element
 
@@ -77,14 +81,17 @@ def test_wrenches_on_both_bodies_sum_to_zero_about_any_point():
     # a sliding, rotating ball pressed 10 mm into a tilted, turning plane, with friction
     dyn, _ = setup()
     p0, n = plane_point(0.3, 0.6)
-    q, v = state(0.3, p0 + 0.09 * n, omega=-0.7, ball_linear=(0.2, 0.1, -0.3),
-                 ball_angular=(0.5, -1.0, 0.2))
+    q, v = state(
+        0.3, p0 + 0.09 * n, omega=-0.7, ball_linear=(0.2, 0.1, -0.3), ball_angular=(0.5, -1.0, 0.2)
+    )
     wrench, _, row, _, kin = group_apply(dyn, q, v, [20.0, 40.0, 60.0, 200.0])
     assert np.linalg.norm(row[4:7]) > 100.0
     for point in (np.zeros(3), np.array([0.3, -1.2, 2.0])):
         # moment about ``point`` of a wrench taken about the slot origin o: M + (o - P) × F
-        total = sum(np.concatenate([w[:3], w[3:] + np.cross(o - point, w[:3])])
-                    for w, o in zip(wrench, kin.position, strict=True))
+        total = sum(
+            np.concatenate([w[:3], w[3:] + np.cross(o - point, w[:3])])
+            for w, o in zip(wrench, kin.position, strict=True)
+        )
         assert total == pytest.approx(np.zeros(6), abs=1e-10)
     assert np.any(wrench[1] != 0.0) and np.any(wrench[2] != 0.0)
 
@@ -106,9 +113,17 @@ def test_common_rigid_motion_gives_the_force_at_rest():
     q = 0.4 * 213.708 * np.array([np.sin(angle), 0.0, np.cos(angle)])  # up the plane
     static = [*q, 213.708]
     at_rest = group_apply(dyn, *state(angle, centre), static)
-    moving = group_apply(dyn, *state(angle, centre, omega=omega,
-                                     ball_linear=np.cross([0, omega, 0], centre),
-                                     ball_angular=(0, omega, 0)), static)
+    moving = group_apply(
+        dyn,
+        *state(
+            angle,
+            centre,
+            omega=omega,
+            ball_linear=np.cross([0, omega, 0], centre),
+            ball_angular=(0, omega, 0),
+        ),
+        static,
+    )
     assert np.linalg.norm(moving[2][14:17]) > 1.0  # the plane point really moves
     assert moving[2][4:7] == pytest.approx(at_rest[2][4:7], abs=1e-9)
     turned = at_rest[3] + np.concatenate([np.cross([0, omega, 0], q), [0.0]])
@@ -129,10 +144,10 @@ def test_rotating_plane_damps_with_omega_cross_r():
     out = element.evaluate(kin, element.initial_memory(), [0.0, 0.0, -505.7, 505.7])
     normal, friction = np.array([505.7, 0.0, 0.0]), np.array([0.0, 0.0, 0.65 * 505.7])
     assert out.slots.tolist() == [2, 2, 1, 1]
-    assert out.forces == pytest.approx(np.array([normal, friction, -normal, -friction]),
-                                       rel=RTOL, abs=1e-12)
-    assert out.points == pytest.approx(np.array([[0.09, 0, 0.5], [-0.005, 0, 0.5]] * 2),
-                                       abs=1e-15)
+    assert out.forces == pytest.approx(
+        np.array([normal, friction, -normal, -friction]), rel=RTOL, abs=1e-12
+    )
+    assert out.points == pytest.approx(np.array([[0.09, 0, 0.5], [-0.005, 0, 0.5]] * 2), abs=1e-15)
     assert out.point_velocities[3] == pytest.approx([0.1, 0.0, 0.001], rel=RTOL)
     assert out.power(kin.v) == pytest.approx(-(50.57 + 0.328705), rel=RTOL)
 
@@ -151,8 +166,7 @@ def test_reaction_moment_about_pivot_is_r_cross_f():
     assert wrench[1, 3:] == pytest.approx([0.0, -213.708 * 0.6, 0.0], rel=RTOL, abs=1e-12)
     # the generalised force on the recliner is the moment about its axis y
     dyn.evaluate(0.0, *state(0.3, p0 + 0.09 * n), np.zeros(1))
-    assert dyn.fext[1].angular == pytest.approx([0.0, -213.708 * 0.6, 0.0], rel=RTOL,
-                                                abs=1e-12)
+    assert dyn.fext[1].angular == pytest.approx([0.0, -213.708 * 0.6, 0.0], rel=RTOL, abs=1e-12)
 
 
 def test_energy_balance_closes_with_a_moving_plane():
@@ -170,10 +184,18 @@ def test_energy_balance_closes_with_a_moving_plane():
     q0, v0 = state(0.0, [0.15, 0.0, 0.5], omega=2.0)
     times = np.linspace(0.0, 0.12, 121)
     traj = integrate(dyn, IntegratorSettings("rk4", 2.5e-5), q0, v0, times)
-    kinetic = np.array([pin.computeKineticEnergy(dyn.model, dyn.data, q, v)
-                        for q, v in zip(traj.q, traj.v, strict=True)])
-    stored = np.array([element.stored_energy(dyn.kinematics(t, q, v), m)
-                       for t, q, v, m in zip(times, traj.q, traj.v, traj.memory, strict=True)])
+    kinetic = np.array(
+        [
+            pin.computeKineticEnergy(dyn.model, dyn.data, q, v)
+            for q, v in zip(traj.q, traj.v, strict=True)
+        ]
+    )
+    stored = np.array(
+        [
+            element.stored_energy(dyn.kinematics(t, q, v), m)
+            for t, q, v, m in zip(times, traj.q, traj.v, traj.memory, strict=True)
+        ]
+    )
     work = traj.work[:, 0]
     assert stored.max() > 0.5 and traj.v[-1, 1] > 0.5  # contact, and the ball was pushed
     assert kinetic - kinetic[0] == pytest.approx(work, abs=1e-6 * kinetic[0])

@@ -67,8 +67,11 @@ def test_point_between_anchors_gets_vector_sum():
     assert out.forces[0] == pytest.approx([0.0, 0.0, 138.95867412030], rel=1e-12, abs=1e-12)
     channels = belt.channels(kin, np.zeros(0))
     assert channels == pytest.approx(
-        {"lap_force_N": 698.258695692453, "lap_length_m": 2.009975124224178,
-         "lap_strain": 0.00498756211208895},
+        {
+            "lap_force_N": 698.258695692453,
+            "lap_length_m": 2.009975124224178,
+            "lap_strain": 0.00498756211208895,
+        },
         rel=1e-12,
     )
 
@@ -89,17 +92,13 @@ def test_unloading_factor_blends_on_elongation_rate():
     assert tension(belt, 1.21, vx=0.025) == pytest.approx(10_500.0, rel=RTOL)
     assert tension(belt, 1.21, vx=0.05) == pytest.approx(14_000.0, rel=RTOL)
     # 0.5 · ½ · 1.4e5 · 1.1 · 0.1²
-    assert belt.stored_energy(kin_for([1.21, 0, 0]), np.zeros(0)) == pytest.approx(
-        385.0, rel=RTOL
-    )
+    assert belt.stored_energy(kin_for([1.21, 0, 0]), np.zeros(0)) == pytest.approx(385.0, rel=RTOL)
 
 
 def test_stored_energy_closed_form_and_derivative():
     belt = straight()
     # ½ · 1.4e5 · 1.1 · 0.1²
-    assert belt.stored_energy(kin_for([1.21, 0, 0]), np.zeros(0)) == pytest.approx(
-        770.0, rel=RTOL
-    )
+    assert belt.stored_energy(kin_for([1.21, 0, 0]), np.zeros(0)) == pytest.approx(770.0, rel=RTOL)
     # V = ½kL0e² with L(z) smooth: central difference error ~h²·V'''/6, ~1e-9 relative at
     # h = 1e-6 m, so dV/dz = T·dL/dz = -F_z to 1e-6.
     belt = between_anchors()
@@ -153,8 +152,15 @@ def test_initial_length_is_given_or_measured_in_the_constructor():
 
 @pytest.mark.parametrize(
     "changes",
-    [{"k_strain": 0.0}, {"slack": -0.01}, {"damping": -1.0}, {"unloading": 0.0},
-     {"unloading": 1.5}, {"v_switch": 0.0}, {"k_strain": float("inf")}],
+    [
+        {"k_strain": 0.0},
+        {"slack": -0.01},
+        {"damping": -1.0},
+        {"unloading": 0.0},
+        {"unloading": 1.5},
+        {"v_switch": 0.0},
+        {"k_strain": float("inf")},
+    ],
 )
 def test_belt_law_rejects_bad_values(changes):
     with pytest.raises(ScenarioError, match=next(iter(changes))):
@@ -172,8 +178,7 @@ def test_belt_rejects_bad_paths():
     with pytest.raises(ScenarioError, match="position"):
         BodyPoint((0, 0))
     with pytest.raises(ScenarioError, match="coincide"):
-        Belt.measured("lap", BeltLaw(), [anchor, BodyPoint((0, 0, 0), body=4)],
-                      kin_for([0, 0, 0]))
+        Belt.measured("lap", BeltLaw(), [anchor, BodyPoint((0, 0, 0), body=4)], kin_for([0, 0, 0]))
 
 
 def test_recording_before_any_apply_is_a_named_error():

@@ -23,8 +23,11 @@ from rearimpact.paper.leave_one_out_table import read_table
 
 DATA = Path(calibration.__file__).parents[1] / "data"
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
-PAPER_SCENARIOS = [p for p in sorted(SCENARIOS.glob("*.toml"))
-                   if p.stem.startswith(("viano_", "dv_", "headrest_", "no_headrest_"))]
+PAPER_SCENARIOS = [
+    p
+    for p in sorted(SCENARIOS.glob("*.toml"))
+    if p.stem.startswith(("viano_", "dv_", "headrest_", "no_headrest_"))
+]
 TRUE = (0.12, 0.8, 35.0, 0.6)
 
 
@@ -41,8 +44,10 @@ def synthetic_peak(case: Path, values) -> float:
     w = weights["no_headrest" if case.stem.startswith("no_") else "headrest"]
     angle = float(case.stem[-5:-3])
     x = [values[name] for name in ALL]
-    return target + sum(wi * (v - t) * (1 + angle / 50) ** i
-                        for i, (wi, v, t) in enumerate(zip(w, x, TRUE, strict=True)))
+    return target + sum(
+        wi * (v - t) * (1 + angle / 50) ** i
+        for i, (wi, v, t) in enumerate(zip(w, x, TRUE, strict=True))
+    )
 
 
 def test_least_squares_recovers_known_parameters(monkeypatch):
@@ -60,8 +65,16 @@ def test_least_squares_recovers_known_parameters(monkeypatch):
 
 def test_written_files_reload(tmp_path):
     result = calibration.Calibration(
-        {"backset": 0.1, "neck_extension_scale": 0.5, "neck_extension_stop_deg": 30.0,
-         "head_level": 0.7}, dict(PAPER_MAXIMA), calibration.FITTED[1:], 7)
+        {
+            "backset": 0.1,
+            "neck_extension_scale": 0.5,
+            "neck_extension_stop_deg": 30.0,
+            "head_level": 0.7,
+        },
+        dict(PAPER_MAXIMA),
+        calibration.FITTED[1:],
+        7,
+    )
     calibration.write_joint_set(result, DEFAULT_JOINTS_FILE, tmp_path / "joints.toml")
     calibration.write_report(result, tmp_path / "calibration.toml")
     laws, literature = load_joint_laws(tmp_path / "joints.toml"), load_joint_laws()
@@ -79,8 +92,9 @@ def test_shipped_calibrated_set_matches_its_report():
     report = tomllib.loads((DATA / "calibration.toml").read_text())
     values = report["parameters"]
     laws = load_joint_laws(DATA / "joints_calibrated.toml")
-    expected = calibration.neck_laws(DEFAULT_JOINTS_FILE, values["neck_extension_scale"],
-                                     values["neck_extension_stop_deg"])
+    expected = calibration.neck_laws(
+        DEFAULT_JOINTS_FILE, values["neck_extension_scale"], values["neck_extension_stop_deg"]
+    )
     for joint in calibration.NECK_JOINTS:
         for got, want in zip(laws[joint], expected[joint], strict=True):
             assert got == want
@@ -98,16 +112,22 @@ def test_fit_starts_from_the_literature_set_whatever_the_scenario_names(tmp_path
     for joints in ("literature", "calibrated"):
         path = tmp_path / f"{joints}.toml"
         path.write_text(f'{base}joints = "{joints}"\n')
-        peaks.append(calibration.peak_rotation(path, dict(zip(ALL, (0.13, 0.7, 35.0, 0.8),
-                                                              strict=True))))
+        peaks.append(
+            calibration.peak_rotation(path, dict(zip(ALL, (0.13, 0.7, 35.0, 0.8), strict=True)))
+        )
     assert peaks[0] == peaks[1]
 
 
 def test_progress_reports_each_evaluation_of_the_budget_and_the_worst_residual(monkeypatch):
     monkeypatch.setattr(calibration, "peak_rotation", synthetic_peak)
     calls, lines = [], []
-    result = calibration.calibrate(SCENARIOS, workers=1, max_evaluations=10, log=lines.append,
-                                   progress=lambda *args: calls.append(args))
+    result = calibration.calibrate(
+        SCENARIOS,
+        workers=1,
+        max_evaluations=10,
+        log=lines.append,
+        progress=lambda *args: calls.append(args),
+    )
     budget = calibration.evaluation_budget(10)
     assert budget == 2 * 5 * (1 + len(calibration.DEFAULT_PARAMETERS))
     assert [c[:2] for c in calls] == [(k, budget) for k in range(1, result.evaluations + 1)]
@@ -127,8 +147,10 @@ class PeakResult:
         return np.array([0.0, 20.0, 10.0])
 
 
-ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
-                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+ENERGY_MESSAGE = (
+    "the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+    "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance"
+)
 
 
 @pytest.fixture
@@ -161,12 +183,24 @@ def test_energy_balance_failure_fails_naming_the_case(energy_failure):
 
 
 def test_cli_energy_balance_failure_is_one_error_line(tmp_path, capsys, energy_failure):
-    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
-                   "--max-evaluations", "2", "--out", str(tmp_path / "out")])
+    status = main(
+        [
+            "calibrate",
+            "--scenarios",
+            str(SCENARIOS),
+            "--workers",
+            "1",
+            "--max-evaluations",
+            "2",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     assert status == 2
     err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and err[0].startswith("rearimpact: error: calibrate: case "
-                                               "headrest_22deg ("), err
+    assert len(err) == 1 and err[0].startswith(
+        "rearimpact: error: calibrate: case headrest_22deg ("
+    ), err
     assert not (tmp_path / "out").exists()
 
 
@@ -179,8 +213,19 @@ def test_cli_draws_evaluations_of_the_budget_on_a_terminal(tmp_path, monkeypatch
     monkeypatch.setattr(calibration, "peak_rotation", synthetic_peak)
     monkeypatch.setattr(sys, "stderr", FakeTTY())
     with contextlib.redirect_stdout(io.StringIO()):
-        status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
-                       "--max-evaluations", "4", "--out", str(tmp_path / "out")])
+        status = main(
+            [
+                "calibrate",
+                "--scenarios",
+                str(SCENARIOS),
+                "--workers",
+                "1",
+                "--max-evaluations",
+                "4",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
     assert status == 0
     text = sys.stderr.getvalue()
     bars = [part for part in text.split("\r") if part.startswith("calibrate:")]
@@ -206,8 +251,9 @@ def test_leave_one_out_predicts_the_inconsistent_case_in_closed_form(monkeypatch
     monkeypatch.setattr(calibration, "peak_rotation", offset_peak)
     held = dict(zip(ALL, TRUE, strict=True))
     free = ("backset", "neck_extension_scale", "neck_extension_stop_deg")
-    loo = calibration.leave_one_out(SCENARIOS, workers=1, max_evaluations=60,
-                                    parameters=free, held=held)
+    loo = calibration.leave_one_out(
+        SCENARIOS, workers=1, max_evaluations=60, parameters=free, held=held
+    )
     fit = loo.left_out[OFF_CASE]
     assert fit.fitted == tuple(c for c in PAPER_MAXIMA if c != OFF_CASE)
     for name, true in zip(ALL, TRUE, strict=True):
@@ -240,15 +286,16 @@ def test_batched_jacobian_points_give_scipys_own_fit(monkeypatch):
     assert batched.evaluations == one_by_one.evaluations
 
 
-def test_a_case_without_headrest_runs_once_per_value_of_the_other_parameters(
-        monkeypatch, tmp_path):
+def test_a_case_without_headrest_runs_once_per_value_of_the_other_parameters(monkeypatch, tmp_path):
     record = tmp_path / "calls.txt"
 
     def counting(case, values):
         """The stand-in, noting each run (in the worker: a file, not a list)."""
         with record.open("a") as stream:
-            stream.write(f"{case.stem} {values['neck_extension_scale']!r} "
-                         f"{values['head_level']!r} {values['backset']!r}\n")
+            stream.write(
+                f"{case.stem} {values['neck_extension_scale']!r} "
+                f"{values['head_level']!r} {values['backset']!r}\n"
+            )
         return offset_peak(case, values)
 
     monkeypatch.setattr(calibration, "peak_rotation", counting)
@@ -266,20 +313,31 @@ def test_a_case_without_headrest_runs_once_per_value_of_the_other_parameters(
 def test_backset_changes_nothing_without_headrest():
     """What lets a case without headrest skip the backset: its runs are bit-identical."""
     scenario = load_scenario(SCENARIOS / "no_headrest_22deg.toml").replace(
-        duration=0.005, settle_time=0.0, output_interval=1e-3)
-    results = [simulate(scenario.replace(seat=dataclasses.replace(scenario.seat, backset=b)))
-               for b in (0.02, 0.18)]
+        duration=0.005, settle_time=0.0, output_interval=1e-3
+    )
+    results = [
+        simulate(scenario.replace(seat=dataclasses.replace(scenario.seat, backset=b)))
+        for b in (0.02, 0.18)
+    ]
     assert results[0].channels.keys() == results[1].channels.keys()
     for name, channel in results[0].channels.items():
         assert np.array_equal(channel, results[1].channels[name]), name
 
 
 @pytest.mark.parametrize("names", ["backset,foo", "backset,backset", ""])
-def test_cli_bad_parameter_names_are_one_line_before_any_run(names, tmp_path, capsys,
-                                                            monkeypatch):
+def test_cli_bad_parameter_names_are_one_line_before_any_run(names, tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(calibration, "peak_rotation", None)
-    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--parameters", names,
-                   "--out", str(tmp_path / "out")])
+    status = main(
+        [
+            "calibrate",
+            "--scenarios",
+            str(SCENARIOS),
+            "--parameters",
+            names,
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     err = capsys.readouterr().err.splitlines()
     assert status == 2 and len(err) == 1, err
     assert err[0].startswith("rearimpact: error: calibrate --parameters ")
@@ -298,14 +356,30 @@ def test_cli_leave_one_out_writes_a_table_that_reads_back(tmp_path, monkeypatch)
     monkeypatch.setattr(calibration, "peak_rotation", offset_peak)
     out = tmp_path / "out"
     with contextlib.redirect_stdout(io.StringIO()):
-        status = main(["calibrate", "--scenarios", str(SCENARIOS), "--workers", "1",
-                       "--max-evaluations", "4", "--leave-one-out", "--out", str(out)])
+        status = main(
+            [
+                "calibrate",
+                "--scenarios",
+                str(SCENARIOS),
+                "--workers",
+                "1",
+                "--max-evaluations",
+                "4",
+                "--leave-one-out",
+                "--out",
+                str(out),
+            ]
+        )
     assert status == 0
     table = read_table(out / "leave_one_out.csv")
     assert set(table.about) >= {"date", "model", "held", "fitted on all six"}
     assert list(table.rows[0].values) == list(calibration.DEFAULT_PARAMETERS)
     assert sorted(p.name for p in out.iterdir()) == [
-        MANIFEST, "calibration.toml", "joints_calibrated.toml", "leave_one_out.csv"]
+        MANIFEST,
+        "calibration.toml",
+        "joints_calibrated.toml",
+        "leave_one_out.csv",
+    ]
     report = tomllib.loads((out / "calibration.toml").read_text())
     assert report["fitted_parameters"] == list(calibration.DEFAULT_PARAMETERS)
     held = [p for p in calibration.PARAMETERS if p.name not in calibration.DEFAULT_PARAMETERS]
@@ -316,16 +390,25 @@ def test_cli_leave_one_out_writes_a_table_that_reads_back(tmp_path, monkeypatch)
 
 def test_cli_leave_one_out_with_fit_is_one_line_before_any_run(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(calibration, "peak_rotation", None)
-    status = main(["calibrate", "--scenarios", str(SCENARIOS), "--leave-one-out", "--fit",
-                   "headrest_22deg", "--out", str(tmp_path / "out")])
+    status = main(
+        [
+            "calibrate",
+            "--scenarios",
+            str(SCENARIOS),
+            "--leave-one-out",
+            "--fit",
+            "headrest_22deg",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
     err = capsys.readouterr().err.splitlines()
     assert status == 2 and len(err) == 1 and "--fit or --leave-one-out" in err[0], err
 
 
 def test_a_parameter_neither_fitted_nor_held_is_refused_before_any_run(monkeypatch):
     monkeypatch.setattr(calibration, "peak_rotation", None)
-    with pytest.raises(calibration.CalibrationError,
-                       match=r"no value for neck_extension_stop_deg"):
+    with pytest.raises(calibration.CalibrationError, match=r"no value for neck_extension_stop_deg"):
         calibration.calibrate(SCENARIOS, workers=1, held={"backset": 0.1})
 
 

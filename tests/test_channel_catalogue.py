@@ -22,15 +22,24 @@ from rearimpact.forces.base import Contribution, ForceElement
 
 ROOT = Path(__file__).resolve().parents[1]
 UNIT_OF_SUFFIX = {
-    "_m_s2": "m/s²", "_m_s": "m/s", "_Nm": "N·m", "_N": "N", "_deg": "deg", "_mm": "mm",
-    "_m": "m", "_J": "J", "_g": "g", "_strain": "1",
+    "_m_s2": "m/s²",
+    "_m_s": "m/s",
+    "_Nm": "N·m",
+    "_N": "N",
+    "_deg": "deg",
+    "_mm": "mm",
+    "_m": "m",
+    "_J": "J",
+    "_g": "g",
+    "_strain": "1",
 }
 """The naming convention, independent of the catalogue: a name ends in its unit."""
 
 
 def _scenario(name: str, **changes):
     return rearimpact.load_scenario(ROOT / f"scenarios/{name}.toml").replace(
-        duration=0.005, settle_time=0.0, **changes)
+        duration=0.005, settle_time=0.0, **changes
+    )
 
 
 @pytest.fixture(scope="module", params=["headrest_and_belt", "neither", "law_per_sphere"])
@@ -68,8 +77,7 @@ def test_every_channel_is_described_with_the_unit_its_name_ends_in(built_and_run
         assert "{" not in info.description and "\n" not in info.description, info
 
 
-def test_the_law_per_segment_lists_each_pairs_force_contact_point_and_force_vector(
-        built_and_run):
+def test_the_law_per_segment_lists_each_pairs_force_contact_point_and_force_vector(built_and_run):
     case, catalogue, _ = built_and_run
     info = {c.name: c for c in catalogue}
     located = {name for name in info if re.fullmatch(r".+_(point_[xyz]_m|force_[xyz]_N)", name)}
@@ -87,9 +95,11 @@ def test_the_law_per_segment_lists_each_pairs_force_contact_point_and_force_vect
         point, force = info[f"{chest}_point_{axis}_m"], info[f"{chest}_force_{axis}_N"]
         assert (point.unit, point.frame, force.unit, force.frame) == ("m", "B1", "N", "B1")
         assert f"{axis} coordinate of the contact point of chest on the seatback" in (
-            point.description)
+            point.description
+        )
         assert f"{axis} component of the force of the seatback plane on chest" in (
-            force.description)
+            force.description
+        )
     # headrest_22deg's pairs per segment: seat pan 3, seatback 5, headrest 1, floor 2
     assert len(located) == 6 * 11
     assert not any(name.startswith("seatback_back_upper") for name in info)
@@ -100,8 +110,12 @@ def test_an_element_that_describes_nothing_says_so_rather_than_guessing():
         name = "tether"
 
         def evaluate(self, kin, memory):
-            return Contribution(slots=np.zeros(0, dtype=int), forces=np.zeros((0, 3)),
-                                points=np.zeros((0, 3)), point_velocities=np.zeros((0, 3)))
+            return Contribution(
+                slots=np.zeros(0, dtype=int),
+                forces=np.zeros((0, 3)),
+                points=np.zeros((0, 3)),
+                point_velocities=np.zeros((0, 3)),
+            )
 
         def stored_energy(self, kin, memory):
             return 0.0
@@ -123,8 +137,10 @@ def test_result_channels_are_read_only(built_and_run, tmp_path):
         result.channels["new_N"] = np.zeros(len(result.time))  # type: ignore[index]
     with pytest.raises(ValueError, match="read-only"):
         result.channels["neck_rotation_deg"][0] = 1.0
-    for copy in (pickle.loads(pickle.dumps(result)), rearimpact.Result.load(result.save(
-            tmp_path / "run"))):
+    for copy in (
+        pickle.loads(pickle.dumps(result)),
+        rearimpact.Result.load(result.save(tmp_path / "run")),
+    ):
         assert list(copy.channels) == list(result.channels)
         assert not copy.channels["neck_rotation_deg"].flags.writeable
 

@@ -25,8 +25,14 @@ from rearimpact.cli import main
 from rearimpact.outputs import MANIFEST
 
 CHANNELS = (
-    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg", "head_accel_g",
-    "chest_accel_g", "lap_force_N", "seat_pan_force_N", "seatback_force_N",
+    "chest_rotation_deg",
+    "neck_rotation_deg",
+    "head_chest_rotation_deg",
+    "head_accel_g",
+    "chest_accel_g",
+    "lap_force_N",
+    "seat_pan_force_N",
+    "seatback_force_N",
 )
 
 
@@ -47,18 +53,23 @@ def zero_mass_urdf(tmp_path: Path) -> Path:
 
 
 BAD_SCENARIOS = {
-    "unknown key": (SHORT.replace("[occupant]", "colour = 1\n\n[occupant]"),
-                    "unknown key 'colour'"),
+    "unknown key": (
+        SHORT.replace("[occupant]", "colour = 1\n\n[occupant]"),
+        "unknown key 'colour'",
+    ),
     "bad TOML": (SHORT.replace("[seat]", "[seat"), "not valid TOML"),
-    "missing urdf": (SHORT.replace(URDF.as_posix(), "nowhere.urdf"),
-                     "occupant.urdf = 'nowhere.urdf'; allowed: an existing file"),
+    "missing urdf": (
+        SHORT.replace(URDF.as_posix(), "nowhere.urdf"),
+        "occupant.urdf = 'nowhere.urdf'; allowed: an existing file",
+    ),
     "unknown contact link": (
         SHORT.replace(LAP, f'[contact.seat_pan]\nlinks = ["pelvis", "tail"]\n\n{LAP}'),
         "the seat_pan contact needs a link named 'tail'",
     ),
     "divergence": (
-        SHORT.replace("step = 4e-4", "step = 1e-2")
-        .replace(LAP, f"[contact.seatback]\nK0 = 1e9\n\n{LAP}"),
+        SHORT.replace("step = 4e-4", "step = 1e-2").replace(
+            LAP, f"[contact.seatback]\nK0 = 1e9\n\n{LAP}"
+        ),
         "integration diverged",
     ),
 }
@@ -115,17 +126,30 @@ def test_calibrate_with_bad_fit_cases_exits_2_naming_the_allowed(tmp_path, capsy
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize(("argv", "line"), [
-    ([], "rearimpact: error: the following arguments are required: command; see "
-         "'rearimpact --help'"),
-    (["run"], "rearimpact: error: run: the following arguments are required: scenario; see "
-              "'rearimpact run --help'"),
-    (["run", "viano_22deg", "--bogus"], "rearimpact: error: unrecognized arguments: --bogus; "
-                                        "see 'rearimpact --help'"),
-    (["sweep", "paper_unknowns", "--workers", "two"],
-     "rearimpact: error: sweep: argument --workers: expected a positive integer, got 'two'; "
-     "see 'rearimpact sweep --help'"),
-])
+@pytest.mark.parametrize(
+    ("argv", "line"),
+    [
+        (
+            [],
+            "rearimpact: error: the following arguments are required: command; see "
+            "'rearimpact --help'",
+        ),
+        (
+            ["run"],
+            "rearimpact: error: run: the following arguments are required: scenario; see "
+            "'rearimpact run --help'",
+        ),
+        (
+            ["run", "viano_22deg", "--bogus"],
+            "rearimpact: error: unrecognized arguments: --bogus; see 'rearimpact --help'",
+        ),
+        (
+            ["sweep", "paper_unknowns", "--workers", "two"],
+            "rearimpact: error: sweep: argument --workers: expected a positive integer, got 'two'; "
+            "see 'rearimpact sweep --help'",
+        ),
+    ],
+)
 def test_a_usage_error_is_one_line_and_exit_2(capsys, argv, line):
     with pytest.raises(SystemExit) as info:
         main(argv)
@@ -147,8 +171,11 @@ def short_run(tmp_path_factory):
 
     real_simulate = rearimpact.engine.simulation.simulate
     stdout, stderr = io.StringIO(), io.StringIO()
-    with pytest.MonkeyPatch.context() as mp, contextlib.redirect_stdout(stdout), \
-            contextlib.redirect_stderr(stderr):
+    with (
+        pytest.MonkeyPatch.context() as mp,
+        contextlib.redirect_stdout(stdout),
+        contextlib.redirect_stderr(stderr),
+    ):
         mp.setattr(rearimpact.engine.simulation, "simulate", recording_simulate)
         status = main(["run", str(scenario), "--out", str(out)])
     assert len(captured) == 1, "the CLI did not go through rearimpact.engine.simulation.simulate"
@@ -185,8 +212,9 @@ def test_run_writes_channels_csv(short_run):
     np.testing.assert_allclose(data[:, 0], np.linspace(0.0, 0.02, 21), rtol=0, atol=1e-12)
     # floats are written with repr, so the CSV holds the channels exactly
     for name in CHANNELS:
-        np.testing.assert_array_equal(data[:, header.index(name)], result.channels[name],
-                                      err_msg=name)
+        np.testing.assert_array_equal(
+            data[:, header.index(name)], result.channels[name], err_msg=name
+        )
 
 
 def test_saved_result_reloads_equal(short_run):
@@ -195,24 +223,31 @@ def test_saved_result_reloads_equal(short_run):
     np.testing.assert_array_equal(loaded.time, result.time)
     # result.npz stores the other arrays as float32: each value within 2^-24 of the run's
     for name in ("q", "v", "a", "joint_position", "com_acceleration", "body_rotation", "sled"):
-        np.testing.assert_allclose(getattr(loaded, name), getattr(result, name),
-                                   rtol=2.0**-24, atol=0.0, err_msg=name)
+        np.testing.assert_allclose(
+            getattr(loaded, name), getattr(result, name), rtol=2.0**-24, atol=0.0, err_msg=name
+        )
     assert list(loaded.body_names) == list(result.body_names)
     assert loaded.channels.keys() == result.channels.keys()
     for name, values in result.channels.items():
-        np.testing.assert_allclose(loaded.channels[name], values, rtol=2.0**-24, atol=0.0,
-                                   err_msg=name)
+        np.testing.assert_allclose(
+            loaded.channels[name], values, rtol=2.0**-24, atol=0.0, err_msg=name
+        )
     for name, values in result.energy.items():
-        np.testing.assert_allclose(loaded.energy[name], values, rtol=2.0**-24, atol=0.0,
-                                   err_msg=name)
+        np.testing.assert_allclose(
+            loaded.energy[name], values, rtol=2.0**-24, atol=0.0, err_msg=name
+        )
     assert loaded.metadata == result.metadata
 
 
 @pytest.mark.skipif(shutil.which("rearimpact") is None, reason="console script not installed")
 def test_console_script_exits_2_on_bad_scenario(tmp_path):
     path = write(tmp_path, SHORT.replace('method = "rk4"', 'method = "euler"'))
-    proc = subprocess.run(["rearimpact", "run", str(path), "--out", str(tmp_path / "out")],
-                          capture_output=True, text=True, timeout=60)
+    proc = subprocess.run(
+        ["rearimpact", "run", str(path), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert proc.returncode == 2, proc.stderr
     assert proc.stderr.splitlines() == [
         f"rearimpact: error: {path.resolve()}: integrator.method = 'euler'; "
@@ -221,8 +256,10 @@ def test_console_script_exits_2_on_bad_scenario(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
-                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+ENERGY_MESSAGE = (
+    "the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+    "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance"
+)
 
 
 class FakeTTY(io.StringIO):
@@ -256,5 +293,6 @@ def test_run_draws_a_bar_per_phase_on_a_terminal(tmp_path, monkeypatch):
     assert status == 2
     lines = [line.split("\r")[-1] for line in text.rstrip("\n").split("\n")]
     assert [line.split("|")[0] for line in lines[:3]] == [
-        f"viano_22deg {phase}: 100%" for phase in ("settling", "event", "recording")]
+        f"viano_22deg {phase}: 100%" for phase in ("settling", "event", "recording")
+    ]
     assert lines[3:] == [f"rearimpact: error: {ENERGY_MESSAGE}"]

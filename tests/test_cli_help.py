@@ -10,8 +10,7 @@ import pytest
 from rearimpact.cli import COMMANDS, build_parser
 
 PARSER = build_parser()
-SUBCOMMANDS = next(a for a in PARSER._actions
-                   if isinstance(a, argparse._SubParsersAction)).choices
+SUBCOMMANDS = next(a for a in PARSER._actions if isinstance(a, argparse._SubParsersAction)).choices
 
 
 def test_every_subcommand_has_a_description_and_an_example():

@@ -129,8 +129,9 @@ def test_the_basis_is_chaospy_s_orthonormal_legendre_expansion():
     u = np.random.default_rng(3).random((40, 3))
     exponents = multi_indices(3, 5, 0.75)
     dist = chaospy.J(*(chaospy.Uniform(0.0, 1.0) for _ in range(3)))
-    theirs = np.atleast_2d(chaospy.generate_expansion(5, dist, normed=True,
-                                                      cross_truncation=0.75)(*u.T)).T
+    theirs = np.atleast_2d(
+        chaospy.generate_expansion(5, dist, normed=True, cross_truncation=0.75)(*u.T)
+    ).T
     ours = basis(u, exponents)
     assert ours.shape == theirs.shape
     distance = np.abs(ours[:, :, None] - theirs[:, None, :]).max(axis=0)
@@ -183,12 +184,15 @@ def test_a_grown_design_keeps_the_cases_of_the_smaller_one():
     assert design(load_grown(SHIPPED, seed=2), 256).cases != study.cases
 
 
-@pytest.mark.parametrize("runs, width, expected", [
-    (256, 0.10, 512),    # needs 4x: capped at 2x
-    (256, 0.052, 320),   # needs 1.19x: at least 1.25x, rounded up to 32
-    (512, 0.06, 832),    # 1.44 x 1.1 = 1.58x -> 811 -> 832
-    (3072, 0.10, MAX_RUNS),
-])
+@pytest.mark.parametrize(
+    "runs, width, expected",
+    [
+        (256, 0.10, 512),  # needs 4x: capped at 2x
+        (256, 0.052, 320),  # needs 1.19x: at least 1.25x, rounded up to 32
+        (512, 0.06, 832),  # 1.44 x 1.1 = 1.58x -> 811 -> 832
+        (3072, 0.10, MAX_RUNS),
+    ],
+)
 def test_the_next_size_follows_the_widths(runs, width, expected):
     assert next_size(runs, width, 0.05) == expected
 
@@ -223,8 +227,7 @@ def read_indices(path: Path) -> dict[str, dict[str, float]]:
     with path.open(newline="") as handle:
         rows = list(csv.DictReader(handle))
     assert list(rows[0]) == ["parameter", "metric", "S1", "S1_conf", "ST", "ST_conf"]
-    return {r["parameter"]: {k: float(v) for k, v in r.items() if k.startswith("S")}
-            for r in rows}
+    return {r["parameter"]: {k: float(v) for k, v in r.items() if k.startswith("S")} for r in rows}
 
 
 def test_the_command_grows_the_design_and_dask_gives_the_same_indices(tmp_path, capsys):
@@ -245,9 +248,12 @@ def test_the_command_grows_the_design_and_dask_gives_the_same_indices(tmp_path, 
     assert main([*args, "--workers", "2", "--out", str(tmp_path / "pool"), "--resume"]) == 0
     assert "0 cases run" in capsys.readouterr().out
     assert (tmp_path / "pool" / "indices.csv").read_text() == before
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None, processes=True) as cluster:
-        assert main([*args, "--scheduler", cluster.scheduler_address, "--out",
-                     str(tmp_path / "dask")]) == 0
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster:
+        assert (
+            main([*args, "--scheduler", cluster.scheduler_address, "--out", str(tmp_path / "dask")])
+            == 0
+        )
     pool, dask = ((tmp_path / d / "indices.csv").read_text() for d in ("pool", "dask"))
     assert pool == dask

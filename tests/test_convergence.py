@@ -63,8 +63,14 @@ def test_identical_figures_pass():
 
 
 def test_small_changes_within_the_rule_pass():
-    fine = changed(**{"peak head_chest_rotation_deg": 43.38, "peak seatback_force_N": 1512.0,
-                      "NIC": 12.1, "head-to-torso rotation": 43.21})
+    fine = changed(
+        **{
+            "peak head_chest_rotation_deg": 43.38,
+            "peak seatback_force_N": 1512.0,
+            "NIC": 12.1,
+            "head-to-torso rotation": 43.21,
+        }
+    )
     deviations = by_name(compare(BASE, fine))
     assert all(d.ok for d in deviations.values())
     assert deviations["peak seatback_force_N"].difference == pytest.approx(12.0)
@@ -91,8 +97,9 @@ def test_a_rotation_is_judged_in_degrees_not_relative():
     assert small["peak neck_rotation_deg"].ok
 
 
-@pytest.mark.parametrize("name", ["peak seatback_force_N", "NIC", "head rebound velocity",
-                                  "upper_neck fz max"])
+@pytest.mark.parametrize(
+    "name", ["peak seatback_force_N", "NIC", "head rebound velocity", "upper_neck fz max"]
+)
 def test_a_figure_off_by_2_percent_fails(name):
     d = by_name(compare(BASE, changed(**{name: 1.02 * BASE[name]})))[name]
     assert d.kind == "value"
@@ -116,8 +123,7 @@ def test_a_near_zero_minimum_is_judged_against_the_channel_magnitude():
     assert d.allowed == pytest.approx(5.4)
     assert quantity("upper_neck fz min") == quantity("upper_neck fz max") == "upper_neck fz"
     # the allowance is the channel's, not unlimited: -5 N -> -11 N (6 N > 5.4 N) fails
-    assert not by_name(compare(BASE, changed(upper_neck__fz__min=-11.0)))[
-        "upper_neck fz min"].ok
+    assert not by_name(compare(BASE, changed(upper_neck__fz__min=-11.0)))["upper_neck fz min"].ok
 
 
 def test_the_pair_scale_is_the_larger_extreme_whichever_sign():
@@ -178,14 +184,23 @@ def test_worst_and_table():
     assert len(table) == 1 + len(deviations)
     assert any(line.startswith("NIC") and line.endswith("FAIL") for line in table)
     assert format_table(deviations, only_failures=True)[1:] == [
-        line for line in table if "FAIL" in line]
+        line for line in table if "FAIL" in line
+    ]
 
 
 def test_figure_kind():
     assert figure_kind("peak chest_rotation_deg") == "rotation"
     assert figure_kind("head-to-torso rotation") == "rotation"
-    for name in ("peak head_accel_g", "peak headrest_force_N", "NIC", "Nkm", "HIC15",
-                 "T1 x-acceleration", "lower_neck my max", "head rebound velocity"):
+    for name in (
+        "peak head_accel_g",
+        "peak headrest_force_N",
+        "NIC",
+        "Nkm",
+        "HIC15",
+        "T1 x-acceleration",
+        "lower_neck my max",
+        "head rebound velocity",
+    ):
         assert figure_kind(name) == "value", name
 
 
@@ -211,7 +226,11 @@ def test_refined_tightens_dopri5_tolerances_100x(scenario):
     assert fine.rtol == pytest.approx(1e-7)
     assert fine.atol == pytest.approx(1e-9)
     assert (fine.method, fine.step, fine.max_step, fine.min_step) == (
-        "dopri5", 1e-4, adaptive.integrator.max_step, adaptive.integrator.min_step)
+        "dopri5",
+        1e-4,
+        adaptive.integrator.max_step,
+        adaptive.integrator.min_step,
+    )
 
 
 @pytest.mark.parametrize("factor", [0, -4, math.nan, math.inf])
@@ -248,7 +267,8 @@ def printed_figures(lines: list[str]) -> dict[str, float]:
 @pytest.fixture(scope="module", params=[0.02, 0.2], ids=["20ms", "200ms"])
 def short_run(request):
     scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
-        duration=request.param, settle_time=0.0)
+        duration=request.param, settle_time=0.0
+    )
     return rearimpact.simulate(scenario)
 
 
@@ -269,11 +289,26 @@ def test_a_long_enough_run_reports_every_criterion(short_run):
     if short_run.time[-1] < 0.15:
         assert math.isnan(figures["NIC"])  # window not inside the record: "not available"
         return
-    for name in ("NIC", "Nkm", "Nij", "HIC15", "HIC36", "T1 x-acceleration",
-                 "head-to-torso rotation", "head rebound velocity", "peak headrest_force_N",
-                 "peak lap_force_N", "peak head_accel_g", "peak chest_accel_g",
-                 *(f"{s} {c} {e}" for s in ("upper_neck", "lower_neck", "lumbar")
-                   for c in ("fx", "fz", "my") for e in ("max", "min"))):
+    for name in (
+        "NIC",
+        "Nkm",
+        "Nij",
+        "HIC15",
+        "HIC36",
+        "T1 x-acceleration",
+        "head-to-torso rotation",
+        "head rebound velocity",
+        "peak headrest_force_N",
+        "peak lap_force_N",
+        "peak head_accel_g",
+        "peak chest_accel_g",
+        *(
+            f"{s} {c} {e}"
+            for s in ("upper_neck", "lower_neck", "lumbar")
+            for c in ("fx", "fz", "my")
+            for e in ("max", "min")
+        ),
+    ):
         assert math.isfinite(figures[name]), name
 
 
@@ -298,4 +333,5 @@ def test_paper_scenario_is_converged_at_the_shipped_step(name):
     assert not failed, (
         f"{len(failed)} of {len(deviations)} figures not converged (worst {w.name}: "
         f"{w.coarse:.5g} -> {w.fine:.5g}, {100 * w.ratio:.0f} % of the allowance):\n"
-        + "\n".join(format_table(failed)))
+        + "\n".join(format_table(failed))
+    )

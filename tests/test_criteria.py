@@ -350,5 +350,6 @@ def test_running_integral_is_scipys_cumulative_trapezoid():
 
     x = np.random.default_rng(1).normal(scale=100.0, size=3001)
     for dt in (1e-4, 3.3e-5, 0.1):
-        np.testing.assert_array_equal(cumulative_trapezoid(x, dt),
-                                      scipy_cumulative_trapezoid(x, dx=dt, initial=0))
+        np.testing.assert_array_equal(
+            cumulative_trapezoid(x, dt), scipy_cumulative_trapezoid(x, dx=dt, initial=0)
+        )

@@ -40,7 +40,12 @@ def test_names_are_unique_and_listed_family_by_family():
     expected = [c.name for family in criteria.FAMILIES for c in family.CRITERIA]
     assert names[: len(expected)] == expected
     assert [f.__name__.rsplit(".", 1)[1] for f in criteria.FAMILIES] == [
-        "neck", "head", "t1", "sections", "seat"]
+        "neck",
+        "head",
+        "t1",
+        "sections",
+        "seat",
+    ]
 
 
 def test_every_declared_channel_is_a_channel_of_a_run(yielding_run):
@@ -56,8 +61,10 @@ def test_the_seatback_rows_are_criteria_of_a_yielding_seat(yielding_run):
     opening = values["seatback dynamic opening"]
     assert opening.value == rotation.max()
     assert opening.time == yielding_run.time[int(np.argmax(rotation))]
-    assert values["seatback permanent set"].value == (
-        yielding_run.channels["recliner_permanent_set_deg"][-1])
+    assert (
+        values["seatback permanent set"].value
+        == (yielding_run.channels["recliner_permanent_set_deg"][-1])
+    )
     assert figure_kind("seatback dynamic opening") == "rotation"
 
 
@@ -99,8 +106,9 @@ def _chest_peak(c: Criterion, run):
 
 @pytest.fixture
 def added():
-    extra = Criterion("chest peak (test)", "g", ("chest_accel_g",), None, RECORD, _chest_peak,
-                      "added by a test")
+    extra = Criterion(
+        "chest peak (test)", "g", ("chest_accel_g",), None, RECORD, _chest_peak, "added by a test"
+    )
     criteria.register(extra)
     yield extra
     criteria._ADDED.remove(extra)
@@ -134,8 +142,11 @@ def test_a_taken_name_and_a_bad_window_are_refused():
 
 
 def test_an_unknown_channel_is_a_channel_error_listing_the_channels(yielding_run):
-    with pytest.raises(ChannelError, match=r"channel = 'no_such' is not in the result; "
-                                           r"allowed: .*chest_accel_g") as caught:
+    with pytest.raises(
+        ChannelError,
+        match=r"channel = 'no_such' is not in the result; "
+        r"allowed: .*chest_accel_g",
+    ) as caught:
         yielding_run.channel("no_such")
     assert not isinstance(caught.value, KeyError)  # str() is the sentence, not its repr
     assert str(caught.value).startswith("channel = 'no_such'")

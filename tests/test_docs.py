@@ -65,25 +65,48 @@ def test_readme_is_a_front_page_under_150_lines():
 def commands(text: str, tool: str) -> list[str]:
     """Return the lines of ``text``'s code blocks that start with ``tool`` (comments cut)."""
     blocks = re.findall(r"```\n(.*?)```", text, flags=re.S)
-    return [line.split("  #")[0].strip() for block in blocks for line in block.splitlines()
-            if line.startswith(tool)]
+    return [
+        line.split("  #")[0].strip()
+        for block in blocks
+        for line in block.splitlines()
+        if line.startswith(tool)
+    ]
 
 
 def test_ci_runs_the_install_test_lint_and_docs_commands_of_the_readme():
-    wanted = [c for c in commands(README, "python -m ") + commands(README, "mkdocs ")
-              if not c.startswith("python -m pytest -q -m")]  # the fast subset is for people
+    wanted = [
+        c
+        for c in commands(README, "python -m ") + commands(README, "mkdocs ")
+        if not c.startswith("python -m pytest -q -m")
+    ]  # the fast subset is for people
     assert wanted, "README gives no commands"
     ci = [line.strip() for line in CI.splitlines()]
     for command in wanted:
         assert command in ci, f".ci/run does not run the README's {command!r}"
 
 
-@pytest.mark.skipif(shutil.which("mkdocs") is None and importlib.util.find_spec("mkdocs") is None,
-                    reason="mkdocs not installed (the docs extra)")
+@pytest.mark.skipif(
+    shutil.which("mkdocs") is None and importlib.util.find_spec("mkdocs") is None,
+    reason="mkdocs not installed (the docs extra)",
+)
 def test_the_documentation_builds_strict(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-q", "-f",
-                           str(ROOT / "mkdocs.yml"), "-d", str(tmp_path / "site")],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "-q",
+            "-f",
+            str(ROOT / "mkdocs.yml"),
+            "-d",
+            str(tmp_path / "site"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "site" / "reference" / "scenario-format" / "index.html").is_file()
 

@@ -18,26 +18,29 @@ G = np.array([0.0, 0.0, -STANDARD_GRAVITY])
 
 
 def pendulum(tmp_path, floating=False):
-    body = (link("base", mass=1.0)
-            + link("bob", mass=2.0, com="0 0 -0.5", ixx=0.01, iyy=0.02, izz=0.012)
-            + joint("pivot", "base", "bob", type="spherical", xyz="0 0 1"))
+    body = (
+        link("base", mass=1.0)
+        + link("bob", mass=2.0, com="0 0 -0.5", ixx=0.01, iyy=0.02, izz=0.012)
+        + joint("pivot", "base", "bob", type="spherical", xyz="0 0 1")
+    )
     return load_occupant(write_urdf(tmp_path, body), floating=floating)
 
 
 def double_pendulum(tmp_path):
-    body = (link("base", mass=1.0)
-            + link("upper", mass=1.0, com="0 0 -0.5", ixx=1e-4, iyy=1e-4, izz=1e-4)
-            + link("lower", mass=1.0, com="0 0 -0.5", ixx=1e-4, iyy=1e-4, izz=1e-4)
-            + joint("j1", "base", "upper", axis="0 1 0")
-            + joint("j2", "upper", "lower", xyz="0 0 -1", axis="0 1 0"))
+    body = (
+        link("base", mass=1.0)
+        + link("upper", mass=1.0, com="0 0 -0.5", ixx=1e-4, iyy=1e-4, izz=1e-4)
+        + link("lower", mass=1.0, com="0 0 -0.5", ixx=1e-4, iyy=1e-4, izz=1e-4)
+        + joint("j1", "base", "upper", axis="0 1 0")
+        + joint("j2", "upper", "lower", xyz="0 0 -1", axis="0 1 0")
+    )
     return load_occupant(write_urdf(tmp_path, body), floating=False)
 
 
 def energy(model, q, v):
     data = model.createData()
     mass = pin.computeTotalMass(model)
-    return (pin.computeKineticEnergy(model, data, q, v)
-            - mass * G @ pin.centerOfMass(model, data, q))
+    return pin.computeKineticEnergy(model, data, q, v) - mass * G @ pin.centerOfMass(model, data, q)
 
 
 def start_state(model, rotvec=(0.8, 0.5, 0.0), omega=(0.5, -1.0, 2.0)):
@@ -58,8 +61,9 @@ def test_free_fall_every_body_accelerates_with_pseudo_gravity(tmp_path):
     res = record(dyn, traj, {1: "base", 2: "bob"}, {}, SeatSpec())
     expected = G - np.array([30.0, 0.0, 0.0])
     # tolerance: the only error is floating-point round-off (exact for uniform gravity)
-    np.testing.assert_allclose(res.com_acceleration, np.broadcast_to(expected,
-                               res.com_acceleration.shape), atol=1e-9)
+    np.testing.assert_allclose(
+        res.com_acceleration, np.broadcast_to(expected, res.com_acceleration.shape), atol=1e-9
+    )
     _, _, acc_r = res.com_kinematics("R")
     np.testing.assert_allclose(acc_r[..., 0], 0.0, atol=1e-9)
     np.testing.assert_allclose(acc_r[..., 2], -STANDARD_GRAVITY, atol=1e-9)
@@ -100,8 +104,11 @@ def test_double_pendulum_against_lagrange_equations(tmp_path):
         m12 = i0 + m * (c**2 + length * c * np.cos(b))
         m22 = i0 + m * c**2
         h = m * length * c * np.sin(b)
-        rhs1 = h * (2 * da * db + db**2) - m * g * (c * np.sin(a) + length * np.sin(a)) \
+        rhs1 = (
+            h * (2 * da * db + db**2)
+            - m * g * (c * np.sin(a) + length * np.sin(a))
             - m * g * c * np.sin(a + b)
+        )
         rhs2 = -h * da**2 - m * g * c * np.sin(a + b)
         acc = np.linalg.solve([[m11, m12], [m12, m22]], [rhs1, rhs2])
         return [da, db, *acc]
@@ -129,13 +136,15 @@ def test_rk4_is_fourth_order_on_the_rotation_group(tmp_path):
     dyn = OccupantDynamics(model, [], ConstantPulse())
     q, v = start_state(model)
     times = np.array([0.0, 0.5])
-    ref = integrate(dyn, IntegratorSettings("dopri5", 1e-4, rtol=1e-12, atol=1e-13,
-                                            max_step=1e-3), q, v, times)
+    ref = integrate(
+        dyn, IntegratorSettings("dopri5", 1e-4, rtol=1e-12, atol=1e-13, max_step=1e-3), q, v, times
+    )
 
     def error(h):
         tr = integrate(dyn, IntegratorSettings("rk4", h), q, v, times)
-        return (np.linalg.norm(pin.difference(model, tr.q[-1], ref.q[-1]))
-                + np.linalg.norm(tr.v[-1] - ref.v[-1]))
+        return np.linalg.norm(pin.difference(model, tr.q[-1], ref.q[-1])) + np.linalg.norm(
+            tr.v[-1] - ref.v[-1]
+        )
 
     ratios = [error(h) / error(h / 2) for h in (4e-3, 2e-3)]
     # a fourth-order method: error ratio 2^4 = 16 when the step halves (±10 %)
@@ -152,8 +161,9 @@ def test_adaptive_error_follows_tolerance(tmp_path):
     ref = integrate(dyn, IntegratorSettings("rk4", 1e-4), q, v, times)
     errors, evaluations = [], []
     for tol in (1e-4, 1e-6, 1e-8):
-        tr = integrate(dyn, IntegratorSettings("dopri5", 1e-3, rtol=tol, atol=tol,
-                                               max_step=0.5), q, v, times)
+        tr = integrate(
+            dyn, IntegratorSettings("dopri5", 1e-3, rtol=tol, atol=tol, max_step=0.5), q, v, times
+        )
         errors.append(np.linalg.norm(tr.v[-1] - ref.v[-1]))
         evaluations.append(tr.n_rhs)
     # the global error stays within a few hundred tolerances and falls as tolerance tightens
@@ -222,7 +232,6 @@ def test_stage_combinations_equal_the_tableau_row_products(method):
         assert np.array_equal(combine(k, i), tab.a[i, :i] @ k[:i]), (method, i)
 
 
-
 def test_adaptive_samples_between_steps_carry_the_step_start_rates(tmp_path):
     """DOPRI5 samples inside its steps against RK4 at 1e-4 s, on a swinging pendulum.
 
@@ -239,7 +248,8 @@ def test_adaptive_samples_between_steps_carry_the_step_start_rates(tmp_path):
     q, v = start_state(model)
     times = np.linspace(0.0, 0.5, 501)
     ref = integrate(dyn, IntegratorSettings("rk4", 1e-4), q, v, times)
-    tr = integrate(dyn, IntegratorSettings("dopri5", 1e-2, rtol=1e-6, atol=1e-8,
-                                           max_step=0.05), q, v, times)
+    tr = integrate(
+        dyn, IntegratorSettings("dopri5", 1e-2, rtol=1e-6, atol=1e-8, max_step=0.05), q, v, times
+    )
     assert tr.n_steps < 50 and tr.n_rejected > 0
     assert np.abs(tr.v - ref.v).max() < 3e-4

@@ -50,12 +50,17 @@ SHORT = dict(duration=0.12, output_interval=5e-4)
 def short_run(name: str, law_per: str = "segment", elastic: bool = False, **short):
     """Build ``name`` cut to 0.12 s (or ``short``); return the simulation and its settled state."""
     scenario = load_scenario(ROOT / "scenarios" / f"{name}.toml").replace(
-        contact_law_per=law_per, **{**SHORT, **short})
+        contact_law_per=law_per, **{**SHORT, **short}
+    )
     if elastic:
-        scenario = scenario.replace(contacts={
-            key: dataclasses.replace(spec, law=dataclasses.replace(
-                spec.law, K1=0.0, E=0.0, c=0.0, mu=0.0))
-            for key, spec in scenario.contacts.items()})
+        scenario = scenario.replace(
+            contacts={
+                key: dataclasses.replace(
+                    spec, law=dataclasses.replace(spec.law, K1=0.0, E=0.0, c=0.0, mu=0.0)
+                )
+                for key, spec in scenario.contacts.items()
+            }
+        )
     sim = build(scenario)
     return sim, _settle(sim)
 
@@ -148,8 +153,9 @@ def test_an_unbooked_5_nm_torque_at_lower_neck_is_refused_not_blaming_the_step()
     sim, settled = short_run("euroncap_medium")
     model = sim.occupant.model
     index = model.joints[model.getJointId("lower_neck")].idx_v + 1  # the y (flexion) axis
-    sim = dataclasses.replace(sim, elements=[
-        *sim.elements, UnbookedTorque("injector", index, 5.0, model.nv)])
+    sim = dataclasses.replace(
+        sim, elements=[*sim.elements, UnbookedTorque("injector", index, 5.0, model.nv)]
+    )
     result = _event(sim, sim.scenario.integrator, settled)
     residual = float(np.max(np.abs(result.energy["residual"])))
     scale = float(np.max(np.abs(result.energy["pulse_work"])))
@@ -204,8 +210,9 @@ def add_negative_tether(sim):
     law = SpringLaw(stiffness=0.0, damping=200.0)
     object.__setattr__(law, "damping", -200.0)
     ends = (BodyPoint((0.0, 0.0, 0.0), body=head), BodyPoint((1.5, 0.0, 1.0)))
-    return dataclasses.replace(sim, elements=[
-        *sim.elements, Spring("tether", law, ends, rest_length=1.0)]), "tether"
+    return dataclasses.replace(
+        sim, elements=[*sim.elements, Spring("tether", law, ends, rest_length=1.0)]
+    ), "tether"
 
 
 def add_negative_settling_damper(sim):
@@ -215,13 +222,19 @@ def add_negative_settling_damper(sim):
     return dataclasses.replace(sim, elements=[*sim.elements, damper]), "settling_damper"
 
 
-@pytest.mark.parametrize(("flip", "scenario", "duration"), [
-    (flip_joint_damping, "euroncap_medium", 0.12), (flip_belt_damping, "viano_35deg", 0.17),
-    (flip_recliner_damping, "euroncap_medium", 0.12),
-    (add_negative_tether, "euroncap_medium", 0.12),
-    (add_negative_settling_damper, "euroncap_medium", 0.12)])
-def test_a_flipped_damping_sign_of_each_element_family_is_refused_naming_it(flip, scenario,
-                                                                            duration):
+@pytest.mark.parametrize(
+    ("flip", "scenario", "duration"),
+    [
+        (flip_joint_damping, "euroncap_medium", 0.12),
+        (flip_belt_damping, "viano_35deg", 0.17),
+        (flip_recliner_damping, "euroncap_medium", 0.12),
+        (add_negative_tether, "euroncap_medium", 0.12),
+        (add_negative_settling_damper, "euroncap_medium", 0.12),
+    ],
+)
+def test_a_flipped_damping_sign_of_each_element_family_is_refused_naming_it(
+    flip, scenario, duration
+):
     """Each family books its damper from its own state, so a damper that pushes energy in
     makes its booked damping fall: refused, naming the element, not blaming the step. The
     lap belt stays slack in euroncap_medium; in viano_35deg it is taut from 148 ms on (the
@@ -257,20 +270,29 @@ class _Stored:
 
 
 SEATBACK_DEFECT = EnergyFailure(
-    "element 'seatback' does not account for its work: defect", "seatback_energy_defect_J",
-    0.04506, 0.04032, 403.2, "its forces are not the gradient of the energy it stores")
+    "element 'seatback' does not account for its work: defect",
+    "seatback_energy_defect_J",
+    0.04506,
+    0.04032,
+    403.2,
+    "its forces are not the gradient of the energy it stores",
+)
 """A Morris case of paper_unknowns at the shipped step (2026-12-24): 0.04506 J, 0.0187 J at
 half the step."""
 
 
-@pytest.mark.parametrize(("at_half_step", "cause"), [
-    (0.0187, "the integration: at half the step it is 0.0187 J"),   # 2.4-fold, within
-    (0.0282, "the integration: at half the step it is 0.0282 J"),   # 1.6-fold, within
-    (0.0400, "the integration: at half the step it is 0.04 J"),     # within, 1.13-fold
-    (0.0440, "not the step: at half the step it is 0.044 J"),       # neither
-])
-def test_the_step_is_blamed_when_half_of_it_cures_or_lowers_the_defect(monkeypatch, at_half_step,
-                                                                        cause):
+@pytest.mark.parametrize(
+    ("at_half_step", "cause"),
+    [
+        (0.0187, "the integration: at half the step it is 0.0187 J"),  # 2.4-fold, within
+        (0.0282, "the integration: at half the step it is 0.0282 J"),  # 1.6-fold, within
+        (0.0400, "the integration: at half the step it is 0.04 J"),  # within, 1.13-fold
+        (0.0440, "not the step: at half the step it is 0.044 J"),  # neither
+    ],
+)
+def test_the_step_is_blamed_when_half_of_it_cures_or_lowers_the_defect(
+    monkeypatch, at_half_step, cause
+):
     """A first-order integration error (a booked power that jumps) halves with the step; a
     defect of the physics stays: blamed on the step when the finer run falls within the
     tolerance or at least 1.5-fold."""

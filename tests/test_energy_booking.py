@@ -75,17 +75,36 @@ def spherical_model() -> pin.Model:
 
 def generalised(q: np.ndarray, v: np.ndarray, t: float = 0.0) -> BodyKinematics:
     """Kinematics of an element that reads only ``q`` and ``v``."""
-    return BodyKinematics(t, q, v, np.zeros(1, dtype=int), np.eye(3)[None], np.zeros((1, 3)),
-                          np.zeros((1, 3)), np.zeros((1, 3)))
+    return BodyKinematics(
+        t,
+        q,
+        v,
+        np.zeros(1, dtype=int),
+        np.eye(3)[None],
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+    )
 
 
-def one_body(position=(0.0, 0.0, 0.0), linear=(0.0, 0.0, 0.0), rotation=None,
-             angular=(0.0, 0.0, 0.0), t: float = 0.0) -> BodyKinematics:
+def one_body(
+    position=(0.0, 0.0, 0.0),
+    linear=(0.0, 0.0, 0.0),
+    rotation=None,
+    angular=(0.0, 0.0, 0.0),
+    t: float = 0.0,
+) -> BodyKinematics:
     """Kinematics of one body (slot 0, Pinocchio joint 1) in B1."""
-    return BodyKinematics(t, np.zeros(0), np.zeros(0), np.array([1]),
-                          (np.eye(3) if rotation is None else np.asarray(rotation))[None],
-                          np.array([position], dtype=float), np.array([linear], dtype=float),
-                          np.array([angular], dtype=float))
+    return BodyKinematics(
+        t,
+        np.zeros(0),
+        np.zeros(0),
+        np.array([1]),
+        (np.eye(3) if rotation is None else np.asarray(rotation))[None],
+        np.array([position], dtype=float),
+        np.array([linear], dtype=float),
+        np.array([angular], dtype=float),
+    )
 
 
 FREE = dict(k1=0.0, k3=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
@@ -97,8 +116,9 @@ def test_a_joint_damper_at_constant_rate_dissipates_c_w2_t():
     law = AxisLaw.symmetric(c=3.0, k1=10.0, k3=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
     element = JointResistance("joints", model, {"knee": law}, pin.neutral(model))
     element.bind({1: 0})
-    lost = booked_energy(element, lambda t: generalised(np.array([-0.2 + 2.0 * t]),
-                                                        np.array([2.0]), t), None, 0.2)
+    lost = booked_energy(
+        element, lambda t: generalised(np.array([-0.2 + 2.0 * t]), np.array([2.0]), t), None, 0.2
+    )
     assert lost == pytest.approx([2.4, 0.0], rel=RTOL, abs=1e-15)
 
 
@@ -110,8 +130,12 @@ def test_a_spherical_joint_damper_dissipates_c_times_the_squared_angular_speed()
     element = JointResistance("joints", model, {"neck": laws}, pin.neutral(model))
     element.bind({1: 0})
     omega = np.array([0.5, -1.0, 2.0])
-    lost = booked_energy(element, lambda t: generalised(
-        pin.integrate(model, pin.neutral(model), omega * t), omega, t), None, 0.1)
+    lost = booked_energy(
+        element,
+        lambda t: generalised(pin.integrate(model, pin.neutral(model), omega * t), omega, t),
+        None,
+        0.1,
+    )
     assert lost == pytest.approx([1.825, 0.0], rel=RTOL, abs=1e-15)
 
 
@@ -119,8 +143,9 @@ K_STOP, E_STOP = 400.0, 0.6
 
 
 def stop_law() -> AxisLaw:
-    return AxisLaw.symmetric(k1=0.0, k3=0.0, c=0.0, lower=-0.5, upper=0.4, k_stop=K_STOP,
-                             e_stop=E_STOP)
+    return AxisLaw.symmetric(
+        k1=0.0, k3=0.0, c=0.0, lower=-0.5, upper=0.4, k_stop=K_STOP, e_stop=E_STOP
+    )
 
 
 def stop_element() -> JointResistance:
@@ -138,10 +163,15 @@ def test_a_fast_stop_loop_dissipates_the_area_between_its_branches():
     element, rate, depth = stop_element(), 2.0, 0.2
     assert rate > 2 * STOP_RATE_BAND  # premise: both passes outside the band
     going = depth / rate
-    loading = booked_energy(element, lambda t: generalised(np.array([0.4 + rate * t]),
-                                                           np.array([rate]), t), None, going)
-    unloading = booked_energy(element, lambda t: generalised(
-        np.array([0.4 + depth - rate * t]), np.array([-rate]), t), None, going)
+    loading = booked_energy(
+        element, lambda t: generalised(np.array([0.4 + rate * t]), np.array([rate]), t), None, going
+    )
+    unloading = booked_energy(
+        element,
+        lambda t: generalised(np.array([0.4 + depth - rate * t]), np.array([-rate]), t),
+        None,
+        going,
+    )
     half = K_STOP * E_STOP / 2 * depth**3 / 3
     assert loading == pytest.approx([0.0, half], rel=RTOL)
     assert unloading == pytest.approx([0.0, half], rel=RTOL)
@@ -152,8 +182,12 @@ def test_a_slow_stop_books_the_blend_as_a_rate_proportional_loss():
     stop by δ1 at constant r dissipates k·e/(2·band)·r·δ1³/3 (0.3 rad/s, 0.1 rad:
     400·0.6/1·0.3·0.001/3 = 0.024 J)."""
     element, rate, depth = stop_element(), 0.3, 0.1
-    lost = booked_energy(element, lambda t: generalised(np.array([0.4 + rate * t]),
-                                                        np.array([rate]), t), None, depth / rate)
+    lost = booked_energy(
+        element,
+        lambda t: generalised(np.array([0.4 + rate * t]), np.array([rate]), t),
+        None,
+        depth / rate,
+    )
     slope = K_STOP * E_STOP / (2 * STOP_RATE_BAND)
     assert lost == pytest.approx([0.0, slope * rate * depth**3 / 3], rel=RTOL)
 
@@ -174,8 +208,9 @@ def test_muscle_tone_books_its_work_as_active_work_m_times_the_rotation():
     tone = MuscleTone("muscle_tone", model, q, q, np.zeros(model.nv))
     tone.bind({1: 0})
     memory = np.array([0.0, 7.0])
-    active = booked_energy(tone, lambda t: generalised(np.array([0.1 + 1.5 * t]),
-                                                       np.array([1.5]), t), memory, 0.2)
+    active = booked_energy(
+        tone, lambda t: generalised(np.array([0.1 + 1.5 * t]), np.array([1.5]), t), memory, 0.2
+    )
     assert tone.dissipation_terms == () and tone.active_terms == ("work",)
     assert active == pytest.approx([2.1], rel=RTOL)
     assert tone.stored_energy(generalised(np.array([0.4]), np.array([0.0])), memory) == 0.0
@@ -190,15 +225,17 @@ def test_spherical_muscle_tone_active_work_is_the_tone_on_the_rotation_vector():
     tone.bind({1: 0})
     memory = np.array([0.0, 2.0, -3.0, 5.0])
     omega = np.array([0.0, 0.8, 0.0])
-    active = booked_energy(tone, lambda t: generalised(
-        pin.integrate(model, q, omega * t), omega, t), memory, 0.25)
+    active = booked_energy(
+        tone, lambda t: generalised(pin.integrate(model, q, omega * t), omega, t), memory, 0.25
+    )
     assert active == pytest.approx([-0.6], rel=RTOL)
 
 
 def belt(law: BeltLaw) -> Belt:
     """An anchor at the origin and a body point on joint 1's origin, 1 m long at rest."""
-    element = Belt("lap", law, [BodyPoint((0, 0, 0)), BodyPoint((0, 0, 0), body=1)],
-                   initial_length=1.0)
+    element = Belt(
+        "lap", law, [BodyPoint((0, 0, 0)), BodyPoint((0, 0, 0), body=1)], initial_length=1.0
+    )
     element.bind({1: 0})
     return element
 
@@ -209,8 +246,9 @@ def test_a_belt_stretched_fast_books_its_loading_excess_and_its_damper():
     damping c·V²·T = 300·0.25·0.04 = 3 J."""
     element = belt(BeltLaw(k_strain=1e5, unloading=0.4, damping=300.0))
     speed = 0.5
-    lost = booked_energy(element, lambda t: one_body((1.01 + speed * t, 0, 0), (speed, 0, 0),
-                                                     t=t), None, 0.04)
+    lost = booked_energy(
+        element, lambda t: one_body((1.01 + speed * t, 0, 0), (speed, 0, 0), t=t), None, 0.04
+    )
     assert lost == pytest.approx([24.0, 3.0], rel=RTOL)
 
 
@@ -219,13 +257,15 @@ def test_a_belt_shortening_books_no_hysteresis_and_its_clamped_damper():
     tension is clamped at 0 and the belt loses what its unloading branch held,
     u·k·L0·e²/2 = 0.4·1e5·4e-4/2 = 8 J, all booked as damping (the first 20 ms)."""
     element = belt(BeltLaw(k_strain=1e5, unloading=0.4, damping=5e4))
-    lost = booked_energy(element, lambda t: one_body((1.02 - t, 0, 0), (-1.0, 0, 0), t=t),
-                         None, 0.02)
+    lost = booked_energy(
+        element, lambda t: one_body((1.02 - t, 0, 0), (-1.0, 0, 0), t=t), None, 0.02
+    )
     assert lost == pytest.approx([0.0, 8.0], rel=1e-6)
 
 
-RECLINER = ReclinerLaw(yield_moment=800.0, stiffness=8000.0, unloading_stiffness=20000.0,
-                       hardening=500.0, damping=20.0)
+RECLINER = ReclinerLaw(
+    yield_moment=800.0, stiffness=8000.0, unloading_stiffness=20000.0, hardening=500.0, damping=20.0
+)
 
 
 def seatback(angle: float, rate: float, t: float = 0.0) -> BodyKinematics:
@@ -244,9 +284,12 @@ def test_a_yielding_recliner_books_plastic_moment_times_plastic_rate_and_damping
     memory = np.array([0.0, 0.0, 0.0, 0.0])
     lost = booked_energy(element, lambda t: seatback(rate * t, rate, t), memory, end / rate)
     law = RECLINER
-    work = (law.yield_moment**2 / law.stiffness
-            * math.log(math.cosh(law.stiffness * end / law.yield_moment))
-            + law.hardening * end**2 / 2)
+    work = (
+        law.yield_moment**2
+        / law.stiffness
+        * math.log(math.cosh(law.stiffness * end / law.yield_moment))
+        + law.hardening * end**2 / 2
+    )
     plastic = work - law.loading(end) ** 2 / (2 * law.unloading_stiffness)
     # Simpson's rule on the tanh of 201 samples: ~1e-8 relative.
     assert lost == pytest.approx([plastic, 12.0, 0.0], rel=1e-6)
@@ -256,8 +299,7 @@ def test_a_recliner_on_its_elastic_line_and_in_its_end_stop_books_damping_only()
     """Unloading at 1 rad/s from 0.3 to 0.2 rad after a largest rotation of 0.35 rad: no
     plastic work; in an end stop at 0.1 rad, its damper c_s·δ̇²·T = 2000·1·0.1 = 200 J
     while the stop force stays positive (k_s·δ ≥ c_s·|δ̇|)."""
-    element = Recliner("recliner", RECLINER, 1, EndStop(angle=0.1, stiffness=1e5,
-                                                        damping=2000.0))
+    element = Recliner("recliner", RECLINER, 1, EndStop(angle=0.1, stiffness=1e5, damping=2000.0))
     element.bind({1: 0})
     memory = np.array([0.0, 0.0, 0.0, 0.35])
     lost = booked_energy(element, lambda t: seatback(0.3 - t, -1.0, t), memory, 0.1)
@@ -269,8 +311,9 @@ def test_a_spring_damper_at_constant_rate_dissipates_c_v2_t():
     ends = (BodyPoint((0.0, 0.0, 0.0)), BodyPoint((0.0, 0.0, 0.0), body=1))
     element = Spring("tether", SpringLaw(stiffness=1e3, damping=40.0), ends, rest_length=0.5)
     element.bind({1: 0})
-    lost = booked_energy(element, lambda t: one_body((0.5 + 0.3 * t, 0, 0), (0.3, 0, 0),
-                                                     t=t), None, 0.5)
+    lost = booked_energy(
+        element, lambda t: one_body((0.5 + 0.3 * t, 0, 0), (0.3, 0, 0), t=t), None, 0.5
+    )
     assert lost == pytest.approx([1.8], rel=RTOL)
 
 
@@ -281,8 +324,9 @@ def test_a_tension_only_spring_clamped_at_zero_loses_its_elastic_energy():
     law = SpringLaw(stiffness=1e3, damping=1e4, tension_only=True)
     element = Spring("tether", law, ends, rest_length=0.5)
     element.bind({1: 0})
-    lost = booked_energy(element, lambda t: one_body((0.6 - 0.5 * t, 0, 0), (-0.5, 0, 0),
-                                                     t=t), None, 0.2)
+    lost = booked_energy(
+        element, lambda t: one_body((0.6 - 0.5 * t, 0, 0), (-0.5, 0, 0), t=t), None, 0.2
+    )
     assert lost == pytest.approx([5.0], rel=1e-6)
 
 
@@ -293,8 +337,9 @@ def test_the_settling_damper_dissipates_c_v2_t_per_coordinate():
     damper = SettlingDamper(model, q, time_constant=0.05)
     damper.bind({1: 0})
     omega = np.array([1.0, -2.0, 0.5])
-    lost = booked_energy(damper, lambda t: generalised(pin.integrate(model, q, omega * t),
-                                                       omega, t), None, 0.3)
+    lost = booked_energy(
+        damper, lambda t: generalised(pin.integrate(model, q, omega * t), omega, t), None, 0.3
+    )
     diagonal = np.diag(pin.crba(model, model.createData(), q))
     assert lost == pytest.approx([float(np.sum(diagonal / 0.05 * omega**2)) * 0.3], rel=RTOL)
 
@@ -305,8 +350,9 @@ def test_a_plane_contact_loading_fast_books_its_hysteresis_and_damping():
     H·K0·Y dissipates (1 - H)·K0·(Y1² - Y0²)/2 = 0.56·48 570·1.25e-4/2 = 1.7 J, the
     damper c·V²·T = 200·0.25·0.01 = 0.5 J, and nothing rubs."""
     law = ContactLaw(K0=48_570.0, K1=0.0, S=0.02, E=0.56, mu=0.0, c=200.0)
-    floor = Plane(origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 0), half_u=np.inf,
-                  half_v=np.inf)
+    floor = Plane(
+        origin=(0, 0, 0), normal=(0, 0, 1), u_axis=(1, 0, 0), half_u=np.inf, half_v=np.inf
+    )
     element = PlaneContact("floor", floor, law, [1], [(0.0, 0.0, 0.0)], [0.1], ["foot"])
     element.bind({1: 0})
     group = PlaneContactGroup([element])
@@ -315,9 +361,16 @@ def test_a_plane_contact_loading_fast_books_its_hysteresis_and_damping():
     powers = np.empty((SAMPLES, 3))
     for k, t in enumerate(times):
         kin = one_body((0.0, 0.0, 0.09 - speed * t), (0.0, 0.0, -speed), t=t)
-        group.apply(kin, np.zeros(1), group.initial_state(), np.zeros((1, 6)), None,
-                    np.zeros(1), np.zeros(4))
-        group.booked_power(kin, np.zeros(1), powers[k:k + 1])
+        group.apply(
+            kin,
+            np.zeros(1),
+            group.initial_state(),
+            np.zeros((1, 6)),
+            None,
+            np.zeros(1),
+            np.zeros(4),
+        )
+        group.booked_power(kin, np.zeros(1), powers[k : k + 1])
     lost = simpson(powers, x=times, axis=0)
     hysteresis = 0.56 * 48_570.0 * (0.015**2 - 0.01**2) / 2
     assert lost == pytest.approx([hysteresis, 0.5, 0.0], rel=RTOL)

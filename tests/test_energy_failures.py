@@ -25,15 +25,21 @@ from rearimpact.studies.results_table import TABLE, read_table
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 BASE = SCENARIOS / "headrest_22deg.toml"
-COARSE = dict(duration=0.04, output_interval=0.01, settle_time=0.0,
-              integrator=IntegratorSettings("rk4", 2.5e-3))
+COARSE = dict(
+    duration=0.04,
+    output_interval=0.01,
+    settle_time=0.0,
+    integrator=IntegratorSettings("rk4", 2.5e-3),
+)
 ENERGY = "% of the pulse work"
 CAUSE = "the cause is the integration: at half the step"
 
 
 def test_cli_run_exits_2_in_one_line_and_writes_nothing(tmp_path, capsys):
-    text = (f'base = "{BASE.as_posix()}"\n[simulation]\nduration = 0.04\n'
-            'output_interval = 0.01\nsettle_time = 0.0\n[integrator]\nstep = 0.0025\n')
+    text = (
+        f'base = "{BASE.as_posix()}"\n[simulation]\nduration = 0.04\n'
+        "output_interval = 0.01\nsettle_time = 0.0\n[integrator]\nstep = 0.0025\n"
+    )
     scenario = tmp_path / "coarse.toml"
     scenario.write_text(text)
     out = tmp_path / "out"
@@ -46,11 +52,13 @@ def test_cli_run_exits_2_in_one_line_and_writes_nothing(tmp_path, capsys):
 
 def test_sweep_records_the_case_as_failed_and_goes_on(tmp_path, capsys):
     study = tmp_path / "study.toml"
-    study.write_text(f'name = "e"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
-                     '"simulation.duration" = 0.04\n"simulation.output_interval" = 0.01\n'
-                     '"simulation.settle_time" = 0.0\n[design]\ntype = "grid"\n'
-                     '[design.parameters]\n"integrator.step" = [0.0025, 0.002]\n'
-                     '[[metrics]]\nchannel = "head_chest_rotation_deg"\n')
+    study.write_text(
+        f'name = "e"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
+        '"simulation.duration" = 0.04\n"simulation.output_interval" = 0.01\n'
+        '"simulation.settle_time" = 0.0\n[design]\ntype = "grid"\n'
+        '[design.parameters]\n"integrator.step" = [0.0025, 0.002]\n'
+        '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
+    )
     out = tmp_path / "out"
     assert main(["sweep", str(study), "--out", str(out), "--workers", "1"]) == 1
     assert "1 of 2 ok, 1 failed" in capsys.readouterr().out

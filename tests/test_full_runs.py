@@ -18,18 +18,23 @@ from rearimpact.forces.element_type import PointSpec
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "viano_22deg.toml"
 
-SHOULDER = BeltSpec("shoulder", BeltLaw(), (
-    PointSpec((-0.25, 0.25, 0.75)),            # D-ring above and behind the left shoulder
-    PointSpec((0.10, 0.10, 0.12), "chest"),    # over the left collarbone
-    PointSpec((0.10, -0.10, -0.05), "chest"),  # across to the lower right ribs
-    PointSpec((-0.05, -0.25, -0.10)),          # buckle by the right hip
-))
+SHOULDER = BeltSpec(
+    "shoulder",
+    BeltLaw(),
+    (
+        PointSpec((-0.25, 0.25, 0.75)),  # D-ring above and behind the left shoulder
+        PointSpec((0.10, 0.10, 0.12), "chest"),  # over the left collarbone
+        PointSpec((0.10, -0.10, -0.05), "chest"),  # across to the lower right ribs
+        PointSpec((-0.05, -0.25, -0.10)),  # buckle by the right hip
+    ),
+)
 """A shoulder belt with no slack, completing the scenario's lap belt to a 3-point belt."""
 
 
 def _short(**changes):
     return rearimpact.load_scenario(SCENARIO).replace(
-        **{"duration": 0.03, "settle_time": 0.0, "output_interval": 1e-3, **changes})
+        **{"duration": 0.03, "settle_time": 0.0, "output_interval": 1e-3, **changes}
+    )
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +42,10 @@ def braking():
     """A 10 g deceleration (the occupant lurches forward into the belts), with and without
     the shoulder belt."""
     scenario = _short(pulse=ConstantPulse(value=-98.1, length=1.0))
-    return (rearimpact.simulate(scenario),
-            rearimpact.simulate(scenario.replace(belts=(*scenario.belts, SHOULDER))))
+    return (
+        rearimpact.simulate(scenario),
+        rearimpact.simulate(scenario.replace(belts=(*scenario.belts, SHOULDER))),
+    )
 
 
 def _chest_forward(result):
@@ -66,8 +73,9 @@ def test_shoulder_belt_tension_follows_the_webbing_law_while_it_stretches(brakin
     loading = rate > 2 * SHOULDER.law.v_switch
     assert loading.sum() > 10
     expected = SHOULDER.law.k_strain * (length / length[0] - 1.0)
-    np.testing.assert_allclose(result.channel("shoulder_force_N")[loading], expected[loading],
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        result.channel("shoulder_force_N")[loading], expected[loading], rtol=1e-9
+    )
 
 
 def test_dopri5_on_the_full_occupant_agrees_with_fine_rk4():
@@ -81,11 +89,17 @@ def test_dopri5_on_the_full_occupant_agrees_with_fine_rk4():
     adaptive = rearimpact.simulate(_short(integrator=IntegratorSettings("dopri5", 1e-4)))
     assert adaptive.metadata["integrator"] == "dopri5"
     assert adaptive.metadata["steps"] < reference.metadata["steps"] / 10
-    for name, tolerance in (("chest_rotation_deg", 1e-3), ("neck_rotation_deg", 1e-3),
-                            ("head_accel_g", 0.01), ("chest_accel_g", 0.01),
-                            ("seatback_force_N", 30.0), ("seat_pan_force_N", 30.0)):
-        np.testing.assert_allclose(adaptive.channel(name), reference.channel(name),
-                                   atol=tolerance, rtol=0, err_msg=name)
+    for name, tolerance in (
+        ("chest_rotation_deg", 1e-3),
+        ("neck_rotation_deg", 1e-3),
+        ("head_accel_g", 0.01),
+        ("chest_accel_g", 0.01),
+        ("seatback_force_N", 30.0),
+        ("seat_pan_force_N", 30.0),
+    ):
+        np.testing.assert_allclose(
+            adaptive.channel(name), reference.channel(name), atol=tolerance, rtol=0, err_msg=name
+        )
     assert reference.channel("chest_rotation_deg")[-1] > 1.0  # the chest did move
 
 
@@ -96,14 +110,15 @@ PHASES = ("settling", "event", "recording")
 def progress_calls():
     calls = []
     scenario = _short(duration=0.005, output_interval=1e-4, settle_time=0.0123)
-    rearimpact.simulate(scenario, progress=lambda phase, fraction: calls.append(
-        (phase, fraction)))
+    rearimpact.simulate(scenario, progress=lambda phase, fraction: calls.append((phase, fraction)))
     return calls
 
 
 def test_progress_reports_each_phase_once_in_order_with_rising_fractions(progress_calls):
-    groups = [(phase, [f for _, f in calls])
-              for phase, calls in itertools.groupby(progress_calls, key=lambda c: c[0])]
+    groups = [
+        (phase, [f for _, f in calls])
+        for phase, calls in itertools.groupby(progress_calls, key=lambda c: c[0])
+    ]
     assert [phase for phase, _ in groups] == list(PHASES)
     for phase, fractions in groups:
         assert len(fractions) > 5, phase

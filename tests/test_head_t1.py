@@ -28,8 +28,9 @@ from rearimpact.model.seat import set_rotation
 from rearimpact.results.result import Result
 from rearimpact.validation.experiment import load_experiment
 
-STEMPER = (Path(__file__).resolve().parents[1] / "rearimpact" / "data" / "validation"
-           / "stemper2004_1.8")
+STEMPER = (
+    Path(__file__).resolve().parents[1] / "rearimpact" / "data" / "validation" / "stemper2004_1.8"
+)
 
 
 def _posed_result(sim: Simulation, qs: list[np.ndarray], sled_accel: float) -> Result:
@@ -46,15 +47,22 @@ def _posed_result(sim: Simulation, qs: list[np.ndarray], sled_accel: float) -> R
     sled = np.zeros((n, 3))
     sled[:, 2] = sled_accel
     return Result(
-        time=np.arange(n) * 1e-3, q=np.array(qs), v=np.zeros((n, model.nv)),
+        time=np.arange(n) * 1e-3,
+        q=np.array(qs),
+        v=np.zeros((n, model.nv)),
         a=np.zeros((n, model.nv)),
         body_names=np.array([sim.link_of_joint[j] for j in range(1, nb + 1)]),
         joint_names=np.array(list(model.names)[1:]),
-        joint_position=np.array(position), joint_velocity=zeros, joint_acceleration=zeros,
-        com_position=np.array(com), com_velocity=zeros, com_acceleration=zeros,
-        body_rotation=np.array(rotation), sled=sled,
-        metadata={"roles": sim.occupant.roles.to_json(),
-                  "sled_links": sled_links(sim.occupant)})
+        joint_position=np.array(position),
+        joint_velocity=zeros,
+        joint_acceleration=zeros,
+        com_position=np.array(com),
+        com_velocity=zeros,
+        com_acceleration=zeros,
+        body_rotation=np.array(rotation),
+        sled=sled,
+        metadata={"roles": sim.occupant.roles.to_json(), "sled_links": sled_links(sim.occupant)},
+    )
 
 
 def test_extension_and_retraction_signs_on_a_posed_neck():

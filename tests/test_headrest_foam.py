@@ -28,8 +28,7 @@ def test_frame_adds_its_stiffness_beyond_the_foam_thickness():
     element = contact(law=FOAM)
     # 30 mm: foam alone, loading K0·Y; 60 mm: K0·Y + 70 000·(Y - 0.05)
     for depth, expected in ((0.03, 48_570 * 0.03), (0.06, 48_570 * 0.06 + 70_000 * 0.01)):
-        out = element.evaluate(kin_for([0, 0, 0.1 - depth], linear=[0, 0, -0.1]),
-                               np.zeros(1))
+        out = element.evaluate(kin_for([0, 0, 0.1 - depth], linear=[0, 0, -0.1]), np.zeros(1))
         assert out.forces[:, 2].sum() == pytest.approx(expected, rel=1e-12)
 
 
@@ -40,11 +39,14 @@ def test_frame_energy_is_stored_and_its_force_is_its_gradient():
     memory, y = np.array([0.07]), 0.06
     k2 = 0.56 * 48_570 * 0.07 / 0.05**3
     stored = element.stored_energy(kin_for([0, 0, 0.1 - y]), memory)
-    assert stored == pytest.approx(0.5 * 0.44 * 48_570 * y**2 + 0.25 * k2 * 0.04**4
-                                   + 0.5 * 70_000 * 0.01**2, rel=1e-12)
+    assert stored == pytest.approx(
+        0.5 * 0.44 * 48_570 * y**2 + 0.25 * k2 * 0.04**4 + 0.5 * 70_000 * 0.01**2, rel=1e-12
+    )
     h = 1e-6
-    slope = (element.stored_energy(kin_for([0, 0, 0.1 - y - h]), memory)
-             - element.stored_energy(kin_for([0, 0, 0.1 - y + h]), memory)) / (2 * h)
+    slope = (
+        element.stored_energy(kin_for([0, 0, 0.1 - y - h]), memory)
+        - element.stored_energy(kin_for([0, 0, 0.1 - y + h]), memory)
+    ) / (2 * h)
     force = element.evaluate(kin_for([0, 0, 0.1 - y], linear=[0, 0, 0.1]), memory)
     assert slope == pytest.approx(force.forces[:, 2].sum(), rel=1e-7)
 
@@ -84,8 +86,9 @@ def test_the_head_restraint_meets_fmvss_202a_energy_absorption():
     assert peak > 150.0 and above > 3e-3
 
 
-@pytest.mark.parametrize(("key", "value"), [("thickness", -0.01), ("thickness", 0.0),
-                                            ("frame_stiffness", -1.0)])
+@pytest.mark.parametrize(
+    ("key", "value"), [("thickness", -0.01), ("thickness", 0.0), ("frame_stiffness", -1.0)]
+)
 def test_headrest_keys_are_checked(key, value):
     path = ROOT / "scenarios/headrest_22deg.toml"
     data = read_scenario_data(path)

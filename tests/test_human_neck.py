@@ -32,8 +32,7 @@ def data_curve(mode: str, joint: str) -> tuple[np.ndarray, np.ndarray]:
     moments = np.linspace(0.0, 3.5, 8)
     rotation = np.zeros_like(moments)
     for curve, count in LEVELS[joint].items():
-        i = next(k for k in range(0, len(head[0]), 2)
-                 if head[0][k] == mode and head[1][k] == curve)
+        i = next(k for k in range(0, len(head[0]), 2) if head[0][k] == mode and head[1][k] == curve)
         rotation += count * np.interp(moments, np.abs(values[:, i]), np.abs(values[:, i + 1]))
     return moments, np.radians(rotation)
 
@@ -94,8 +93,10 @@ def test_shipped_file_is_what_the_derivation_writes() -> None:
 def scenario_with_joints(tmp_path: Path, joints: str) -> Path:
     urdf = Path(human_neck.__file__).resolve().parents[2] / "urdf" / "occupant_50m.urdf"
     path = tmp_path / "s.toml"
-    path.write_text(f'[occupant]\nurdf = "{urdf.as_posix()}"\njoints = "{joints}"\n'
-                    '[pulse]\nshape = "half_sine"\ndelta_v = 4.0\nduration = 0.1\n')
+    path.write_text(
+        f'[occupant]\nurdf = "{urdf.as_posix()}"\njoints = "{joints}"\n'
+        '[pulse]\nshape = "half_sine"\ndelta_v = 4.0\nduration = 0.1\n'
+    )
     return path
 
 
@@ -124,8 +125,7 @@ def test_stemper_goals(speed: str) -> None:
 ROOT = Path(human_neck.__file__).resolve().parents[2]
 
 
-@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.toml")),
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", sorted((ROOT / "scenarios").glob("*.toml")), ids=lambda p: p.stem)
 def test_which_scenarios_run_the_human_neck(path: Path) -> None:
     """Euro NCAP and the typical modern seat (a human occupant in a rating test) run the
     human neck; Huang's paper scenarios keep the Hybrid III law fitted to reproduce his

@@ -67,21 +67,24 @@ def known():
     return injury_criteria(synthetic(), strict=True).values
 
 
-@pytest.mark.parametrize("name, expected, rel", [
-    # NIC peaks inside the window (76 ms), where the 5 Hz bumps are smooth: CFC 60
-    # (corner 100 Hz) changes them by < 1e-4 there; 1e-3 adds margin for the sampling
-    ("NIC", fine_nic_max(0.0898), 1e-3),
-    # Nkm: anterior shear with extension at the load peak, NEA = F0/845 + M0/47.5; the
-    # 20 Hz bump passes CFC 600 unchanged to 1e-4
-    ("Nkm", F0 / SCHMITT_2002.shear_anterior + M0 / SCHMITT_2002.extension, 1e-4),
-    ("Nij", 0.5 * F0 / 6806.0 + M0 / 135.0, 1e-4),
-    ("T1 x-acceleration", A_T1 / G, 1e-4),
-    ("upper_neck fx max", F0, 1e-4),
-    ("upper_neck my min", -M0, 1e-4),
-    ("head-to-torso rotation", 10.0, 1e-6),
-    # the head only moves forward: rearmost at t = 0, rebound = its final velocity
-    ("head rebound velocity", 2 * A_HEAD * T_HEAD / math.pi, 1e-12),
-])
+@pytest.mark.parametrize(
+    "name, expected, rel",
+    [
+        # NIC peaks inside the window (76 ms), where the 5 Hz bumps are smooth: CFC 60
+        # (corner 100 Hz) changes them by < 1e-4 there; 1e-3 adds margin for the sampling
+        ("NIC", fine_nic_max(0.0898), 1e-3),
+        # Nkm: anterior shear with extension at the load peak, NEA = F0/845 + M0/47.5; the
+        # 20 Hz bump passes CFC 600 unchanged to 1e-4
+        ("Nkm", F0 / SCHMITT_2002.shear_anterior + M0 / SCHMITT_2002.extension, 1e-4),
+        ("Nij", 0.5 * F0 / 6806.0 + M0 / 135.0, 1e-4),
+        ("T1 x-acceleration", A_T1 / G, 1e-4),
+        ("upper_neck fx max", F0, 1e-4),
+        ("upper_neck my min", -M0, 1e-4),
+        ("head-to-torso rotation", 10.0, 1e-6),
+        # the head only moves forward: rearmost at t = 0, rebound = its final velocity
+        ("head rebound velocity", 2 * A_HEAD * T_HEAD / math.pi, 1e-12),
+    ],
+)
 def test_known_answers(known, name, expected, rel):
     assert known[name].value == pytest.approx(expected, rel=rel)
 
@@ -102,8 +105,16 @@ def test_criteria_are_invariant_to_the_output_sampling_rate():
     coarse = injury_criteria(synthetic(dt=1e-4), strict=True).as_dict()
     fine = injury_criteria(synthetic(dt=5e-5), strict=True).as_dict()
     assert coarse.keys() == fine.keys()
-    for name in ("NIC", "Nkm", "Nij", "HIC15", "HIC36", "T1 x-acceleration",
-                 "upper_neck fx max", "head-to-torso rotation"):
+    for name in (
+        "NIC",
+        "Nkm",
+        "Nij",
+        "HIC15",
+        "HIC36",
+        "T1 x-acceleration",
+        "upper_neck fx max",
+        "head-to-torso rotation",
+    ):
         # smooth peaks sampled every dt are off by O((dt / width)^2) ~ 1e-5 here; HIC's
         # interval ends fall on samples; 1e-3 bounds both with margin
         assert fine[name] == pytest.approx(coarse[name], rel=1e-3), name
@@ -151,8 +162,7 @@ def test_strict_refuses_a_nan_channel_that_lenient_reports_unavailable():
     """The closed form (HIC of a constant 30 g, see above: round-off only) holds, a NaN
     channel makes its criterion unavailable, and ``strict=True`` refuses it instead."""
     r = synthetic(constant_head_g=30.0)
-    assert injury_criteria(r).values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5,
-                                                                     rel=1e-9)
+    assert injury_criteria(r).values["HIC36"].value == pytest.approx(0.036 * 30.0**2.5, rel=1e-9)
     r = with_sample(r, "upper_neck_fx_N", 50, np.nan)
     assert "Nkm" in injury_criteria(r).unavailable
     with pytest.raises(ChannelError, match="upper_neck_fx_N"):

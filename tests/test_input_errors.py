@@ -30,8 +30,10 @@ from rearimpact.pulses.tabulated import Tabulated
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
-BASE = (ROOT / "tests" / "corpus" / "scenario" / "viano.toml").read_text().replace(
-    '"../../../urdf/occupant_50m.urdf"', f'"{URDF.as_posix()}"'
+BASE = (
+    (ROOT / "tests" / "corpus" / "scenario" / "viano.toml")
+    .read_text()
+    .replace('"../../../urdf/occupant_50m.urdf"', f'"{URDF.as_posix()}"')
 )
 JOINTS = ROOT / "rearimpact" / "data" / "joints_calibrated.toml"
 BIG = "1" + "0" * 400  # a TOML integer no float holds
@@ -65,12 +67,17 @@ def fails(path: Path, *parts: str, load=load_scenario) -> str:
 PULSE_RANGES = {
     "delta_v 1e308": (("delta_v = 4.2", "delta_v = 1e308"), "pulse.delta_v", "(0, 30] [m/s]"),
     "peak 1000 g": (("peak_g = 10.0", "peak_g = 1000"), "pulse.peak_g", "(0, 100] [g]"),
-    "derived duration": (("peak_g = 10.0", "peak_g = 1e-300"), "duration = 6.7",
-                         "allowed: [0.001, 1] s"),
-    "derived delta_v": (("delta_v = 4.2", "duration = 1.0"), "delta_v = 62",
-                        "allowed: [0, 30] m/s"),
-    "duration 10 s": (("peak_g = 10.0", "duration = 10.0"), "pulse.duration",
-                      "[0.001, 1] [s]"),
+    "derived duration": (
+        ("peak_g = 10.0", "peak_g = 1e-300"),
+        "duration = 6.7",
+        "allowed: [0.001, 1] s",
+    ),
+    "derived delta_v": (
+        ("delta_v = 4.2", "duration = 1.0"),
+        "delta_v = 62",
+        "allowed: [0, 30] m/s",
+    ),
+    "duration 10 s": (("peak_g = 10.0", "duration = 10.0"), "pulse.duration", "[0.001, 1] [s]"),
 }
 
 
@@ -80,13 +87,17 @@ def test_pulse_out_of_physical_range_is_refused(tmp_path, case):
     fails(write(tmp_path, edit(old, new)), *parts)
 
 
-@pytest.mark.parametrize("build_pulse", [
-    lambda: make_pulse("half_sine", peak_g=10, delta_v=1e308),
-    lambda: make_pulse("triangle", peak_g=1e-9, delta_v=4.2),
-    lambda: HalfSine(1e308, 0.067),
-    lambda: Triangle(10 * G, 5.0),
-    lambda: Trapezoid(200 * G, 0.01, 0.05, 0.01),
-], ids=["make_pulse dv", "make_pulse derived", "HalfSine", "Triangle", "Trapezoid"])
+@pytest.mark.parametrize(
+    "build_pulse",
+    [
+        lambda: make_pulse("half_sine", peak_g=10, delta_v=1e308),
+        lambda: make_pulse("triangle", peak_g=1e-9, delta_v=4.2),
+        lambda: HalfSine(1e308, 0.067),
+        lambda: Triangle(10 * G, 5.0),
+        lambda: Trapezoid(200 * G, 0.01, 0.05, 0.01),
+    ],
+    ids=["make_pulse dv", "make_pulse derived", "HalfSine", "Triangle", "Trapezoid"],
+)
 def test_pulse_classes_check_their_ranges(build_pulse):
     with pytest.raises(ScenarioError, match=r"\S; allowed: (a number in )?[\[(]"):
         build_pulse()
@@ -94,34 +105,48 @@ def test_pulse_classes_check_their_ranges(build_pulse):
 
 def test_frontal_table_is_refused_naming_the_direction(tmp_path):
     path = write(tmp_path, "time_s,accel_g\n0,0\n0.05,-10\n0.1,0\n", "frontal.csv")
-    fails(path, "delta_v = -4.903 m/s", "frontal impact", "allowed: [0, 30] m/s",
-          load=Tabulated.from_csv)
+    fails(
+        path,
+        "delta_v = -4.903 m/s",
+        "frontal impact",
+        "allowed: [0, 30] m/s",
+        load=Tabulated.from_csv,
+    )
 
 
 def test_rebound_table_reports_the_signed_extreme():
     # A rear pulse (net ΔV > 0) whose largest magnitude is a -15 g rebound sample.
-    pulse = Tabulated(np.array([0.0, 0.04, 0.08, 0.09, 0.1]),
-                      np.array([0.0, 10.0, 0.0, -15.0, 0.0]) * G)
+    pulse = Tabulated(
+        np.array([0.0, 0.04, 0.08, 0.09, 0.1]), np.array([0.0, 10.0, 0.0, -15.0, 0.0]) * G
+    )
     assert pulse.delta_v > 0
     assert pulse.extreme == -15 * G  # the stored sample itself: exact
     assert pulse.describe().startswith("tabulated: peak -15.00 g,")
 
 
-@pytest.mark.parametrize("text, parts", [
-    ("time_s,accel_g\n0,0\n0.05,150\n0.1,0\n", ("line 3", "accel_g = 150.0",
-                                                "a magnitude <= 100 g")),
-    ("time_s,accel_m_s2\n0,0\n0.05,1e308\n0.1,0\n", ("line 3", "a magnitude <= 980.665 m/s²")),
-    ("time_s,accel_g\n0,0\n0.05,1\n1e6,0\n", ("duration = 1e+06 s", "[0.001, 1] s")),
-    ("time_s,accel_g\n0,0\n1e-300,1\n0.1,0\n", ("line 3", "by 1e-06 s or more")),
-], ids=["150 g", "1e308 m/s2", "1e6 s", "denormal step"])
+@pytest.mark.parametrize(
+    "text, parts",
+    [
+        (
+            "time_s,accel_g\n0,0\n0.05,150\n0.1,0\n",
+            ("line 3", "accel_g = 150.0", "a magnitude <= 100 g"),
+        ),
+        ("time_s,accel_m_s2\n0,0\n0.05,1e308\n0.1,0\n", ("line 3", "a magnitude <= 980.665 m/s²")),
+        ("time_s,accel_g\n0,0\n0.05,1\n1e6,0\n", ("duration = 1e+06 s", "[0.001, 1] s")),
+        ("time_s,accel_g\n0,0\n1e-300,1\n0.1,0\n", ("line 3", "by 1e-06 s or more")),
+    ],
+    ids=["150 g", "1e308 m/s2", "1e6 s", "denormal step"],
+)
 def test_pulse_table_out_of_range_names_the_line(tmp_path, text, parts):
     fails(write(tmp_path, text, "pulse.csv"), *parts, load=Tabulated.from_csv)
 
 
 # --- scenario name (issue item 11) ------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["../../escape", "/etc/rearimpact", ".hidden", "..", "a b",
-                                  "", "x" * 101, "tab\there"])
+
+@pytest.mark.parametrize(
+    "name", ["../../escape", "/etc/rearimpact", ".hidden", "..", "a b", "", "x" * 101, "tab\there"]
+)
 def test_scenario_name_must_be_plain(tmp_path, name):
     text = edit('name = "viano_22deg"', f"name = {name!r}".replace("'", '"'))
     fails(write(tmp_path, text), "name = ", "letters, digits, _ - .")
@@ -155,14 +180,23 @@ def test_cli_refuses_a_delta_v_of_1e308_before_simulating(tmp_path, capsys):
 
 # --- tracebacks turned into one line (issue item 3) -------------------------------------
 
-@pytest.mark.parametrize("content", [
-    edit("[occupant]", "x = " + "[" * 3000 + "]" * 3000 + "\n[occupant]").encode(),
-    b"\xff\xfe" + BASE.encode("utf-16-le"),
-], ids=["deep nesting", "UTF-16"])
+
+@pytest.mark.parametrize(
+    "content",
+    [
+        edit("[occupant]", "x = " + "[" * 3000 + "]" * 3000 + "\n[occupant]").encode(),
+        b"\xff\xfe" + BASE.encode("utf-16-le"),
+    ],
+    ids=["deep nesting", "UTF-16"],
+)
 def test_console_prints_one_line_not_a_traceback(tmp_path, content):
     path = write(tmp_path, content)
-    proc = subprocess.run([sys.executable, "-m", "rearimpact.cli", "run", str(path), "--out",
-                           str(tmp_path / "out")], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "rearimpact.cli", "run", str(path), "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert proc.returncode == 2, proc.stderr
     assert len(proc.stderr.splitlines()) == 1, proc.stderr
     assert proc.stderr.startswith(f"rearimpact: error: {path.resolve()}: ")
@@ -195,11 +229,16 @@ def test_scenario_with_byte_order_mark_loads(tmp_path):
     assert load_scenario(write(tmp_path, BOM + BASE.encode())).name == "viano_22deg"
 
 
-@pytest.mark.parametrize("value", ["[" * 2000 + "]" * 2000, "{a = " * 2000 + "1" + "}" * 2000,
-                                   "[" * 20 + "]" * 20], ids=["arrays", "tables", "20 arrays"])
+@pytest.mark.parametrize(
+    "value",
+    ["[" * 2000 + "]" * 2000, "{a = " * 2000 + "1" + "}" * 2000, "[" * 20 + "]" * 20],
+    ids=["arrays", "tables", "20 arrays"],
+)
 def test_deep_nesting_is_refused(tmp_path, value):
-    fails(write(tmp_path, edit("[occupant]", f"x = {value}\n[occupant]")),
-          "nested deeper than 16 levels")
+    fails(
+        write(tmp_path, edit("[occupant]", f"x = {value}\n[occupant]")),
+        "nested deeper than 16 levels",
+    )
 
 
 def test_non_utf8_and_bom_joints_file(tmp_path):
@@ -215,8 +254,9 @@ def test_non_utf8_and_bom_joints_file(tmp_path):
 
 def table_scenario(tmp_path: Path, pulse: bytes) -> Path:
     write(tmp_path, pulse, "pulse.csv")
-    text = edit('shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2',
-                'shape = "table"\nfile = "pulse.csv"')
+    text = edit(
+        'shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2', 'shape = "table"\nfile = "pulse.csv"'
+    )
     return write(tmp_path, text)
 
 
@@ -232,11 +272,17 @@ def test_pulse_csv_with_byte_order_mark_loads(tmp_path):
     assert pulse.peak == 10 * G  # the 10 g sample times G, as from_csv computes it: exact
 
 
-@pytest.mark.parametrize("text, parts", [
-    (PULSE.replace("0.05,10", '0.05,"' + "1" * 131_073 + '"'),
-     ("line 3", "field larger than field limit (131072)")),
-    (PULSE.replace("0.05,10", '0.05,"10\n5"'), ("line 4", "time_s = '5\"'; allowed: a number")),
-], ids=["long field", "quoted newline"])
+@pytest.mark.parametrize(
+    "text, parts",
+    [
+        (
+            PULSE.replace("0.05,10", '0.05,"' + "1" * 131_073 + '"'),
+            ("line 3", "field larger than field limit (131072)"),
+        ),
+        (PULSE.replace("0.05,10", '0.05,"10\n5"'), ("line 4", "time_s = '5\"'; allowed: a number")),
+    ],
+    ids=["long field", "quoted newline"],
+)
 def test_csv_row_errors_name_the_line(tmp_path, text, parts):
     fails(write(tmp_path, text, "pulse.csv"), *parts, load=Tabulated.from_csv)
 
@@ -253,10 +299,14 @@ channel = "head_chest_rotation_deg"
 """
 
 
-@pytest.mark.parametrize("kind, extra, values", [
-    ("grid", "", f"[9.0, {BIG}]"),
-    ("lhs", "samples = 2\nseed = 0", f"[-{BIG}, 35.0]"),
-], ids=["grid", "lhs span"])
+@pytest.mark.parametrize(
+    "kind, extra, values",
+    [
+        ("grid", "", f"[9.0, {BIG}]"),
+        ("lhs", "samples = 2\nseed = 0", f"[-{BIG}, 35.0]"),
+    ],
+    ids=["grid", "lhs span"],
+)
 def test_study_400_digit_numbers(tmp_path, kind, extra, values):
     write(tmp_path, BASE)
     study = write(tmp_path, STUDY.format(kind=kind, extra=extra, values=values), "study.toml")
@@ -264,8 +314,7 @@ def test_study_400_digit_numbers(tmp_path, kind, extra, values):
 
 
 def test_study_and_base_scenario_utf8(tmp_path):
-    study = write(tmp_path, STUDY.format(kind="grid", extra="", values="[9.0, 22.0]"),
-                  "study.toml")
+    study = write(tmp_path, STUDY.format(kind="grid", extra="", values="[9.0, 22.0]"), "study.toml")
     write(tmp_path, BOM + BASE.encode())
     assert len(load_study(study).cases) == 2
     write(tmp_path, b"\xff" + BASE.encode())
@@ -279,10 +328,13 @@ def test_study_and_base_scenario_utf8(tmp_path):
 
 # --- messages that named no file (issue item 4) -----------------------------------------
 
+
 def test_min_step_message_names_the_file(tmp_path):
     text = edit('method = "rk4"', 'method = "dopri5"\nmin_step = 1e-3\nmax_step = 1e-3')
-    fails(write(tmp_path, text), "integrator.min_step = 0.001; allowed: a step below max_step "
-          "= 0.001 [s]")
+    fails(
+        write(tmp_path, text),
+        "integrator.min_step = 0.001; allowed: a step below max_step = 0.001 [s]",
+    )
 
 
 def test_empty_joints_file_names_both_files(tmp_path):
@@ -292,17 +344,22 @@ def test_empty_joints_file_names_both_files(tmp_path):
 
 
 BUILD_ERRORS = {
-    "unknown posture joint": (("head_level = 0.762", "head_level = 0.762\ntail = 3.0"),
-                              "posture.tail: the occupant"),
+    "unknown posture joint": (
+        ("head_level = 0.762", "head_level = 0.762\ntail = 3.0"),
+        "posture.tail: the occupant",
+    ),
     "angle for a spherical joint": (
         ("head_level = 0.762", "head_level = 0.762\nlower_neck = 3.0"),
-        "posture.lower_neck = [3.0]; joint 'lower_neck' needs a rotation vector"),
+        "posture.lower_neck = [3.0]; joint 'lower_neck' needs a rotation vector",
+    ),
     "vector for a revolute joint": (
         ("head_level = 0.762", "head_level = 0.762\nknee_left = [1, 2, 3]"),
-        "posture.knee_left = [1.0, 2.0, 3.0]; joint 'knee_left' needs one angle"),
+        "posture.knee_left = [1.0, 2.0, 3.0]; joint 'knee_left' needs one angle",
+    ),
     "coincident belt points": (
         ("{ anchor = [-0.10, -0.25, -0.12] }", '{ link = "pelvis", point = [0.10, -0.14, 0.02] }'),
-        "belt 'lap': path points 2 and 3 coincide"),
+        "belt 'lap': path points 2 and 3 coincide",
+    ),
 }
 
 
@@ -323,11 +380,15 @@ def test_partial_joints_file_names_the_joints_file(tmp_path):
     one_line(str(info.value), f"{tmp_path / 'j.toml'}: joints: no joint law", "knee_left")
 
 
-@pytest.mark.parametrize("old, new", [
-    ("[belts.lap]", '[belts."lap\\nbelt"]'),
-    ("head_level = 0.762", '"knee\\nleft" = 3.0'),
-    ('{ link = "pelvis", point = [0.10, 0.14', '{ link = "pel\\u2028vis", point = [0.10, 0.14'),
-], ids=["belt", "posture", "link"])
+@pytest.mark.parametrize(
+    "old, new",
+    [
+        ("[belts.lap]", '[belts."lap\\nbelt"]'),
+        ("head_level = 0.762", '"knee\\nleft" = 3.0'),
+        ('{ link = "pelvis", point = [0.10, 0.14', '{ link = "pel\\u2028vis", point = [0.10, 0.14'),
+    ],
+    ids=["belt", "posture", "link"],
+)
 def test_names_with_line_breaks_are_refused_on_one_line(tmp_path, old, new):
     fails(write(tmp_path, edit(old, new)), "allowed: ")
 
@@ -340,8 +401,9 @@ def test_shipped_scenarios_still_load():
 
 
 def test_pulse_api_refuses_a_400_digit_integer():
-    with pytest.raises(ScenarioError,
-                       match=r"peak_g = 1000.*; allowed: a number in \(0, 100\] \[g\]"):
+    with pytest.raises(
+        ScenarioError, match=r"peak_g = 1000.*; allowed: a number in \(0, 100\] \[g\]"
+    ):
         make_pulse("half_sine", peak_g=int(BIG), duration=0.1)
 
 

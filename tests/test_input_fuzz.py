@@ -128,9 +128,27 @@ def test_mutated_study_bytes_load_or_fail_on_one_line(data):
 
 
 CELLS = (
-    st.floats().map(repr) | st.integers(300, 500).map(lambda d: str(-(10**d))) | TEXT
-    | st.sampled_from(["", "nan", "-inf", "1e308", "-1e-320", "0x10", "1_000", '"1"', "1,2",
-                       "\ufefftime_s", "time_s", "accel_g", "accel_m_s2", "1" * 131_073])
+    st.floats().map(repr)
+    | st.integers(300, 500).map(lambda d: str(-(10**d)))
+    | TEXT
+    | st.sampled_from(
+        [
+            "",
+            "nan",
+            "-inf",
+            "1e308",
+            "-1e-320",
+            "0x10",
+            "1_000",
+            '"1"',
+            "1,2",
+            "\ufefftime_s",
+            "time_s",
+            "accel_g",
+            "accel_m_s2",
+            "1" * 131_073,
+        ]
+    )
 )
 
 
@@ -163,8 +181,11 @@ def test_mutated_pulse_tables_load_or_fail_on_one_line(data):
 
 def short(seed: str) -> str:
     """A seed scenario shortened to a 5 ms run without settling."""
-    return (SEEDS[seed].replace("duration = 0.3", "duration = 0.005")
-            .replace("settle_time = 0.4", "settle_time = 0.0"))
+    return (
+        SEEDS[seed]
+        .replace("duration = 0.3", "duration = 0.005")
+        .replace("settle_time = 0.4", "settle_time = 0.0")
+    )
 
 
 NEAR_VALID = {
@@ -173,14 +194,28 @@ NEAR_VALID = {
     ("seat", "back_angle_deg"): st.floats(-10.0, 70.0),
     ("integrator", "step"): st.sampled_from([1e-4, 4e-4, 1e-3, 1e-2, 0.0]),
     ("posture", "head_level"): st.floats(-0.5, 1.5) | st.booleans(),
-    ("name", ): st.sampled_from(["ok_name", "../up", "a/b", ".x"]),
+    ("name",): st.sampled_from(["ok_name", "../up", "a/b", ".x"]),
 }
-RECLINER_NUMBERS = (st.floats(-1e3, 1e5) | st.floats(allow_nan=True, allow_infinity=True)
-                    | st.sampled_from([0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7e308]))
+RECLINER_NUMBERS = (
+    st.floats(-1e3, 1e5)
+    | st.floats(allow_nan=True, allow_infinity=True)
+    | st.sampled_from([0.0, 5e-324, 1e-320, 1e-300, 1e300, 1.7e308])
+)
 NEAR_VALID_YIELDING = {
-    **{("seat", "recliner", key): RECLINER_NUMBERS
-       for key in ("yield_moment", "stiffness", "hardening", "unloading_stiffness", "damping",
-                   "mass", "com_height", "com_behind", "pitch_inertia")},
+    **{
+        ("seat", "recliner", key): RECLINER_NUMBERS
+        for key in (
+            "yield_moment",
+            "stiffness",
+            "hardening",
+            "unloading_stiffness",
+            "damping",
+            "mass",
+            "com_height",
+            "com_behind",
+            "pitch_inertia",
+        )
+    },
     ("contact", "law_per"): st.sampled_from(["sphere", "segment", "segments", ""]),
     ("joints", "neck", "y", "k1_neg"): RECLINER_NUMBERS,
     ("joints", "neck", "y", "k1"): st.floats(0.0, 100.0),
@@ -191,9 +226,9 @@ NEAR_VALID_YIELDING = {
 
 def changed_values(near_valid: dict) -> st.SearchStrategy[dict]:
     """One to three of the ``near_valid`` keys, each with a value of its strategy."""
-    return (st.dictionaries(st.sampled_from(sorted(near_valid)), st.none(), min_size=1,
-                            max_size=3)
-            .flatmap(lambda keys: st.fixed_dictionaries({k: near_valid[k] for k in keys})))
+    return st.dictionaries(
+        st.sampled_from(sorted(near_valid)), st.none(), min_size=1, max_size=3
+    ).flatmap(lambda keys: st.fixed_dictionaries({k: near_valid[k] for k in keys}))
 
 
 def run_exits_0_or_2(seed: str, changes: dict) -> None:
@@ -236,9 +271,13 @@ def test_cli_run_of_the_new_tables_exits_0_or_2_and_writes_all_or_nothing(change
     run_exits_0_or_2("yielding.toml", changes)
 
 
-SEATS = st.fixed_dictionaries({
-    "back_angle_deg": st.floats(0.0, 60.0), "backset": st.floats(-0.03, 0.3),
-    "headrest": st.booleans()})
+SEATS = st.fixed_dictionaries(
+    {
+        "back_angle_deg": st.floats(0.0, 60.0),
+        "backset": st.floats(-0.03, 0.3),
+        "headrest": st.booleans(),
+    }
+)
 """Any seatback angle and backset the reader allows, with or without a headrest."""
 
 

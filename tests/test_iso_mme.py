@@ -76,8 +76,11 @@ def written(tmp_path_factory):
     folder = tmp_path_factory.mktemp("written") / "iso"
     mme = write_iso_mme(synthetic(duration=0.05), folder)
     channel_list, _ = _parse(folder / "Channel" / "synthetic.chn")
-    files = {value.split(" / ")[0]: folder / "Channel" / f"synthetic.{key[-3:]}"
-             for key, value in channel_list.items() if key.startswith("Name of channel")}
+    files = {
+        value.split(" / ")[0]: folder / "Channel" / f"synthetic.{key[-3:]}"
+        for key, value in channel_list.items()
+        if key.startswith("Name of channel")
+    }
     assert channel_list["Number of channels"] == str(len(files))
     return folder, mme, files
 
@@ -104,8 +107,9 @@ def test_a_channel_header_states_its_code_unit_and_sampling(written, code):
 @pytest.mark.parametrize("code", EXPECTED)
 def test_a_channel_holds_its_closed_form_values(written, code):
     """Ten significant digits are written: relative round-off 5e-10."""
-    np.testing.assert_allclose(_parse(written[2][code])[1], EXPECTED[code][1], rtol=1e-9,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        _parse(written[2][code])[1], EXPECTED[code][1], rtol=1e-9, atol=1e-12
+    )
 
 
 def test_the_time_of_maximum_is_the_head_bumps_last_sample(written):

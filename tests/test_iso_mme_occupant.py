@@ -41,12 +41,14 @@ SHIPPED = {
 def _exported(tmp_path: Path, description: dict) -> tuple[set[str], str]:
     """Export a synthetic result that records ``description``; return dummy fields, text."""
     result = synthetic(duration=0.05)
-    result = dataclasses.replace(result, metadata={**result.metadata,
-                                                   "occupant_description": description})
+    result = dataclasses.replace(
+        result, metadata={**result.metadata, "occupant_description": description}
+    )
     write_iso_mme(result, tmp_path / "iso")
     test = read_iso_mme(tmp_path / "iso")
-    occupant = {code[10:12] for code in test.channels if code.startswith("11")
-                and code[2:6] != "HERE"}
+    occupant = {
+        code[10:12] for code in test.channels if code.startswith("11") and code[2:6] != "HERE"
+    }
     return occupant, test.info["Name of test object 1"]
 
 
@@ -71,8 +73,9 @@ def test_a_scaled_occupant_is_not_given_a_percentile(tmp_path):
 def test_sled_and_head_restraint_keep_their_codes(tmp_path):
     description = occupant_description(load_occupant(ROOT / "urdf" / "occupant_05f.urdf"))
     result = synthetic(duration=0.05)
-    result = dataclasses.replace(result, metadata={**result.metadata,
-                                                   "occupant_description": description})
+    result = dataclasses.replace(
+        result, metadata={**result.metadata, "occupant_description": description}
+    )
     write_iso_mme(result, tmp_path / "iso")
     codes = set(read_iso_mme(tmp_path / "iso").channels)
     assert {"10SLED000000ACX0", "11HERE000000FOR0"} <= codes
@@ -80,11 +83,14 @@ def test_sled_and_head_restraint_keep_their_codes(tmp_path):
 
 def test_a_run_records_its_occupant_and_exports_it(tmp_path, capsys):
     occupant = ROOT / "urdf" / "occupant_05f.urdf"
-    text = (SHORT.replace("\nduration = 0.02\n", "\nduration = 0.005\n")
-            .replace("settle_time = 0.05", "settle_time = 0.0"))
+    text = SHORT.replace("\nduration = 0.02\n", "\nduration = 0.005\n").replace(
+        "settle_time = 0.05", "settle_time = 0.0"
+    )
     out = tmp_path / "out"
-    assert main(["run", str(write(tmp_path, text)), "--occupant", str(occupant),
-                 "--out", str(out)]) == 0
+    assert (
+        main(["run", str(write(tmp_path, text)), "--occupant", str(occupant), "--out", str(out)])
+        == 0
+    )
     assert main(["export", str(out), "--iso-mme", str(tmp_path / "iso")]) == 0
     test = read_iso_mme(tmp_path / "iso")
     assert test.info["Name of test object 1"] == SHIPPED["occupant_05f"][1]
@@ -99,13 +105,20 @@ print(json.dumps([[c.code, str(c.unit), len(c.data)] for c in iso.channels]))
 """
 
 
-@pytest.mark.skipif(not os.environ.get("PYISOMME_PYTHON"),
-                    reason="set PYISOMME_PYTHON to a Python with pyisomme 1.1.0 (docstring)")
+@pytest.mark.skipif(
+    not os.environ.get("PYISOMME_PYTHON"),
+    reason="set PYISOMME_PYTHON to a Python with pyisomme 1.1.0 (docstring)",
+)
 def test_pyisomme_reads_the_export(tmp_path):
     result = synthetic(duration=0.3)
     write_iso_mme(result, tmp_path / "iso")
-    proc = subprocess.run([os.environ["PYISOMME_PYTHON"], "-c", READER, str(tmp_path / "iso")],
-                          capture_output=True, text=True, timeout=300, check=True)
+    proc = subprocess.run(
+        [os.environ["PYISOMME_PYTHON"], "-c", READER, str(tmp_path / "iso")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=True,
+    )
     channels = json.loads(proc.stdout.splitlines()[-1])
     ours = read_iso_mme(tmp_path / "iso").channels
     assert [c[0] for c in channels] == list(ours)

@@ -19,7 +19,7 @@ from rearimpact.studies.results_table import TABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
-SHORT = ('[simulation]\nduration = 0.005\nsettle_time = 0.0\noutput_interval = 1e-3\n')
+SHORT = "[simulation]\nduration = 0.005\nsettle_time = 0.0\noutput_interval = 1e-3\n"
 
 
 def scenario_file(tmp_path: Path, joints: str) -> Path:
@@ -42,17 +42,29 @@ def test_neck_group_sets_extension_of_both_neck_joints_only(tmp_path):
     assert sim.joint_laws["knee_right"] == shipped["knee_right"]
 
 
-@pytest.mark.parametrize(("text", "message"), [
-    ("[joints.neck.y]\nk1_neg = -1.0\n",
-     r"s\.toml: joints\.neck\.y\.k1_neg = -1\.0; allowed: a number in \[0, inf\) \[N·m/rad\]$"),
-    ("[joints.neck.y]\nk1 = 1.0\nk1_pos = 2.0\n",
-     r"s\.toml: joints\.neck\.y\.k1 and joints\.neck\.y\.k1_pos both given"),
-    ("[joints.neck.y]\nk1_neg = 1.0\n[joints.upper_neck.y]\nk1_neg = 2.0\n",
-     r"s\.toml: joints\.neck\.y\.k1_neg sets upper_neck k1_neg, which "
-     r"joints\.upper_neck\.y\.k1_neg sets too"),
-    ("[joints.neck.w]\nk1 = 1.0\n",
-     r"s\.toml: unknown key .joints\.neck\.w.; allowed here: x, y, z"),
-])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (
+            "[joints.neck.y]\nk1_neg = -1.0\n",
+            r"s\.toml: joints\.neck\.y\.k1_neg = -1\.0; "
+            r"allowed: a number in \[0, inf\) \[N·m/rad\]$",
+        ),
+        (
+            "[joints.neck.y]\nk1 = 1.0\nk1_pos = 2.0\n",
+            r"s\.toml: joints\.neck\.y\.k1 and joints\.neck\.y\.k1_pos both given",
+        ),
+        (
+            "[joints.neck.y]\nk1_neg = 1.0\n[joints.upper_neck.y]\nk1_neg = 2.0\n",
+            r"s\.toml: joints\.neck\.y\.k1_neg sets upper_neck k1_neg, which "
+            r"joints\.upper_neck\.y\.k1_neg sets too",
+        ),
+        (
+            "[joints.neck.w]\nk1 = 1.0\n",
+            r"s\.toml: unknown key .joints\.neck\.w.; allowed here: x, y, z",
+        ),
+    ],
+)
 def test_bad_joint_values_are_one_line(tmp_path, text, message):
     with pytest.raises(ScenarioError, match=message) as info:
         load_scenario(scenario_file(tmp_path, text))
@@ -65,15 +77,19 @@ def study(tmp_path: Path, parameters: str) -> Path:
         f'name = "n"\nbase = "{BASE.as_posix()}"\n[fixed]\n"simulation.duration" = 0.005\n'
         '"simulation.settle_time" = 0.0\n"simulation.output_interval" = 1e-3\n'
         f'[design]\ntype = "grid"\n[design.parameters]\n{parameters}\n'
-        '[[metrics]]\nchannel = "head_chest_rotation_deg"\n')
+        '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
+    )
     return path
 
 
-@pytest.mark.parametrize(("key", "valid"), [
-    ("joints.neck.y.k1_extension", "allowed: a key of [joints.neck.y]: k1, k1_neg, k1_pos"),
-    ("joints.necc.y.k1_neg", "allowed: a key of [joints]: lumbar, thoracic"),
-    ("joints.neck.w.k1_neg", "allowed: a key of [joints.neck]: x, y, z"),
-])
+@pytest.mark.parametrize(
+    ("key", "valid"),
+    [
+        ("joints.neck.y.k1_extension", "allowed: a key of [joints.neck.y]: k1, k1_neg, k1_pos"),
+        ("joints.necc.y.k1_neg", "allowed: a key of [joints]: lumbar, thoracic"),
+        ("joints.neck.w.k1_neg", "allowed: a key of [joints.neck]: x, y, z"),
+    ],
+)
 def test_unknown_joint_axis_or_key_is_refused_before_any_case(tmp_path, capsys, key, valid):
     out = tmp_path / "out"
     path = study(tmp_path, f'"{key}" = [40.0, 60.0]')

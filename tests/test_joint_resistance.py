@@ -38,8 +38,16 @@ def build_model(joints: list[tuple[str, str]], seed: int = 0) -> pin.Model:
 def random_law(rng: np.random.Generator, e_stop: float = 0.0, sided: bool = False) -> AxisLaw:
     if sided:  # every stiffness and stop its own on each side
         k1, k3, k_stop = (tuple(rng.uniform(0.0, hi, 2)) for hi in (50.0, 20.0, 500.0))
-        return AxisLaw(*k1, *k3, rng.uniform(0.0, 3.0), -rng.uniform(0.2, 1.0),
-                       rng.uniform(0.2, 1.0), *k_stop, e_stop, e_stop)
+        return AxisLaw(
+            *k1,
+            *k3,
+            rng.uniform(0.0, 3.0),
+            -rng.uniform(0.2, 1.0),
+            rng.uniform(0.2, 1.0),
+            *k_stop,
+            e_stop,
+            e_stop,
+        )
     return AxisLaw.symmetric(
         k1=rng.uniform(0.0, 50.0),
         k3=rng.uniform(0.0, 20.0),
@@ -152,7 +160,8 @@ def test_springs_and_stops_are_measured_from_the_reference() -> None:
     # Hand value; rounding on O(10) sums is ~1e-14.
     assert tau == pytest.approx(expected, abs=1e-12)
     assert element.stop_violations(q) == [
-        "knee at 31.5° (stops -28.6°..22.9° from the URDF zero pose)"]
+        "knee at 31.5° (stops -28.6°..22.9° from the URDF zero pose)"
+    ]
     assert element.stop_violations(reference) == []
 
 
@@ -248,8 +257,11 @@ def test_spherical_moment_is_inverse_jacobian_transpose_of_gradient(size: float)
     grad = np.empty(3)
     for a, law in enumerate(laws):
         excess = theta[a] - np.clip(theta[a], law.lower, law.upper)
-        grad[a] = (law.k1_pos * theta[a] + law.k3_pos * theta[a] ** 3
-                   + law.k_stop_upper * excess * abs(excess))
+        grad[a] = (
+            law.k1_pos * theta[a]
+            + law.k3_pos * theta[a] ** 3
+            + law.k_stop_upper * excess * abs(excess)
+        )
     expected = -pin.Jlog3(pin.exp3(theta)).T @ grad
     tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     # Pinocchio's Jlog3 is an independent closed form; the quaternion round trip costs a
@@ -259,8 +271,17 @@ def test_spherical_moment_is_inverse_jacobian_transpose_of_gradient(size: float)
     )
 
 
-SIDED_LAW = AxisLaw(k1_neg=10.0, k1_pos=40.0, k3_neg=2.0, k3_pos=0.0, c=0.0, lower=-0.5,
-                   upper=0.4, k_stop_lower=100.0, k_stop_upper=400.0)
+SIDED_LAW = AxisLaw(
+    k1_neg=10.0,
+    k1_pos=40.0,
+    k3_neg=2.0,
+    k3_pos=0.0,
+    c=0.0,
+    lower=-0.5,
+    upper=0.4,
+    k_stop_lower=100.0,
+    k_stop_upper=400.0,
+)
 
 
 # Hand values of SIDED_LAW (neutral = reference = 0): θ < 0 elastic 10θ + 2θ³ and
@@ -284,8 +305,11 @@ def test_each_side_has_its_own_stiffness_and_stop(theta: float, expected: float)
     kin = generalised(q, np.zeros(model.nv))
     assert element.evaluate(kin, NO_MEMORY).tau[iv] == pytest.approx(expected, abs=1e-12)
     excess = max(-0.5 - theta, theta - 0.4, 0.0)
-    energy = (5.0 * theta**2 + 0.5 * theta**4 + 100.0 / 3 * excess**3 if theta < 0
-              else 20.0 * theta**2 + 400.0 / 3 * excess**3)
+    energy = (
+        5.0 * theta**2 + 0.5 * theta**4 + 100.0 / 3 * excess**3
+        if theta < 0
+        else 20.0 * theta**2 + 400.0 / 3 * excess**3
+    )
     assert element.stored_energy(kin, NO_MEMORY) == pytest.approx(energy, abs=1e-12)
 
 
@@ -312,27 +336,37 @@ def test_spherical_spring_and_stop_share_the_rotation_vector_from_the_reference(
     q = q0.copy()
     set_rotation(q, iq, rotation_of(q0, iq) @ pin.exp3(np.array([0.4, -0.9, 0.3])))
     theta = pin.log3(rotation_of(q0, iq).T @ rotation_of(q, iq))
-    elastic = np.array([(law.k1_pos if t > 0 else law.k1_neg) * t
-                        + (law.k3_pos if t > 0 else law.k3_neg) * t**3
-                        for law, t in zip(laws, theta, strict=True)])
+    elastic = np.array(
+        [
+            (law.k1_pos if t > 0 else law.k1_neg) * t + (law.k3_pos if t > 0 else law.k3_neg) * t**3
+            for law, t in zip(laws, theta, strict=True)
+        ]
+    )
     excess = theta - np.clip(theta, [x.lower for x in laws], [x.upper for x in laws])
-    gain = np.array([(law.k_stop_upper * (1.0 - law.e_stop_upper / 2)) if d > 0 else
-                     (law.k_stop_lower * (1.0 - law.e_stop_lower / 2))
-                     for law, d in zip(laws, excess, strict=True)])
+    gain = np.array(
+        [
+            (law.k_stop_upper * (1.0 - law.e_stop_upper / 2))
+            if d > 0
+            else (law.k_stop_lower * (1.0 - law.e_stop_lower / 2))
+            for law, d in zip(laws, excess, strict=True)
+        ]
+    )
     stop = gain * excess * abs(excess)
     assert np.any(excess != 0.0), "test premise: some axis is past its stop"
     expected = -(pin.Jlog3(pin.exp3(theta)).T @ (elastic + stop))
     tau = element.evaluate(generalised(q, np.zeros(model.nv)), NO_MEMORY).tau
     # Pinocchio's Jlog3/log3 are independent closed forms: rounding only.
-    np.testing.assert_allclose(tau[iv : iv + 3], expected, rtol=1e-9,
-                               atol=1e-9 * np.abs(expected).max())
+    np.testing.assert_allclose(
+        tau[iv : iv + 3], expected, rtol=1e-9, atol=1e-9 * np.abs(expected).max()
+    )
 
 
 def test_spherical_stop_unloads_on_the_rotation_vector_rate() -> None:
     """The excess rate is θ̇ = J_r^-1·ω, whose y part here has the opposite sign of ω_y."""
     side = AxisLaw.symmetric(k1=5.0, k3=0.0, c=0.0, lower=-1.0, upper=1.0, k_stop=0.0)
-    flex = AxisLaw.symmetric(k1=10.0, k3=0.0, c=0.0, lower=-0.5, upper=0.5, k_stop=200.0,
-                             e_stop=0.5)
+    flex = AxisLaw.symmetric(
+        k1=10.0, k3=0.0, c=0.0, lower=-0.5, upper=0.5, k_stop=200.0, e_stop=0.5
+    )
     model, q0, element = spherical_element([(side, flex, side)], seed=12)
     iq, iv = model.joints[2].idx_q, model.joints[2].idx_v
     theta = np.array([0.6, 0.8, 0.6])
@@ -442,8 +476,17 @@ def test_unsupported_joint_type_raises_model_error() -> None:
     ],
 )
 def test_axis_law_validation(change: dict, message: str) -> None:
-    values = {"k1_neg": 1.0, "k1_pos": 1.0, "k3_neg": 0.0, "k3_pos": 0.0, "c": 0.0,
-              "lower": -1.0, "upper": 1.0, "k_stop_lower": 0.0, "k_stop_upper": 0.0}
+    values = {
+        "k1_neg": 1.0,
+        "k1_pos": 1.0,
+        "k3_neg": 0.0,
+        "k3_pos": 0.0,
+        "c": 0.0,
+        "lower": -1.0,
+        "upper": 1.0,
+        "k_stop_lower": 0.0,
+        "k_stop_upper": 0.0,
+    }
     with pytest.raises(ScenarioError, match=message):
         AxisLaw(**(values | change))
 
@@ -494,19 +537,29 @@ TOML_AXIS = "k1 = 1.0\nk3 = 0.0\nc = 0.1\nlower = -0.5\nupper = 0.5\nk_stop = 10
             "[knee_left]\n" + TOML_AXIS.replace("k3 = 0.0\n", ""),
             r"toml: missing key 'knee_left\.k3'",
         ),
-        ("[knee_left]\n" + TOML_AXIS + "k5 = 1.0\n",
-         r"toml: unknown key 'knee_left\.k5'; allowed here: k1, k1_neg, k1_pos, k3, k3_neg"),
+        (
+            "[knee_left]\n" + TOML_AXIS + "k5 = 1.0\n",
+            r"toml: unknown key 'knee_left\.k5'; allowed here: k1, k1_neg, k1_pos, k3, k3_neg",
+        ),
         ("[knee_left\n", "cannot read joint laws"),
-        ("[knee_left]\n" + TOML_AXIS + "k1_neg = 2.0\n",
-         r"toml: knee_left\.k1 and knee_left\.k1_neg both given; allowed: either k1 "
-         r"\(both sides\) or k1_neg and k1_pos$"),
-        ("[lumbar.x]\n" + TOML_AXIS + "[lumbar.y]\n" + TOML_AXIS + "k_stop_upper = 1.0\n"
-         "[lumbar.z]\n" + TOML_AXIS,
-         r"toml: lumbar\.y\.k_stop and lumbar\.y\.k_stop_upper both given"),
-        ("[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0\n", "k1_neg = 1.0\n"),
-         r"toml: missing key 'knee_left\.k1' \(or both k1_neg and k1_pos\)"),
-        ("[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0", "k1 = -1.0"),
-         r"toml: knee_left\.k1 = -1\.0; allowed: a number in \[0, inf\)"),
+        (
+            "[knee_left]\n" + TOML_AXIS + "k1_neg = 2.0\n",
+            r"toml: knee_left\.k1 and knee_left\.k1_neg both given; allowed: either k1 "
+            r"\(both sides\) or k1_neg and k1_pos$",
+        ),
+        (
+            "[lumbar.x]\n" + TOML_AXIS + "[lumbar.y]\n" + TOML_AXIS + "k_stop_upper = 1.0\n"
+            "[lumbar.z]\n" + TOML_AXIS,
+            r"toml: lumbar\.y\.k_stop and lumbar\.y\.k_stop_upper both given",
+        ),
+        (
+            "[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0\n", "k1_neg = 1.0\n"),
+            r"toml: missing key 'knee_left\.k1' \(or both k1_neg and k1_pos\)",
+        ),
+        (
+            "[knee_left]\n" + TOML_AXIS.replace("k1 = 1.0", "k1 = -1.0"),
+            r"toml: knee_left\.k1 = -1\.0; allowed: a number in \[0, inf\)",
+        ),
     ],
 )
 def test_load_joint_laws_errors_name_file_and_key(tmp_path, text: str, message: str) -> None:
@@ -549,7 +602,10 @@ def test_shipped_laws_reproduce_passive_moment_curves(
     )
     per_joint = x / n_series
     excess = per_joint - np.clip(per_joint, law.lower, law.upper)
-    model = -(law.k1_pos * per_joint + law.k3_pos * per_joint**3
-              + law.k_stop_upper * excess * np.abs(excess))
+    model = -(
+        law.k1_pos * per_joint
+        + law.k3_pos * per_joint**3
+        + law.k_stop_upper * excess * np.abs(excess)
+    )
     # The TOML rounds the fitted values to 4 digits: that moves the rms by < 0.01 N·m.
     assert np.sqrt(np.mean((model - target(x)) ** 2)) < rms + 0.01

@@ -17,9 +17,15 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-OWN_MODULES = ("rearimpact.engine.dynamics", "rearimpact.forces.base", "rearimpact.forces.belt",
-               "rearimpact.forces.joint_resistance", "rearimpact.forces.contact_kernel",
-               "rearimpact.forces.contact_law", "rearimpact.forces.plane_contact")
+OWN_MODULES = (
+    "rearimpact.engine.dynamics",
+    "rearimpact.forces.base",
+    "rearimpact.forces.belt",
+    "rearimpact.forces.joint_resistance",
+    "rearimpact.forces.contact_kernel",
+    "rearimpact.forces.contact_law",
+    "rearimpact.forces.plane_contact",
+)
 PROBE = """
 import json, sys
 from numba.core import event
@@ -50,17 +56,25 @@ def test_own_kernels_compile_only_own_code_once(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
     proc = subprocess.run(
         [sys.executable, "-c", PROBE, str(ROOT / "scenarios" / "viano_22deg.toml")],
-        capture_output=True, text=True, timeout=600, env=env)
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env=env,
+    )
     assert proc.returncode == 0, proc.stderr
     compiled = json.loads(proc.stdout.splitlines()[-1])
     roots = {root for _, root, _ in compiled}
-    for kernel in ("engine.dynamics._gather", "engine.dynamics._write_wrenches",
-                   "forces.belt._belt_kernel",
-                   "forces.joint_resistance._joint_kernel"):
+    for kernel in (
+        "engine.dynamics._gather",
+        "engine.dynamics._write_wrenches",
+        "forces.belt._belt_kernel",
+        "forces.joint_resistance._joint_kernel",
+    ):
         assert f"rearimpact.{kernel}" in roots, f"{kernel} was not compiled (cache not empty?)"
     own = [(name, root, sig) for name, root, sig in compiled if root.startswith(OWN_MODULES)]
-    library = sorted({f"{name} (for {root})" for name, root, _ in own
-                      if not name.startswith("rearimpact.")})
+    library = sorted(
+        {f"{name} (for {root})" for name, root, _ in own if not name.startswith("rearimpact.")}
+    )
     assert library == [], "numba library code compiled for the kernels: " + "; ".join(library)
     names = [name for name, _, _ in own]
     repeated = sorted({f"{name}: {sig}" for name, _, sig in own if names.count(name) > 1})

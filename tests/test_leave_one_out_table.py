@@ -20,9 +20,16 @@ ABOUT = {"date": "2026-12-16", "model": "rearimpact test model"}
 
 
 def example() -> Table:
-    rows = tuple(Row(case, paper, paper + 0.5, paper - 1.25 + k,
-                     {"backset": 0.1 + k / 100, "neck_extension_scale": 0.3})
-                 for k, (case, paper) in enumerate(PAPER_MAXIMA.items()))
+    rows = tuple(
+        Row(
+            case,
+            paper,
+            paper + 0.5,
+            paper - 1.25 + k,
+            {"backset": 0.1 + k / 100, "neck_extension_scale": 0.3},
+        )
+        for k, (case, paper) in enumerate(PAPER_MAXIMA.items())
+    )
     return Table(rows, ABOUT)
 
 
@@ -54,19 +61,31 @@ def edit(text: str, old: str, new: str) -> str:
 GOOD = table_text(example())
 MALFORMED = {
     "no date": (lambda t: edit(t, "# date: 2026-12-16\n", ""), "no '# date: ...' line"),
-    "renamed column": (lambda t: edit(t, "left_out_prediction_deg", "prediction"),
-                       "line 3: columns"),
+    "renamed column": (
+        lambda t: edit(t, "left_out_prediction_deg", "prediction"),
+        "line 3: columns",
+    ),
     "short row": (lambda t: edit(t, ",0.3\n", "\n"), "line 4: 6 fields; allowed: 7"),
-    "not a number": (lambda t: edit(t, "16.500", "sixteen"),
-                     "line 4: fitted_on_all_deg = 'sixteen'; allowed: a finite number"),
-    "unknown case": (lambda t: edit(t, "headrest_22deg", "headrest_23deg"),
-                     "line 5: case 'headrest_23deg' unknown"),
-    "wrong paper value": (lambda t: edit(t, "headrest_35deg,16,", "headrest_35deg,15,"),
-                          "line 4: paper_deg = 15 for headrest_35deg; allowed: the paper's 16"),
-    "error not prediction minus paper": (lambda t: edit(t, ",-1.250,", ",-1.000,"),
-                                         "line 4: error_deg = -1"),
-    "missing row": (lambda t: "\n".join(t.splitlines()[:-1]) + "\n",
-                    "no row for no_headrest_09deg"),
+    "not a number": (
+        lambda t: edit(t, "16.500", "sixteen"),
+        "line 4: fitted_on_all_deg = 'sixteen'; allowed: a finite number",
+    ),
+    "unknown case": (
+        lambda t: edit(t, "headrest_22deg", "headrest_23deg"),
+        "line 5: case 'headrest_23deg' unknown",
+    ),
+    "wrong paper value": (
+        lambda t: edit(t, "headrest_35deg,16,", "headrest_35deg,15,"),
+        "line 4: paper_deg = 15 for headrest_35deg; allowed: the paper's 16",
+    ),
+    "error not prediction minus paper": (
+        lambda t: edit(t, ",-1.250,", ",-1.000,"),
+        "line 4: error_deg = -1",
+    ),
+    "missing row": (
+        lambda t: "\n".join(t.splitlines()[:-1]) + "\n",
+        "no row for no_headrest_09deg",
+    ),
 }
 
 

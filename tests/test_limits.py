@@ -31,7 +31,8 @@ def test_a_design_beyond_the_limit_is_warned_about_with_its_estimate():
     # 1000 cases of 60 s on 4 workers: 250 rounds, 15000 s = 4.2 h
     assert long_design_line(60.0, 1000, 4) == (
         "rearimpact: warning: at the rate of the first case (60.0 s a case, 4 at a time) the "
-        "1000 cases take about 4.2 h; Ctrl-C stops the sweep and --resume continues it")
+        "1000 cases take about 4.2 h; Ctrl-C stops the sweep and --resume continues it"
+    )
     assert LONG_DESIGN == 3 * 3600.0
 
 
@@ -47,8 +48,11 @@ def test_a_sweep_warns_once_after_its_first_case(tmp_path, fake, monkeypatch, ca
     with ThreadPoolExecutor(2) as pool:
         assert parallel_cases(pool) == 2
         run_sweep(study, tmp_path / "out", pool)
-    warnings = [line for line in capsys.readouterr().err.splitlines()
-                if line.startswith("rearimpact: warning: at the rate of the first case")]
+    warnings = [
+        line
+        for line in capsys.readouterr().err.splitlines()
+        if line.startswith("rearimpact: warning: at the rate of the first case")
+    ]
     assert len(warnings) == 1
     assert "2 at a time) the 4 cases take about" in warnings[0]
 
@@ -98,8 +102,10 @@ def test_a_stored_rate_warns_before_the_first_case(tmp_path, fake, monkeypatch, 
 
     with ThreadPoolExecutor(2) as pool:
         run_sweep(study, tmp_path / "out", pool, on_case=on_case)
-    assert ("rearimpact: warning: at the rate of an earlier sweep of this study (10.0 s a "
-            "case, 2 at a time) the 4 cases take about 0.0 h") in seen_before_first_case[0]
+    assert (
+        "rearimpact: warning: at the rate of an earlier sweep of this study (10.0 s a "
+        "case, 2 at a time) the 4 cases take about 0.0 h"
+    ) in seen_before_first_case[0]
     assert "rate of the first case" not in seen_before_first_case[0] + capsys.readouterr().err
 
 
@@ -109,8 +115,9 @@ def test_a_sweep_stores_its_measured_rate(tmp_path, fake):  # noqa: F811
         run_sweep(load_study(path), tmp_path / "out", pool)
     walls = [float(r["wall_s"]) for r in rows(tmp_path / "out")]
     # the median wall per 0.04 s simulated (20 ms settling + 20 ms); wall_s has 3 decimals
-    assert case_time.stored_rate(path) == pytest.approx(statistics.median(walls) / 0.04,
-                                                        abs=0.0005 / 0.04)
+    assert case_time.stored_rate(path) == pytest.approx(
+        statistics.median(walls) / 0.04, abs=0.0005 / 0.04
+    )
 
 
 class HangingExecutor(Executor):
@@ -131,11 +138,15 @@ def quick_hang(monkeypatch):
     monkeypatch.setattr(sweep, "POLL_INTERVAL", 0.05)
 
 
-def test_a_hung_case_is_recorded_as_failed_and_retried(tmp_path, fake, quick_hang,  # noqa: F811
-                                                       monkeypatch, capsys):
+def test_a_hung_case_is_recorded_as_failed_and_retried(
+    tmp_path,
+    fake,
+    quick_hang,  # noqa: F811
+    monkeypatch,
+    capsys,
+):
     """Before, the sweep waited for case 0 forever."""
-    study = load_study(write_study(tmp_path, "[9.0, 20.0]",
-                                   '[[metrics]]\nchannel = "fake_deg"\n'))
+    study = load_study(write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     start = time.monotonic()
     summary = run_sweep(study, tmp_path / "out", HangingExecutor())
     assert time.monotonic() - start < 20
@@ -161,8 +172,12 @@ def sleeps_on_case_0(task):
     return CaseOutcome(task.index, {"fake_deg": 1.0, "fake_deg_time_s": 0.05}, "", 0.01)
 
 
-def test_a_hung_local_worker_is_killed_and_the_sweep_ends(tmp_path, fake, quick_hang,  # noqa: F811
-                                                          monkeypatch):
+def test_a_hung_local_worker_is_killed_and_the_sweep_ends(
+    tmp_path,
+    fake,
+    quick_hang,  # noqa: F811
+    monkeypatch,
+):
     monkeypatch.setattr(sweep, "run_case", sleeps_on_case_0)
     study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     start = time.monotonic()
@@ -171,7 +186,8 @@ def test_a_hung_local_worker_is_killed_and_the_sweep_ends(tmp_path, fake, quick_
         processes = list(pool._processes.values())
     assert time.monotonic() - start < 60
     assert list(summary.failed) == ["case_0000"] and summary.failed["case_0000"].startswith(
-        "hung: ")
+        "hung: "
+    )
     assert not any(p.is_alive() for p in processes)
 
 
@@ -189,9 +205,16 @@ def test_a_hung_dask_worker_is_detected(tmp_path, fake, quick_hang, monkeypatch)
     monkeypatch.setenv("PYTHONPATH", str(ROOT))  # the workers import this module
     monkeypatch.setattr(sweep, "run_case", sleeps_on_case_0)
     study = load_study(write_study(tmp_path, "[9.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
-    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, host="127.0.0.1",
-                                  dashboard_address=None, processes=True) as cluster, \
-            distributed.Client(cluster.scheduler_address) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=1,
+            threads_per_worker=2,
+            host="127.0.0.1",
+            dashboard_address=None,
+            processes=True,
+        ) as cluster,
+        distributed.Client(cluster.scheduler_address) as client,
+    ):
         summary = run_sweep(study, tmp_path / "out", executors.DaskExecutor(client))
     assert list(summary.failed) == ["case_0000"]
     assert summary.failed["case_0000"].startswith("hung: no case finished for ")

@@ -29,12 +29,15 @@ def chain_model() -> pin.Model:
     model = pin.Model()
     parent = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
     model.appendBodyToJoint(parent, pin.Inertia.FromSphere(5.0, 0.1), pin.SE3.Identity())
-    for name, joint in (("neck", pin.JointModelSpherical()),
-                        ("knee", pin.JointModelRevoluteUnaligned(np.array([0.0, 1.0, 0.0])))):
+    for name, joint in (
+        ("neck", pin.JointModelSpherical()),
+        ("knee", pin.JointModelRevoluteUnaligned(np.array([0.0, 1.0, 0.0]))),
+    ):
         placement = pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.2]))
         parent = model.addJoint(parent, joint, placement, name)
-        model.appendBodyToJoint(parent, pin.Inertia.FromSphere(1.0, 0.05),
-                                pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.1])))
+        model.appendBodyToJoint(
+            parent, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3(np.eye(3), np.array([0.0, 0.0, 0.1]))
+        )
     return model
 
 
@@ -111,15 +114,17 @@ def test_settled_freezes_the_servo_moment_as_a_constant_tone(tone_setup) -> None
 
 @pytest.mark.parametrize("holding", [True, False])
 def test_the_work_of_the_tone_is_its_active_work_less_the_servos_stored_energy(
-        tone_setup, holding: bool) -> None:
+    tone_setup, holding: bool
+) -> None:
     """Along any motion ``dv``: τ·dv = m·dθ − dV_servo, and the booked active power is
     m·dθ; dθ and dV_servo by central differences of the angles and the servo's energy."""
     model, held, tone = tone_setup
     rng = np.random.default_rng(3)
     memory = tone.initial_memory()
     if not holding:
-        memory = tone.settled(generalised(posed(model, np.r_[0.0, 0.25, 0.0], 0.3),
-                                         np.zeros(model.nv)), memory)
+        memory = tone.settled(
+            generalised(posed(model, np.r_[0.0, 0.25, 0.0], 0.3), np.zeros(model.nv)), memory
+        )
     q = posed(model, np.r_[0.3, -0.8, 0.4], -0.5)
     zero = np.zeros(model.nv)
     tau = tone.evaluate(generalised(q, zero), memory).tau
@@ -128,8 +133,10 @@ def test_the_work_of_the_tone_is_its_active_work_less_the_servos_stored_energy(
         dv, eps = rng.standard_normal(model.nv), 1e-6
         ahead, behind = pin.integrate(model, q, eps * dv), pin.integrate(model, q, -eps * dv)
         rotation = (tone.angles(ahead) - tone.angles(behind)) / (2 * eps)
-        servo = (tone.stored_energy(generalised(ahead, zero), memory)
-                 - tone.stored_energy(generalised(behind, zero), memory)) / (2 * eps)
+        servo = (
+            tone.stored_energy(generalised(ahead, zero), memory)
+            - tone.stored_energy(generalised(behind, zero), memory)
+        ) / (2 * eps)
         tone.apply(generalised(q, dv), memory, None, np.zeros(model.nv))
         tone.booked_power(generalised(q, dv), memory, active)
         # Central differences of smooth functions of size ~10: error ~eps² and rounding
@@ -144,8 +151,7 @@ def test_the_servo_acts_only_on_the_servoed_joints() -> None:
     """With the neck servoed, the knee's tone stays m0 however far it settles."""
     model = chain_model()
     held = posed(model, np.array([0.05, 0.3, -0.1]), 0.4)
-    tone = MuscleTone("tone", model, pin.neutral(model), held, PASSIVE,
-                      servoed=frozenset({"neck"}))
+    tone = MuscleTone("tone", model, pin.neutral(model), held, PASSIVE, servoed=frozenset({"neck"}))
     start = tone.initial_memory()
     theta = np.r_[0.1, 0.2, 0.0, 0.9]
     q = posed(model, theta[:3], theta[3])
@@ -154,9 +160,9 @@ def test_the_servo_acts_only_on_the_servoed_joints() -> None:
     mass = pin.crba(model, model.createData(), held)
     stiffness = HOLD_FREQUENCY**2 / np.diag(np.linalg.inv(mass))[6:9]
     # the neck's servo moment is added to its m0, exactly as with every joint servoed
-    np.testing.assert_allclose(memory[1:4],
-                               start[1:4] - stiffness * (theta[:3] - np.r_[0.05, 0.3, -0.1]),
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        memory[1:4], start[1:4] - stiffness * (theta[:3] - np.r_[0.05, 0.3, -0.1]), rtol=1e-9
+    )
 
 
 SEATED = ("scenarios/dv_9.6.toml", "scenarios/euroncap_medium.toml")
@@ -170,7 +176,7 @@ def settled(path: str):
     memories, at = {}, 0
     for element in sim.elements:
         size = len(element.initial_memory())
-        memories[element.name], at = memory[at:at + size], at + size
+        memories[element.name], at = memory[at : at + size], at + size
     return sim, q, v, memories
 
 
@@ -184,8 +190,9 @@ def test_tone_holds_the_posed_neck_after_settling(path: str) -> None:
     # The servo deflects by the load it adds to m0 (gravity, about 1 N·m at the neck) over
     # its stiffness (about 7e3 N·m/rad at the upper neck): below 0.01°. Without the tone
     # the head would sag by degrees.
-    np.testing.assert_allclose(np.degrees(settled_angles[neck]),
-                               np.degrees(posed_angles[neck]), atol=0.05)
+    np.testing.assert_allclose(
+        np.degrees(settled_angles[neck]), np.degrees(posed_angles[neck]), atol=0.05
+    )
 
 
 def test_premise_the_euroncap_seat_flexes_the_neck() -> None:
@@ -222,8 +229,12 @@ def test_tone_is_what_holds_the_settled_neck_against_gravity(path: str) -> None:
     gravity_model = model.copy()
     gravity_model.gravity.linear = np.array([0.0, 0.0, -9.81])
     gravity = pin.rnea(gravity_model, gravity_model.createData(), q, zero, zero)
-    neck = np.concatenate([model.joints[model.getJointId(n)].idx_v + np.arange(3)
-                           for n in ("lower_neck", "upper_neck")])
+    neck = np.concatenate(
+        [
+            model.joints[model.getJointId(n)].idx_v + np.arange(3)
+            for n in ("lower_neck", "upper_neck")
+        ]
+    )
     np.testing.assert_allclose(held[neck] + passive[neck], gravity[neck], atol=0.05)
     assert np.abs(held[neck]).max() > 0.5, "premise: the tone carries the flexed neck"
 
@@ -237,13 +248,13 @@ def test_the_seat_not_the_tone_carries_the_legs(path: str) -> None:
     change the hip and knee tones by N·m."""
     sim, _, _, memories = settled(path)
     tone = next(e for e in sim.elements if isinstance(e, MuscleTone))
-    n_spherical = 3 * sum(1 for n in tone.joint_names
-                          if not n.startswith(("knee", "elbow", "ankle")))
-    axis_joint = [n for n in tone.joint_names[:n_spherical // 3] for _ in range(3)]
-    axis_joint += list(tone.joint_names[n_spherical // 3:])
+    n_spherical = 3 * sum(
+        1 for n in tone.joint_names if not n.startswith(("knee", "elbow", "ankle"))
+    )
+    axis_joint = [n for n in tone.joint_names[: n_spherical // 3] for _ in range(3)]
+    axis_joint += list(tone.joint_names[n_spherical // 3 :])
     legs = np.array([n.startswith(("hip", "knee", "ankle")) for n in axis_joint])
-    trunk = np.array([n in ("lumbar", "thoracic", "lower_neck", "upper_neck")
-                      for n in axis_joint])
+    trunk = np.array([n in ("lumbar", "thoracic", "lower_neck", "upper_neck") for n in axis_joint])
     start, frozen = tone.initial_memory()[1:], memories[tone.name][1:]
     assert legs.sum() == 3 + 3 + 1 + 1 + 1 + 1  # two hips (3 axes each), knees, ankles
     np.testing.assert_array_equal(frozen[legs], start[legs])

@@ -50,16 +50,18 @@ def seated_joints(path: str, joints: str) -> tuple[JointResistance, np.ndarray, 
     return element, sim.q_initial, sim.occupant.model
 
 
-def neck_energy(element: JointResistance, q_seated: np.ndarray, model: pin.Model,
-                rotation: float) -> float:
+def neck_energy(
+    element: JointResistance, q_seated: np.ndarray, model: pin.Model, rotation: float
+) -> float:
     """Stored energy [J] with each neck joint turned by ``rotation / 2`` [rad] about y."""
     q = q_seated.copy()
     for name in NECK:
         iq = model.joints[model.getJointId(name)].idx_q
-        q[iq:iq + 4] = pin.Quaternion(pin.exp3(np.array([0.0, rotation / 2, 0.0]))).coeffs()
+        q[iq : iq + 4] = pin.Quaternion(pin.exp3(np.array([0.0, rotation / 2, 0.0]))).coeffs()
     none = np.zeros((0, 3))
-    kin = BodyKinematics(0.0, q, np.zeros(model.nv), np.zeros(0, dtype=int),
-                         np.zeros((0, 3, 3)), none, none, none)
+    kin = BodyKinematics(
+        0.0, q, np.zeros(model.nv), np.zeros(0, dtype=int), np.zeros((0, 3, 3)), none, none, none
+    )
     return element.stored_energy(kin, np.zeros(0))
 
 
@@ -78,15 +80,16 @@ def test_the_seated_posture_flexes_the_neck() -> None:
         element, q, model = seated_joints(path, "literature")
         for name in NECK:
             iq = model.joints[model.getJointId(name)].idx_q
-            flexion = pin.log3(pin.Quaternion(q[iq + 3], *q[iq:iq + 3]).matrix())[1]
+            flexion = pin.log3(pin.Quaternion(q[iq + 3], *q[iq : iq + 3]).matrix())[1]
             assert math.degrees(flexion) > 9.0, (path, name)
 
 
 @pytest.mark.parametrize("path", SEATED)
 @pytest.mark.parametrize("side", CORRIDORS)
 @pytest.mark.parametrize("fraction", [0.0, 0.25, 0.5, 0.75, 1.0])
-def test_whole_neck_moment_lies_in_the_572_33_corridor(path: str, side: str,
-                                                       fraction: float) -> None:
+def test_whole_neck_moment_lies_in_the_572_33_corridor(
+    path: str, side: str, fraction: float
+) -> None:
     sign, (r_low, r_high), (m_low, m_high) = CORRIDORS[side]
     rotation = r_low + fraction * (r_high - r_low)
     moment = sign * whole_neck_moment(path, "literature", sign * rotation)

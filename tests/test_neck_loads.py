@@ -62,8 +62,9 @@ def test_every_published_range_is_cited_and_quoted_from_the_reference():
     reference = REFERENCE_FILE.read_text(encoding="utf-8") if REFERENCE_FILE.is_file() else None
     for published in PUBLISHED:
         assert f"{REFERENCE} {published.citation}" in lines, published
-        section, row, source = re.fullmatch(r"§(\d) '(.+)' \[(R\d+)\], [HMU]",
-                                            published.citation).groups()
+        section, row, source = re.fullmatch(
+            r"§(\d) '(.+)' \[(R\d+)\], [HMU]", published.citation
+        ).groups()
         assert f"[{source}] {SOURCES[source]}" in lines, source
         if reference is None:
             continue

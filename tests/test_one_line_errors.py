@@ -33,27 +33,43 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_a_tls_scheduler_without_certificates_is_one_line(monkeypatch):
     pytest.importorskip("distributed")
     monkeypatch.delenv("DASK_DISTRIBUTED__COMM__TLS__CA_FILE", raising=False)
-    with pytest.raises(RearImpactError, match=r"--scheduler 'tls://127.0.0.1:8786': a tls:// "
-                       r"scheduler needs the client's certificates, .*; allowed: set "
-                       r"distributed.comm.tls.ca-file"):
+    with pytest.raises(
+        RearImpactError,
+        match=r"--scheduler 'tls://127.0.0.1:8786': a tls:// "
+        r"scheduler needs the client's certificates, .*; allowed: set "
+        r"distributed.comm.tls.ca-file",
+    ):
         check_scheduler_address("tls://127.0.0.1:8786")
 
 
-@pytest.mark.parametrize("address", ["ws://127.0.0.1:8786", "ucx://127.0.0.1:1",
-                                     "inproc://x"])
+@pytest.mark.parametrize("address", ["ws://127.0.0.1:8786", "ucx://127.0.0.1:1", "inproc://x"])
 def test_an_unsupported_scheduler_protocol_is_named(address):
     pytest.importorskip("distributed")
     scheme = address.split("://")[0]
-    with pytest.raises(RearImpactError, match=rf"the protocol {scheme}:// is not supported; "
-                       r"allowed: tcp, tls"):
+    with pytest.raises(
+        RearImpactError,
+        match=rf"the protocol {scheme}:// is not supported; "
+        r"allowed: tcp, tls",
+    ):
         check_scheduler_address(address)
 
 
 def test_sweep_with_a_tls_scheduler_is_one_line_and_exit_2(tmp_path, capsys):
     pytest.importorskip("distributed")
     study = write_study(tmp_path, "[10.0]", '[[metrics]]\nchannel = "neck_rotation_deg"\n')
-    assert main(["sweep", str(study), "--out", str(tmp_path / "out"),
-                 "--scheduler", "tls://127.0.0.1:8786"]) == 2
+    assert (
+        main(
+            [
+                "sweep",
+                str(study),
+                "--out",
+                str(tmp_path / "out"),
+                "--scheduler",
+                "tls://127.0.0.1:8786",
+            ]
+        )
+        == 2
+    )
     assert "tls:// scheduler needs the client's certificates" in one_error_line(capsys)
 
 
@@ -61,8 +77,11 @@ def test_a_base_chain_deeper_than_allowed_is_one_line(tmp_path):
     for i in range(MAX_BASE_DEPTH + 1):
         (tmp_path / f"b{i}.toml").write_text(f'base = "b{i + 1}.toml"\n')
     (tmp_path / f"b{MAX_BASE_DEPTH + 1}.toml").write_text('name = "end"\n')
-    with pytest.raises(ScenarioError, match=rf"b0.toml: its base files nest more than "
-                       rf"{MAX_BASE_DEPTH} deep .*; allowed: a chain of at most"):
+    with pytest.raises(
+        ScenarioError,
+        match=rf"b0.toml: its base files nest more than "
+        rf"{MAX_BASE_DEPTH} deep .*; allowed: a chain of at most",
+    ):
         load_scenario(tmp_path / "b0.toml")
 
 
@@ -77,18 +96,26 @@ def test_a_chain_of_1500_bases_is_no_recursion_error(tmp_path):
 @pytest.mark.parametrize("description", [5, "text", [], {"mass_kg": "heavy"}])
 def test_export_of_a_result_with_a_malformed_occupant_record_does_not_crash(description):
     result = synthetic(duration=0.05)
-    edited = type(result)(**{**result.__dict__, "metadata": {
-        **result.metadata, "occupant_description": description}})
+    edited = type(result)(
+        **{**result.__dict__, "metadata": {**result.metadata, "occupant_description": description}}
+    )
     code, text = occupant_code(edited)
     assert code == "00" and text.startswith("human multibody model")
 
 
 def test_a_closed_pipe_ends_quietly(tmp_path):
-    script = ("import sys; from rearimpact.cli import main; sys.exit(main(['channels', "
-              f"{str(ROOT / 'scenarios' / 'viano_22deg.toml')!r}]))")
-    process = subprocess.run(f"{sys.executable} -c \"{script}\" | head -1", shell=True,
-                             capture_output=True, text=True, cwd=ROOT,
-                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    script = (
+        "import sys; from rearimpact.cli import main; sys.exit(main(['channels', "
+        f"{str(ROOT / 'scenarios' / 'viano_22deg.toml')!r}]))"
+    )
+    process = subprocess.run(
+        f'{sys.executable} -c "{script}" | head -1',
+        shell=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+    )
     assert process.stdout.startswith("name")
     assert "Traceback" not in process.stderr and "BrokenPipe" not in process.stderr
 
@@ -107,9 +134,12 @@ def test_a_table_at_the_documented_1_us_spacing_loads(tmp_path):
 
 def test_a_step_below_1_us_is_still_refused_with_what_is_allowed(tmp_path):
     path = write_pulse(tmp_path, "time_s,accel_g\n0,0\n1e-06,1\n1.5e-06,0\n")
-    with pytest.raises(ScenarioError, match=r"line 4: time_s = 1.5e-06 is not greater than the "
-                       r"previous time 1e-06 by 1e-06 s or more; allowed: strictly increasing "
-                       r"times, at least 1e-06 s apart"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"line 4: time_s = 1.5e-06 is not greater than the "
+        r"previous time 1e-06 by 1e-06 s or more; allowed: strictly increasing "
+        r"times, at least 1e-06 s apart",
+    ):
         Tabulated.from_csv(path)
 
 
@@ -119,8 +149,11 @@ def test_a_bad_line_is_reported_without_reading_the_rest(tmp_path):
     head = "time_s,accel_g\n0,0\n0.001,1\n0.002,1\n0.003,1\n0.001,1\n"
     body = "".join(f"{0.004 + k * 1e-5:.6f},1\n" for k in range(200_000))
     path = write_pulse(tmp_path, (head + body).encode() + b"\xff\n")
-    with pytest.raises(ScenarioError, match=r"line 6: time_s = 0.001 is not greater than the "
-                       r"previous time 0.003"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"line 6: time_s = 0.001 is not greater than the "
+        r"previous time 0.003",
+    ):
         Tabulated.from_csv(path)
 
 
@@ -133,21 +166,39 @@ def test_a_non_utf8_line_is_named(tmp_path):
 @pytest.mark.parametrize("values", ["[22, 22.0]", "[0.0, -0.0]", "[0.1, 0.1]"])
 def test_a_grid_value_given_twice_is_refused(tmp_path, values):
     study = write_study(tmp_path, values, '[[metrics]]\nchannel = "neck_rotation_deg"\n')
-    with pytest.raises(ScenarioError, match=r"allowed: a non-empty list of distinct finite "
-                       r"numbers, strings or booleans \(22 and 22.0, or 0.0 and -0.0, are the "
-                       r"same number\)"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"allowed: a non-empty list of distinct finite "
+        r"numbers, strings or booleans \(22 and 22.0, or 0.0 and -0.0, are the "
+        r"same number\)",
+    ):
         load_study(study)
 
 
 def test_a_bad_samples_option_is_named_as_the_option(tmp_path, capsys):
     path = tmp_path / "study.toml"
-    path.write_text(write_study(tmp_path, "[10.0]", "").read_text()
-                    .replace('type = "grid"', 'type = "sensitivity"\nsamples = 8')
-                    .replace('"seat.back_angle_deg" = [10.0]',
-                             '"seat.back_angle_deg" = [10.0, 20.0]')
-                    + '[[metrics]]\nchannel = "neck_rotation_deg"\n')
-    assert main(["sensitivity", str(path), "--out", str(tmp_path / "out"), "--method", "sobol",
-                 "--samples", "3"]) == 2
+    path.write_text(
+        write_study(tmp_path, "[10.0]", "")
+        .read_text()
+        .replace('type = "grid"', 'type = "sensitivity"\nsamples = 8')
+        .replace('"seat.back_angle_deg" = [10.0]', '"seat.back_angle_deg" = [10.0, 20.0]')
+        + '[[metrics]]\nchannel = "neck_rotation_deg"\n'
+    )
+    assert (
+        main(
+            [
+                "sensitivity",
+                str(path),
+                "--out",
+                str(tmp_path / "out"),
+                "--method",
+                "sobol",
+                "--samples",
+                "3",
+            ]
+        )
+        == 2
+    )
     line = one_error_line(capsys)
     assert f"{path}: --samples 3 (from the command line); allowed: " in line
     assert "design.samples" not in line
@@ -155,11 +206,16 @@ def test_a_bad_samples_option_is_named_as_the_option(tmp_path, capsys):
 
 def test_a_missing_key_says_what_is_allowed(tmp_path):
     path = write_study(tmp_path, "[10.0]", '[[metrics]]\nchannel = "neck_rotation_deg"\n')
-    path.write_text(path.read_text().replace('type = "grid"', 'type = "lhs"\nsamples = 4')
-                    .replace('"seat.back_angle_deg" = [10.0]',
-                             '"seat.back_angle_deg" = [10.0, 20.0]'))
-    with pytest.raises(ScenarioError, match=r"missing key 'design.seed'; allowed: an integer "
-                       r">= 0 and <= 4294967295"):
+    path.write_text(
+        path.read_text()
+        .replace('type = "grid"', 'type = "lhs"\nsamples = 4')
+        .replace('"seat.back_angle_deg" = [10.0]', '"seat.back_angle_deg" = [10.0, 20.0]')
+    )
+    with pytest.raises(
+        ScenarioError,
+        match=r"missing key 'design.seed'; allowed: an integer "
+        r">= 0 and <= 4294967295",
+    ):
         load_study(path)
 
 
@@ -170,21 +226,22 @@ def test_warnings_before_an_error_are_not_printed(monkeypatch, capsys):
 
     monkeypatch.setattr(rearimpact.cli, "_channels", noisy)
     assert main(["channels"]) == 2
-    assert one_error_line(capsys) == ("rearimpact: error: s.toml: seat.backset = 9; allowed: "
-                                      "a number in [-0.03, 0.3] [m]")
+    assert one_error_line(capsys) == (
+        "rearimpact: error: s.toml: seat.backset = 9; allowed: a number in [-0.03, 0.3] [m]"
+    )
 
 
 def test_warnings_of_a_finished_command_are_one_line_each_without_source(monkeypatch, capsys):
     def noisy(args):
         for _ in range(3):
-            warnings.warn("divide by zero encountered in divide", RuntimeWarning,
-                          stacklevel=1)
+            warnings.warn("divide by zero encountered in divide", RuntimeWarning, stacklevel=1)
         return 0
 
     monkeypatch.setattr(rearimpact.cli, "_channels", noisy)
     assert main(["channels"]) == 0
     assert capsys.readouterr().err.splitlines() == [
-        "rearimpact: warning: divide by zero encountered in divide"]
+        "rearimpact: warning: divide by zero encountered in divide"
+    ]
 
 
 @pytest.mark.parametrize("reader", ["head -1", "true"])
@@ -195,14 +252,23 @@ def test_assess_into_a_closed_pipe_ends_quietly(tmp_path, reader):
     and exited 120). Status 141 when the write failed; 0 when ``head`` took the whole
     small output before it left."""
     synthetic(duration=0.2).save(tmp_path / "res")
-    script = ("import sys; from rearimpact.cli import main; "
-              f"sys.exit(main(['assess', {str(tmp_path / 'res')!r}]))")
-    command = f"(sleep 0.5; {sys.executable} -c \"{script}\"; echo status $? >&2) | {reader}"
-    process = subprocess.run(command, shell=True, capture_output=True, text=True, cwd=ROOT,
-                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
-                             timeout=120)
-    assert process.stderr in ("status 141\n", "status 0\n" if reader != "true" else ""), \
+    script = (
+        "import sys; from rearimpact.cli import main; "
+        f"sys.exit(main(['assess', {str(tmp_path / 'res')!r}]))"
+    )
+    command = f'(sleep 0.5; {sys.executable} -c "{script}"; echo status $? >&2) | {reader}'
+    process = subprocess.run(
+        command,
+        shell=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        timeout=120,
+    )
+    assert process.stderr in ("status 141\n", "status 0\n" if reader != "true" else ""), (
         process.stderr
+    )
     assert process.stdout == ("" if reader == "true" else process.stdout.splitlines()[0] + "\n")
 
 
@@ -211,10 +277,16 @@ def test_help_into_a_closed_pipe_ends_quietly(arguments):
     """argparse prints and exits; the flush at exit found the reader gone and printed
     'Exception ignored ... BrokenPipeError' (status 120) before the fix."""
     script = f"import sys; from rearimpact.cli import main; sys.exit(main({arguments!r}))"
-    command = f"(sleep 0.5; {sys.executable} -c \"{script}\"; echo status $? >&2) | true"
-    process = subprocess.run(command, shell=True, capture_output=True, text=True, cwd=ROOT,
-                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
-                             timeout=120)
+    command = f'(sleep 0.5; {sys.executable} -c "{script}"; echo status $? >&2) | true'
+    process = subprocess.run(
+        command,
+        shell=True,
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        timeout=120,
+    )
     assert process.stderr == "status 141\n", process.stderr
 
 
@@ -224,7 +296,8 @@ def drawable():
     import rearimpact
 
     scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
-        duration=0.01, settle_time=0.0, output_interval=1e-3)
+        duration=0.01, settle_time=0.0, output_interval=1e-3
+    )
     return rearimpact.simulate(rearimpact.build(scenario))
 
 
@@ -234,19 +307,27 @@ def test_view_html_prints_no_library_deprecation_warning(drawable, tmp_path):
     is deprecated in pyzmq 17...' after every ``view --html`` (in a fresh process)."""
     pytest.importorskip("meshcat")
     drawable.save(tmp_path / "res")
-    script = ("import sys; from rearimpact.cli import main; "
-              f"sys.exit(main(['view', {str(tmp_path / 'res')!r}, '--html', "
-              f"{str(tmp_path / 'v.html')!r}]))")
-    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                          cwd=ROOT, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
-                          timeout=300)
+    script = (
+        "import sys; from rearimpact.cli import main; "
+        f"sys.exit(main(['view', {str(tmp_path / 'res')!r}, '--html', "
+        f"{str(tmp_path / 'v.html')!r}]))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     assert done.stderr == "", done.stderr
     assert (tmp_path / "v.html").is_file()
 
 
 def test_view_of_a_result_without_its_contact_point_channels_draws_the_rest(
-        drawable, tmp_path, capsys):
+    drawable, tmp_path, capsys
+):
     """Fuzzing ``view`` with edited results: one whose channels lack a contact pair's
     point and force channels (``seat_pan_pelvis_point_x_m``...) raised a KeyError
     traceback; the pair's arrow is now left out, as a sphere's without its channel is."""

@@ -20,14 +20,19 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
-@pytest.mark.parametrize("command", [
-    ["reproduce", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
-    ["calibrate", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
-])
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["reproduce", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
+        ["calibrate", "--scenarios", str(ROOT / "scenarios"), "--workers", "2"],
+    ],
+)
 def test_workers_exit_when_the_parent_is_killed(tmp_path, command):
     process = subprocess.Popen(
         [sys.executable, "-m", "rearimpact.cli", *command, "--out", str(tmp_path / "out")],
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     try:
         wait_for(lambda: len(children(process.pid)) == 2, 120, "two worker processes")
         workers = children(process.pid)
@@ -48,7 +53,10 @@ def test_the_viewer_server_exits_when_view_is_killed(tmp_path):
     simulate(load_scenario(write(tmp_path, SHORT))).save(tmp_path / "res")
     process = subprocess.Popen(
         [sys.executable, "-m", "rearimpact.cli", "view", str(tmp_path / "res")],
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+    )
     try:
         # the server is serving once view prints its address (the scene has been sent)
         assert any(line.startswith("http") for line in process.stdout)

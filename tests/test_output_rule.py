@@ -36,8 +36,10 @@ URDF = ROOT / "urdf" / "occupant_50m.urdf"
 
 def snapshot(folder: Path) -> dict[str, bytes | None]:
     """Every entry under ``folder`` and the bytes of each file (None for a folder)."""
-    return {str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
-            for p in sorted(folder.rglob("*"))}
+    return {
+        str(p.relative_to(folder)): (p.read_bytes() if p.is_file() else None)
+        for p in sorted(folder.rglob("*"))
+    }
 
 
 @pytest.fixture
@@ -58,8 +60,9 @@ def saved(tmp_path) -> Path:
     return out
 
 
-def test_run_out_dot_in_a_users_folder_is_refused(users_folder, tmp_path, monkeypatch,
-                                                   capsys, no_simulation):
+def test_run_out_dot_in_a_users_folder_is_refused(
+    users_folder, tmp_path, monkeypatch, capsys, no_simulation
+):
     scenario = write(tmp_path, SHORT)
     before = snapshot(users_folder)
     monkeypatch.chdir(users_folder)
@@ -69,8 +72,7 @@ def test_run_out_dot_in_a_users_folder_is_refused(users_folder, tmp_path, monkey
     assert snapshot(users_folder) == before
 
 
-def test_run_out_dot_beside_its_scenario_is_refused(tmp_path, monkeypatch, capsys,
-                                                    no_simulation):
+def test_run_out_dot_beside_its_scenario_is_refused(tmp_path, monkeypatch, capsys, no_simulation):
     folder = tmp_path / "study"
     folder.mkdir()
     scenario = write(folder, SHORT)
@@ -80,8 +82,9 @@ def test_run_out_dot_beside_its_scenario_is_refused(tmp_path, monkeypatch, capsy
     assert [p.name for p in folder.iterdir()] == ["scenario.toml"]
 
 
-def test_a_result_folder_the_user_added_a_file_to_is_not_replaced(saved, tmp_path,
-                                                                   capsys, no_simulation):
+def test_a_result_folder_the_user_added_a_file_to_is_not_replaced(
+    saved, tmp_path, capsys, no_simulation
+):
     (saved / "my_notes.txt").write_text("keep me")
     before = snapshot(saved)
     assert main(["run", str(write(tmp_path, SHORT)), "--out", str(saved)]) == 2
@@ -127,8 +130,12 @@ def test_scale_onto_its_source_is_refused(tmp_path, capsys):
     source = tmp_path / "occ.urdf"
     source.write_bytes(URDF.read_bytes())
     before = snapshot(tmp_path)
-    assert main(["scale", "--stature", "1.6", "--mass", "60", "--from", str(source),
-                 "-o", str(source)]) == 2
+    assert (
+        main(
+            ["scale", "--stature", "1.6", "--mass", "60", "--from", str(source), "-o", str(source)]
+        )
+        == 2
+    )
     assert f"is the input {source}" in one_error_line(capsys)
     assert snapshot(tmp_path) == before
 
@@ -156,11 +163,12 @@ def test_export_into_its_result_folder_is_refused(saved, capsys):
     assert snapshot(saved) == before
 
 
-@pytest.mark.parametrize("scenarios", [["--scenarios", str(ROOT / "scenarios")], []],
-                         ids=["given", "shipped"])
-def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, capsys,
-                                                        scenarios):
+@pytest.mark.parametrize(
+    "scenarios", [["--scenarios", str(ROOT / "scenarios")], []], ids=["given", "shipped"]
+)
+def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, capsys, scenarios):
     """Also with the shipped scenarios (no --scenarios), which once gave a TypeError."""
+
     def calibrate(*args, **kwargs):
         raise AssertionError("calibrated although --out holds a file of the user")
 
@@ -169,8 +177,9 @@ def test_calibrate_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, ca
     out.mkdir()
     (out / "calibration.toml").write_text("# my own notes")
     assert main(["calibrate", "--out", str(out), *scenarios]) == 2
-    assert "calibration.toml: is an existing file not written by rearimpact" in \
-        one_error_line(capsys)
+    assert "calibration.toml: is an existing file not written by rearimpact" in one_error_line(
+        capsys
+    )
     assert (out / "calibration.toml").read_text() == "# my own notes"
 
 
@@ -182,10 +191,21 @@ def test_reproduce_refuses_a_users_file_before_any_run(tmp_path, monkeypatch, ca
     out = tmp_path / "rep"
     out.mkdir()
     (out / "summary.md").write_text("# my summary")
-    assert main(["reproduce", "--out", str(out), "--scenarios", str(ROOT / "scenarios"),
-                 "--validation", str(tmp_path / "none")]) == 2
-    assert "summary.md: is an existing file not written by rearimpact" in \
-        one_error_line(capsys)
+    assert (
+        main(
+            [
+                "reproduce",
+                "--out",
+                str(out),
+                "--scenarios",
+                str(ROOT / "scenarios"),
+                "--validation",
+                str(tmp_path / "none"),
+            ]
+        )
+        == 2
+    )
+    assert "summary.md: is an existing file not written by rearimpact" in one_error_line(capsys)
     assert (out / "summary.md").read_text() == "# my summary"
 
 
@@ -193,8 +213,20 @@ def test_reproduce_into_its_scenario_folder_is_refused(tmp_path, monkeypatch, ca
     monkeypatch.setattr(rearimpact.paper.reproduce, "run_all", None)
     scenarios = tmp_path / "scenarios"
     scenarios.mkdir()
-    assert main(["reproduce", "--out", str(scenarios / "out"), "--scenarios",
-                 str(scenarios), "--validation", str(tmp_path / "none")]) == 2
+    assert (
+        main(
+            [
+                "reproduce",
+                "--out",
+                str(scenarios / "out"),
+                "--scenarios",
+                str(scenarios),
+                "--validation",
+                str(tmp_path / "none"),
+            ]
+        )
+        == 2
+    )
     assert f"lies inside the input {scenarios}" in one_error_line(capsys)
 
 
@@ -217,7 +249,10 @@ def test_write_file_replaces_only_files_its_folder_lists(tmp_path):
         outputs.write_text(other, "ours")
     assert other.read_text() == "the user's"
     assert sorted(p.name for p in tmp_path.iterdir()) == [
-        ".rearimpact-written", "other.csv", "table.csv"]
+        ".rearimpact-written",
+        "other.csv",
+        "table.csv",
+    ]
 
 
 def test_a_failing_writer_leaves_the_file_and_folder_as_they_were(tmp_path):
@@ -248,8 +283,9 @@ with outputs._staging(Path(sys.argv[1]), "res") as staging:
 
 def _start_stager(folder: Path) -> tuple[subprocess.Popen, Path]:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    process = subprocess.Popen([sys.executable, "-c", STAGER, str(folder)], env=env,
-                               stdout=subprocess.PIPE, text=True)
+    process = subprocess.Popen(
+        [sys.executable, "-c", STAGER, str(folder)], env=env, stdout=subprocess.PIPE, text=True
+    )
     return process, Path(process.stdout.readline().strip())
 
 
@@ -328,8 +364,10 @@ def test_an_old_staging_folder_without_owner_file_is_removed_once_old_enough(tmp
     (recent / "result.npz").write_bytes(b"x")
     _aged(recent, outputs.ORPHAN_AGE + 60)
     (recent / "result.npz").write_bytes(b"still being written")
-    users = [tmp_path / name for name in (".rearimpact-notes", ".rearimpact-res-0A1B2C3D",
-                                          ".rearimpact-res-0a1b2c3")]
+    users = [
+        tmp_path / name
+        for name in (".rearimpact-notes", ".rearimpact-res-0A1B2C3D", ".rearimpact-res-0a1b2c3")
+    ]
     for folder in users:
         folder.mkdir()
         _aged(folder, outputs.ORPHAN_AGE + 60)
@@ -363,9 +401,12 @@ def test_a_lock_file_that_is_a_link_is_never_written_through(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
     (out / LOCK_FILE).symlink_to(victim)
-    with pytest.raises(RearImpactError, match=r"\.rearimpact\.lock is not the lock file "
-                       r"rearimpact makes \(a link or not a regular file\), so it is never "
-                       r"written; allowed: a directory without it"):
+    with pytest.raises(
+        RearImpactError,
+        match=r"\.rearimpact\.lock is not the lock file "
+        r"rearimpact makes \(a link or not a regular file\), so it is never "
+        r"written; allowed: a directory without it",
+    ):
         with locked(out):
             pass
     assert victim.read_text() == "the user's own text\n"

@@ -115,8 +115,9 @@ def test_the_lap_belt_loads_only_where_the_pelvis_ramps_most_and_only_at_the_top
 def severe_35deg(belted: bool):
     """Seatback 35°, ΔV 9.6 m/s over 100 ms (the dv_9.6 pulse, 15.4 g): the pelvis ramps."""
     scenario = load_scenario(ROOT / "scenarios" / "dv_9.6.toml")
-    scenario = scenario.replace(seat=dataclasses.replace(scenario.seat, back_angle_deg=35.0),
-                                output_interval=1e-3)
+    scenario = scenario.replace(
+        seat=dataclasses.replace(scenario.seat, back_angle_deg=35.0), output_interval=1e-3
+    )
     if not belted:
         scenario = scenario.replace(belts=())
     return scenario, simulate(scenario)

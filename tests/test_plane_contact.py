@@ -99,16 +99,12 @@ def test_damping_only_while_loading_and_blended():
     # loading at 0.5 m/s: 485.7 + 200·0.5
     assert normal_force(element, z=0.09, vz=-0.5) == pytest.approx(585.7, rel=RTOL)
     # unloading at 0.5 m/s: no damping, 0.44·485.7 (Smax = Xp)
-    assert normal_force(element, z=0.09, vz=0.5, memory=[0.01]) == pytest.approx(
-        213.708, rel=RTOL
-    )
+    assert normal_force(element, z=0.09, vz=0.5, memory=[0.01]) == pytest.approx(213.708, rel=RTOL)
     # half of v_switch = 25 mm/s: w = 0.5, 0.5·485.7 + 0.5·213.708 + 0.5·200·0.025
     fz = normal_force(element, z=0.09, vz=-0.025, memory=[0.01])
     assert fz == pytest.approx(352.204, rel=RTOL)
     # at rest: pure unloading curve
-    assert normal_force(element, z=0.09, vz=0.0, memory=[0.01]) == pytest.approx(
-        213.708, rel=RTOL
-    )
+    assert normal_force(element, z=0.09, vz=0.0, memory=[0.01]) == pytest.approx(213.708, rel=RTOL)
 
 
 def test_damping_builds_up_over_damping_depth():
@@ -164,15 +160,18 @@ def test_bristle_force_and_rate():
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0))
     # sliding at 0.3 m/s along -y with the bristle half deflected along +x, N_f = N
     force, rate, energy, _, _ = bristle(
-        element, kin_for([0, 0, 0.09], linear=[0, -0.3, 0.0]), [0.5 * N, 0.0, 0.0, N])
+        element, kin_for([0, 0, 0.09], linear=[0, -0.3, 0.0]), [0.5 * N, 0.0, 0.0, N]
+    )
     assert force == pytest.approx([-0.5 * 0.65 * N, 0.0, N], rel=RTOL)
-    assert rate == pytest.approx([-0.3 * 0.5 * N / 0.002, -0.3 * N / 0.002, 0.0, 0.0],
-                                 rel=RTOL, abs=1e-9)
+    assert rate == pytest.approx(
+        [-0.3 * 0.5 * N / 0.002, -0.3 * N / 0.002, 0.0, 0.0], rel=RTOL, abs=1e-9
+    )
     # elastic energy of the presliding spring mu·N/δ at deflection δ·|q|/N: ½·mu·N·δ·(|q|/N)²
     assert energy == pytest.approx(0.5 * 0.65 * N * 0.002 * 0.25, rel=RTOL)
     # what loading adds: approaching at 0.1 m/s the normal force is K0·Xp
-    force, _, _, _, _ = bristle(element, kin_for([0, 0, 0.09], linear=[0, -0.3, -0.1]),
-                                [0.5 * N, 0.0, 0.0, N])
+    force, _, _, _, _ = bristle(
+        element, kin_for([0, 0, 0.09], linear=[0, -0.3, -0.1]), [0.5 * N, 0.0, 0.0, N]
+    )
     assert force == pytest.approx([-0.5 * 0.65 * N, 0.0, 485.7], rel=RTOL)
 
 
@@ -184,8 +183,9 @@ def test_bristle_sticks_at_rest_and_saturates_at_coulomb():
     assert rate == pytest.approx([0.0] * 4, abs=1e-9)
     assert lost == pytest.approx(0.0, abs=1e-12)
     # in steady sliding q = N_f·Δvt/|Δvt| is a fixed point: Coulomb's force, no rate
-    force, rate, _, lost, power = bristle(element, kin_for([0, 0, 0.09], linear=[0.6, 0.8, 0]),
-                                          [0.6 * N, 0.8 * N, 0.0, N])
+    force, rate, _, lost, power = bristle(
+        element, kin_for([0, 0, 0.09], linear=[0.6, 0.8, 0]), [0.6 * N, 0.8 * N, 0.0, N]
+    )
     assert force[:2] == pytest.approx([-0.6 * 0.65 * N, -0.8 * 0.65 * N], rel=RTOL)
     assert rate == pytest.approx([0.0] * 4, abs=1e-9)
     # all of Coulomb's power mu·N·|Δvt| is dissipated
@@ -264,8 +264,9 @@ def test_force_acts_at_contact_point_with_moment():
     # p = (0.05, 0, -0.005); F = (-0.65·485.7, 0, 485.7) (Coulomb, steady sliding);
     # moment about the origin: My = 0.295·315.705 - 0.05·485.7
     element = contact(law=dataclasses.replace(SEAT_PAN, c=0.0), center=(0.05, 0.0, -0.2))
-    out = element.evaluate(kin_for([0, 0, 0.29], linear=[1.0, 0, -0.1]), np.zeros(1),
-                           [485.7, 0.0, 0.0, 485.7])
+    out = element.evaluate(
+        kin_for([0, 0, 0.29], linear=[1.0, 0, -0.1]), np.zeros(1), [485.7, 0.0, 0.0, 485.7]
+    )
     assert out.points[1] == pytest.approx([0.05, 0.0, -0.005], abs=1e-15)
     assert out.forces.sum(axis=0) == pytest.approx([-315.705, 0.0, 485.7], rel=1e-12)
     moment = moment_about(out, [0, 0, 0.29])
@@ -285,8 +286,11 @@ def test_spheres_on_two_bodies_use_their_own_slots():
     assert out.forces[:2, 2] == pytest.approx([485.7, 48_570 * 0.08 + 32_246_220 * 0.06**2])
     channels = element.channels(kin, element.initial_memory())
     assert set(channels) == {
-        "back_force_N", "back_normal_force_N", "back_max_penetration_m",
-        "back_a_force_N", "back_b_force_N",
+        "back_force_N",
+        "back_normal_force_N",
+        "back_max_penetration_m",
+        "back_a_force_N",
+        "back_b_force_N",
     }
     assert channels["back_max_penetration_m"] == pytest.approx(0.08, rel=RTOL)
     assert channels["back_normal_force_N"] == pytest.approx(out.forces[:2, 2].sum(), rel=RTOL)
@@ -354,15 +358,29 @@ def test_rotation_work_matches_moment():
 
 def test_table_2_constants():
     assert (SEAT_PAN.K0, SEAT_PAN.K1, SEAT_PAN.S, SEAT_PAN.E, SEAT_PAN.mu) == (
-        48_570.0, 32_246_220.0, 0.02, 0.56, 0.65
+        48_570.0,
+        32_246_220.0,
+        0.02,
+        0.56,
+        0.65,
     )
     assert SEATBACK.S == 0.06 and SEATBACK.K0 == SEAT_PAN.K0 and SEATBACK.H == pytest.approx(0.44)
 
 
 @pytest.mark.parametrize(
     "changes",
-    [{"K0": 0.0}, {"K1": -1.0}, {"S": 0.0}, {"E": 1.0}, {"E": -0.1}, {"mu": -0.1},
-     {"c": -1.0}, {"v_switch": 0.0}, {"slip_distance": 0.0}, {"K0": float("nan")}],
+    [
+        {"K0": 0.0},
+        {"K1": -1.0},
+        {"S": 0.0},
+        {"E": 1.0},
+        {"E": -0.1},
+        {"mu": -0.1},
+        {"c": -1.0},
+        {"v_switch": 0.0},
+        {"slip_distance": 0.0},
+        {"K0": float("nan")},
+    ],
 )
 def test_contact_law_rejects_bad_values(changes):
     with pytest.raises(ScenarioError, match=next(iter(changes))):
@@ -409,8 +427,9 @@ def test_elastic_sphere_sliding_off_an_edge_gets_back_its_stored_energy(taper):
     law = ContactLaw(K0=48_570.0, K1=0.0, S=0.02, E=0.0, mu=0.0, c=0.0)
     element = contact(law=law, plane=dataclasses.replace(FLOOR, taper=taper))
     xs = np.linspace(0.3, 0.6, 4001)
-    fx = np.array([element.evaluate(kin_for([x, 0.0, 0.09]), np.zeros(1)).forces[:, 0].sum()
-                   for x in xs])
+    fx = np.array(
+        [element.evaluate(kin_for([x, 0.0, 0.09]), np.zeros(1)).forces[:, 0].sum() for x in xs]
+    )
     h = xs[1] - xs[0]
     work = h / 3 * (fx[0] + fx[-1] + 4 * fx[1:-1:2].sum() + 2 * fx[2:-1:2].sum())
     start = element.stored_energy(kin_for([0.3, 0.0, 0.09]), np.zeros(1))

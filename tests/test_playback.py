@@ -32,8 +32,10 @@ pytest.importorskip("meshcat")
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
-needs_chromium = pytest.mark.skipif(CHROMIUM is None, reason="Chromium is not installed "
-                                    "(Debian package 'chromium'; .ci/run installs it)")
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="Chromium is not installed (Debian package 'chromium'; .ci/run installs it)",
+)
 # Region of a 1280x720 picture where the occupant sits (rows, columns), from the camera
 # set in playback.py; the seated occupant covers roughly a third of it.
 REGION = (slice(150, 650), slice(380, 900))
@@ -44,7 +46,8 @@ def run(tmp_path_factory):
     """An 80 ms headrest_22deg run (short settling, 0.5 ms samples), saved, with the contact
     law per sphere (one arrow per sphere; the default per segment: ``per_segment``)."""
     scenario = rearimpact.load_scenario(ROOT / "scenarios/headrest_22deg.toml").replace(
-        duration=0.08, settle_time=0.05, output_interval=5e-4, contact_law_per="sphere")
+        duration=0.08, settle_time=0.05, output_interval=5e-4, contact_law_per="sphere"
+    )
     sim = rearimpact.build(scenario)
     result = rearimpact.simulate(sim)
     out = tmp_path_factory.mktemp("run")
@@ -76,8 +79,10 @@ def _pose(position, quaternion):
     return pose
 
 
-@pytest.mark.parametrize(("speed", "frame_step", "stride"),
-                         [(1.0, 1e-3, 2), (0.05, 1e-3, 2), (0.05, 5e-4, 1), (2.0, 1e-2, 20)])
+@pytest.mark.parametrize(
+    ("speed", "frame_step", "stride"),
+    [(1.0, 1e-3, 2), (0.05, 1e-3, 2), (0.05, 5e-4, 1), (2.0, 1e-2, 20)],
+)
 def test_frames_and_timing_follow_result_and_speed(run, speed, frame_step, stride):
     sim, result, _ = run
     scene = playback.build_scene(result, sim, speed=speed, frame_step=frame_step)
@@ -99,8 +104,9 @@ def test_frames_and_timing_follow_result_and_speed(run, speed, frame_step, strid
 
 def test_every_visual_primitive_maps_to_a_meshcat_geometry(run, scene):
     sim, result, _ = run
-    objects = {p: c for p, c in _lowered(scene, "set_object").items()
-               if p.startswith("/meshcat/occupant/")}
+    objects = {
+        p: c for p, c in _lowered(scene, "set_object").items() if p.startswith("/meshcat/occupant/")
+    }
     visuals = sim.occupant.visuals
     assert len(visuals) == 17 and len(objects) == len(visuals)
     for k, shape in enumerate(visuals):
@@ -138,14 +144,24 @@ def test_transforms_at_a_frame_equal_pinocchio_placements(run, scene):
         # the result stores float64 kinematics from the same Pinocchio model; 1e-9 m / rad
         # allows for the quaternion round trip only
         np.testing.assert_allclose(position, omi.translation, atol=1e-9)
-        np.testing.assert_allclose(Rotation.from_quat(quaternion).as_matrix(), omi.rotation,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            Rotation.from_quat(quaternion).as_matrix(), omi.rotation, atol=1e-9
+        )
     for k_shape, shape in enumerate(sim.occupant.visuals):
         body = result.body_names[shape.joint_id - 1]
-        node = _pose(frames(scene, f"occupant/{body}", "position")[k],
-                     frames(scene, f"occupant/{body}", "quaternion")[k])
-        local = np.array(statics[f"/meshcat/occupant/{body}/{k_shape:02d}_{shape.link}_"
-                                 f"{shape.kind}"]["matrix"]).reshape(4, 4).T
+        node = _pose(
+            frames(scene, f"occupant/{body}", "position")[k],
+            frames(scene, f"occupant/{body}", "quaternion")[k],
+        )
+        local = (
+            np.array(
+                statics[f"/meshcat/occupant/{body}/{k_shape:02d}_{shape.link}_{shape.kind}"][
+                    "matrix"
+                ]
+            )
+            .reshape(4, 4)
+            .T
+        )
         world = node @ local
         expected = data.oMi[shape.joint_id].homogeneous @ shape.placement
         np.testing.assert_allclose(world[:3, 3], expected[:3, 3], atol=1e-9)
@@ -163,7 +179,8 @@ def test_seat_panels_have_real_size_and_angle(run, scene):
     for name, plane in sim.planes.items():
         geometry = objects[f"/meshcat/seat/{name}"]["object"]["geometries"][0]
         assert (geometry["width"], geometry["height"]) == pytest.approx(
-            (2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0)), abs=1e-12)
+            (2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0)), abs=1e-12
+        )
         pose = np.array(statics[f"/meshcat/seat/{name}"]["matrix"]).reshape(4, 4).T
         np.testing.assert_allclose(pose[:3, 2], plane.normal, atol=1e-12)
         np.testing.assert_allclose(pose[:3, 0], plane.u_axis, atol=1e-12)
@@ -179,8 +196,9 @@ def test_belt_segments_join_their_path_points(run, scene):
     data = sim.occupant.model.createData()
     pin.forwardKinematics(sim.occupant.model, data, result.q[-1])
     for belt in belts:
-        points = [p.position if p.body is None else data.oMi[p.body].act(p.position)
-                  for p in belt.path]
+        points = [
+            p.position if p.body is None else data.oMi[p.body].act(p.position) for p in belt.path
+        ]
         for i, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
             name = f"belts/{belt.name}/{i}"
             pose = _pose(frames(scene, name, "position")[k], frames(scene, name, "quaternion")[k])
@@ -195,8 +213,7 @@ def test_contact_arrows_scale_with_the_sphere_force(run, scene):
     force = result.channel("seatback_back_upper_force_N")[::2]
     length = frames(scene, "overlays/contact_forces/seatback/back_upper", "scale")[:, 1]
     assert force.max() > 100.0, "the upper back loads the seatback in this run"
-    np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6),
-                               rtol=1e-12)
+    np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6), rtol=1e-12)
 
 
 def test_bad_speed_is_rejected(run, capsys):
@@ -213,11 +230,25 @@ def _screenshot(url: str, path: Path, budget_ms: int) -> np.ndarray:
     """Return the RGB picture [0, 1] of ``url`` in headless Chromium, 1280x720."""
     with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as profile:
         subprocess.run(
-            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
-             "--disable-background-networking", "--no-first-run", "--disable-component-update",
-             "--disable-sync", f"--user-data-dir={profile}", f"--screenshot={path}",
-             "--window-size=1280,720", f"--virtual-time-budget={budget_ms}", url],
-            capture_output=True, timeout=60, check=True)
+            [
+                CHROMIUM,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--no-first-run",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={profile}",
+                f"--screenshot={path}",
+                "--window-size=1280,720",
+                f"--virtual-time-budget={budget_ms}",
+                url,
+            ],
+            capture_output=True,
+            timeout=60,
+            check=True,
+        )
     return matplotlib.image.imread(path)[..., :3]
 
 
@@ -263,11 +294,24 @@ async def _devtools_pictures(url: str, times: list[float], speed: float):
 
     with tempfile.TemporaryDirectory(ignore_cleanup_errors=True) as profile:
         browser = subprocess.Popen(
-            [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
-             "--disable-background-networking", "--no-first-run", "--disable-component-update",
-             "--disable-sync", f"--user-data-dir={profile}", "--remote-debugging-port=0",
-             "--window-size=1280,720", "about:blank"],
-            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+            [
+                CHROMIUM,
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-background-networking",
+                "--no-first-run",
+                "--disable-component-update",
+                "--disable-sync",
+                f"--user-data-dir={profile}",
+                "--remote-debugging-port=0",
+                "--window-size=1280,720",
+                "about:blank",
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
         try:
             line = ""
             while "DevTools listening on" not in line:
@@ -276,26 +320,32 @@ async def _devtools_pictures(url: str, times: list[float], speed: float):
             port = line.split("ws://127.0.0.1:")[1].split("/")[0]
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list") as reply:
                 page = next(t for t in json.load(reply) if t["type"] == "page")
-            socket = await websocket_connect(page["webSocketDebuggerUrl"],
-                                             max_message_size=1 << 26)
+            socket = await websocket_connect(page["webSocketDebuggerUrl"], max_message_size=1 << 26)
             ids = iter(range(1, 1 << 30))
 
             async def call(method, **params):
                 key = next(ids)
-                await socket.write_message(json.dumps({"id": key, "method": method,
-                                                       "params": params}))
+                await socket.write_message(
+                    json.dumps({"id": key, "method": method, "params": params})
+                )
                 while True:
                     message = json.loads(await socket.read_message())
                     if message.get("id") == key:
                         return message["result"]
 
             async def evaluate(expression):
-                result = await call("Runtime.evaluate", expression=expression,
-                                    awaitPromise=True, returnByValue=True)
+                result = await call(
+                    "Runtime.evaluate", expression=expression, awaitPromise=True, returnByValue=True
+                )
                 return result["result"].get("value")
 
-            await call("Emulation.setDeviceMetricsOverride", width=1280, height=720,
-                       deviceScaleFactor=1, mobile=False)
+            await call(
+                "Emulation.setDeviceMetricsOverride",
+                width=1280,
+                height=720,
+                deviceScaleFactor=1,
+                mobile=False,
+            )
             await call("Page.navigate", url=url)
             deadline = time.monotonic() + 30
             loaded = "typeof viewer !== 'undefined' && viewer.animator.duration > 0"
@@ -305,9 +355,11 @@ async def _devtools_pictures(url: str, times: list[float], speed: float):
             duration = await evaluate("viewer.animator.duration")
             pictures = []
             for t in times:
-                await evaluate(f"viewer.animator.pause(); viewer.animator.seek({t / speed});"
-                               "new Promise((r) => requestAnimationFrame(() => "
-                               "requestAnimationFrame(() => r(true))))")
+                await evaluate(
+                    f"viewer.animator.pause(); viewer.animator.seek({t / speed});"
+                    "new Promise((r) => requestAnimationFrame(() => "
+                    "requestAnimationFrame(() => r(true))))"
+                )
                 shot = await call("Page.captureScreenshot", format="png")
                 png = io.BytesIO(base64.b64decode(shot["data"]))
                 pictures.append(matplotlib.image.imread(png, format="png")[..., :3])
@@ -322,8 +374,11 @@ async def _devtools_pictures(url: str, times: list[float], speed: float):
 def test_live_server_draws_the_occupant_moves_and_stops(run, scene, static_pictures):
     _, _, out = run
     speed = 0.05
-    proc = subprocess.Popen([sys.executable, "-m", "rearimpact.cli", "view", str(out),
-                             "--speed", str(speed)], stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rearimpact.cli", "view", str(out), "--speed", str(speed)],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         url, deadline = "", time.monotonic() + 45
         while not url.startswith("http://127.0.0.1") and time.monotonic() < deadline:
@@ -348,8 +403,7 @@ def test_live_server_draws_the_occupant_moves_and_stops(run, scene, static_pictu
 def yielding(tmp_path_factory):
     """120 ms of euroncap_medium_yielding (short settling, 0.5 ms samples) and its scene."""
     scenario = rearimpact.load_scenario(ROOT / "scenarios/euroncap_medium_yielding.toml")
-    sim = rearimpact.build(scenario.replace(duration=0.12, settle_time=0.05,
-                                            output_interval=5e-4))
+    sim = rearimpact.build(scenario.replace(duration=0.12, settle_time=0.05, output_interval=5e-4))
     result = rearimpact.simulate(sim)
     return sim, result, playback.build_scene(result)
 
@@ -361,8 +415,7 @@ def test_moving_seatback_and_headrest_are_drawn_in_the_seatback_frame(yielding):
         assert f"/meshcat/seat/{name}" not in objects
         pose = np.array(statics[f"/meshcat/occupant/seatback/seat_{name}"]["matrix"])
         # the panel's pose in the seatback frame is its B1 pose at the design angle
-        np.testing.assert_allclose(pose.reshape(4, 4).T[:3, 2], sim.planes[name].normal,
-                                   atol=1e-12)
+        np.testing.assert_allclose(pose.reshape(4, 4).T[:3, 2], sim.planes[name].normal, atol=1e-12)
     assert "/meshcat/seat/seat_pan" in objects
     quaternion = frames(scene, "occupant/seatback", "quaternion")
     angle = sim.occupant.model.idx_qs[sim.occupant.model.getJointId("seatback")]
@@ -385,8 +438,9 @@ def test_static_html_turns_the_seatback(yielding, tmp_path):
     peak = float(result.time[np.argmax(result.channels["seatback_rotation_deg"])])
     start = _screenshot(f"{url}?t=0&hide={hidden}", tmp_path / "start.png", 2000)
     opened = _screenshot(f"{url}?t={peak}&hide={hidden}", tmp_path / "open.png", 2000)
-    still = _screenshot(f"{url}?t=0&hide={hidden},meshcat/occupant/seatback",
-                        tmp_path / "still.png", 2000)
+    still = _screenshot(
+        f"{url}?t=0&hide={hidden},meshcat/occupant/seatback", tmp_path / "still.png", 2000
+    )
     # the panels cover a few per cent of the region; turned by degrees they leave part of it
     assert _changed(start, still) > 0.01, "the seatback panels are not drawn"
     assert _changed(start, opened) > 0.005, "the seatback panels do not turn"
@@ -420,8 +474,9 @@ def _hand_contact_point(result, plane, plane_body, spheres, k):
     for sphere in spheres:
         b = sphere.joint_id - 1
         c = result.joint_position[k, b] + result.body_rotation[k, b] @ sphere.center
-        w = (_smoothstep_fade(plane.half_u - abs((c - o) @ u), plane.taper)
-             * _smoothstep_fade(plane.half_v - abs((c - o) @ v), plane.taper))
+        w = _smoothstep_fade(plane.half_u - abs((c - o) @ u), plane.taper) * _smoothstep_fade(
+            plane.half_v - abs((c - o) @ v), plane.taper
+        )
         x = max(sphere.radius - (c - o) @ n, 0.0) if w > 0.0 else 0.0
         points.append(c - (sphere.radius - 0.5 * x) * n)
         depths.append(w * x)
@@ -440,7 +495,8 @@ def _spheres(sim):
 def _segment_run(name, duration):
     """A run of scenario ``name`` with the law per segment, no settling, 0.5 ms samples."""
     scenario = rearimpact.load_scenario(ROOT / f"scenarios/{name}.toml").replace(
-        contact_law_per="segment", duration=duration, settle_time=0.0, output_interval=5e-4)
+        contact_law_per="segment", duration=duration, settle_time=0.0, output_interval=5e-4
+    )
     sim = rearimpact.build(scenario)
     return sim, rearimpact.simulate(sim)
 
@@ -498,43 +554,69 @@ def _check_pair_arrows(sim, result, scene, contacts, tolerance=FLOAT64):
             axis = Rotation.from_quat(frames(scene, path, "quaternion")).apply([0.0, 1.0, 0.0])
             length = frames(scene, path, "scale")[:, 1]
             force = result.channel(f"{element.name}_{pair}_force_N")[::stride]
-            np.testing.assert_allclose(length, np.maximum(playback.ARROW_SCALE * force, 1e-6),
-                                       rtol=tolerance["length"], err_msg=path)
-            spheres = [_spheres(sim)[name] for name, seg in
-                       zip(element.sphere_names, element.segments, strict=True) if seg == pair]
+            np.testing.assert_allclose(
+                length,
+                np.maximum(playback.ARROW_SCALE * force, 1e-6),
+                rtol=tolerance["length"],
+                err_msg=path,
+            )
+            spheres = [
+                _spheres(sim)[name]
+                for name, seg in zip(element.sphere_names, element.segments, strict=True)
+                if seg == pair
+            ]
             for frame, k in enumerate(range(0, len(result.time), stride)):
                 if force[frame] < 1.0:
                     continue
                 loaded.add((element.name, pair))
-                expected = _hand_contact_point(result, element.plane, element.plane_body,
-                                               spheres, k)
+                expected = _hand_contact_point(
+                    result, element.plane, element.plane_body, spheres, k
+                )
                 assert expected is not None, (path, result.time[k])
-                np.testing.assert_allclose(position[frame], expected,
-                                           atol=tolerance["position"],
-                                           err_msg=f"{path} at {result.time[k]} s")
-                turn = (np.eye(3) if element.plane_body is None
-                        else result.body_rotation[k, element.plane_body - 1])
+                np.testing.assert_allclose(
+                    position[frame],
+                    expected,
+                    atol=tolerance["position"],
+                    err_msg=f"{path} at {result.time[k]} s",
+                )
+                turn = (
+                    np.eye(3)
+                    if element.plane_body is None
+                    else result.body_rotation[k, element.plane_body - 1]
+                )
                 n = turn @ element.plane.normal
-                recorded = [result.channel(f"{element.name}_{pair}_force_{a}_N")[k]
-                            for a in "xyz"]
-                np.testing.assert_allclose(axis[frame], recorded / np.linalg.norm(recorded),
-                                           atol=tolerance["direction"], err_msg=path)
+                recorded = [result.channel(f"{element.name}_{pair}_force_{a}_N")[k] for a in "xyz"]
+                np.testing.assert_allclose(
+                    axis[frame],
+                    recorded / np.linalg.norm(recorded),
+                    atol=tolerance["direction"],
+                    err_msg=path,
+                )
                 normal = axis[frame] @ n
                 tangential = np.linalg.norm(axis[frame] - normal * n)
                 assert normal > 0.0, (path, result.time[k])
                 if not _load_fell(result, element.name, pair, n, k):
-                    assert tangential <= element.law.mu * normal * (
-                        1 + tolerance["direction"]), (path, tangential)
+                    assert tangential <= element.law.mu * normal * (1 + tolerance["direction"]), (
+                        path,
+                        tangential,
+                    )
     return loaded
 
 
 def test_segment_arrows_sit_at_the_pairs_contact_point_along_the_force(per_segment):
     sim, result, scene, _ = per_segment
     contacts = ("seat_pan", "seatback", "headrest", "floor")
-    drawn = {p.entries[-2:] for p in scene.animation.clips
-             if p.entries[:3] == ("meshcat", "overlays", "contact_forces")}
-    pairs = {(e.name, pair) for e in sim.elements if getattr(e, "name", None) in contacts
-             for pair in e.pair_names}
+    drawn = {
+        p.entries[-2:]
+        for p in scene.animation.clips
+        if p.entries[:3] == ("meshcat", "overlays", "contact_forces")
+    }
+    pairs = {
+        (e.name, pair)
+        for e in sim.elements
+        if getattr(e, "name", None) in contacts
+        for pair in e.pair_names
+    }
     assert drawn == pairs and len(pairs) == 11
     loaded = _check_pair_arrows(sim, result, scene, contacts, FLOAT32)
     # in 60 ms the pelvis, mid torso and chest load the seat and the feet the floor
@@ -567,8 +649,9 @@ def test_sphere_arrows_stay_at_the_sphere_along_the_normal(run, scene):
         x = max(r - (c - o) @ n, 0.0)
         # the same formula on the same float64 kinematics: rounding, 1e-9 m
         np.testing.assert_allclose(position[frame], c - (r - 0.5 * x) * n, atol=1e-9)
-        np.testing.assert_allclose(Rotation.from_quat(quaternion[frame]).apply([0, 1, 0]), n,
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            Rotation.from_quat(quaternion[frame]).apply([0, 1, 0]), n, atol=1e-9
+        )
 
 
 @needs_chromium
@@ -579,7 +662,10 @@ def test_static_html_draws_the_segment_arrows(per_segment, tmp_path):
     assert main(["view", str(out), "--speed", "0.05", "--html", str(page)]) == 0
     url = page.resolve().as_uri()
     arrows = _screenshot(f"{url}?t=0.06&hide=meshcat/occupant", tmp_path / "arrows.png", 2000)
-    none = _screenshot(f"{url}?t=0.06&hide=meshcat/occupant,meshcat/overlays/contact_forces",
-                       tmp_path / "none.png", 2000)
+    none = _screenshot(
+        f"{url}?t=0.06&hide=meshcat/occupant,meshcat/overlays/contact_forces",
+        tmp_path / "none.png",
+        2000,
+    )
     # eleven cones, the seatback's about 0.3 m long: well over 0.2 % of the region
     assert _changed(arrows, none) > 0.002

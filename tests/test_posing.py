@@ -89,11 +89,26 @@ def _headrest_force(sim, along, across, depth=0.005, radius=0.05):
     normal = np.array([np.cos(back), 0.0, np.sin(back)])
     face = float(plane.origin @ normal)
     centre = up * along + np.array([0.0, across, 0.0]) + normal * (face + radius - depth)
-    element = PlaneContact("headrest", plane, sim.scenario.contacts["headrest"].law, [1],
-                           [[0.0, 0.0, 0.0]], [radius], ["probe"])
+    element = PlaneContact(
+        "headrest",
+        plane,
+        sim.scenario.contacts["headrest"].law,
+        [1],
+        [[0.0, 0.0, 0.0]],
+        [radius],
+        ["probe"],
+    )
     element.bind({1: 0})
-    kin = BodyKinematics(0.0, np.zeros(0), np.zeros(0), np.array([1]), np.eye(3)[None],
-                         centre[None], np.zeros((1, 3)), np.zeros((1, 3)))
+    kin = BodyKinematics(
+        0.0,
+        np.zeros(0),
+        np.zeros(0),
+        np.array([1]),
+        np.eye(3)[None],
+        centre[None],
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+    )
     force = element.evaluate(kin, element.initial_memory()).forces[0]
     return float(force @ normal)
 
@@ -112,8 +127,12 @@ def test_headrest_spans_length_below_its_top_and_its_width(top, length, width):
     assert rim == 0.02
 
     def ring(inset):
-        return [(top - inset, 0.0), (top - length + inset, 0.0),
-                (middle, width / 2 - inset), (middle, -width / 2 + inset)]
+        return [
+            (top - inset, 0.0),
+            (top - length + inset, 0.0),
+            (middle, width / 2 - inset),
+            (middle, -width / 2 + inset),
+        ]
 
     for along, across in ring(rim):
         # 5 mm into a linear range of stiffness K0 = 48 570 N/m: about 240 N

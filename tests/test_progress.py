@@ -60,7 +60,10 @@ def test_phase_progress_draws_one_bar_per_phase_on_a_terminal():
     lines = [line.split("\r")[-1] for line in stream.getvalue().rstrip("\n").split("\n")]
     # a finished phase is drawn at 100 %; the last stays where it stood
     assert [line.split("|")[0] for line in lines] == [
-        "viano_22deg settling: 100%", "viano_22deg event: 100%", "viano_22deg recording:  50%"]
+        "viano_22deg settling: 100%",
+        "viano_22deg event: 100%",
+        "viano_22deg recording:  50%",
+    ]
 
 
 def test_finish_draws_the_last_phase_at_100_percent():

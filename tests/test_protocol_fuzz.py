@@ -24,8 +24,9 @@ from hypothesis import strategies as st
 from rearimpact.exceptions import ProtocolError
 from rearimpact.rating.protocol import PROTOCOL_DIR, Protocol, load_protocol
 
-SEEDS = {path.name: path.read_text(encoding="utf-8")
-         for path in sorted(PROTOCOL_DIR.glob("*.toml"))}
+SEEDS = {
+    path.name: path.read_text(encoding="utf-8") for path in sorted(PROTOCOL_DIR.glob("*.toml"))
+}
 WORK = Path(tempfile.mkdtemp(prefix="rearimpact-protocol-fuzz-"))
 
 pytestmark = pytest.mark.filterwarnings("error")
@@ -54,8 +55,11 @@ def loaded_or_refused(data: bytes, name: str) -> Protocol | None:
 def check_consistent(protocol: Protocol) -> None:
     for criterion in protocol.criteria:
         assert criterion.pulse in protocol.pulses
-        limits = [x for x in (criterion.higher_limit, criterion.lower_limit,
-                              criterion.capping_limit) if x is not None]
+        limits = [
+            x
+            for x in (criterion.higher_limit, criterion.lower_limit, criterion.capping_limit)
+            if x is not None
+        ]
         assert all(math.isfinite(x) for x in limits)
         assert limits == sorted(limits)
 
@@ -67,7 +71,8 @@ def test_the_shipped_protocols_are_the_seeds():
 
 
 MUTATED_TABLES = st.sampled_from(sorted(SEEDS)).flatmap(
-    lambda name: table_mutations({name: SEEDS[name]}).map(lambda data: (data, name)))
+    lambda name: table_mutations({name: SEEDS[name]}).map(lambda data: (data, name))
+)
 """A shipped protocol with one to three values replaced, removed or added, and its name
 (a protocol's ``name`` must be its file's stem)."""
 

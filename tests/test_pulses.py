@@ -98,7 +98,8 @@ def test_any_two_of_peak_duration_and_delta_v_give_the_third_by_the_closed_form(
     """ΔV = A·T·f with the shape's mean-to-peak ratio f written out by hand: 2/π for the
     half-sine, 1/2 for a triangle, 1 - (rise + fall)/2 for a trapezoid."""
     mean_to_peak = {"half_sine": 2 / math.pi, "triangle": 0.5}.get(
-        shape, 1 - (params.get("rise_fraction", 0) + params.get("fall_fraction", 0)) / 2)
+        shape, 1 - (params.get("rise_fraction", 0) + params.get("fall_fraction", 0)) / 2
+    )
     peak, duration = 8.0 * G, 0.08
     delta_v = peak * duration * mean_to_peak
     from_peak_duration = make_pulse(shape, peak_g=8.0, duration=duration, **params)
@@ -274,8 +275,9 @@ def test_standard_pulse_numbers():
     24 km/h = 6.667 m/s by hand (to the docstrings' rounding): medium 10 g triangle
     T = 2·ΔV/A = 90.6 ms; low 6 g trapezoid with quarter ramps T = ΔV/(0.75·A) = 100.7 ms;
     high mean 6.5 g: T = ΔV/(6.5 g) = 104.6 ms and plateau 6.5 g/0.75 = 8.67 g."""
-    medium, low, high = (standard_pulse(n).nominal
-                         for n in ("euroncap_medium", "euroncap_low", "euroncap_high"))
+    medium, low, high = (
+        standard_pulse(n).nominal for n in ("euroncap_medium", "euroncap_low", "euroncap_high")
+    )
     assert medium.duration == pytest.approx(0.0906, abs=1e-4)
     assert low.duration == pytest.approx(0.1007, abs=1e-4)
     assert high.duration == pytest.approx(0.1046, abs=1e-4)

@@ -20,8 +20,13 @@ from rearimpact.forces.recliner import Recliner, ReclinerLaw
 def about_pivot(spec=SPEC):
     """Mass centre in B1 at q = 0 [m] and moment of inertia about O [kg·m²], by hand."""
     b = math.radians(BACK_ANGLE)
-    com = np.array([-spec.com_height * math.sin(b) - spec.com_behind * math.cos(b), 0.0,
-                    spec.com_height * math.cos(b) - spec.com_behind * math.sin(b)])
+    com = np.array(
+        [
+            -spec.com_height * math.sin(b) - spec.com_behind * math.cos(b),
+            0.0,
+            spec.com_height * math.cos(b) - spec.com_behind * math.sin(b),
+        ]
+    )
     return com, spec.pitch_inertia + spec.mass * float(com @ com)
 
 
@@ -31,8 +36,9 @@ def test_unloaded_seatback_swings_as_a_pendulum_under_pseudo_gravity(tmp_path):
     2π·sqrt(I_O / (m·a·d)), d the distance of the mass centre from O."""
     model, _ = seatback_alone(tmp_path, elements=False)
     accel = 300.0  # [m/s²]: a period of 0.26 s
-    dynamics = OccupantDynamics(model, [], ConstantPulse(value=accel, length=10.0),
-                                gravity=np.zeros(3))
+    dynamics = OccupantDynamics(
+        model, [], ConstantPulse(value=accel, length=10.0), gravity=np.zeros(3)
+    )
     com, inertia = about_pivot()
     # rotating rearward by θ moves the mass centre to z = c_x·sinθ + c_z·cosθ: zero at rest
     rest = math.atan2(-com[2], com[0]) % math.pi
@@ -55,8 +61,9 @@ def test_permanent_set_after_a_load_unload_cycle_is_the_laws(tmp_path):
     comes to rest (no gravity: no preload) at the set φm - mL(φm)/k_u of the largest
     rotation φm, mL(φ) = M_y·tanh(k0·φ/M_y) + k_h·φ, worked out here by hand."""
     model, recliner = seatback_alone(tmp_path)
-    dynamics = OccupantDynamics(model, [recliner], ConstantPulse(value=8 * 9.81, length=0.1),
-                                gravity=np.zeros(3))
+    dynamics = OccupantDynamics(
+        model, [recliner], ConstantPulse(value=8 * 9.81, length=0.1), gravity=np.zeros(3)
+    )
     q0, v0 = np.zeros(1), np.zeros(1)
     dynamics.kinematics(0.0, q0, v0)
     memory = dynamics.settled(dynamics.initial_memory())
@@ -112,14 +119,23 @@ def test_rigid_seat_has_no_seatback_body():
 
 def test_settled_state_is_keyed_on_the_recliner():
     scenario = load_scenario(YIELDING)
-    stiffer = dataclasses.replace(scenario.recliner[0], law=dataclasses.replace(
-        scenario.recliner[0].law, yield_moment=2000.0))
-    keys = {build(s).settling_key() for s in (
-        scenario, scenario.replace(recliner=(stiffer,)), scenario.replace(recliner=()),
-        load_scenario(SCENARIOS / "typical_modern_rigid.toml"))}
+    stiffer = dataclasses.replace(
+        scenario.recliner[0], law=dataclasses.replace(scenario.recliner[0].law, yield_moment=2000.0)
+    )
+    keys = {
+        build(s).settling_key()
+        for s in (
+            scenario,
+            scenario.replace(recliner=(stiffer,)),
+            scenario.replace(recliner=()),
+            load_scenario(SCENARIOS / "typical_modern_rigid.toml"),
+        )
+    }
     assert None not in keys and len(keys) == 3
-    assert build(scenario.replace(recliner=())).settling_key() == build(
-        load_scenario(SCENARIOS / "typical_modern_rigid.toml")).settling_key()
+    assert (
+        build(scenario.replace(recliner=())).settling_key()
+        == build(load_scenario(SCENARIOS / "typical_modern_rigid.toml")).settling_key()
+    )
 
 
 def test_recliner_moment_holds_the_settled_load_about_the_pivot():
@@ -179,8 +195,9 @@ def test_head_headrest_distance_follows_the_moving_face(short_yielding_run):
     expected = np.sum((head - origin) * normal, axis=1) / normal[:, 0]
     # the same plane written two ways (normal projection vs line intersection): rounding
     np.testing.assert_allclose(result.channels["head_headrest_distance_m"], expected, atol=1e-12)
-    moved = expected - np.sum((head - plane["origin"]) * plane["normal"], axis=1) / plane[
-        "normal"][0]
+    moved = (
+        expected - np.sum((head - plane["origin"]) * plane["normal"], axis=1) / plane["normal"][0]
+    )
     assert abs(moved[-1]) > 1e-5, "the face did not move with the seatback"
 
 
@@ -190,8 +207,15 @@ def test_assess_prints_the_seat_table(short_yielding_run, tmp_path, capsys):
     short_yielding_run.save(tmp_path / "run")
     assert main(["assess", str(tmp_path / "run")]) == 0
     out = capsys.readouterr().out
-    for row in ("NIC", "Nkm", "T1 x-acceleration", "upper_neck fx max", "upper_neck fz max",
-                "seatback dynamic opening", "seatback permanent set"):
+    for row in (
+        "NIC",
+        "Nkm",
+        "T1 x-acceleration",
+        "upper_neck fx max",
+        "upper_neck fz max",
+        "seatback dynamic opening",
+        "seatback permanent set",
+    ):
         assert row in out, row
     opening = next(line for line in out.splitlines() if "seatback dynamic opening" in line)
     peak = float(np.max(short_yielding_run.channels["seatback_rotation_deg"]))
@@ -239,13 +263,16 @@ def test_a_very_stiff_recliner_reproduces_the_rigid_seat():
     from rearimpact.engine.simulation import simulate
 
     scenario = load_scenario(YIELDING)
-    stiff = dataclasses.replace(scenario.recliner[0], law=ReclinerLaw(
-        yield_moment=1e8, stiffness=4e7, unloading_stiffness=4e7))
+    stiff = dataclasses.replace(
+        scenario.recliner[0],
+        law=ReclinerLaw(yield_moment=1e8, stiffness=4e7, unloading_stiffness=4e7),
+    )
     yielding = simulate(scenario.replace(recliner=(stiff,)))
     rigid = simulate(load_scenario(SCENARIOS / "typical_modern_rigid.toml"))
     assert np.max(np.abs(yielding.channels["seatback_rotation_deg"])) < 0.01
     assert np.max(yielding.channels["head_chest_rotation_deg"]) == pytest.approx(
-        np.max(rigid.channels["head_chest_rotation_deg"]), abs=0.1)
+        np.max(rigid.channels["head_chest_rotation_deg"]), abs=0.1
+    )
 
 
 def test_seatback_yield_study_cases_are_valid_and_its_metrics_exist():
@@ -291,8 +318,9 @@ def test_assess_of_a_rigid_seat_says_why_the_seatback_rows_are_missing(tmp_path,
         assert "not available: a rigid seatback (no [seat.recliner])" in line, out
 
 
-def test_assess_of_a_result_without_a_recorded_pulse_prints_its_table(short_yielding_run,
-                                                                      tmp_path, capsys):
+def test_assess_of_a_result_without_a_recorded_pulse_prints_its_table(
+    short_yielding_run, tmp_path, capsys
+):
     """A result saved from Python without the ``pulse`` metadata: no KeyError traceback."""
     import dataclasses
 

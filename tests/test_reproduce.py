@@ -37,14 +37,16 @@ PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def short_reproduction(tmp_path_factory) -> Path:
-    return reproduce(tmp_path_factory.mktemp("reproduce"), SCENARIOS, workers=2,
-                     overrides=SHORT)
+    return reproduce(tmp_path_factory.mktemp("reproduce"), SCENARIOS, workers=2, overrides=SHORT)
 
 
 def test_paper_layout_covers_figs_6_to_15_and_twelve_runs():
     assert [f.number for f in FIGURES] == list(range(6, 16))
-    paper_files = [p.stem for p in SCENARIOS.glob("*.toml")
-                   if not p.stem.startswith(("euroncap", "typical_modern"))]
+    paper_files = [
+        p.stem
+        for p in SCENARIOS.glob("*.toml")
+        if not p.stem.startswith(("euroncap", "typical_modern"))
+    ]
     assert sorted(RUNS) == sorted(paper_files)
     assert sorted(PAPER_MAXIMA.values()) == [16.0, 30.2, 39.8, 40.6, 51.6, 51.9]
 
@@ -76,18 +78,24 @@ def test_summary_csv_has_one_row_per_run(short_reproduction):
     for row in rows:
         for channel in CHANNELS:
             # Exact bounds: peak times are samples of the shortened 0-20 ms run.
-            assert 0.0 <= float(row[f"{channel}_time_ms"]) <= 20.0 + 1e-9, (row["scenario"],
-                                                                               channel)
+            assert 0.0 <= float(row[f"{channel}_time_ms"]) <= 20.0 + 1e-9, (
+                row["scenario"],
+                channel,
+            )
 
 
 def test_summary_md_compares_the_six_published_maxima(short_reproduction):
     with (short_reproduction / "summary.csv").open() as handle:
-        model = {r["scenario"]: float(r["head_chest_rotation_deg_peak"])
-                 for r in csv.DictReader(handle)}
+        model = {
+            r["scenario"]: float(r["head_chest_rotation_deg_peak"]) for r in csv.DictReader(handle)
+        }
     text = (short_reproduction / "summary.md").read_text(encoding="utf-8")
     for name, paper in PAPER_MAXIMA.items():
-        match = re.search(rf"\| (\d+) \| {name} \| ([-\d.]+) \| ([-\d.]+) \| [-\d.]+ "
-                          r"\| ([-+\d.]+) \|", text)
+        match = re.search(
+            rf"\| (\d+) \| {name} \| ([-\d.]+) \| ([-\d.]+) \| [-\d.]+ "
+            r"\| ([-+\d.]+) \|",
+            text,
+        )
         assert match, name
         number, paper_cell, model_cell, diff_cell = match.groups()
         assert number == ("14" if name.startswith("headrest") else "15")
@@ -126,13 +134,17 @@ def test_worker_failure_names_its_scenario(tmp_path):
 
 def test_cli_reports_missing_scenario_directory(tmp_path, capsys):
     (tmp_path / "empty").mkdir()
-    assert main(["reproduce", "--out", str(tmp_path / "out"),
-                 "--scenarios", str(tmp_path / "empty")]) == 2
+    assert (
+        main(["reproduce", "--out", str(tmp_path / "out"), "--scenarios", str(tmp_path / "empty")])
+        == 2
+    )
     assert "reproduce needs scenario files" in capsys.readouterr().err
 
 
-ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
-                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+ENERGY_MESSAGE = (
+    "the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+    "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance"
+)
 
 
 class FakeResult:
@@ -171,16 +183,28 @@ class FakeTTY(io.StringIO):
         return True
 
 
-def test_energy_balance_failure_is_one_error_line_naming_the_scenario(tmp_path, capsys,
-                                                                     fake_runs):
-    status = main(["reproduce", "--out", str(tmp_path / "out"), "--scenarios", str(SCENARIOS),
-                   "--workers", "1", "--validation", str(tmp_path / "none")])
+def test_energy_balance_failure_is_one_error_line_naming_the_scenario(tmp_path, capsys, fake_runs):
+    status = main(
+        [
+            "reproduce",
+            "--out",
+            str(tmp_path / "out"),
+            "--scenarios",
+            str(SCENARIOS),
+            "--workers",
+            "1",
+            "--validation",
+            str(tmp_path / "none"),
+        ]
+    )
     assert status == 2
     err = capsys.readouterr().err.splitlines()
     errors = [line for line in err if line.startswith("rearimpact: error:")]
     path = SCENARIOS / "dv_6.4.toml"
-    assert errors == [f"rearimpact: error: reproduce: scenario dv_6.4 ({path}) failed: "
-                      f"SimulationError: {path.resolve()}: {ENERGY_MESSAGE}"]
+    assert errors == [
+        f"rearimpact: error: reproduce: scenario dv_6.4 ({path}) failed: "
+        f"SimulationError: {path.resolve()}: {ENERGY_MESSAGE}"
+    ]
     assert err[-1] == errors[0]
     assert all(line.endswith(" s") and ": done in " in line for line in err[:-1]), err
     assert not (tmp_path / "out").exists()
@@ -189,8 +213,12 @@ def test_energy_balance_failure_is_one_error_line_naming_the_scenario(tmp_path, 
 def test_run_all_reports_k_of_n_as_runs_finish(monkeypatch, fake_runs):
     monkeypatch.setattr(rearimpact.engine.simulation, "simulate", FakeResult)
     calls, lines = [], []
-    runs = run_all(SCENARIOS, workers=2, log=lines.append,
-                   progress=lambda done, total: calls.append((done, total)))
+    runs = run_all(
+        SCENARIOS,
+        workers=2,
+        log=lines.append,
+        progress=lambda done, total: calls.append((done, total)),
+    )
     assert list(runs) == list(RUNS)
     assert calls == [(k, len(RUNS)) for k in range(1, len(RUNS) + 1)]
     assert sorted(line.split(":")[0] for line in lines) == sorted(RUNS)
@@ -198,13 +226,27 @@ def test_run_all_reports_k_of_n_as_runs_finish(monkeypatch, fake_runs):
 
 def test_cli_draws_runs_done_of_twelve_on_a_terminal(tmp_path, monkeypatch, fake_runs):
     monkeypatch.setattr(sys, "stderr", FakeTTY())
-    status = main(["reproduce", "--out", str(tmp_path / "out"), "--scenarios", str(SCENARIOS),
-                   "--workers", "1", "--validation", str(tmp_path / "none")])
+    status = main(
+        [
+            "reproduce",
+            "--out",
+            str(tmp_path / "out"),
+            "--scenarios",
+            str(SCENARIOS),
+            "--workers",
+            "1",
+            "--validation",
+            str(tmp_path / "none"),
+        ]
+    )
     assert status == 2
     text = sys.stderr.getvalue()
     done = text.count(": done in ")
     assert 1 <= done < len(RUNS)
     bars = [part for part in text.split("\r") if part.startswith("reproduce:")]
     assert bars and f"{done}/{len(RUNS)}" in bars[-1], bars[-1:]
-    assert text.rstrip("\n").split("\n")[-1].startswith("rearimpact: error: reproduce: "
-                                                        "scenario dv_6.4")
+    assert (
+        text.rstrip("\n")
+        .split("\n")[-1]
+        .startswith("rearimpact: error: reproduce: scenario dv_6.4")
+    )

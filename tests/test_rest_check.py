@@ -35,8 +35,9 @@ SHIPPED = Path(__file__).resolve().parents[1] / "scenarios"
 def pendulum() -> pin.Model:
     """A body on a hinge about y, its mass centre 0.4 m below the hinge, 1 m above ground."""
     model = pin.Model()
-    joint = model.addJoint(0, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0, 0, 1.0])),
-                           "hinge")
+    joint = model.addJoint(
+        0, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0, 0, 1.0])), "hinge"
+    )
     model.appendBodyToJoint(joint, pin.Inertia(2.0, LEVER, np.eye(3) * 0.01), pin.SE3.Identity())
     return model
 
@@ -51,8 +52,9 @@ def test_a_turning_pendulum_moves_at_omega_times_its_lever():
 def test_a_free_body_moves_at_its_velocity_plus_the_turning_of_its_lever():
     model = pin.Model()
     joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
-    model.appendBodyToJoint(joint, pin.Inertia(5.0, np.array([0.1, 0.0, 0.0]),
-                                               np.eye(3) * 0.1), pin.SE3.Identity())
+    model.appendBodyToJoint(
+        joint, pin.Inertia(5.0, np.array([0.1, 0.0, 0.0]), np.eye(3) * 0.1), pin.SE3.Identity()
+    )
     q = pin.neutral(model)
     v = np.array([0.3, 0.0, 0.0, 0.0, 0.0, 2.0])  # [m/s] along x, [rad/s] about z
     speed, _ = rest_speed(model, q, v)
@@ -70,15 +72,19 @@ def test_a_slow_drift_runs_with_a_warning_in_the_summary():
     omega = (SETTLED_SPEED + MOVING_LIMIT) / 2 / 0.4
     rest = check_rest(pendulum(), np.zeros(1), np.array([omega]), 0.4, "s.toml")
     assert not rest.settled
-    assert rest.summary_line().startswith("warning: not settled: settling: 0.4 s; at t = 0 "
-                                          "the fastest body (hinge) moves at 265 mm/s")
+    assert rest.summary_line().startswith(
+        "warning: not settled: settling: 0.4 s; at t = 0 the fastest body (hinge) moves at 265 mm/s"
+    )
 
 
 def test_a_body_plainly_still_moving_is_refused_naming_settle_time():
     omega = 1.01 * MOVING_LIMIT / 0.4
-    with pytest.raises(SimulationError, match=r"s.toml: \[simulation\] settle_time = 0.4: the "
-                       r"occupant is not settled at its end \(hinge moves at 0.505 m/s; "
-                       r"allowed at most 0.5 m/s\); allowed: "):
+    with pytest.raises(
+        SimulationError,
+        match=r"s.toml: \[simulation\] settle_time = 0.4: the "
+        r"occupant is not settled at its end \(hinge moves at 0.505 m/s; "
+        r"allowed at most 0.5 m/s\); allowed: ",
+    ):
         check_rest(pendulum(), np.zeros(1), np.array([omega]), 0.4, "s.toml")
 
 
@@ -106,8 +112,11 @@ def test_the_most_negative_allowed_backset_starts_settled():
     """-0.03 m: the headrest face in front of the head pushes it forward while settling;
     the occupant comes to rest all the same."""
     scenario = load_scenario("scenarios/headrest_22deg.toml")
-    edge = scenario.replace(seat=dataclasses.replace(scenario.seat, backset=-0.03),
-                            duration=0.001, output_interval=0.001)
+    edge = scenario.replace(
+        seat=dataclasses.replace(scenario.seat, backset=-0.03),
+        duration=0.001,
+        output_interval=0.001,
+    )
     rest = Rest.from_json(simulate(edge).metadata["settling"])
     assert rest.settled, rest.summary_line()
 
@@ -124,7 +133,8 @@ def test_a_backset_the_occupant_does_not_settle_from_is_refused_naming_the_key(t
 def test_every_shipped_scenario_starts_settled(name):
     """The settling check's own bound (30 mm/s) on every shipped scenario's start (with the
     tone at the neck alone the three 9° seatbacks started at 90 mm/s, docs/neck.md)."""
-    scenario = load_scenario(SHIPPED / f"{name}.toml").replace(duration=0.001,
-                                                              output_interval=0.001)
+    scenario = load_scenario(SHIPPED / f"{name}.toml").replace(
+        duration=0.001, output_interval=0.001
+    )
     rest = Rest.from_json(simulate(scenario).metadata["settling"])
     assert rest.settled, rest.summary_line()

@@ -25,8 +25,9 @@ from rearimpact.results.result import Result
 
 pytest.importorskip("meshcat")
 
-TINY = (SHORT.replace("\nduration = 0.02\n", "\nduration = 0.005\n")
-        .replace("settle_time = 0.05", "settle_time = 0.0"))
+TINY = SHORT.replace("\nduration = 0.02\n", "\nduration = 0.005\n").replace(
+    "settle_time = 0.05", "settle_time = 0.0"
+)
 
 
 def _seatback_normal(scene) -> np.ndarray:
@@ -87,10 +88,10 @@ def test_a_sweep_case_is_drawn_with_its_own_seatback(tmp_path):
         '"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
         '"simulation.output_interval" = 1e-3\n[design]\ntype = "grid"\n'
         '[design.parameters]\n"seat.back_angle_deg" = [14.9]\n'
-        '[[metrics]]\nchannel = "neck_rotation_deg"\n')
+        '[[metrics]]\nchannel = "neck_rotation_deg"\n'
+    )
     out = tmp_path / "sweep"
-    assert main(["sweep", str(study), "--out", str(out), "--save-results",
-                 "--workers", "1"]) == 0
+    assert main(["sweep", str(study), "--out", str(out), "--save-results", "--workers", "1"]) == 0
     (case,) = (out / "cases").iterdir()
     loaded = Result.load(case)
     resolved = json.loads(loaded.metadata["scenario_resolved"])
@@ -117,7 +118,8 @@ def test_a_malformed_drawing_is_one_line(tiny_run, tmp_path, capsys):
     result = Result.load(tiny_run)
     broken = {**result.metadata["drawing"], "planes": {"seatback": {"origin": [0, 0]}}}
     dataclasses.replace(result, metadata={**result.metadata, "drawing": broken}).save(
-        tmp_path / "broken")
+        tmp_path / "broken"
+    )
     assert main(["view", str(tmp_path / "broken"), "--html", str(tmp_path / "p.html")]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "malformed drawing geometry in the metadata" in err[0], err
@@ -143,8 +145,9 @@ class _Title(html.parser.HTMLParser):
 def test_the_scenario_name_is_escaped_in_the_html(tiny_run):
     result = Result.load(tiny_run)
     name = "</title><script>alert(1)</script>"
-    scene = playback.build_scene(dataclasses.replace(result, metadata={**result.metadata,
-                                                                       "name": name}))
+    scene = playback.build_scene(
+        dataclasses.replace(result, metadata={**result.metadata, "name": name})
+    )
     page = playback.html(scene)
     parser = _Title()
     parser.feed(page)
@@ -156,8 +159,11 @@ def test_the_scenario_name_is_escaped_in_the_html(tiny_run):
 
 def _listening(pid: int) -> set[tuple[str, int]]:
     psutil = pytest.importorskip("psutil")
-    return {(c.laddr.ip, c.laddr.port) for c in psutil.Process(pid).net_connections("inet")
-            if c.status == psutil.CONN_LISTEN}
+    return {
+        (c.laddr.ip, c.laddr.port)
+        for c in psutil.Process(pid).net_connections("inet")
+        if c.status == psutil.CONN_LISTEN
+    }
 
 
 @pytest.fixture(scope="module")
@@ -193,6 +199,7 @@ def test_a_host_that_cannot_be_bound_is_one_line(tiny_run, host, capsys):
     err = capsys.readouterr().err
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith(f"rearimpact: error: --host {host}: the viewer cannot listen "
-                               "there ("), lines
+    assert lines[0].startswith(
+        f"rearimpact: error: --host {host}: the viewer cannot listen there ("
+    ), lines
     assert "allowed: a name or address of this machine" in lines[0]

@@ -134,8 +134,11 @@ def test_load_of_a_corrupt_file_names_the_file_and_the_fault(corrupt):
 @pytest.mark.parametrize("command", ["view", "export"])
 def test_cli_on_a_corrupt_file_is_one_line(corrupt, command, tmp_path, capsys):
     directory, expected = corrupt
-    target = (["--html", str(tmp_path / "page.html")] if command == "view"
-              else ["--iso-mme", str(tmp_path / "iso")])
+    target = (
+        ["--html", str(tmp_path / "page.html")]
+        if command == "view"
+        else ["--iso-mme", str(tmp_path / "iso")]
+    )
     assert main([command, str(directory), *target]) == 2
     captured = capsys.readouterr()
     lines = captured.err.splitlines()
@@ -182,9 +185,12 @@ def test_save_refuses_a_directory_that_holds_no_result(tmp_path):
     out = tmp_path / "mine"
     out.mkdir()
     (out / "thesis.tex").write_text("not ours")
-    with pytest.raises(OutputError, match="holds thesis.tex, not written by rearimpact .* "
-                       "allowed: a new or empty directory, or one holding only an older "
-                       "result rearimpact wrote"):
+    with pytest.raises(
+        OutputError,
+        match="holds thesis.tex, not written by rearimpact .* "
+        "allowed: a new or empty directory, or one holding only an older "
+        "result rearimpact wrote",
+    ):
         synthetic(duration=0.05).save(out)
     assert [p.name for p in out.iterdir()] == ["thesis.tex"]
 
@@ -250,7 +256,6 @@ def test_csv_writes_non_finite_numbers_as_python_does(tmp_path):
     np.testing.assert_array_equal(np.array(column, dtype=float), odd)
 
 
-
 def test_an_older_compressed_result_still_loads(saved, tmp_path):
     # results written before the uncompressed format: same keys, deflated members
     old = tmp_path / "old"
@@ -293,8 +298,9 @@ def test_saved_arrays_are_float32_of_the_run_and_time_is_exact(short_result, tmp
         np.testing.assert_allclose(got, want, rtol=2.0**-24, atol=0.0, err_msg=key)
     for group in ("channels", "energy"):
         for name, want in getattr(short_result, group).items():
-            np.testing.assert_allclose(getattr(back, group)[name], want, rtol=2.0**-24,
-                                       atol=0.0, err_msg=name)
+            np.testing.assert_allclose(
+                getattr(back, group)[name], want, rtol=2.0**-24, atol=0.0, err_msg=name
+            )
     assert back.metadata == short_result.metadata
     with np.load(tmp_path / "run" / "result.npz") as z:
         assert z["q"].dtype == np.float32 and z["time"].dtype == np.float64
@@ -348,5 +354,8 @@ def test_save_writes_the_csv_only_when_asked(tmp_path):
     synthetic(duration=0.05).save(tmp_path / "a")
     synthetic(duration=0.05).save(tmp_path / "b", with_csv=True)
     assert sorted(p.name for p in (tmp_path / "a").iterdir()) == [MANIFEST, "result.npz"]
-    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == [MANIFEST, "channels.csv",
-                                                                  "result.npz"]
+    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == [
+        MANIFEST,
+        "channels.csv",
+        "result.npz",
+    ]

@@ -41,9 +41,11 @@ MASS, LENGTH, I_CM = 4.0, 0.25, 0.002  # [kg], [m] hinge to mass centre, [kg m^2
 
 def _pendulum(tmp_path: Path) -> Path:
     """A base (the root) with a bob hanging below a hinge about y at the base origin."""
-    body = (link("base", mass=10.0)
-            + joint("hinge", "base", "bob", xyz="0 0 0")
-            + link("bob", mass=MASS, com=f"0 0 {-LENGTH}", ixx=I_CM, iyy=I_CM, izz=I_CM))
+    body = (
+        link("base", mass=10.0)
+        + joint("hinge", "base", "bob", xyz="0 0 0")
+        + link("bob", mass=MASS, com=f"0 0 {-LENGTH}", ixx=I_CM, iyy=I_CM, izz=I_CM)
+    )
     return write_urdf(tmp_path, body, "pendulum")
 
 
@@ -62,8 +64,7 @@ def test_pendulum_on_the_rig_swings_as_the_closed_form(tmp_path):
     pulse = ConstantPulse(value=a, length=2.0)
     dynamics = OccupantDynamics(held.model, [], pulse)
     times = np.arange(0.0, 0.8, 1e-4)
-    traj = integrate(dynamics, IntegratorSettings(method="rk4", step=5e-5), q0,
-                     np.zeros(1), times)
+    traj = integrate(dynamics, IntegratorSettings(method="rk4", step=5e-5), q0, np.zeros(1), times)
     angle = traj.q[:, 0]
     theta_e = np.arctan(a / G)
     # the pseudo-force -m·a·x̂ pushes the bob rearward; R_y(t)·(0, 0, -1) = (-sin t, 0, -cos t),
@@ -79,8 +80,17 @@ def test_pendulum_on_the_rig_swings_as_the_closed_form(tmp_path):
 def test_welded_joints_are_all_but_those_the_held_body_carries():
     occupant = load_occupant(ROOT / "urdf" / "occupant_50m.urdf")
     names = [occupant.model.names[j] for j in welded_joints(occupant, "chest")]
-    assert set(names) == {"root", "lumbar", "thoracic", "hip_left", "knee_left", "ankle_left",
-                          "hip_right", "knee_right", "ankle_right"}
+    assert set(names) == {
+        "root",
+        "lumbar",
+        "thoracic",
+        "hip_left",
+        "knee_left",
+        "ankle_left",
+        "hip_right",
+        "knee_right",
+        "ankle_right",
+    }
     assert [occupant.model.names[j] for j in welded_joints(occupant, "pelvis")] == ["root"]
 
 
@@ -91,8 +101,9 @@ def test_held_chest_at_its_pitch_with_the_head_level():
     held, q_held = held_on_sled(occupant, q, "chest")
     c, s = np.cos(np.radians(25)), np.sin(np.radians(25))
     assert held.link_joint["chest"] == 0
-    np.testing.assert_allclose(held.link_placement["chest"][:3, :3],
-                               [[c, 0, s], [0, 1, 0], [-s, 0, c]], atol=1e-12)
+    np.testing.assert_allclose(
+        held.link_placement["chest"][:3, :3], [[c, 0, s], [0, 1, 0], [-s, 0, c]], atol=1e-12
+    )
     np.testing.assert_allclose(held.link_placement["chest"][:3, 3], 0.0, atol=1e-12)
     data = held.model.createData()
     pin.forwardKinematics(held.model, data, q_held)
@@ -100,8 +111,7 @@ def test_held_chest_at_its_pitch_with_the_head_level():
     np.testing.assert_allclose(head.rotation, np.eye(3), atol=1e-12)
     # T1 (lower_neck centre, (0.02, 0, 0.21427) in the chest frame) is where the chest puts it
     t1 = data.oMi[held.model.getJointId("lower_neck")].translation
-    np.testing.assert_allclose(t1, [c * 0.02 + s * 0.21427, 0, -s * 0.02 + c * 0.21427],
-                               atol=1e-9)
+    np.testing.assert_allclose(t1, [c * 0.02 + s * 0.21427, 0, -s * 0.02 + c * 0.21427], atol=1e-9)
 
 
 def test_stemper_rig_t1_moves_with_the_pulse(tmp_path):
@@ -119,8 +129,9 @@ def test_stemper_rig_t1_moves_with_the_pulse(tmp_path):
 
 def _stemper_copy(tmp_path: Path, rig: str | None = None, extra: str = "") -> Path:
     """Copy the Stemper 1.8 m/s scenario and pulse into ``tmp_path``, its [rig] replaced."""
-    text = STEMPER.read_text().replace("[occupant]", "[occupant]\nurdf = "
-                                       f"\"{ROOT / 'urdf' / 'occupant_50m.urdf'}\"\n#", 1)
+    text = STEMPER.read_text().replace(
+        "[occupant]", f'[occupant]\nurdf = "{ROOT / "urdf" / "occupant_50m.urdf"}"\n#', 1
+    )
     if rig is not None:
         head, tail = text.split("[rig]")
         text = f"{head}[rig]\n{rig}\n\n[simulation]{tail.split('[simulation]')[1]}"
@@ -130,14 +141,19 @@ def _stemper_copy(tmp_path: Path, rig: str | None = None, extra: str = "") -> Pa
     return path
 
 
-@pytest.mark.parametrize(("text", "message"), [
-    ('held = "spleen"', "rig.held = 'spleen': the occupant"),
-    ('held = "chest"\npitch_deg = 120', "rig.pitch_deg = 120"),
-    ('held = "chest"\nyaw = 1', "unknown key 'rig.yaw'"),
-    ('pitch_deg = 1', "missing key 'rig.held'"),
-    ('held = "head"', "rig.held = 'head': it carries no joint, so holding it welds the "
-     "whole occupant"),
-])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('held = "spleen"', "rig.held = 'spleen': the occupant"),
+        ('held = "chest"\npitch_deg = 120', "rig.pitch_deg = 120"),
+        ('held = "chest"\nyaw = 1', "unknown key 'rig.yaw'"),
+        ("pitch_deg = 1", "missing key 'rig.held'"),
+        (
+            'held = "head"',
+            "rig.held = 'head': it carries no joint, so holding it welds the whole occupant",
+        ),
+    ],
+)
 def test_bad_rig_tables_are_refused_in_one_line(tmp_path, text, message):
     path = _stemper_copy(tmp_path, text)
     with pytest.raises(ScenarioError, match=message) as info:
@@ -165,13 +181,20 @@ def test_a_seated_rig_welds_the_chest_where_it_sits(tmp_path):
     assert np.degrees(np.arctan2(rotation[0, 2], rotation[2, 2])) == pytest.approx(-20.0)
 
 
-@pytest.mark.parametrize(("pulse", "message"), [
-    ('columns = ["time_ms"]\nunits = ["ms", "mm/ms^2"]', "pulse.columns"),
-    ('columns = ["time_ms", "T1_xacc_mm_per_ms2(=1000 m/s2)"]\nunits = ["ms", "ft/s^2"]',
-     "pulse.units"),
-    ('columns = ["time_s", "T1_xacc_mm_per_ms2(=1000 m/s2)"]\nunits = ["s", "mm/ms^2"]',
-     "needs time_s"),
-])
+@pytest.mark.parametrize(
+    ("pulse", "message"),
+    [
+        ('columns = ["time_ms"]\nunits = ["ms", "mm/ms^2"]', "pulse.columns"),
+        (
+            'columns = ["time_ms", "T1_xacc_mm_per_ms2(=1000 m/s2)"]\nunits = ["ms", "ft/s^2"]',
+            "pulse.units",
+        ),
+        (
+            'columns = ["time_s", "T1_xacc_mm_per_ms2(=1000 m/s2)"]\nunits = ["s", "mm/ms^2"]',
+            "needs time_s",
+        ),
+    ],
+)
 def test_bad_pulse_columns_or_units_are_refused(tmp_path, pulse, message):
     path = _stemper_copy(tmp_path)
     text = path.read_text()

@@ -34,13 +34,19 @@ TEXT_50M = URDF.read_text()
 NAMES = re.findall(r'<(?:link|joint) name="([a-z_]+)"', TEXT_50M)
 MAPPING = "\n".join(
     [f'    <role name="{r}" link="x_{r}"/>' for r in LINK_ROLES]
-    + [f'    <role name="{r}" joint="x_{r}"/>' for r in JOINT_ROLES])
-FIVE_MS = (SHORT.replace("duration = 0.02", "duration = 0.005")
-           .replace("settle_time = 0.05", "settle_time = 0.0")
-           .replace("output_interval = 1e-3", "output_interval = 5e-4")
-           .replace("headrest = false", "headrest = true\nbackset = 0.01")
-           .replace("[posture]\n", "[posture]\nknee_left = 5.0\nlower_neck = [0.0, 3.0, 0.0]\n"
-                    "shoulder_right = [0.0, 10.0, 0.0]\n"))
+    + [f'    <role name="{r}" joint="x_{r}"/>' for r in JOINT_ROLES]
+)
+FIVE_MS = (
+    SHORT.replace("duration = 0.02", "duration = 0.005")
+    .replace("settle_time = 0.05", "settle_time = 0.0")
+    .replace("output_interval = 1e-3", "output_interval = 5e-4")
+    .replace("headrest = false", "headrest = true\nbackset = 0.01")
+    .replace(
+        "[posture]\n",
+        "[posture]\nknee_left = 5.0\nlower_neck = [0.0, 3.0, 0.0]\n"
+        "shoulder_right = [0.0, 10.0, 0.0]\n",
+    )
+)
 """The occupant with a posture by joint roles; the right upper arm swung back so its elbow
 sphere lies behind the trunk, where only dropping the arms from the seatback placement
 (by their roles) places the occupant as the original."""
@@ -48,8 +54,9 @@ sphere lies behind the trunk, where only dropping the arms from the seatback pla
 
 def renamed(mapped: bool) -> str:
     """The 50M file with every link and joint renamed ``x_...``, with or without roles."""
-    text = re.sub(r'(<(?:link|joint) name="|<(?:parent|child) link=")([a-z_]+)"',
-                  r'\1x_\2"', TEXT_50M)
+    text = re.sub(
+        r'(<(?:link|joint) name="|<(?:parent|child) link=")([a-z_]+)"', r'\1x_\2"', TEXT_50M
+    )
     assert text.count('"x_') == len(NAMES) + 2 * TEXT_50M.count("<joint name=")
     if mapped:
         text = text.replace("</robot>", f"  <roles>\n{MAPPING}\n  </roles>\n</robot>")
@@ -57,8 +64,9 @@ def renamed(mapped: bool) -> str:
 
 
 def test_renaming_reaches_every_link_and_joint():
-    assert len(NAMES) == 29 and not set(NAMES) & set(re.findall(
-        r'<(?:link|joint) name="([a-z_]+)"', renamed(mapped=True)))
+    assert len(NAMES) == 29 and not set(NAMES) & set(
+        re.findall(r'<(?:link|joint) name="([a-z_]+)"', renamed(mapped=True))
+    )
 
 
 def run(tmp_path: Path, urdf_text: str) -> rearimpact.Result:
@@ -74,8 +82,9 @@ def runs(tmp_path_factory):
 
 
 def test_five_ms_scenario_text_was_edited():
-    assert {"duration = 0.005", "settle_time = 0.0", "headrest = true",
-            "knee_left = 5.0"} <= {line.strip() for line in FIVE_MS.splitlines()}
+    assert {"duration = 0.005", "settle_time = 0.0", "headrest = true", "knee_left = 5.0"} <= {
+        line.strip() for line in FIVE_MS.splitlines()
+    }
 
 
 def test_mapped_renamed_occupant_gives_exactly_the_channels_of_the_original(runs):
@@ -92,8 +101,14 @@ def test_mapped_renamed_occupant_gives_exactly_the_channels_of_the_original(runs
 def test_role_channels_keep_their_names_and_move(runs):
     """The role-named channels exist under their own names and are not trivially zero."""
     _, mapped = runs
-    for name in ("head_chest_rotation_deg", "pelvis_ramp_mm", "upper_neck_fx_N",
-                 "lumbar_my_Nm", "t1_ax_vehicle_m_s2", "head_cg_ax_m_s2"):
+    for name in (
+        "head_chest_rotation_deg",
+        "pelvis_ramp_mm",
+        "upper_neck_fx_N",
+        "lumbar_my_Nm",
+        "t1_ax_vehicle_m_s2",
+        "head_cg_ax_m_s2",
+    ):
         assert np.ptp(mapped.channels[name]) > 0.0, name
 
 
@@ -118,8 +133,9 @@ def test_unmapped_renamed_occupant_is_refused_naming_the_first_missing_role(tmp_
 def test_cli_refuses_the_unmapped_occupant_on_one_line(tmp_path, capsys):
     urdf = write(tmp_path, renamed(mapped=False), "occupant.urdf")
     out = tmp_path / "out"
-    status = main(["run", str(write(tmp_path, FIVE_MS)), "--occupant", str(urdf),
-                   "--out", str(out)])
+    status = main(
+        ["run", str(write(tmp_path, FIVE_MS)), "--occupant", str(urdf), "--out", str(out)]
+    )
     message = assert_clean_failure(tmp_path, out, status, capsys.readouterr())
     assert "link role 'pelvis' needs a link named 'pelvis'" in message
 
@@ -128,23 +144,36 @@ def test_a_missing_joint_role_is_named(tmp_path):
     text = renamed(mapped=True).replace('<role name="ankle_right" joint="x_ankle_right"/>', "")
     urdf = write(tmp_path, text, "occupant.urdf")
     scenario = rearimpact.load_scenario(write(tmp_path, FIVE_MS))
-    with pytest.raises(ModelError, match=r"joint role 'ankle_right' needs a joint named "
-                                         r"'ankle_right' .*; the file has joints \['x_ankle_l"):
+    with pytest.raises(
+        ModelError,
+        match=r"joint role 'ankle_right' needs a joint named "
+        r"'ankle_right' .*; the file has joints \['x_ankle_l",
+    ):
         rearimpact.build(scenario, urdf)
 
 
 BAD_ROLES = {
-    "unknown role": ('<role name="tail" link="x_pelvis"/>',
-                     "<role name=\"tail\" link=\"x_pelvis\">: unknown link role; allowed "
-                     "link roles: pelvis, mid_torso"),
-    "joint role as a link": ('<role name="lumbar" link="x_pelvis"/>',
-                             "unknown link role; 'lumbar' is a joint role; write joint="),
-    "mapped twice": ('<role name="head" link="x_head"/><role name="head" link="x_neck"/>',
-                     "role 'head' is mapped twice; map each role once"),
-    "name not in the file": ('<role name="neck" link="x_collar"/>',
-                             "the file has no link 'x_collar'; its links: ['x_chest'"),
-    "both kinds": ('<role name="neck" link="x_neck" joint="x_lumbar"/>',
-                   "attributes ['joint', 'link', 'name']; allowed: <role name="),
+    "unknown role": (
+        '<role name="tail" link="x_pelvis"/>',
+        '<role name="tail" link="x_pelvis">: unknown link role; allowed '
+        "link roles: pelvis, mid_torso",
+    ),
+    "joint role as a link": (
+        '<role name="lumbar" link="x_pelvis"/>',
+        "unknown link role; 'lumbar' is a joint role; write joint=",
+    ),
+    "mapped twice": (
+        '<role name="head" link="x_head"/><role name="head" link="x_neck"/>',
+        "role 'head' is mapped twice; map each role once",
+    ),
+    "name not in the file": (
+        '<role name="neck" link="x_collar"/>',
+        "the file has no link 'x_collar'; its links: ['x_chest'",
+    ),
+    "both kinds": (
+        '<role name="neck" link="x_neck" joint="x_lumbar"/>',
+        "attributes ['joint', 'link', 'name']; allowed: <role name=",
+    ),
     "other element": ('<bone name="neck"/>', "<roles>: <bone>; allowed: <role name="),
 }
 

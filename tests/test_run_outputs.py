@@ -38,8 +38,9 @@ def run_dir(tmp_path_factory):
 
 
 def test_run_writes_the_criteria_of_its_result_as_strict_json(run_dir):
-    data = json.loads((run_dir / "criteria.json").read_text(encoding="utf-8"),
-                      parse_constant=refuse_nan)
+    data = json.loads(
+        (run_dir / "criteria.json").read_text(encoding="utf-8"), parse_constant=refuse_nan
+    )
     expected = injury_criteria(Result.load(run_dir))  # recomputed from the saved result
     assert data["scenario"] == "short_viano"
     assert data["whiplash_window_s"] == list(expected.window)

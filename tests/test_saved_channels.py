@@ -15,8 +15,10 @@ from rearimpact.cli import main
 from rearimpact.results.result import Result
 from rearimpact.studies.results_table import TABLE, read_table
 
-METRICS = ('[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
-           '[[metrics]]\ncriterion = "T1 x-acceleration"\n')
+METRICS = (
+    '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
+    '[[metrics]]\ncriterion = "T1 x-acceleration"\n'
+)
 OUTPUT = '[output]\nchannels = ["pelvis_accel_g"]\n'
 
 
@@ -27,8 +29,12 @@ def saved(tmp_path_factory):
     for label, extra in (("full", ""), ("selected", OUTPUT)):
         tmp = tmp_path_factory.mktemp(label)
         study = write_study(tmp, "[22.0]", METRICS + extra)
-        assert main(["sweep", str(study), "--out", str(tmp / "out"), "--workers", "1",
-                     "--save-results"]) == 0
+        assert (
+            main(
+                ["sweep", str(study), "--out", str(tmp / "out"), "--workers", "1", "--save-results"]
+            )
+            == 0
+        )
         out[label] = tmp / "out"
     return out
 
@@ -37,8 +43,12 @@ def test_a_saved_result_keeps_the_listed_metric_and_criterion_channels_only(save
     full = Result.load(saved["full"] / "cases" / "case_0000")
     kept = Result.load(saved["selected"] / "cases" / "case_0000")
     criteria = {c for criterion in registered() for c in criterion.channels}
-    expected = {"pelvis_accel_g", "head_chest_rotation_deg", "headrest_force_N",
-                *(criteria & set(full.channels))}
+    expected = {
+        "pelvis_accel_g",
+        "head_chest_rotation_deg",
+        "headrest_force_N",
+        *(criteria & set(full.channels)),
+    }
     assert set(kept.channels) == expected
     assert len(full.channels) > 2 * len(expected)  # a selection, not every channel again
     for name in expected:  # the kept channels are the full run's, unchanged
@@ -61,8 +71,7 @@ def test_the_study_criteria_recomputed_from_a_saved_result_are_the_table_s(saved
 
 
 def test_the_selection_makes_the_saved_result_smaller(saved):
-    size = {k: (v / "cases" / "case_0000" / "result.npz").stat().st_size
-            for k, v in saved.items()}
+    size = {k: (v / "cases" / "case_0000" / "result.npz").stat().st_size for k, v in saved.items()}
     assert size["selected"] < 0.9 * size["full"], size
 
 
@@ -71,8 +80,10 @@ def test_an_unknown_output_channel_is_one_line_before_any_case(tmp_path, capsys)
     assert main(["sweep", str(study), "--out", str(tmp_path / "out"), "--workers", "1"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1, err
-    assert (f"{study}: [output] channels entry 'pelvis_accel' is not a channel of "
-            "headrest_22deg.toml's results (did you mean 'pelvis_accel_g'") in err[0]
+    assert (
+        f"{study}: [output] channels entry 'pelvis_accel' is not a channel of "
+        "headrest_22deg.toml's results (did you mean 'pelvis_accel_g'"
+    ) in err[0]
     assert "; allowed: " in err[0] and "head_chest_rotation_deg" in err[0]
     assert not (tmp_path / "out" / TABLE).exists()
 

@@ -29,15 +29,23 @@ from rearimpact.model.scaling import (
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = ROOT / "urdf"
-CASES = [(1.753, 78.2, "male"), (1.50, 48.0, "female"), (1.95, 110.0, "male"),
-         (1.70, 62.0, "female"), (1.60, 95.0, "male")]
+CASES = [
+    (1.753, 78.2, "male"),
+    (1.50, 48.0, "female"),
+    (1.95, 110.0, "male"),
+    (1.70, 62.0, "female"),
+    (1.60, 95.0, "male"),
+]
 
 
 def _elements(text: str) -> list[tuple[str, dict]]:
     """Elements in document order (comments and the robot name dropped)."""
     root = ET.fromstring(text)
-    return [(e.tag, {k: v for k, v in e.attrib.items() if e is not root})
-            for e in root.iter() if isinstance(e.tag, str)]
+    return [
+        (e.tag, {k: v for k, v in e.attrib.items() if e is not root})
+        for e in root.iter()
+        if isinstance(e.tag, str)
+    ]
 
 
 def test_reference_regenerates_the_shipped_50m_byte_for_byte():
@@ -59,13 +67,11 @@ def test_scaled_model_has_requested_mass_and_stature(tmp_path, stature, mass, se
     assert m.mass == pytest.approx(mass, rel=5e-3)
     # the head's upper contact sphere may reach a few mm above the vertex: within 1 %
     assert m.stature == pytest.approx(stature, rel=1e-2)
-    assert m.sitting_height == pytest.approx(REFERENCE.sitting_height * stature / 1.753,
-                                             rel=1e-2)
+    assert m.sitting_height == pytest.approx(REFERENCE.sitting_height * stature / 1.753, rel=1e-2)
 
 
 @pytest.mark.parametrize(("stature", "mass", "sex"), CASES)
-def test_every_inertia_is_positive_definite_and_triangle_consistent(tmp_path, stature, mass,
-                                                                    sex):
+def test_every_inertia_is_positive_definite_and_triangle_consistent(tmp_path, stature, mass, sex):
     path, _ = write_scaled(tmp_path / "o.urdf", stature, mass, sex)
     model = load_occupant(path).model
     for j in range(1, model.njoints):
@@ -92,12 +98,12 @@ def test_scale_to_the_reference_size_reproduces_the_reference(tmp_path):
                 continue
             # rescaled by a factor within 1e-5 of one and rounded again to 5 decimals
             assert [float(v) for v in got[key].split()] == pytest.approx(
-                expected, rel=2e-5, abs=2e-5), (tag, key)
+                expected, rel=2e-5, abs=2e-5
+            ), (tag, key)
 
 
 def test_from_scaling_reaches_the_requested_size(tmp_path):
-    path, _ = write_scaled(tmp_path / "big.urdf", 1.90, 95.0,
-                           source=URDF / "occupant_50m.urdf")
+    path, _ = write_scaled(tmp_path / "big.urdf", 1.90, 95.0, source=URDF / "occupant_50m.urdf")
     m = measure(load_occupant(path))
     assert m.mass == pytest.approx(95.0, rel=5e-3)
     assert m.stature == pytest.approx(1.90, rel=1e-2)
@@ -128,8 +134,9 @@ def test_scaled_joint_laws_follow_the_factors(tmp_path):
         assert getattr(got, key) == pytest.approx(getattr(want, key) * f.stiffness, rel=1e-12)
     assert got.c == pytest.approx(want.c * f.damping, rel=1e-12)
     assert (got.lower, got.upper, got.e_stop_lower) == (want.lower, want.upper, want.e_stop_lower)
-    assert scaled["knee_left"].k3_pos == pytest.approx(base["knee_left"].k3_pos * f.stiffness,
-                                                       rel=1e-12)
+    assert scaled["knee_left"].k3_pos == pytest.approx(
+        base["knee_left"].k3_pos * f.stiffness, rel=1e-12
+    )
 
 
 def test_female_table_is_used_for_female_occupants():
@@ -139,13 +146,16 @@ def test_female_table_is_used_for_female_occupants():
     assert math.isclose(a.table.segments["thigh"][1] * a.scale, 0.3685 * 1.6 / 1.735)
 
 
-@pytest.mark.parametrize(("stature", "mass", "message"), [
-    (-1.7, 70.0, "stature = -1.7 m; allowed: a human stature from 0.5 to 2.5 m"),
-    (1.7, 0.0, "mass = 0 kg; allowed: a human mass from 10 to 300 kg"),
-    (float("nan"), 70.0, "stature = nan m"),
-    (0.3, 70.0, "stature = 0.3 m"),
-    (1.7, 1e300, "mass = 1e[+]300 kg"),
-])
+@pytest.mark.parametrize(
+    ("stature", "mass", "message"),
+    [
+        (-1.7, 70.0, "stature = -1.7 m; allowed: a human stature from 0.5 to 2.5 m"),
+        (1.7, 0.0, "mass = 0 kg; allowed: a human mass from 10 to 300 kg"),
+        (float("nan"), 70.0, "stature = nan m"),
+        (0.3, 70.0, "stature = 0.3 m"),
+        (1.7, 1e300, "mass = 1e[+]300 kg"),
+    ],
+)
 def test_bad_scale_inputs_are_rejected(tmp_path, stature, mass, message):
     with pytest.raises(ModelError, match=message.replace("(", r"\(")):
         write_scaled(tmp_path / "o.urdf", stature, mass)
@@ -181,8 +191,11 @@ def test_urdf_without_a_head_names_the_missing_role_and_the_links(tmp_path):
     path = tmp_path / "headless.urdf"
     path.write_text(ET.tostring(root, encoding="unicode"), encoding="utf-8")
     scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml")
-    with pytest.raises(ModelError, match=r"headless.urdf: link role 'head' needs a link named "
-                                         r"'head' .*; the file has links \[.*'neck'.*\]"):
+    with pytest.raises(
+        ModelError,
+        match=r"headless.urdf: link role 'head' needs a link named "
+        r"'head' .*; the file has links \[.*'neck'.*\]",
+    ):
         build(scenario, path)
 
 
@@ -195,8 +208,9 @@ def test_urdf_with_zero_mass_is_rejected(tmp_path):
 def test_urdf_with_a_negative_length_is_rejected(tmp_path):
     # what a negative scale factor would write: a negative sphere radius
     path = _edited_50m(tmp_path, '<sphere radius="0.08500" />', '<sphere radius="-0.08500" />')
-    with pytest.raises(ModelError, match="collision 'buttock_left' has radius -0.085; it must "
-                                         "be > 0"):
+    with pytest.raises(
+        ModelError, match="collision 'buttock_left' has radius -0.085; it must be > 0"
+    ):
         load_occupant(path)
 
 
@@ -210,9 +224,17 @@ def test_cli_scale_writes_urdf_and_joint_laws(tmp_path, capsys):
     assert "stature = -1 m; allowed: " in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("option, value", [
-    ("--mass", "1e300"), ("--mass", "nan"), ("--mass", "5"), ("--stature", "1e300"),
-    ("--stature", "-1.8"), ("--sitting-height", "inf")])
+@pytest.mark.parametrize(
+    "option, value",
+    [
+        ("--mass", "1e300"),
+        ("--mass", "nan"),
+        ("--mass", "5"),
+        ("--stature", "1e300"),
+        ("--stature", "-1.8"),
+        ("--sitting-height", "inf"),
+    ],
+)
 def test_scale_refuses_a_non_human_size_in_one_line(tmp_path, capsys, option, value):
     from rearimpact.cli import main
 

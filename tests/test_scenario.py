@@ -20,12 +20,17 @@ from rearimpact.exceptions import ScenarioError
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / "scenarios").glob("*.toml"))
-SEAT_VARIANTS = {"euroncap_medium_yielding": "euroncap_medium",
-                 "typical_modern": "euroncap_medium", "typical_modern_rigid": "euroncap_medium"}
+SEAT_VARIANTS = {
+    "euroncap_medium_yielding": "euroncap_medium",
+    "typical_modern": "euroncap_medium",
+    "typical_modern_rigid": "euroncap_medium",
+}
 """Shipped scenarios that run a standard pulse on another seat: the pulse each runs."""
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
-BASE = (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml").read_text().replace(
-    'urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"'
+BASE = (
+    (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml")
+    .read_text()
+    .replace('urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"')
 )
 LAP = "[belts.lap]"
 
@@ -57,8 +62,10 @@ UNKNOWN_KEYS = {
     "top level": (edit("[occupant]", "colour = 1\n\n[occupant]"), "'colour'"),
     "seat": (edit("headrest = false", "headrest = false\ncolour = 1"), "'seat.colour'"),
     "pulse": (edit("delta_v = 4.2", "delta_v = 4.2\ncolour = 1"), "'pulse.colour'"),
-    "contact.seat_pan": (edit(LAP, f"[contact.seat_pan]\ncolour = 1\n\n{LAP}"),
-                         "'contact.seat_pan.colour'"),
+    "contact.seat_pan": (
+        edit(LAP, f"[contact.seat_pan]\ncolour = 1\n\n{LAP}"),
+        "'contact.seat_pan.colour'",
+    ),
     "belts.lap": (edit("slack = 0.05", "slack = 0.05\ncolour = 1"), "'belts.lap.colour'"),
 }
 
@@ -114,9 +121,13 @@ BAD_VALUES = {
     ),
     "output interval above duration": (
         edit("duration = 0.3", "duration = 0.005").replace(
-            "output_interval = 1e-4", "output_interval = 0.01"),
-        ("simulation.output_interval = 0.01", "simulation.duration = 0.005",
-         "allowed: a value that divides"),
+            "output_interval = 1e-4", "output_interval = 0.01"
+        ),
+        (
+            "simulation.output_interval = 0.01",
+            "simulation.duration = 0.005",
+            "allowed: a value that divides",
+        ),
     ),
     "output interval not dividing duration": (
         edit("output_interval = 1e-4", "output_interval = 7e-4"),
@@ -132,8 +143,11 @@ BAD_VALUES = {
     ),
     "three pulse specifiers": (
         edit("delta_v = 4.2", "delta_v = 4.2\nduration = 0.067"),
-        ("[pulse]", "give exactly two of peak_g, duration, delta_v",
-         "got peak_g, duration, delta_v"),
+        (
+            "[pulse]",
+            "give exactly two of peak_g, duration, delta_v",
+            "got peak_g, duration, delta_v",
+        ),
     ),
     "one pulse specifier": (
         edit("peak_g = 10.0\n", ""),
@@ -144,8 +158,10 @@ BAD_VALUES = {
         ("pulse.shape = 'sawtooth'", "allowed: one of half_sine, triangle, trapezoid, table"),
     ),
     "table without its file": (
-        edit('shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2',
-             'shape = "table"\nfile = "no_such_pulse.csv"'),
+        edit(
+            'shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2',
+            'shape = "table"\nfile = "no_such_pulse.csv"',
+        ),
         ("pulse.file = 'no_such_pulse.csv'", "allowed: an existing file", "no_such_pulse.csv"),
     ),
     "occupant urdf missing": (
@@ -175,8 +191,9 @@ def test_bad_value(tmp_path, case):
 
 def test_table_pulse_file_found_relative_to_scenario(tmp_path):
     (tmp_path / "sled.csv").write_text("time_s,accel_g\n0.0,0.0\n0.05,10.0\n0.1,0.0\n")
-    text = edit('shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2',
-                'shape = "table"\nfile = "sled.csv"')
+    text = edit(
+        'shape = "half_sine"\npeak_g = 10.0\ndelta_v = 4.2', 'shape = "table"\nfile = "sled.csv"'
+    )
     path = tmp_path / "variant.toml"
     path.write_text(text)
     pulse = load_scenario(path).pulse
@@ -270,7 +287,7 @@ def test_shipped_scenario_has_the_headrest_its_name_or_protocol_implies(stem):
 def test_posture_naming_an_unknown_joint_is_rejected(tmp_path):
     import rearimpact
 
-    text = BASE.replace('[posture]\n', '[posture]\nwrist_left = 10.0\n')
+    text = BASE.replace("[posture]\n", "[posture]\nwrist_left = 10.0\n")
     path = tmp_path / "bad_posture.toml"
     path.write_text(text)
     with pytest.raises(ScenarioError, match=r"posture\.wrist_left.*no such joint.*lumbar"):
@@ -280,7 +297,7 @@ def test_posture_naming_an_unknown_joint_is_rejected(tmp_path):
 def test_posture_with_wrong_arity_is_rejected(tmp_path):
     import rearimpact
 
-    text = BASE.replace('[posture]\n', '[posture]\nknee_left = [1.0, 2.0, 3.0]\n')
+    text = BASE.replace("[posture]\n", "[posture]\nknee_left = [1.0, 2.0, 3.0]\n")
     path = tmp_path / "bad_posture.toml"
     path.write_text(text)
     with pytest.raises(ScenarioError, match=r"posture\.knee_left.*one angle"):

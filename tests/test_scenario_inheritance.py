@@ -78,12 +78,16 @@ path = [{{ anchor = [-0.1, 0.25, -0.12] }}, {{ link = "pelvis", point = [0.1, 0.
 
 def test_child_overrides_key_by_key_recursively_and_arrays_whole(tmp_path):
     write(tmp_path / "b", "base.toml", BASE)
-    child = write(tmp_path, "child.toml", """base = "b/base.toml"
+    child = write(
+        tmp_path,
+        "child.toml",
+        """base = "b/base.toml"
 [seat]
 backset = 0.12
 [belts.lap]
 path = [{ anchor = [-0.1, 0.25, -0.12] }, { link = "pelvis", point = [0.1, 0.0, 0.02] }]
-""")
+""",
+    )
     scenario = load_scenario(child)
     assert scenario.name == "child"
     assert scenario.seat.backset == 0.12
@@ -97,13 +101,19 @@ def test_relative_paths_resolve_against_the_file_that_wrote_them(tmp_path):
     """The base's pulse CSV is found next to the base, the child's URDF next to the child."""
     pulse = "time_s,accel_g\n0,0\n0.05,5\n0.1,0\n"
     write(tmp_path / "b", "pulse.csv", pulse)
-    write(tmp_path / "b", "base.toml", BASE.replace(f'urdf = "{URDF}"', 'urdf = "nowhere.urdf"')
-          .replace('shape = "half_sine"\ndelta_v = 4.2\nduration = 0.1',
-                   'shape = "table"\nfile = "pulse.csv"'))
+    write(
+        tmp_path / "b",
+        "base.toml",
+        BASE.replace(f'urdf = "{URDF}"', 'urdf = "nowhere.urdf"').replace(
+            'shape = "half_sine"\ndelta_v = 4.2\nduration = 0.1',
+            'shape = "table"\nfile = "pulse.csv"',
+        ),
+    )
     (tmp_path / "c").mkdir()
     (tmp_path / "c" / "man.urdf").write_text(URDF.read_text())
-    child = write(tmp_path / "c", "child.toml",
-                  'base = "../b/base.toml"\n[occupant]\nurdf = "man.urdf"\n')
+    child = write(
+        tmp_path / "c", "child.toml", 'base = "../b/base.toml"\n[occupant]\nurdf = "man.urdf"\n'
+    )
     scenario = load_scenario(child)
     assert scenario.occupant == (tmp_path / "c" / "man.urdf").resolve()
     assert scenario.pulse.duration == pytest.approx(0.1)
@@ -149,7 +159,10 @@ def test_old_files_without_base_still_load():
 
 
 def test_a_study_base_scenario_may_itself_use_base(tmp_path):
-    study = write(tmp_path, "study.toml", f"""base = "{SCENARIOS / 'viano_22deg.toml'}"
+    study = write(
+        tmp_path,
+        "study.toml",
+        f"""base = "{SCENARIOS / "viano_22deg.toml"}"
 [design]
 type = "list"
 [[design.cases]]
@@ -159,12 +172,14 @@ type = "list"
 [[metrics]]
 channel = "head_chest_rotation_deg"
 stat = "max"
-""")
+""",
+    )
     loaded = load_study(study)
     scenario = loaded.scenario(loaded.cases[1])
     expected = load_scenario(SCENARIOS / "viano_22deg.toml")
     assert scenario == expected.replace(
-        name=scenario.name, seat=dataclasses.replace(expected.seat, back_angle_deg=35.0))
+        name=scenario.name, seat=dataclasses.replace(expected.seat, back_angle_deg=35.0)
+    )
 
 
 def test_unmerged_data_with_base_is_refused_by_scenario_from_data(tmp_path):
@@ -175,9 +190,17 @@ def test_unmerged_data_with_base_is_refused_by_scenario_from_data(tmp_path):
 
 def test_calibrate_names_the_base_files_that_hold_its_scenario_values():
     """Each line names an existing base whose table holds that key (where the copy goes)."""
-    result = calibration.Calibration({"backset": 0.1234, "neck_extension_scale": 0.2,
-                                      "neck_extension_stop_deg": 14.0, "head_level": 0.7},
-                                     {}, (), 1)
+    result = calibration.Calibration(
+        {
+            "backset": 0.1234,
+            "neck_extension_scale": 0.2,
+            "neck_extension_stop_deg": 14.0,
+            "head_level": 0.7,
+        },
+        {},
+        (),
+        1,
+    )
     lines = calibration.copy_instructions(result, SCENARIOS)
     assert lines == [
         f"set backset = 0.123 in [seat] of {SCENARIOS / 'bases/huang1998_headrest.toml'}",

@@ -44,8 +44,9 @@ def test_head_level_flexes_each_neck_joint_by_its_share_of_the_recline(head_leve
         i = model.idx_qs[model.getJointId(joint)]
         rotvec = pin.log3(pin.Quaternion(q[i + 3], q[i], q[i + 1], q[i + 2]).matrix())
         # exact posing by quaternion products: rounding only
-        np.testing.assert_allclose(rotvec, [0.0, head_level * np.radians(35.0) / 2, 0.0],
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            rotvec, [0.0, head_level * np.radians(35.0) / 2, 0.0], atol=1e-12
+        )
     data = model.createData()
     pin.forwardKinematics(model, data, q)
     head = data.oMi[model.getJointId("upper_neck")].rotation
@@ -92,8 +93,9 @@ def test_upper_arms_rest_on_the_seatback_forearms_along_the_thighs(angle):
     model, q = sim.occupant.model, sim.q_initial
     for side in ("left", "right"):
         centres, radii = sphere_centres(sim.occupant, q, (f"upper_arm_{side}",))
-        gap = np.min((centres - sim.planes["seatback"].origin) @ sim.planes["seatback"].normal
-                     - radii)
+        gap = np.min(
+            (centres - sim.planes["seatback"].origin) @ sim.planes["seatback"].normal - radii
+        )
         # brentq to 1e-10 rad on a lever of 0.3 m
         assert gap == pytest.approx(0.0, abs=1e-9)
         i = model.idx_qs[model.getJointId(f"shoulder_{side}")]
@@ -113,17 +115,20 @@ def test_arms_set_in_the_posture_are_left_alone():
     scenario = scenario.replace(posture=Posture(rotations={"shoulder_left": (0.0, 0.0, 0.0)}))
     sim = build(scenario)
     model, q = sim.occupant.model, sim.q_initial
-    left = q[model.idx_qs[model.getJointId("shoulder_left")]:][:4]
-    right = q[model.idx_qs[model.getJointId("shoulder_right")]:][:4]
+    left = q[model.idx_qs[model.getJointId("shoulder_left")] :][:4]
+    right = q[model.idx_qs[model.getJointId("shoulder_right")] :][:4]
     np.testing.assert_allclose(left, [0.0, 0.0, 0.0, 1.0], atol=1e-15)
     assert right[1] > 0.0  # the right arm was swung back onto the seatback
 
 
-@pytest.mark.parametrize("f, low, high, root", [
-    (lambda x: np.cos(x) - 0.5, 0.0, 2.0, np.pi / 3),   # decreasing through the root
-    (lambda x: x**3 - 2.0, 0.0, 2.0, 2.0 ** (1 / 3)),   # increasing
-    (lambda x: x - 1.0, 0.0, 1.0, 1.0),                  # root at an end
-])
+@pytest.mark.parametrize(
+    "f, low, high, root",
+    [
+        (lambda x: np.cos(x) - 0.5, 0.0, 2.0, np.pi / 3),  # decreasing through the root
+        (lambda x: x**3 - 2.0, 0.0, 2.0, 2.0 ** (1 / 3)),  # increasing
+        (lambda x: x - 1.0, 0.0, 1.0, 1.0),  # root at an end
+    ],
+)
 def test_bisect_root_finds_the_closed_form_root(f, low, high, root):
     from rearimpact.model.seat import bisect_root
 

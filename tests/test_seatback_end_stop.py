@@ -32,14 +32,17 @@ from rearimpact.report.summary import seatback_lines
 STOP = EndStop(angle=0.5, stiffness=1.0e5, damping=2.0e3)
 
 
-@pytest.mark.parametrize(("angle", "rate", "expected"), [
-    (0.4, 3.0, 0.0),                      # short of the stop: nothing
-    (0.5, 3.0, 0.0),                      # at the stop: nothing
-    (0.51, 0.0, 1.0e5 * 0.01),            # pressed, at rest: k_s·δ = 1000 N·m
-    (0.51, 2.0, 1.0e5 * 0.01 + 4.0e3),    # going in: k_s·δ + c_s·δ̇ = 5000 N·m
-    (0.51, -0.25, 1.0e5 * 0.01 - 500.0),  # leaving slowly: 500 N·m
-    (0.51, -1.0, 0.0),                    # leaving fast: k_s·δ + c_s·δ̇ < 0, held at 0
-])
+@pytest.mark.parametrize(
+    ("angle", "rate", "expected"),
+    [
+        (0.4, 3.0, 0.0),  # short of the stop: nothing
+        (0.5, 3.0, 0.0),  # at the stop: nothing
+        (0.51, 0.0, 1.0e5 * 0.01),  # pressed, at rest: k_s·δ = 1000 N·m
+        (0.51, 2.0, 1.0e5 * 0.01 + 4.0e3),  # going in: k_s·δ + c_s·δ̇ = 5000 N·m
+        (0.51, -0.25, 1.0e5 * 0.01 - 500.0),  # leaving slowly: 500 N·m
+        (0.51, -1.0, 0.0),  # leaving fast: k_s·δ + c_s·δ̇ < 0, held at 0
+    ],
+)
 def test_stop_moment_is_its_equation(angle, rate, expected):
     assert STOP.moment(angle, rate) == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
@@ -65,8 +68,7 @@ def test_stop_returns_what_it_stores_and_only_dissipates():
     elastic_work = np.trapezoid(elastic * rate, times)
     # trapezoid rule on 2e5 intervals of a smooth swing: relative error ~1e-9
     assert elastic_work == pytest.approx(stored_change, abs=1e-6)
-    assert work - stored_change == pytest.approx(np.trapezoid(dissipative_power, times),
-                                                 rel=1e-6)
+    assert work - stored_change == pytest.approx(np.trapezoid(dissipative_power, times), rel=1e-6)
     assert work - stored_change > 0.0
 
 
@@ -76,15 +78,19 @@ def test_a_free_seatback_comes_to_rest_on_its_stop(tmp_path):
     stop, which then carries the field's moment about O, by hand: the force -m·a·x̂ at the
     mass centre (x_c, z_c) has the moment m·a·z_c about -y (rearward positive), z_c the
     mass centre's height at the stop angle; the stop's depth is that over k_s."""
-    spec = ReclinerSpec("recliner", ReclinerLaw(yield_moment=1e-9, stiffness=1e-9,
-                                                unloading_stiffness=1e-9), stop_angle_deg=60.0)
+    spec = ReclinerSpec(
+        "recliner",
+        ReclinerLaw(yield_moment=1e-9, stiffness=1e-9, unloading_stiffness=1e-9),
+        stop_angle_deg=60.0,
+    )
     model, _ = seatback_alone(tmp_path, spec, elements=False)
     stop = spec.end_stop(BACK_ANGLE)
     assert stop.angle == pytest.approx(math.radians(60.0 - BACK_ANGLE), rel=1e-15)
     recliner = Recliner("recliner", spec.law, model.getJointId("seatback"), stop)
     accel = 20 * 9.81
-    dynamics = OccupantDynamics(model, [recliner], ConstantPulse(value=accel, length=10.0),
-                                gravity=np.zeros(3))
+    dynamics = OccupantDynamics(
+        model, [recliner], ConstantPulse(value=accel, length=10.0), gravity=np.zeros(3)
+    )
     q0, v0 = np.zeros(1), np.zeros(1)
     dynamics.kinematics(0.0, q0, v0)
     memory = dynamics.settled(dynamics.initial_memory())
@@ -106,9 +112,12 @@ def test_a_free_seatback_comes_to_rest_on_its_stop(tmp_path):
 def test_a_stop_short_of_the_design_angle_is_refused_naming_the_key(tmp_path):
     data = read_scenario_data(YIELDING)
     data["seat"]["recliner"]["stop_angle_deg"] = 20.0
-    with pytest.raises(ScenarioError, match=r"seat.recliner.stop_angle_deg = 20(\.0)?; "
-                       r"allowed: an angle from vertical behind the seatback's design angle "
-                       r"25 deg"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"seat.recliner.stop_angle_deg = 20(\.0)?; "
+        r"allowed: an angle from vertical behind the seatback's design angle "
+        r"25 deg",
+    ):
         build(scenario_from_data(data, YIELDING))
 
 
@@ -126,8 +135,11 @@ def collapsing_run():
 
     high = YIELDING.parent / "euroncap_high.toml"
     data = read_scenario_data(high)
-    data["seat"]["recliner"] = {"yield_moment": 1e-300, "stiffness": 1e-300,
-                                "unloading_stiffness": 1e-300}
+    data["seat"]["recliner"] = {
+        "yield_moment": 1e-300,
+        "stiffness": 1e-300,
+        "unloading_stiffness": 1e-300,
+    }
     # the stop's impact needs it: at 0.1 ms the residual is 1.1e-4 of the pulse work, above
     # the 1e-4 allowed (0.16 J, 0.033 J at 0.05 ms)
     data["integrator"] = {"method": "rk4", "step": 5e-5}

@@ -105,8 +105,11 @@ def test_rigid_rotation_with_external_force_matches_newton_euler(model):
     q = pin.neutral(model)
     v = np.zeros(model.nv)
     a = np.zeros(model.nv)
-    omega, alpha, a0 = np.array([0.0, 3.0, 0.0]), np.array([0.0, -40.0, 0.0]), np.array(
-        [50.0, 0.0, -5.0])
+    omega, alpha, a0 = (
+        np.array([0.0, 3.0, 0.0]),
+        np.array([0.0, -40.0, 0.0]),
+        np.array([50.0, 0.0, -5.0]),
+    )
     v[3:6], a[0:3], a[3:6] = omega, a0, alpha
     fe, pe = np.array([-300.0, 10.0, 40.0]), np.array([-0.09, 0.0, 0.06])
     fext = _fext(model)
@@ -121,8 +124,12 @@ def test_rigid_rotation_with_external_force_matches_newton_euler(model):
     acc = a0 + np.cross(alpha, r) + np.cross(omega, np.cross(omega, r))
     gravity = np.array([0.0, 0.0, -G])
     force = m * (acc - gravity) - fe
-    moment = (np.cross(c, m * (acc - gravity)) + inertia @ alpha
-              + np.cross(omega, inertia @ omega) - np.cross(pe, fe))
+    moment = (
+        np.cross(c, m * (acc - gravity))
+        + inertia @ alpha
+        + np.cross(omega, inertia @ omega)
+        - np.cross(pe, fe)
+    )
     assert upper[:3] == pytest.approx(J211_FROM_MODEL @ force, **TOL)
     assert upper[3:] == pytest.approx(J211_FROM_MODEL @ moment, **TOL)
 
@@ -132,8 +139,7 @@ def test_loads_balance_the_joint_torques_of_a_forward_dynamics_step(model):
     about a spherical joint's axes is tau itself (the joint carries no other moment)."""
     rng = np.random.default_rng(3)
     data = model.createData()
-    q = pin.normalize(model, pin.randomConfiguration(model, -np.ones(model.nq),
-                                                     np.ones(model.nq)))
+    q = pin.normalize(model, pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)))
     v = rng.normal(size=model.nv)
     tau = np.r_[np.zeros(6), rng.normal(scale=5.0, size=model.nv - 6)]
     fext = _fext(model)
@@ -144,7 +150,7 @@ def test_loads_balance_the_joint_torques_of_a_forward_dynamics_step(model):
     for row, name in zip(loads, sections.joints, strict=True):
         idx = model.joints[model.getJointId(name)].idx_v
         # moment components of a spherical joint are its torques; J211 flips y and z
-        assert row[3:] == pytest.approx(J211_FROM_MODEL @ tau[idx:idx + 3], rel=1e-8, abs=1e-8)
+        assert row[3:] == pytest.approx(J211_FROM_MODEL @ tau[idx : idx + 3], rel=1e-8, abs=1e-8)
 
 
 def test_channels_are_named_by_joint_and_component(model):
@@ -152,8 +158,14 @@ def test_channels_are_named_by_joint_and_component(model):
     assert sections.joints == ("upper_neck", "lower_neck", "lumbar")
     loads = np.arange(2 * 3 * 6, dtype=float).reshape(2, 3, 6)
     channels = sections.channels(loads)
-    assert list(channels)[:6] == ["upper_neck_fx_N", "upper_neck_fy_N", "upper_neck_fz_N",
-                                  "upper_neck_mx_Nm", "upper_neck_my_Nm", "upper_neck_mz_Nm"]
+    assert list(channels)[:6] == [
+        "upper_neck_fx_N",
+        "upper_neck_fy_N",
+        "upper_neck_fz_N",
+        "upper_neck_mx_Nm",
+        "upper_neck_my_Nm",
+        "upper_neck_mz_Nm",
+    ]
     assert channels["lumbar_my_Nm"].tolist() == [16.0, 34.0]
 
 
@@ -172,7 +184,8 @@ def test_recorded_upper_neck_load_is_newton_on_the_head():
     from rearimpact.engine.simulation import simulate
 
     scenario = load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
-        duration=0.02, settle_time=0.02, output_interval=1e-3)
+        duration=0.02, settle_time=0.02, output_interval=1e-3
+    )
     result = simulate(scenario)
     assert np.max(result.channels["headrest_force_N"]) == 0.0
     b = result.body_index("head")

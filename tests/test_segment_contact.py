@@ -32,10 +32,16 @@ LEFT, RIGHT = (-0.05, 0.0, 0.0), (0.05, 0.0, 0.0)
 def segment(centers, radii=None, law=SPRING, segments=True):
     """A contact of spheres on body 3; one segment ``pelvis`` unless ``segments=False``."""
     k = len(centers)
-    element = PlaneContact("pan", FLOOR, law, [3] * k, centers,
-                           [0.1] * k if radii is None else radii,
-                           [f"s{i}" for i in range(k)],
-                           segments=["pelvis"] * k if segments else None)
+    element = PlaneContact(
+        "pan",
+        FLOOR,
+        law,
+        [3] * k,
+        centers,
+        [0.1] * k if radii is None else radii,
+        [f"s{i}" for i in range(k)],
+        segments=["pelvis"] * k if segments else None,
+    )
     element.bind({3: 0})
     return element
 
@@ -60,8 +66,9 @@ def test_one_sphere_segment_is_the_sphere_law():
     # a segment of one sphere: Y = Xp exactly, the law per sphere's force
     # Fn = 485.7 + 200·0.5 = 585.7 N, friction -0.65·585.7 along x (the bristles in their
     # steady sliding state q = N·Δvt/|Δvt|, N_f = N)
-    out = evaluate(segment([LEFT], law=SEAT_PAN), [0, 0, 0.09], [1.0, 0, -0.5],
-                   state=[585.7, 0.0, 0.0, 585.7])
+    out = evaluate(
+        segment([LEFT], law=SEAT_PAN), [0, 0, 0.09], [1.0, 0, -0.5], state=[585.7, 0.0, 0.0, 585.7]
+    )
     assert out.forces.sum(axis=0) == pytest.approx([-0.65 * 585.7, 0.0, 585.7], rel=RTOL)
 
 
@@ -74,19 +81,27 @@ def test_split_with_a_shallower_sphere_shares_by_the_gradient():
     y, share = smooth_max([0.01, 0.005])
     assert y == pytest.approx(0.01 * (1 + 2**-16) ** (1 / 16), rel=RTOL)
     assert out.forces[:2, 2] == pytest.approx(K0 * y * share, rel=RTOL)
-    point = (share[0] * np.array([-0.05, 0, -0.005]) + share[1] * np.array([0.05, 0, -0.0025]))
+    point = share[0] * np.array([-0.05, 0, -0.005]) + share[1] * np.array([0.05, 0, -0.0025])
     assert out.points[2] == pytest.approx(point / share.sum(), rel=RTOL)
-    channels = element.channels(kin_for([0, 0, 0.09], linear=[0, 0, -0.1]),
-                                element.initial_memory())
+    channels = element.channels(
+        kin_for([0, 0, 0.09], linear=[0, 0, -0.1]), element.initial_memory()
+    )
     total = K0 * y * share.sum()
-    assert channels == pytest.approx({"pan_force_N": total, "pan_normal_force_N": total,
-                                      "pan_max_penetration_m": y,
-                                      "pan_pelvis_force_N": total,
-                                      "pan_pelvis_point_x_m": point[0] / share.sum(),
-                                      "pan_pelvis_point_y_m": 0.0,
-                                      "pan_pelvis_point_z_m": point[2] / share.sum(),
-                                      "pan_pelvis_force_x_N": 0.0, "pan_pelvis_force_y_N": 0.0,
-                                      "pan_pelvis_force_z_N": total}, rel=RTOL)
+    assert channels == pytest.approx(
+        {
+            "pan_force_N": total,
+            "pan_normal_force_N": total,
+            "pan_max_penetration_m": y,
+            "pan_pelvis_force_N": total,
+            "pan_pelvis_point_x_m": point[0] / share.sum(),
+            "pan_pelvis_point_y_m": 0.0,
+            "pan_pelvis_point_z_m": point[2] / share.sum(),
+            "pan_pelvis_force_x_N": 0.0,
+            "pan_pelvis_force_y_N": 0.0,
+            "pan_pelvis_force_z_N": total,
+        },
+        rel=RTOL,
+    )
 
 
 def test_two_spheres_pressing_equally_are_stiffer_by_m_to_the_2_over_p():
@@ -139,8 +154,12 @@ def test_force_is_continuous_as_the_deepest_sphere_changes():
 def rotation(vector):
     """Rotation matrix of a rotation vector [rad] (Rodrigues)."""
     theta = np.linalg.norm(vector)
-    k = np.array([[0, -vector[2], vector[1]], [vector[2], 0, -vector[0]],
-                  [-vector[1], vector[0], 0]]) / theta
+    k = (
+        np.array(
+            [[0, -vector[2], vector[1]], [vector[2], 0, -vector[0]], [-vector[1], vector[0], 0]]
+        )
+        / theta
+    )
     return np.eye(3) + np.sin(theta) * k + (1 - np.cos(theta)) * k @ k
 
 
@@ -154,13 +173,20 @@ def test_segment_force_is_minus_the_gradient_of_its_stored_energy(memory):
     E = 0, K1 = 0 (the loading curve is the unloading one); memory 0.06: unloading beyond
     S with the full Table 2 law below its Smax (Fn = dV/dY on the unloading curve).
     """
-    law = (dataclasses.replace(SPRING, E=0.0, K1=0.0) if memory == 0.0 else SPRING)
+    law = dataclasses.replace(SPRING, E=0.0, K1=0.0) if memory == 0.0 else SPRING
     plane = dataclasses.replace(FLOOR, taper=0.08)
     # centres about 57, 56 and 60 mm up, 43, 34 and 50 mm deep, the second 7 mm inside
     # the tapered band of the border x = 0.5
-    element = PlaneContact("pan", plane, law, [3] * 3,
-                           [(0.38, 0.0, 0.0), (0.42, 0.03, -0.01), (0.30, -0.05, 0.02)],
-                           [0.1, 0.09, 0.11], ["a", "b", "c"], segments=["pelvis"] * 3)
+    element = PlaneContact(
+        "pan",
+        plane,
+        law,
+        [3] * 3,
+        [(0.38, 0.0, 0.0), (0.42, 0.03, -0.01), (0.30, -0.05, 0.02)],
+        [0.1, 0.09, 0.11],
+        ["a", "b", "c"],
+        segments=["pelvis"] * 3,
+    )
     element.bind({3: 0})
     origin, turn = np.array([0.0, 0.0, 0.0]), rotation(np.array([0.1, -0.15, 0.05]))
     mem = np.array([memory])
@@ -176,8 +202,7 @@ def test_segment_force_is_minus_the_gradient_of_its_stored_energy(memory):
         down = element.stored_energy(kin_for(origin - step, rotations=turn[None]), mem)
         assert (up - down) / (2 * h) == pytest.approx(-force[axis], rel=1e-6, abs=1e-6)
         up = element.stored_energy(kin_for(origin, rotations=(rotation(step) @ turn)[None]), mem)
-        down = element.stored_energy(
-            kin_for(origin, rotations=(rotation(-step) @ turn)[None]), mem)
+        down = element.stored_energy(kin_for(origin, rotations=(rotation(-step) @ turn)[None]), mem)
         assert (up - down) / (2 * h) == pytest.approx(-moment[axis], rel=1e-6, abs=1e-6)
 
 
@@ -187,19 +212,34 @@ def test_one_friction_state_per_pair():
     group = PlaneContactGroup([element])
     assert group.initial_state().shape == (4,)
     wrench, power, rate = np.zeros((1, 6)), np.zeros(1), np.zeros(4)
-    group.apply(kin_for([0, 0, 0.09], linear=[0, 0, -0.1]), np.zeros(1),
-                np.array([100.0, 0.0, 0.0, 400.0]), wrench, None, power, rate)
-    assert wrench[0, :3] == pytest.approx([-0.65 * 100.0, 0.0, 485.7 * 2 ** (2 / P)],
-                                          rel=RTOL)
+    group.apply(
+        kin_for([0, 0, 0.09], linear=[0, 0, -0.1]),
+        np.zeros(1),
+        np.array([100.0, 0.0, 0.0, 400.0]),
+        wrench,
+        None,
+        power,
+        rate,
+    )
+    assert wrench[0, :3] == pytest.approx([-0.65 * 100.0, 0.0, 485.7 * 2 ** (2 / P)], rel=RTOL)
 
 
 def test_segments_must_be_one_body_each_and_one_label_per_sphere():
     with pytest.raises(ScenarioError, match="segment 'pelvis' has spheres on bodies"):
-        PlaneContact("pan", FLOOR, SPRING, [2, 3], [LEFT, RIGHT], [0.1, 0.1], ["a", "b"],
-                     segments=["pelvis", "pelvis"])
+        PlaneContact(
+            "pan",
+            FLOOR,
+            SPRING,
+            [2, 3],
+            [LEFT, RIGHT],
+            [0.1, 0.1],
+            ["a", "b"],
+            segments=["pelvis", "pelvis"],
+        )
     with pytest.raises(ScenarioError, match="segments"):
-        PlaneContact("pan", FLOOR, SPRING, [3, 3], [LEFT, RIGHT], [0.1, 0.1], ["a", "b"],
-                     segments=["pelvis"])
+        PlaneContact(
+            "pan", FLOOR, SPRING, [3, 3], [LEFT, RIGHT], [0.1, 0.1], ["a", "b"], segments=["pelvis"]
+        )
 
 
 def _scenario(**contact):
@@ -216,8 +256,12 @@ def test_law_per_is_segment_unless_the_file_says_sphere(contact, law_per):
 def test_an_unknown_law_per_is_one_line_naming_the_file_the_key_and_the_choices():
     with pytest.raises(ScenarioError) as error:
         _scenario(law_per="body")
-    one_line(str(error.value), "viano_22deg.toml", "contact.law_per = 'body'",
-             "allowed: one of sphere, segment")
+    one_line(
+        str(error.value),
+        "viano_22deg.toml",
+        "contact.law_per = 'body'",
+        "allowed: one of sphere, segment",
+    )
 
 
 def test_replace_refuses_an_unknown_law_per():
@@ -229,16 +273,25 @@ def test_replace_refuses_an_unknown_law_per():
 def seatbacks():
     """The seatback contact of viano_22deg built with the law per sphere and per segment,
     and the two simulations' settling keys."""
-    per_sphere, per_segment = rearimpact.build(_scenario(law_per="sphere")), rearimpact.build(
-        _scenario())
-    back = {name: {e.name: e for e in sim.elements}["seatback"]
-            for name, sim in (("sphere", per_sphere), ("segment", per_segment))}
+    per_sphere, per_segment = (
+        rearimpact.build(_scenario(law_per="sphere")),
+        rearimpact.build(_scenario()),
+    )
+    back = {
+        name: {e.name: e for e in sim.elements}["seatback"]
+        for name, sim in (("sphere", per_sphere), ("segment", per_segment))
+    }
     return back, {"sphere": per_sphere.settling_key(), "segment": per_segment.settling_key()}
 
 
 def test_the_segment_law_pairs_the_seatback_with_its_five_segments(seatbacks):
-    assert seatbacks[0]["segment"].pair_names == ("pelvis", "mid_torso", "chest",
-                                                  "upper_arm_left", "upper_arm_right")
+    assert seatbacks[0]["segment"].pair_names == (
+        "pelvis",
+        "mid_torso",
+        "chest",
+        "upper_arm_left",
+        "upper_arm_right",
+    )
 
 
 def test_the_segment_law_keeps_one_friction_state_per_segment(seatbacks):
@@ -261,9 +314,11 @@ def test_the_law_per_choice_changes_the_settling_key(seatbacks):
 STANDARD_G = 9.80665  # [m/s²]
 VIANO_PEAK, VIANO_DELTA_V = 10.0 * STANDARD_G, 4.2
 """viano_22deg's half-sine pulse as its header states it: 10 g peak [m/s²], ΔV [m/s]."""
-PAIRS = {"seat_pan": ("pelvis", "thigh_left", "thigh_right"),
-         "seatback": ("pelvis", "mid_torso", "chest", "upper_arm_left", "upper_arm_right"),
-         "floor": ("foot_left", "foot_right")}
+PAIRS = {
+    "seat_pan": ("pelvis", "thigh_left", "thigh_right"),
+    "seatback": ("pelvis", "mid_torso", "chest", "upper_arm_left", "upper_arm_right"),
+    "floor": ("foot_left", "foot_right"),
+}
 """The contact pairs of viano_22deg (bases/huang1998.toml) by plane: every force from outside
 the occupant but the lap belt, gravity and the pulse."""
 
@@ -271,8 +326,11 @@ the occupant but the lap belt, gravity and the pulse."""
 def urdf_masses(path: Path) -> dict[str, float]:
     """Link masses [kg] read from the URDF's XML itself, not through the package's loader."""
     links = ElementTree.parse(path).getroot().iter("link")
-    return {link.get("name"): float(link.find("inertial/mass").get("value")) for link in links
-            if link.find("inertial") is not None}
+    return {
+        link.get("name"): float(link.find("inertial/mass").get("value"))
+        for link in links
+        if link.find("inertial") is not None
+    }
 
 
 def half_sine_velocity(t: np.ndarray, peak: float, delta_v: float) -> np.ndarray:
@@ -288,13 +346,15 @@ def segment_run():
     at every 0.4 ms RK4 step so that the force channels can be integrated in time; simulate()
     itself refuses a run whose energy balance does not close (check_energy)."""
     scenario = _scenario()
-    return rearimpact.simulate(scenario.replace(
-        duration=0.02, settle_time=0.05, output_interval=scenario.integrator.step))
+    return rearimpact.simulate(
+        scenario.replace(duration=0.02, settle_time=0.05, output_interval=scenario.integrator.step)
+    )
 
 
 @pytest.mark.parametrize("axis", [0, 2], ids=["x", "z"])
 def test_segment_run_momentum_change_is_the_impulse_of_the_seat_gravity_and_pulse(
-        segment_run, axis):
+    segment_run, axis
+):
     """Newton for the whole occupant in the vehicle frame B1, whose forward acceleration a(t)
     acts as the field -a·x̂: Σ m_i Δv_i = ∫ (Σ F_contact - M·g·ẑ) dt - M·ΔV_sled(t) x̂, with
     the masses from the URDF text, the pulse from its closed form, and the contact forces from
@@ -310,9 +370,15 @@ def test_segment_run_momentum_change_is_the_impulse_of_the_seat_gravity_and_puls
     masses = urdf_masses(Path(r.metadata["occupant"]))
     m = np.array([masses[name] for name in r.body_names])
     momentum = np.einsum("b,nb->n", m, r.com_velocity[:, :, axis])
-    force = sum(r.channel(f"{plane}_{pair}_force_{'xyz'[axis]}_N")
-                for plane, pairs in PAIRS.items() for pair in pairs)
+    force = sum(
+        r.channel(f"{plane}_{pair}_force_{'xyz'[axis]}_N")
+        for plane, pairs in PAIRS.items()
+        for pair in pairs
+    )
     contact = np.concatenate([[0.0], np.cumsum(np.diff(r.time) * (force[1:] + force[:-1]) / 2)])
-    field = (-m.sum() * half_sine_velocity(r.time, VIANO_PEAK, VIANO_DELTA_V) if axis == 0
-             else -m.sum() * STANDARD_G * r.time)
+    field = (
+        -m.sum() * half_sine_velocity(r.time, VIANO_PEAK, VIANO_DELTA_V)
+        if axis == 0
+        else -m.sum() * STANDARD_G * r.time
+    )
     np.testing.assert_allclose(momentum - momentum[0], contact + field, rtol=0, atol=0.02)

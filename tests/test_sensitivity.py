@@ -35,24 +35,35 @@ from rearimpact.studies.sensitivity import (
 from rearimpact.studies.sweep import run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
-SHORT = ('[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
-         '"simulation.output_interval" = 1e-3\n')
+SHORT = (
+    '[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
+    '"simulation.output_interval" = 1e-3\n'
+)
 PI = repr(math.pi)
 
 
-def write_study(tmp_path: Path, design: str, parameters: str,
-                metrics: str = '[[metrics]]\nchannel = "fake_deg"\n') -> Path:
+def write_study(
+    tmp_path: Path,
+    design: str,
+    parameters: str,
+    metrics: str = '[[metrics]]\nchannel = "fake_deg"\n',
+) -> Path:
     path = tmp_path / "study.toml"
-    path.write_text(f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}[design]\n'
-                    f'type = "sensitivity"\n{design}[design.parameters]\n{parameters}{metrics}')
+    path.write_text(
+        f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}[design]\n'
+        f'type = "sensitivity"\n{design}[design.parameters]\n{parameters}{metrics}'
+    )
     return path
 
 
 def read_indices(path: Path) -> dict[tuple[str, str], dict[str, float]]:
     with path.open(newline="") as handle:
-        return {(r["parameter"], r["metric"]): {k: float(v or "nan") for k, v in r.items()
-                                                if k not in ("parameter", "metric")}
-                for r in csv.DictReader(handle)}
+        return {
+            (r["parameter"], r["metric"]): {
+                k: float(v or "nan") for k, v in r.items() if k not in ("parameter", "metric")
+            }
+            for r in csv.DictReader(handle)
+        }
 
 
 def test_ishigami_indices_through_the_wrapper_match_the_analytic_values(tmp_path):
@@ -110,14 +121,19 @@ def fake(monkeypatch):
     monkeypatch.setattr(rearimpact.engine.simulation, "simulate", FakeResult)
 
 
-IGNORED = ('"seat.backset" = [0.0, 0.2]\n"seat.pan_angle_deg" = [0.0, 20.0]\n'
-           '"seat.back_angle_deg" = { distribution = "normal", mean = 22.0, sd = 5.0 }\n')
+IGNORED = (
+    '"seat.backset" = [0.0, 0.2]\n"seat.pan_angle_deg" = [0.0, 20.0]\n'
+    '"seat.back_angle_deg" = { distribution = "normal", mean = 22.0, sd = 5.0 }\n'
+)
 
 
-@pytest.mark.parametrize("design, zero, used", [
-    ('method = "morris"\nsamples = 6\n', ("mu_star", "sigma"), "mu_star"),
-    ('method = "sobol"\nsamples = 64\n', ("S1", "ST"), "ST"),
-])
+@pytest.mark.parametrize(
+    "design, zero, used",
+    [
+        ('method = "morris"\nsamples = 6\n', ("mu_star", "sigma"), "mu_star"),
+        ('method = "sobol"\nsamples = 64\n', ("S1", "ST"), "ST"),
+    ],
+)
 def test_a_parameter_the_model_ignores_gets_zero_indices(tmp_path, fake, design, zero, used):
     """Through the sweep table (results.csv -> indices.csv): back_angle_deg moves nothing,
     so its elementary effects and its Sobol estimators are 0 to round-off (1e-12); the two
@@ -143,10 +159,13 @@ def test_ranking_says_when_the_intervals_overlap_and_estimates_the_samples():
     """Totals 0.50 +- 0.10 and 0.45 +- 0.10 overlap: separating a 0.05 gap needs the
     intervals 4x narrower, 16x the 64 base points (1024, 1024 x 5 runs for 3 parameters);
     two negligible totals need no ranking."""
-    study = type("S", (), {"parameters": ("a", "b", "c"),
-                           "sampling": type("P", (), {"samples": 64})()})()
-    rows = [{"parameter": p, "metric": "m", "ST": st, "ST_conf": conf}
-            for p, st, conf in (("a", 0.50, 0.10), ("b", 0.45, 0.10), ("c", 0.01, 0.02))]
+    study = type(
+        "S", (), {"parameters": ("a", "b", "c"), "sampling": type("P", (), {"samples": 64})()}
+    )()
+    rows = [
+        {"parameter": p, "metric": "m", "ST": st, "ST_conf": conf}
+        for p, st, conf in (("a", 0.50, 0.10), ("b", 0.45, 0.10), ("c", 0.01, 0.02))
+    ]
     result = ranking(study, rows, "m")
     assert result.unresolved == (("a", "b"),) and result.samples_needed == 1024
     assert "about --samples 1024 (5120 runs) would" in result.line(study)
@@ -162,40 +181,82 @@ def test_distributions_map_quantiles_to_values():
     assert tri.ppf(np.array([0.25]))[0] == pytest.approx(0.25, abs=1e-12)
     normal = Distribution("normal", -math.inf, math.inf, mean=1.0, sd=2.0)
     # 3.0902 = the standard normal's 99.9 % quantile, to 4 decimals
-    assert normal.ppf(np.array([0.0, 1.0])) == pytest.approx([1 - 2 * 3.0902, 1 + 2 * 3.0902],
-                                                             abs=1e-3)
+    assert normal.ppf(np.array([0.0, 1.0])) == pytest.approx(
+        [1 - 2 * 3.0902, 1 + 2 * 3.0902], abs=1e-3
+    )
     bounded = Distribution("normal", 0.0, 1.5, mean=1.0, sd=2.0)
     assert bounded.ppf(np.array([0.0, 1.0])).tolist() == pytest.approx([0.0, 1.5])
 
 
 BAD = [
-    ('samples = 2\n', '"seat.recline" = [0.0, 1.0]\n', (),
-     "scenario key = 'seat.recline'; allowed: a key of [seat]"),
-    ('samples = 2\n', '"seat.backset" = [0.1, 0.1]\n', (),
-     "design.parameters.seat.backset = [0.1, 0.1]; allowed: [low, high]"),
-    ('samples = 2\n', '"seat.backset" = { distribution = "lognormal", bounds = [0, 1] }\n', (),
-     "design.parameters.seat.backset.distribution = 'lognormal'; allowed: one of uniform, "
-     "normal, triangular"),
-    ('samples = 2\n', '"seat.backset" = { distribution = "uniform", bounds = [0.2, 0.1] }\n',
-     (), "seat.backset.bounds = [0.2, 0.1]; allowed: [low, high]"),
-    ('samples = 2\n', '"seat.backset" = { distribution = "normal", mean = 0.1, sd = 0 }\n', (),
-     "seat.backset.sd = 0; allowed: a number in (0, inf)"),
-    ('samples = 2\n', '"seat.backset" = { distribution = "triangular", bounds = [0, 0.1], '
-     'mode = 0.2 }\n', (), "seat.backset.mode = 0.2; allowed: a number in [0, 0.1]"),
-    ('method = "fast"\nsamples = 2\n', '"seat.backset" = [0.0, 0.1]\n', (),
-     "design.method = 'fast'; allowed: one of morris, sobol"),
-    ('samples = 1\n', '"seat.backset" = [0.0, 0.1]\n', (),
-     "design.samples = 1; allowed: at least 2 Morris trajectories"),
-    ('samples = 2\n', '"seat.backset" = [0.0, 0.1]\n', ("--method", "sobol", "--samples", "12"),
-     "--samples 12 (from the command line); allowed: a power of two >= 8 Sobol base points"),
-    ('samples = 2\n', '"seat.backset" = [0.0, 0.1]\n', ("--method", "sobol", "--samples", "4"),
-     "--samples 4 (from the command line); allowed: a power of two >= 8"),
+    (
+        "samples = 2\n",
+        '"seat.recline" = [0.0, 1.0]\n',
+        (),
+        "scenario key = 'seat.recline'; allowed: a key of [seat]",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = [0.1, 0.1]\n',
+        (),
+        "design.parameters.seat.backset = [0.1, 0.1]; allowed: [low, high]",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = { distribution = "lognormal", bounds = [0, 1] }\n',
+        (),
+        "design.parameters.seat.backset.distribution = 'lognormal'; allowed: one of uniform, "
+        "normal, triangular",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = { distribution = "uniform", bounds = [0.2, 0.1] }\n',
+        (),
+        "seat.backset.bounds = [0.2, 0.1]; allowed: [low, high]",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = { distribution = "normal", mean = 0.1, sd = 0 }\n',
+        (),
+        "seat.backset.sd = 0; allowed: a number in (0, inf)",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = { distribution = "triangular", bounds = [0, 0.1], mode = 0.2 }\n',
+        (),
+        "seat.backset.mode = 0.2; allowed: a number in [0, 0.1]",
+    ),
+    (
+        'method = "fast"\nsamples = 2\n',
+        '"seat.backset" = [0.0, 0.1]\n',
+        (),
+        "design.method = 'fast'; allowed: one of morris, sobol",
+    ),
+    (
+        "samples = 1\n",
+        '"seat.backset" = [0.0, 0.1]\n',
+        (),
+        "design.samples = 1; allowed: at least 2 Morris trajectories",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = [0.0, 0.1]\n',
+        ("--method", "sobol", "--samples", "12"),
+        "--samples 12 (from the command line); allowed: a power of two >= 8 Sobol base points",
+    ),
+    (
+        "samples = 2\n",
+        '"seat.backset" = [0.0, 0.1]\n',
+        ("--method", "sobol", "--samples", "4"),
+        "--samples 4 (from the command line); allowed: a power of two >= 8",
+    ),
 ]
 
 
 @pytest.mark.parametrize("design, parameters, options, expected", BAD)
-def test_bad_input_is_one_line_and_exit_2_before_any_case(tmp_path, capsys, monkeypatch,
-                                                          design, parameters, options, expected):
+def test_bad_input_is_one_line_and_exit_2_before_any_case(
+    tmp_path, capsys, monkeypatch, design, parameters, options, expected
+):
     def simulate(scenario):
         raise AssertionError("a case ran")
 
@@ -221,17 +282,22 @@ def test_a_grid_study_is_refused_for_sensitivity(tmp_path, capsys):
 
 def test_cli_end_to_end_on_a_tiny_study(tmp_path, capsys):
     """Two parameters, Morris, 2 trajectories (6 cases of 5 ms), then --resume runs none."""
-    path = write_study(tmp_path, "samples = 2\n",
-                       '"seat.backset" = [0.10, 0.18]\n"pulse.duration" = [0.067, 0.15]\n',
-                       '[[metrics]]\nchannel = "pelvis_accel_g"\nstat = "absmax"\n')
+    path = write_study(
+        tmp_path,
+        "samples = 2\n",
+        '"seat.backset" = [0.10, 0.18]\n"pulse.duration" = [0.067, 0.15]\n',
+        '[[metrics]]\nchannel = "pelvis_accel_g"\nstat = "absmax"\n',
+    )
     out = tmp_path / "out"
     args = ["sensitivity", str(path), "--out", str(out), "--workers", "2", "--seed", "5"]
     assert main(args) == 0
     printed = capsys.readouterr().out
     assert "6 of 6 ok, 0 failed" in printed and f"wrote {out / INDICES}" in printed
     table = read_indices(out / INDICES)
-    assert sorted(table) == [("pulse.duration", "pelvis_accel_g_absmax"),
-                             ("seat.backset", "pelvis_accel_g_absmax")]
+    assert sorted(table) == [
+        ("pulse.duration", "pelvis_accel_g_absmax"),
+        ("seat.backset", "pelvis_accel_g_absmax"),
+    ]
     assert all(math.isfinite(v["mu_star"]) for v in table.values())
     with (out / SAMPLES).open(newline="") as handle:
         samples = list(csv.DictReader(handle))
@@ -246,15 +312,29 @@ def test_cli_end_to_end_on_a_tiny_study(tmp_path, capsys):
 def test_dask_cluster_gives_the_local_pool_indices(tmp_path):
     """The tiny study on a two-worker Dask cluster: the same indices.csv, to the digit."""
     distributed = pytest.importorskip("distributed")
-    path = write_study(tmp_path, "samples = 2\n",
-                       '"seat.backset" = [0.10, 0.18]\n"pulse.duration" = [0.067, 0.15]\n',
-                       '[[metrics]]\nchannel = "pelvis_accel_g"\nstat = "absmax"\n')
-    assert main(["sensitivity", str(path), "--out", str(tmp_path / "pool"), "--workers",
-                 "2"]) == 0
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None, processes=True) as cluster:
-        assert main(["sensitivity", str(path), "--out", str(tmp_path / "dask"),
-                     "--scheduler", cluster.scheduler_address]) == 0
+    path = write_study(
+        tmp_path,
+        "samples = 2\n",
+        '"seat.backset" = [0.10, 0.18]\n"pulse.duration" = [0.067, 0.15]\n',
+        '[[metrics]]\nchannel = "pelvis_accel_g"\nstat = "absmax"\n',
+    )
+    assert main(["sensitivity", str(path), "--out", str(tmp_path / "pool"), "--workers", "2"]) == 0
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster:
+        assert (
+            main(
+                [
+                    "sensitivity",
+                    str(path),
+                    "--out",
+                    str(tmp_path / "dask"),
+                    "--scheduler",
+                    cluster.scheduler_address,
+                ]
+            )
+            == 0
+        )
     pool, dask = ((tmp_path / d / INDICES).read_text() for d in ("pool", "dask"))
     assert pool == dask and pool.count("\n") == 3
 
@@ -276,31 +356,49 @@ def test_shipped_study_runs_morris_at_ci_size(tmp_path):
     assert all(math.isfinite(v["mu_star"]) for v in table.values()), table
 
 
-@pytest.mark.parametrize("argv, light", [
-    (["sensitivity", "--help"], True), (["sensitivity", "no/such/study.toml", "--out", "o"], True),
-    (["sensitivity", str(ROOT / "scenarios" / "studies" / "seatback_backset.toml"), "--out", "o"],
-     False),
-])
+@pytest.mark.parametrize(
+    "argv, light",
+    [
+        (["sensitivity", "--help"], True),
+        (["sensitivity", "no/such/study.toml", "--out", "o"], True),
+        (
+            [
+                "sensitivity",
+                str(ROOT / "scenarios" / "studies" / "seatback_backset.toml"),
+                "--out",
+                "o",
+            ],
+            False,
+        ),
+    ],
+)
 def test_sensitivity_imports_salib_only_to_draw_a_design(argv, light):
     """--help and an argument error import no heavy module; a study refused for its design
     type (its base scenario loaded, so the model's libraries are in) imports no SALib."""
     from helpers.imports import imported_after
 
-    code = ("import sys\nfrom rearimpact.cli import main\n"
-            f"try:\n    assert main({argv!r}) == 2\nexcept SystemExit as exc:\n"
-            "    assert exc.code in (0, 2)\nassert 'SALib' not in sys.modules")
+    code = (
+        "import sys\nfrom rearimpact.cli import main\n"
+        f"try:\n    assert main({argv!r}) == 2\nexcept SystemExit as exc:\n"
+        "    assert exc.code in (0, 2)\nassert 'SALib' not in sys.modules"
+    )
     heavy = imported_after(code)
     assert heavy == [] or not light, heavy
 
 
-@pytest.mark.parametrize("design, expected", [
-    ('method = "morris"\nsamples = 4\n', "fake_deg_max: 1 of 4 trajectories dropped"),
-    ('method = "sobol"\nsamples = 8\n', "fake_deg_max: no sobol indices (1 of 40 cases failed"),
-])
-def test_a_failed_case_drops_its_trajectory_or_the_sobol_indices(tmp_path, monkeypatch,
-                                                                 design, expected):
+@pytest.mark.parametrize(
+    "design, expected",
+    [
+        ('method = "morris"\nsamples = 4\n', "fake_deg_max: 1 of 4 trajectories dropped"),
+        ('method = "sobol"\nsamples = 8\n', "fake_deg_max: no sobol indices (1 of 40 cases failed"),
+    ],
+)
+def test_a_failed_case_drops_its_trajectory_or_the_sobol_indices(
+    tmp_path, monkeypatch, design, expected
+):
     """Case 5 fails: Morris analyses the 3 trajectories without it (still exact zeros for
     the ignored key); Sobol, whose estimators need every case, leaves the cells empty."""
+
     def simulate(scenario):
         if scenario.name == "t_case_0005":
             raise rearimpact.exceptions.SimulationError("integration diverged")

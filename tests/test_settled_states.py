@@ -57,8 +57,9 @@ def test_a_reused_state_gives_the_identical_result_without_settling_again(cache,
 
 def test_the_pulse_and_the_event_do_not_change_the_key():
     scenario = rearimpact.load_scenario(SCENARIO).replace(**SHORT)
-    other = scenario.replace(pulse=rearimpact.load_scenario(
-        ROOT / "scenarios" / "dv_9.6.toml").pulse, duration=0.02)
+    other = scenario.replace(
+        pulse=rearimpact.load_scenario(ROOT / "scenarios" / "dv_9.6.toml").pulse, duration=0.02
+    )
     assert key_of(rearimpact.build(scenario)) == key_of(rearimpact.build(other))
 
 
@@ -73,7 +74,8 @@ def test_everything_settling_reads_changes_the_key():
         "posture": rearimpact.build(scenario.replace(posture=posture)),
         "settle time": rearimpact.build(scenario.replace(settle_time=0.06)),
         "occupant": rearimpact.build(
-            scenario.replace(occupant=ROOT / "urdf" / "occupant_05f.urdf")),
+            scenario.replace(occupant=ROOT / "urdf" / "occupant_05f.urdf")
+        ),
     }
     laws = load_joint_laws(scenario.joints)
     x, y, z = laws["lower_neck"]
@@ -111,8 +113,9 @@ def test_the_key_is_the_same_in_another_process():
         "duration=0.01, settle_time=0.05))\n"
         "print(sim.settling_key())\n"
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                         check=True).stdout.strip()
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.strip()
     assert out == key_of(rearimpact.build(scenario))
 
 

@@ -36,8 +36,16 @@ def _diagonal(q2: float) -> np.ndarray:
 
 
 def _kinematics(q: np.ndarray, v: np.ndarray) -> BodyKinematics:
-    return BodyKinematics(0.0, q, v, np.array([0]), np.eye(3)[None], np.zeros((1, 3)),
-                          np.zeros((1, 3)), np.zeros((1, 3)))
+    return BodyKinematics(
+        0.0,
+        q,
+        v,
+        np.array([0]),
+        np.eye(3)[None],
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+    )
 
 
 @pytest.mark.parametrize("q2", [0.0, 1.1, 2.5])

@@ -33,8 +33,9 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def built():
     scenario = load_scenario(ROOT / "scenarios" / "euroncap_medium_yielding.toml")
-    sim = build(scenario.replace(settle_time=0.0,
-                                 joints=ROOT / "rearimpact" / "data" / "joints.toml"))
+    sim = build(
+        scenario.replace(settle_time=0.0, joints=ROOT / "rearimpact" / "data" / "joints.toml")
+    )
     dynamics = OccupantDynamics(sim.occupant.model, sim.elements, ConstantPulse())
     return sim, dynamics
 
@@ -69,10 +70,10 @@ def test_negative_neck_y_is_extension_on_the_extension_branch(built, joint, thet
     model, q = sim.occupant.model, sim.q_initial.copy()
     j = model.getJointId(joint)
     i = model.joints[j].idx_q
-    q[i:i + 4] = [0.0, 0.0, 0.0, 1.0]
+    q[i : i + 4] = [0.0, 0.0, 0.0, 1.0]
     reference = q.copy()
     turned = pin.Quaternion(pin.exp3(np.array([0.0, theta, 0.0])))
-    q[i:i + 4] = [turned.x, turned.y, turned.z, turned.w]
+    q[i : i + 4] = [turned.x, turned.y, turned.z, turned.w]
     head = model.getJointId("upper_neck")
     moved = com(model, q, head)[0] - com(model, reference, head)[0]
     # 0.1 rad about a pivot 4-14 cm below the head's mass centre: 4-14 mm
@@ -81,10 +82,10 @@ def test_negative_neck_y_is_extension_on_the_extension_branch(built, joint, thet
     assert law.k1_neg != law.k1_pos, "the literature neck law has sides"
     stiffness = law.k1_neg if theta < 0 else law.k1_pos
     channels = element(sim, JointResistance).channels(
-        dynamics.kinematics(0.0, q, np.zeros(model.nv)), np.zeros(0))
+        dynamics.kinematics(0.0, q, np.zeros(model.nv)), np.zeros(0)
+    )
     # inside the stops and without k3: the linear spring; 1e-9 for the rotation round trip
-    assert channels[f"{joint}_flexion_moment_Nm"] == pytest.approx(-stiffness * theta,
-                                                                   rel=1e-9)
+    assert channels[f"{joint}_flexion_moment_Nm"] == pytest.approx(-stiffness * theta, rel=1e-9)
 
 
 def test_recliner_turns_rearward_and_its_moment_resists(built):
@@ -111,8 +112,9 @@ def test_occupant_pressed_into_the_seatback_turns_it_rearward(built):
     q[model.joints[1].idx_q] -= 0.03  # the pelvis 3 cm rearward, into the seatback
     joint = model.getJointId(SEATBACK)
     back = element(sim, PlaneContact, "seatback")
-    contact = back.evaluate(dynamics.kinematics(0.0, q, np.zeros(model.nv)),
-                            np.zeros(len(back.pair_names)))
+    contact = back.evaluate(
+        dynamics.kinematics(0.0, q, np.zeros(model.nv)), np.zeros(len(back.pair_names))
+    )
     k = len(back.pair_names)
     on_occupant, on_plane = contact.forces[:k], contact.forces[k:]
     assert np.sum(on_occupant[:, 0]) > 100.0, "the seatback does not push the occupant forward"

@@ -43,12 +43,20 @@ def test_every_urdf_runs_20_ms_without_nan(urdf):
 @pytest.mark.parametrize("path", SCENARIOS, ids=lambda p: p.stem)
 def test_every_scenario_runs_20_ms(path):
     scenario = rearimpact.load_scenario(path).replace(
-        duration=0.02, settle_time=0.05, output_interval=1e-3)
+        duration=0.02, settle_time=0.05, output_interval=1e-3
+    )
     result = rearimpact.simulate(scenario)
     assert len(result.time) == 21
-    for name in ("chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
-                 "head_accel_g", "chest_accel_g", "seat_pan_force_N", "seatback_force_N",
-                 "lap_force_N"):
+    for name in (
+        "chest_rotation_deg",
+        "neck_rotation_deg",
+        "head_chest_rotation_deg",
+        "head_accel_g",
+        "chest_accel_g",
+        "seat_pan_force_N",
+        "seatback_force_N",
+        "lap_force_N",
+    ):
         assert np.all(np.isfinite(result.channel(name))), name
     assert ("headrest_force_N" in result.channels) == scenario.seat.headrest
 
@@ -115,8 +123,11 @@ def test_conservative_elements_close_the_energy_balance():
     offset[:6] = 0.0
     q_spring = pin.integrate(model, q0, offset)
     laws = {
-        name: (tuple(dataclasses.replace(a, **LOSSLESS) for a in law)
-               if isinstance(law, tuple) else dataclasses.replace(law, **LOSSLESS))
+        name: (
+            tuple(dataclasses.replace(a, **LOSSLESS) for a in law)
+            if isinstance(law, tuple)
+            else dataclasses.replace(law, **LOSSLESS)
+        )
         for name, law in load_joint_laws().items()
     }
     spheres = occupant.spheres_on(("pelvis", "thigh_left", "thigh_right"))
@@ -124,8 +135,15 @@ def test_conservative_elements_close_the_energy_balance():
     pan = Plane(np.zeros(3), np.array([0.0, 0, 1]), np.array([1.0, 0, 0]), 1.0, 1.0)
     elements = [
         JointResistance("joints", model, laws, q_spring, pin.neutral(model)),
-        PlaneContact("pan", pan, law, [s.joint_id for s in spheres], [s.center for s in spheres],
-                     [s.radius for s in spheres], [s.name for s in spheres]),
+        PlaneContact(
+            "pan",
+            pan,
+            law,
+            [s.joint_id for s in spheres],
+            [s.center for s in spheres],
+            [s.radius for s in spheres],
+            [s.name for s in spheres],
+        ),
     ]
     dyn = OccupantDynamics(model, elements, ConstantPulse(value=30.0, length=0.05))
     v0 = np.zeros(model.nv)
@@ -144,7 +162,8 @@ def test_conservative_elements_close_the_energy_balance():
 
 def _short(name="viano_22deg", **changes):
     return rearimpact.load_scenario(ROOT / f"scenarios/{name}.toml").replace(
-        duration=0.1, settle_time=0.0, **changes)
+        duration=0.1, settle_time=0.0, **changes
+    )
 
 
 class _AntiDamper(SettlingDamper):
@@ -180,22 +199,29 @@ def _cycle_dissipation(law):
     the trapezoidal rule on 4 001 points, so the dissipated energy -W - ΔV is exact to
     ~1e-6 of the loop energy.
     """
-    element = PlaneContact("pan", Plane((0, 0, 0), (0, 0, 1), (1, 0, 0), 1.0, 1.0), law, [1],
-                           [[0, 0, 0]], [0.1], ["s"])
+    element = PlaneContact(
+        "pan", Plane((0, 0, 0), (0, 0, 1), (1, 0, 0), 1.0, 1.0), law, [1], [[0, 0, 0]], [0.1], ["s"]
+    )
     element.bind({1: 0})
     t = np.linspace(0.0, 0.1, 4001)
     z = 0.1 - 0.015 * (1 - np.cos(2 * np.pi * t / 0.1))
     vz = -0.015 * 2 * np.pi / 0.1 * np.sin(2 * np.pi * t / 0.1)
     memory, power, stored = element.initial_memory(), [], []
     for zk, vk in zip(z, vz, strict=True):
-        kin = BodyKinematics(0.0, np.zeros(0), np.zeros(0), np.array([1]), np.eye(3)[None],
-                             np.array([[0.0, 0.0, zk]]), np.array([[0.0, 0.0, vk]]),
-                             np.zeros((1, 3)))
+        kin = BodyKinematics(
+            0.0,
+            np.zeros(0),
+            np.zeros(0),
+            np.array([1]),
+            np.eye(3)[None],
+            np.array([[0.0, 0.0, zk]]),
+            np.array([[0.0, 0.0, vk]]),
+            np.zeros((1, 3)),
+        )
         power.append(element.evaluate(kin, memory).forces[0, 2] * vk)
         stored.append(element.stored_energy(kin, memory))
         memory = element.advance_memory(kin, memory)
-    work = np.concatenate([[0.0], np.cumsum(0.5 * (np.array(power[1:]) + power[:-1])
-                                            * np.diff(t))])
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (np.array(power[1:]) + power[:-1]) * np.diff(t))])
     return -work - (np.array(stored) - stored[0])
 
 

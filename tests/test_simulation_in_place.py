@@ -52,11 +52,15 @@ def change_plane_array(sim):
 
 
 def change_model(sim):
-    joint = sim.occupant.model.getJointId("lower_neck") if sim.occupant.model.existJointName(
-        "lower_neck") else 5
+    joint = (
+        sim.occupant.model.getJointId("lower_neck")
+        if sim.occupant.model.existJointName("lower_neck")
+        else 5
+    )
     inertia = sim.occupant.model.inertias[joint]
-    sim.occupant.model.inertias[joint] = pin.Inertia(inertia.mass * 1.1, inertia.lever,
-                                                     inertia.inertia)
+    sim.occupant.model.inertias[joint] = pin.Inertia(
+        inertia.mass * 1.1, inertia.lever, inertia.inertia
+    )
 
 
 def change_laws(sim):
@@ -68,8 +72,9 @@ def change_elements(sim):
     sim.elements.append(sim.elements.pop(0))
 
 
-@pytest.mark.parametrize("change", [change_plane, change_plane_array, change_model,
-                                    change_laws, change_elements])
+@pytest.mark.parametrize(
+    "change", [change_plane, change_plane_array, change_model, change_laws, change_elements]
+)
 def test_each_part_changed_in_place_changes_the_key(sim, change):
     before = sim.settling_key()
     change(sim)

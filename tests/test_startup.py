@@ -20,26 +20,38 @@ def test_import_rearimpact_loads_no_heavy_module():
     assert imported_after("import rearimpact") == []
 
 
-@pytest.mark.parametrize("argv", [
-    ["--help"], ["run", "--help"], ["sweep", "--help"], [],
-    ["run", "no/such/scenario.toml"], ["calibrate", "--fit", "bogus"],
-    ["reproduce", "--workers", "0"],
-])
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--help"],
+        ["run", "--help"],
+        ["sweep", "--help"],
+        [],
+        ["run", "no/such/scenario.toml"],
+        ["calibrate", "--fit", "bogus"],
+        ["reproduce", "--workers", "0"],
+    ],
+)
 def test_cli_help_and_argument_errors_load_no_heavy_module(argv):
-    code = ("from rearimpact.cli import main\n"
-            f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, 2)\n"
-            "else:\n    raise AssertionError('no SystemExit')")
+    code = (
+        "from rearimpact.cli import main\n"
+        f"try:\n    main({argv!r})\nexcept SystemExit as exc:\n    assert exc.code in (0, 2)\n"
+        "else:\n    raise AssertionError('no SystemExit')"
+    )
     assert imported_after(code) == []
 
 
 def test_simulation_module_defers_the_urdf_filter_and_plot_libraries():
     """yourdfpy (trimesh), scipy.signal/stats/optimize and matplotlib load when used."""
     code = "import rearimpact.engine.simulation"
-    probe = (f"import sys\n{code}\nprint(','.join(m for m in ('yourdfpy', 'trimesh', "
-             "'scipy.signal', 'scipy.stats', 'scipy.optimize', 'matplotlib', 'meshcat', "
-             "'tqdm') if m in sys.modules))")
-    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                          timeout=120)
+    probe = (
+        f"import sys\n{code}\nprint(','.join(m for m in ('yourdfpy', 'trimesh', "
+        "'scipy.signal', 'scipy.stats', 'scipy.optimize', 'matplotlib', 'meshcat', "
+        "'tqdm') if m in sys.modules))"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == ""
 
@@ -94,14 +106,18 @@ def test_run_loads_no_study_plot_or_viewer_library(tmp_path):
     scenario.write_text(
         f"base = {str(Path(rearimpact.__file__).parents[1] / 'scenarios/viano_22deg.toml')!r}\n"
         'name = "short"\n[simulation]\nduration = 0.01\nsettle_time = 0.0\n'
-        "output_interval = 1e-3\n")
-    code = ("from rearimpact.cli import main\n"
-            f"assert main(['run', {str(scenario)!r}, '--out', {str(tmp_path / 'out')!r}]) "
-            "in (0, None)")
+        "output_interval = 1e-3\n"
+    )
+    code = (
+        "from rearimpact.cli import main\n"
+        f"assert main(['run', {str(scenario)!r}, '--out', {str(tmp_path / 'out')!r}]) "
+        "in (0, None)"
+    )
     later = ("dask", "distributed", "SALib", "chaospy", "matplotlib", "meshcat")
     probe = f"import sys\n{code}\nprint(','.join(m for m in {later!r} if m in sys.modules))"
-    proc = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
-                          timeout=600)
+    proc = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=600
+    )
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "result.npz").is_file()
     assert proc.stdout.splitlines()[-1] == ""

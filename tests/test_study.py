@@ -41,17 +41,26 @@ def test_scenario_from_data_is_load_scenario():
 
 
 def test_grid_is_full_factorial_first_key_slowest(tmp_path):
-    s = study(tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n'
-                        '"seat.back_angle_deg" = [9.0, 22.0, 35.0]\n'
-                        '"seat.backset" = [0.0, 0.1]\n"belts.lap.slack" = [0.0, 0.05]\n')
+    s = study(
+        tmp_path,
+        '[design]\ntype = "grid"\n[design.parameters]\n'
+        '"seat.back_angle_deg" = [9.0, 22.0, 35.0]\n'
+        '"seat.backset" = [0.0, 0.1]\n"belts.lap.slack" = [0.0, 0.05]\n',
+    )
     assert len(s.cases) == 3 * 2 * 2
     assert s.parameters == ("seat.back_angle_deg", "seat.backset", "belts.lap.slack")
     assert [c.index for c in s.cases] == list(range(12))
-    assert s.cases[0].values == {"seat.back_angle_deg": 9.0, "seat.backset": 0.0,
-                                 "belts.lap.slack": 0.0}
+    assert s.cases[0].values == {
+        "seat.back_angle_deg": 9.0,
+        "seat.backset": 0.0,
+        "belts.lap.slack": 0.0,
+    }
     assert s.cases[1].values["belts.lap.slack"] == 0.05
-    assert s.cases[4].values == {"seat.back_angle_deg": 22.0, "seat.backset": 0.0,
-                                 "belts.lap.slack": 0.0}
+    assert s.cases[4].values == {
+        "seat.back_angle_deg": 22.0,
+        "seat.backset": 0.0,
+        "belts.lap.slack": 0.0,
+    }
     assert len({tuple(c.values.values()) for c in s.cases}) == 12
     sc = s.scenario(s.cases[11])
     assert (sc.seat.back_angle_deg, sc.seat.backset, sc.belts[0].law.slack) == (35.0, 0.1, 0.05)
@@ -59,17 +68,22 @@ def test_grid_is_full_factorial_first_key_slowest(tmp_path):
 
 
 def test_dotted_toml_keys_equal_quoted_keys(tmp_path):
-    quoted = study(tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n'
-                             '"seat.backset" = [0.0, 0.1]\n')
-    dotted = study(tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n'
-                             'seat.backset = [0.0, 0.1]\n')
+    quoted = study(
+        tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = [0.0, 0.1]\n'
+    )
+    dotted = study(
+        tmp_path, '[design]\ntype = "grid"\n[design.parameters]\nseat.backset = [0.0, 0.1]\n'
+    )
     assert quoted.cases == dotted.cases
 
 
 def test_fixed_keys_apply_to_every_case(tmp_path):
-    s = study(tmp_path, '[fixed]\n"simulation.duration" = 0.02\n"pulse.delta_v" = 6.4\n'
-                        '[design]\ntype = "list"\n[[design.cases]]\n"seat.backset" = 0.01\n'
-                        '[[design.cases]]\n"seat.backset" = 0.02\n')
+    s = study(
+        tmp_path,
+        '[fixed]\n"simulation.duration" = 0.02\n"pulse.delta_v" = 6.4\n'
+        '[design]\ntype = "list"\n[[design.cases]]\n"seat.backset" = 0.01\n'
+        '[[design.cases]]\n"seat.backset" = 0.02\n',
+    )
     for case, backset in zip(s.cases, (0.01, 0.02), strict=True):
         sc = s.scenario(case)
         assert (sc.duration, sc.seat.backset) == (0.02, backset)
@@ -78,10 +92,13 @@ def test_fixed_keys_apply_to_every_case(tmp_path):
 
 
 def test_list_gives_the_cases_in_order(tmp_path):
-    s = study(tmp_path, '[design]\ntype = "list"\n'
-                        '[[design.cases]]\n"seat.back_angle_deg" = 9.0\n"seat.headrest" = false\n'
-                        '[[design.cases]]\n"seat.back_angle_deg" = 35.0\n"seat.headrest" = true\n'
-                        '[[design.cases]]\n"seat.headrest" = true\n"seat.back_angle_deg" = 22.0\n')
+    s = study(
+        tmp_path,
+        '[design]\ntype = "list"\n'
+        '[[design.cases]]\n"seat.back_angle_deg" = 9.0\n"seat.headrest" = false\n'
+        '[[design.cases]]\n"seat.back_angle_deg" = 35.0\n"seat.headrest" = true\n'
+        '[[design.cases]]\n"seat.headrest" = true\n"seat.back_angle_deg" = 22.0\n',
+    )
     assert [c.values for c in s.cases] == [
         {"seat.back_angle_deg": 9.0, "seat.headrest": False},
         {"seat.back_angle_deg": 35.0, "seat.headrest": True},
@@ -92,14 +109,20 @@ def test_list_gives_the_cases_in_order(tmp_path):
 
 
 def test_list_cases_must_set_the_same_keys(tmp_path):
-    fails(tmp_path, '[design]\ntype = "list"\n[[design.cases]]\n"seat.backset" = 0.0\n'
-                    '[[design.cases]]\n"seat.back_angle_deg" = 9.0\n',
-          "design.cases[1]", "the same keys as cases[0]: seat.backset")
+    fails(
+        tmp_path,
+        '[design]\ntype = "list"\n[[design.cases]]\n"seat.backset" = 0.0\n'
+        '[[design.cases]]\n"seat.back_angle_deg" = 9.0\n',
+        "design.cases[1]",
+        "the same keys as cases[0]: seat.backset",
+    )
 
 
 def test_lhs_is_seeded_bounded_and_stratified(tmp_path):
-    body = ('[design]\ntype = "lhs"\nsamples = 8\nseed = {seed}\n[design.parameters]\n'
-            '"seat.back_angle_deg" = [9.0, 35.0]\n"seat.backset" = [0.0, 0.1]\n')
+    body = (
+        '[design]\ntype = "lhs"\nsamples = 8\nseed = {seed}\n[design.parameters]\n'
+        '"seat.back_angle_deg" = [9.0, 35.0]\n"seat.backset" = [0.0, 0.1]\n'
+    )
     a = study(tmp_path, body.format(seed=3))
     b = study(tmp_path, body.format(seed=3))
     c = study(tmp_path, body.format(seed=4))
@@ -116,38 +139,66 @@ def test_lhs_is_seeded_bounded_and_stratified(tmp_path):
 
 def test_unknown_keys_named_in_one_message_with_valid_keys(tmp_path):
     message = fails(
-        tmp_path, '[fixed]\n"pulse.colour" = 1\n[design]\ntype = "grid"\n[design.parameters]\n'
-                  '"seat.backrest" = [1.0]\n"seat.backset" = [0.0]\n"belts.rear.slack" = [0.0]\n'
-                  '"contact.headrest.K0" = [1e4]\n',
+        tmp_path,
+        '[fixed]\n"pulse.colour" = 1\n[design]\ntype = "grid"\n[design.parameters]\n'
+        '"seat.backrest" = [1.0]\n"seat.backset" = [0.0]\n"belts.rear.slack" = [0.0]\n'
+        '"contact.headrest.K0" = [1e4]\n',
         "scenario key = 'pulse.colour'; allowed: a key of [pulse]: shape, peak_g, duration, "
-        "delta_v", "scenario key = 'seat.backrest'; allowed: a key of [seat]: back_angle_deg,",
-        "scenario key = 'belts.rear.slack'; allowed: a key of [belts]: lap", str(BASE))
+        "delta_v",
+        "scenario key = 'seat.backrest'; allowed: a key of [seat]: back_angle_deg,",
+        "scenario key = 'belts.rear.slack'; allowed: a key of [belts]: lap",
+        str(BASE),
+    )
     assert "'seat.backset'" not in message and "contact.headrest.K0" not in message
     assert re.search(r"\[seat\]: [^;]*\bbackset\b", message)
 
 
 def test_key_below_a_value_is_unknown(tmp_path):
-    fails(tmp_path, '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset.x" = [0.0]\n',
-          "scenario key = 'seat.backset.x'; allowed: a key of [seat]:")
+    fails(
+        tmp_path,
+        '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset.x" = [0.0]\n',
+        "scenario key = 'seat.backset.x'; allowed: a key of [seat]:",
+    )
 
 
-@pytest.mark.parametrize("body, parts", [
-    ('[design]\ntype = "sobol"\n', ("design.type = 'sobol'", "grid, list, lhs")),
-    ('[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = []\n',
-     ("design.parameters.seat.backset = []", "non-empty list of distinct")),
-    ('[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = [0.0, 0.0]\n',
-     ("non-empty list of distinct",)),
-    ('[design]\ntype = "lhs"\nsamples = 0\nseed = 1\n[design.parameters]\n'
-     '"seat.backset" = [0.0, 0.1]\n', ("design.samples = 0", "an integer >= 1")),
-    ('[design]\ntype = "lhs"\nsamples = 4\n[design.parameters]\n"seat.backset" = [0.0, 0.1]\n',
-     ("missing key 'design.seed'",)),
-    ('[design]\ntype = "lhs"\nsamples = 4\nseed = 1\n[design.parameters]\n'
-     '"seat.backset" = [0.1, 0.0]\n', ("design.parameters.seat.backset", "low < high")),
-    ('[fixed]\n"seat.backset" = 0.0\n[design]\ntype = "grid"\n[design.parameters]\n'
-     '"seat.backset" = [0.0]\n', ("fixed.seat.backset", "a key the design does not vary")),
-    ('[design]\ntype = "grid"\ncolour = 1\n[design.parameters]\n"seat.backset" = [0.0]\n',
-     ("unknown key 'design.colour'",)),
-])
+@pytest.mark.parametrize(
+    "body, parts",
+    [
+        ('[design]\ntype = "sobol"\n', ("design.type = 'sobol'", "grid, list, lhs")),
+        (
+            '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = []\n',
+            ("design.parameters.seat.backset = []", "non-empty list of distinct"),
+        ),
+        (
+            '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = [0.0, 0.0]\n',
+            ("non-empty list of distinct",),
+        ),
+        (
+            '[design]\ntype = "lhs"\nsamples = 0\nseed = 1\n[design.parameters]\n'
+            '"seat.backset" = [0.0, 0.1]\n',
+            ("design.samples = 0", "an integer >= 1"),
+        ),
+        (
+            '[design]\ntype = "lhs"\nsamples = 4\n'
+            '[design.parameters]\n"seat.backset" = [0.0, 0.1]\n',
+            ("missing key 'design.seed'",),
+        ),
+        (
+            '[design]\ntype = "lhs"\nsamples = 4\nseed = 1\n[design.parameters]\n'
+            '"seat.backset" = [0.1, 0.0]\n',
+            ("design.parameters.seat.backset", "low < high"),
+        ),
+        (
+            '[fixed]\n"seat.backset" = 0.0\n[design]\ntype = "grid"\n[design.parameters]\n'
+            '"seat.backset" = [0.0]\n',
+            ("fixed.seat.backset", "a key the design does not vary"),
+        ),
+        (
+            '[design]\ntype = "grid"\ncolour = 1\n[design.parameters]\n"seat.backset" = [0.0]\n',
+            ("unknown key 'design.colour'",),
+        ),
+    ],
+)
 def test_bad_design_is_named(tmp_path, body, parts):
     fails(tmp_path, body, *parts)
 

@@ -21,8 +21,10 @@ from rearimpact.studies.study_check import PROBE_SAMPLES, PROBE_STEP
 ROOT = Path(__file__).resolve().parents[1]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
 HEAD = f'name = "c"\nbase = "{BASE.as_posix()}"\n'
-FIXED = ('[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
-         '"simulation.output_interval" = 1e-3\n')
+FIXED = (
+    '[fixed]\n"simulation.duration" = 0.005\n"simulation.settle_time" = 0.0\n'
+    '"simulation.output_interval" = 1e-3\n'
+)
 GRID = '[design]\ntype = "grid"\n[design.parameters]\n"seat.backset" = [0.1, 0.14]\n'
 METRIC = '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
 
@@ -49,25 +51,34 @@ def runs(monkeypatch):
 
 def refused(tmp_path: Path, capsys, text: str, *options: str) -> str:
     out = tmp_path / "out"
-    status = main(["sweep", str(write(tmp_path, text)), "--out", str(out), "--workers", "1",
-                   *options])
+    status = main(
+        ["sweep", str(write(tmp_path, text)), "--out", str(out), "--workers", "1", *options]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert status == 2 and len(err) == 1, err
     assert not (out / TABLE).exists() and not (out / "cases").exists()
     return err[0]
 
 
-@pytest.mark.parametrize("metric, expected", [
-    ('channel = "head_chest_rotaton_deg"',
-     "channel = 'head_chest_rotaton_deg' is not a channel of headrest_22deg.toml's results "
-     "(did you mean 'head_chest_rotation_deg'"),
-    ('criterion = "NICC"', "criterion = 'NICC' is not a criterion of headrest_22deg.toml's "
-     "results (did you mean 'NIC'"),
-])
-def test_unknown_metric_is_refused_after_one_short_run(tmp_path, capsys, runs, metric,
-                                                       expected):
-    line = refused(tmp_path, capsys, f"{HEAD}{FIXED}{GRID}[[metrics]]\n{metric}\n",
-                   "--save-results")
+@pytest.mark.parametrize(
+    "metric, expected",
+    [
+        (
+            'channel = "head_chest_rotaton_deg"',
+            "channel = 'head_chest_rotaton_deg' is not a channel of headrest_22deg.toml's results "
+            "(did you mean 'head_chest_rotation_deg'",
+        ),
+        (
+            'criterion = "NICC"',
+            "criterion = 'NICC' is not a criterion of headrest_22deg.toml's "
+            "results (did you mean 'NIC'",
+        ),
+    ],
+)
+def test_unknown_metric_is_refused_after_one_short_run(tmp_path, capsys, runs, metric, expected):
+    line = refused(
+        tmp_path, capsys, f"{HEAD}{FIXED}{GRID}[[metrics]]\n{metric}\n", "--save-results"
+    )
     assert expected in line and "; allowed: " in line, line
     # the one short run names the channels: PROBE_SAMPLES steps of PROBE_STEP, 1e-12 s
     # for the float product
@@ -86,8 +97,13 @@ def test_known_metrics_pass_the_check_and_the_sweep_runs(tmp_path, capsys, runs)
 def test_key_naming_a_table_is_refused(tmp_path):
     for key in ("seat", "belts.lap", "integrator"):
         with pytest.raises(ScenarioError) as info:
-            load_study(write(tmp_path, f'{HEAD}[design]\ntype = "grid"\n[design.parameters]\n'
-                                       f'"{key}" = [1, 2]\n{METRIC}'))
+            load_study(
+                write(
+                    tmp_path,
+                    f'{HEAD}[design]\ntype = "grid"\n[design.parameters]\n'
+                    f'"{key}" = [1, 2]\n{METRIC}',
+                )
+            )
         message = str(info.value)
         assert f"scenario key {key} names the table [{key}]" in message, message
         assert "allowed: a key inside it: " in message and "\n" not in message
@@ -96,22 +112,42 @@ def test_key_naming_a_table_is_refused(tmp_path):
 HUGE = "1" + "0" * 400
 
 
-@pytest.mark.parametrize("design, expected", [
-    (f'type = "grid"\n[design.parameters]\n"seat.backset" = [0.1, {HUGE}]\n',
-     "design.parameters.seat.backset = [0.1, 1000"),
-    ('type = "grid"\n[design.parameters]\n"seat.backset" = [0.1, nan]\n',
-     "design.parameters.seat.backset = [0.1, nan]"),
-    (f'type = "lhs"\nsamples = 2\nseed = 1\n[design.parameters]\n"seat.backset" = [0, {HUGE}]\n',
-     "design.parameters.seat.backset = [0, 1000"),
-    ('type = "lhs"\nsamples = 2\nseed = 1\n[design.parameters]\n"seat.backset" = [0, inf]\n',
-     "design.parameters.seat.backset = [0, inf]"),
-    (f'type = "lhs"\nsamples = {HUGE}\nseed = 1\n[design.parameters]\n'
-     '"seat.backset" = [0, 0.1]\n', "design.samples = 1000"),
-    (f'type = "lhs"\nsamples = 2\nseed = {HUGE}\n[design.parameters]\n'
-     '"seat.backset" = [0, 0.1]\n', "design.seed = 1000"),
-    (f'type = "list"\n[[design.cases]]\n"seat.backset" = {HUGE}\n',
-     "design.cases[0].seat.backset = 1000"),
-])
+@pytest.mark.parametrize(
+    "design, expected",
+    [
+        (
+            f'type = "grid"\n[design.parameters]\n"seat.backset" = [0.1, {HUGE}]\n',
+            "design.parameters.seat.backset = [0.1, 1000",
+        ),
+        (
+            'type = "grid"\n[design.parameters]\n"seat.backset" = [0.1, nan]\n',
+            "design.parameters.seat.backset = [0.1, nan]",
+        ),
+        (
+            f'type = "lhs"\nsamples = 2\nseed = 1\n'
+            f'[design.parameters]\n"seat.backset" = [0, {HUGE}]\n',
+            "design.parameters.seat.backset = [0, 1000",
+        ),
+        (
+            'type = "lhs"\nsamples = 2\nseed = 1\n[design.parameters]\n"seat.backset" = [0, inf]\n',
+            "design.parameters.seat.backset = [0, inf]",
+        ),
+        (
+            f'type = "lhs"\nsamples = {HUGE}\nseed = 1\n[design.parameters]\n'
+            '"seat.backset" = [0, 0.1]\n',
+            "design.samples = 1000",
+        ),
+        (
+            f'type = "lhs"\nsamples = 2\nseed = {HUGE}\n[design.parameters]\n'
+            '"seat.backset" = [0, 0.1]\n',
+            "design.seed = 1000",
+        ),
+        (
+            f'type = "list"\n[[design.cases]]\n"seat.backset" = {HUGE}\n',
+            "design.cases[0].seat.backset = 1000",
+        ),
+    ],
+)
 def test_huge_or_non_finite_design_numbers_are_one_line(tmp_path, design, expected):
     with pytest.raises(ScenarioError) as info:
         load_study(write(tmp_path, f"{HEAD}[design]\n{design}{METRIC}"))
@@ -122,8 +158,7 @@ def test_huge_or_non_finite_design_numbers_are_one_line(tmp_path, design, expect
 def test_huge_or_non_finite_fixed_number_is_one_line(tmp_path):
     for value in (HUGE, "-inf", f"[0.1, {HUGE}]"):
         with pytest.raises(ScenarioError) as info:
-            load_study(write(tmp_path, f'{HEAD}[fixed]\n"pulse.delta_v" = {value}\n{GRID}'
-                                       f'{METRIC}'))
+            load_study(write(tmp_path, f'{HEAD}[fixed]\n"pulse.delta_v" = {value}\n{GRID}{METRIC}'))
         message = str(info.value)
         assert "fixed.pulse.delta_v = " in message and "allowed: finite numbers" in message
         assert "\n" not in message
@@ -132,14 +167,19 @@ def test_huge_or_non_finite_fixed_number_is_one_line(tmp_path):
 def test_design_with_too_many_cases_is_refused(tmp_path):
     values = ", ".join(str(i / 1e4) for i in range(320))
     with pytest.raises(ScenarioError, match=f"at most {MAX_CASES} cases"):
-        load_study(write(tmp_path, f'{HEAD}[design]\ntype = "grid"\n[design.parameters]\n'
-                                   f'"seat.backset" = [{values}]\n'
-                                   f'"pulse.delta_v" = [{values}]\n{METRIC}'))
+        load_study(
+            write(
+                tmp_path,
+                f'{HEAD}[design]\ntype = "grid"\n[design.parameters]\n'
+                f'"seat.backset" = [{values}]\n'
+                f'"pulse.delta_v" = [{values}]\n{METRIC}',
+            )
+        )
 
 
 def test_non_utf8_study_or_base_is_one_line(tmp_path):
     path = tmp_path / "study.toml"
-    path.write_bytes(f"{HEAD}{GRID}{METRIC}".encode() + b'# caf\xe9\n')
+    path.write_bytes(f"{HEAD}{GRID}{METRIC}".encode() + b"# caf\xe9\n")
     with pytest.raises(ScenarioError, match=r"study.toml: line 9: byte 0xe9 is not UTF-8 text"):
         load_study(path)
     base = tmp_path / "base.toml"

@@ -31,23 +31,32 @@ def imported_test_modules(source: str) -> list[str]:
     return sorted(set(found))
 
 
-@pytest.mark.parametrize("path", sorted(TESTS.rglob("*.py")), ids=lambda p: str(
-    p.relative_to(TESTS)))
+@pytest.mark.parametrize(
+    "path", sorted(TESTS.rglob("*.py")), ids=lambda p: str(p.relative_to(TESTS))
+)
 def test_no_module_of_the_suite_imports_a_test_module(path):
     assert imported_test_modules(path.read_text()) == [], f"{path.name}: import from tests/helpers"
 
 
-@pytest.mark.parametrize("line, imported", [
-    ("from tests.test_cli import SHORT", ["tests.test_cli", "tests.test_cli.SHORT"]),
-    ("from test_cli import SHORT, write", ["test_cli", "test_cli.SHORT", "test_cli.write"]),
-    ("import tests.test_sweep", ["tests.test_sweep"]),
-    ("def f():\n    from tests import test_injury", ["tests.test_injury"]),
-    ("from . import test_belt", ["test_belt"]),
-])
+@pytest.mark.parametrize(
+    "line, imported",
+    [
+        ("from tests.test_cli import SHORT", ["tests.test_cli", "tests.test_cli.SHORT"]),
+        ("from test_cli import SHORT, write", ["test_cli", "test_cli.SHORT", "test_cli.write"]),
+        ("import tests.test_sweep", ["tests.test_sweep"]),
+        ("def f():\n    from tests import test_injury", ["tests.test_injury"]),
+        ("from . import test_belt", ["test_belt"]),
+    ],
+)
 def test_the_check_finds_an_import_of_a_test_module(line, imported):
     assert imported_test_modules(line) == imported
 
 
 def test_the_check_passes_helpers_and_other_packages_test_modules():
-    assert imported_test_modules("from helpers.cli import SHORT\nimport rearimpact.testing\n"
-                                 "from SALib.test_functions import Ishigami") == []
+    assert (
+        imported_test_modules(
+            "from helpers.cli import SHORT\nimport rearimpact.testing\n"
+            "from SALib.test_functions import Ishigami"
+        )
+        == []
+    )

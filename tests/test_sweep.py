@@ -53,10 +53,13 @@ def test_the_failed_cases_are_the_diverging_and_the_invalid_ones(failing_sweep):
     assert set(failing_sweep[2].failed) == {"case_0003", "case_0004", "case_0005"}
 
 
-@pytest.mark.parametrize("case, cause", [
-    ("case_0003", "SimulationError: integration diverged"),
-    ("case_0004", "seat.back_angle_deg = 70.0; allowed: a number in [0, 60]"),
-])
+@pytest.mark.parametrize(
+    "case, cause",
+    [
+        ("case_0003", "SimulationError: integration diverged"),
+        ("case_0004", "seat.back_angle_deg = 70.0; allowed: a number in [0, 60]"),
+    ],
+)
 def test_a_failed_case_records_its_cause(failing_sweep, case, cause):
     assert cause in failing_sweep[2].failed[case]
 
@@ -97,15 +100,16 @@ def test_plot_sweep_draws_a_heatmap_and_one_line_plot_per_parameter(failing_swee
     study, out, _ = failing_sweep
     written = plot_sweep(study, out)
     assert sorted(p.name for p in written) == [
-        "fake_deg_max_heatmap.png", "fake_deg_max_vs_seat-back_angle_deg.png",
-        "fake_deg_max_vs_seat-backset.png"]
+        "fake_deg_max_heatmap.png",
+        "fake_deg_max_vs_seat-back_angle_deg.png",
+        "fake_deg_max_vs_seat-backset.png",
+    ]
     for path in written:
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_resume_after_interrupt_runs_no_case_twice(tmp_path, fake):
-    study = load_study(write_study(tmp_path, "[9.0, 22.0]",
-                                   '[[metrics]]\nchannel = "fake_deg"\n'))
+    study = load_study(write_study(tmp_path, "[9.0, 22.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     out = tmp_path / "out"
 
     seen = []
@@ -142,14 +146,15 @@ def test_existing_table_needs_resume_and_the_same_study(tmp_path, fake):
         run_sweep(study, out, pool)
         with pytest.raises(ScenarioError, match="results.csv exists; allowed: --resume"):
             run_sweep(study, out, pool)
-        other = load_study(write_study(tmp_path, "[10.0]",
-                                       '[[metrics]]\nchannel = "fake_deg"\n'))
+        other = load_study(write_study(tmp_path, "[10.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
         with pytest.raises(ScenarioError, match="is not a case of"):
             run_sweep(other, out, pool, resume=True)
 
 
-REAL_METRICS = ('[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
-                '[[metrics]]\ncriterion = "head-to-torso rotation"\n')
+REAL_METRICS = (
+    '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
+    '[[metrics]]\ncriterion = "head-to-torso rotation"\n'
+)
 
 
 @pytest.fixture(scope="module")
@@ -157,8 +162,10 @@ def pool_sweep(tmp_path_factory):
     """Four real cases through ``rearimpact sweep --workers 2``: (study, output table rows)."""
     tmp = tmp_path_factory.mktemp("pool")
     path = write_study(tmp, "[9.0, 35.0]", REAL_METRICS)
-    assert main(["sweep", str(path), "--out", str(tmp / "out"), "--workers", "2",
-                 "--save-results"]) == 0
+    assert (
+        main(["sweep", str(path), "--out", str(tmp / "out"), "--workers", "2", "--save-results"])
+        == 0
+    )
     return path, tmp / "out", read_table(tmp / "out" / TABLE)
 
 
@@ -183,7 +190,8 @@ def test_pool_equals_cases_run_one_by_one(pool_sweep, tmp_path):
         saved = Result.load(out / "cases" / case.id)
         # the saved result holds the channel as float32 (Result.save): the peak to 2^-24
         assert float(saved.channel("head_chest_rotation_deg").max()) == pytest.approx(
-            peak, rel=2.0**-24, abs=0.0)
+            peak, rel=2.0**-24, abs=0.0
+        )
 
 
 def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypatch):
@@ -192,10 +200,12 @@ def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypa
     only, 1e-9)."""
     from helpers.results import synthetic
 
-    monkeypatch.setattr(rearimpact.engine.simulation, "simulate", lambda scenario: synthetic(
-        constant_head_g=scenario.seat.back_angle_deg / 3))
-    study = load_study(write_study(tmp_path, "[9.0, 30.0]",
-                                   '[[metrics]]\ncriterion = "HIC36"\n'))
+    monkeypatch.setattr(
+        rearimpact.engine.simulation,
+        "simulate",
+        lambda scenario: synthetic(constant_head_g=scenario.seat.back_angle_deg / 3),
+    )
+    study = load_study(write_study(tmp_path, "[9.0, 30.0]", '[[metrics]]\ncriterion = "HIC36"\n'))
     with ThreadPoolExecutor(1) as pool:
         assert not run_sweep(study, tmp_path / "out", pool).failed
     table = rows(tmp_path / "out")
@@ -208,10 +218,19 @@ def test_criterion_metric_is_the_named_criterion_of_each_case(tmp_path, monkeypa
 def test_dask_cluster_equals_local_pool(pool_sweep, tmp_path):
     distributed = pytest.importorskip("distributed")
     path, _, table = pool_sweep
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None, processes=True) as cluster:
-        status = main(["sweep", str(path), "--out", str(tmp_path / "dask"),
-                       "--scheduler", cluster.scheduler_address])
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address=None, processes=True
+    ) as cluster:
+        status = main(
+            [
+                "sweep",
+                str(path),
+                "--out",
+                str(tmp_path / "dask"),
+                "--scheduler",
+                cluster.scheduler_address,
+            ]
+        )
     assert status == 0
     assert without_wall(read_table(tmp_path / "dask" / TABLE)) == without_wall(table)
 
@@ -221,28 +240,35 @@ def test_a_study_whose_every_case_is_invalid_is_refused_before_any(tmp_path, cap
     assert main(["sweep", str(path), "--out", str(tmp_path / "out"), "--workers", "1"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1, err
-    assert f"{path}: every one of its 2 cases is refused, so none is run; the first, " \
-           "case_0000: " in err[0]
+    assert (
+        f"{path}: every one of its 2 cases is refused, so none is run; the first, "
+        "case_0000: " in err[0]
+    )
     assert "seat.back_angle_deg = 70.0; allowed: a number in [0, 60] [deg]" in err[0]
     assert not (tmp_path / "out").exists()
 
 
 def test_cli_unknown_key_is_one_error_line(tmp_path, capsys):
     path = tmp_path / "study.toml"
-    path.write_text(f'base = "{BASE.as_posix()}"\n[design]\ntype = "grid"\n'
-                    '[design.parameters]\n"seat.recline" = [1.0]\n[[metrics]]\nchannel = "x"\n')
+    path.write_text(
+        f'base = "{BASE.as_posix()}"\n[design]\ntype = "grid"\n'
+        '[design.parameters]\n"seat.recline" = [1.0]\n[[metrics]]\nchannel = "x"\n'
+    )
     assert main(["sweep", str(path), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "scenario key = 'seat.recline'; allowed: a key of [seat]" in err[0]
     assert not (tmp_path / "out").exists()
 
 
-ENERGY_MESSAGE = ("the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
-                  "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance")
+ENERGY_MESSAGE = (
+    "the energy balance does not close: residual 41.2 J is 3.1 % of the pulse "
+    "work 1329 J (allowed 1 %); use a smaller [integrator] step or tolerance"
+)
 
 
-def test_energy_balance_failure_is_a_failed_case_and_the_sweep_goes_on(tmp_path, monkeypatch,
-                                                                       capsys):
+def test_energy_balance_failure_is_a_failed_case_and_the_sweep_goes_on(
+    tmp_path, monkeypatch, capsys
+):
     def simulate(scenario):
         if scenario.seat.backset == 0.1:
             raise SimulationError(f"{scenario.path}: {ENERGY_MESSAGE}")
@@ -261,8 +287,7 @@ def test_energy_balance_failure_is_a_failed_case_and_the_sweep_goes_on(tmp_path,
     assert float(table["case_0002"]["fake_deg_max"]) == pytest.approx(22.0, rel=1e-12)
     captured = capsys.readouterr()
     assert "2 of 4 ok, 2 failed" in captured.out
-    assert f"failed case_0001, case_0003: SimulationError: {BASE}: {ENERGY_MESSAGE}" \
-        in captured.out
+    assert f"failed case_0001, case_0003: SimulationError: {BASE}: {ENERGY_MESSAGE}" in captured.out
     # stderr is not a terminal: one log line per case, no bar
     log = captured.err.splitlines()
     assert len(log) == 4 and sum("failed: SimulationError" in line for line in log) == 2, log
@@ -275,8 +300,7 @@ class FakeTTY(io.StringIO):
 
 
 def test_progress_is_a_bar_of_cases_on_a_terminal(tmp_path, fake):
-    study = load_study(write_study(tmp_path, "[9.0, 35.0]",
-                                   '[[metrics]]\nchannel = "fake_deg"\n'))
+    study = load_study(write_study(tmp_path, "[9.0, 35.0]", '[[metrics]]\nchannel = "fake_deg"\n'))
     stream = FakeTTY()
     progress = SweepProgress(len(study.cases), stream)
     with ThreadPoolExecutor(2) as pool:

@@ -33,10 +33,12 @@ METRIC = '[[metrics]]\nchannel = "head_chest_rotation_deg"\n'
 
 def write_study(tmp_path: Path, fixed: str, parameters: str, metrics: str = METRIC) -> Path:
     path = tmp_path / "study.toml"
-    path.write_text(f'name = "r"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
-                    f'"simulation.settle_time" = 0.0\n"simulation.output_interval" = 1e-3\n'
-                    f'{fixed}[design]\ntype = "grid"\n[design.parameters]\n{parameters}'
-                    f'{metrics}')
+    path.write_text(
+        f'name = "r"\nbase = "{BASE.as_posix()}"\n[fixed]\n'
+        f'"simulation.settle_time" = 0.0\n"simulation.output_interval" = 1e-3\n'
+        f'{fixed}[design]\ntype = "grid"\n[design.parameters]\n{parameters}'
+        f"{metrics}"
+    )
     return path
 
 
@@ -48,9 +50,14 @@ SLOW = '"simulation.duration" = 0.1\n"integrator.step" = 2e-5\n'
 
 def sweep_process(study: Path, out: Path, *options: str) -> subprocess.Popen:
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "rearimpact.cli", "sweep", str(study),
-                             "--out", str(out), *options], env=env, cwd=ROOT,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "rearimpact.cli", "sweep", str(study), "--out", str(out), *options],
+        env=env,
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
@@ -61,8 +68,10 @@ def test_second_sweep_on_a_locked_directory_exits_2_naming_the_holder(tmp_path):
         _, err = second.communicate(timeout=300)
         assert second.returncode == 2, err
         line = error_line(err)
-        assert f"{out}: in use by another sweep (pid {os.getpid()} on " \
-               f"{socket.gethostname()} since " in line
+        assert (
+            f"{out}: in use by another sweep (pid {os.getpid()} on "
+            f"{socket.gethostname()} since " in line
+        )
         assert not (out / TABLE).exists()
     assert not (out / LOCK_FILE).exists()
     # the lock is gone with its holder: the same sweep now runs, and leaves no lock file
@@ -81,8 +90,7 @@ def test_sweep_running_on_out_refuses_another_and_its_lock_dies_with_it(tmp_path
         wait_for(lambda: (out / TABLE).exists(), 300, "the first sweep's table")
         assert (out / LOCK_FILE).read_text().startswith(f"pid {first.pid} on ")
         # the second sweep needs a few seconds to start; the first has 8 cases of 1-2 s
-        assert main(["sweep", str(study), "--out", str(out), "--workers", "1",
-                     "--resume"]) == 2
+        assert main(["sweep", str(study), "--out", str(out), "--workers", "1", "--resume"]) == 2
         line = error_line(capsys.readouterr().err)
         assert f"{out}: in use by another sweep (pid {first.pid} on " in line, line
         assert first.poll() is None, "the first sweep ended before the second was refused"
@@ -102,8 +110,11 @@ def test_workers_of_a_killed_sweep_exit_and_write_nothing_more(tmp_path):
     out = tmp_path / "out"
     sweep = sweep_process(study, out, "--workers", "2", "--save-results")
     try:
-        wait_for(lambda: (out / TABLE).exists() and len(read_table(out / TABLE)[1]) >= 1,
-                 300, "the first finished case")
+        wait_for(
+            lambda: (out / TABLE).exists() and len(read_table(out / TABLE)[1]) >= 1,
+            300,
+            "the first finished case",
+        )
         workers = children(sweep.pid)
         assert len(workers) == 2, workers
     finally:
@@ -131,20 +142,46 @@ def test_dask_sweep_whose_only_worker_dies_ends_with_one_line(tmp_path, capsys, 
     monkeypatch.setattr(rearimpact.studies.executors, "LOST_WORKER_GRACE", 3.0)
     study = write_study(tmp_path, SLOW, TWO)
     out = tmp_path / "out"
-    with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None,
-                                  processes=True) as cluster, \
-            distributed.Client(cluster.scheduler_address) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=0, host="127.0.0.1", dashboard_address=None, processes=True
+        ) as cluster,
+        distributed.Client(cluster.scheduler_address) as client,
+    ):
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         worker = subprocess.Popen(
-            [sys.executable, "-m", "distributed.cli.dask_worker", cluster.scheduler_address,
-             "--no-nanny", "--nthreads", "1", "--no-dashboard"],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            [
+                sys.executable,
+                "-m",
+                "distributed.cli.dask_worker",
+                cluster.scheduler_address,
+                "--no-nanny",
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         try:
             client.wait_for_workers(1, timeout=120)
             status: list[int] = []
-            thread = threading.Thread(daemon=True, target=lambda: status.append(main(
-                ["sweep", str(study), "--out", str(out), "--scheduler",
-                 cluster.scheduler_address])))
+            thread = threading.Thread(
+                daemon=True,
+                target=lambda: status.append(
+                    main(
+                        [
+                            "sweep",
+                            str(study),
+                            "--out",
+                            str(out),
+                            "--scheduler",
+                            cluster.scheduler_address,
+                        ]
+                    )
+                ),
+            )
             thread.start()
             wait_for(lambda: any(client.processing().values()), 300, "a case on the worker")
         finally:

@@ -27,16 +27,73 @@ from rearimpact.model.occupant import MAX_SPHERE_RADIUS, Occupant, load_occupant
 ROOT = Path(__file__).resolve().parents[1]
 SEEDS = sorted((ROOT / "urdf").glob("*.urdf")) + sorted((ROOT / "tests/corpus/urdf").glob("*.urdf"))
 SEED_TEXT = {path.name: path.read_bytes() for path in SEEDS}
-GARBAGE = ("", " ", "nan", "NaN", "inf", "-inf", "-1", "0", "-0", "1e308", "-1e308",
-           "9" * 400, "1e-320", "abc", "1 2", "0 0 0 0", "0.6", "0 nan 0", "0 0 1e999",
-           "0x10", "1,5", "é", "a\nb")
-TAGS = ("robot", "link", "joint", "inertial", "origin", "mass", "inertia", "collision",
-        "visual", "geometry", "sphere", "box", "cylinder", "mesh", "material", "color",
-        "parent", "child", "axis", "limit", "foo")
-ATTRIBUTES = ("name", "type", "link", "xyz", "rpy", "value", "ixx", "iyy", "izz", "ixy",
-              "radius", "size", "length", "rgba")
-VALUE = st.one_of(st.sampled_from(GARBAGE),
-                  st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=12))
+GARBAGE = (
+    "",
+    " ",
+    "nan",
+    "NaN",
+    "inf",
+    "-inf",
+    "-1",
+    "0",
+    "-0",
+    "1e308",
+    "-1e308",
+    "9" * 400,
+    "1e-320",
+    "abc",
+    "1 2",
+    "0 0 0 0",
+    "0.6",
+    "0 nan 0",
+    "0 0 1e999",
+    "0x10",
+    "1,5",
+    "é",
+    "a\nb",
+)
+TAGS = (
+    "robot",
+    "link",
+    "joint",
+    "inertial",
+    "origin",
+    "mass",
+    "inertia",
+    "collision",
+    "visual",
+    "geometry",
+    "sphere",
+    "box",
+    "cylinder",
+    "mesh",
+    "material",
+    "color",
+    "parent",
+    "child",
+    "axis",
+    "limit",
+    "foo",
+)
+ATTRIBUTES = (
+    "name",
+    "type",
+    "link",
+    "xyz",
+    "rpy",
+    "value",
+    "ixx",
+    "iyy",
+    "izz",
+    "ixy",
+    "radius",
+    "size",
+    "length",
+    "rgba",
+)
+VALUE = st.one_of(
+    st.sampled_from(GARBAGE), st.text(st.characters(blacklist_categories=("Cs", "Cc")), max_size=12)
+)
 INDEX = st.integers(0, 10**6)
 MUTATION = st.one_of(
     st.tuples(st.just("delete"), INDEX),
@@ -107,10 +164,12 @@ def test_seeds_include_the_shipped_files_and_the_corpus():
     assert {"occupant_50m.urdf", "small_chain.urdf", "truncated.urdf"} <= set(SEED_TEXT)
 
 
-@settings(max_examples=150, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
-@given(seed=st.sampled_from(sorted(SEED_TEXT)), mutations=st.lists(MUTATION, min_size=1,
-                                                                    max_size=3))
+@settings(
+    max_examples=150, deadline=None, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
+@given(
+    seed=st.sampled_from(sorted(SEED_TEXT)), mutations=st.lists(MUTATION, min_size=1, max_size=3)
+)
 def test_mutated_urdf_loads_or_is_refused_on_one_line(folder, seed, mutations):
     path = folder / "mutated.urdf"
     path.write_bytes(mutate(SEED_TEXT[seed], mutations))
@@ -123,7 +182,8 @@ def test_mutated_urdf_loads_or_is_refused_on_one_line(folder, seed, mutations):
 
 
 FIVE_MS = SHORT.replace("duration = 0.02", "duration = 0.005").replace(
-    "settle_time = 0.05", "settle_time = 0.0")
+    "settle_time = 0.05", "settle_time = 0.0"
+)
 SEED_50M = SEED_TEXT["occupant_50m.urdf"]
 
 
@@ -149,8 +209,12 @@ def test_cli_run_on_mutated_urdfs_exits_0_or_2_without_traceback(tmp_path):
     for name, mutations in CLI_MUTATIONS.items():
         urdf, out = tmp_path / f"{name}.urdf", tmp_path / f"out_{name}"
         urdf.write_bytes(mutate(SEED_50M, mutations))
-        proc = subprocess.run(["rearimpact", "run", str(scenario), "--occupant", str(urdf),
-                               "--out", str(out)], capture_output=True, text=True, timeout=300)
+        proc = subprocess.run(
+            ["rearimpact", "run", str(scenario), "--occupant", str(urdf), "--out", str(out)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
         statuses[name] = proc.returncode
         assert proc.returncode in (0, 2), (name, proc.stderr)
         assert "Traceback" not in proc.stderr + proc.stdout, name
@@ -160,5 +224,10 @@ def test_cli_run_on_mutated_urdfs_exits_0_or_2_without_traceback(tmp_path):
             assert written == [], (name, written)
         else:
             assert "result.npz" in written, (name, written)
-    assert statuses == {"nan_mass": 2, "deleted_joint": 2, "huge_sphere": 2, "truncated": 2,
-                        "renamed_robot": 0}
+    assert statuses == {
+        "nan_mass": 2,
+        "deleted_joint": 2,
+        "huge_sphere": 2,
+        "truncated": 2,
+        "renamed_robot": 0,
+    }

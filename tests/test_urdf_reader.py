@@ -91,8 +91,11 @@ def readings(every_urdf):
 
 def linked(readings):
     """``(where, our link, yourdfpy's link)`` over every link of every file."""
-    return [(f"{path.name}: {a.name}", a, b) for path, mine, ref in readings
-            for a, b in zip(mine.links, ref.links, strict=True)]
+    return [
+        (f"{path.name}: {a.name}", a, b)
+        for path, mine, ref in readings
+        for a, b in zip(mine.links, ref.links, strict=True)
+    ]
 
 
 def test_reader_reads_the_robot_name_yourdfpy_reads(readings):
@@ -119,8 +122,11 @@ def test_reader_reads_the_visuals_yourdfpy_reads(readings):
         assert len(a.visuals) == len(b.visuals), where
         for v, w in zip(a.visuals, b.visuals, strict=True):
             shape = getattr(w.geometry, v.kind)
-            size = {"box": lambda g: tuple(g.size), "cylinder": lambda g: (g.radius, g.length),
-                    "sphere": lambda g: (g.radius,)}[v.kind](shape)
+            size = {
+                "box": lambda g: tuple(g.size),
+                "cylinder": lambda g: (g.radius, g.length),
+                "sphere": lambda g: (g.radius,),
+            }[v.kind](shape)
             assert v.size == size, where
             assert np.array_equal(v.origin, eye_if_none(w.origin)), where
             assert v.rgba == tuple(w.material.color.rgba), where
@@ -143,25 +149,32 @@ def test_model_carries_yourdfpy_values(every_urdf):
             inertia = model.inertias[occupant.link_joint[urdf_link.name]]
             where = f"{path.name}: {urdf_link.name}"
             assert inertia.mass == urdf_link.inertial.mass, where
-            np.testing.assert_allclose(inertia.lever, urdf_link.inertial.origin[:3, 3],
-                                       rtol=0, atol=PIN_TOL, err_msg=where)
-            np.testing.assert_allclose(inertia.inertia, urdf_link.inertial.inertia, rtol=0,
-                                       atol=PIN_TOL, err_msg=where)
+            np.testing.assert_allclose(
+                inertia.lever, urdf_link.inertial.origin[:3, 3], rtol=0, atol=PIN_TOL, err_msg=where
+            )
+            np.testing.assert_allclose(
+                inertia.inertia, urdf_link.inertial.inertia, rtol=0, atol=PIN_TOL, err_msg=where
+            )
         for urdf_joint in ref.joints:
             jid = model.getJointId(urdf_joint.name)
             assert np.array_equal(model.jointPlacements[jid].homogeneous, urdf_joint.origin)
-            expected = {"spherical": "JointModelSpherical",
-                        "revolute": "JointModelRevoluteUnaligned"}[urdf_joint.type]
+            expected = {
+                "spherical": "JointModelSpherical",
+                "revolute": "JointModelRevoluteUnaligned",
+            }[urdf_joint.type]
             assert model.joints[jid].shortname() == expected, urdf_joint.name
 
 
 def as_urdfdom(text: str, fixed: tuple[str, ...] = ()) -> str:
     """The file with spherical joints as revolute (urdfdom has no spherical) and ``fixed``."""
-    text = text.replace('type="spherical">', 'type="revolute">\n    <limit lower="-1" '
-                        'upper="1" effort="1" velocity="1"/>')
+    text = text.replace(
+        'type="spherical">',
+        'type="revolute">\n    <limit lower="-1" upper="1" effort="1" velocity="1"/>',
+    )
     for name in fixed:
-        text = text.replace(f'<joint name="{name}" type="revolute">',
-                            f'<joint name="{name}" type="fixed">')
+        text = text.replace(
+            f'<joint name="{name}" type="revolute">', f'<joint name="{name}" type="fixed">'
+        )
     return text
 
 
@@ -170,8 +183,11 @@ def renamed(joint_name: str) -> str:
     return {"root_joint": "root"}.get(joint_name, joint_name)
 
 
-@pytest.mark.parametrize("fixed", [(), ("elbow_left", "elbow_right", "ankle_left",
-                                        "ankle_right")], ids=["moving", "fixed_merge"])
+@pytest.mark.parametrize(
+    "fixed",
+    [(), ("elbow_left", "elbow_right", "ankle_left", "ankle_right")],
+    ids=["moving", "fixed_merge"],
+)
 def test_model_equals_pinocchio_urdf_parser(every_urdf, tmp_path, fixed):
     for source in every_urdf:
         text = as_urdfdom(source.read_text(), fixed)
@@ -188,14 +204,17 @@ def test_model_equals_pinocchio_urdf_parser(every_urdf, tmp_path, fixed):
             where = f"{source.name}: {name}"
             assert k < mine.njoints, where
             assert mine.names[mine.parents[k]] == renamed(ref.names[ref.parents[j]]), where
-            np.testing.assert_allclose(mine.jointPlacements[k].homogeneous,
-                                       ref.jointPlacements[j].homogeneous, rtol=0, atol=PIN_TOL,
-                                       err_msg=where)
+            np.testing.assert_allclose(
+                mine.jointPlacements[k].homogeneous,
+                ref.jointPlacements[j].homogeneous,
+                rtol=0,
+                atol=PIN_TOL,
+                err_msg=where,
+            )
             a, b = mine.inertias[k], ref.inertias[j]
             assert a.mass == pytest.approx(b.mass, rel=0, abs=PIN_TOL), where
             np.testing.assert_allclose(a.lever, b.lever, rtol=0, atol=PIN_TOL, err_msg=where)
-            np.testing.assert_allclose(a.inertia, b.inertia, rtol=0, atol=PIN_TOL,
-                                       err_msg=where)
+            np.testing.assert_allclose(a.inertia, b.inertia, rtol=0, atol=PIN_TOL, err_msg=where)
             if ref.joints[j].nv == 1:
                 axis = np.zeros(3)
                 axis["XYZ".index(ref.joints[j].shortname()[-1])] = 1.0
@@ -203,11 +222,12 @@ def test_model_equals_pinocchio_urdf_parser(every_urdf, tmp_path, fixed):
 
 
 def test_loading_imports_neither_yourdfpy_nor_trimesh():
-    code = ("import sys\nfrom rearimpact.model.occupant import load_occupant\n"
-            f"load_occupant({str(URDF_50M)!r})\n"
-            "print(sorted(m for m in ('yourdfpy', 'trimesh') if m in sys.modules))")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          timeout=120)
+    code = (
+        "import sys\nfrom rearimpact.model.occupant import load_occupant\n"
+        f"load_occupant({str(URDF_50M)!r})\n"
+        "print(sorted(m for m in ('yourdfpy', 'trimesh') if m in sys.modules))"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
 
@@ -216,13 +236,13 @@ def test_1500_link_fixed_chain_loads(tmp_path):
     """A long fixed chain is built without recursion (it raised RecursionError)."""
     n = 1500
     body = "".join(link(f"l{i}") for i in range(n))
-    body += "".join(joint(f"j{i}", f"l{i}", f"l{i + 1}", type="fixed", xyz="0 0 0.001")
-                    for i in range(n - 1))
+    body += "".join(
+        joint(f"j{i}", f"l{i}", f"l{i + 1}", type="fixed", xyz="0 0 0.001") for i in range(n - 1)
+    )
     occupant = load_occupant(write_urdf(tmp_path, body, "chain"))
     assert (occupant.model.njoints, occupant.model.nv) == (2, 6)
     assert occupant.mass == pytest.approx(n * 1.0, rel=1e-12)
-    assert occupant.link_placement[f"l{n - 1}"][2, 3] == pytest.approx((n - 1) * 0.001,
-                                                                       rel=1e-12)
+    assert occupant.link_placement[f"l{n - 1}"][2, 3] == pytest.approx((n - 1) * 0.001, rel=1e-12)
     assert len(occupant.fixed_joints) == n - 1
 
 
@@ -240,59 +260,82 @@ def first(pattern: str, replacement: str, text: str = TEXT_50M) -> str:
 BAD_50M = {
     "nan_joint_origin": (
         first(r'(<joint name="lumbar".*?<origin xyz=")[^"]*', r"\1nan 0 0.1"),
-        "joint 'lumbar' <origin> xyz: 'nan 0 0.1'; allowed: 3 finite numbers in [-10, 10] [m]"),
+        "joint 'lumbar' <origin> xyz: 'nan 0 0.1'; allowed: 3 finite numbers in [-10, 10] [m]",
+    ),
     "inf_joint_origin": (
         first(r'(<joint name="knee_left".*?<origin xyz=")[^"]*', r"\g<1>0 inf 0"),
-        "joint 'knee_left' <origin> xyz: '0 inf 0'"),
+        "joint 'knee_left' <origin> xyz: '0 inf 0'",
+    ),
     "nan_inertia": (
         first(r'(<link name="head">.*?ixx=")[^"]*', r"\1nan"),
         "link 'head' <inertial> <inertia> ixx: 'nan'; allowed: 1 finite number in "
-        "[-1000, 1000] [kg m^2]"),
+        "[-1000, 1000] [kg m^2]",
+    ),
     "inf_inertial_origin": (
         first(r'(<link name="chest">.*?<inertial>\s*<origin xyz=")[^"]*', r"\g<1>0 0 inf"),
-        "link 'chest' <inertial> <origin> xyz: '0 0 inf'"),
+        "link 'chest' <inertial> <origin> xyz: '0 0 inf'",
+    ),
     "nan_inertial_rpy": (
-        first(r'(<link name="chest">.*?<inertial>\s*<origin xyz="[^"]*" rpy=")[^"]*',
-              r"\g<1>0 nan 0"),
-        "link 'chest' <inertial> <origin> rpy: '0 nan 0'"),
+        first(
+            r'(<link name="chest">.*?<inertial>\s*<origin xyz="[^"]*" rpy=")[^"]*', r"\g<1>0 nan 0"
+        ),
+        "link 'chest' <inertial> <origin> rpy: '0 nan 0'",
+    ),
     "nan_collision_origin": (
         first(r'(<collision name="head_back">\s*<origin xyz=")[^"]*', r"\g<1>nan 0 0"),
-        "collision 'head_back' of link 'head' <origin> xyz: 'nan 0 0'"),
+        "collision 'head_back' of link 'head' <origin> xyz: 'nan 0 0'",
+    ),
     "400_digit_mass": (
         first(r'(<link name="neck">.*?<mass value=")[^"]*', r"\g<1>" + "9" * 400),
-        "link 'neck' <inertial> <mass> value: '99999"),
+        "link 'neck' <inertial> <mass> value: '99999",
+    ),
     "joint_rpy": (
         first(r'(<joint name="thoracic".*?<origin xyz="[^"]*" rpy=")[^"]*', r"\g<1>0 0.2 0"),
-        "joint 'thoracic' <origin> rpy: '0 0.2 0'; only \"0 0 0\" is allowed"),
+        "joint 'thoracic' <origin> rpy: '0 0.2 0'; only \"0 0 0\" is allowed",
+    ),
     "mesh_visual": (
-        first(r'(<link name="head">.*?<visual>.*?<geometry>).*?(</geometry>)',
-              r'\1<mesh filename="head.stl"/>\2'),
+        first(
+            r'(<link name="head">.*?<visual>.*?<geometry>).*?(</geometry>)',
+            r'\1<mesh filename="head.stl"/>\2',
+        ),
         "link 'head' visual 1: <mesh> is not allowed; visuals are primitives: box, cylinder, "
-        "sphere"),
+        "sphere",
+    ),
     "100_m_sphere": (
         first(r'(<collision name="head_back">.*?<sphere radius=")[^"]*', r"\g<1>100"),
-        "collision 'head_back' has radius 100.0; it must be > 0 [m] and at most 0.5"),
+        "collision 'head_back' has radius 100.0; it must be > 0 [m] and at most 0.5",
+    ),
     "0.6_m_sphere": (
         first(r'(<collision name="buttock_left">.*?<sphere radius=")[^"]*', r"\g<1>0.6"),
-        "collision 'buttock_left' has radius 0.6; it must be > 0 [m] and at most 0.5"),
-    "empty_robot": ('<?xml version="1.0"?>\n<robot name="empty"/>\n',
-                    "<robot> has no <link>; an occupant needs at least one"),
-    "not_robot_root": (TEXT_50M.replace("<robot name", "<model name").replace(
-        "</robot>", "</model>"), "the root element is <model>; a URDF's root element must be "
-        "<robot>"),
-    "doctype_entity": (TEXT_50M.replace('<robot name="occupant_50m">',
-                                        '<!DOCTYPE robot [<!ENTITY m "1.0">]>\n'
-                                        '<robot name="occupant_50m">'),
-                       "allowed: a URDF without one (entities are refused)"),
+        "collision 'buttock_left' has radius 0.6; it must be > 0 [m] and at most 0.5",
+    ),
+    "empty_robot": (
+        '<?xml version="1.0"?>\n<robot name="empty"/>\n',
+        "<robot> has no <link>; an occupant needs at least one",
+    ),
+    "not_robot_root": (
+        TEXT_50M.replace("<robot name", "<model name").replace("</robot>", "</model>"),
+        "the root element is <model>; a URDF's root element must be <robot>",
+    ),
+    "doctype_entity": (
+        TEXT_50M.replace(
+            '<robot name="occupant_50m">',
+            '<!DOCTYPE robot [<!ENTITY m "1.0">]>\n<robot name="occupant_50m">',
+        ),
+        "allowed: a URDF without one (entities are refused)",
+    ),
     "two_inertials": (
         first(r'(<link name="neck">.*?)(<inertial>.*?</inertial>)', r"\1\2\2"),
-        "link 'neck': 2 <inertial> elements; at most one is allowed"),
+        "link 'neck': 2 <inertial> elements; at most one is allowed",
+    ),
     "joint_without_child": (
         first(r'(<joint name="upper_neck".*?)<child link="head" />', r"\1"),
-        "joint 'upper_neck': no <child link=...>"),
+        "joint 'upper_neck': no <child link=...>",
+    ),
     "missing_izz": (
         first(r'(<link name="neck">.*?)izz="[^"]*"', r"\1"),
-        "link 'neck' <inertial> <inertia> izz: missing"),
+        "link 'neck' <inertial> <inertia> izz: missing",
+    ),
 }
 
 

@@ -25,8 +25,10 @@ from rearimpact.validation.scoring import RATING_DT, score
 
 CORPUS = Path(__file__).resolve().parent / "corpus" / "safer_hbm_v11"
 SAFER_README = {  # (speed, kind): (inside [%], ISO/TS 18571 overall), README of stemper2004
-    ("1.8", "angle"): (100, 0.90), ("1.8", "Retraction"): (59, 0.82),
-    ("2.6", "angle"): (100, 0.96), ("2.6", "Retraction"): (36, 0.67),
+    ("1.8", "angle"): (100, 0.90),
+    ("1.8", "Retraction"): (59, 0.82),
+    ("2.6", "angle"): (100, 0.96),
+    ("2.6", "Retraction"): (36, 0.67),
 }
 
 
@@ -58,8 +60,9 @@ def test_scorer_reproduces_the_published_safer_hbm_scores(speed, kind):
     misses 1.8 m/s by 0.024 (angle 0.876) and 0.019 (retraction 0.801).
     """
     inside, iso = SAFER_README[speed, kind]
-    corridor = read_outline(CATALOGUE / f"stemper2004_{speed}" / f"{speed}ms.csv",
-                            ("Stemper", "HT1", kind), 1e-3)
+    corridor = read_outline(
+        CATALOGUE / f"stemper2004_{speed}" / f"{speed}ms.csv", ("Stemper", "HT1", kind), 1e-3
+    )
     result = score(corridor, *_safer_curves(speed)[kind])
     assert 100 * result.inside == pytest.approx(inside, abs=0.5)
     assert result.iso.overall == pytest.approx(iso, abs=0.005 + 1e-9)
@@ -128,18 +131,32 @@ def test_a_copied_catalogue_runs_the_shipped_occupant(tmp_path):
     assert experiment.scenario.occupant == CATALOGUE.parents[2] / "urdf" / "occupant_50m.urdf"
 
 
-@pytest.mark.parametrize(("edit", "error", "message"), [
-    (lambda t: t.replace('file = "1.8ms.csv"', 'file = "missing.csv"', 1), ScenarioError,
-     "curves\\[0\\].file = 'missing.csv'; allowed: an existing file"),
-    (lambda t: t.replace('"HT1", "angle"', '"HT1", "torque"'), ChannelError,
-     "0 column pairs"),
-    (lambda t: t.replace('time_unit = "ms"\n', "", 1), ScenarioError,
-     "missing key 'curves\\[0\\].time_unit'"),
-    (lambda t: t.replace('unit = "deg"', 'unit = "furlong"'), ScenarioError,
-     "curves\\[0\\].unit = 'furlong'"),
-    (lambda t: t.replace('role = "calibration"', 'role = "fit"'), ScenarioError,
-     "role = 'fit'; allowed: one of calibration, prediction"),
-])
+@pytest.mark.parametrize(
+    ("edit", "error", "message"),
+    [
+        (
+            lambda t: t.replace('file = "1.8ms.csv"', 'file = "missing.csv"', 1),
+            ScenarioError,
+            "curves\\[0\\].file = 'missing.csv'; allowed: an existing file",
+        ),
+        (lambda t: t.replace('"HT1", "angle"', '"HT1", "torque"'), ChannelError, "0 column pairs"),
+        (
+            lambda t: t.replace('time_unit = "ms"\n', "", 1),
+            ScenarioError,
+            "missing key 'curves\\[0\\].time_unit'",
+        ),
+        (
+            lambda t: t.replace('unit = "deg"', 'unit = "furlong"'),
+            ScenarioError,
+            "curves\\[0\\].unit = 'furlong'",
+        ),
+        (
+            lambda t: t.replace('role = "calibration"', 'role = "fit"'),
+            ScenarioError,
+            "role = 'fit'; allowed: one of calibration, prediction",
+        ),
+    ],
+)
 def test_bad_experiments_are_refused_in_one_line(tmp_path, edit, error, message):
     folder = _experiment_copy(tmp_path, edit)
     with pytest.raises(error, match=message) as info:
@@ -148,8 +165,10 @@ def test_bad_experiments_are_refused_in_one_line(tmp_path, edit, error, message)
 
 
 def test_a_channel_the_run_does_not_record_exits_2_before_running(tmp_path, capsys):
-    folder = _experiment_copy(tmp_path, lambda t: t.replace(
-        'channel = "head_t1_extension_deg"', 'channel = "head_t1_twist_deg"'))
+    folder = _experiment_copy(
+        tmp_path,
+        lambda t: t.replace('channel = "head_t1_extension_deg"', 'channel = "head_t1_twist_deg"'),
+    )
     status = main(["validate", "--catalogue", str(folder.parent), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err.strip()
     assert status == 2 and "\n" not in err
@@ -199,7 +218,7 @@ def test_validate_short_form_writes_results_figure_and_summary(tmp_path):
     y = np.array([float(r[k + 1]) for r in raw[4:] if r[k + 1]])
     turn = int(np.argmax(x))
     grid = 1e-4 * np.arange(7, 301)  # the multiples of 0.1 ms from 0.7 to 30 ms
-    a = np.interp(grid, x[:turn + 1], y[:turn + 1])
+    a = np.interp(grid, x[: turn + 1], y[: turn + 1])
     b = np.interp(grid, x[turn:][::-1], y[turn:][::-1])  # the turn point ends both
     m = np.interp(grid, time, model)
     inside = 100 * np.mean((m >= np.minimum(a, b)) & (m <= np.maximum(a, b)))

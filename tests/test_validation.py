@@ -42,12 +42,15 @@ def test_reads_curve_and_provenance(tmp_path):
     assert read_curves(tmp_path / "absent") == []
 
 
-@pytest.mark.parametrize("text, match", [
-    ("time_s,value\n0,1\n1,2\n", "header lacks"),
-    (HEADER + "t,v\n0,1\n1,2\n", "columns"),
-    (HEADER + "time_s,value\n0,1\n0,2\n", "strictly increasing"),
-    (HEADER + "time_s,value\n0,one\n", "not two numbers"),
-])
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("time_s,value\n0,1\n1,2\n", "header lacks"),
+        (HEADER + "t,v\n0,1\n1,2\n", "columns"),
+        (HEADER + "time_s,value\n0,1\n0,2\n", "strictly increasing"),
+        (HEADER + "time_s,value\n0,one\n", "not two numbers"),
+    ],
+)
 def test_bad_csv_is_named(tmp_path, text, match):
     path = write(tmp_path, "bad.csv", text)
     with pytest.raises(ChannelError, match=match) as info:
@@ -89,8 +92,13 @@ def test_reproduce_rates_a_dropped_in_curve_by_its_peak_and_peak_time(tmp_path):
     folder = tmp_path / "validation"
     folder.mkdir()
     write(folder, "fig07_chest.csv", HEADER + "time_s,value\n" + rows + "\n")
-    out = reproduce(tmp_path / "out", scenarios, workers=2, validation_dir=folder,
-                    overrides=dict(duration=0.02, settle_time=0.02, output_interval=1e-3))
+    out = reproduce(
+        tmp_path / "out",
+        scenarios,
+        workers=2,
+        validation_dir=folder,
+        overrides=dict(duration=0.02, settle_time=0.02, output_interval=1e-3),
+    )
     with (out / "summary.csv").open() as handle:
         run = next(r for r in csv.DictReader(handle) if r["scenario"] == "viano_22deg")
     peak, peak_ms = float(run["chest_rotation_deg_peak"]), float(run["chest_rotation_deg_time_ms"])
@@ -110,7 +118,10 @@ def test_reproduce_rejects_a_curve_for_an_unknown_scenario(tmp_path):
 
     folder = tmp_path / "validation"
     folder.mkdir()
-    write(folder, "x.csv", HEADER.replace("viano_22deg", "viano_99deg")
-          + "time_s,value\n0,0\n0.01,1\n")
+    write(
+        folder,
+        "x.csv",
+        HEADER.replace("viano_22deg", "viano_99deg") + "time_s,value\n0,0\n0.01,1\n",
+    )
     with pytest.raises(ChannelError, match="viano_99deg.*not reproduced"):
         reproduce(tmp_path / "out", Path("."), validation_dir=folder)

@@ -25,17 +25,40 @@ import rearimpact
 from rearimpact.shipped import FOLDERS, scenario_file, shipped, shipped_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
-COPIED = shutil.ignore_patterns(".git", "build", "dist", "out", "*.egg-info", "__pycache__",
-                                ".ci-venv", ".isomme-venv", ".ruff_cache", ".pytest_cache",
-                                "site")
+COPIED = shutil.ignore_patterns(
+    ".git",
+    "build",
+    "dist",
+    "out",
+    "*.egg-info",
+    "__pycache__",
+    ".ci-venv",
+    ".isomme-venv",
+    ".ruff_cache",
+    ".pytest_cache",
+    "site",
+)
 
 
 def build_wheel(dest: Path) -> Path:
     """Build the wheel from a copy of the sources (the build writes into its tree)."""
     source = dest / "source"
     shutil.copytree(ROOT, source, ignore=COPIED)
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w",
-                    str(dest), str(source)], check=True, timeout=600)
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-deps",
+            "--quiet",
+            "-w",
+            str(dest),
+            str(source),
+        ],
+        check=True,
+        timeout=600,
+    )
     (wheel,) = dest.glob("rearimpact-*.whl")
     return wheel
 
@@ -52,8 +75,7 @@ def dependency_paths() -> list[str]:
         for pth in sorted(Path(folder).glob("*.pth")):
             if "rearimpact" in pth.name:
                 continue
-            lines += [line for line in pth.read_text().splitlines()
-                      if line.startswith("import ")]
+            lines += [line for line in pth.read_text().splitlines() if line.startswith("import ")]
     return lines
 
 
@@ -64,12 +86,28 @@ def installed(tmp_path_factory) -> Path:
     wheel = build_wheel(tmp)
     env = tmp / "venv"
     venv.create(env, with_pip=False)
-    purelib = subprocess.run([env / "bin" / "python", "-c",
-                              "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                             check=True, capture_output=True, text=True).stdout.strip()
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(env / "bin" / "python"),
-                    "install", "--no-deps", "--no-index", "--quiet", str(wheel)], check=True,
-                   timeout=600)
+    purelib = subprocess.run(
+        [env / "bin" / "python", "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout.strip()
+    subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "--python",
+            str(env / "bin" / "python"),
+            "install",
+            "--no-deps",
+            "--no-index",
+            "--quiet",
+            str(wheel),
+        ],
+        check=True,
+        timeout=600,
+    )
     # After the install: pip would otherwise find this interpreter's own (non-editable)
     # rearimpact through the .pth and skip the wheel. The venv's site-packages comes
     # before the .pth's folders on sys.path, so the wheel's copy is the one imported.
@@ -80,8 +118,14 @@ def installed(tmp_path_factory) -> Path:
 def run_in(folder: Path, *command: str | Path) -> subprocess.CompletedProcess:
     """Run ``command`` in ``folder`` with no PYTHONPATH (so the checkout is not seen)."""
     environ = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return subprocess.run([str(c) for c in command], cwd=folder, env=environ,
-                          capture_output=True, text=True, timeout=900)
+    return subprocess.run(
+        [str(c) for c in command],
+        cwd=folder,
+        env=environ,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
 
 
 def test_the_wheel_carries_every_shipped_folder_file_for_file(tmp_path):
@@ -89,18 +133,24 @@ def test_the_wheel_carries_every_shipped_folder_file_for_file(tmp_path):
     names = set(zipfile.ZipFile(wheel).namelist())
     for folder in FOLDERS:
         source = ROOT / folder
-        expected = {f"rearimpact/_shipped/{p.relative_to(ROOT)}" for p in source.rglob("*")
-                    if p.is_file() and "__pycache__" not in p.parts}
+        expected = {
+            f"rearimpact/_shipped/{p.relative_to(ROOT)}"
+            for p in source.rglob("*")
+            if p.is_file() and "__pycache__" not in p.parts
+        }
         assert expected, folder
         assert expected <= names, sorted(expected - names)
     assert "rearimpact/data/joints_calibrated.toml" in names
 
 
 @pytest.mark.slow
-def test_installed_wheel_runs_shipped_scenarios_by_name_from_another_folder(installed,
-                                                                           tmp_path):
-    where = run_in(tmp_path, installed / "python", "-c",
-                   "import rearimpact.shipped as s; print(s.shipped('scenarios'))")
+def test_installed_wheel_runs_shipped_scenarios_by_name_from_another_folder(installed, tmp_path):
+    where = run_in(
+        tmp_path,
+        installed / "python",
+        "-c",
+        "import rearimpact.shipped as s; print(s.shipped('scenarios'))",
+    )
     assert where.returncode == 0, where.stderr
     assert "site-packages/rearimpact/_shipped/scenarios" in where.stdout, where.stdout
     assert str(ROOT) not in where.stdout
@@ -122,22 +172,26 @@ def test_installed_wheel_runs_shipped_scenarios_by_name_from_another_folder(inst
     for name in ("result.npz", "channels.csv", "criteria.json"):
         assert (tmp_path / "o" / name).is_file(), name
 
-    validate = run_in(tmp_path, installed / "rearimpact", "validate", "--duration", "0.02",
-                      "--out", "v")
+    validate = run_in(
+        tmp_path, installed / "rearimpact", "validate", "--duration", "0.02", "--out", "v"
+    )
     assert validate.returncode == 0, validate.stderr
     assert (tmp_path / "v" / "summary.md").is_file()
 
 
 @pytest.mark.slow
 def test_installed_wheel_runs_the_example_of_help_rearimpact(installed, tmp_path):
-    example = [line.strip() for line in rearimpact.__doc__.split("::", 1)[1].split("\n\n")[1]
-               .splitlines()]
+    example = [
+        line.strip() for line in rearimpact.__doc__.split("::", 1)[1].split("\n\n")[1].splitlines()
+    ]
     assert example[0].startswith("scenario = rearimpact.load_scenario(")
     code = "\n".join(["import rearimpact", *example[:-1], f"print({example[-1]})"])
     done = run_in(tmp_path, installed / "python", "-c", code)
     assert done.returncode == 0, done.stderr
-    nic = re.fullmatch(r"CriterionValue\(name='NIC', value=([0-9.e+-]+), unit='m²/s²', .*\)",
-                       done.stdout.strip().splitlines()[-1])
+    nic = re.fullmatch(
+        r"CriterionValue\(name='NIC', value=([0-9.e+-]+), unit='m²/s²', .*\)",
+        done.stdout.strip().splitlines()[-1],
+    )
     assert nic and float(nic[1]) > 1.0, done.stdout  # a real run's NIC [m²/s²], not zero
     assert (tmp_path / "out" / "viano_22deg" / "result.npz").is_file()
 
@@ -147,8 +201,10 @@ def test_a_scenario_is_found_by_name_and_a_path_is_kept_as_given(tmp_path):
     assert scenario_file("dv_4.2.toml") == shipped("scenarios") / "dv_4.2.toml"
     missing = tmp_path / "viano_22deg"
     assert scenario_file(missing) == missing  # a path: the reader names it when missing
-    with pytest.raises(rearimpact.ScenarioError, match="no shipped scenario of that name; "
-                       "allowed: a scenario file or one of dv_4.2, "):
+    with pytest.raises(
+        rearimpact.ScenarioError,
+        match="no shipped scenario of that name; allowed: a scenario file or one of dv_4.2, ",
+    ):
         scenario_file("viano_23deg")
 
 
@@ -184,7 +240,8 @@ def test_scenarios_command_lists_every_shipped_scenario_and_study(capsys):
     from rearimpact.shipped import shipped_studies
 
     assert main(["scenarios"]) == 0
-    listed = {line.split()[0] for line in capsys.readouterr().out.splitlines()
-              if line.startswith("  ")}
+    listed = {
+        line.split()[0] for line in capsys.readouterr().out.splitlines() if line.startswith("  ")
+    }
     assert listed == {*shipped_scenarios(), *shipped_studies()}
     assert {"viano_22deg", "euroncap_medium", "paper_unknowns"} <= listed

@@ -42,13 +42,23 @@ SOURCE_LINE = re.compile(r"\.py:\d+: \w*Warning")
 
 def test_worker_warnings_are_one_line_each_without_source_paths(tmp_path):
     study = write_study(tmp_path, "[9.0, 20.0]", '[[metrics]]\nchannel = "fake_deg"\n')
-    done = subprocess.run([sys.executable, "-c", SCRIPT, str(study), str(tmp_path / "out")],
-                          capture_output=True, text=True, cwd=ROOT, timeout=300,
-                          env={"PYTHONPATH": f"{ROOT}:{ROOT / 'tests'}", "PATH": "/usr/bin:/bin",
-                               "REARIMPACT_CACHE_DIR": "off"})
+    done = subprocess.run(
+        [sys.executable, "-c", SCRIPT, str(study), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        env={
+            "PYTHONPATH": f"{ROOT}:{ROOT / 'tests'}",
+            "PATH": "/usr/bin:/bin",
+            "REARIMPACT_CACHE_DIR": "off",
+        },
+    )
     assert done.returncode == 1, done.stderr  # two cases failed
     assert not SOURCE_LINE.search(done.stderr), done.stderr
     assert "Traceback" not in done.stderr
     warned = [line for line in done.stderr.splitlines() if "warning" in line.lower()]
-    assert warned == ["rearimpact: warning: divide by zero encountered in scalar divide",
-                      "rearimpact: warning: a library's warning"], done.stderr
+    assert warned == [
+        "rearimpact: warning: divide by zero encountered in scalar divide",
+        "rearimpact: warning: a library's warning",
+    ], done.stderr

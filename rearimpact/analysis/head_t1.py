@@ -56,8 +56,10 @@ def head_t1_channels(result: Result) -> dict[str, np.ndarray]:
     relative = np.einsum("tji,tjk->tik", rotation, result.body_rotation[:, h])
     extension = np.unwrap(np.arctan2(-relative[:, 0, 2], relative[:, 2, 2]))
     offset = result.com_position[:, h, 0] - result.joint_position[:, j, 0]
-    out = {"head_t1_extension_deg": np.degrees(extension - extension[0]),
-           "head_t1_retraction_mm": 1e3 * (offset - offset[0])}
+    out = {
+        "head_t1_extension_deg": np.degrees(extension - extension[0]),
+        "head_t1_retraction_mm": 1e3 * (offset - offset[0]),
+    }
     _, _, joint_a = result.joint_kinematics("R")
     _, _, com_a = result.com_kinematics("R")
     for name, acceleration in (("t1", joint_a[:, j]), ("head_cg", com_a[:, h])):

@@ -118,11 +118,14 @@ class InjuryCriteria:
 
 def _pair_line(hi: CriterionValue, lo: CriterionValue) -> str:
     """One line for a peak pair ``<channel> max`` / ``<channel> min``."""
-    span = "record" if hi.window is None else (
-        f"{hi.window[0] * 1e3:.0f}-{hi.window[1] * 1e3:.1f} ms")
+    span = (
+        "record" if hi.window is None else (f"{hi.window[0] * 1e3:.0f}-{hi.window[1] * 1e3:.1f} ms")
+    )
     name = hi.name.removesuffix(" max")
-    return (f"  {name:<26} {hi.value:+10.4g} / {lo.value:+.4g} {hi.unit} at "
-            f"{hi.time * 1e3:.1f} / {lo.time * 1e3:.1f} ms ({hi.filter}, {span})")
+    return (
+        f"  {name:<26} {hi.value:+10.4g} / {lo.value:+.4g} {hi.unit} at "
+        f"{hi.time * 1e3:.1f} / {lo.time * 1e3:.1f} ms ({hi.filter}, {span})"
+    )
 
 
 class _Collector:

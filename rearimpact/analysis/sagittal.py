@@ -45,8 +45,11 @@ def _unwrap_relative(angle: np.ndarray) -> np.ndarray:
 def standard_channels(result: Result) -> dict[str, np.ndarray]:
     """Compute the standard channels of the link roles the occupant has, named by role."""
     names, roles = list(result.body_names), Roles.from_metadata(result.metadata)
-    body = {role: names.index(roles.link(role)) for role in ("chest", "neck", "head", "pelvis")
-            if roles.link(role) in names}
+    body = {
+        role: names.index(roles.link(role))
+        for role in ("chest", "neck", "head", "pelvis")
+        if roles.link(role) in names
+    }
     angle = {role: sagittal_angle(result.body_rotation[:, b]) for role, b in body.items()}
     out: dict[str, np.ndarray] = {}
     for role in ("chest", "neck", "pelvis"):

@@ -35,17 +35,22 @@ def seat_channels(result: Result) -> dict[str, np.ndarray]:
     head = Roles.from_metadata(result.metadata).link("head")
     if HEADREST in planes and head in names:
         plane = planes[HEADREST]
-        origin, normal = placed_plane(result.body_rotation, result.joint_position,
-                                      drawing.get("plane_bodies", {}).get(HEADREST),
-                                      plane["origin"], plane["normal"])
+        origin, normal = placed_plane(
+            result.body_rotation,
+            result.joint_position,
+            drawing.get("plane_bodies", {}).get(HEADREST),
+            plane["origin"],
+            plane["normal"],
+        )
         com = result.com_position[:, names.index(head)]
         face_x = origin[:, 0] - (com[:, 2] - origin[:, 2]) * normal[:, 2] / normal[:, 0]
         out["head_headrest_distance_m"] = com[:, 0] - face_x
     return out
 
 
-def placed_plane(rotation: np.ndarray, position: np.ndarray, body: int | None,
-                 origin, normal) -> tuple[np.ndarray, np.ndarray]:
+def placed_plane(
+    rotation: np.ndarray, position: np.ndarray, body: int | None, origin, normal
+) -> tuple[np.ndarray, np.ndarray]:
     """Return the (m, 3) B1 origin [m] and normal of a plane at m samples.
 
     Args:
@@ -60,5 +65,7 @@ def placed_plane(rotation: np.ndarray, position: np.ndarray, body: int | None,
     if body is None:
         return np.broadcast_to(origin, (m, 3)), np.broadcast_to(normal, (m, 3))
     turn = rotation[:, body - 1]
-    return (position[:, body - 1] + np.einsum("mij,j->mi", turn, origin),
-            np.einsum("mij,j->mi", turn, normal))
+    return (
+        position[:, body - 1] + np.einsum("mij,j->mi", turn, origin),
+        np.einsum("mij,j->mi", turn, normal),
+    )

@@ -30,9 +30,18 @@ from dataclasses import dataclass
 from rearimpact.analysis.injury import CriterionValue, injury_criteria
 from rearimpact.results.result import Result
 
-ROWS = ("NIC", "Nkm", "T1 x-acceleration", "upper_neck fx max", "upper_neck fx min",
-        "upper_neck fz max", "upper_neck fz min", "head rebound velocity", "T-HRC start",
-        "T-HRC end")
+ROWS = (
+    "NIC",
+    "Nkm",
+    "T1 x-acceleration",
+    "upper_neck fx max",
+    "upper_neck fx min",
+    "upper_neck fz max",
+    "upper_neck fz min",
+    "head rebound velocity",
+    "T-HRC start",
+    "T-HRC end",
+)
 """The injury criteria the assessment lists, in its order."""
 SEATBACK_ROWS = ("seatback dynamic opening", "seatback permanent set")
 """The seatback rows, in their order."""
@@ -63,10 +72,8 @@ class WhiplashAssessment:
 def assess(result: Result) -> WhiplashAssessment:
     """Return the whiplash seat assessment of ``result`` (see the module docstring)."""
     criteria = injury_criteria(result)
-    rows = {name: criteria.values[name] for name in ROWS + SEATBACK_ROWS
-            if name in criteria.values}
-    unavailable = {name: _reason(criteria.unavailable, name) for name in ROWS
-                   if name not in rows}
+    rows = {name: criteria.values[name] for name in ROWS + SEATBACK_ROWS if name in criteria.values}
+    unavailable = {name: _reason(criteria.unavailable, name) for name in ROWS if name not in rows}
     unavailable |= {name: RIGID for name in SEATBACK_ROWS if name not in rows}
     return WhiplashAssessment(rows, unavailable)
 

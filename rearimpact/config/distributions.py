@@ -88,8 +88,12 @@ def _bounds(table: Table, required: bool) -> tuple[float, float]:
         return -math.inf, math.inf
     ok = isinstance(span, list) and len(span) == 2 and all(map(is_number, span))
     if not ok or not span[0] < span[1]:
-        raise table.fail("bounds", span, "allowed: [low, high], two finite numbers with "
-                         "low < high (an empty range varies nothing)")
+        raise table.fail(
+            "bounds",
+            span,
+            "allowed: [low, high], two finite numbers with "
+            "low < high (an empty range varies nothing)",
+        )
     return float(span[0]), float(span[1])
 
 
@@ -110,13 +114,21 @@ def read_distribution(table: Table, key: str, spec: Any) -> Distribution:
     if isinstance(spec, list):
         ok = len(spec) == 2 and all(map(is_number, spec)) and spec[0] < spec[1]
         if not ok:
-            raise table.fail(key, spec, "allowed: [low, high], two finite numbers with "
-                             "low < high (an empty range varies nothing), or a table "
-                             f"with distribution = one of {', '.join(DISTRIBUTIONS)}")
+            raise table.fail(
+                key,
+                spec,
+                "allowed: [low, high], two finite numbers with "
+                "low < high (an empty range varies nothing), or a table "
+                f"with distribution = one of {', '.join(DISTRIBUTIONS)}",
+            )
         return Distribution("uniform", float(spec[0]), float(spec[1]))
     if not is_distribution_table(spec):
-        raise table.fail(key, spec, "allowed: [low, high] or a table with distribution = "
-                         f"one of {', '.join(DISTRIBUTIONS)}")
+        raise table.fail(
+            key,
+            spec,
+            "allowed: [low, high] or a table with distribution = "
+            f"one of {', '.join(DISTRIBUTIONS)}",
+        )
     sub = Table(table.path, table.key(key), spec)
     kind = sub.string("distribution", choices=DISTRIBUTIONS)
     low, high = _bounds(sub, required=kind != "normal")

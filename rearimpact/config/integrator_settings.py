@@ -43,9 +43,12 @@ class IntegratorSettings:
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
-            raise FieldError("integrator", "method", self.method,
-                             f"one of {', '.join(METHODS)}")
+            raise FieldError("integrator", "method", self.method, f"one of {', '.join(METHODS)}")
         check_fields(self, "integrator", POSITIVE_SPANS)
         if self.min_step >= self.max_step:
-            raise FieldError("integrator", "min_step", self.min_step,
-                             f"a step below max_step = {self.max_step:g} [s]")
+            raise FieldError(
+                "integrator",
+                "min_step",
+                self.min_step,
+                f"a step below max_step = {self.max_step:g} [s]",
+            )

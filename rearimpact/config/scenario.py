@@ -140,8 +140,9 @@ ANALYTIC_SHAPES = ("half_sine", "triangle", "trapezoid")
 SHAPE_PARAMETERS = ("peak_fraction", "rise_fraction", "fall_fraction")
 PULSE_SHAPES = (*ANALYTIC_SHAPES, "table", *STANDARD_PULSES)
 
-HEADREST = ContactLaw(K0=48_570.0, K1=0.0, S=0.02, E=0.56, mu=0.3, thickness=0.05,
-                      frame_stiffness=70_000.0)
+HEADREST = ContactLaw(
+    K0=48_570.0, K1=0.0, S=0.02, E=0.56, mu=0.3, thickness=0.05, frame_stiffness=70_000.0
+)
 """Headrest law: not in Huang (1998); foam of finite thickness on a frame.
 
 The foam is Table 2's seat foam without its quadratic hardening (``K1 = 0``): linear
@@ -162,8 +163,7 @@ padded floor) with the friction of rubber soles on carpet, so the feet rest."""
 
 CONTACT_DEFAULTS: dict[str, tuple[ContactLaw, tuple[str, ...]]] = {  # links: link roles
     "seat_pan": (SEAT_PAN, ("pelvis", "thigh_left", "thigh_right")),
-    "seatback": (SEATBACK, ("pelvis", "mid_torso", "chest", "upper_arm_left",
-                            "upper_arm_right")),
+    "seatback": (SEATBACK, ("pelvis", "mid_torso", "chest", "upper_arm_left", "upper_arm_right")),
     "headrest": (HEADREST, ("head",)),
     "floor": (FLOOR, ("foot_left", "foot_right")),
 }
@@ -179,8 +179,9 @@ class ContactSpec:
     def __post_init__(self) -> None:
         links = self.links
         if not (isinstance(links, list | tuple) and links and all(map(is_name, links))):
-            raise FieldError("contact", "links", links,
-                             f"a non-empty list of link names ({NAME_RULE})")
+            raise FieldError(
+                "contact", "links", links, f"a non-empty list of link names ({NAME_RULE})"
+            )
         object.__setattr__(self, "links", tuple(links))
 
 
@@ -238,8 +239,12 @@ class Scenario:
 
     def __post_init__(self) -> None:
         if not is_name(self.name):
-            raise FieldError("scenario", "name", self.name,
-                             f"a name of {NAME_RULE}, as it names the output folder")
+            raise FieldError(
+                "scenario",
+                "name",
+                self.name,
+                f"a name of {NAME_RULE}, as it names the output folder",
+            )
         for key, span in RUN_SPANS.items():
             value = check_number("scenario", f"simulation.{key}", getattr(self, key), span)
             object.__setattr__(self, key, value)
@@ -248,20 +253,29 @@ class Scenario:
         steps = round(self.duration / self.output_interval)
         if steps < 1 or abs(steps * self.output_interval - self.duration) > 1e-9 * self.duration:
             raise FieldError(
-                "scenario", "simulation.output_interval", self.output_interval,
+                "scenario",
+                "simulation.output_interval",
+                self.output_interval,
                 f"a value that divides simulation.duration = {self.duration} into a whole "
-                "number of samples")
+                "number of samples",
+            )
         if self.contact_law_per not in LAW_PER:
-            raise FieldError("scenario", "contact.law_per", self.contact_law_per,
-                             f"one of {', '.join(LAW_PER)}")
+            raise FieldError(
+                "scenario", "contact.law_per", self.contact_law_per, f"one of {', '.join(LAW_PER)}"
+            )
         defaults = {name: ContactSpec(*spec) for name, spec in CONTACT_DEFAULTS.items()}
         object.__setattr__(self, "contacts", defaults | dict(self.contacts))
         unknown = sorted(set(self.elements) - set(ELEMENT_TYPES))
         if unknown:
-            raise ScenarioError(f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
-                                f"element tables {', '.join(ELEMENT_TYPES)}")
-        object.__setattr__(self, "elements", {
-            table: tuple(self.elements.get(table, ())) for table in ELEMENT_TYPES})
+            raise ScenarioError(
+                f"{self.path}: elements of table {unknown[0]!r}; allowed: the "
+                f"element tables {', '.join(ELEMENT_TYPES)}"
+            )
+        object.__setattr__(
+            self,
+            "elements",
+            {table: tuple(self.elements.get(table, ())) for table in ELEMENT_TYPES},
+        )
 
     @property
     def samples(self) -> int:
@@ -290,17 +304,30 @@ def _pulse(table: Table) -> Pulse:
         table.done()
         if columns is None and units is None:
             return Tabulated.from_csv(path)
-        if not (isinstance(columns, list) and len(columns) == 2
-                and all(isinstance(c, str) for c in columns)):
-            raise table.fail("columns", columns, "allowed: the names of the time and the "
-                             "acceleration column, [\"TIME\", \"ACCEL\"], with units")
+        if not (
+            isinstance(columns, list)
+            and len(columns) == 2
+            and all(isinstance(c, str) for c in columns)
+        ):
+            raise table.fail(
+                "columns",
+                columns,
+                "allowed: the names of the time and the "
+                'acceleration column, ["TIME", "ACCEL"], with units',
+            )
         allowed = (TIME_UNITS, ACCEL_UNITS)
-        if not (isinstance(units, list) and len(units) == 2
-                and all(isinstance(u, str) and u in a
-                        for u, a in zip(units, allowed, strict=True))):
-            raise table.fail("units", units, "allowed: [TIME, ACCEL], the units the file "
-                             f"states: time one of {', '.join(TIME_UNITS)}, acceleration "
-                             f"one of {', '.join(ACCEL_UNITS)}")
+        if not (
+            isinstance(units, list)
+            and len(units) == 2
+            and all(isinstance(u, str) and u in a for u, a in zip(units, allowed, strict=True))
+        ):
+            raise table.fail(
+                "units",
+                units,
+                "allowed: [TIME, ACCEL], the units the file "
+                f"states: time one of {', '.join(TIME_UNITS)}, acceleration "
+                f"one of {', '.join(ACCEL_UNITS)}",
+            )
         return Tabulated.from_csv(path, tuple(columns), tuple(units))
     spec = {k: table.raw(k, None) for k in (*PULSE_LIMITS, *SHAPE_PARAMETERS)}
     table.done()
@@ -314,8 +341,11 @@ def _record(table: Table, record: type, defaults: object, **given: object) -> ob
     An absent key takes the value of the ``defaults`` record; the record checks the values,
     and its error is named with the file and the dotted key.
     """
-    values = {f.name: table.raw(f.name, getattr(defaults, f.name))
-              for f in dataclasses.fields(record) if f.name not in given}
+    values = {
+        f.name: table.raw(f.name, getattr(defaults, f.name))
+        for f in dataclasses.fields(record)
+        if f.name not in given
+    }
     table.done()
     with table.fields():
         return record(**values, **given)
@@ -365,17 +395,20 @@ def _elements(top: Table, parents: dict[str, Table]) -> dict[str, tuple]:
         if element_type.parent is not None:
             parent = parents[element_type.parent]
             present = table_name in parent.data
-            out[table_name] = (element_type.read(table_name, parent.table(table_name)),
-                               ) if present else ()
+            out[table_name] = (
+                (element_type.read(table_name, parent.table(table_name)),) if present else ()
+            )
             continue
         table = top.table(table_name, {})
         specs = []
         for name in list(table.data):
             sub = table.table(name)
             if name in taken:
-                raise ScenarioError(f"{table.path}: {sub.prefix}: allowed: an element name "
-                                    f"not that of {taken[name]} (it names the element's "
-                                    "channels)")
+                raise ScenarioError(
+                    f"{table.path}: {sub.prefix}: allowed: an element name "
+                    f"not that of {taken[name]} (it names the element's "
+                    "channels)"
+                )
             taken[name] = f"[{sub.prefix}]"
             specs.append(element_type.read(name, sub))
         table.done()
@@ -440,24 +473,32 @@ def read_scenario_data(path: str | Path, chain: tuple[Path, ...] = ()) -> dict:
     """
     path = Path(path).resolve()
     if len(chain) >= MAX_BASE_DEPTH:
-        raise ScenarioError(f"{chain[0]}: its base files nest more than {MAX_BASE_DEPTH} deep "
-                            f"(at {printable(path)}); allowed: a chain of at most "
-                            f"{MAX_BASE_DEPTH} base files")
+        raise ScenarioError(
+            f"{chain[0]}: its base files nest more than {MAX_BASE_DEPTH} deep "
+            f"(at {printable(path)}); allowed: a chain of at most "
+            f"{MAX_BASE_DEPTH} base files"
+        )
     if path in chain:
-        cycle = " -> ".join(printable(p) for p in (*chain[chain.index(path):], path))
-        raise ScenarioError(f"{chain[0]}: base files form a cycle ({cycle}); allowed: a "
-                            "chain of base files that ends in a file without 'base'")
+        cycle = " -> ".join(printable(p) for p in (*chain[chain.index(path) :], path))
+        raise ScenarioError(
+            f"{chain[0]}: base files form a cycle ({cycle}); allowed: a "
+            "chain of base files that ends in a file without 'base'"
+        )
     data = read_toml(path)
     if "base" not in data:
         return data
     name = data.pop("base")
     if not isinstance(name, str):
-        raise ScenarioError(f"{path}: base = {show(name)}; allowed: the path of a scenario "
-                            "file, relative to this one")
+        raise ScenarioError(
+            f"{path}: base = {show(name)}; allowed: the path of a scenario "
+            "file, relative to this one"
+        )
     base = Path(os.path.abspath(path.parent / name))
     if not is_file(base):
-        raise ScenarioError(f"{path}: base = {show(name)}; allowed: an existing scenario "
-                            f"file (looked for {printable(base)})")
+        raise ScenarioError(
+            f"{path}: base = {show(name)}; allowed: an existing scenario "
+            f"file (looked for {printable(base)})"
+        )
     inherited = read_scenario_data(base, (*chain, path))
     return merged(_anchored(inherited, base.parent), data)
 
@@ -490,27 +531,43 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     path = Path(path).resolve()
     top = Table(path, "", data)
     if "base" in data:
-        raise top.fail("base", data["base"], "allowed: base only in a file read by "
-                       "read_scenario_data, which merges it (this data was not)")
+        raise top.fail(
+            "base",
+            data["base"],
+            "allowed: base only in a file read by "
+            "read_scenario_data, which merges it (this data was not)",
+        )
     name = top.raw("name", path.stem)
     if "name" not in data and not is_name(name):
-        raise top.fail("name", name, f"allowed: a name of {NAME_RULE}, as it names the output "
-                       "folder (not given: the file stem); set name = \"...\"")
+        raise top.fail(
+            "name",
+            name,
+            f"allowed: a name of {NAME_RULE}, as it names the output "
+            'folder (not given: the file stem); set name = "..."',
+        )
     description = top.string("description", "")
     occ = top.table("occupant", {})
     urdf = occ.file("urdf", None) or default_occupant()
     joints_key = occ.string("joints", "calibrated")
     joints = JOINT_SETS.get(joints_key)
     if joints is None and not is_file(occ.path.parent / joints_key):
-        raise occ.fail("joints", joints_key, f"allowed: {', '.join(sorted(JOINT_SETS))} or "
-                       f"an existing joints TOML file (looked for "
-                       f"{printable(occ.path.parent / joints_key)})")
+        raise occ.fail(
+            "joints",
+            joints_key,
+            f"allowed: {', '.join(sorted(JOINT_SETS))} or "
+            f"an existing joints TOML file (looked for "
+            f"{printable(occ.path.parent / joints_key)})",
+        )
     if joints is None:
         joints = occ.file("joints")
     laws = load_joint_laws(joints)
     if not laws:
-        raise occ.fail("joints", joints_key, f"allowed: a joints file with a table per joint "
-                       f"(see {JOINT_SETS['literature']}); {joints} has none")
+        raise occ.fail(
+            "joints",
+            joints_key,
+            f"allowed: a joints file with a table per joint "
+            f"(see {JOINT_SETS['literature']}); {joints} has none",
+        )
     occ.done()
     sim = top.table("simulation", {})
     run = {key: sim.raw(key, getattr(Scenario, key)) for key in RUN_SPANS}
@@ -529,7 +586,22 @@ def scenario_from_data(data: dict, path: Path) -> Scenario:
     joint_values = _joint_values(top, laws)
     top.done()
     with top.fields():
-        return Scenario(path, name, description, urdf, joints, pulse, run["duration"],
-                        run["output_interval"], run["settle_time"], settings, seat, posture,
-                        contacts, elements, contact_law_per=law_per,
-                        joint_values=joint_values, rig=rig)
+        return Scenario(
+            path,
+            name,
+            description,
+            urdf,
+            joints,
+            pulse,
+            run["duration"],
+            run["output_interval"],
+            run["settle_time"],
+            settings,
+            seat,
+            posture,
+            contacts,
+            elements,
+            contact_law_per=law_per,
+            joint_values=joint_values,
+            rig=rig,
+        )

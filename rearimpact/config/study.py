@@ -155,13 +155,18 @@ class Metric:
 
     def __post_init__(self) -> None:
         if bool(self.channel) == bool(self.criterion):
-            raise ScenarioError(f"Metric(channel={self.channel!r}, criterion="
-                                f"{self.criterion!r}); allowed: exactly one of the two")
+            raise ScenarioError(
+                f"Metric(channel={self.channel!r}, criterion="
+                f"{self.criterion!r}); allowed: exactly one of the two"
+            )
         if self.stat not in STATS:
             raise ScenarioError(f"Metric.stat = {self.stat!r}; allowed: one of {', '.join(STATS)}")
         if not self.name:
-            default = (f"{self.channel}_{self.stat}" if self.channel
-                       else re.sub(r"\W+", "_", self.criterion))
+            default = (
+                f"{self.channel}_{self.stat}"
+                if self.channel
+                else re.sub(r"\W+", "_", self.criterion)
+            )
             object.__setattr__(self, "name", default)
 
     @property
@@ -212,11 +217,13 @@ class Curves:
 def _channel_list(table: Table, key: str) -> tuple[str, ...]:
     """Read ``key`` of ``table``: a non-empty list of distinct channel names."""
     channels = table.raw(key)
-    ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c
-                                                         for c in channels)
+    ok = isinstance(channels, list) and channels and all(isinstance(c, str) and c for c in channels)
     if not ok or len(set(channels)) != len(channels):
-        raise table.fail(key, channels, "allowed: a non-empty list of distinct channel "
-                         "names (rearimpact channels lists them)")
+        raise table.fail(
+            key,
+            channels,
+            "allowed: a non-empty list of distinct channel names (rearimpact channels lists them)",
+        )
     return tuple(channels)
 
 
@@ -293,8 +300,9 @@ def with_overrides(data: dict, overrides: dict[str, Any]) -> dict:
     return out
 
 
-def flatten(data: dict, prefix: str = "", leaf: Callable[[Any], bool] = lambda v: False
-            ) -> dict[str, Any]:
+def flatten(
+    data: dict, prefix: str = "", leaf: Callable[[Any], bool] = lambda v: False
+) -> dict[str, Any]:
     """Flatten nested tables into dotted keys: ``{"seat": {"backset": 0}}`` -> ``seat.backset``.
 
     A table for which ``leaf`` is true is kept as a value (e.g. a distribution table).
@@ -377,17 +385,20 @@ def check_keys(study_path: Path, base_data: dict, base: Path, keys: list[str]) -
         parts = key.split(".")
         if depth < len(parts) - 1 or parts[-1] not in node.asked:
             table = ".".join(parts[:depth]) or "(top level)"
-            unknown.append(f"scenario key = {key!r}; allowed: a key of [{table}]: "
-                           f"{', '.join(node.asked)}")
+            unknown.append(
+                f"scenario key = {key!r}; allowed: a key of [{table}]: {', '.join(node.asked)}"
+            )
     if unknown:
         raise ScenarioError(f"{study_path}: {'; '.join(unknown)} (base scenario {base})")
     for key in keys:
         table = _table_at(root, key, base)
         if table is not None:
             inside = ", ".join(f"{key}.{k}" for k in table.asked) or "(none)"
-            raise ScenarioError(f"{study_path}: scenario key {key} names the table [{key}] of "
-                                f"base scenario {base}, not a value; allowed: a key inside it: "
-                                f"{inside}")
+            raise ScenarioError(
+                f"{study_path}: scenario key {key} names the table [{key}] of "
+                f"base scenario {base}, not a value; allowed: a key inside it: "
+                f"{inside}"
+            )
 
 
 def _finite(value: Any) -> bool:
@@ -421,15 +432,22 @@ def _grid(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     for key, values in params.items():
         ok = isinstance(values, list) and values and all(map(_scalar, values))
         if not ok or len(set(map(_identity, values))) != len(values):
-            raise table.fail(f"parameters.{key}", values,
-                             "allowed: a non-empty list of distinct finite numbers, strings or "
-                             "booleans (22 and 22.0, or 0.0 and -0.0, are the same number)")
+            raise table.fail(
+                f"parameters.{key}",
+                values,
+                "allowed: a non-empty list of distinct finite numbers, strings or "
+                "booleans (22 and 22.0, or 0.0 and -0.0, are the same number)",
+            )
     keys = tuple(params)
     if math.prod(map(len, params.values())) > MAX_CASES:
-        raise table.fail("parameters", {k: len(v) for k, v in params.items()},
-                         f"(values per key) allowed: at most {MAX_CASES} cases in all")
-    return keys, [dict(zip(keys, combo, strict=True))
-                  for combo in itertools.product(*params.values())]
+        raise table.fail(
+            "parameters",
+            {k: len(v) for k, v in params.items()},
+            f"(values per key) allowed: at most {MAX_CASES} cases in all",
+        )
+    return keys, [
+        dict(zip(keys, combo, strict=True)) for combo in itertools.product(*params.values())
+    ]
 
 
 def _list(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
@@ -440,13 +458,16 @@ def _list(table: Table) -> tuple[tuple[str, ...], list[dict[str, Value]]]:
     keys = tuple(cases[0])
     for i, case in enumerate(cases):
         if set(case) != set(keys):
-            raise table.fail(f"cases[{i}]", raw[i],
-                             f"allowed: a table setting the same keys as cases[0]: "
-                             f"{', '.join(keys)}")
+            raise table.fail(
+                f"cases[{i}]",
+                raw[i],
+                f"allowed: a table setting the same keys as cases[0]: {', '.join(keys)}",
+            )
         bad = [k for k, v in case.items() if not _scalar(v)]
         if bad:
-            raise table.fail(f"cases[{i}].{bad[0]}", case[bad[0]],
-                             "allowed: a finite number, string or boolean")
+            raise table.fail(
+                f"cases[{i}].{bad[0]}", case[bad[0]], "allowed: a finite number, string or boolean"
+            )
     return keys, [{k: c[k] for k in keys} for c in cases]
 
 
@@ -464,8 +485,11 @@ def _parameters_table(table: Table) -> Table:
     if source is None:
         return table
     if "parameters" in table.data:
-        raise table.fail("parameters_from", table.data["parameters_from"],
-                         "allowed: either parameters_from or [design.parameters], not both")
+        raise table.fail(
+            "parameters_from",
+            table.data["parameters_from"],
+            "allowed: either parameters_from or [design.parameters], not both",
+        )
     return Table(source, "", read_toml(source)).table("design")
 
 
@@ -474,8 +498,7 @@ def _distributions(table: Table) -> dict[str, Distribution]:
     specs = flatten(table.raw("parameters"), leaf=is_distribution_table)
     if not specs:
         raise table.fail("parameters", {}, "allowed: a table of scenario keys")
-    return {key: read_distribution(table, f"parameters.{key}", spec)
-            for key, spec in specs.items()}
+    return {key: read_distribution(table, f"parameters.{key}", spec) for key, spec in specs.items()}
 
 
 def _points(dists: dict[str, Distribution], unit: np.ndarray) -> list[dict[str, Value]]:
@@ -493,8 +516,7 @@ def _lhs(table: Table) -> tuple[dict[str, Distribution], list[dict[str, Value]],
     return dists, _points(dists, unit), None
 
 
-def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, Value]],
-                                        Sampling]:
+def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, Value]], Sampling]:
     method = table.string("method", "morris", METHODS)
     samples = _integer(table, "samples", 1, MAX_CASES)
     seed = _integer(table, "seed", 0, 2**32 - 1, default=1)
@@ -503,8 +525,11 @@ def _sensitivity(table: Table) -> tuple[dict[str, Distribution], list[dict[str, 
     if allowed:
         raise table.fail("samples", samples, f"{allowed} (method = {method!r})")
     if case_count(method, samples, len(dists)) > MAX_CASES:
-        raise table.fail("samples", samples, f"allowed: at most {MAX_CASES} cases in all "
-                         f"({method} with {len(dists)} parameters)")
+        raise table.fail(
+            "samples",
+            samples,
+            f"allowed: at most {MAX_CASES} cases in all ({method} with {len(dists)} parameters)",
+        )
     sampling = draw(method, samples, seed, tuple(dists))
     return dists, _points(dists, sampling.unit), sampling
 
@@ -541,33 +566,45 @@ def _bases(top: Table) -> tuple[Path, ...]:
         return (top.file("base"),)
     if "base" in top.data:
         raise top.fail("bases", listed, "allowed: either base or bases, not both")
-    if (not isinstance(listed, list) or not listed or not all(isinstance(x, str) for x in listed)
-            or len(set(listed)) != len(listed)):
+    if (
+        not isinstance(listed, list)
+        or not listed
+        or not all(isinstance(x, str) for x in listed)
+        or len(set(listed)) != len(listed)
+    ):
         raise top.fail("bases", listed, "allowed: a non-empty list of distinct scenario files")
     files: list[Path] = []
     for i, value in enumerate(listed):
         entry = Table(top.path, "", {f"bases[{i}]": value})
         file = entry.file(f"bases[{i}]")
         if file in files:
-            raise entry.fail(f"bases[{i}]", value, "allowed: a scenario file not already in "
-                             f"bases (it is bases[{files.index(file)}])")
+            raise entry.fail(
+                f"bases[{i}]",
+                value,
+                f"allowed: a scenario file not already in bases (it is bases[{files.index(file)}])",
+            )
         files.append(file)
     return tuple(files)
 
 
 def _metrics(path: Path, raw: Any, curves: Curves | None = None) -> tuple[Metric, ...]:
     if not isinstance(raw, list) or not raw:
-        raise ScenarioError(f"{path}: metrics = {raw!r}; allowed: a non-empty array of tables "
-                            "([[metrics]] with channel and stat)")
+        raise ScenarioError(
+            f"{path}: metrics = {raw!r}; allowed: a non-empty array of tables "
+            "([[metrics]] with channel and stat)"
+        )
     metrics = []
     for i, entry in enumerate(raw):
         table = Table(path, f"metrics[{i}]", entry)
         channel, criterion = table.string("channel", ""), table.string("criterion", "")
         if bool(channel) == bool(criterion):
-            raise ScenarioError(f"{path}: metrics[{i}] = {entry!r}; allowed: a table with "
-                                "exactly one of channel or criterion")
-        metrics.append(Metric(channel, table.string("stat", "max", STATS), criterion,
-                              table.string("name", "")))
+            raise ScenarioError(
+                f"{path}: metrics[{i}] = {entry!r}; allowed: a table with "
+                "exactly one of channel or criterion"
+            )
+        metrics.append(
+            Metric(channel, table.string("stat", "max", STATS), criterion, table.string("name", ""))
+        )
         table.done()
     for channel in curves.channels if curves else ():
         if not any(m.channel == channel and m.stat == "max" for m in metrics):
@@ -575,8 +612,10 @@ def _metrics(path: Path, raw: Any, curves: Curves | None = None) -> tuple[Metric
     names = [c for m in metrics for c in m.columns]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
-        raise ScenarioError(f"{path}: metrics give the column {duplicates[0]!r} twice; "
-                            "allowed: distinct names (set name = ...)")
+        raise ScenarioError(
+            f"{path}: metrics give the column {duplicates[0]!r} twice; "
+            "allowed: distinct names (set name = ...)"
+        )
     return tuple(metrics)
 
 
@@ -606,8 +645,11 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
     design.options = {key: f"--{key}" for key in design_keys or {}}
     kind = design.string("type", choices=DESIGNS)
     if design_keys and kind != "sensitivity":
-        raise design.fail("type", kind, "allowed: 'sensitivity' (a design whose "
-                          f"{', '.join(design_keys)} the command sets)")
+        raise design.fail(
+            "type",
+            kind,
+            f"allowed: 'sensitivity' (a design whose {', '.join(design_keys)} the command sets)",
+        )
     dists: dict[str, Distribution] = {}
     sampling = None
     if kind in ("lhs", "sensitivity"):
@@ -621,21 +663,45 @@ def load_study(path: str | Path, design_keys: dict[str, Any] | None = None) -> S
     metrics = _metrics(path, top.raw("metrics"), curves)
     top.done()
     if len(bases) > 1 and kind == "sensitivity":
-        raise top.fail("bases", [str(b) for b in bases], "allowed: one base scenario with a "
-                       "sensitivity design (its indices belong to one scenario); a grid, "
-                       "list or lhs design runs on several")
+        raise top.fail(
+            "bases",
+            [str(b) for b in bases],
+            "allowed: one base scenario with a "
+            "sensitivity design (its indices belong to one scenario); a grid, "
+            "list or lhs design runs on several",
+        )
     if len(values) * len(bases) > MAX_CASES:
-        raise top.fail("bases", len(bases), f"(bases) allowed: at most {MAX_CASES} cases in "
-                       f"all ({len(values)} points on each base)")
+        raise top.fail(
+            "bases",
+            len(bases),
+            f"(bases) allowed: at most {MAX_CASES} cases in "
+            f"all ({len(values)} points on each base)",
+        )
     clash = sorted(set(keys) & set(fixed))
     if clash:
-        raise top.fail(f"fixed.{clash[0]}", fixed[clash[0]],
-                       "allowed: a key the design does not vary")
+        raise top.fail(
+            f"fixed.{clash[0]}", fixed[clash[0]], "allowed: a key the design does not vary"
+        )
     bases_data = tuple(read_scenario_data(base) for base in bases)
     for base, base_data in zip(bases, bases_data, strict=True):
         check_keys(path, base_data, base, [*fixed, *keys])
     points = ((v, b) for v in values for b in range(len(bases)))
     cases = tuple(Case(i, v, b) for i, (v, b) in enumerate(points))
-    return Study(path, name, description, bases[0], bases_data[0], fixed, kind, keys, cases,
-                 metrics, dists, sampling, bases, bases_data, curves, output_channels)
-
+    return Study(
+        path,
+        name,
+        description,
+        bases[0],
+        bases_data[0],
+        fixed,
+        kind,
+        keys,
+        cases,
+        metrics,
+        dists,
+        sampling,
+        bases,
+        bases_data,
+        curves,
+        output_channels,
+    )

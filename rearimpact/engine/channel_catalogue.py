@@ -36,65 +36,148 @@ __all__ = ["ChannelInfo", "channel_catalogue"]
 
 _J211 = "SAE J211 section axes"
 RECORDER_PATTERNS = (
-    ChannelPattern("(?P<element>.+)_dissipated_(?P<term>[a-z]+)_J", "J", "-",
-                   "energy force element {element} booked as dissipated by its {term} "
-                   "since t = 0, from its law's own terms"),
-    ChannelPattern("(?P<element>.+)_active_(?P<term>[a-z]+)_J", "J", "-",
-                   "work force element {element} did on the occupant from its own source "
-                   "({term}) since t = 0, booked from its own state (active work)"),
-    ChannelPattern("(?P<element>.+)_dissipated_J", "J", "-",
-                   "energy dissipated by force element {element} since t = 0"),
-    ChannelPattern("(?P<element>.+)_energy_defect_J", "J", "-",
-                   "work of force element {element} on the bodies that its stored energy, "
-                   "booked dissipated energy and booked active work do not account for, "
-                   "since t = 0"),
-    ChannelPattern("(?P<joint>.+)_f(?P<axis>[xyz])_N", "N", _J211,
-                   "{joint} section force along {axis}: what a load cell there reads"),
-    ChannelPattern("(?P<joint>.+)_m(?P<axis>[xyz])_Nm", "N·m", _J211,
-                   "{joint} section moment about {axis}: what a load cell there reads"),
+    ChannelPattern(
+        "(?P<element>.+)_dissipated_(?P<term>[a-z]+)_J",
+        "J",
+        "-",
+        "energy force element {element} booked as dissipated by its {term} "
+        "since t = 0, from its law's own terms",
+    ),
+    ChannelPattern(
+        "(?P<element>.+)_active_(?P<term>[a-z]+)_J",
+        "J",
+        "-",
+        "work force element {element} did on the occupant from its own source "
+        "({term}) since t = 0, booked from its own state (active work)",
+    ),
+    ChannelPattern(
+        "(?P<element>.+)_dissipated_J",
+        "J",
+        "-",
+        "energy dissipated by force element {element} since t = 0",
+    ),
+    ChannelPattern(
+        "(?P<element>.+)_energy_defect_J",
+        "J",
+        "-",
+        "work of force element {element} on the bodies that its stored energy, "
+        "booked dissipated energy and booked active work do not account for, "
+        "since t = 0",
+    ),
+    ChannelPattern(
+        "(?P<joint>.+)_f(?P<axis>[xyz])_N",
+        "N",
+        _J211,
+        "{joint} section force along {axis}: what a load cell there reads",
+    ),
+    ChannelPattern(
+        "(?P<joint>.+)_m(?P<axis>[xyz])_Nm",
+        "N·m",
+        _J211,
+        "{joint} section moment about {axis}: what a load cell there reads",
+    ),
 )
 """How the recorder's own channels are described."""
 DERIVED_PATTERNS = (
-    ChannelPattern("head_chest_rotation_deg", "deg", "B1 x-z plane",
-                   "sagittal rotation of the head relative to the chest since t = 0, "
-                   "positive when the head extends"),
-    ChannelPattern("(?P<link>.+)_rotation_deg", "deg", "B1 x-z plane",
-                   "sagittal rotation of the {link} since t = 0, positive rearward (extension)"),
-    ChannelPattern("(?P<link>.+)_accel_g", "g", "R",
-                   "magnitude of the {link} mass-centre acceleration (gravity not subtracted)"),
-    ChannelPattern("(?P<link>.+)_accel_x_b1_g", "g", "B1",
-                   "forward acceleration of the {link} mass centre relative to the vehicle"),
-    ChannelPattern("(?P<link>.+)_(?P<axis>[xz])_b1_m", "m", "B1",
-                   "{axis} coordinate of the {link} mass centre"),
-    ChannelPattern("head_cg_a(?P<axis>[xyz])_m_s2", "m/s²",
-                   "head SAE J211 axes",
-                   "inertial acceleration of the head mass centre along {axis}, gravity not "
-                   "included (a zeroed accelerometer)"),
-    ChannelPattern("head_cg_ax_vehicle_m_s2", "m/s²", "R, vehicle x axis",
-                   "inertial forward acceleration of the head mass centre"),
-    ChannelPattern("head_cg_vx_vehicle_m_s", "m/s", "R, vehicle x axis",
-                   "inertial forward velocity of the head mass centre"),
-    ChannelPattern("t1_ax_vehicle_m_s2", "m/s²", "R, vehicle x axis",
-                   "inertial forward acceleration of T1 (the lower_neck joint centre)"),
-    ChannelPattern("t1_vx_vehicle_m_s", "m/s", "R, vehicle x axis",
-                   "inertial forward velocity of T1 (the lower_neck joint centre)"),
-    ChannelPattern("head_t1_extension_deg", "deg", "T1 frame, about its lateral axis",
-                   "rotation of the head relative to T1 (the chest frame) since t = 0, "
-                   "extension positive"),
-    ChannelPattern("head_t1_retraction_mm", "mm", "B1 x",
-                   "horizontal displacement of the head mass centre relative to T1 (the "
-                   "lower_neck joint centre on the chest) since t = 0, rearward negative"),
-    ChannelPattern("t1_a(?P<axis>[xyz])_t1_m_s2", "m/s²", "T1 frame (chest axes)",
-                   "inertial acceleration of T1 (the lower_neck joint centre) along the T1 "
-                   "frame's {axis} axis, gravity not included"),
-    ChannelPattern("head_cg_a(?P<axis>[xyz])_t1_m_s2", "m/s²", "T1 frame (chest axes)",
-                   "inertial acceleration of the head mass centre along the T1 frame's "
-                   "{axis} axis, gravity not included"),
-    ChannelPattern("pelvis_ramp_mm", "mm", "B1, up the seatback",
-                   "travel of the pelvis mass centre up the seatback since t = 0"),
-    ChannelPattern("head_headrest_distance_m", "m", "B1, horizontal",
-                   "head mass centre to head-restraint face at head mass-centre height, "
-                   "positive in front of it"),
+    ChannelPattern(
+        "head_chest_rotation_deg",
+        "deg",
+        "B1 x-z plane",
+        "sagittal rotation of the head relative to the chest since t = 0, "
+        "positive when the head extends",
+    ),
+    ChannelPattern(
+        "(?P<link>.+)_rotation_deg",
+        "deg",
+        "B1 x-z plane",
+        "sagittal rotation of the {link} since t = 0, positive rearward (extension)",
+    ),
+    ChannelPattern(
+        "(?P<link>.+)_accel_g",
+        "g",
+        "R",
+        "magnitude of the {link} mass-centre acceleration (gravity not subtracted)",
+    ),
+    ChannelPattern(
+        "(?P<link>.+)_accel_x_b1_g",
+        "g",
+        "B1",
+        "forward acceleration of the {link} mass centre relative to the vehicle",
+    ),
+    ChannelPattern(
+        "(?P<link>.+)_(?P<axis>[xz])_b1_m", "m", "B1", "{axis} coordinate of the {link} mass centre"
+    ),
+    ChannelPattern(
+        "head_cg_a(?P<axis>[xyz])_m_s2",
+        "m/s²",
+        "head SAE J211 axes",
+        "inertial acceleration of the head mass centre along {axis}, gravity not "
+        "included (a zeroed accelerometer)",
+    ),
+    ChannelPattern(
+        "head_cg_ax_vehicle_m_s2",
+        "m/s²",
+        "R, vehicle x axis",
+        "inertial forward acceleration of the head mass centre",
+    ),
+    ChannelPattern(
+        "head_cg_vx_vehicle_m_s",
+        "m/s",
+        "R, vehicle x axis",
+        "inertial forward velocity of the head mass centre",
+    ),
+    ChannelPattern(
+        "t1_ax_vehicle_m_s2",
+        "m/s²",
+        "R, vehicle x axis",
+        "inertial forward acceleration of T1 (the lower_neck joint centre)",
+    ),
+    ChannelPattern(
+        "t1_vx_vehicle_m_s",
+        "m/s",
+        "R, vehicle x axis",
+        "inertial forward velocity of T1 (the lower_neck joint centre)",
+    ),
+    ChannelPattern(
+        "head_t1_extension_deg",
+        "deg",
+        "T1 frame, about its lateral axis",
+        "rotation of the head relative to T1 (the chest frame) since t = 0, extension positive",
+    ),
+    ChannelPattern(
+        "head_t1_retraction_mm",
+        "mm",
+        "B1 x",
+        "horizontal displacement of the head mass centre relative to T1 (the "
+        "lower_neck joint centre on the chest) since t = 0, rearward negative",
+    ),
+    ChannelPattern(
+        "t1_a(?P<axis>[xyz])_t1_m_s2",
+        "m/s²",
+        "T1 frame (chest axes)",
+        "inertial acceleration of T1 (the lower_neck joint centre) along the T1 "
+        "frame's {axis} axis, gravity not included",
+    ),
+    ChannelPattern(
+        "head_cg_a(?P<axis>[xyz])_t1_m_s2",
+        "m/s²",
+        "T1 frame (chest axes)",
+        "inertial acceleration of the head mass centre along the T1 frame's "
+        "{axis} axis, gravity not included",
+    ),
+    ChannelPattern(
+        "pelvis_ramp_mm",
+        "mm",
+        "B1, up the seatback",
+        "travel of the pelvis mass centre up the seatback since t = 0",
+    ),
+    ChannelPattern(
+        "head_headrest_distance_m",
+        "m",
+        "B1, horizontal",
+        "head mass centre to head-restraint face at head mass-centre height, "
+        "positive in front of it",
+    ),
 )
 """How the derived channels are described."""
 
@@ -120,14 +203,18 @@ def channel_catalogue(sim: Simulation) -> tuple[ChannelInfo, ...]:
     """Return every channel a run of ``sim`` records, in the result's channel order."""
     dynamics = sim.dynamics(sim.scenario.pulse)
     elements = [_element_channel(e, name) for e in dynamics.elements for name in e.channel_names]
-    own = recorded_channel_names(dynamics, sim.occupant.roles)[len(elements):]
+    own = recorded_channel_names(dynamics, sim.occupant.roles)[len(elements) :]
     derived = derived_channels(_placeholder(sim), sim.scenario.seat)
-    return (*elements, *(_known_channel(name, RECORDER_PATTERNS) for name in own),
-            *(_known_channel(name, DERIVED_PATTERNS) for name in derived))
+    return (
+        *elements,
+        *(_known_channel(name, RECORDER_PATTERNS) for name in own),
+        *(_known_channel(name, DERIVED_PATTERNS) for name in derived),
+    )
 
 
-def _described(name: str, patterns: tuple[ChannelPattern, ...],
-               element: str = "") -> ChannelInfo | None:
+def _described(
+    name: str, patterns: tuple[ChannelPattern, ...], element: str = ""
+) -> ChannelInfo | None:
     """Return channel ``name`` as the first of ``patterns`` it matches describes it."""
     for pattern in patterns:
         described = pattern.describe(name, element)
@@ -138,8 +225,12 @@ def _described(name: str, patterns: tuple[ChannelPattern, ...],
 
 def _element_channel(element: ForceElement, name: str) -> ChannelInfo:
     return _described(name, element.channel_patterns, element.name) or ChannelInfo(
-        name, "", "", f"a channel of force element {element.name} "
-        f"({type(element).__name__} declares no description of it)")
+        name,
+        "",
+        "",
+        f"a channel of force element {element.name} "
+        f"({type(element).__name__} declares no description of it)",
+    )
 
 
 def _known_channel(name: str, patterns: tuple[ChannelPattern, ...]) -> ChannelInfo:
@@ -169,7 +260,9 @@ def _placeholder(sim: Simulation) -> Result:
         com_acceleration=points,
         body_rotation=np.broadcast_to(np.eye(3), (2, nb, 3, 3)),
         sled=np.zeros((2, 3)),
-        metadata={"roles": sim.occupant.roles.to_json(),
-                  "sled_links": sled_links(sim.occupant),
-                  "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json()},
+        metadata={
+            "roles": sim.occupant.roles.to_json(),
+            "sled_links": sled_links(sim.occupant),
+            "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
+        },
     )

@@ -68,15 +68,38 @@ class Drawing:
         return {
             "version": VERSION,
             "bodies": self.bodies,
-            "visuals": [{"link": v.link, "joint_id": v.joint_id, "kind": v.kind,
-                         "size": list(v.size), "rgba": list(v.rgba),
-                         "placement": np.asarray(v.placement).tolist()} for v in self.visuals],
-            "spheres": [{"name": s.name, "link": s.link, "joint_id": s.joint_id,
-                         "center": np.asarray(s.center).tolist(), "radius": float(s.radius)}
-                        for s in self.spheres.values()],
-            "planes": {name: {"origin": p.origin.tolist(), "normal": p.normal.tolist(),
-                              "u": p.u_axis.tolist(), "half_u": p.half_u, "half_v": p.half_v,
-                              "taper": p.taper} for name, p in self.planes.items()},
+            "visuals": [
+                {
+                    "link": v.link,
+                    "joint_id": v.joint_id,
+                    "kind": v.kind,
+                    "size": list(v.size),
+                    "rgba": list(v.rgba),
+                    "placement": np.asarray(v.placement).tolist(),
+                }
+                for v in self.visuals
+            ],
+            "spheres": [
+                {
+                    "name": s.name,
+                    "link": s.link,
+                    "joint_id": s.joint_id,
+                    "center": np.asarray(s.center).tolist(),
+                    "radius": float(s.radius),
+                }
+                for s in self.spheres.values()
+            ],
+            "planes": {
+                name: {
+                    "origin": p.origin.tolist(),
+                    "normal": p.normal.tolist(),
+                    "u": p.u_axis.tolist(),
+                    "half_u": p.half_u,
+                    "half_v": p.half_v,
+                    "taper": p.taper,
+                }
+                for name, p in self.planes.items()
+            },
             "elements": list(self.elements),
             **moving,
         }
@@ -91,8 +114,10 @@ class Drawing:
         """
         data = result.metadata.get("drawing")
         if data is None:
-            raise ResultError(f"{source}: the result carries no drawing geometry (saved by "
-                              "an older rearimpact); re-run its scenario to draw it")
+            raise ResultError(
+                f"{source}: the result carries no drawing geometry (saved by "
+                "an older rearimpact); re-run its scenario to draw it"
+            )
         try:
             if data["version"] == 1:
                 data = _version_2(data)
@@ -100,28 +125,60 @@ class Drawing:
                 raise ValueError(f"version {data['version']!r}, expected {VERSION} or 1")
             return cls(
                 int(data["bodies"]),
-                tuple(VisualShape(v["link"], int(v["joint_id"]), np.array(v["placement"]),
-                                  v["kind"], tuple(v["size"]), tuple(v["rgba"]))
-                      for v in data["visuals"]),
-                {s["name"]: ContactSphere(s["name"], s["link"], int(s["joint_id"]),
-                                          np.array(s["center"]), float(s["radius"]))
-                 for s in data["spheres"]},
-                {name: Plane(np.array(p["origin"]), np.array(p["normal"]), np.array(p["u"]),
-                             p["half_u"], p["half_v"], p["taper"])
-                 for name, p in data["planes"].items()},
+                tuple(
+                    VisualShape(
+                        v["link"],
+                        int(v["joint_id"]),
+                        np.array(v["placement"]),
+                        v["kind"],
+                        tuple(v["size"]),
+                        tuple(v["rgba"]),
+                    )
+                    for v in data["visuals"]
+                ),
+                {
+                    s["name"]: ContactSphere(
+                        s["name"],
+                        s["link"],
+                        int(s["joint_id"]),
+                        np.array(s["center"]),
+                        float(s["radius"]),
+                    )
+                    for s in data["spheres"]
+                },
+                {
+                    name: Plane(
+                        np.array(p["origin"]),
+                        np.array(p["normal"]),
+                        np.array(p["u"]),
+                        p["half_u"],
+                        p["half_v"],
+                        p["taper"],
+                    )
+                    for name, p in data["planes"].items()
+                },
                 tuple(_checked_entry(e) for e in data["elements"]),
                 {name: int(body) for name, body in data.get("plane_bodies", {}).items()},
             )
-        except (KeyError, TypeError, ValueError, AttributeError, IndexError,
-                ScenarioError) as exc:
-            raise ResultError(f"{source}: malformed drawing geometry in the metadata "
-                              f"({type(exc).__name__}: {exc})") from None
+        except (KeyError, TypeError, ValueError, AttributeError, IndexError, ScenarioError) as exc:
+            raise ResultError(
+                f"{source}: malformed drawing geometry in the metadata "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
 
 
 def _version_2(data: dict) -> dict:
     """Return a version-1 drawing (belts and contacts listed apart) as version 2."""
-    belts = [{"kind": "path", "group": "belts", "name": b["name"], "points": b["path"],
-              "force_channel": f"{b['name']}_force_N"} for b in data["belts"]]
+    belts = [
+        {
+            "kind": "path",
+            "group": "belts",
+            "name": b["name"],
+            "points": b["path"],
+            "force_channel": f"{b['name']}_force_N",
+        }
+        for b in data["belts"]
+    ]
     contacts = [{"kind": "plane_contact", **c} for c in data["contacts"]]
     rest = {k: v for k, v in data.items() if k not in ("belts", "contacts")}
     return {**rest, "version": 2, "elements": [*contacts, *belts]}
@@ -135,15 +192,18 @@ def _checked_entry(entry: dict) -> dict:
     """
     keys = DRAWING_KINDS.get(entry["kind"])
     if keys is None or set(entry) != keys:
-        raise ValueError(f"drawing entry {sorted(entry)} of kind {entry['kind']!r}; allowed "
-                         f"kinds and keys: {({k: sorted(v) for k, v in DRAWING_KINDS.items()})}")
+        raise ValueError(
+            f"drawing entry {sorted(entry)} of kind {entry['kind']!r}; allowed "
+            f"kinds and keys: { ({k: sorted(v) for k, v in DRAWING_KINDS.items()}) }"
+        )
     for point in entry.get("points", ()):
         BodyPoint(np.array(point["position"]), point["body"])
     return entry
 
 
-def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
-               elements: Sequence[ForceElement]) -> Drawing:
+def drawing_of(
+    occupant: Occupant, planes: Mapping[str, Plane], elements: Sequence[ForceElement]
+) -> Drawing:
     """Return the drawing of a built simulation's occupant, seat planes and force elements."""
     return Drawing(
         occupant.model.njoints - 1,
@@ -151,6 +211,9 @@ def drawing_of(occupant: Occupant, planes: Mapping[str, Plane],
         {s.name: s for s in occupant.spheres},
         dict(planes),
         tuple(entry for entry in (e.drawing() for e in elements) if entry is not None),
-        {e.name: e.plane_body for e in elements
-         if isinstance(e, PlaneContact) and e.plane_body is not None},
+        {
+            e.name: e.plane_body
+            for e in elements
+            if isinstance(e, PlaneContact) and e.plane_body is not None
+        },
     )

@@ -101,8 +101,9 @@ def storage_view(items, columns: int) -> np.ndarray:
             f"Pinocchio storage is not contiguous ({np.diff(addresses).tolist()} bytes apart, "
             f"expected {8 * columns}); this Pinocchio build is not supported"
         )
-    return np.lib.stride_tricks.as_strided(items[0], shape=(len(items), columns),
-                                           strides=(8 * columns, 8))
+    return np.lib.stride_tricks.as_strided(
+        items[0], shape=(len(items), columns), strides=(8 * columns, 8)
+    )
 
 
 class OccupantDynamics:
@@ -153,18 +154,32 @@ class OccupantDynamics:
         for group, state in zip(self.groups, self._initial_states, strict=True):
             size = sum(next(sizes) for _ in group.elements)
             channels = sum(len(e.channel_names) for e in group.elements)
-            self._plan.append((group, slice(memory_at, memory_at + size),
-                               slice(power_at, power_at + len(group.elements)),
-                               slice(channel_at, channel_at + channels),
-                               slice(state_at, state_at + len(state))))
-            kinds = ([(term, DISSIPATED) for term in group.dissipation_terms]
-                     + [(term, ACTIVE) for term in group.active_terms])
+            self._plan.append(
+                (
+                    group,
+                    slice(memory_at, memory_at + size),
+                    slice(power_at, power_at + len(group.elements)),
+                    slice(channel_at, channel_at + channels),
+                    slice(state_at, state_at + len(state)),
+                )
+            )
+            kinds = [(term, DISSIPATED) for term in group.dissipation_terms] + [
+                (term, ACTIVE) for term in group.active_terms
+            ]
             if kinds:
                 count = len(group.elements) * len(kinds)
-                self._booking.append((group, slice(memory_at, memory_at + size),
-                                      slice(len(terms), len(terms) + count)))
-                terms.extend((power_at + i, term, kind) for i in range(len(group.elements))
-                             for term, kind in kinds)
+                self._booking.append(
+                    (
+                        group,
+                        slice(memory_at, memory_at + size),
+                        slice(len(terms), len(terms) + count),
+                    )
+                )
+                terms.extend(
+                    (power_at + i, term, kind)
+                    for i in range(len(group.elements))
+                    for term, kind in kinds
+                )
             memory_at += size
             power_at += len(group.elements)
             channel_at += channels
@@ -181,9 +196,16 @@ class OccupantDynamics:
         self.accelerations = storage_view([self.data.a[j].vector for j in range(n)], 6)
         """Views of ``data.oMi`` (njoints, 12), ``data.v`` and ``data.a`` (njoints, 6)."""
         self._fext = storage_view([self.fext[j].vector for j in range(n)], 6)
-        self.kin = BodyKinematics(0.0, pin.neutral(self.model), np.zeros(self.model.nv),
-                                  np.arange(n), np.zeros((n, 3, 3)), np.zeros((n, 3)),
-                                  np.zeros((n, 3)), np.zeros((n, 3)))
+        self.kin = BodyKinematics(
+            0.0,
+            pin.neutral(self.model),
+            np.zeros(self.model.nv),
+            np.arange(n),
+            np.zeros((n, 3, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+            np.zeros((n, 3)),
+        )
         """The kinematics of the last evaluation (overwritten by the next)."""
         self._wrench = np.zeros((n, 6))
         self._tau = np.zeros(self.model.nv)
@@ -212,8 +234,9 @@ class OccupantDynamics:
         """Run forward kinematics; return :attr:`kin`, every joint's B1 kinematics."""
         pin.forwardKinematics(self.model, self.data, q, v)
         kin = self.kin
-        _gather(self.placements, self.velocities, kin.rotation, kin.position, kin.linear,
-                kin.angular)
+        _gather(
+            self.placements, self.velocities, kin.rotation, kin.position, kin.linear, kin.angular
+        )
         kin.t, kin.q, kin.v = t, q, v
         return kin
 
@@ -249,7 +272,11 @@ class OccupantDynamics:
             group.record(self.kin, memory[at], channels[channel_at], stored[power_at])
 
     def evaluate(
-        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray,
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        memory: np.ndarray,
         z: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Return the generalised acceleration and the rates of the extra states.
@@ -275,14 +302,14 @@ class OccupantDynamics:
         tau[:] = 0.0
         state = self.initial_state() if z is None else z
         rates = np.empty(self.n_states + self.n_power)
-        power = rates[self.n_states:]
+        power = rates[self.n_states :]
         for group, at, power_at, _, state_at in self._plan:
-            group.apply(kin, memory[at], state[state_at], wrench, tau, power[power_at],
-                        rates[state_at])
-        booked = power[len(self.elements):-1]
+            group.apply(
+                kin, memory[at], state[state_at], wrench, tau, power[power_at], rates[state_at]
+            )
+        booked = power[len(self.elements) : -1]
         for group, memory_at, at in self._booking:
-            group.booked_power(kin, memory[memory_at],
-                               booked[at].reshape(len(group.elements), -1))
+            group.booked_power(kin, memory[memory_at], booked[at].reshape(len(group.elements), -1))
         _write_wrenches(wrench, kin.rotation, self._fext)
         sled = self.pulse.acceleration(t)
         self._field[0] = self.gravity[0] - sled

@@ -114,8 +114,7 @@ def _hermite_basis(theta: np.ndarray, h: float) -> np.ndarray:
     """
     t = theta[:, None]
     t2, t3 = t * t, t * t * t
-    return np.hstack([2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2,
-                      (t3 - t2) * h])
+    return np.hstack([2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2, (t3 - t2) * h])
 
 
 def _combination(row: np.ndarray) -> Callable[[np.ndarray, int], np.ndarray]:
@@ -145,8 +144,9 @@ class _Stepper:
         pulse = dynamics.pulse
         scale = 0.5 * dynamics.mass * (abs(pulse.delta_v) + 10.0) ** 2
         self.energy_limit = 100.0 * scale
-        self._stage_plan = [(float(c), _combination(self.tab.a[i, :i]))
-                            for i, c in enumerate(self.tab.c)]
+        self._stage_plan = [
+            (float(c), _combination(self.tab.a[i, :i])) for i, c in enumerate(self.tab.c)
+        ]
         self._buffers: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def _stages(self, nz: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -158,8 +158,7 @@ class _Stepper:
         found = self._buffers.get(nz)
         if found is None:
             s, nv = len(self.tab.c), self.model.nv
-            found = self._buffers[nz] = (np.empty((s, nv)), np.empty((s, nv)),
-                                         np.empty((s, nz)))
+            found = self._buffers[nz] = (np.empty((s, nv)), np.empty((s, nv)), np.empty((s, nz)))
         return found
 
     def rhs(self, t, q, v, memory, z):
@@ -295,21 +294,41 @@ def integrate(
         new_memory = dynamics.advance_memory(memory)
         inside = out.due(t1)
         if inside is not None:
-            out.fill(inside, t, h_try, (q, v, z, first), (v1, z1, end), delta,
-                     stepper.tangent_rate(q, q1, v1), memory)
+            out.fill(
+                inside,
+                t,
+                h_try,
+                (q, v, z, first),
+                (v1, z1, end),
+                delta,
+                stepper.tangent_rate(q, q1, v1),
+                memory,
+            )
         t, q, v, z, memory, first = t1, q1, v1, z1, new_memory, end
         n_steps += 1
         if progress is not None:
             progress(t)
     n_states = len(state)
     return Trajectory(
-        sample_times, out.q, out.v, out.z[:, n_states:], out.z[:, :n_states], out.memory,
-        stepper.n_rhs, n_steps, n_rejected
+        sample_times,
+        out.q,
+        out.v,
+        out.z[:, n_states:],
+        out.z[:, :n_states],
+        out.memory,
+        stepper.n_rhs,
+        n_steps,
+        n_rejected,
     )
 
 
-def _error_norm(settings: IntegratorSettings, nv: int, v: np.ndarray, v1: np.ndarray,
-                error: tuple[np.ndarray, np.ndarray]) -> float:
+def _error_norm(
+    settings: IntegratorSettings,
+    nv: int,
+    v: np.ndarray,
+    v1: np.ndarray,
+    error: tuple[np.ndarray, np.ndarray],
+) -> float:
     """Return the RMS of the step's error estimate over the tolerances (1e10 if not finite).
 
     Positions are scaled by ``atol + rtol`` (a 1 m / 1 rad scale), velocities by ``atol +
@@ -328,8 +347,15 @@ def _error_norm(settings: IntegratorSettings, nv: int, v: np.ndarray, v1: np.nda
 class _Samples:
     """The sampled trajectory being filled, sample 0 the start state."""
 
-    def __init__(self, model: pin.Model, times: np.ndarray, q: np.ndarray, v: np.ndarray,
-                 z: np.ndarray, memory: np.ndarray) -> None:
+    def __init__(
+        self,
+        model: pin.Model,
+        times: np.ndarray,
+        q: np.ndarray,
+        v: np.ndarray,
+        z: np.ndarray,
+        memory: np.ndarray,
+    ) -> None:
         n = len(times)
         self.model, self.times = model, times
         self.q = np.empty((n, model.nq))
@@ -352,8 +378,17 @@ class _Samples:
             stop += 1
         return slice(self.next, stop) if stop > self.next else None
 
-    def fill(self, inside: slice, t: float, h: float, start: tuple, end: tuple,
-             delta: np.ndarray, rate1: np.ndarray, memory: np.ndarray) -> None:
+    def fill(
+        self,
+        inside: slice,
+        t: float,
+        h: float,
+        start: tuple,
+        end: tuple,
+        delta: np.ndarray,
+        rate1: np.ndarray,
+        memory: np.ndarray,
+    ) -> None:
         """Write samples ``inside`` (from :meth:`due`) by Hermite interpolation of a step.
 
         Args:

@@ -35,8 +35,10 @@ LENGTH_TOLERANCE = 2e-3
 def _plain(value: object) -> object:
     """Return ``value`` as JSON-ready data: dataclasses as ``{"type": name, fields...}``."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {"type": type(value).__name__, **{
-            f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+        return {
+            "type": type(value).__name__,
+            **{f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)},
+        }
     if isinstance(value, dict):
         return {str(k): _plain(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
@@ -65,12 +67,29 @@ def occupant_description(occupant: Occupant) -> dict:
     try:
         m = measure(occupant)
     except ModelError:
-        return {"urdf": str(occupant.path), "mass_kg": occupant.mass, "stature_m": None,
-                "sitting_height_m": None, "sex": None, "reference": None}
-    reference = next((key for key, a in REFERENCES.items()
-                      if abs(m.mass - a.mass) <= MASS_TOLERANCE
-                      and abs(m.stature - a.stature) <= LENGTH_TOLERANCE
-                      and abs(m.sitting_height - a.sitting_height) <= LENGTH_TOLERANCE), None)
-    return {"urdf": str(occupant.path), "mass_kg": float(m.mass),
-            "stature_m": float(m.stature), "sitting_height_m": float(m.sitting_height),
-            "sex": REFERENCES[reference].sex if reference else None, "reference": reference}
+        return {
+            "urdf": str(occupant.path),
+            "mass_kg": occupant.mass,
+            "stature_m": None,
+            "sitting_height_m": None,
+            "sex": None,
+            "reference": None,
+        }
+    reference = next(
+        (
+            key
+            for key, a in REFERENCES.items()
+            if abs(m.mass - a.mass) <= MASS_TOLERANCE
+            and abs(m.stature - a.stature) <= LENGTH_TOLERANCE
+            and abs(m.sitting_height - a.sitting_height) <= LENGTH_TOLERANCE
+        ),
+        None,
+    )
+    return {
+        "urdf": str(occupant.path),
+        "mass_kg": float(m.mass),
+        "stature_m": float(m.stature),
+        "sitting_height_m": float(m.sitting_height),
+        "sex": REFERENCES[reference].sex if reference else None,
+        "reference": reference,
+    }

@@ -92,10 +92,13 @@ def recorded_channel_names(dynamics: OccupantDynamics, roles: Roles) -> tuple[st
         roles: the occupant's roles (the joints the section loads are taken at).
     """
     elements = dynamics.elements
-    return (*dynamics.channel_names, *map(dissipated_channel, elements),
-            *(term_channel(elements[i], term, kind) for i, term, kind in dynamics.booked_terms),
-            *(defect_channel(elements[i]) for i in _booking_elements(dynamics)),
-            *_sections(dynamics.model, roles).channel_names)
+    return (
+        *dynamics.channel_names,
+        *map(dissipated_channel, elements),
+        *(term_channel(elements[i], term, kind) for i, term, kind in dynamics.booked_terms),
+        *(defect_channel(elements[i]) for i in _booking_elements(dynamics)),
+        *_sections(dynamics.model, roles).channel_names,
+    )
 
 
 def _sections(model, roles: Roles) -> SectionForces:
@@ -138,10 +141,12 @@ def record(
     levers = np.array([model.inertias[b + 1].lever for b in range(nb)])
     joint_pva = _point_kinematics(rotation, position, velocity, acceleration, np.zeros((nb, 3)))
     com_pva = _point_kinematics(rotation, position, velocity, acceleration, levers)
-    energy, dissipated, defect = _energy_balance(dynamics, trajectory, samples.stored,
-                                                 velocity, com_pva[0])
-    channels = dict(zip(dynamics.channel_names, np.ascontiguousarray(samples.element_rows.T),
-                        strict=True))
+    energy, dissipated, defect = _energy_balance(
+        dynamics, trajectory, samples.stored, velocity, com_pva[0]
+    )
+    channels = dict(
+        zip(dynamics.channel_names, np.ascontiguousarray(samples.element_rows.T), strict=True)
+    )
     elements, ne = dynamics.elements, len(dynamics.elements)
     for i, element in enumerate(elements):
         channels[dissipated_channel(element)] = dissipated[:, i]
@@ -191,10 +196,16 @@ def _sample(
         loads=np.empty((n, len(sections), 6)),
     )
     every = max(n // 100, 1)
-    for k, (t, q, v, memory, state) in enumerate(zip(
-        trajectory.time, trajectory.q, trajectory.v, trajectory.memory, trajectory.state,
-        strict=True,
-    )):
+    for k, (t, q, v, memory, state) in enumerate(
+        zip(
+            trajectory.time,
+            trajectory.q,
+            trajectory.v,
+            trajectory.memory,
+            trajectory.state,
+            strict=True,
+        )
+    ):
         out.acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
         dynamics.record(memory, out.element_rows[k], out.stored[k])
         out.loads[k] = sections.evaluate(model, data, q, v, out.acc[k], dynamics.fext)
@@ -264,13 +275,18 @@ def _energy_balance(
         "dissipated": dissipated.sum(axis=1),
         "pulse_work": pulse_work,
         "active_work": active_work,
-        "residual": (mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work
-                     - active_work),
+        "residual": (
+            mechanical + elastic.sum(axis=1) + dissipated.sum(axis=1) - pulse_work - active_work
+        ),
     }
     return energy, dissipated, defect
 
 
 def _sled(pulse: Pulse, t: np.ndarray) -> np.ndarray:
     """Return the vehicle displacement [m], velocity [m/s], acceleration [m/s²] (n, 3)."""
-    return np.column_stack([np.broadcast_to(f(t), (len(t),)) for f in (
-        pulse.displacement, pulse.velocity, pulse.acceleration_array)]).astype(float)
+    return np.column_stack(
+        [
+            np.broadcast_to(f(t), (len(t),))
+            for f in (pulse.displacement, pulse.velocity, pulse.acceleration_array)
+        ]
+    ).astype(float)

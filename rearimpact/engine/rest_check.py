@@ -55,19 +55,29 @@ class Rest:
     def summary_line(self) -> str:
         """One line for the run summary."""
         if self.settle_time <= 0:
-            return ("settling: off ([simulation] settle_time = 0): the event starts from the "
-                    "posed configuration at rest, not from a settled one")
-        text = (f"settling: {self.settle_time:g} s; at t = 0 the fastest body ({self.body}) "
-                f"moves at {self.speed * 1e3:.3g} mm/s")
+            return (
+                "settling: off ([simulation] settle_time = 0): the event starts from the "
+                "posed configuration at rest, not from a settled one"
+            )
+        text = (
+            f"settling: {self.settle_time:g} s; at t = 0 the fastest body ({self.body}) "
+            f"moves at {self.speed * 1e3:.3g} mm/s"
+        )
         if self.settled:
             return text + f" (settled: at most {SETTLED_SPEED * 1e3:g} mm/s)"
-        return (f"warning: not settled: {text}, above the {SETTLED_SPEED * 1e3:g} mm/s of a "
-                "settled start; the channels carry that motion as well as the impact's")
+        return (
+            f"warning: not settled: {text}, above the {SETTLED_SPEED * 1e3:g} mm/s of a "
+            "settled start; the channels carry that motion as well as the impact's"
+        )
 
     def to_json(self) -> dict:
         """The metadata entry of a result (``settled`` is there for readers of the file)."""
-        return {"speed_m_s": self.speed, "body": self.body, "settle_time_s": self.settle_time,
-                "settled": self.settled}
+        return {
+            "speed_m_s": self.speed,
+            "body": self.body,
+            "settle_time_s": self.settle_time,
+            "settled": self.settled,
+        }
 
     @classmethod
     def from_json(cls, entry: dict) -> Rest:
@@ -92,8 +102,9 @@ def rest_speed(model: pin.Model, q: np.ndarray, v: np.ndarray) -> tuple[float, s
     return speeds[fastest], model.names[fastest + 1]
 
 
-def check_rest(model: pin.Model, q: np.ndarray, v: np.ndarray, settle_time: float,
-               where: str) -> Rest:
+def check_rest(
+    model: pin.Model, q: np.ndarray, v: np.ndarray, settle_time: float, where: str
+) -> Rest:
     """Measure the start of the event and refuse one that is plainly not at rest.
 
     Args:
@@ -114,5 +125,6 @@ def check_rest(model: pin.Model, q: np.ndarray, v: np.ndarray, settle_time: floa
             f"{where}: [simulation] settle_time = {settle_time:g}: the occupant is not "
             f"settled at its end ({body} moves at {speed:.3g} m/s; allowed at most "
             f"{MOVING_LIMIT:g} m/s); allowed: a seat and posture the occupant can rest in "
-            "(headrest not pressing the head, seatback holding the torso)")
+            "(headrest not pressing the head, seatback holding the torso)"
+        )
     return rest

@@ -62,7 +62,10 @@ class SectionForces:
     """
 
     def __init__(
-        self, model: pin.Model, joints: Sequence[str] = SECTIONS, required: bool = False,
+        self,
+        model: pin.Model,
+        joints: Sequence[str] = SECTIONS,
+        required: bool = False,
         names: Mapping[str, str] | None = None,
     ) -> None:
         model_names = list(model.names)
@@ -78,8 +81,9 @@ class SectionForces:
         self._ids = np.array(self.joint_ids, dtype=np.intp)
         self._data: pin.Data | None = None
         self._f = np.zeros((0, 6))
-        if any(j == 0 or model.joints[j].shortname() == "JointModelFreeFlyer"
-               for j in self.joint_ids):
+        if any(
+            j == 0 or model.joints[j].shortname() == "JointModelFreeFlyer" for j in self.joint_ids
+        ):
             raise ModelError(
                 f"section joints {list(self.joints)} include the root or universe; a section "
                 "lies between two bodies"
@@ -131,8 +135,7 @@ class SectionForces:
         Returns:
             ``{"<joint>_<component>": (n,)}``, e.g. ``upper_neck_fx_N``.
         """
-        return dict(zip(self.channel_names, wrenches.reshape(len(wrenches), -1).T,
-                        strict=True))
+        return dict(zip(self.channel_names, wrenches.reshape(len(wrenches), -1).T, strict=True))
 
     @property
     def channel_names(self) -> tuple[str, ...]:

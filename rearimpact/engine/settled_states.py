@@ -59,8 +59,9 @@ def _code_digest() -> bytes:
     import numba
     import pinocchio
 
-    digest = hashlib.sha256(f"{np.__version__} {pinocchio.__version__} "
-                            f"{numba.__version__}".encode())
+    digest = hashlib.sha256(
+        f"{np.__version__} {pinocchio.__version__} {numba.__version__}".encode()
+    )
     package = Path(__file__).resolve().parents[1]
     for path in sorted(package.rglob("*")):
         if path.suffix in (".py", ".toml", ".csv") and "__pycache__" not in path.parts:
@@ -98,8 +99,7 @@ def lookup(key: str) -> tuple[np.ndarray, ...] | None:
     return tuple(x.copy() for x in found)
 
 
-def store(key: str, q: np.ndarray, v: np.ndarray, memory: np.ndarray,
-          state: np.ndarray) -> None:
+def store(key: str, q: np.ndarray, v: np.ndarray, memory: np.ndarray, state: np.ndarray) -> None:
     """Keep a settled state under ``key`` in memory and, if possible, on disk."""
     arrays = tuple(np.array(x, dtype=float) for x in (q, v, memory, state))
     _remember(key, arrays)

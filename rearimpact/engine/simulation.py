@@ -85,8 +85,19 @@ class _RestPulse(Pulse):
         return 0.0 * np.asarray(t, dtype=float)
 
 
-EVENT_FIELDS = frozenset({"path", "name", "description", "pulse", "duration",
-                          "output_interval", "integrator", "occupant", "joints"})
+EVENT_FIELDS = frozenset(
+    {
+        "path",
+        "name",
+        "description",
+        "pulse",
+        "duration",
+        "output_interval",
+        "integrator",
+        "occupant",
+        "joints",
+    }
+)
 """Scenario fields not in the settling key: what only the event after settling reads, and
 the occupant and joints file paths, whose contents count instead (the URDF digest and the
 joint laws), so that the same files elsewhere reuse the state."""
@@ -132,12 +143,20 @@ class Simulation:
         if _identity(self.elements) != self.built:
             return None
         sc = self.scenario
-        setup = tuple((f.name, getattr(sc, f.name)) for f in dataclasses.fields(sc)
-                      if f.name not in EVENT_FIELDS)
-        content = (np.asarray(self.q_initial).tobytes(), np.shape(self.q_initial),
-                   dict(self.planes), self.occupant.model)
-        return settled_states.settling_key(self.occupant.digest, self.joint_laws,
-                                           (setup, SETTLE_INTEGRATOR, content))
+        setup = tuple(
+            (f.name, getattr(sc, f.name))
+            for f in dataclasses.fields(sc)
+            if f.name not in EVENT_FIELDS
+        )
+        content = (
+            np.asarray(self.q_initial).tobytes(),
+            np.shape(self.q_initial),
+            dict(self.planes),
+            self.occupant.model,
+        )
+        return settled_states.settling_key(
+            self.occupant.digest, self.joint_laws, (setup, SETTLE_INTEGRATOR, content)
+        )
 
     @property
     def link_of_joint(self) -> dict[int, str]:
@@ -161,12 +180,14 @@ class Simulation:
             ScenarioError: the initial posture lies beyond a stop of ``laws``.
         """
         mounted = frozenset(body.name for body in mounted_bodies(self.scenario))
-        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial,
-                                       mounted)
-        elements = [joints if isinstance(e, JointResistance)
-                    else tone if isinstance(e, MuscleTone) else e for e in self.elements]
-        return dataclasses.replace(self, elements=elements, joint_laws=dict(laws),
-                                   built=_identity(elements))
+        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial, mounted)
+        elements = [
+            joints if isinstance(e, JointResistance) else tone if isinstance(e, MuscleTone) else e
+            for e in self.elements
+        ]
+        return dataclasses.replace(
+            self, elements=elements, joint_laws=dict(laws), built=_identity(elements)
+        )
 
 
 def _identity(elements) -> tuple:
@@ -191,11 +212,22 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         return build(scenario.replace(occupant=Path(occupant_path).resolve()))
     assembly = _assembly(scenario)
     laws = _joint_laws(scenario, assembly.occupant)
-    elements = [*_joint_elements(scenario, assembly.occupant, laws, assembly.configuration,
-                                 assembly.mounted_joints),
-                *_contact_elements(scenario, assembly), *_registered_elements(scenario, assembly)]
-    return Simulation(scenario, assembly.occupant, dict(assembly.planes), elements,
-                      assembly.configuration, laws, _identity(elements))
+    elements = [
+        *_joint_elements(
+            scenario, assembly.occupant, laws, assembly.configuration, assembly.mounted_joints
+        ),
+        *_contact_elements(scenario, assembly),
+        *_registered_elements(scenario, assembly),
+    ]
+    return Simulation(
+        scenario,
+        assembly.occupant,
+        dict(assembly.planes),
+        elements,
+        assembly.configuration,
+        laws,
+        _identity(elements),
+    )
 
 
 def _assembly(scenario: Scenario) -> Assembly:
@@ -206,14 +238,25 @@ def _assembly(scenario: Scenario) -> Assembly:
             seatback contact of the arms only, a bad posture or rig.
     """
     links = {contact: spec.links for contact, spec in scenario.contacts.items()}
-    return assemble(scenario.occupant, scenario.seat, scenario.posture, links,
-                    mounted_bodies(scenario), scenario.rig, scenario.path)
+    return assemble(
+        scenario.occupant,
+        scenario.seat,
+        scenario.posture,
+        links,
+        mounted_bodies(scenario),
+        scenario.rig,
+        scenario.path,
+    )
 
 
 def mounted_bodies(scenario: Scenario) -> tuple[MountedBody, ...]:
     """Return the bodies the scenario's elements mount on the vehicle (the seatback)."""
-    return tuple(body for table, specs in scenario.elements.items() for spec in specs
-                 for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat))
+    return tuple(
+        body
+        for table, specs in scenario.elements.items()
+        for spec in specs
+        for body in ELEMENT_TYPES[table].mounted_bodies(spec, scenario.seat)
+    )
 
 
 def _joint_laws(scenario: Scenario, occupant: Occupant) -> dict[str, JointLaw]:
@@ -221,16 +264,23 @@ def _joint_laws(scenario: Scenario, occupant: Occupant) -> dict[str, JointLaw]:
 
     On a rig, only those of the joints the reduced occupant keeps (the welded ones are gone).
     """
-    laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values,
-                           scenario.path)
+    laws = with_law_values(load_joint_laws(scenario.joints), scenario.joint_values, scenario.path)
     if scenario.rig is None:
         return laws
-    return {joint: law for joint, law in laws.items()
-            if occupant.model.existJointName(occupant.roles.joint(joint))}
+    return {
+        joint: law
+        for joint, law in laws.items()
+        if occupant.model.existJointName(occupant.roles.joint(joint))
+    }
 
 
-def _joint_elements(scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw],
-                    q: np.ndarray, mounted: frozenset[str]) -> tuple[JointResistance, MuscleTone]:
+def _joint_elements(
+    scenario: Scenario,
+    occupant: Occupant,
+    laws: dict[str, JointLaw],
+    q: np.ndarray,
+    mounted: frozenset[str],
+) -> tuple[JointResistance, MuscleTone]:
     """Return the joint resistance of ``laws`` and the muscle tone holding the posture ``q``.
 
     The ``mounted`` joints, those of the bodies mounted on the vehicle, get neither (no
@@ -244,8 +294,13 @@ def _joint_elements(scenario: Scenario, occupant: Occupant, laws: dict[str, Join
     return joints, _muscle_tone(occupant, joints, q, mounted)
 
 
-def _joint_resistance(scenario: Scenario, occupant: Occupant, laws: dict[str, JointLaw],
-                      q: np.ndarray, mounted: frozenset[str]) -> JointResistance:
+def _joint_resistance(
+    scenario: Scenario,
+    occupant: Occupant,
+    laws: dict[str, JointLaw],
+    q: np.ndarray,
+    mounted: frozenset[str],
+) -> JointResistance:
     """Return the joint resistance, its laws measured from the URDF zero pose.
 
     The laws' angles (springs and stops) are measured from the occupant's URDF zero pose,
@@ -266,8 +321,9 @@ def _joint_resistance(scenario: Scenario, occupant: Occupant, laws: dict[str, Jo
             "(a fixed joint has no motion to resist); remove the laws or make the joints move"
         )
     with errors_prefixed_by(scenario.joints):
-        element = JointResistance("joints", occupant.model, laws, pin.neutral(occupant.model),
-                                  mounted)
+        element = JointResistance(
+            "joints", occupant.model, laws, pin.neutral(occupant.model), mounted
+        )
     violations = element.stop_violations(q)
     if violations:
         raise ScenarioError(
@@ -278,13 +334,22 @@ def _joint_resistance(scenario: Scenario, occupant: Occupant, laws: dict[str, Jo
     return element
 
 
-def _muscle_tone(occupant: Occupant, joints: JointResistance, q: np.ndarray,
-                 mounted: frozenset[str]) -> MuscleTone:
+def _muscle_tone(
+    occupant: Occupant, joints: JointResistance, q: np.ndarray, mounted: frozenset[str]
+) -> MuscleTone:
     """Return the muscle tone holding the initial posture ``q`` against ``joints`` and more."""
     model = occupant.model
     rest = np.zeros(model.nv)
-    kin = BodyKinematics(0.0, q, rest, np.zeros(0, dtype=int), np.zeros((0, 3, 3)),
-                         np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)))
+    kin = BodyKinematics(
+        0.0,
+        q,
+        rest,
+        np.zeros(0, dtype=int),
+        np.zeros((0, 3, 3)),
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+    )
     passive = joints.evaluate(kin, np.zeros(0)).tau
     servoed = frozenset(occupant.roles.joint(role) for role in HELD_JOINT_ROLES)
     return MuscleTone("muscle_tone", model, pin.neutral(model), q, passive, mounted, servoed)
@@ -306,29 +371,43 @@ def _contact_elements(scenario: Scenario, assembly: Assembly) -> list[PlaneConta
         if not spheres:
             continue
         body = assembly.plane_body(name)
-        elements.append(PlaneContact(
-            name, assembly.contact_plane(name), scenario.contacts[name].law,
-            [s.joint_id for s in spheres], [s.center for s in spheres],
-            [s.radius for s in spheres], [s.name for s in spheres],
-            None if body is None else occupant.link_joint[body.name],
-            segments=[role_of.get(s.link, s.link) for s in spheres] if per_segment else None,
-        ))
+        elements.append(
+            PlaneContact(
+                name,
+                assembly.contact_plane(name),
+                scenario.contacts[name].law,
+                [s.joint_id for s in spheres],
+                [s.center for s in spheres],
+                [s.radius for s in spheres],
+                [s.name for s in spheres],
+                None if body is None else occupant.link_joint[body.name],
+                segments=[role_of.get(s.link, s.link) for s in spheres] if per_segment else None,
+            )
+        )
     return elements
 
 
 def _registered_elements(scenario: Scenario, assembly: Assembly) -> list[ForceElement]:
     """Return the elements of every registered table (:data:`ELEMENT_TYPES`), in order."""
     context = _build_context(scenario, assembly)
-    return [ELEMENT_TYPES[table].build(spec, context)
-            for table, specs in scenario.elements.items() for spec in specs]
+    return [
+        ELEMENT_TYPES[table].build(spec, context)
+        for table, specs in scenario.elements.items()
+        for spec in specs
+    ]
 
 
 def _build_context(scenario: Scenario, assembly: Assembly) -> BuildContext:
     """Return what the element types' build hooks get: the occupant at its posed ``q``."""
     occupant = assembly.occupant
-    return BuildContext(scenario.path, _posed_kinematics(occupant.model, assembly.configuration),
-                        occupant.joint_id, occupant.link_placement, occupant.roles.link,
-                        scenario.seat.back_angle_deg)
+    return BuildContext(
+        scenario.path,
+        _posed_kinematics(occupant.model, assembly.configuration),
+        occupant.joint_id,
+        occupant.link_placement,
+        occupant.roles.link,
+        scenario.seat.back_angle_deg,
+    )
 
 
 def _posed_kinematics(model: pin.Model, q: np.ndarray) -> BodyKinematics:
@@ -362,9 +441,15 @@ def _settle(
     q, v = sim.q_initial, np.zeros(dynamics.model.nv)
     memory, state = dynamics.initial_memory(), dynamics.initial_state()
     if duration > 0:
-        traj = integrate(dynamics, SETTLE_INTEGRATOR, q, v, np.array([0.0, duration]), memory,
-                         progress=None if progress is None
-                         else lambda t: progress("settling", t / duration))
+        traj = integrate(
+            dynamics,
+            SETTLE_INTEGRATOR,
+            q,
+            v,
+            np.array([0.0, duration]),
+            memory,
+            progress=None if progress is None else lambda t: progress("settling", t / duration),
+        )
         q, v, memory, state = traj.q[-1], traj.v[-1], traj.memory[-1], traj.state[-1]
     dynamics.kinematics(duration, q, v)
     memory = dynamics.settled(memory)
@@ -404,8 +489,10 @@ class EnergyFailure:
 
     def head(self) -> str:
         """The first part of the message: the defect, its size and the allowance."""
-        return (f"{self.what}: {self.size:.4g} J is {100 * self.size / self.scale:.3g} % of "
-                f"the pulse work {self.scale:.4g} J (allowed {100 * ENERGY_TOLERANCE:g} %)")
+        return (
+            f"{self.what}: {self.size:.4g} J is {100 * self.size / self.scale:.3g} % of "
+            f"the pulse work {self.scale:.4g} J (allowed {100 * ENERGY_TOLERANCE:g} %)"
+        )
 
 
 def _energy_scale(result: Result) -> float:
@@ -450,25 +537,39 @@ def energy_failure(result: Result) -> EnergyFailure | None:
         channel = f"{name}_energy_defect_J"
         if channel in result.channels and not energy_measure(result, channel) <= allowed:
             return EnergyFailure(
-                f"element '{name}' does not account for its work: defect", channel,
-                energy_measure(result, channel), allowed, scale,
+                f"element '{name}' does not account for its work: defect",
+                channel,
+                energy_measure(result, channel),
+                allowed,
+                scale,
                 "its forces are not the gradient of the energy it stores, or its law "
-                "loses energy it does not book")
+                "loses energy it does not book",
+            )
     for name in result.metadata["elements"]:
-        terms = sorted(c for c in result.channels
-                       if re.fullmatch(rf"{re.escape(name)}_dissipated_[a-z]+_J", c))
+        terms = sorted(
+            c for c in result.channels if re.fullmatch(rf"{re.escape(name)}_dissipated_[a-z]+_J", c)
+        )
         for channel in (*terms, f"{name}_dissipated_J"):
             if not energy_measure(result, channel) <= allowed:
-                term = channel[len(name) + len("_dissipated_"):-len("_J")]
+                term = channel[len(name) + len("_dissipated_") : -len("_J")]
                 what = f"its {term}" if term else "it"
                 return EnergyFailure(
                     f"element '{name}' gave back energy {what} had dissipated: fall",
-                    channel, energy_measure(result, channel), allowed, scale,
-                    f"its law creates energy{f' in its {term}' if term else ''}")
+                    channel,
+                    energy_measure(result, channel),
+                    allowed,
+                    scale,
+                    f"its law creates energy{f' in its {term}' if term else ''}",
+                )
     if not energy_measure(result, "") <= allowed:
         return EnergyFailure(
-            "the energy balance does not close: residual", "", energy_measure(result, ""),
-            allowed, scale, "a load does work that no element reports")
+            "the energy balance does not close: residual",
+            "",
+            energy_measure(result, ""),
+            allowed,
+            scale,
+            "a load does work that no element reports",
+        )
     return None
 
 
@@ -480,8 +581,9 @@ def _finer(settings: IntegratorSettings) -> IntegratorSettings:
     """Return the integration settings with half the step (a 16th of the tolerances)."""
     if settings.method == "rk4":
         return dataclasses.replace(settings, step=settings.step / 2)
-    return dataclasses.replace(settings, rtol=settings.rtol / 16, atol=settings.atol / 16,
-                               max_step=settings.max_step / 2)
+    return dataclasses.replace(
+        settings, rtol=settings.rtol / 16, atol=settings.atol / 16, max_step=settings.max_step / 2
+    )
 
 
 def check_energy(result: Result, finer: Callable[[], Result] | None = None) -> None:
@@ -506,11 +608,12 @@ def check_energy(result: Result, finer: Callable[[], Result] | None = None) -> N
         raise SimulationError(f"{where}: {failure.head()}")
     again = energy_measure(finer(), failure.channel)
     if again <= failure.size / STEP_RESPONSE or again <= failure.allowed:
-        verdict = (f"the integration: at half the step it is {again:.3g} J, so use a smaller "
-                   "[integrator] step or tolerance")
+        verdict = (
+            f"the integration: at half the step it is {again:.3g} J, so use a smaller "
+            "[integrator] step or tolerance"
+        )
     else:
-        verdict = (f"not the step: at half the step it is {again:.3g} J, so "
-                   f"{failure.cause}")
+        verdict = f"not the step: at half the step it is {again:.3g} J, so {failure.cause}"
     raise SimulationError(f"{where}: {failure.head()}; the cause is {verdict}")
 
 
@@ -550,8 +653,15 @@ def _event(
     dynamics = sim.dynamics(sc.pulse)
     times = np.linspace(0.0, sc.duration, sc.samples + 1)
     traj: Trajectory = integrate(
-        dynamics, integrator, q0, v0, times, memory, state,
-        None if progress is None else lambda t: progress("event", t / sc.duration))
+        dynamics,
+        integrator,
+        q0,
+        v0,
+        times,
+        memory,
+        state,
+        None if progress is None else lambda t: progress("event", t / sc.duration),
+    )
     metadata = {
         "rearimpact_version": __version__,
         "scenario": str(sc.path),
@@ -574,5 +684,11 @@ def _event(
         "drawing": drawing_of(sim.occupant, sim.planes, sim.elements).to_json(),
         "sled_links": sled_links(sim.occupant),
     }
-    return record(dynamics, traj, sim.link_of_joint, metadata, sc.seat,
-                  None if progress is None else lambda f: progress("recording", f))
+    return record(
+        dynamics,
+        traj,
+        sim.link_of_joint,
+        metadata,
+        sc.seat,
+        None if progress is None else lambda f: progress("recording", f),
+    )

@@ -74,7 +74,10 @@ def clip(x: float, lower: float, upper: float) -> float:
 
 @kernel
 def rigid_points(
-    rotation: np.ndarray, position: np.ndarray, slots: np.ndarray, local: np.ndarray,
+    rotation: np.ndarray,
+    position: np.ndarray,
+    slots: np.ndarray,
+    local: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """Write the (k, 3) B1 positions [m] of body-fixed points into ``out``.
@@ -121,8 +124,14 @@ def rigid_velocities(
 
 
 @helper_kernel
-def point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray, slot: int,
-                   point: np.ndarray, out: np.ndarray) -> None:
+def point_velocity(
+    linear: np.ndarray,
+    angular: np.ndarray,
+    position: np.ndarray,
+    slot: int,
+    point: np.ndarray,
+    out: np.ndarray,
+) -> None:
     """Write the B1 velocity [m/s] ``v + ω × (p - o)`` of ``slot``'s body point at ``point``.
 
     Args:
@@ -143,8 +152,9 @@ def point_velocity(linear: np.ndarray, angular: np.ndarray, position: np.ndarray
 
 
 @helper_kernel
-def add_point_force(wrench: np.ndarray, slot: int, position: np.ndarray, point: np.ndarray,
-                    force: np.ndarray) -> None:
+def add_point_force(
+    wrench: np.ndarray, slot: int, position: np.ndarray, point: np.ndarray, force: np.ndarray
+) -> None:
     """Add one B1 force [N] at a B1 ``point`` [m] to the wrench of ``slot``.
 
     Args:
@@ -268,8 +278,7 @@ class Contribution:
             slots: (k,) slot of the body each point force acts on.
             vectors: forces [N], points of application [m] and point velocities [m/s].
         """
-        return cls(slots=slots, forces=vectors[0], points=vectors[1],
-                   point_velocities=vectors[2])
+        return cls(slots=slots, forces=vectors[0], points=vectors[1], point_velocities=vectors[2])
 
     def power(self, v: np.ndarray) -> float:
         """Return the rate of work [W] done on the occupant by this contribution."""
@@ -372,7 +381,8 @@ class ForceElement(ABC):
             raise UnboundElementError(
                 f"{type(self).__name__} '{self.name}': {call} before bind(); allowed: after "
                 "element.bind(slots), which OccupantDynamics (the simulator) calls for "
-                "every element it is given")
+                "every element it is given"
+            )
 
     def initial_memory(self) -> np.ndarray:
         """Return the element's history state at the start of a run (default: none)."""
@@ -423,8 +433,9 @@ class ForceElement(ABC):
         c = self.evaluate(kin, memory)
         power = 0.0
         if len(c.slots):
-            power += add_point_forces(c.slots, c.forces, c.points, c.point_velocities,
-                                      kin.position, wrench)
+            power += add_point_forces(
+                c.slots, c.forces, c.points, c.point_velocities, kin.position, wrench
+            )
         if c.tau is not None:
             tau += c.tau
             power += float(np.dot(c.tau, kin.v))
@@ -498,9 +509,16 @@ class ElementGroup(ABC):
         return EMPTY
 
     @abstractmethod
-    def apply(self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray,
-              wrench: np.ndarray, tau: np.ndarray, power: np.ndarray,
-              rate: np.ndarray) -> None:
+    def apply(
+        self,
+        kin: BodyKinematics,
+        memory: np.ndarray,
+        state: np.ndarray,
+        wrench: np.ndarray,
+        tau: np.ndarray,
+        power: np.ndarray,
+        rate: np.ndarray,
+    ) -> None:
         """Add the loads to ``wrench`` and ``tau``; write the powers [W] and state rates."""
 
     def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
@@ -522,8 +540,9 @@ class ElementGroup(ABC):
         """Return the memories after an accepted step ending in ``kin``."""
 
     @abstractmethod
-    def record(self, kin: BodyKinematics, memory: np.ndarray, channels: np.ndarray,
-               stored: np.ndarray) -> None:
+    def record(
+        self, kin: BodyKinematics, memory: np.ndarray, channels: np.ndarray, stored: np.ndarray
+    ) -> None:
         """Write the elements' channels (concatenated) and stored energies [J]."""
 
 

@@ -96,8 +96,9 @@ class BeltLaw:
         check_fields(self, "belt law", LAW_SPANS)
 
 
-def _checked_path(name: str, law: BeltLaw,
-                  path: Sequence[BodyPoint]) -> tuple[str, tuple[BodyPoint, ...]]:
+def _checked_path(
+    name: str, law: BeltLaw, path: Sequence[BodyPoint]
+) -> tuple[str, tuple[BodyPoint, ...]]:
     """Return the name and path of a belt, or raise naming what is wrong with them."""
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"belt: name = {name!r}; allowed: a nonempty string")
@@ -181,9 +182,11 @@ def _belt_kernel(
         unit[i, 1] = s1 / seg_length
         unit[i, 2] = s2 / seg_length
         length += seg_length
-        rate += (unit[i, 0] * (vel[i + 1, 0] - vel[i, 0])
-                 + unit[i, 1] * (vel[i + 1, 1] - vel[i, 1])
-                 + unit[i, 2] * (vel[i + 1, 2] - vel[i, 2]))
+        rate += (
+            unit[i, 0] * (vel[i + 1, 0] - vel[i, 0])
+            + unit[i, 1] * (vel[i + 1, 1] - vel[i, 1])
+            + unit[i, 2] * (vel[i + 1, 2] - vel[i, 2])
+        )
     tension = hysteresis = damped = 0.0
     strain = length / rest_length - 1.0
     if strain > 0.0:
@@ -208,8 +211,11 @@ def _belt_kernel(
                 f -= tension * unit[r - 1, c]
             forces[i, c] = f
         add_point_force(wrench, slots[i], position, body[i], forces[i])
-        power += forces[i, 0] * body_vel[i, 0] + forces[i, 1] * body_vel[i, 1] + (
-            forces[i, 2] * body_vel[i, 2])
+        power += (
+            forces[i, 0] * body_vel[i, 0]
+            + forces[i, 1] * body_vel[i, 1]
+            + (forces[i, 2] * body_vel[i, 2])
+        )
     return tension, length, power, hysteresis, damped
 
 
@@ -242,17 +248,29 @@ class Belt(ForceElement):
 
     dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
-        ChannelPattern("{element}_force_N", "N", "along the webbing",
-                       "tension of the {element} belt (zero while slack)"),
-        ChannelPattern("{element}_length_m", "m", "-",
-                       "path length of the {element} belt through its points"),
-        ChannelPattern("{element}_strain", "1", "-",
-                       "strain of the {element} belt, path length / rest length - 1 "
-                       "(negative while slack)"),
+        ChannelPattern(
+            "{element}_force_N",
+            "N",
+            "along the webbing",
+            "tension of the {element} belt (zero while slack)",
+        ),
+        ChannelPattern(
+            "{element}_length_m", "m", "-", "path length of the {element} belt through its points"
+        ),
+        ChannelPattern(
+            "{element}_strain",
+            "1",
+            "-",
+            "strain of the {element} belt, path length / rest length - 1 (negative while slack)",
+        ),
     )
 
     def __init__(
-        self, name: str, law: BeltLaw, path: Sequence[BodyPoint], initial_length: float,
+        self,
+        name: str,
+        law: BeltLaw,
+        path: Sequence[BodyPoint],
+        initial_length: float,
     ) -> None:
         """Build the element.
 
@@ -266,8 +284,9 @@ class Belt(ForceElement):
             ScenarioError: on a bad name, path or length.
         """
         self.name, self.path = _checked_path(name, law, path)
-        check_number(f"belt '{name}'", "initial_length", initial_length,
-                     Span(0.0, lo_open=True, unit="m"))
+        check_number(
+            f"belt '{name}'", "initial_length", initial_length, Span(0.0, lo_open=True, unit="m")
+        )
         self.law = law
         rows = np.array([i for i, p in enumerate(self.path) if p.body is not None], dtype=int)
         ids = np.array([self.path[i].body for i in rows], dtype=int)
@@ -287,8 +306,9 @@ class Belt(ForceElement):
         """Path length [m] of the last :meth:`apply`; ``None`` before the first."""
 
     @classmethod
-    def measured(cls, name: str, law: BeltLaw, path: Sequence[BodyPoint],
-                 kin: BodyKinematics) -> Belt:
+    def measured(
+        cls, name: str, law: BeltLaw, path: Sequence[BodyPoint], kin: BodyKinematics
+    ) -> Belt:
         """Return the belt whose initial path length is that in ``kin``.
 
         Raises:
@@ -311,8 +331,13 @@ class Belt(ForceElement):
 
     def drawing(self) -> dict:
         """A ``path`` through the belt points, thickened by the tension (see DRAWING_KINDS)."""
-        return {"kind": "path", "group": BeltType.table, "name": self.name,
-                "points": [p.to_json() for p in self.path], "force_channel": self._keys[0]}
+        return {
+            "kind": "path",
+            "group": BeltType.table,
+            "name": self.name,
+            "points": [p.to_json() for p in self.path],
+            "force_channel": self._keys[0],
+        }
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -338,7 +363,8 @@ class Belt(ForceElement):
         if self._path_length is None:
             raise UnboundElementError(
                 f"Belt '{self.name}': recorded before apply(); allowed: record after apply "
-                "at the same state, the order the simulator calls them in")
+                "at the same state, the order the simulator calls them in"
+            )
         l0 = self.rest_length
         strain = self._path_length / l0 - 1.0
         out[:] = (self._tension, self._path_length, strain)
@@ -363,8 +389,9 @@ class Belt(ForceElement):
         out = np.empty(3)
         return out, self.record(kin, EMPTY, out)
 
-    def _state(self, kin: BodyKinematics,
-               wrench: np.ndarray) -> tuple[float, float, float, float, float]:
+    def _state(
+        self, kin: BodyKinematics, wrench: np.ndarray
+    ) -> tuple[float, float, float, float, float]:
         """Run :func:`_belt_kernel` into ``self._vectors``, adding to ``wrench``.
 
         Raises:
@@ -397,14 +424,21 @@ class BeltSpec:
 
     def __post_init__(self) -> None:
         if not is_name(self.name):
-            raise FieldError("belt", "name", self.name,
-                             f"a belt name of {NAME_RULE} (it names the belt's channels)")
+            raise FieldError(
+                "belt",
+                "name",
+                self.name,
+                f"a belt name of {NAME_RULE} (it names the belt's channels)",
+            )
         owner = f"belt '{self.name}'"
         if not isinstance(self.law, BeltLaw):
             raise FieldError(owner, "law", self.law, "a BeltLaw")
         path = self.path
-        if not (isinstance(path, tuple | list) and len(path) >= 2
-                and all(isinstance(p, PointSpec) for p in path)):
+        if not (
+            isinstance(path, tuple | list)
+            and len(path) >= 2
+            and all(isinstance(p, PointSpec) for p in path)
+        ):
             raise FieldError(owner, "path", path, "a list of at least 2 points")
         if all(p.link is None for p in path):
             raise FieldError(owner, "path", path, "at least one point on a link")
@@ -425,19 +459,24 @@ class BeltType(ElementType):
     def read(cls, name: str, table: Table) -> BeltSpec:
         """Read one belt table (see the class docstring)."""
         d = BeltLaw()
-        values = {key: table.raw(key, getattr(d, key))
-                  for key in ("k_strain", "slack", "damping", "unloading")}
+        values = {
+            key: table.raw(key, getattr(d, key))
+            for key in ("k_strain", "slack", "damping", "unloading")
+        }
         raw_path = table.raw("path")
         if not isinstance(raw_path, list):
             raise table.fail("path", raw_path, "allowed: a list of at least 2 points")
-        points = tuple(read_point(Table(table.path, f"{table.key('path')}[{i}]", entry))
-                       for i, entry in enumerate(raw_path))
+        points = tuple(
+            read_point(Table(table.path, f"{table.key('path')}[{i}]", entry))
+            for i, entry in enumerate(raw_path)
+        )
         return finish(table, lambda: BeltSpec(name, BeltLaw(**values), points))
 
     @classmethod
     def build(cls, spec: BeltSpec, context: BuildContext) -> Belt:
         """Return the belt, its initial path length measured in the posed configuration."""
-        path = [context.attach(p, f"[belts.{spec.name}] path[{i}]")
-                for i, p in enumerate(spec.path)]
+        path = [
+            context.attach(p, f"[belts.{spec.name}] path[{i}]") for i, p in enumerate(spec.path)
+        ]
         with errors_prefixed_by(context.scenario):
             return Belt.measured(spec.name, spec.law, path, context.kinematics)

@@ -61,8 +61,9 @@ SMOOTH_MAX_POWER = 16.0
 
 
 @helper_kernel
-def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, slot: int,
-                 frame: np.ndarray) -> None:
+def _place_plane(
+    rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, slot: int, frame: np.ndarray
+) -> None:
     """Write a packed plane's origin [m], normal, u and v in B1 into ``frame`` (12,).
 
     A fixed plane (``slot < 0``) is copied as it is; an attached one is carried by the
@@ -74,8 +75,11 @@ def _place_plane(rotation: np.ndarray, position: np.ndarray, plane: np.ndarray, 
         return
     for a in range(4):
         for i in range(3):
-            x = (rotation[slot, i, 0] * plane[3 * a] + rotation[slot, i, 1] * plane[3 * a + 1]
-                 + rotation[slot, i, 2] * plane[3 * a + 2])
+            x = (
+                rotation[slot, i, 0] * plane[3 * a]
+                + rotation[slot, i, 1] * plane[3 * a + 1]
+                + rotation[slot, i, 2] * plane[3 * a + 2]
+            )
             frame[3 * a + i] = position[slot, i] + x if a == 0 else x
 
 
@@ -93,9 +97,18 @@ def _edge_fade(margin: float, taper: float) -> tuple[float, float]:
 
 
 @helper_kernel
-def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndarray,
-                     angular: np.ndarray, slot: int, plane_slot: int, sphere: np.ndarray,
-                     plane: np.ndarray, frame: np.ndarray, row: np.ndarray) -> None:
+def _sphere_on_plane(
+    rotation: np.ndarray,
+    position: np.ndarray,
+    linear: np.ndarray,
+    angular: np.ndarray,
+    slot: int,
+    plane_slot: int,
+    sphere: np.ndarray,
+    plane: np.ndarray,
+    frame: np.ndarray,
+    row: np.ndarray,
+) -> None:
     """Write one sphere's scratch row (:data:`SPHERE_COLUMNS`).
 
     The sphere's penetration ``x = max(r - h, 0)`` (``h`` its centre's height above the
@@ -117,9 +130,11 @@ def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndar
     """
     radius = sphere[3]
     for i in range(3):
-        row[SPHERE_CENTRE + i] = position[slot, i] + (rotation[slot, i, 0] * sphere[0]
-                                                      + rotation[slot, i, 1] * sphere[1]
-                                                      + rotation[slot, i, 2] * sphere[2])
+        row[SPHERE_CENTRE + i] = position[slot, i] + (
+            rotation[slot, i, 0] * sphere[0]
+            + rotation[slot, i, 1] * sphere[1]
+            + rotation[slot, i, 2] * sphere[2]
+        )
     rel0 = row[SPHERE_CENTRE] - frame[ORIGIN]
     rel1 = row[SPHERE_CENTRE + 1] - frame[ORIGIN + 1]
     rel2 = row[SPHERE_CENTRE + 2] - frame[ORIGIN + 2]
@@ -130,28 +145,35 @@ def _sphere_on_plane(rotation: np.ndarray, position: np.ndarray, linear: np.ndar
     weight = gu * gv
     x = 0.0
     if weight > 0.0:
-        x = clip(radius - (rel0 * frame[NORMAL] + rel1 * frame[NORMAL + 1]
-                           + rel2 * frame[NORMAL + 2]), 0.0, np.inf)
+        x = clip(
+            radius - (rel0 * frame[NORMAL] + rel1 * frame[NORMAL + 1] + rel2 * frame[NORMAL + 2]),
+            0.0,
+            np.inf,
+        )
     row[SPHERE_Y], row[SPHERE_X], row[SPHERE_WEIGHT] = weight * x, x, weight
     du = -np.sign(a_u) * dgu * gv * x
     dv = -np.sign(a_v) * dgv * gu * x
     nw = weight if x > 0.0 else 0.0
     for i in range(3):
-        row[SPHERE_GRADIENT + i] = (-nw * frame[NORMAL + i] + du * frame[AXIS_U + i]
-                                    + dv * frame[AXIS_V + i])
+        row[SPHERE_GRADIENT + i] = (
+            -nw * frame[NORMAL + i] + du * frame[AXIS_U + i] + dv * frame[AXIS_V + i]
+        )
         row[SPHERE_POINT + i] = row[SPHERE_CENTRE + i] - (radius - 0.5 * x) * frame[NORMAL + i]
-    centre = row[SPHERE_CENTRE:SPHERE_CENTRE + 3]
-    point_velocity(linear, angular, position, slot, centre,
-                   row[SPHERE_VELOCITY:SPHERE_VELOCITY + 3])
-    plane_velocity = row[SPHERE_PLANE_VELOCITY:SPHERE_PLANE_VELOCITY + 3]
+    centre = row[SPHERE_CENTRE : SPHERE_CENTRE + 3]
+    point_velocity(
+        linear, angular, position, slot, centre, row[SPHERE_VELOCITY : SPHERE_VELOCITY + 3]
+    )
+    plane_velocity = row[SPHERE_PLANE_VELOCITY : SPHERE_PLANE_VELOCITY + 3]
     if plane_slot >= 0:
         point_velocity(linear, angular, position, plane_slot, centre, plane_velocity)
     else:
         plane_velocity[0] = plane_velocity[1] = plane_velocity[2] = 0.0
     g, v = SPHERE_GRADIENT, SPHERE_VELOCITY
-    row[SPHERE_RATE] = (row[g] * (row[v] - plane_velocity[0])
-                        + row[g + 1] * (row[v + 1] - plane_velocity[1])
-                        + row[g + 2] * (row[v + 2] - plane_velocity[2]))
+    row[SPHERE_RATE] = (
+        row[g] * (row[v] - plane_velocity[0])
+        + row[g + 1] * (row[v + 1] - plane_velocity[1])
+        + row[g + 2] * (row[v + 2] - plane_velocity[2])
+    )
 
 
 @helper_kernel
@@ -178,8 +200,14 @@ def _smooth_max(spheres: np.ndarray) -> float:
 
 
 @helper_kernel
-def _add_with_reaction(wrench: np.ndarray, slot: int, plane_slot: int, position: np.ndarray,
-                       point: np.ndarray, force: np.ndarray) -> None:
+def _add_with_reaction(
+    wrench: np.ndarray,
+    slot: int,
+    plane_slot: int,
+    position: np.ndarray,
+    point: np.ndarray,
+    force: np.ndarray,
+) -> None:
     """Add ``force`` [N] at ``point`` [m] to ``slot``, its reaction to an attached plane's.
 
     The reaction ``-force`` goes to ``plane_slot`` if it is >= 0; ``force`` is left as
@@ -247,8 +275,18 @@ def contact_kernel(
         first, last = pairs[j, PAIR_FIRST], pairs[j, PAIR_END]
         plane, frame, plane_slot, row = planes[p], frames[p], plane_slots[p], out[j]
         for i in range(first, last):
-            _sphere_on_plane(rotation, position, linear, angular, body, plane_slot,
-                             geometry[i], plane, frame, spheres[i])
+            _sphere_on_plane(
+                rotation,
+                position,
+                linear,
+                angular,
+                body,
+                plane_slot,
+                geometry[i],
+                plane,
+                frame,
+                spheres[i],
+            )
         y = _smooth_max(spheres[first:last])
         y_rate = share = p0 = p1 = p2 = 0.0
         for i in range(first, last):
@@ -259,14 +297,21 @@ def contact_kernel(
             p1 += a * spheres[i, SPHERE_POINT + 1]
             p2 += a * spheres[i, SPHERE_POINT + 2]
         if share > 0.0:
-            row[PAIR_POINT], row[PAIR_POINT + 1], row[PAIR_POINT + 2] = (p0 / share, p1 / share,
-                                                                         p2 / share)
+            row[PAIR_POINT], row[PAIR_POINT + 1], row[PAIR_POINT + 2] = (
+                p0 / share,
+                p1 / share,
+                p2 / share,
+            )
         else:
             for a in range(3):
                 row[PAIR_POINT + a] = spheres[last - 1, SPHERE_POINT + a]
         fn = normal_law(plane, y, y_rate, memory[j], row)
-        row[PAIR_Y], row[PAIR_SHARE], row[PAIR_NORMAL], row[PAIR_RATE] = (y, share, share * fn,
-                                                                          y_rate)
+        row[PAIR_Y], row[PAIR_SHARE], row[PAIR_NORMAL], row[PAIR_RATE] = (
+            y,
+            share,
+            share * fn,
+            y_rate,
+        )
         row[PAIR_FORCE] = row[PAIR_FORCE + 1] = row[PAIR_FORCE + 2] = 0.0
         for i in range(first, last):
             sphere = spheres[i]
@@ -274,16 +319,23 @@ def contact_kernel(
             for a in range(3):
                 sphere[SPHERE_FORCE + a] = f * sphere[SPHERE_GRADIENT + a]
                 row[PAIR_FORCE + a] += sphere[SPHERE_FORCE + a]
-            _add_with_reaction(wrench, body, plane_slot, position,
-                               sphere[SPHERE_CENTRE:SPHERE_CENTRE + 3],
-                               sphere[SPHERE_FORCE:SPHERE_FORCE + 3])
+            _add_with_reaction(
+                wrench,
+                body,
+                plane_slot,
+                position,
+                sphere[SPHERE_CENTRE : SPHERE_CENTRE + 3],
+                sphere[SPHERE_FORCE : SPHERE_FORCE + 3],
+            )
             v, w, force = SPHERE_VELOCITY, SPHERE_PLANE_VELOCITY, SPHERE_FORCE
-            power[p] += (sphere[force] * (sphere[v] - sphere[w])
-                         + sphere[force + 1] * (sphere[v + 1] - sphere[w + 1])
-                         + sphere[force + 2] * (sphere[v + 2] - sphere[w + 2]))
-        point = row[PAIR_POINT:PAIR_POINT + 3]
-        body_velocity = row[PAIR_VELOCITY:PAIR_VELOCITY + 3]
-        plane_velocity = row[PAIR_PLANE_VELOCITY:PAIR_PLANE_VELOCITY + 3]
+            power[p] += (
+                sphere[force] * (sphere[v] - sphere[w])
+                + sphere[force + 1] * (sphere[v + 1] - sphere[w + 1])
+                + sphere[force + 2] * (sphere[v + 2] - sphere[w + 2])
+            )
+        point = row[PAIR_POINT : PAIR_POINT + 3]
+        body_velocity = row[PAIR_VELOCITY : PAIR_VELOCITY + 3]
+        plane_velocity = row[PAIR_PLANE_VELOCITY : PAIR_PLANE_VELOCITY + 3]
         point_velocity(linear, angular, position, body, point, body_velocity)
         if plane_slot >= 0:
             point_velocity(linear, angular, position, plane_slot, point, plane_velocity)
@@ -293,10 +345,19 @@ def contact_kernel(
         d1 = body_velocity[1] - plane_velocity[1]
         d2 = body_velocity[2] - plane_velocity[2]
         vn = -(d0 * frame[NORMAL] + d1 * frame[NORMAL + 1] + d2 * frame[NORMAL + 2])
-        friction_law(plane, share * fn, d0 + vn * frame[NORMAL], d1 + vn * frame[NORMAL + 1],
-                  d2 + vn * frame[NORMAL + 2], frame,
-                  angular[plane_slot] if plane_slot >= 0 else _STILL, state[j], rate[j], row)
-        friction = row[PAIR_FRICTION:PAIR_FRICTION + 3]
+        friction_law(
+            plane,
+            share * fn,
+            d0 + vn * frame[NORMAL],
+            d1 + vn * frame[NORMAL + 1],
+            d2 + vn * frame[NORMAL + 2],
+            frame,
+            angular[plane_slot] if plane_slot >= 0 else _STILL,
+            state[j],
+            rate[j],
+            row,
+        )
+        friction = row[PAIR_FRICTION : PAIR_FRICTION + 3]
         _add_with_reaction(wrench, body, plane_slot, position, point, friction)
         for a in range(3):
             row[PAIR_FORCE + a] += friction[a]
@@ -307,8 +368,13 @@ def contact_kernel(
 
 
 @kernel
-def contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
-                      channels: np.ndarray, stored: np.ndarray) -> None:
+def contact_channels(
+    out: np.ndarray,
+    ranges: np.ndarray,
+    located: np.ndarray,
+    channels: np.ndarray,
+    stored: np.ndarray,
+) -> None:
     """Reduce :func:`contact_kernel`'s output to each plane's channels and stored energy.
 
     Args:
@@ -338,8 +404,9 @@ def contact_channels(out: np.ndarray, ranges: np.ndarray, located: np.ndarray,
         channels[c + 2] = deepest
         c += 3
         for j in range(ranges[p, 0], ranges[p, 1]):
-            channels[c] = np.sqrt(out[j, PAIR_FORCE] ** 2 + out[j, PAIR_FORCE + 1] ** 2
-                                  + out[j, PAIR_FORCE + 2] ** 2)
+            channels[c] = np.sqrt(
+                out[j, PAIR_FORCE] ** 2 + out[j, PAIR_FORCE + 1] ** 2 + out[j, PAIR_FORCE + 2] ** 2
+            )
             c += 1
         if located[p]:
             for j in range(ranges[p, 0], ranges[p, 1]):

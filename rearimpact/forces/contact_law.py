@@ -179,8 +179,9 @@ LOAD_LAG = 1e-3
 
 
 @helper_kernel
-def normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
-                row: np.ndarray) -> float:
+def normal_law(
+    plane: np.ndarray, y: float, rate: float, smax_memory: float, row: np.ndarray
+) -> float:
     """Return Huang's normal force ``Fn`` [N] on ``Y`` (Eqs 4-7, damping while loading).
 
     A law with a finite ``thickness`` adds its frame's elastic force to both curves.
@@ -198,8 +199,13 @@ def normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
         smax_memory: ``Smax`` of the last accepted step [m].
         row: (24,) the pair's output row.
     """
-    k0, k1, s_lin, h, one_minus_h = (plane[LAW_K0], plane[LAW_K1], plane[LAW_S], plane[LAW_H],
-                                     plane[LAW_ONE_MINUS_H])
+    k0, k1, s_lin, h, one_minus_h = (
+        plane[LAW_K0],
+        plane[LAW_K1],
+        plane[LAW_S],
+        plane[LAW_H],
+        plane[LAW_ONE_MINUS_H],
+    )
     c, v_switch, depth = plane[LAW_C], plane[LAW_V_SWITCH], plane[LAW_DAMPING_DEPTH]
     smax = clip(smax_memory, y, np.inf)
     over = clip(y - s_lin, 0.0, np.inf)
@@ -223,9 +229,18 @@ def normal_law(plane: np.ndarray, y: float, rate: float, smax_memory: float,
 
 
 @helper_kernel
-def friction_law(plane: np.ndarray, normal: float, t0: float, t1: float, t2: float,
-              frame: np.ndarray, turn: np.ndarray, state: np.ndarray,
-              rate: np.ndarray, row: np.ndarray) -> None:
+def friction_law(
+    plane: np.ndarray,
+    normal: float,
+    t0: float,
+    t1: float,
+    t2: float,
+    frame: np.ndarray,
+    turn: np.ndarray,
+    state: np.ndarray,
+    rate: np.ndarray,
+    row: np.ndarray,
+) -> None:
     """Write the friction force, its stored energy and its dissipated power.
 
     Coulomb's ``mu·N_f`` through the bristle load ``q`` (see :class:`ContactLaw`): force
@@ -263,8 +278,11 @@ def friction_law(plane: np.ndarray, normal: float, t0: float, t1: float, t2: flo
     rate[STATE_BRISTLE + 1] = shrink * q1 + (nf * t1 - speed * q1) / slip - carried * n1
     rate[STATE_BRISTLE + 2] = shrink * q2 + (nf * t2 - speed * q2) / slip - carried * n2
     q2sum = q0 * q0 + q1 * q1 + q2 * q2
-    row[PAIR_FRICTION], row[PAIR_FRICTION + 1], row[PAIR_FRICTION + 2] = (-mu * q0, -mu * q1,
-                                                                          -mu * q2)
+    row[PAIR_FRICTION], row[PAIR_FRICTION + 1], row[PAIR_FRICTION + 2] = (
+        -mu * q0,
+        -mu * q1,
+        -mu * q2,
+    )
     if nf > _TINY:
         row[PAIR_BRISTLE_ENERGY] = 0.5 * mu * slip * q2sum / nf
         row[PAIR_FRICTION_LOSS] = mu * q2sum * (speed + 0.5 * slip * abs(load_rate) / nf) / nf

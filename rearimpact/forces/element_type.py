@@ -97,8 +97,10 @@ class BodyPoint:
 
     def to_json(self) -> dict:
         """Return ``{"position": [x, y, z], "body": id or None}`` (a drawing entry's point)."""
-        return {"position": self.position.tolist(),
-                "body": None if self.body is None else int(self.body)}
+        return {
+            "position": self.position.tolist(),
+            "body": None if self.body is None else int(self.body),
+        }
 
 
 def positions_at(points: Sequence[BodyPoint], kin: BodyKinematics) -> np.ndarray:
@@ -107,8 +109,7 @@ def positions_at(points: Sequence[BodyPoint], kin: BodyKinematics) -> np.ndarray
     out = np.array([p.position for p in points])
     on_body = [i for i, p in enumerate(points) if p.body is not None]
     if on_body:
-        out[on_body] = kin.points(np.array([slot[points[i].body] for i in on_body]),
-                                  out[on_body])
+        out[on_body] = kin.points(np.array([slot[points[i].body] for i in on_body]), out[on_body])
     return out
 
 
@@ -192,7 +193,8 @@ class BuildContext:
         if link not in self.link_placement:
             raise ScenarioError(
                 f"{self.scenario}: {key}.link = {point.link!r}; allowed: a link of the "
-                f"occupant ({', '.join(sorted(self.link_placement))}) or a link role")
+                f"occupant ({', '.join(sorted(self.link_placement))}) or a link role"
+            )
         body = self.joint_id(link, key)
         pose = self.link_placement[link]
         return BodyPoint(pose[:3, :3] @ position + pose[:3, 3], body)

@@ -81,8 +81,9 @@ _EMPTY_SLOTS.flags.writeable = False
 _EMPTY_VECTORS.flags.writeable = False
 
 
-def rotation_rows(model: pin.Model, spherical: list[int], config: np.ndarray,
-                  where: str) -> np.ndarray:
+def rotation_rows(
+    model: pin.Model, spherical: list[int], config: np.ndarray, where: str
+) -> np.ndarray:
     """Return the :func:`rotation_vector` rows of the spherical joints at ``config``.
 
     Raises:
@@ -114,8 +115,9 @@ def _conjugate_left_matrix(quat: np.ndarray) -> np.ndarray:
 
 
 @helper_kernel
-def rotation_vector(q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.ndarray,
-                    o: int) -> float:
+def rotation_vector(
+    q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.ndarray, o: int
+) -> float:
     """Write a spherical joint's rotation vector ``θ`` [rad] from a reference posture.
 
     Args:
@@ -147,8 +149,9 @@ def rotation_vector(q: np.ndarray, j: int, rows: np.ndarray, i: int, theta: np.n
 
 
 @helper_kernel
-def jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x1: float,
-               x2: float) -> tuple[float, float, float]:
+def jr_inverse(
+    theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x1: float, x2: float
+) -> tuple[float, float, float]:
     """Return ``(I + sign·S + c·S²)·x`` with ``S = [θ/2]×``, ``θ = theta[o:o + 3]``.
 
     That is ``J_r^(−1)·x`` for sign +1 and ``J_r^(−T)·x`` for sign −1, with ``coef`` the
@@ -161,8 +164,7 @@ def jr_inverse(theta: np.ndarray, o: int, coef: float, sign: float, x0: float, x
     ss0 = (t2 * -0.5) * s1 + (t1 * 0.5) * s2
     ss1 = (t2 * 0.5) * s0 + (t0 * -0.5) * s2
     ss2 = (t1 * -0.5) * s0 + (t0 * 0.5) * s1
-    return (x0 + sign * s0 + coef * ss0, x1 + sign * s1 + coef * ss1,
-            x2 + sign * s2 + coef * ss2)
+    return (x0 + sign * s0 + coef * ss0, x1 + sign * s1 + coef * ss1, x2 + sign * s2 + coef * ss2)
 
 
 @helper_kernel
@@ -188,15 +190,17 @@ def _stop_moment(laws: np.ndarray, a: int, angle: float, rate: float) -> tuple[f
     excess = angle - clip(angle, laws[LOWER, a], laws[UPPER, a])
     g = LOWER_STOP if excess < 0.0 else UPPER_STOP
     rest = laws[g + STOP_REST, a]
-    gain = clip(rest + math.copysign(laws[g + STOP_SLOPE, a], excess) * rate,
-                laws[g + STOP_UNLOADING, a], laws[g + STOP_K, a])
+    gain = clip(
+        rest + math.copysign(laws[g + STOP_SLOPE, a], excess) * rate,
+        laws[g + STOP_UNLOADING, a],
+        laws[g + STOP_K, a],
+    )
     moment = gain * excess * abs(excess)
     return moment, (gain - rest) * excess * abs(excess) * rate
 
 
 @helper_kernel
-def _resisted(laws: np.ndarray, a: int, angle: float, rate: float,
-              booked: np.ndarray) -> float:
+def _resisted(laws: np.ndarray, a: int, angle: float, rate: float, booked: np.ndarray) -> float:
     """Return axis ``a``'s spring and stop moment [N·m]; add the stop's loss to ``booked``."""
     stop, lost = _stop_moment(laws, a, angle, rate)
     booked[1] += lost
@@ -249,9 +253,14 @@ def _joint_kernel(
         w0, w1, w2 = v[v_index[o]], v[v_index[o + 1]], v[v_index[o + 2]]
         r0, r1, r2 = jr_inverse(theta, o, coef, 1.0, w0, w1, w2)
         e0, e1, e2 = jr_inverse(
-            theta, o, coef, -1.0, _resisted(laws, o, theta[o], r0, booked),
+            theta,
+            o,
+            coef,
+            -1.0,
+            _resisted(laws, o, theta[o], r0, booked),
             _resisted(laws, o + 1, theta[o + 1], r1, booked),
-            _resisted(laws, o + 2, theta[o + 2], r2, booked))
+            _resisted(laws, o + 2, theta[o + 2], r2, booked),
+        )
         resistance[o] = e0 + laws[DAMPING, o] * w0
         resistance[o + 1] = e1 + laws[DAMPING, o + 1] * w1
         resistance[o + 2] = e2 + laws[DAMPING, o + 2] * w2
@@ -270,8 +279,9 @@ def _joint_kernel(
 
 
 @kernel
-def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
-                   out: np.ndarray) -> float:
+def _record_kernel(
+    axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray, out: np.ndarray
+) -> float:
     """Write joint angles [deg] and flexion moments [N·m]; return the stored energy [J].
 
     Args:
@@ -296,15 +306,18 @@ def _record_kernel(axes: np.ndarray, flexion_axes: np.ndarray, laws: np.ndarray,
         signed = theta - clip(theta, laws[LOWER, i], laws[UPPER, i])
         excess = abs(signed)
         k_stop = laws[(LOWER_STOP if signed < 0.0 else UPPER_STOP) + STOP_REST, i]
-        energy += (t2 * (0.5 * laws[K1_NEG + side, i] + 0.25 * laws[K3_NEG + side, i] * t2)
-                   + excess * excess * excess * k_stop / 3.0)
+        energy += (
+            t2 * (0.5 * laws[K1_NEG + side, i] + 0.25 * laws[K3_NEG + side, i] * t2)
+            + excess * excess * excess * k_stop / 3.0
+        )
     for j in range(len(flexion_axes)):
         out[n + j] = -axes[1, flexion_axes[j]]
     return energy
 
 
-def resisted_joints(name: str, model: pin.Model,
-                    free: frozenset[str] = frozenset()) -> tuple[list[int], list[int]]:
+def resisted_joints(
+    name: str, model: pin.Model, free: frozenset[str] = frozenset()
+) -> tuple[list[int], list[int]]:
     """Return the ids of the model's spherical and revolute joints, except those ``free``.
 
     Raises:
@@ -327,8 +340,13 @@ def resisted_joints(name: str, model: pin.Model,
     return spherical, revolute
 
 
-def _axis_laws(name: str, model: pin.Model, laws: dict[str, JointLaw], spherical: list[int],
-               revolute: list[int]) -> list[AxisLaw]:
+def _axis_laws(
+    name: str,
+    model: pin.Model,
+    laws: dict[str, JointLaw],
+    spherical: list[int],
+    revolute: list[int],
+) -> list[AxisLaw]:
     """Return the law of every axis: x, y, z of each spherical joint, then each revolute.
 
     Raises:
@@ -407,13 +425,20 @@ class JointResistance(ForceElement):
 
     dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
-        ChannelPattern("(?P<joint>.+)_flexion_moment_Nm", "N·m", "child joint frame, y axis",
-                       "moment of the {joint} joint's spring, stop and damper on its child "
-                       "body about the flexion axis"),
-        ChannelPattern("(?P<joint>.+)_(?P<axis>lateral|flexion|axial)_deg", "deg",
-                       "child joint frame",
-                       "{axis} rotation of the {joint} joint from the anatomical reference "
-                       "(URDF zero) posture, the angle of its law"),
+        ChannelPattern(
+            "(?P<joint>.+)_flexion_moment_Nm",
+            "N·m",
+            "child joint frame, y axis",
+            "moment of the {joint} joint's spring, stop and damper on its child "
+            "body about the flexion axis",
+        ),
+        ChannelPattern(
+            "(?P<joint>.+)_(?P<axis>lateral|flexion|axial)_deg",
+            "deg",
+            "child joint frame",
+            "{axis} rotation of the {joint} joint from the anatomical reference "
+            "(URDF zero) posture, the angle of its law",
+        ),
     )
 
     def __init__(
@@ -451,12 +476,17 @@ class JointResistance(ForceElement):
         rows = [column(f) for f in ("k1_neg", "k1_pos", "k3_neg", "k3_pos", "c", "lower", "upper")]
         for side in ("lower", "upper"):
             k_stop, e = column(f"k_stop_{side}"), column(f"e_stop_{side}")
-            rows += [k_stop, k_stop * (1.0 - 0.5 * e), k_stop * (1.0 - e),
-                     k_stop * e / (2.0 * STOP_RATE_BAND)]
+            rows += [
+                k_stop,
+                k_stop * (1.0 - 0.5 * e),
+                k_stop * (1.0 - e),
+                k_stop * e / (2.0 * STOP_RATE_BAND),
+            ]
         self._laws = np.array(rows)
 
-    def _set_indices(self, model: pin.Model, spherical: list[int], revolute: list[int],
-                     q_reference: np.ndarray) -> None:
+    def _set_indices(
+        self, model: pin.Model, spherical: list[int], revolute: list[int], q_reference: np.ndarray
+    ) -> None:
         """Store where each axis reads ``q`` and ``v``, and its reference."""
         n_sph_axes = 3 * len(spherical)
         self._q_index = np.array([model.joints[j].idx_q for j in spherical + revolute], dtype=int)
@@ -479,18 +509,28 @@ class JointResistance(ForceElement):
         angles = [
             f"{n}_{axis}_deg" for n in names[:n_spherical] for axis in SPHERICAL_AXIS_NAMES
         ] + [f"{n}_flexion_deg" for n in names[n_spherical:]]
-        self._channel_names = tuple(angles) + tuple(
-            f"{n}_flexion_moment_Nm" for n in names)
+        self._channel_names = tuple(angles) + tuple(f"{n}_flexion_moment_Nm" for n in names)
 
     def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
         """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
         return self._run_kernel(kin.q, kin.v, self.axes, tau, self._booked)
 
-    def _run_kernel(self, q: np.ndarray, v: np.ndarray, axes: np.ndarray,
-                    tau: np.ndarray, booked: np.ndarray) -> float:
+    def _run_kernel(
+        self, q: np.ndarray, v: np.ndarray, axes: np.ndarray, tau: np.ndarray, booked: np.ndarray
+    ) -> float:
         """Run :func:`_joint_kernel` at ``(q, v)`` into ``axes``, ``booked``, ``tau``."""
-        return _joint_kernel(q, v, self._quat_rows, self._q_index, self._q_offset,
-                             self._v_index, self._laws, axes, tau, booked)
+        return _joint_kernel(
+            q,
+            v,
+            self._quat_rows,
+            self._q_index,
+            self._q_offset,
+            self._v_index,
+            self._laws,
+            axes,
+            tau,
+            booked,
+        )
 
     def _stop_excess(self, theta: np.ndarray) -> np.ndarray:
         """Return each axis's signed angle beyond its stops (0 inside them) [rad]."""
@@ -504,8 +544,13 @@ class JointResistance(ForceElement):
             22.5° from the URDF zero pose)"``; empty when every axis is within its range.
         """
         axes, rest = np.empty_like(self.axes), np.zeros(self._nv)
-        self._run_kernel(np.ascontiguousarray(q, dtype=float), rest, axes, np.zeros(self._nv),
-                         np.zeros(len(DISSIPATION_TERMS)))
+        self._run_kernel(
+            np.ascontiguousarray(q, dtype=float),
+            rest,
+            axes,
+            np.zeros(self._nv),
+            np.zeros(len(DISSIPATION_TERMS)),
+        )
         theta = axes[0]
         bad = np.flatnonzero(np.abs(self._stop_excess(theta)) > tolerance)
         return [
@@ -560,8 +605,9 @@ class JointResistance(ForceElement):
         out = self._evaluated_record(kin, memory)[0]
         return dict(zip(self._channel_names, out.tolist(), strict=True))
 
-    def _evaluated_record(self, kin: BodyKinematics,
-                          memory: np.ndarray) -> tuple[np.ndarray, float]:
+    def _evaluated_record(
+        self, kin: BodyKinematics, memory: np.ndarray
+    ) -> tuple[np.ndarray, float]:
         """Evaluate at ``kin`` and return the channel row and the stored energy [J]."""
         self._resistance(kin, np.zeros(len(kin.v)))
         out = np.empty(len(self._channel_names))

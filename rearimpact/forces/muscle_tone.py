@@ -76,8 +76,16 @@ from rearimpact.forces.joint_resistance import (
     rotation_vector,
 )
 
-HELD_JOINT_ROLES = ("lumbar", "thoracic", "lower_neck", "upper_neck", "shoulder_left",
-                    "shoulder_right", "elbow_left", "elbow_right")
+HELD_JOINT_ROLES = (
+    "lumbar",
+    "thoracic",
+    "lower_neck",
+    "upper_neck",
+    "shoulder_left",
+    "shoulder_right",
+    "elbow_left",
+    "elbow_right",
+)
 """Roles of the joints whose tone holds the settled posture against gravity and the seat
 (the upper body's): the settling servo acts on their axes only; the legs' joints keep
 ``m0``."""
@@ -91,10 +99,20 @@ the stiff spring does not (measurements in docs/neck.md)."""
 
 
 @kernel
-def _tone_kernel(q: np.ndarray, v: np.ndarray, quat_rows: np.ndarray, q_index: np.ndarray,
-                 q_offset: np.ndarray, v_index: np.ndarray, held: np.ndarray,
-                 stiffness: np.ndarray, memory: np.ndarray,
-                 axes: np.ndarray, tau: np.ndarray, booked: np.ndarray) -> float:
+def _tone_kernel(
+    q: np.ndarray,
+    v: np.ndarray,
+    quat_rows: np.ndarray,
+    q_index: np.ndarray,
+    q_offset: np.ndarray,
+    v_index: np.ndarray,
+    held: np.ndarray,
+    stiffness: np.ndarray,
+    memory: np.ndarray,
+    axes: np.ndarray,
+    tau: np.ndarray,
+    booked: np.ndarray,
+) -> float:
     """Evaluate the tone (or, while ``memory[0]`` is 1, the settling servo).
 
     Args:
@@ -126,10 +144,12 @@ def _tone_kernel(q: np.ndarray, v: np.ndarray, quat_rows: np.ndarray, q_index: n
         coef = rotation_vector(q, j, quat_rows, i, theta, o)
         for a in range(o, o + 3):
             moment[a] = memory[1 + a] - stiffness[a] * (theta[a] - held[a]) * holding
-        force[o], force[o + 1], force[o + 2] = jr_inverse(theta, o, coef, -1.0, moment[o],
-                                                          moment[o + 1], moment[o + 2])
-        r0, r1, r2 = jr_inverse(theta, o, coef, 1.0, v[v_index[o]], v[v_index[o + 1]],
-                                v[v_index[o + 2]])
+        force[o], force[o + 1], force[o + 2] = jr_inverse(
+            theta, o, coef, -1.0, moment[o], moment[o + 1], moment[o + 2]
+        )
+        r0, r1, r2 = jr_inverse(
+            theta, o, coef, 1.0, v[v_index[o]], v[v_index[o + 1]], v[v_index[o + 2]]
+        )
         active += memory[1 + o] * r0 + memory[2 + o] * r1 + memory[3 + o] * r2
     for i in range(len(q_offset)):
         a = 3 * n_spherical + i
@@ -171,53 +191,75 @@ class MuscleTone(ForceElement):
 
     active_terms = ("work",)
     channel_patterns = (
-        ChannelPattern("(?P<joint>.+)_tone_moment_Nm", "N·m",
-                       "child joint frame, y axis",
-                       "muscle tone's moment on the {joint} joint's child body about the "
-                       "flexion axis (constant tone holding the seated posture)"),
-        ChannelPattern("(?P<joint>.+)_tone_Nm", "N·m",
-                       "rotation vector from the URDF zero pose, y component",
-                       "the {joint} joint's frozen flexion tone m, the moment on its law "
-                       "angle that held the settled posture (while settling: the opposite of "
-                       "the joint laws' moment at the posed angle)"),
+        ChannelPattern(
+            "(?P<joint>.+)_tone_moment_Nm",
+            "N·m",
+            "child joint frame, y axis",
+            "muscle tone's moment on the {joint} joint's child body about the "
+            "flexion axis (constant tone holding the seated posture)",
+        ),
+        ChannelPattern(
+            "(?P<joint>.+)_tone_Nm",
+            "N·m",
+            "rotation vector from the URDF zero pose, y component",
+            "the {joint} joint's frozen flexion tone m, the moment on its law "
+            "angle that held the settled posture (while settling: the opposite of "
+            "the joint laws' moment at the posed angle)",
+        ),
     )
 
-    def __init__(self, name: str, model: pin.Model, q_reference: np.ndarray,
-                 q_held: np.ndarray, passive: np.ndarray,
-                 free: frozenset[str] = frozenset(),
-                 servoed: frozenset[str] | None = None) -> None:
+    def __init__(
+        self,
+        name: str,
+        model: pin.Model,
+        q_reference: np.ndarray,
+        q_held: np.ndarray,
+        passive: np.ndarray,
+        free: frozenset[str] = frozenset(),
+        servoed: frozenset[str] | None = None,
+    ) -> None:
         self.name = name
-        for label, config, size in (("q_reference", q_reference, model.nq),
-                                    ("q_held", q_held, model.nq), ("passive", passive, model.nv)):
+        for label, config, size in (
+            ("q_reference", q_reference, model.nq),
+            ("q_held", q_held, model.nq),
+            ("passive", passive, model.nv),
+        ):
             if np.shape(config) != (size,) or not np.all(np.isfinite(config)):
-                raise ScenarioError(f"{name}: {label} must be a finite vector of length "
-                                    f"{size}, got shape {np.shape(config)}")
+                raise ScenarioError(
+                    f"{name}: {label} must be a finite vector of length "
+                    f"{size}, got shape {np.shape(config)}"
+                )
         spherical, revolute = resisted_joints(name, model, free)
         joints = spherical + revolute
         self.joint_names = tuple(model.names[j] for j in joints)
         self._q_index = np.array([model.joints[j].idx_q for j in joints], dtype=int)
-        self._v_index = np.array([model.joints[j].idx_v + k for j in spherical
-                                  for k in range(3)] + [model.joints[j].idx_v for j in revolute],
-                                 dtype=int)
+        self._v_index = np.array(
+            [model.joints[j].idx_v + k for j in spherical for k in range(3)]
+            + [model.joints[j].idx_v for j in revolute],
+            dtype=int,
+        )
         q_reference = np.asarray(q_reference, dtype=float)
-        self._q_offset = q_reference[self._q_index[len(spherical):]]
+        self._q_offset = q_reference[self._q_index[len(spherical) :]]
         self._quat_rows = rotation_rows(model, spherical, q_reference, name)
-        self._flexion = np.r_[3 * np.arange(len(spherical)) + 1,
-                              np.arange(3 * len(spherical), len(self._v_index))].astype(int)
+        self._flexion = np.r_[
+            3 * np.arange(len(spherical)) + 1, np.arange(3 * len(spherical), len(self._v_index))
+        ].astype(int)
         self.axes = np.zeros((3, len(self._v_index)))
         self._booked = np.zeros(1)
         self._nv = model.nv
         self._held = self.angles(np.asarray(q_held, dtype=float))
-        self._start = self._on_angles(-np.asarray(passive, dtype=float)[self._v_index],
-                                      len(spherical))
+        self._start = self._on_angles(
+            -np.asarray(passive, dtype=float)[self._v_index], len(spherical)
+        )
         mass = pin.crba(model, model.createData(), np.asarray(q_held, dtype=float))
         inertia = 1.0 / np.diag(np.linalg.inv(0.5 * (mass + mass.T)))[self._v_index]
-        axis_joint = [name for name in self.joint_names[:len(spherical)] for _ in range(3)]
-        axis_joint += list(self.joint_names[len(spherical):])
+        axis_joint = [name for name in self.joint_names[: len(spherical)] for _ in range(3)]
+        axis_joint += list(self.joint_names[len(spherical) :])
         servo = np.array([servoed is None or name in servoed for name in axis_joint])
         self._stiffness = np.where(servo, inertia * HOLD_FREQUENCY**2, 0.0)
-        self._keys = (tuple(f"{n}_tone_moment_Nm" for n in self.joint_names)
-                      + tuple(f"{n}_tone_Nm" for n in self.joint_names))
+        self._keys = tuple(f"{n}_tone_moment_Nm" for n in self.joint_names) + tuple(
+            f"{n}_tone_Nm" for n in self.joint_names
+        )
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -227,10 +269,20 @@ class MuscleTone(ForceElement):
     def angles(self, q: np.ndarray) -> np.ndarray:
         """Return every axis's angle ``θ`` from the reference at ``q`` [rad]."""
         axes, rest = np.zeros_like(self.axes), np.zeros(self._nv)
-        _tone_kernel(np.ascontiguousarray(q, dtype=float), rest, self._quat_rows,
-                     self._q_index, self._q_offset, self._v_index, rest[self._v_index],
-                     rest[self._v_index], np.zeros(1 + len(self._v_index)), axes,
-                     np.zeros(self._nv), np.zeros(1))
+        _tone_kernel(
+            np.ascontiguousarray(q, dtype=float),
+            rest,
+            self._quat_rows,
+            self._q_index,
+            self._q_offset,
+            self._v_index,
+            rest[self._v_index],
+            rest[self._v_index],
+            np.zeros(1 + len(self._v_index)),
+            axes,
+            np.zeros(self._nv),
+            np.zeros(1),
+        )
         return axes[0].copy()
 
     def _on_angles(self, tau: np.ndarray, n_spherical: int) -> np.ndarray:
@@ -258,9 +310,20 @@ class MuscleTone(ForceElement):
 
     def apply(self, kin, memory, wrench, tau) -> float:
         """Add the tone's generalised forces to ``tau``; return their power [W]."""
-        return _tone_kernel(kin.q, kin.v, self._quat_rows, self._q_index, self._q_offset,
-                            self._v_index, self._held, self._stiffness, memory, self.axes,
-                            tau, self._booked)
+        return _tone_kernel(
+            kin.q,
+            kin.v,
+            self._quat_rows,
+            self._q_index,
+            self._q_offset,
+            self._v_index,
+            self._held,
+            self._stiffness,
+            memory,
+            self.axes,
+            tau,
+            self._booked,
+        )
 
     def booked_power(self, kin, memory, out) -> None:
         """Write the tone's active power ``Σ m·dθ/dt`` [W] from the last :meth:`apply`."""
@@ -272,8 +335,9 @@ class MuscleTone(ForceElement):
         out[:n] = self.axes[2, self._flexion]
         out[n:] = memory[1 + self._flexion]
         theta = self.axes[0]
-        return float(0.5 * np.sum(self._stiffness * (theta - self._held) ** 2)
-                     if memory[0] else 0.0)
+        return float(
+            0.5 * np.sum(self._stiffness * (theta - self._held) ** 2) if memory[0] else 0.0
+        )
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the tone as generalised forces ``tau`` (nv,) [N·m]."""

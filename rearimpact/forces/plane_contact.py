@@ -78,9 +78,17 @@ class PlaneContactGroup(ElementGroup):
             element.require_bound("grouped")
         sizes = np.cumsum([0, *[len(e.radii) for e in self.elements]])
         self._pairs = np.concatenate(
-            [np.column_stack([e.pair_slots, np.full(len(e.pair_names), p),
-                              base + e.pair_bounds[:-1], base + e.pair_bounds[1:]])
-             for p, (e, base) in enumerate(zip(self.elements, sizes[:-1], strict=True))]
+            [
+                np.column_stack(
+                    [
+                        e.pair_slots,
+                        np.full(len(e.pair_names), p),
+                        base + e.pair_bounds[:-1],
+                        base + e.pair_bounds[1:],
+                    ]
+                )
+                for p, (e, base) in enumerate(zip(self.elements, sizes[:-1], strict=True))
+            ]
         ).astype(np.int64)
         self._geometry = np.concatenate(
             [np.column_stack([e.centers, e.radii])[e.pair_order] for e in self.elements]
@@ -89,8 +97,7 @@ class PlaneContactGroup(ElementGroup):
         self._plane_slots = np.array([e.plane_slot for e in self.elements], dtype=np.int64)
         self._frames = np.zeros((len(self.elements), FRAME_COLUMNS))
         ends = np.cumsum([len(e.pair_names) for e in self.elements])
-        self._ranges = np.column_stack(
-            [ends - [len(e.pair_names) for e in self.elements], ends])
+        self._ranges = np.column_stack([ends - [len(e.pair_names) for e in self.elements], ends])
         self._located = np.array([e.segments is not None for e in self.elements])
         self.spheres = np.zeros((len(self._geometry), SPHERE_COLUMNS))
         self.out = np.zeros((len(self._pairs), PAIR_COLUMNS))
@@ -102,11 +109,25 @@ class PlaneContactGroup(ElementGroup):
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
-        contact_kernel(kin.rotation, kin.position, kin.linear, kin.angular, self._pairs,
-                        self._geometry, self._planes, self._plane_slots, self._frames,
-                        memory, state.reshape(-1, STATE_COLUMNS), self.spheres,
-                        self.out, wrench, power, self._dissipation,
-                        rate.reshape(-1, STATE_COLUMNS))
+        contact_kernel(
+            kin.rotation,
+            kin.position,
+            kin.linear,
+            kin.angular,
+            self._pairs,
+            self._geometry,
+            self._planes,
+            self._plane_slots,
+            self._frames,
+            memory,
+            state.reshape(-1, STATE_COLUMNS),
+            self.spheres,
+            self.out,
+            wrench,
+            power,
+            self._dissipation,
+            rate.reshape(-1, STATE_COLUMNS),
+        )
 
     def booked_power(self, kin, memory, out) -> None:
         """Write each plane's dissipated power [W] by term from the last :meth:`apply`.
@@ -147,8 +168,7 @@ def _checked_spheres(
     ctr = np.array(centers, dtype=float)
     if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):
         raise ScenarioError(
-            f"plane contact '{name}': centers has shape {ctr.shape}; "
-            f"it must be ({k}, 3) finite [m]"
+            f"plane contact '{name}': centers has shape {ctr.shape}; it must be ({k}, 3) finite [m]"
         )
     rad = np.array(radii, dtype=float)
     if rad.shape != (k,) or not np.all(np.isfinite(rad)) or np.any(rad <= 0.0):
@@ -157,11 +177,7 @@ def _checked_spheres(
             f"it must be {k} finite values > 0 [m]"
         )
     names = tuple(sphere_names)
-    if (
-        len(names) != k
-        or len(set(names)) != k
-        or not all(isinstance(s, str) and s for s in names)
-    ):
+    if len(names) != k or len(set(names)) != k or not all(isinstance(s, str) and s for s in names):
         raise ScenarioError(
             f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
             f"it must be {k} unique nonempty strings"
@@ -199,8 +215,11 @@ def _checked_plane_body(name: str, plane_body: object) -> int | None:
     """
     if plane_body is None:
         return None
-    if isinstance(plane_body, bool) or not isinstance(plane_body, int | np.integer) or (
-            plane_body < 1):
+    if (
+        isinstance(plane_body, bool)
+        or not isinstance(plane_body, int | np.integer)
+        or (plane_body < 1)
+    ):
         raise ScenarioError(
             f"plane contact '{name}': plane_body = {plane_body!r}; allowed: "
             "None (a plane fixed in B1) or a Pinocchio joint id >= 1"
@@ -210,17 +229,34 @@ def _checked_plane_body(name: str, plane_body: object) -> int | None:
 
 def _vectors(rows: np.ndarray, first: int) -> np.ndarray:
     """Return the (k, 3) vectors of ``rows`` that start at column ``first``."""
-    return rows[:, first:first + 3]
+    return rows[:, first : first + 3]
 
 
 def _packed(plane: Plane, law: ContactLaw) -> np.ndarray:
     """Return the plane and its law as the flat row the kernel reads (:data:`PLANE_COLUMNS`)."""
-    return np.concatenate([
-        plane.origin, plane.normal, plane.u_axis, plane.v_axis,
-        [plane.half_u, plane.half_v, plane.taper],
-        [law.K0, law.K1, law.S, law.H, 1.0 - law.H, law.mu, law.c, law.v_switch,
-         law.slip_distance, law.damping_depth, law.thickness, law.frame_stiffness],
-    ])
+    return np.concatenate(
+        [
+            plane.origin,
+            plane.normal,
+            plane.u_axis,
+            plane.v_axis,
+            [plane.half_u, plane.half_v, plane.taper],
+            [
+                law.K0,
+                law.K1,
+                law.S,
+                law.H,
+                1.0 - law.H,
+                law.mu,
+                law.c,
+                law.v_switch,
+                law.slip_distance,
+                law.damping_depth,
+                law.thickness,
+                law.frame_stiffness,
+            ],
+        ]
+    )
 
 
 class PlaneContact(ForceElement):
@@ -306,23 +342,45 @@ class PlaneContact(ForceElement):
     """
 
     channel_patterns = (
-        ChannelPattern("{element}_force_N", "N", "-",
-                       "magnitude of the resultant force of the {element} plane on the occupant"),
-        ChannelPattern("{element}_normal_force_N", "N", "plane normal",
-                       "sum of the normal forces of the {element} plane on its spheres (or "
-                       "segments)"),
-        ChannelPattern("{element}_max_penetration_m", "m", "plane normal",
-                       "largest penetration Y of a sphere or segment into the {element} "
-                       "plane (edge-faded; a segment's the smooth maximum of its spheres')"),
-        ChannelPattern("{element}_(?P<part>.+)_point_(?P<axis>[xyz])_m", "m", "B1",
-                       "{axis} coordinate of the contact point of {part} on the {element} "
-                       "plane (the law per segment; see PlaneContact.channel_names)"),
-        ChannelPattern("{element}_(?P<part>.+)_force_(?P<axis>[xyz])_N", "N", "B1",
-                       "{axis} component of the force of the {element} plane on {part} (the "
-                       "law per segment)"),
-        ChannelPattern("{element}_(?P<part>.+)_force_N", "N", "-",
-                       "magnitude of the force of the {element} plane on {part} (a sphere, "
-                       "or a segment with the law per segment)"),
+        ChannelPattern(
+            "{element}_force_N",
+            "N",
+            "-",
+            "magnitude of the resultant force of the {element} plane on the occupant",
+        ),
+        ChannelPattern(
+            "{element}_normal_force_N",
+            "N",
+            "plane normal",
+            "sum of the normal forces of the {element} plane on its spheres (or segments)",
+        ),
+        ChannelPattern(
+            "{element}_max_penetration_m",
+            "m",
+            "plane normal",
+            "largest penetration Y of a sphere or segment into the {element} "
+            "plane (edge-faded; a segment's the smooth maximum of its spheres')",
+        ),
+        ChannelPattern(
+            "{element}_(?P<part>.+)_point_(?P<axis>[xyz])_m",
+            "m",
+            "B1",
+            "{axis} coordinate of the contact point of {part} on the {element} "
+            "plane (the law per segment; see PlaneContact.channel_names)",
+        ),
+        ChannelPattern(
+            "{element}_(?P<part>.+)_force_(?P<axis>[xyz])_N",
+            "N",
+            "B1",
+            "{axis} component of the force of the {element} plane on {part} (the law per segment)",
+        ),
+        ChannelPattern(
+            "{element}_(?P<part>.+)_force_N",
+            "N",
+            "-",
+            "magnitude of the force of the {element} plane on {part} (a sphere, "
+            "or a segment with the law per segment)",
+        ),
     )
 
     def __init__(
@@ -356,9 +414,7 @@ class PlaneContact(ForceElement):
             ScenarioError: on a bad name, shape or value.
         """
         if not isinstance(name, str) or not name:
-            raise ScenarioError(
-                f"plane contact: name = {name!r}; allowed: a nonempty string"
-            )
+            raise ScenarioError(f"plane contact: name = {name!r}; allowed: a nonempty string")
         if not isinstance(plane, Plane) or not isinstance(law, ContactLaw):
             raise ScenarioError(
                 f"plane contact '{name}': plane and law must be a Plane and a ContactLaw, "
@@ -375,11 +431,15 @@ class PlaneContact(ForceElement):
         self.radii = rad
         self.sphere_names = names
         self.segments = None if segments is None else _checked_segments(name, ids, segments)
-        self.pair_names = names if self.segments is None else tuple(
-            dict.fromkeys(self.segments))
-        members = ([[i] for i in range(len(ids))] if self.segments is None else
-                   [[i for i, seg in enumerate(self.segments) if seg == label]
-                    for label in self.pair_names])
+        self.pair_names = names if self.segments is None else tuple(dict.fromkeys(self.segments))
+        members = (
+            [[i] for i in range(len(ids))]
+            if self.segments is None
+            else [
+                [i for i, seg in enumerate(self.segments) if seg == label]
+                for label in self.pair_names
+            ]
+        )
         self.pair_order = np.array([i for m in members for i in m])
         self.pair_bounds = np.cumsum([0, *map(len, members)])
         self.pair_slots: np.ndarray | None = None
@@ -388,15 +448,25 @@ class PlaneContact(ForceElement):
         """Body slot of the plane's body (-1: fixed in B1), from :meth:`bind`."""
         self._sphere_slots: np.ndarray | None = None
         self._alone: PlaneContactGroup | None = None
-        self._pair_body_index = np.searchsorted(np.array(self.bodies),
-                                                [ids[m[0]] for m in members])
+        self._pair_body_index = np.searchsorted(np.array(self.bodies), [ids[m[0]] for m in members])
         self.packed_plane = _packed(plane, law)
-        located = () if self.segments is None else (
-            f"{name}_{s}_{quantity}_{axis}_{unit}" for s in self.pair_names
-            for quantity, unit in (("point", "m"), ("force", "N")) for axis in "xyz")
-        self._names = (f"{name}_force_N", f"{name}_normal_force_N",
-                       f"{name}_max_penetration_m",
-                       *(f"{name}_{s}_force_N" for s in self.pair_names), *located)
+        located = (
+            ()
+            if self.segments is None
+            else (
+                f"{name}_{s}_{quantity}_{axis}_{unit}"
+                for s in self.pair_names
+                for quantity, unit in (("point", "m"), ("force", "N"))
+                for axis in "xyz"
+            )
+        )
+        self._names = (
+            f"{name}_force_N",
+            f"{name}_normal_force_N",
+            f"{name}_max_penetration_m",
+            *(f"{name}_{s}_force_N" for s in self.pair_names),
+            *located,
+        )
 
     @property
     def channel_names(self) -> tuple[str, ...]:
@@ -417,8 +487,7 @@ class PlaneContact(ForceElement):
         per segment (``contact_pairs`` kind) at each segment's recorded contact point.
         """
         if self.segments is None:
-            return {"kind": "plane_contact", "name": self.name,
-                    "spheres": list(self.sphere_names)}
+            return {"kind": "plane_contact", "name": self.name, "spheres": list(self.sphere_names)}
         return {"kind": "contact_pairs", "name": self.name, "pairs": list(self.pair_names)}
 
     @classmethod
@@ -431,8 +500,9 @@ class PlaneContact(ForceElement):
         super().bind(slots)
         self.pair_slots = self.slots[self._pair_body_index]
         self._sphere_slots = np.repeat(self.pair_slots, np.diff(self.pair_bounds))
-        self.plane_slot = -1 if self.plane_body is None else int(
-            self.slots[self.bodies.index(self.plane_body)])
+        self.plane_slot = (
+            -1 if self.plane_body is None else int(self.slots[self.bodies.index(self.plane_body)])
+        )
         self._alone = PlaneContactGroup([self])
 
     def initial_memory(self) -> np.ndarray:
@@ -451,8 +521,9 @@ class PlaneContact(ForceElement):
         """Return ``max(Smax, Y)`` per pair [m]."""
         return np.maximum(memory, self._contact(kin, memory, None)[1][:, PAIR_Y])
 
-    def evaluate(self, kin: BodyKinematics, memory: np.ndarray,
-                 state: np.ndarray | None = None) -> Contribution:
+    def evaluate(
+        self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray | None = None
+    ) -> Contribution:
         """Return the contact forces: one row per sphere, then one per pair.
 
         A sphere's row is its share of the normal (and edge) force at its centre; a pair's
@@ -476,21 +547,29 @@ class PlaneContact(ForceElement):
         slots = np.concatenate([self._sphere_slots, self.pair_slots])
         forces = np.concatenate([_vectors(spheres, SPHERE_FORCE), _vectors(out, PAIR_FRICTION)])
         points = np.concatenate([_vectors(spheres, SPHERE_CENTRE), _vectors(out, PAIR_POINT)])
-        velocities = np.concatenate([_vectors(spheres, SPHERE_VELOCITY),
-                                     _vectors(out, PAIR_VELOCITY)])
+        velocities = np.concatenate(
+            [_vectors(spheres, SPHERE_VELOCITY), _vectors(out, PAIR_VELOCITY)]
+        )
         if self.plane_body is None:
-            return Contribution(slots=slots, forces=forces, points=points,
-                                point_velocities=velocities)
+            return Contribution(
+                slots=slots, forces=forces, points=points, point_velocities=velocities
+            )
         return Contribution(
             slots=np.concatenate([slots, np.full(len(slots), self.plane_slot)]),
             forces=np.concatenate([forces, -forces]),
             points=np.concatenate([points, points]),
             point_velocities=np.concatenate(
-                [velocities, _vectors(spheres, SPHERE_PLANE_VELOCITY),
-                 _vectors(out, PAIR_PLANE_VELOCITY)]))
+                [
+                    velocities,
+                    _vectors(spheres, SPHERE_PLANE_VELOCITY),
+                    _vectors(out, PAIR_PLANE_VELOCITY),
+                ]
+            ),
+        )
 
-    def stored_energy(self, kin: BodyKinematics, memory: np.ndarray,
-                      state: np.ndarray | None = None) -> float:
+    def stored_energy(
+        self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray | None = None
+    ) -> float:
         """Return ``∫0^Y F_unload(x; Smax) dx`` plus the bristles' energy, over the pairs [J].
 
         With ``Smax`` the larger of the memory and ``Y``, in closed form
@@ -502,17 +581,18 @@ class PlaneContact(ForceElement):
         """
         return self._reduced(kin, memory, state)[1]
 
-    def channels(self, kin: BodyKinematics, memory: np.ndarray,
-                 state: np.ndarray | None = None) -> dict[str, float]:
+    def channels(
+        self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray | None = None
+    ) -> dict[str, float]:
         """Return the resultant [N], summed normal [N] and per-pair [N] forces, max Y [m].
 
         With the friction ``state`` of :meth:`evaluate`.
         """
-        return dict(zip(self._names, self._reduced(kin, memory, state)[0].tolist(),
-                        strict=True))
+        return dict(zip(self._names, self._reduced(kin, memory, state)[0].tolist(), strict=True))
 
-    def _contact(self, kin: BodyKinematics, memory: np.ndarray,
-                 state: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    def _contact(
+        self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Return the per-sphere and per-pair output of this element alone.
 
         Raises:
@@ -524,13 +604,15 @@ class PlaneContact(ForceElement):
         if state.shape != (STATE_COLUMNS * len(self.pair_names),):
             raise ScenarioError(
                 f"plane contact '{self.name}': state has shape {state.shape}; it must be "
-                f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair")
+                f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair"
+            )
         rate = np.empty_like(state)
         self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)
         return self._alone.spheres.copy(), self._alone.out.copy()
 
-    def _reduced(self, kin: BodyKinematics, memory: np.ndarray,
-                 state: np.ndarray | None) -> tuple[np.ndarray, float]:
+    def _reduced(
+        self, kin: BodyKinematics, memory: np.ndarray, state: np.ndarray | None
+    ) -> tuple[np.ndarray, float]:
         """Return the channel values and the stored energy [J] in state ``kin``."""
         self._contact(kin, memory, state)
         channels, stored = np.empty(len(self._names)), np.empty(1)

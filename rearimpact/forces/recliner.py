@@ -142,10 +142,14 @@ class ReclinerLaw:
         check_fields(self, "recliner", LAW_SPANS)
         steepest = self.stiffness + self.hardening
         if self.unloading_stiffness < steepest:
-            raise FieldError("recliner", "unloading_stiffness", self.unloading_stiffness,
-                             f"a number >= stiffness + hardening = {steepest:g} [N·m/rad] "
-                             "(unloading steeper than loading, or the recliner would create "
-                             "energy)")
+            raise FieldError(
+                "recliner",
+                "unloading_stiffness",
+                self.unloading_stiffness,
+                f"a number >= stiffness + hardening = {steepest:g} [N·m/rad] "
+                "(unloading steeper than loading, or the recliner would create "
+                "energy)",
+            )
 
     def loading(self, phi: float) -> float:
         """Return ``mL(φ)`` [N·m] at a rotation ``φ`` >= 0 [rad] on the loading curve.
@@ -154,8 +158,10 @@ class ReclinerLaw:
         for a yield moment of a few 1e-320 N·m, where a numpy ``φ`` would warn.
         """
         phi = float(phi)
-        return (self.yield_moment * math.tanh(self.stiffness * phi / self.yield_moment)
-                + self.hardening * phi)
+        return (
+            self.yield_moment * math.tanh(self.stiffness * phi / self.yield_moment)
+            + self.hardening * phi
+        )
 
     def plastic_power(self, phi: float, largest: float, rate: float) -> float:
         """Return the power [W] the yield dissipates, ``mL(φ)·dφp/dt``, at rate ``rate``.
@@ -167,8 +173,9 @@ class ReclinerLaw:
         if phi < largest:
             return 0.0
         slope = self.stiffness * (1.0 - math.tanh(self.stiffness * phi / self.yield_moment) ** 2)
-        return self.loading(phi) * (1.0 - (slope + self.hardening)
-                                    / self.unloading_stiffness) * rate
+        return (
+            self.loading(phi) * (1.0 - (slope + self.hardening) / self.unloading_stiffness) * rate
+        )
 
     def permanent_set(self, largest: float) -> float:
         """Return ``φp`` [rad] after the largest rotation ``largest`` >= 0 [rad]."""
@@ -265,20 +272,32 @@ class ReclinerSpec:
             FieldError: the stop is not behind the design angle.
         """
         if not self.stop_angle_deg > back_angle_deg:
-            raise FieldError("recliner", "stop_angle_deg", self.stop_angle_deg,
-                             f"an angle from vertical behind the seatback's design angle "
-                             f"{back_angle_deg:g} deg, up to 90 deg")
+            raise FieldError(
+                "recliner",
+                "stop_angle_deg",
+                self.stop_angle_deg,
+                f"an angle from vertical behind the seatback's design angle "
+                f"{back_angle_deg:g} deg, up to 90 deg",
+            )
         return EndStop(math.radians(self.stop_angle_deg - back_angle_deg))
 
     def body(self, back_angle_deg: float) -> MountedBody:
         """Return the seatback body of a seatback reclined ``back_angle_deg`` [deg]."""
         b = math.radians(back_angle_deg)
-        up, normal = np.array([-math.sin(b), 0.0, math.cos(b)]), np.array(
-            [math.cos(b), 0.0, math.sin(b)])
+        up, normal = (
+            np.array([-math.sin(b), 0.0, math.cos(b)]),
+            np.array([math.cos(b), 0.0, math.sin(b)]),
+        )
         inertia = np.diag([self.pitch_inertia, self.pitch_inertia, self.pitch_inertia])
-        return MountedBody(SEATBACK, np.zeros(3), np.array([0.0, -1.0, 0.0]), self.mass,
-                           up * self.com_height - normal * self.com_behind, inertia,
-                           CARRIED_PLANES)
+        return MountedBody(
+            SEATBACK,
+            np.zeros(3),
+            np.array([0.0, -1.0, 0.0]),
+            self.mass,
+            up * self.com_height - normal * self.com_behind,
+            inertia,
+            CARRIED_PLANES,
+        )
 
 
 class Recliner(ForceElement):
@@ -297,24 +316,42 @@ class Recliner(ForceElement):
 
     dissipation_terms = DISSIPATION_TERMS
     channel_patterns = (
-        ChannelPattern("{element}_moment_Nm", "N·m", "about -y at O",
-                       "recliner moment resisting rearward seatback rotation (preload, "
-                       "elastic-plastic and damping)"),
-        ChannelPattern("{element}_rotation_deg", "deg", "about -y at O",
-                       "seatback rotation from the settled angle, rearward positive"),
-        ChannelPattern("{element}_permanent_set_deg", "deg", "about -y at O",
-                       "permanent set of the largest rotation so far (what the seatback "
-                       "keeps once unloaded)"),
-        ChannelPattern("{element}_stop_moment_Nm", "N·m", "about -y at O",
-                       "moment of the seatback's end stop (part of the recliner moment)"),
+        ChannelPattern(
+            "{element}_moment_Nm",
+            "N·m",
+            "about -y at O",
+            "recliner moment resisting rearward seatback rotation (preload, "
+            "elastic-plastic and damping)",
+        ),
+        ChannelPattern(
+            "{element}_rotation_deg",
+            "deg",
+            "about -y at O",
+            "seatback rotation from the settled angle, rearward positive",
+        ),
+        ChannelPattern(
+            "{element}_permanent_set_deg",
+            "deg",
+            "about -y at O",
+            "permanent set of the largest rotation so far (what the seatback keeps once unloaded)",
+        ),
+        ChannelPattern(
+            "{element}_stop_moment_Nm",
+            "N·m",
+            "about -y at O",
+            "moment of the seatback's end stop (part of the recliner moment)",
+        ),
     )
 
-    def __init__(self, name: str, law: ReclinerLaw, body: int,
-                 stop: EndStop | None = None) -> None:
+    def __init__(self, name: str, law: ReclinerLaw, body: int, stop: EndStop | None = None) -> None:
         self.name, self.law, self.bodies = name, law, (int(body),)
         self.stop = EndStop(math.inf) if stop is None else stop
-        self._keys = (f"{name}_moment_Nm", f"{name}_rotation_deg",
-                      f"{name}_permanent_set_deg", f"{name}_stop_moment_Nm")
+        self._keys = (
+            f"{name}_moment_Nm",
+            f"{name}_rotation_deg",
+            f"{name}_permanent_set_deg",
+            f"{name}_stop_moment_Nm",
+        )
         self._couple = np.array([[0.0, 0.0, COUPLE_ARM], [0.0, 0.0, 0.0]])
 
     @property
@@ -341,12 +378,18 @@ class Recliner(ForceElement):
         """Return the moment ``M`` [N·m] and the stored energy [J] in state ``kin``."""
         angle, rate = self.angle(kin)
         if memory[0]:
-            return (HOLD_STIFFNESS * angle + HOLD_DAMPING * rate,
-                    0.5 * HOLD_STIFFNESS * angle * angle)
+            return (
+                HOLD_STIFFNESS * angle + HOLD_DAMPING * rate,
+                0.5 * HOLD_STIFFNESS * angle * angle,
+            )
         phi, preload, largest = angle - memory[1], memory[2], memory[3]
-        return (preload + self.law.moment(phi, largest) + self.law.damping * rate
-                + self.stop.moment(angle, rate),
-                preload * phi + self.law.energy(phi, largest) + self.stop.energy(angle))
+        return (
+            preload
+            + self.law.moment(phi, largest)
+            + self.law.damping * rate
+            + self.stop.moment(angle, rate),
+            preload * phi + self.law.energy(phi, largest) + self.stop.energy(angle),
+        )
 
     def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
         """Write the yield's, the damper's and the end stop's dissipated power [W].
@@ -357,8 +400,11 @@ class Recliner(ForceElement):
         if memory[0]:
             out[:] = (0.0, HOLD_DAMPING * rate * rate, 0.0)
             return
-        out[:] = (self.law.plastic_power(angle - memory[1], memory[3], rate),
-                  self.law.damping * rate * rate, self.stop.lost_power(angle, rate))
+        out[:] = (
+            self.law.plastic_power(angle - memory[1], memory[3], rate),
+            self.law.damping * rate * rate,
+            self.stop.lost_power(angle, rate),
+        )
 
     def settled(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
         """Return the memory at t = 0: the hold spring's moment becomes the preload."""
@@ -379,13 +425,16 @@ class Recliner(ForceElement):
         s = self.slots[0]
         force = self.moment(kin, memory)[0] / COUPLE_ARM
         points = kin.position[s] + self._couple
-        return Contribution(slots=np.array([s, s]),
-                            forces=np.array([[force, 0.0, 0.0], [-force, 0.0, 0.0]]),
-                            points=points,
-                            point_velocities=kin.point_velocities(np.array([s, s]), points))
+        return Contribution(
+            slots=np.array([s, s]),
+            forces=np.array([[force, 0.0, 0.0], [-force, 0.0, 0.0]]),
+            points=points,
+            point_velocities=kin.point_velocities(np.array([s, s]), points),
+        )
 
-    def apply(self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray,
-              tau: np.ndarray) -> float:
+    def apply(
+        self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray, tau: np.ndarray
+    ) -> float:
         """Add ``M`` about +y to the seatback's wrench; return its power ``M·ω_y`` [W].
 
         The moment :meth:`evaluate`'s couple adds, without building the couple.
@@ -403,14 +452,21 @@ class Recliner(ForceElement):
         """Return the moment, the rotation, the permanent set and the end-stop moment."""
         angle, rate = self.angle(kin)
         if memory[0]:
-            return dict(zip(self._keys, (self.moment(kin, memory)[0], 0.0, 0.0, 0.0),
-                            strict=True))
+            return dict(zip(self._keys, (self.moment(kin, memory)[0], 0.0, 0.0, 0.0), strict=True))
         phi = angle - memory[1]
         largest = max(memory[3], phi)
-        return dict(zip(self._keys, (self.moment(kin, memory)[0], math.degrees(phi),
-                                     math.degrees(self.law.permanent_set(largest)),
-                                     self.stop.moment(angle, rate)),
-                        strict=True))
+        return dict(
+            zip(
+                self._keys,
+                (
+                    self.moment(kin, memory)[0],
+                    math.degrees(phi),
+                    math.degrees(self.law.permanent_set(largest)),
+                    self.stop.moment(angle, rate),
+                ),
+                strict=True,
+            )
+        )
 
 
 class ReclinerType(ElementType):
@@ -426,12 +482,12 @@ class ReclinerType(ElementType):
     @classmethod
     def read(cls, name: str, table: Table) -> ReclinerSpec:
         """Read the recliner table (the ranges of :class:`ReclinerLaw`, named per key)."""
-        law = {key: table.raw(key) for key in ("yield_moment", "stiffness",
-                                               "unloading_stiffness")}
+        law = {key: table.raw(key) for key in ("yield_moment", "stiffness", "unloading_stiffness")}
         law |= {key: table.raw(key, getattr(ReclinerLaw, key)) for key in ("hardening", "damping")}
-        body = {key: table.raw(key, getattr(ReclinerSpec, key))
-                for key in ("mass", "com_height", "com_behind", "pitch_inertia",
-                            "stop_angle_deg")}
+        body = {
+            key: table.raw(key, getattr(ReclinerSpec, key))
+            for key in ("mass", "com_height", "com_behind", "pitch_inertia", "stop_angle_deg")
+        }
         return finish(table, lambda: ReclinerSpec(name, ReclinerLaw(**law), **body))
 
     @classmethod
@@ -451,5 +507,6 @@ class ReclinerType(ElementType):
             stop = spec.end_stop(context.back_angle_deg)
         except FieldError as exc:
             raise exc.at(str(context.scenario), "seat.recliner.stop_angle_deg") from None
-        return Recliner(spec.name, spec.law,
-                        context.joint_id(SEATBACK, f"recliner '{spec.name}'"), stop)
+        return Recliner(
+            spec.name, spec.law, context.joint_id(SEATBACK, f"recliner '{spec.name}'"), stop
+        )

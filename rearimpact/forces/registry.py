@@ -17,8 +17,17 @@ from rearimpact.forces.recliner import ReclinerType
 from rearimpact.forces.spring import SpringType
 from rearimpact.toml_reader import is_name
 
-RESERVED_TABLES = ("name", "description", "occupant", "simulation", "integrator", "pulse",
-                   "seat", "posture", "contact")
+RESERVED_TABLES = (
+    "name",
+    "description",
+    "occupant",
+    "simulation",
+    "integrator",
+    "pulse",
+    "seat",
+    "posture",
+    "contact",
+)
 """The scenario file's own tables and keys, which no element type may take."""
 
 ELEMENT_TYPES: dict[str, type[ElementType]] = {}
@@ -35,15 +44,21 @@ def register(element_type: type[ElementType]) -> type[ElementType]:
     table = getattr(element_type, "table", None)
     parent = getattr(element_type, "parent", None)
     if not is_name(table) or table in RESERVED_TABLES:
-        raise ValueError(f"element type {element_type.__name__}: table = {table!r}; allowed: "
-                         f"a plain name other than {', '.join(RESERVED_TABLES)}")
+        raise ValueError(
+            f"element type {element_type.__name__}: table = {table!r}; allowed: "
+            f"a plain name other than {', '.join(RESERVED_TABLES)}"
+        )
     if parent is not None and parent not in RESERVED_TABLES:
-        raise ValueError(f"element type {element_type.__name__}: parent = {parent!r}; "
-                         f"allowed: None or one of {', '.join(RESERVED_TABLES)}")
+        raise ValueError(
+            f"element type {element_type.__name__}: parent = {parent!r}; "
+            f"allowed: None or one of {', '.join(RESERVED_TABLES)}"
+        )
     known = ELEMENT_TYPES.get(table)
     if known is not None and known is not element_type:
-        raise ValueError(f"element type {element_type.__name__}: table '{table}' is already "
-                         f"that of {known.__name__}")
+        raise ValueError(
+            f"element type {element_type.__name__}: table '{table}' is already "
+            f"that of {known.__name__}"
+        )
     ELEMENT_TYPES[table] = element_type
     return element_type
 

@@ -81,8 +81,11 @@ class SpringLaw:
     def __post_init__(self) -> None:
         check_fields(self, "spring", LAW_SPANS)
         if self.rest_length is not None:
-            object.__setattr__(self, "rest_length", check_number(
-                "spring", "rest_length", self.rest_length, Span(0.0, unit="m")))
+            object.__setattr__(
+                self,
+                "rest_length",
+                check_number("spring", "rest_length", self.rest_length, Span(0.0, unit="m")),
+            )
         if not isinstance(self.tension_only, bool):
             raise FieldError("spring", "tension_only", self.tension_only, "true or false")
 
@@ -129,11 +132,17 @@ class SpringSpec:
 
     def __post_init__(self) -> None:
         if not is_name(self.name):
-            raise FieldError("spring", "name", self.name,
-                             f"a spring name of {NAME_RULE} (it names the spring's channels)")
+            raise FieldError(
+                "spring",
+                "name",
+                self.name,
+                f"a spring name of {NAME_RULE} (it names the spring's channels)",
+            )
         if all(p.link is None for p in self.ends):
-            raise ScenarioError(f"spring '{self.name}': from and to are both anchors; "
-                                "allowed: at least one end on a link")
+            raise ScenarioError(
+                f"spring '{self.name}': from and to are both anchors; "
+                "allowed: at least one end on a link"
+            )
 
 
 class Spring(ForceElement):
@@ -149,8 +158,9 @@ class Spring(ForceElement):
 
     dissipation_terms = ("damping",)
 
-    def __init__(self, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint],
-                 rest_length: float) -> None:
+    def __init__(
+        self, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint], rest_length: float
+    ) -> None:
         """Build the element.
 
         Raises:
@@ -168,8 +178,9 @@ class Spring(ForceElement):
         self._slots: np.ndarray | None = None
 
     @classmethod
-    def measured(cls, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint],
-                 kin: BodyKinematics) -> Spring:
+    def measured(
+        cls, name: str, law: SpringLaw, ends: tuple[BodyPoint, BodyPoint], kin: BodyKinematics
+    ) -> Spring:
         """Return the spring, its rest length (unless the law gives one) measured in ``kin``."""
         length = law.rest_length
         if length is None:
@@ -204,22 +215,30 @@ class Spring(ForceElement):
             return points, velocities, np.zeros(3), length, 0.0, 0.0
         unit = span / length
         rate = float(unit @ (velocities[1] - velocities[0]))
-        return (points, velocities, unit, length, rate,
-                self.law.tension(self.rest_length, length, rate))
+        return (
+            points,
+            velocities,
+            unit,
+            length,
+            rate,
+            self.law.tension(self.rest_length, length, rate),
+        )
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return ``T·u`` at the ``from`` end and ``-T·u`` at the ``to`` end (body ends)."""
         points, velocities, unit, _, _, tension = self._state(kin)
         on = self._on_body
         forces = np.array([tension * unit, -tension * unit])[on]
-        return Contribution(slots=self._slots, forces=forces, points=points[on],
-                            point_velocities=velocities[on])
+        return Contribution(
+            slots=self._slots, forces=forces, points=points[on], point_velocities=velocities[on]
+        )
 
     def booked_power(self, kin: BodyKinematics, memory: np.ndarray, out: np.ndarray) -> None:
         """Write the damper's dissipated power [W] (0 below :data:`MIN_LENGTH`)."""
         _, _, _, length, rate, _ = self._state(kin)
-        out[0] = 0.0 if length < MIN_LENGTH else self.law.damper_power(
-            self.rest_length, length, rate)
+        out[0] = (
+            0.0 if length < MIN_LENGTH else self.law.damper_power(self.rest_length, length, rate)
+        )
 
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return the work of the elastic force from the rest length [J]."""
@@ -232,8 +251,13 @@ class Spring(ForceElement):
 
     def drawing(self) -> dict:
         """A ``path`` from ``from`` to ``to``, thickened by the tension."""
-        return {"kind": "path", "group": SpringType.table, "name": self.name,
-                "points": [p.to_json() for p in self.ends], "force_channel": self._keys[0]}
+        return {
+            "kind": "path",
+            "group": SpringType.table,
+            "name": self.name,
+            "points": [p.to_json() for p in self.ends],
+            "force_channel": self._keys[0],
+        }
 
 
 class SpringType(ElementType):
@@ -250,14 +274,21 @@ class SpringType(ElementType):
         """Read one spring table (the ranges of :class:`SpringLaw`, named per key)."""
         ends = tuple(read_point(table.table(end)) for end in ("from", "to"))
         values = {"stiffness": table.raw("stiffness")} | {
-            key: table.raw(key, default) for key, default in (
-                ("damping", 0.0), ("rest_length", None), ("tension_only", False),
-                ("preload", 0.0))}
+            key: table.raw(key, default)
+            for key, default in (
+                ("damping", 0.0),
+                ("rest_length", None),
+                ("tension_only", False),
+                ("preload", 0.0),
+            )
+        }
         return finish(table, lambda: SpringSpec(name, SpringLaw(**values), ends))
 
     @classmethod
     def build(cls, spec: SpringSpec, context: BuildContext) -> Spring:
         """Return the spring, its default rest length measured in the posed configuration."""
-        ends = tuple(context.attach(p, f"[springs.{spec.name}] {end}")
-                     for p, end in zip(spec.ends, ("from", "to"), strict=True))
+        ends = tuple(
+            context.attach(p, f"[springs.{spec.name}] {end}")
+            for p, end in zip(spec.ends, ("from", "to"), strict=True)
+        )
         return Spring.measured(spec.name, spec.law, ends, context.kinematics)

@@ -67,8 +67,7 @@ DUMMY_CODES: dict[str, tuple[str, str]] = {
 }
 """ISO/TS 13499 fine location 3 and its description for each shipped reference occupant
 (keys of :data:`rearimpact.engine.provenance.REFERENCES`)."""
-ALLOWED_TARGET = ("a new or empty directory, or an earlier export holding only what "
-                  "rearimpact wrote")
+ALLOWED_TARGET = "a new or empty directory, or an earlier export holding only what rearimpact wrote"
 
 
 @dataclass(frozen=True)
@@ -96,24 +95,36 @@ class IsoMmeSpec:
 
 def _loads(section: str, fine: str, label: str) -> tuple[IsoMmeSpec, ...]:
     return tuple(
-        IsoMmeSpec(f"11{fine}VH{dim}{axis.upper()}0", f"{section}_{kind}{axis}_{unit}",
-                   f"{label} {'FORCE' if kind == 'f' else 'MOMENT'} {axis.upper()}", unit,
-                   "local J211")
+        IsoMmeSpec(
+            f"11{fine}VH{dim}{axis.upper()}0",
+            f"{section}_{kind}{axis}_{unit}",
+            f"{label} {'FORCE' if kind == 'f' else 'MOMENT'} {axis.upper()}",
+            unit,
+            "local J211",
+        )
         for kind, dim, unit in (("f", "FO", "N"), ("m", "MO", "Nm"))
         for axis in "xyz"
     )
 
 
 ISO_MME_CHANNELS: tuple[IsoMmeSpec, ...] = (
-    *(IsoMmeSpec(f"11HEAD0000VHAC{a.upper()}0", f"head_cg_a{a}_m_s2",
-                 f"HEAD CG ACCELERATION {a.upper()}", "m/(s*s)", "local J211") for a in "xyz"),
-    IsoMmeSpec("11THSP0100VHACX0", "t1_ax_vehicle_m_s2", "T1 ACCELERATION X", "m/(s*s)",
-               "vehicle"),
+    *(
+        IsoMmeSpec(
+            f"11HEAD0000VHAC{a.upper()}0",
+            f"head_cg_a{a}_m_s2",
+            f"HEAD CG ACCELERATION {a.upper()}",
+            "m/(s*s)",
+            "local J211",
+        )
+        for a in "xyz"
+    ),
+    IsoMmeSpec("11THSP0100VHACX0", "t1_ax_vehicle_m_s2", "T1 ACCELERATION X", "m/(s*s)", "vehicle"),
     *_loads("upper_neck", "NECKUP00", "UPPER NECK"),
     *_loads("lower_neck", "NECKLO00", "LOWER NECK"),
     *_loads("lumbar", "LUSP0000", "LUMBAR SPINE"),
-    IsoMmeSpec("11HERE000000FOR0", "headrest_force_N", "HEAD RESTRAINT FORCE RESULTANT", "N",
-               "vehicle"),
+    IsoMmeSpec(
+        "11HERE000000FOR0", "headrest_force_N", "HEAD RESTRAINT FORCE RESULTANT", "N", "vehicle"
+    ),
     IsoMmeSpec("10SLED000000ACX0", SLED_CHANNEL, "SLED ACCELERATION X", "m/(s*s)", "vehicle"),
 )
 """Exported channels, coded for the 50th percentile male (``VH``; :func:`occupant_code`
@@ -182,17 +193,25 @@ def occupant_code(result: Result) -> tuple[str, str]:
     if occupant.get("reference") in DUMMY_CODES:
         code, text = DUMMY_CODES[occupant["reference"]]
         return code, f"{text} multibody model"
-    parts = [f"{label} {value:{form}} {unit}" for key, label, form, unit in (
-        ("stature_m", "stature", ".3f", "m"), ("mass_kg", "mass", ".1f", "kg"))
-        if isinstance(value := occupant.get(key), int | float)]
+    parts = [
+        f"{label} {value:{form}} {unit}"
+        for key, label, form, unit in (
+            ("stature_m", "stature", ".3f", "m"),
+            ("mass_kg", "mass", ".1f", "kg"),
+        )
+        if isinstance(value := occupant.get(key), int | float)
+    ]
     urdf = occupant.get("urdf")
     source = f"{Path(urdf).name}; " if isinstance(urdf, str) else ""
-    return "00", (f"human multibody model, {', '.join(parts) or 'size not recorded'} "
-                  f"({source}no ISO/TS 13499 size code)")
+    return "00", (
+        f"human multibody model, {', '.join(parts) or 'size not recorded'} "
+        f"({source}no ISO/TS 13499 size code)"
+    )
 
 
-def check_export_target(out_dir: str | Path, option: str = "ISO-MME directory",
-                        inputs: tuple[str | Path, ...] = ()) -> Path:
+def check_export_target(
+    out_dir: str | Path, option: str = "ISO-MME directory", inputs: tuple[str | Path, ...] = ()
+) -> Path:
     """Check before exporting that :func:`write_iso_mme` may write ``out_dir``.
 
     Raises:
@@ -202,9 +221,12 @@ def check_export_target(out_dir: str | Path, option: str = "ISO-MME directory",
     return check_target(out_dir, option, ALLOWED_TARGET, inputs)
 
 
-def write_iso_mme(result: Result, out_dir: str | Path,
-                  option: str = "ISO-MME directory",
-                  inputs: tuple[str | Path, ...] = ()) -> Path:
+def write_iso_mme(
+    result: Result,
+    out_dir: str | Path,
+    option: str = "ISO-MME directory",
+    inputs: tuple[str | Path, ...] = (),
+) -> Path:
     """Write the result's crash-test channels in the ISO-MME layout.
 
     Args:
@@ -230,8 +252,10 @@ def write_iso_mme(result: Result, out_dir: str | Path,
     for spec in ISO_MME_CHANNELS:
         if spec.channel != SLED_CHANNEL and spec.channel not in result.channels:
             continue
-        values = np.asarray(result.sled[:, 2] if spec.channel == SLED_CHANNEL
-                            else result.channels[spec.channel], dtype=float)
+        values = np.asarray(
+            result.sled[:, 2] if spec.channel == SLED_CHANNEL else result.channels[spec.channel],
+            dtype=float,
+        )
         if not np.isfinite(values).all():
             raise ChannelError(f"ISO-MME export: channel {spec.channel} has non-finite samples")
         if spec.code[DUMMY_FIELD] == "VH":
@@ -247,12 +271,14 @@ def write_iso_mme(result: Result, out_dir: str | Path,
         _line("Type of the test", "Sled test, rear impact (simulation)"),
         _line("Number of test objects", 1),
         _line("Name of test object 1", occupant),
-        _line("Comments", f"scenario {meta.get('scenario', 'NOVALUE')}; pulse "
-                          f"{meta.get('pulse', 'NOVALUE')}; rearimpact "
-                          f"{meta.get('rearimpact_version', 'NOVALUE')}"),
+        _line(
+            "Comments",
+            f"scenario {meta.get('scenario', 'NOVALUE')}; pulse "
+            f"{meta.get('pulse', 'NOVALUE')}; rearimpact "
+            f"{meta.get('rearimpact_version', 'NOVALUE')}",
+        ),
     ]
-    chn = [_line("Instrumentation standard", "ISO 6487"),
-           _line("Number of channels", len(columns))]
+    chn = [_line("Instrumentation standard", "ISO 6487"), _line("Number of channels", len(columns))]
     files = {f"{name}.mme": mme}
     for k, (spec, x) in enumerate(columns, start=1):
         chn.append(_line(f"Name of channel {k:03d}", f"{spec.code} / {spec.name}"))
@@ -329,8 +355,9 @@ def read_iso_mme(directory: str | Path) -> IsoMmeTest:
         n = int(header["Number of samples"])
         if values.size != n:
             raise RearImpactError(f"{path}: {values.size} samples, header says {n}")
-        time = float(header["Time of first sample"]) + float(header["Sampling interval"]) * \
-            np.arange(n)
+        time = float(header["Time of first sample"]) + float(
+            header["Sampling interval"]
+        ) * np.arange(n)
         code = header["Channel code"]
         channels[code] = IsoMmeChannel(code, header["Unit"], time, values, header)
     return IsoMmeTest(name, info, channels)

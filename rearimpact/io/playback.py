@@ -216,8 +216,11 @@ class _Builder:
         self.animation.clips[self.path(name)] = clip
 
     def set_property(self, path: str, key: str, value) -> None:
-        self.commands.append(self.mc.commands.SetProperty(key, value, self.mc.path.Path(
-            tuple(p for p in path.split("/") if p))))
+        self.commands.append(
+            self.mc.commands.SetProperty(
+                key, value, self.mc.path.Path(tuple(p for p in path.split("/") if p))
+            )
+        )
 
 
 def build_scene(
@@ -263,8 +266,13 @@ def build_scene(
         DRAWERS[entry["kind"]](builder, result, drawing, entry, index, rotation, origin)
     _add_head_path(builder, result, index)
     _set_view(builder)
-    return Scene(tuple(builder.commands), times, fps, float(speed),
-                 str(result.metadata.get("name", "rearimpact")))
+    return Scene(
+        tuple(builder.commands),
+        times,
+        fps,
+        float(speed),
+        str(result.metadata.get("name", "rearimpact")),
+    )
 
 
 def _drawing(result: Result, simulation: Simulation | Drawing | None) -> Drawing:
@@ -272,8 +280,11 @@ def _drawing(result: Result, simulation: Simulation | Drawing | None) -> Drawing
     if simulation is None:
         drawing = Drawing.of_result(result)
     else:
-        drawing = (simulation if isinstance(simulation, Drawing) else
-                   drawing_of(simulation.occupant, simulation.planes, simulation.elements))
+        drawing = (
+            simulation
+            if isinstance(simulation, Drawing)
+            else drawing_of(simulation.occupant, simulation.planes, simulation.elements)
+        )
     if len(result.body_names) != drawing.bodies:
         raise RearImpactError(
             f"the result has {len(result.body_names)} bodies but its drawing has "
@@ -282,8 +293,9 @@ def _drawing(result: Result, simulation: Simulation | Drawing | None) -> Drawing
     return drawing
 
 
-def _add_occupant(builder: _Builder, result: Result, drawing: Drawing, rotation: np.ndarray,
-                  origin: np.ndarray) -> None:
+def _add_occupant(
+    builder: _Builder, result: Result, drawing: Drawing, rotation: np.ndarray, origin: np.ndarray
+) -> None:
     """Animate every body's frame and add its visual primitives to it."""
     nb = drawing.bodies
     quaternion = Rotation.from_matrix(rotation.reshape(-1, 3, 3)).as_quat().reshape(-1, nb, 4)
@@ -292,8 +304,9 @@ def _add_occupant(builder: _Builder, result: Result, drawing: Drawing, rotation:
     for k, shape in enumerate(drawing.visuals):
         geometry, pose = shape_geometry(shape)
         body = "sled" if shape.joint_id == 0 else result.body_names[shape.joint_id - 1]
-        builder.add(f"occupant/{body}/{k:02d}_{shape.link}_{shape.kind}", geometry, shape.rgba,
-                    pose)
+        builder.add(
+            f"occupant/{body}/{k:02d}_{shape.link}_{shape.kind}", geometry, shape.rgba, pose
+        )
 
 
 def _add_seat(builder: _Builder, result: Result, drawing: Drawing) -> None:
@@ -309,10 +322,14 @@ def _add_seat(builder: _Builder, result: Result, drawing: Drawing) -> None:
         frame[:3, 3] = plane.origin - 0.5 * PANEL_THICKNESS * plane.normal
         size = [2 * min(plane.half_u, 1.0), 2 * min(plane.half_v, 1.0), PANEL_THICKNESS]
         body = drawing.plane_bodies.get(name)
-        path = (f"seat/{name}" if body is None
-                else f"occupant/{result.body_names[body - 1]}/seat_{name}")
-        builder.add(path, builder.mc.geometry.Box(size),
-                    PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame)
+        path = (
+            f"seat/{name}"
+            if body is None
+            else f"occupant/{result.body_names[body - 1]}/seat_{name}"
+        )
+        builder.add(
+            path, builder.mc.geometry.Box(size), PANEL_RGBA.get(name, DEFAULT_PANEL_RGBA), frame
+        )
 
 
 def _set_view(builder: _Builder) -> None:
@@ -322,14 +339,17 @@ def _set_view(builder: _Builder) -> None:
     builder.set_property("/Background", "top_color", [1.0, 1.0, 1.0])
     builder.set_property("/Background", "bottom_color", [0.85, 0.87, 0.9])
     builder.set_property("/Axes", "visible", False)
-    builder.commands.append(mc.commands.SetObject(mc.geometry.triad(0.2),
-                                                  path=builder.path("B1_axes")))
-    builder.commands.append(mc.commands.SetTransform(
-        mc.transformations.translation_matrix(-np.asarray(CAMERA_TARGET)), builder.path("")))
+    builder.commands.append(
+        mc.commands.SetObject(mc.geometry.triad(0.2), path=builder.path("B1_axes"))
+    )
+    builder.commands.append(
+        mc.commands.SetTransform(
+            mc.transformations.translation_matrix(-np.asarray(CAMERA_TARGET)), builder.path("")
+        )
+    )
     dx, dy, dz = CAMERA_OFFSET
     builder.set_property("/Cameras/default/rotated/<object>", "position", [dx, dz, -dy])
-    builder.commands.append(mc.commands.SetAnimation(builder.animation, play=True,
-                                                     repetitions=1))
+    builder.commands.append(mc.commands.SetAnimation(builder.animation, play=True, repetitions=1))
 
 
 def _world(rotation: np.ndarray, origin: np.ndarray, joint: int, local: np.ndarray) -> np.ndarray:
@@ -342,34 +362,39 @@ def _world(rotation: np.ndarray, origin: np.ndarray, joint: int, local: np.ndarr
     return np.einsum("mij,j->mi", rotation[:, joint - 1], local) + origin[:, joint - 1]
 
 
-def _add_path(builder: _Builder, result, drawing: Drawing, entry: dict, index, rotation,
-              origin) -> None:
+def _add_path(
+    builder: _Builder, result, drawing: Drawing, entry: dict, index, rotation, origin
+) -> None:
     """Draw a ``path`` entry (a belt, a spring): one cylinder per segment, thickened by force.
 
     The thickness is ``1 + F/BELT_FORCE_SCALE`` times :data:`BELT_RADIUS`, at least
     :data:`MIN_THICKNESS` times (a spring pushing hard).
     """
     points = [
-        np.broadcast_to(p["position"], (len(index), 3)) if p["body"] is None
+        np.broadcast_to(p["position"], (len(index), 3))
+        if p["body"] is None
         else _world(rotation, origin, p["body"], np.asarray(p["position"], dtype=float))
         for p in entry["points"]
     ]
     channel = entry["force_channel"]
     force = result.channels[channel][index] if channel in result.channels else 0.0
-    thick = np.broadcast_to(np.maximum(1.0 + np.asarray(force) / BELT_FORCE_SCALE,
-                                       MIN_THICKNESS), (len(index),))
+    thick = np.broadcast_to(
+        np.maximum(1.0 + np.asarray(force) / BELT_FORCE_SCALE, MIN_THICKNESS), (len(index),)
+    )
     geometry = builder.mc.geometry.Cylinder(1.0, BELT_RADIUS)
     for k, (a, b) in enumerate(zip(points[:-1], points[1:], strict=True)):
         name = f"{entry['group']}/{entry['name']}/{k}"
         builder.add(name, geometry, (0.15, 0.15, 0.15, 1.0))
         span = b - a
         length = np.linalg.norm(span, axis=1)
-        builder.animate(name, 0.5 * (a + b), _y_towards(span),
-                        np.column_stack((thick, length, thick)))
+        builder.animate(
+            name, 0.5 * (a + b), _y_towards(span), np.column_stack((thick, length, thick))
+        )
 
 
-def _add_arrow(builder: _Builder, path: str, point: np.ndarray, direction: np.ndarray,
-               force: np.ndarray) -> None:
+def _add_arrow(
+    builder: _Builder, path: str, point: np.ndarray, direction: np.ndarray, force: np.ndarray
+) -> None:
     """Animate a cone under ``path``, its tip at ``point`` (m, 3) [m], along ``direction``.
 
     The cone is :data:`ARROW_SCALE` long per newton of ``force`` (m,) [N].
@@ -383,13 +408,15 @@ def _add_arrow(builder: _Builder, path: str, point: np.ndarray, direction: np.nd
     builder.animate(path, point, _y_towards(direction), np.column_stack((ones, length, ones)))
 
 
-def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
-                        rotation, origin) -> None:
+def _add_contact_arrows(
+    builder: _Builder, result, drawing: Drawing, entry: dict, index, rotation, origin
+) -> None:
     """Draw a ``plane_contact`` entry: a force arrow at each sphere, along the normal."""
     contact = entry["name"]
     plane = drawing.planes[contact]
-    face, n = placed_plane(rotation, origin, drawing.plane_bodies.get(contact), plane.origin,
-                           plane.normal)
+    face, n = placed_plane(
+        rotation, origin, drawing.plane_bodies.get(contact), plane.origin, plane.normal
+    )
     for name in entry["spheres"]:
         channel = f"{contact}_{name}_force_N"
         if channel not in result.channels:
@@ -398,12 +425,18 @@ def _add_contact_arrows(builder: _Builder, result, drawing: Drawing, entry: dict
         centre = _world(rotation, origin, sphere.joint_id, sphere.center)
         depth = sphere.radius - np.sum((centre - face) * n, axis=1)
         point = centre - (sphere.radius - 0.5 * np.maximum(depth, 0.0))[:, None] * n
-        _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, n,
-                   result.channels[channel][index])
+        _add_arrow(
+            builder,
+            f"overlays/contact_forces/{contact}/{name}",
+            point,
+            n,
+            result.channels[channel][index],
+        )
 
 
-def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, index,
-                     rotation, origin) -> None:
+def _add_pair_arrows(
+    builder: _Builder, result, drawing: Drawing, entry: dict, index, rotation, origin
+) -> None:
     """Draw a ``contact_pairs`` entry: an arrow per pair at its recorded contact point.
 
     The arrow points along the pair's recorded force (normal and friction), along the
@@ -412,24 +445,30 @@ def _add_pair_arrows(builder: _Builder, result, drawing: Drawing, entry: dict, i
     """
     contact = entry["name"]
     plane = drawing.planes[contact]
-    _, n = placed_plane(rotation, origin, drawing.plane_bodies.get(contact), plane.origin,
-                        plane.normal)
+    _, n = placed_plane(
+        rotation, origin, drawing.plane_bodies.get(contact), plane.origin, plane.normal
+    )
     for name in entry["pairs"]:
         stem = f"{contact}_{name}"
-        columns = [[f"{stem}_{quantity}_{axis}_{unit}" for axis in "xyz"]
-                   for quantity, unit in (("point", "m"), ("force", "N"))]
+        columns = [
+            [f"{stem}_{quantity}_{axis}_{unit}" for axis in "xyz"]
+            for quantity, unit in (("point", "m"), ("force", "N"))
+        ]
         if not all(c in result.channels for group in columns for c in group):
             continue
-        point, force = (np.column_stack([result.channels[c][index] for c in group])
-                        for group in columns)
+        point, force = (
+            np.column_stack([result.channels[c][index] for c in group]) for group in columns
+        )
         size = np.linalg.norm(force, axis=1)
         direction = np.where(size[:, None] > 0.0, force, n)
-        _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, direction,
-                   size)
+        _add_arrow(builder, f"overlays/contact_forces/{contact}/{name}", point, direction, size)
 
 
-DRAWERS = {"path": _add_path, "plane_contact": _add_contact_arrows,
-           "contact_pairs": _add_pair_arrows}
+DRAWERS = {
+    "path": _add_path,
+    "plane_contact": _add_contact_arrows,
+    "contact_pairs": _add_pair_arrows,
+}
 """How each kind of drawing entry (:data:`~rearimpact.forces.element_type.DRAWING_KINDS`)
 is drawn."""
 
@@ -465,8 +504,14 @@ def html(scene: Scene) -> str:
     mc = _meshcat()
     viewer_js = (Path(mc.viewer_assets_path()) / "dist" / "main.min.js").read_text("utf-8")
     messages = json.dumps([base64.b64encode(_packed(c)).decode("ascii") for c in scene.commands])
-    info = json.dumps({"t0": float(scene.frame_times[0]), "speed": scene.speed,
-                       "duration": scene.duration, "frames": len(scene.frame_times)})
+    info = json.dumps(
+        {
+            "t0": float(scene.frame_times[0]),
+            "speed": scene.speed,
+            "duration": scene.duration,
+            "frames": len(scene.frame_times),
+        }
+    )
     return f"""<!DOCTYPE html>
 <html>
 <head><meta charset="utf-8"><title>{escape(scene.name)} - rearimpact</title>
@@ -488,8 +533,9 @@ window.rearimpact = {info};
 """
 
 
-def write_html(scene: Scene, path: str | Path, option: str = "HTML file",
-               inputs: tuple[str | Path, ...] = ()) -> Path:
+def write_html(
+    scene: Scene, path: str | Path, option: str = "HTML file", inputs: tuple[str | Path, ...] = ()
+) -> Path:
     """Write the self-contained HTML page of a scene; return its path.
 
     The file is written by :func:`rearimpact.outputs.write_text`: a new name, or one
@@ -545,18 +591,22 @@ def _check_host(host: str) -> None:
         with socket.socket(family, kind) as probe:
             probe.bind(address)
     except OSError as exc:
-        raise RearImpactError(f"--host {host}: the viewer cannot listen there "
-                              f"({exc.strerror or exc}); allowed: a name or address of this "
-                              "machine, e.g. 127.0.0.1") from None
+        raise RearImpactError(
+            f"--host {host}: the viewer cannot listen there "
+            f"({exc.strerror or exc}); allowed: a name or address of this "
+            "machine, e.g. 127.0.0.1"
+        ) from None
 
 
 def _start_server(host: str) -> tuple[subprocess.Popen, str]:
     """Start :mod:`rearimpact.io.meshcat_server` on ``host``; return it and its ZeroMQ URL."""
     with tempfile.TemporaryFile("w+") as log:
         process = subprocess.Popen(
-            [sys.executable, "-u", "-m", "rearimpact.io.meshcat_server", host,
-             str(os.getpid())],
-            stdout=subprocess.PIPE, stderr=log, text=True)
+            [sys.executable, "-u", "-m", "rearimpact.io.meshcat_server", host, str(os.getpid())],
+            stdout=subprocess.PIPE,
+            stderr=log,
+            text=True,
+        )
         urls = {}
         for line in process.stdout:
             key, _, value = line.strip().partition("=")
@@ -566,8 +616,7 @@ def _start_server(host: str) -> tuple[subprocess.Popen, str]:
         process.wait(timeout=10)
         log.seek(0)
         lines = [line for line in log.read().splitlines() if line.strip()] or ["no message"]
-    raise RearImpactError(f"--host {host}: the viewer server could not start there "
-                          f"({lines[-1]})")
+    raise RearImpactError(f"--host {host}: the viewer server could not start there ({lines[-1]})")
 
 
 def serve(scene: Scene, host: str = LOOPBACK) -> LiveViewer:
@@ -585,8 +634,12 @@ def serve(scene: Scene, host: str = LOOPBACK) -> LiveViewer:
     mc = _meshcat()
     _check_host(host)
     if not is_loopback(host):
-        print(f"rearimpact: warning: the viewer listens on {host}, not on loopback: anyone "
-              "who can reach this machine there can open it", file=sys.stderr, flush=True)
+        print(
+            f"rearimpact: warning: the viewer listens on {host}, not on loopback: anyone "
+            "who can reach this machine there can open it",
+            file=sys.stderr,
+            flush=True,
+        )
     process, zmq_url = _start_server(host)
     try:
         with contextlib.redirect_stdout(io.StringIO()):
@@ -636,15 +689,20 @@ def view(
     scene = build_scene(result, drawing, speed=speed)
     if html_path is not None:
         path = write_html(scene, html_path, "--html", inputs=(result_dir,))
-        print(f"wrote {path} ({len(scene.frame_times)} frames, {scene.duration:.2f} s at "
-              f"speed {speed:g})")
+        print(
+            f"wrote {path} ({len(scene.frame_times)} frames, {scene.duration:.2f} s at "
+            f"speed {speed:g})"
+        )
         if open_browser:
             webbrowser.open(path.resolve().as_uri())
         return 0
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     with serve(scene, host) as viewer:
-        print(f"playback of {scene.name}: {len(scene.frame_times)} frames, "
-              f"{scene.duration:.2f} s at speed {speed:g}", flush=True)
+        print(
+            f"playback of {scene.name}: {len(scene.frame_times)} frames, "
+            f"{scene.duration:.2f} s at speed {speed:g}",
+            flush=True,
+        )
         print(viewer.url, flush=True)
         if open_browser:
             webbrowser.open(viewer.url)

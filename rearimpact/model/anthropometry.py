@@ -76,8 +76,14 @@ class Anthropometry:
     def __post_init__(self) -> None:
         if self.sex not in TABLES:
             raise ModelError(f"{self.name}: sex {self.sex!r}; allowed: {', '.join(TABLES)}")
-        for key in ("mass", "stature", "sitting_height", "buttock_knee_length",
-                    "length_factor", "breadth"):
+        for key in (
+            "mass",
+            "stature",
+            "sitting_height",
+            "buttock_knee_length",
+            "length_factor",
+            "breadth",
+        ):
             value = getattr(self, key)
             if not (math.isfinite(value) and value > 0.0):
                 raise ModelError(
@@ -117,7 +123,11 @@ class Anthropometry:
 REFERENCE = Anthropometry(
     name="occupant_50m",
     title="50th-percentile adult male of Hybrid III size",
-    sex="male", mass=78.2, stature=1.753, sitting_height=0.884, buttock_knee_length=0.616,
+    sex="male",
+    mass=78.2,
+    stature=1.753,
+    sitting_height=0.884,
+    buttock_knee_length=0.616,
     generator="make_occupant_50m.py (same folder)",
     mass_source="Hybrid III 50th male 78.2 kg",
     sitting_source="Hybrid III",

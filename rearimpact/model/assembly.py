@@ -78,8 +78,9 @@ class Assembly:
 
     def contact_spheres(self, contact: str) -> tuple[ContactSphere, ...]:
         """Return the spheres of ``contact`` that can move (welded ones move with the seat)."""
-        return tuple(s for s in self.occupant.spheres_on(self.contact_links[contact])
-                     if s.joint_id != 0)
+        return tuple(
+            s for s in self.occupant.spheres_on(self.contact_links[contact]) if s.joint_id != 0
+        )
 
     def plane_body(self, contact: str) -> MountedBody | None:
         """Return the mounted body that carries the plane of ``contact``, if one does."""
@@ -92,8 +93,9 @@ class Assembly:
         angle 0 (B1 moved to the pivot).
         """
         plane, body = self.planes[contact], self.plane_body(contact)
-        return plane if body is None else dataclasses.replace(plane,
-                                                              origin=plane.origin - body.pivot)
+        return (
+            plane if body is None else dataclasses.replace(plane, origin=plane.origin - body.pivot)
+        )
 
 
 def assemble(
@@ -123,8 +125,10 @@ def assemble(
     occupant = load_occupant(occupant_path)
     occupant.check_roles()
     occupant = with_mounted_bodies(occupant, bodies)
-    links = {contact: tuple(occupant.roles.link(name) for name in names)
-             for contact, names in contact_links.items()}
+    links = {
+        contact: tuple(occupant.roles.link(name) for name in names)
+        for contact, names in contact_links.items()
+    }
     seated = rig is None or rig.seated
     if seated:
         q = _seated_configuration(occupant, seat, posture, links, contact_links, source)
@@ -137,8 +141,11 @@ def assemble(
 
 
 def _seated_configuration(
-    occupant: Occupant, seat: SeatSpec, posture: Posture,
-    links: Mapping[str, tuple[str, ...]], given: Mapping[str, tuple[str, ...]],
+    occupant: Occupant,
+    seat: SeatSpec,
+    posture: Posture,
+    links: Mapping[str, tuple[str, ...]],
+    given: Mapping[str, tuple[str, ...]],
     source: Path | None,
 ) -> np.ndarray:
     """Return the occupant posed in ``seat`` (:mod:`rearimpact.model.seat`).
@@ -165,8 +172,9 @@ def _seated_configuration(
     return rest_arms(occupant, q, seat, posture)
 
 
-def _seat_planes(occupant: Occupant, q: np.ndarray, seat: SeatSpec,
-                 links: Mapping[str, tuple[str, ...]]) -> dict[str, Plane]:
+def _seat_planes(
+    occupant: Occupant, q: np.ndarray, seat: SeatSpec, links: Mapping[str, tuple[str, ...]]
+) -> dict[str, Plane]:
     """Return the seat planes in B1, the headrest and floor placed from the posed ``q``."""
     planes = {"seat_pan": pan_plane(seat), "seatback": back_plane(seat)}
     if seat.headrest:

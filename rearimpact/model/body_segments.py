@@ -40,9 +40,7 @@ class BodySegments:
     def __init__(self, a: Anthropometry) -> None:
         self.a = a
         self.data = a.table.segments
-        self.total_fraction = sum(
-            self.data[s][0] * (1 if s in AXIAL else 2) for s in self.data
-        )
+        self.total_fraction = sum(self.data[s][0] * (1 if s in AXIAL else 2) for s in self.data)
 
     def length(self, segment: str) -> float:
         """Return the de Leva segment length scaled to the stature [m]."""
@@ -78,8 +76,9 @@ class BodySegments:
         i_f = self.principal_inertia("forearm", "x")
         i_h = self.principal_inertia("hand", "x")
         shift = m_f * (x_f - x) ** 2 + m_h * (x_h - x) ** 2
-        return Body(m, (x, 0.0, 0.0), (i_f[0] + i_h[0], i_f[1] + i_h[1] + shift,
-                                       i_f[2] + i_h[2] + shift))
+        return Body(
+            m, (x, 0.0, 0.0), (i_f[0] + i_h[0], i_f[1] + i_h[1] + shift, i_f[2] + i_h[2] + shift)
+        )
 
     def neck_radius(self) -> float:
         """Radius of the neck cylinder [m]."""
@@ -118,9 +117,11 @@ class BodySegments:
         i_n_axial = 0.5 * m_n * radius**2
         i_n_trans = m_n * (3.0 * radius**2 + neck_length**2) / 12.0
         shift = m_n * (z_n - z_hn) ** 2 + m_h * (z_h - z_hn) ** 2
-        head = Body(m_h, (a.across(HEAD_CM_FORWARD), 0.0, z_h),
-                    (i_hn[0] - i_n_trans - shift, i_hn[1] - i_n_trans - shift,
-                     i_hn[2] - i_n_axial))
+        head = Body(
+            m_h,
+            (a.across(HEAD_CM_FORWARD), 0.0, z_h),
+            (i_hn[0] - i_n_trans - shift, i_hn[1] - i_n_trans - shift, i_hn[2] - i_n_axial),
+        )
         neck = Body(m_n, (0.0, 0.0, neck_length / 2.0), (i_n_trans, i_n_trans, i_n_axial))
         return head, neck, neck_length
 
@@ -132,11 +133,15 @@ class BodySegments:
         z_supr = z_xyph + self.length("upper_trunk")
         z_vertex = a.stature - self.length("thigh") - self.length("shank") - a.ankle_height
         z_c7 = z_vertex - a.table.vert_cerv * a.scale
-        x_back = -(a.buttock_knee_length - self.length("thigh")
-                   - a.across(KNEE_FRONT_AHEAD_OF_KJC))
+        x_back = -(a.buttock_knee_length - self.length("thigh") - a.across(KNEE_FRONT_AHEAD_OF_KJC))
         return {
-            "z_omph": z_omph, "z_xyph": z_xyph, "z_supr": z_supr, "z_c7": z_c7,
-            "z_oc": z_vertex - a.lengthwise(VERTEX_ABOVE_OC), "z_vertex": z_vertex,
-            "z_seat": z_vertex - a.sitting_height, "x_back": x_back,
+            "z_omph": z_omph,
+            "z_xyph": z_xyph,
+            "z_supr": z_supr,
+            "z_c7": z_c7,
+            "z_oc": z_vertex - a.lengthwise(VERTEX_ABOVE_OC),
+            "z_vertex": z_vertex,
+            "z_seat": z_vertex - a.sitting_height,
+            "x_back": x_back,
             "z_shoulder": z_supr - a.lengthwise(SHOULDER_BELOW_SUPR),
         }

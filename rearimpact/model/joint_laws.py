@@ -87,8 +87,16 @@ class AxisLaw:
         check_fields(self, "axis law", AXIS_SPANS)
 
     @classmethod
-    def symmetric(cls, k1: float, k3: float, c: float, lower: float, upper: float,
-                  k_stop: float, e_stop: float = 0.0) -> AxisLaw:
+    def symmetric(
+        cls,
+        k1: float,
+        k3: float,
+        c: float,
+        lower: float,
+        upper: float,
+        k_stop: float,
+        e_stop: float = 0.0,
+    ) -> AxisLaw:
         """Return the law with the same stiffness both sides and the same stops."""
         return cls(k1, k1, k3, k3, c, lower, upper, k_stop, k_stop, e_stop, e_stop)
 
@@ -161,7 +169,8 @@ def _given_fields(table: Table) -> tuple[dict[str, object], dict[str, str]]:
         if clash:
             raise ScenarioError(
                 f"{table.path}: {table.key(key)} and {table.key(clash[0])} both given; "
-                f"allowed: either {key} (both sides) or {' and '.join(sides)}")
+                f"allowed: either {key} (both sides) or {' and '.join(sides)}"
+            )
         for field in sides:
             values[field], source[field] = value, key
     return values, source
@@ -182,8 +191,10 @@ def _axis_law(table: Table) -> AxisLaw:
         if field.name not in values:
             key = symmetric_key(field.name)
             either = f" (or both {' and '.join(SIDES[key])})" if key in SIDES else ""
-            raise ScenarioError(f"{table.path}: missing key {table.quoted(key)}{either}; "
-                                "allowed: a number for it (each law field is required)")
+            raise ScenarioError(
+                f"{table.path}: missing key {table.quoted(key)}{either}; "
+                "allowed: a number for it (each law field is required)"
+            )
     return _checked_law(table, values, source)
 
 
@@ -214,8 +225,10 @@ def load_joint_laws(path: str | Path | None = None) -> dict[str, JointLaw]:
     laws: dict[str, JointLaw] = {}
     for joint in list(top.data):
         if joint not in JOINT_AXES:
-            raise ScenarioError(f"{path}: unknown joint {top.quoted(joint)}; allowed: "
-                                f"{', '.join(sorted(JOINT_AXES))}")
+            raise ScenarioError(
+                f"{path}: unknown joint {top.quoted(joint)}; allowed: "
+                f"{', '.join(sorted(JOINT_AXES))}"
+            )
         table = top.table(joint)
         if JOINT_AXES[joint] == 1:
             laws[joint] = _axis_law(table)
@@ -259,17 +272,20 @@ def read_law_values(table: Table) -> LawValues:
                 for field, value in values.items():
                     key = axis_table.key(source[field])
                     if (joint, axis, field) in out:
-                        raise ScenarioError(f"{table.path}: {key} sets {joint} "
-                                            f"{field}, which {out[joint, axis, field][1]} "
-                                            "sets too; allowed: one of them")
+                        raise ScenarioError(
+                            f"{table.path}: {key} sets {joint} "
+                            f"{field}, which {out[joint, axis, field][1]} "
+                            "sets too; allowed: one of them"
+                        )
                     out[joint, axis, field] = value, key
         sub.done()
     table.done()
     return tuple(sorted((*k, v) for k, (v, _) in out.items()))
 
 
-def with_law_values(laws: dict[str, JointLaw], values: LawValues,
-                    where: str | Path = "") -> dict[str, JointLaw]:
+def with_law_values(
+    laws: dict[str, JointLaw], values: LawValues, where: str | Path = ""
+) -> dict[str, JointLaw]:
     """Return ``laws`` with ``values`` (:func:`read_law_values`) replacing theirs.
 
     Args:
@@ -283,8 +299,10 @@ def with_law_values(laws: dict[str, JointLaw], values: LawValues,
     out = dict(laws)
     for (joint, axis), items in itertools.groupby(values, key=lambda v: v[:2]):
         if joint not in out:
-            raise ScenarioError(f"{where}: [joints.{joint}] sets a joint the joint set "
-                                f"lacks; allowed: {', '.join(sorted(out))}")
+            raise ScenarioError(
+                f"{where}: [joints.{joint}] sets a joint the joint set "
+                f"lacks; allowed: {', '.join(sorted(out))}"
+            )
         law = out[joint]
         axis_law = law[axis] if isinstance(law, tuple) else law
         changes = {field: value for _, _, field, value in items}
@@ -293,6 +311,7 @@ def with_law_values(laws: dict[str, JointLaw], values: LawValues,
         except FieldError as exc:
             prefix = f"{joint}.{'xyz'[axis]}" if isinstance(law, tuple) else joint
             raise exc.at(str(where), f"joints.{prefix}.{exc.key}") from None
-        out[joint] = (law[:axis] + (axis_law,) + law[axis + 1:]
-                      if isinstance(law, tuple) else axis_law)
+        out[joint] = (
+            law[:axis] + (axis_law,) + law[axis + 1 :] if isinstance(law, tuple) else axis_law
+        )
     return out

@@ -67,17 +67,25 @@ def with_mounted_bodies(occupant: Occupant, bodies: Sequence[MountedBody]) -> Oc
     link_joint, placement = dict(occupant.link_joint), dict(occupant.link_placement)
     for body in bodies:
         if body.name in link_joint or model.existJointName(body.name):
-            raise ModelError(f"{occupant.path}: the occupant has a link or joint named "
-                             f"'{body.name}', the name of a body mounted on the vehicle; "
-                             "rename it in the URDF")
+            raise ModelError(
+                f"{occupant.path}: the occupant has a link or joint named "
+                f"'{body.name}', the name of a body mounted on the vehicle; "
+                "rename it in the URDF"
+            )
         axis = np.asarray(body.axis, dtype=float)
-        jid = model.addJoint(0, pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis)),
-                             pin.SE3(np.eye(3), np.asarray(body.pivot, dtype=float)), body.name)
+        jid = model.addJoint(
+            0,
+            pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis)),
+            pin.SE3(np.eye(3), np.asarray(body.pivot, dtype=float)),
+            body.name,
+        )
         com = np.asarray(body.com, dtype=float) - body.pivot
-        model.appendBodyToJoint(jid, pin.Inertia(body.mass, com, np.asarray(body.inertia)),
-                                pin.SE3.Identity())
+        model.appendBodyToJoint(
+            jid, pin.Inertia(body.mass, com, np.asarray(body.inertia)), pin.SE3.Identity()
+        )
         frame = model.addJointFrame(jid, 0)
         model.addBodyFrame(body.name, jid, pin.SE3.Identity(), frame)
         link_joint[body.name], placement[body.name] = jid, np.eye(4)
-    return dataclasses.replace(occupant, model=model, link_joint=link_joint,
-                               link_placement=placement)
+    return dataclasses.replace(
+        occupant, model=model, link_joint=link_joint, link_placement=placement
+    )

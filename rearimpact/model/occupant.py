@@ -174,8 +174,10 @@ def _link_inertia(path: Path, link: Link) -> pin.Inertia:
         raise _fail(path, f"link '{link.name}' has no <inertial> mass; every moving link needs one")
     mass = link.inertial.mass
     if not 0.0 < mass <= MAX_MASS:
-        raise _fail(path, f"link '{link.name}' has mass {mass}; it must be > 0 [kg] and at "
-                    f"most {MAX_MASS:g}")
+        raise _fail(
+            path,
+            f"link '{link.name}' has mass {mass}; it must be > 0 [kg] and at most {MAX_MASS:g}",
+        )
     origin = link.inertial.origin
     rotation = origin[:3, :3]
     inertia = rotation @ link.inertial.inertia @ rotation.T
@@ -255,14 +257,16 @@ def _joint_model(path: Path, joint: Joint) -> pin.JointModel:
         return pin.JointModelSpherical()
     norm = np.linalg.norm(joint.axis)
     if norm < 1e-9:
-        raise _fail(path, f"joint '{joint.name}' has axis {joint.axis.tolist()}; it must be "
-                    "non-zero")
+        raise _fail(
+            path, f"joint '{joint.name}' has axis {joint.axis.tolist()}; it must be non-zero"
+        )
     return pin.JointModelRevoluteUnaligned(joint.axis / norm)
 
 
 def _visual_shape(link: str, joint_id: int, pose: np.ndarray, visual: Visual) -> VisualShape:
-    return VisualShape(link, joint_id, pose @ visual.origin, visual.kind, visual.size,
-                       visual.rgba or DEFAULT_RGBA)
+    return VisualShape(
+        link, joint_id, pose @ visual.origin, visual.kind, visual.size, visual.rgba or DEFAULT_RGBA
+    )
 
 
 def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
@@ -286,8 +290,7 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     root = _check_tree(path, robot)
     tree = _TreeBuilder(path, robot, root)
     if floating:
-        root_joint = tree.model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(),
-                                         "root")
+        root_joint = tree.model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
         tree.attach(root, root_joint, np.eye(4), tree.model.addJointFrame(root_joint, 0))
     else:
         tree.attach(root, 0, np.eye(4), 0)
@@ -297,8 +300,18 @@ def load_occupant(path: str | Path, floating: bool = True) -> Occupant:
     visuals = sorted(tree.visuals, key=lambda v: order[v.link])
     fixed = frozenset(j.name for j in robot.joints if j.type == "fixed")
     roles = declared_roles(path, robot.roles, tree.links, [j.name for j in robot.joints])
-    return Occupant(path, root, tree.model, tree.link_joint, tree.link_placement,
-                    tuple(spheres), tuple(visuals), fixed, roles, robot.digest)
+    return Occupant(
+        path,
+        root,
+        tree.model,
+        tree.link_joint,
+        tree.link_placement,
+        tuple(spheres),
+        tuple(visuals),
+        fixed,
+        roles,
+        robot.digest,
+    )
 
 
 class _TreeBuilder:
@@ -322,27 +335,29 @@ class _TreeBuilder:
         self.spheres: list[ContactSphere] = []
         self.visuals: list[VisualShape] = []
 
-    def attach(self, link_name: str, joint_id: int, pose: np.ndarray,
-               parent_frame: int) -> None:
+    def attach(self, link_name: str, joint_id: int, pose: np.ndarray, parent_frame: int) -> None:
         """Put link ``link_name`` on joint ``joint_id`` at ``pose`` (4x4, joint frame)."""
         link = self.links[link_name]
         self.link_joint[link_name] = joint_id
         self.link_placement[link_name] = pose
         if link_name == self.root or link.inertial is not None:
             self.model.appendBodyToJoint(joint_id, _link_inertia(self.path, link), _se3(pose))
-        self.link_frame[link_name] = self.model.addBodyFrame(link_name, joint_id, _se3(pose),
-                                                             parent_frame)
+        self.link_frame[link_name] = self.model.addBodyFrame(
+            link_name, joint_id, _se3(pose), parent_frame
+        )
         for sphere in link.spheres:
             self._add_sphere(link_name, joint_id, pose, sphere)
         self.visuals.extend(_visual_shape(link_name, joint_id, pose, v) for v in link.visuals)
 
-    def _add_sphere(self, link_name: str, joint_id: int, pose: np.ndarray,
-                    sphere: Sphere) -> None:
+    def _add_sphere(self, link_name: str, joint_id: int, pose: np.ndarray, sphere: Sphere) -> None:
         """Add a contact sphere and its operational frame ``<link>/<sphere>``."""
         if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
-            raise _fail(self.path, f"collision '{sphere.name}' has radius {sphere.radius}; it "
-                        f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
-                        f"'{link_name}')")
+            raise _fail(
+                self.path,
+                f"collision '{sphere.name}' has radius {sphere.radius}; it "
+                f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
+                f"'{link_name}')",
+            )
         centre = (pose @ sphere.origin)[:3, 3].copy()
         frame = pin.Frame(
             f"{link_name}/{sphere.name}",
@@ -352,8 +367,7 @@ class _TreeBuilder:
             pin.FrameType.OP_FRAME,
         )
         self.model.addFrame(frame)
-        self.spheres.append(ContactSphere(sphere.name, link_name, joint_id, centre,
-                                          sphere.radius))
+        self.spheres.append(ContactSphere(sphere.name, link_name, joint_id, centre, sphere.radius))
 
     def add_descendants(self, root: str) -> None:
         """Attach every link below ``root``, depth first in file order."""
@@ -366,10 +380,17 @@ class _TreeBuilder:
                 self.attach(joint.child, self.link_joint[parent], pose, self.link_frame[parent])
             else:
                 if self.links[joint.child].inertial is None:
-                    raise _fail(self.path, f"link '{joint.child}' has no <inertial> mass; "
-                                "moving links need one")
-                jid = self.model.addJoint(self.link_joint[parent],
-                                          _joint_model(self.path, joint), _se3(pose), joint.name)
-                self.attach(joint.child, jid, np.eye(4),
-                            self.model.addJointFrame(jid, self.link_frame[parent]))
+                    raise _fail(
+                        self.path,
+                        f"link '{joint.child}' has no <inertial> mass; moving links need one",
+                    )
+                jid = self.model.addJoint(
+                    self.link_joint[parent], _joint_model(self.path, joint), _se3(pose), joint.name
+                )
+                self.attach(
+                    joint.child,
+                    jid,
+                    np.eye(4),
+                    self.model.addJointFrame(jid, self.link_frame[parent]),
+                )
             pending.extend(reversed(self.joints_from.get(joint.child, [])))

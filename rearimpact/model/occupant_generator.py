@@ -111,14 +111,25 @@ def _header(a: Anthropometry, p: dict[str, float]) -> str:
     """Return the file's header comment: sources, measures and the seated layout."""
     L, W = a.lengthwise, a.across  # noqa: N806 (short names keep the geometry readable)
     return HEADER.format(
-        file=f"{a.name}.urdf", title=a.title, generator=a.generator, mass=a.mass,
-        mass_source=a.mass_source, stature=a.stature, sitting=a.sitting_height,
+        file=f"{a.name}.urdf",
+        title=a.title,
+        generator=a.generator,
+        mass=a.mass,
+        mass_source=a.mass_source,
+        stature=a.stature,
+        sitting=a.sitting_height,
         table=a.table.description,
         lengths=f"Segment lengths scaled by {a.scale:.5f} = {a.stature:.3f}/{a.table.stature:.3f}",
-        extra=a.extra, oc=L(VERTEX_ABOVE_OC), x_spine=W(X_LOWER_SPINE), x_neck=W(X_NECK),
-        x_cm=W(X_TRUNK_CM), buttock_knee=a.buttock_knee_length,
-        buttock_knee_source=a.buttock_knee_source, knee_front=W(KNEE_FRONT_AHEAD_OF_KJC),
-        sitting_source=a.sitting_source, **p,
+        extra=a.extra,
+        oc=L(VERTEX_ABOVE_OC),
+        x_spine=W(X_LOWER_SPINE),
+        x_neck=W(X_NECK),
+        x_cm=W(X_TRUNK_CM),
+        buttock_knee=a.buttock_knee_length,
+        buttock_knee_source=a.buttock_knee_source,
+        knee_front=W(KNEE_FRONT_AHEAD_OF_KJC),
+        sitting_source=a.sitting_source,
+        **p,
     )
 
 
@@ -128,164 +139,332 @@ def _trunk(w: Writer, a: Anthropometry, s: BodySegments, p: dict[str, float]) ->
     x_spine, x_cm = W(X_LOWER_SPINE), W(X_TRUNK_CM)
     x_back, z_seat = p["x_back"], p["z_seat"]
     lt, mt, ut = (s.length(n) for n in ("lower_trunk", "middle_trunk", "upper_trunk"))
-    pelvis = w.link("pelvis", Body(
-        s.mass("lower_trunk"), (x_cm, 0.0, (1.0 - s.cm("lower_trunk")) * lt),
-        s.principal_inertia("lower_trunk", "z")),
-        "de Leva lower trunk (omphalion to hip joint midpoint); origin at the H-point")
-    w.visual(pelvis, "box", {"size": fmt(W(0.23), W(0.34), lt - z_seat)},
-             (x_back + W(0.115), 0.0, (lt + z_seat) / 2.0), "trousers")
-    w.note(pelvis, f"buttocks: r {num(W(0.085))} m, one under each ischial tuberosity, "
-           "resting on the seat")
+    pelvis = w.link(
+        "pelvis",
+        Body(
+            s.mass("lower_trunk"),
+            (x_cm, 0.0, (1.0 - s.cm("lower_trunk")) * lt),
+            s.principal_inertia("lower_trunk", "z"),
+        ),
+        "de Leva lower trunk (omphalion to hip joint midpoint); origin at the H-point",
+    )
+    w.visual(
+        pelvis,
+        "box",
+        {"size": fmt(W(0.23), W(0.34), lt - z_seat)},
+        (x_back + W(0.115), 0.0, (lt + z_seat) / 2.0),
+        "trousers",
+    )
+    w.note(
+        pelvis,
+        f"buttocks: r {num(W(0.085))} m, one under each ischial tuberosity, resting on the seat",
+    )
     for side, y in (("left", W(0.07)), ("right", -W(0.07))):
         w.sphere(pelvis, f"buttock_{side}", (-W(0.04), y, z_seat + W(0.085)), W(0.085))
     w.note(pelvis, f"sacrum: r {num(W(0.07))} m, tangent to the seatback plane")
     w.sphere(pelvis, "back_pelvis", (x_back + W(0.07), 0.0, L(0.11)), W(0.07))
 
-    w.joint("lumbar", "spherical", "pelvis", "mid_torso", (x_spine, 0.0, lt),
-            note="lumbar: lower trunk to middle trunk at the omphalion level")
+    w.joint(
+        "lumbar",
+        "spherical",
+        "pelvis",
+        "mid_torso",
+        (x_spine, 0.0, lt),
+        note="lumbar: lower trunk to middle trunk at the omphalion level",
+    )
     x_local = x_back - x_spine
-    mid = w.link("mid_torso", Body(
-        s.mass("middle_trunk"), (x_cm - x_spine, 0.0, (1.0 - s.cm("middle_trunk")) * mt),
-        s.principal_inertia("middle_trunk", "z")),
-        "de Leva middle trunk (xiphoid to omphalion); origin at the lumbar joint")
-    w.visual(mid, "box", {"size": fmt(W(0.22), W(0.30), mt)},
-             (x_local + W(0.11), 0.0, mt / 2.0), "shirt")
-    w.note(mid, f"lumbar back: r {num(W(0.06))} m pair over the paraspinal muscles, tangent "
-           "to the plane")
+    mid = w.link(
+        "mid_torso",
+        Body(
+            s.mass("middle_trunk"),
+            (x_cm - x_spine, 0.0, (1.0 - s.cm("middle_trunk")) * mt),
+            s.principal_inertia("middle_trunk", "z"),
+        ),
+        "de Leva middle trunk (xiphoid to omphalion); origin at the lumbar joint",
+    )
+    w.visual(
+        mid, "box", {"size": fmt(W(0.22), W(0.30), mt)}, (x_local + W(0.11), 0.0, mt / 2.0), "shirt"
+    )
+    w.note(
+        mid,
+        f"lumbar back: r {num(W(0.06))} m pair over the paraspinal muscles, tangent to the plane",
+    )
     for side, y in (("left", W(0.05)), ("right", -W(0.05))):
         w.sphere(mid, f"back_lower_{side}", (x_local + W(0.06), y, L(0.10)), W(0.06))
 
-    w.joint("thoracic", "spherical", "mid_torso", "chest", (0.0, 0.0, mt),
-            note="thoracic: middle trunk to upper trunk at the xiphoid level")
+    w.joint(
+        "thoracic",
+        "spherical",
+        "mid_torso",
+        "chest",
+        (0.0, 0.0, mt),
+        note="thoracic: middle trunk to upper trunk at the xiphoid level",
+    )
     chest_height = p["z_c7"] - p["z_xyph"]
-    chest = w.link("chest", Body(
-        s.mass("upper_trunk"), (x_cm - x_spine, 0.0, (1.0 - s.cm("upper_trunk")) * ut),
-        s.principal_inertia("upper_trunk", "z")),
+    chest = w.link(
+        "chest",
+        Body(
+            s.mass("upper_trunk"),
+            (x_cm - x_spine, 0.0, (1.0 - s.cm("upper_trunk")) * ut),
+            s.principal_inertia("upper_trunk", "z"),
+        ),
         "de Leva upper trunk (suprasternale to xiphoid), with the shoulders; origin at "
-        "the thoracic joint; it reaches up to C7/T1")
-    w.visual(chest, "box", {"size": fmt(W(0.24), W(0.36), chest_height)},
-             (x_local + W(0.12), 0.0, chest_height / 2.0), "shirt")
-    w.note(chest, f"mid back r {num(W(0.07))} m at the xiphoid level, shoulder blades r "
-           f"{num(W(0.06))} m centred {num(L(0.05))} m below the shoulder joints; all tangent "
-           "to the seatback plane")
+        "the thoracic joint; it reaches up to C7/T1",
+    )
+    w.visual(
+        chest,
+        "box",
+        {"size": fmt(W(0.24), W(0.36), chest_height)},
+        (x_local + W(0.12), 0.0, chest_height / 2.0),
+        "shirt",
+    )
+    w.note(
+        chest,
+        f"mid back r {num(W(0.07))} m at the xiphoid level, shoulder blades r "
+        f"{num(W(0.06))} m centred {num(L(0.05))} m below the shoulder joints; all tangent "
+        "to the seatback plane",
+    )
     w.sphere(chest, "back_upper", (x_local + W(0.07), 0.0, L(0.02)), W(0.07))
     z_blade = p["z_shoulder"] - p["z_xyph"] - L(0.05)
     for side, y in (("left", W(0.09)), ("right", -W(0.09))):
         w.sphere(chest, f"shoulder_blade_{side}", (x_local + W(0.06), y, z_blade), W(0.06))
 
 
-def _neck_and_head(w: Writer, a: Anthropometry, s: BodySegments, p: dict[str, float],
-                   head: Body, neck: Body, neck_length: float) -> None:
+def _neck_and_head(
+    w: Writer,
+    a: Anthropometry,
+    s: BodySegments,
+    p: dict[str, float],
+    head: Body,
+    neck: Body,
+    neck_length: float,
+) -> None:
     """Append the lower neck joint, the neck, the upper neck joint and the head."""
     L, W = a.lengthwise, a.across  # noqa: N806 (short names keep the geometry readable)
     x_spine, x_neck = W(X_LOWER_SPINE), W(X_NECK)
     vertex_above_oc, head_back = L(VERTEX_ABOVE_OC), W(OC_TO_HEAD_BACK)
     chest_height = p["z_c7"] - p["z_xyph"]
-    w.joint("lower_neck", "spherical", "chest", "neck", (x_neck - x_spine, 0.0, chest_height),
-            note="lower_neck: C7/T1, de Leva vertex-cervicale length below the vertex")
-    neck_link = w.link("neck", neck, (
-        f"neck: uniform cylinder r {s.neck_radius():.4f} m (circumference "
-        f"{num(W(NECK_CIRCUMFERENCE))} m), length {neck_length:.4f} m, density "
-        f"{TISSUE_DENSITY:.0f} kg/m^3, taken out of de Leva's head, which includes the neck"))
-    w.visual(neck_link, "cylinder", {"radius": fmt(W(0.05)), "length": fmt(neck_length)},
-             (0.0, 0.0, neck_length / 2.0), "skin")
+    w.joint(
+        "lower_neck",
+        "spherical",
+        "chest",
+        "neck",
+        (x_neck - x_spine, 0.0, chest_height),
+        note="lower_neck: C7/T1, de Leva vertex-cervicale length below the vertex",
+    )
+    neck_link = w.link(
+        "neck",
+        neck,
+        (
+            f"neck: uniform cylinder r {s.neck_radius():.4f} m (circumference "
+            f"{num(W(NECK_CIRCUMFERENCE))} m), length {neck_length:.4f} m, density "
+            f"{TISSUE_DENSITY:.0f} kg/m^3, taken out of de Leva's head, which includes the neck"
+        ),
+    )
+    w.visual(
+        neck_link,
+        "cylinder",
+        {"radius": fmt(W(0.05)), "length": fmt(neck_length)},
+        (0.0, 0.0, neck_length / 2.0),
+        "skin",
+    )
 
-    w.joint("upper_neck", "spherical", "neck", "head", (0.0, 0.0, neck_length),
-            note=f"upper_neck: occipital condyles, {num(vertex_above_oc)} m below the vertex")
-    head_link = w.link("head", head, (
-        "de Leva head minus the neck: head and neck together keep de Leva's mass, CM "
-        "height and inertia (parallel-axis theorem along z); the head CM is put "
-        f"{num(W(HEAD_CM_FORWARD))} m ahead of the condyles"))
-    w.visual(head_link, "sphere", {"radius": fmt(W(0.095))},
-             (W(0.01), 0.0, vertex_above_oc - W(0.095)), "skin")
-    w.note(head_link, f"back of the head (headrest contact): occiput r {num(W(0.08))} m (head "
-           f"breadth about {num(W(0.155))} m), upper back of the skull r {num(W(0.07))} m; "
-           f"rearmost at {num(head_back)} m behind the condyles")
+    w.joint(
+        "upper_neck",
+        "spherical",
+        "neck",
+        "head",
+        (0.0, 0.0, neck_length),
+        note=f"upper_neck: occipital condyles, {num(vertex_above_oc)} m below the vertex",
+    )
+    head_link = w.link(
+        "head",
+        head,
+        (
+            "de Leva head minus the neck: head and neck together keep de Leva's mass, CM "
+            "height and inertia (parallel-axis theorem along z); the head CM is put "
+            f"{num(W(HEAD_CM_FORWARD))} m ahead of the condyles"
+        ),
+    )
+    w.visual(
+        head_link,
+        "sphere",
+        {"radius": fmt(W(0.095))},
+        (W(0.01), 0.0, vertex_above_oc - W(0.095)),
+        "skin",
+    )
+    w.note(
+        head_link,
+        f"back of the head (headrest contact): occiput r {num(W(0.08))} m (head "
+        f"breadth about {num(W(0.155))} m), upper back of the skull r {num(W(0.07))} m; "
+        f"rearmost at {num(head_back)} m behind the condyles",
+    )
     w.sphere(head_link, "head_back", (W(0.08) - head_back, 0.0, L(0.03)), W(0.08))
-    w.sphere(head_link, "head_back_upper",
-             (W(0.07) - head_back, 0.0, min(L(0.075), vertex_above_oc - W(0.07))), W(0.07))
+    w.sphere(
+        head_link,
+        "head_back_upper",
+        (W(0.07) - head_back, 0.0, min(L(0.075), vertex_above_oc - W(0.07))),
+        W(0.07),
+    )
 
 
-def _arm(w: Writer, a: Anthropometry, s: BodySegments, p: dict[str, float], side: str,
-         sign: float) -> None:
+def _arm(
+    w: Writer, a: Anthropometry, s: BodySegments, p: dict[str, float], side: str, sign: float
+) -> None:
     """Append one side's shoulder, upper arm, elbow and forearm (hand merged in)."""
     L, W = a.lengthwise, a.across  # noqa: N806 (short names keep the geometry readable)
     x_spine = W(X_LOWER_SPINE)
     ua, fa = s.length("upper_arm"), s.length("forearm")
     forearm = s.forearm_with_hand()
-    w.joint(f"shoulder_{side}", "spherical", "chest", f"upper_arm_{side}",
-            (W(X_SHOULDER) - x_spine, sign * W(SHOULDER_HALF_WIDTH),
-             p["z_shoulder"] - p["z_xyph"]),
-            note=f"shoulder_{side}: {num(L(SHOULDER_BELOW_SUPR))} m below the "
-                 f"suprasternale level, {num(W(SHOULDER_HALF_WIDTH))} m from the midline")
-    arm = w.link(f"upper_arm_{side}", Body(
-        s.mass("upper_arm"), (0.0, 0.0, -s.cm("upper_arm") * ua),
-        s.principal_inertia("upper_arm", "z")),
-        "de Leva upper arm (shoulder to elbow joint centre), hanging down")
-    w.visual(arm, "cylinder", {"radius": fmt(W(0.045)), "length": fmt(ua)},
-             (0.0, 0.0, -ua / 2.0), "shirt")
+    w.joint(
+        f"shoulder_{side}",
+        "spherical",
+        "chest",
+        f"upper_arm_{side}",
+        (W(X_SHOULDER) - x_spine, sign * W(SHOULDER_HALF_WIDTH), p["z_shoulder"] - p["z_xyph"]),
+        note=f"shoulder_{side}: {num(L(SHOULDER_BELOW_SUPR))} m below the "
+        f"suprasternale level, {num(W(SHOULDER_HALF_WIDTH))} m from the midline",
+    )
+    arm = w.link(
+        f"upper_arm_{side}",
+        Body(
+            s.mass("upper_arm"),
+            (0.0, 0.0, -s.cm("upper_arm") * ua),
+            s.principal_inertia("upper_arm", "z"),
+        ),
+        "de Leva upper arm (shoulder to elbow joint centre), hanging down",
+    )
+    w.visual(
+        arm,
+        "cylinder",
+        {"radius": fmt(W(0.045)), "length": fmt(ua)},
+        (0.0, 0.0, -ua / 2.0),
+        "shirt",
+    )
     w.note(arm, f"elbow: r {num(W(0.04))} m (elbow circumference about {num(W(0.27))} m)")
     w.sphere(arm, f"elbow_{side}", (-W(0.005), 0.0, -ua), W(0.04))
 
-    w.joint(f"elbow_{side}", "revolute", f"upper_arm_{side}", f"forearm_{side}",
-            (0.0, 0.0, -ua), limits=(-math.radians(143.0 - 90.0), math.pi / 2.0),
-            note=f"elbow_{side}: zero = 90 deg flexion; limits from 143 deg flexion "
-                 "(Boone and Azen) to full extension")
-    arm = w.link(f"forearm_{side}", forearm,
-                 "de Leva forearm with the hand merged in (combined CM, parallel-axis "
-                 "inertia); horizontal forward")
-    w.visual(arm, "cylinder", {"radius": fmt(W(0.035)), "length": fmt(fa)},
-             (fa / 2.0, 0.0, 0.0), "shirt", rpy=f"0 {math.pi / 2:.5f} 0")
-    w.visual(arm, "box", {"size": fmt(L(0.18), W(0.035), W(0.09))},
-             (fa + L(0.09), 0.0, 0.0), "skin")
+    w.joint(
+        f"elbow_{side}",
+        "revolute",
+        f"upper_arm_{side}",
+        f"forearm_{side}",
+        (0.0, 0.0, -ua),
+        limits=(-math.radians(143.0 - 90.0), math.pi / 2.0),
+        note=f"elbow_{side}: zero = 90 deg flexion; limits from 143 deg flexion "
+        "(Boone and Azen) to full extension",
+    )
+    arm = w.link(
+        f"forearm_{side}",
+        forearm,
+        "de Leva forearm with the hand merged in (combined CM, parallel-axis "
+        "inertia); horizontal forward",
+    )
+    w.visual(
+        arm,
+        "cylinder",
+        {"radius": fmt(W(0.035)), "length": fmt(fa)},
+        (fa / 2.0, 0.0, 0.0),
+        "shirt",
+        rpy=f"0 {math.pi / 2:.5f} 0",
+    )
+    w.visual(
+        arm, "box", {"size": fmt(L(0.18), W(0.035), W(0.09))}, (fa + L(0.09), 0.0, 0.0), "skin"
+    )
 
 
-def _leg(w: Writer, a: Anthropometry, s: BodySegments, side: str, sign: float,
-         z_seat: float) -> None:
+def _leg(
+    w: Writer, a: Anthropometry, s: BodySegments, side: str, sign: float, z_seat: float
+) -> None:
     """Append one side's hip, thigh, knee, shank, ankle and foot."""
     L, W = a.lengthwise, a.across  # noqa: N806 (short names keep the geometry readable)
     th, sh = s.length("thigh"), s.length("shank")
     ankle_height, heel_behind = a.ankle_height, HEEL_BEHIND_ANKLE * a.scale
-    w.joint(f"hip_{side}", "spherical", "pelvis", f"thigh_{side}",
-            (0.0, sign * W(HIP_HALF_WIDTH), 0.0), note=f"hip_{side}: hip joint centre")
-    leg = w.link(f"thigh_{side}", Body(
-        s.mass("thigh"), (s.cm("thigh") * th, 0.0, 0.0), s.principal_inertia("thigh", "x")),
-        "de Leva thigh (hip to knee joint centre), horizontal forward")
-    w.visual(leg, "cylinder", {"radius": fmt(W(0.075)), "length": fmt(th)},
-             (th / 2.0, 0.0, 0.0), "trousers", rpy=f"0 {math.pi / 2:.5f} 0")
-    w.note(leg, f"under the thigh: r {num(W(0.07))} m near the buttock (on the seat), r "
-           f"{num(W(0.055))} m near the knee (thigh girth tapers)")
+    w.joint(
+        f"hip_{side}",
+        "spherical",
+        "pelvis",
+        f"thigh_{side}",
+        (0.0, sign * W(HIP_HALF_WIDTH), 0.0),
+        note=f"hip_{side}: hip joint centre",
+    )
+    leg = w.link(
+        f"thigh_{side}",
+        Body(s.mass("thigh"), (s.cm("thigh") * th, 0.0, 0.0), s.principal_inertia("thigh", "x")),
+        "de Leva thigh (hip to knee joint centre), horizontal forward",
+    )
+    w.visual(
+        leg,
+        "cylinder",
+        {"radius": fmt(W(0.075)), "length": fmt(th)},
+        (th / 2.0, 0.0, 0.0),
+        "trousers",
+        rpy=f"0 {math.pi / 2:.5f} 0",
+    )
+    w.note(
+        leg,
+        f"under the thigh: r {num(W(0.07))} m near the buttock (on the seat), r "
+        f"{num(W(0.055))} m near the knee (thigh girth tapers)",
+    )
     w.sphere(leg, f"thigh_{side}_rear", (L(0.15), 0.0, z_seat + W(0.07)), W(0.07))
-    w.sphere(leg, f"thigh_{side}_front", (L(0.33), 0.0, max(0.0, z_seat + W(0.055))),
-             W(0.055))
+    w.sphere(leg, f"thigh_{side}_front", (L(0.33), 0.0, max(0.0, z_seat + W(0.055))), W(0.055))
 
-    w.joint(f"knee_{side}", "revolute", f"thigh_{side}", f"shank_{side}", (th, 0.0, 0.0),
-            limits=(-math.pi / 2.0 - 0.13, 2.4 - math.pi / 2.0),
-            note=f"knee_{side}: zero = 90 deg flexion; limits from 0.13 rad hyperextension "
-                 "to 2.4 rad flexion (3dpredictsim passive-moment limits)")
-    leg = w.link(f"shank_{side}", Body(
-        s.mass("shank"), (0.0, 0.0, -s.cm("shank") * sh), s.principal_inertia("shank", "z")),
-        "de Leva shank (knee to ankle joint centre), vertical down")
-    w.visual(leg, "cylinder", {"radius": fmt(W(0.05)), "length": fmt(sh)},
-             (0.0, 0.0, -sh / 2.0), "trousers")
+    w.joint(
+        f"knee_{side}",
+        "revolute",
+        f"thigh_{side}",
+        f"shank_{side}",
+        (th, 0.0, 0.0),
+        limits=(-math.pi / 2.0 - 0.13, 2.4 - math.pi / 2.0),
+        note=f"knee_{side}: zero = 90 deg flexion; limits from 0.13 rad hyperextension "
+        "to 2.4 rad flexion (3dpredictsim passive-moment limits)",
+    )
+    leg = w.link(
+        f"shank_{side}",
+        Body(s.mass("shank"), (0.0, 0.0, -s.cm("shank") * sh), s.principal_inertia("shank", "z")),
+        "de Leva shank (knee to ankle joint centre), vertical down",
+    )
+    w.visual(
+        leg,
+        "cylinder",
+        {"radius": fmt(W(0.05)), "length": fmt(sh)},
+        (0.0, 0.0, -sh / 2.0),
+        "trousers",
+    )
     w.note(leg, f"calf: r {num(W(0.05))} m behind the tibia, below the knee")
     w.sphere(leg, f"calf_{side}", (-W(0.025), 0.0, -L(0.12)), W(0.05))
 
-    w.joint(f"ankle_{side}", "revolute", f"shank_{side}", f"foot_{side}", (0.0, 0.0, -sh),
-            limits=(-math.radians(20.0), math.radians(50.0)),
-            note=f"ankle_{side}: zero = neutral; 20 deg dorsiflexion to 50 deg "
-                 "plantarflexion (AAOS)")
+    w.joint(
+        f"ankle_{side}",
+        "revolute",
+        f"shank_{side}",
+        f"foot_{side}",
+        (0.0, 0.0, -sh),
+        limits=(-math.radians(20.0), math.radians(50.0)),
+        note=f"ankle_{side}: zero = neutral; 20 deg dorsiflexion to 50 deg plantarflexion (AAOS)",
+    )
     foot_length = s.length("foot")
-    foot = w.link(f"foot_{side}", Body(
-        s.mass("foot"),
-        (s.cm("foot") * foot_length - heel_behind, 0.0, -ankle_height / 2.0),
-        s.principal_inertia("foot", "x")),
+    foot = w.link(
+        f"foot_{side}",
+        Body(
+            s.mass("foot"),
+            (s.cm("foot") * foot_length - heel_behind, 0.0, -ankle_height / 2.0),
+            s.principal_inertia("foot", "x"),
+        ),
         f"de Leva foot (heel to toe tip), horizontal forward; sole {ankle_height:.4f} m "
-        f"below the ankle joint, heel {heel_behind:.4f} m behind it")
-    w.visual(foot, "box", {"size": fmt(foot_length, W(0.09), ankle_height)},
-             (foot_length / 2.0 - heel_behind, 0.0, -ankle_height / 2.0), "shoe")
-    w.note(foot, f"heel r {num(W(0.03))} m and ball of the foot r {num(W(0.025))} m, "
-           "resting on the sole plane")
-    w.sphere(foot, f"heel_{side}", (W(0.03) - heel_behind, 0.0, W(0.03) - ankle_height),
-             W(0.03))
+        f"below the ankle joint, heel {heel_behind:.4f} m behind it",
+    )
+    w.visual(
+        foot,
+        "box",
+        {"size": fmt(foot_length, W(0.09), ankle_height)},
+        (foot_length / 2.0 - heel_behind, 0.0, -ankle_height / 2.0),
+        "shoe",
+    )
+    w.note(
+        foot,
+        f"heel r {num(W(0.03))} m and ball of the foot r {num(W(0.025))} m, "
+        "resting on the sole plane",
+    )
+    w.sphere(foot, f"heel_{side}", (W(0.03) - heel_behind, 0.0, W(0.03) - ankle_height), W(0.03))
     w.sphere(foot, f"toe_{side}", (L(0.16), 0.0, W(0.025) - ankle_height), W(0.025))

@@ -18,9 +18,7 @@ from rearimpact.exceptions import ScenarioError
 def _vector(owner: str, key: str, value: object) -> np.ndarray:
     arr = np.array(value, dtype=float)
     if arr.shape != (3,) or not np.all(np.isfinite(arr)):
-        raise ScenarioError(
-            f"{owner}: {key} = {value!r}; allowed: 3 finite numbers"
-        )
+        raise ScenarioError(f"{owner}: {key} = {value!r}; allowed: 3 finite numbers")
     return arr
 
 
@@ -66,9 +64,7 @@ class Plane:
         u = _vector(owner, "u_axis", self.u_axis)
         for key, vec in (("normal", normal), ("u_axis", u)):
             if np.linalg.norm(vec) < 1e-9:
-                raise ScenarioError(
-                    f"{owner}: {key} = {vec.tolist()}; allowed: a nonzero vector"
-                )
+                raise ScenarioError(f"{owner}: {key} = {vec.tolist()}; allowed: a nonzero vector")
         normal = normal / np.linalg.norm(normal)
         u = u / np.linalg.norm(u)
         if abs(float(normal @ u)) > 1e-6:
@@ -78,8 +74,11 @@ class Plane:
             )
         u = u - (normal @ u) * normal
         u = u / np.linalg.norm(u)
-        check_fields(self, owner, dict.fromkeys(
-            ("half_u", "half_v"), Span(0.0, unit="m", lo_open=True, inf_ok=True)))
+        check_fields(
+            self,
+            owner,
+            dict.fromkeys(("half_u", "half_v"), Span(0.0, unit="m", lo_open=True, inf_ok=True)),
+        )
         check_fields(self, owner, {"taper": Span(0.0, min(self.half_u, self.half_v), "m")})
         for key, arr in (("origin", origin), ("normal", normal), ("u_axis", u)):
             arr.flags.writeable = False

@@ -37,8 +37,14 @@ from rearimpact.exceptions import ScenarioError
 from rearimpact.model.occupant import ContactSphere, Occupant
 from rearimpact.model.seat import Posture, apply_posture_rotations, rot_y, set_rotation
 
-__all__ = ["RigSpec", "held_link", "held_on_sled", "rig_configuration", "sled_links",
-           "welded_joints"]
+__all__ = [
+    "RigSpec",
+    "held_link",
+    "held_on_sled",
+    "rig_configuration",
+    "sled_links",
+    "welded_joints",
+]
 
 PITCH = Span(-90.0, 90.0, "deg")
 """Allowed pitch of the held body [deg]."""
@@ -71,14 +77,19 @@ class RigSpec:
             raise FieldError("rig", "held", self.held, f"a link role or link name ({NAME_RULE})")
         if self.seated:
             if self.pitch_deg is not None:
-                raise FieldError("rig", "pitch_deg", self.pitch_deg,
-                                 "no pitch with a [seat]: the seat sets the held body's "
-                                 "orientation (remove pitch_deg or the [seat] table)")
+                raise FieldError(
+                    "rig",
+                    "pitch_deg",
+                    self.pitch_deg,
+                    "no pitch with a [seat]: the seat sets the held body's "
+                    "orientation (remove pitch_deg or the [seat] table)",
+                )
         elif self.pitch_deg is None:
             raise FieldError("rig", "pitch_deg", None, f"a number in {PITCH} without a [seat]")
         else:
-            object.__setattr__(self, "pitch_deg",
-                               check_number("rig", "pitch_deg", self.pitch_deg, PITCH))
+            object.__setattr__(
+                self, "pitch_deg", check_number("rig", "pitch_deg", self.pitch_deg, PITCH)
+            )
 
 
 def held_link(occupant: Occupant, rig: RigSpec, source: Path | None = None) -> str:
@@ -91,14 +102,19 @@ def held_link(occupant: Occupant, rig: RigSpec, source: Path | None = None) -> s
     link = occupant.roles.link(rig.held)
     where = "" if source is None else f"{source}: "
     if link not in occupant.link_joint:
-        raise ScenarioError(f"{where}rig.held = {rig.held!r}: the occupant {occupant.path} has "
-                            f"no such link; allowed: a link role or one of its links "
-                            f"{sorted(occupant.link_joint)}")
-    if len(welded_joints(occupant, link)) == len(occupant.model.subtrees[
-            occupant.model.getJointId("root")]):
-        raise ScenarioError(f"{where}rig.held = {rig.held!r}: it carries no joint, so holding "
-                            "it welds the whole occupant; allowed: a body that carries a "
-                            "free joint (e.g. chest, pelvis)")
+        raise ScenarioError(
+            f"{where}rig.held = {rig.held!r}: the occupant {occupant.path} has "
+            f"no such link; allowed: a link role or one of its links "
+            f"{sorted(occupant.link_joint)}"
+        )
+    if len(welded_joints(occupant, link)) == len(
+        occupant.model.subtrees[occupant.model.getJointId("root")]
+    ):
+        raise ScenarioError(
+            f"{where}rig.held = {rig.held!r}: it carries no joint, so holding "
+            "it welds the whole occupant; allowed: a body that carries a "
+            "free joint (e.g. chest, pelvis)"
+        )
     return link
 
 
@@ -110,8 +126,9 @@ def _link_pose(occupant: Occupant, q: np.ndarray, link: str) -> pin.SE3:
     return joint_pose * pin.SE3(placement[:3, :3].copy(), placement[:3, 3].copy())
 
 
-def rig_configuration(occupant: Occupant, rig: RigSpec, posture: Posture,
-                      source: Path | None = None) -> np.ndarray:
+def rig_configuration(
+    occupant: Occupant, rig: RigSpec, posture: Posture, source: Path | None = None
+) -> np.ndarray:
     """Return the configuration of an occupant on an unseated rig (step 1 of the module).
 
     The zero posture, the neck levelling the head (``head_level`` times the pitch, shared
@@ -166,28 +183,42 @@ def held_on_sled(occupant: Occupant, q: np.ndarray, link: str) -> tuple[Occupant
     q_reduced = pin.neutral(reduced)
     for j in range(1, reduced.njoints):
         source = model.getJointId(reduced.names[j])
-        q_reduced[reduced.idx_qs[j]:reduced.idx_qs[j] + reduced.nqs[j]] = \
-            q[model.idx_qs[source]:model.idx_qs[source] + model.nqs[source]]
+        q_reduced[reduced.idx_qs[j] : reduced.idx_qs[j] + reduced.nqs[j]] = q[
+            model.idx_qs[source] : model.idx_qs[source] + model.nqs[source]
+        ]
     link_joint, placement = {}, {}
     for name in occupant.link_joint:
         frame = reduced.frames[reduced.getFrameId(name, pin.FrameType.BODY)]
         link_joint[name], placement[name] = frame.parentJoint, frame.placement.homogeneous
     spheres = tuple(_moved_sphere(reduced, s) for s in occupant.spheres)
-    visuals = tuple(dataclasses.replace(
-        v, joint_id=link_joint[v.link],
-        placement=placement[v.link] @ np.linalg.inv(occupant.link_placement[v.link])
-        @ v.placement) for v in occupant.visuals)
-    held = dataclasses.replace(occupant, model=reduced, link_joint=link_joint,
-                               link_placement=placement, spheres=spheres,
-                               visuals=visuals)
+    visuals = tuple(
+        dataclasses.replace(
+            v,
+            joint_id=link_joint[v.link],
+            placement=placement[v.link]
+            @ np.linalg.inv(occupant.link_placement[v.link])
+            @ v.placement,
+        )
+        for v in occupant.visuals
+    )
+    held = dataclasses.replace(
+        occupant,
+        model=reduced,
+        link_joint=link_joint,
+        link_placement=placement,
+        spheres=spheres,
+        visuals=visuals,
+    )
     return held, q_reduced
 
 
 def _moved_sphere(reduced: pin.Model, sphere: ContactSphere) -> ContactSphere:
-    frame = reduced.frames[reduced.getFrameId(f"{sphere.link}/{sphere.name}",
-                                              pin.FrameType.OP_FRAME)]
-    return dataclasses.replace(sphere, joint_id=frame.parentJoint,
-                               center=frame.placement.translation.copy())
+    frame = reduced.frames[
+        reduced.getFrameId(f"{sphere.link}/{sphere.name}", pin.FrameType.OP_FRAME)
+    ]
+    return dataclasses.replace(
+        sphere, joint_id=frame.parentJoint, center=frame.placement.translation.copy()
+    )
 
 
 def sled_links(occupant: Occupant) -> dict[str, dict[str, list]]:
@@ -197,6 +228,11 @@ def sled_links(occupant: Occupant) -> dict[str, dict[str, list]]:
     ``metadata["sled_links"]`` so that channels relative to a held body (the head to T1)
     find that body's frame.
     """
-    return {link: {"rotation": occupant.link_placement[link][:3, :3].tolist(),
-                   "origin": occupant.link_placement[link][:3, 3].tolist()}
-            for link, joint in occupant.link_joint.items() if joint == 0}
+    return {
+        link: {
+            "rotation": occupant.link_placement[link][:3, :3].tolist(),
+            "origin": occupant.link_placement[link][:3, 3].tolist(),
+        }
+        for link, joint in occupant.link_joint.items()
+        if joint == 0
+    }

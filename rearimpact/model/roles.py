@@ -38,9 +38,21 @@ from pathlib import Path
 from rearimpact.exceptions import ModelError, ResultError
 from rearimpact.model.joint_laws import JOINT_AXES
 
-LINK_ROLES = ("pelvis", "mid_torso", "chest", "neck", "head", "upper_arm_left",
-              "upper_arm_right", "thigh_left", "thigh_right", "shank_left", "shank_right",
-              "foot_left", "foot_right")
+LINK_ROLES = (
+    "pelvis",
+    "mid_torso",
+    "chest",
+    "neck",
+    "head",
+    "upper_arm_left",
+    "upper_arm_right",
+    "thigh_left",
+    "thigh_right",
+    "shank_left",
+    "shank_right",
+    "foot_left",
+    "foot_right",
+)
 """The link roles, in the order :meth:`Roles.check` checks them."""
 JOINT_ROLES = tuple(JOINT_AXES)
 """The joint roles: the joints a joints TOML gives laws for."""
@@ -63,8 +75,9 @@ class Roles:
     def __post_init__(self) -> None:
         for kind, given in (("link", self.links), ("joint", self.joints)):
             if set(given) != set(KINDS[kind]):
-                raise ModelError(f"{kind} roles {sorted(given)}; expected exactly "
-                                 f"{', '.join(KINDS[kind])}")
+                raise ModelError(
+                    f"{kind} roles {sorted(given)}; expected exactly {', '.join(KINDS[kind])}"
+                )
         object.__setattr__(self, "links", dict(self.links))
         object.__setattr__(self, "joints", dict(self.joints))
 
@@ -72,8 +85,10 @@ class Roles:
     def mapped(cls, declared: Mapping[str, str] | None = None) -> Roles:
         """Return the default roles with ``declared`` (name by role) put in their place."""
         declared = declared or {}
-        return cls({r: declared.get(r, r) for r in LINK_ROLES},
-                   {r: declared.get(r, r) for r in JOINT_ROLES})
+        return cls(
+            {r: declared.get(r, r) for r in LINK_ROLES},
+            {r: declared.get(r, r) for r in JOINT_ROLES},
+        )
 
     def link(self, name: str) -> str:
         """Return the link a scenario means by ``name``: a link role's link, else ``name``."""
@@ -94,15 +109,21 @@ class Roles:
         Raises:
             ModelError: naming the file, the role, the name expected and those available.
         """
-        for kind, mapping, names in (("link", self.links, sorted(links)),
-                                     ("joint", self.joints, sorted(joints))):
+        for kind, mapping, names in (
+            ("link", self.links, sorted(links)),
+            ("joint", self.joints, sorted(joints)),
+        ):
             for role, name in mapping.items():
                 if name not in names:
-                    how = ("as <roles> maps it" if name != role
-                           else "its default; map another in <roles>")
+                    how = (
+                        "as <roles> maps it"
+                        if name != role
+                        else "its default; map another in <roles>"
+                    )
                     raise ModelError(
                         f"{path}: {kind} role '{role}' needs a {kind} named '{name}' ({how}); "
-                        f"the file has {kind}s {names}")
+                        f"the file has {kind}s {names}"
+                    )
 
     def to_json(self) -> dict:
         """Return the mapping as JSON-ready data (a result keeps it in its metadata)."""
@@ -124,16 +145,19 @@ class Roles:
                 raise TypeError("names must be text")
             return cls(links, joints)
         except (KeyError, TypeError, ValueError, ModelError) as exc:
-            raise ResultError(f"the result's metadata 'roles' is unusable ({exc}); allowed: "
-                              "{'links': {role: link}, 'joints': {role: joint}}") from None
+            raise ResultError(
+                f"the result's metadata 'roles' is unusable ({exc}); allowed: "
+                "{'links': {role: link}, 'joints': {role: joint}}"
+            ) from None
 
 
 DEFAULT_ROLES = Roles.mapped()
 """Every role played by the link or joint of its own name (the shipped occupants)."""
 
 
-def declared_roles(path: Path, entries: Iterable[tuple[str, str, str]],
-                   links: Iterable[str], joints: Iterable[str]) -> Roles:
+def declared_roles(
+    path: Path, entries: Iterable[tuple[str, str, str]], links: Iterable[str], joints: Iterable[str]
+) -> Roles:
     """Return the roles of a file from its ``<roles>`` entries, each checked.
 
     Args:
@@ -149,16 +173,20 @@ def declared_roles(path: Path, entries: Iterable[tuple[str, str, str]],
     available = {"link": sorted(links), "joint": sorted(joints)}
     declared: dict[str, str] = {}
     for role, kind, name in entries:
-        where = f"{path}: <roles> <role name=\"{role}\" {kind}=\"{name}\">"
+        where = f'{path}: <roles> <role name="{role}" {kind}="{name}">'
         if role not in KINDS[kind]:
             other = next(k for k in KINDS if k != kind)
-            hint = (f"'{role}' is a {other} role; write {other}=\"...\"" if role in KINDS[other]
-                    else f"allowed {kind} roles: {', '.join(KINDS[kind])}")
+            hint = (
+                f"'{role}' is a {other} role; write {other}=\"...\""
+                if role in KINDS[other]
+                else f"allowed {kind} roles: {', '.join(KINDS[kind])}"
+            )
             raise ModelError(f"{where}: unknown {kind} role; {hint}")
         if role in declared:
             raise ModelError(f"{where}: role '{role}' is mapped twice; map each role once")
         if name not in available[kind]:
-            raise ModelError(f"{where}: the file has no {kind} '{name}'; its {kind}s: "
-                             f"{available[kind]}")
+            raise ModelError(
+                f"{where}: the file has no {kind} '{name}'; its {kind}s: {available[kind]}"
+            )
         declared[role] = name
     return Roles.mapped(declared)

@@ -105,22 +105,33 @@ class ScaleFactors:
         return math.sqrt(self.stiffness * self.mass) * self.length
 
 
-def factors(stature: float, mass: float, ref_stature: float = REFERENCE.stature,
-            ref_mass: float = REFERENCE.mass) -> ScaleFactors:
+def factors(
+    stature: float,
+    mass: float,
+    ref_stature: float = REFERENCE.stature,
+    ref_mass: float = REFERENCE.mass,
+) -> ScaleFactors:
     """Return the scale factors from a reference (default the 50th male) [m, kg].
 
     Raises:
         ModelError: a stature or mass is not a finite positive number.
     """
-    for name, value in (("stature", stature), ("mass", mass), ("reference stature",
-                        ref_stature), ("reference mass", ref_mass)):
+    for name, value in (
+        ("stature", stature),
+        ("mass", mass),
+        ("reference stature", ref_stature),
+        ("reference mass", ref_mass),
+    ):
         if not (math.isfinite(value) and value > 0.0):
             raise ModelError(f"{name} = {value!r}: must be a finite number > 0")
     return ScaleFactors(stature / ref_stature, mass / ref_mass)
 
 
 def scaled_anthropometry(
-    stature: float, mass: float, sex: str = "male", sitting_height: float | None = None,
+    stature: float,
+    mass: float,
+    sex: str = "male",
+    sitting_height: float | None = None,
     name: str = "occupant_scaled",
 ) -> Anthropometry:
     """Return the occupant of ``stature`` [m] and ``mass`` [kg] by the scaling law.
@@ -142,8 +153,10 @@ def scaled_anthropometry(
     if sitting_height is None:
         sitting_height = REFERENCE.sitting_height * f.length
         sitting_source = "reference ratio to stature"
-    command = (f"rearimpact scale: stature {stature:g} m, mass {mass:g} kg, sex {sex}, "
-               f"sitting height {sitting_height:g} m")
+    command = (
+        f"rearimpact scale: stature {stature:g} m, mass {mass:g} kg, sex {sex}, "
+        f"sitting height {sitting_height:g} m"
+    )
     extra = (
         f"\n  Scaled ({command}) from the reference occupant_50m (1.753 m, 78.2 kg):\n"
         f"  length factor {f.length:.5f} on its assumed lengthwise dimensions, breadth factor\n"
@@ -152,34 +165,67 @@ def scaled_anthropometry(
         f"  {f.damping:.5f} (scaling law: rearimpact/model/scaling.py).\n"
     )
     return Anthropometry(
-        name=name, title=f"{sex} occupant scaled to {stature:.3f} m and {mass:.1f} kg",
-        sex=sex, mass=mass, stature=stature, sitting_height=sitting_height,
+        name=name,
+        title=f"{sex} occupant scaled to {stature:.3f} m and {mass:.1f} kg",
+        sex=sex,
+        mass=mass,
+        stature=stature,
+        sitting_height=sitting_height,
         buttock_knee_length=REFERENCE.buttock_knee_length * f.length,
-        length_factor=f.length, breadth=f.breadth, generator="rearimpact scale",
-        mass_source="requested", sitting_source=sitting_source,
-        buttock_knee_source="reference 0.616 m x length factor", extra=extra,
+        length_factor=f.length,
+        breadth=f.breadth,
+        generator="rearimpact scale",
+        mass_source="requested",
+        sitting_source=sitting_source,
+        buttock_knee_source="reference 0.616 m x length factor",
+        extra=extra,
     )
 
 
-def _shipped(name: str, title: str, stature: float, mass: float, sex: str,
-             sitting_height: float, mass_source: str, sitting_source: str,
-             sources: str) -> Anthropometry:
+def _shipped(
+    name: str,
+    title: str,
+    stature: float,
+    mass: float,
+    sex: str,
+    sitting_height: float,
+    mass_source: str,
+    sitting_source: str,
+    sources: str,
+) -> Anthropometry:
     a = scaled_anthropometry(stature, mass, sex, sitting_height, name)
-    return dataclasses.replace(a, title=title, generator="python -m rearimpact.model.scaling",
-                               mass_source=mass_source, sitting_source=sitting_source,
-                               extra=sources + a.extra)
+    return dataclasses.replace(
+        a,
+        title=title,
+        generator="python -m rearimpact.model.scaling",
+        mass_source=mass_source,
+        sitting_source=sitting_source,
+        extra=sources + a.extra,
+    )
 
 
 FEMALE_05 = _shipped(
-    "occupant_05f", "5th-percentile adult female of Hybrid III size", 1.501, 48.99, "female",
-    0.787, "Hybrid III 5th female 108.0 lb", "Hybrid III 5th female",
+    "occupant_05f",
+    "5th-percentile adult female of Hybrid III size",
+    1.501,
+    48.99,
+    "female",
+    0.787,
+    "Hybrid III 5th female 108.0 lb",
+    "Hybrid III 5th female",
     "\n  Totals from NHTSA's 'Hybrid III 5th Percentile Female' data sheet: 108.0 lb, stature\n"
     "  59.1 in, erect sitting height 31.0 in (its segment weights are compared in\n"
     "  urdf/README.md). Segment data from de Leva's female table.\n",
 )
 MALE_95 = _shipped(
-    "occupant_95m", "95th-percentile adult male of Hybrid III size", 1.880, 101.15, "male",
-    0.930, "Hybrid III 95th male 223 lb", "0.884 m x Huston 95th/50th male ratio",
+    "occupant_95m",
+    "95th-percentile adult male of Hybrid III size",
+    1.880,
+    101.15,
+    "male",
+    0.930,
+    "Hybrid III 95th male 223 lb",
+    "0.884 m x Huston 95th/50th male ratio",
     "\n  Totals: Hybrid III 95th male 188 cm and 223 lb (Wikipedia 'Hybrid III', unconfirmed\n"
     "  against 49 CFR 572). Erect sitting height 0.884 m x 0.975/0.927 (Huston, Principles of\n"
     "  Biomechanics: 95th and 50th male sitting heights), keeping the Hybrid III measure.\n",
@@ -187,8 +233,7 @@ MALE_95 = _shipped(
 SHIPPED = (FEMALE_05, MALE_95)
 
 
-def joint_laws_text(f: ScaleFactors, base: str | Path = DEFAULT_JOINTS_FILE,
-                    note: str = "") -> str:
+def joint_laws_text(f: ScaleFactors, base: str | Path = DEFAULT_JOINTS_FILE, note: str = "") -> str:
     """Return a joints TOML: the laws of ``base`` scaled by ``f`` (see the module docstring).
 
     Args:
@@ -208,8 +253,12 @@ def joint_laws_text(f: ScaleFactors, base: str | Path = DEFAULT_JOINTS_FILE,
     def axis(table: str, law: AxisLaw) -> None:
         lines.extend(["", f"[{table}]"])
         for key, value in law.toml_items():
-            value *= {"k1": f.stiffness, "k3": f.stiffness, "k_stop": f.stiffness,
-                      "c": f.damping}.get(symmetric_key(key), 1.0)
+            value *= {
+                "k1": f.stiffness,
+                "k3": f.stiffness,
+                "k_stop": f.stiffness,
+                "c": f.damping,
+            }.get(symmetric_key(key), 1.0)
             lines.append(f"{key} = {value!r}")
 
     for joint, law in load_joint_laws(base).items():
@@ -250,19 +299,26 @@ def measure(occupant: Occupant) -> Measures:
     """
     purpose = "measuring the stature"
     model = occupant.model
-    head, pelvis, thigh_left, thigh_right, shank_left, foot_left = map(occupant.roles.link, (
-        "head", "pelvis", "thigh_left", "thigh_right", "shank_left", "foot_left"))
+    head, pelvis, thigh_left, thigh_right, shank_left, foot_left = map(
+        occupant.roles.link,
+        ("head", "pelvis", "thigh_left", "thigh_right", "shank_left", "foot_left"),
+    )
     for link in (head, pelvis, thigh_left, shank_left, foot_left):
         occupant.joint_id(link, purpose)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
 
     def extreme(links: tuple[str, ...], sign: float, visuals: bool) -> float:
-        points = [data.oMi[s.joint_id].act(s.center)[2] + sign * s.radius
-                  for s in occupant.spheres_on(links)]
+        points = [
+            data.oMi[s.joint_id].act(s.center)[2] + sign * s.radius
+            for s in occupant.spheres_on(links)
+        ]
         if visuals:
-            points += [(data.oMi[v.joint_id].homogeneous @ v.placement)[2, 3] + sign * v.size[0]
-                       for v in occupant.visuals if v.link in links and v.kind == "sphere"]
+            points += [
+                (data.oMi[v.joint_id].homogeneous @ v.placement)[2, 3] + sign * v.size[0]
+                for v in occupant.visuals
+                if v.link in links and v.kind == "sphere"
+            ]
         if not points:
             raise ModelError(f"{occupant.path}: {purpose} needs spheres on {list(links)}")
         return max(points) if sign > 0 else min(points)
@@ -307,13 +363,17 @@ def scale_urdf(source: str | Path, stature: float, mass: float) -> tuple[str, Sc
     for element in root.iterfind("link/inertial/inertia"):
         for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
             element.set(key, f"{float(element.get(key, '0')) * f.inertia:.5e}")
-    root.insert(0, etree.Comment(
-        f" GENERATED by rearimpact scale from {source.name} to stature {stature:g} m, mass "
-        f"{mass:g} kg: from a measured {ref.stature:.4f} m, {ref.mass:.3f} kg, lengths x "
-        f"{f.length:.5f}, masses x {f.mass:.5f}, inertias x {f.inertia:.5f} (mass x "
-        "length^2); joint laws: stiffness x (mass ratio / length ratio)^1.5, damping x "
-        "sqrt(stiffness ratio x mass ratio) x length ratio, relative to occupant_50m "
-        "(rearimpact/model/scaling.py) "))
+    root.insert(
+        0,
+        etree.Comment(
+            f" GENERATED by rearimpact scale from {source.name} to stature {stature:g} m, mass "
+            f"{mass:g} kg: from a measured {ref.stature:.4f} m, {ref.mass:.3f} kg, lengths x "
+            f"{f.length:.5f}, masses x {f.mass:.5f}, inertias x {f.inertia:.5f} (mass x "
+            "length^2); joint laws: stiffness x (mass ratio / length ratio)^1.5, damping x "
+            "sqrt(stiffness ratio x mass ratio) x length ratio, relative to occupant_50m "
+            "(rearimpact/model/scaling.py) "
+        ),
+    )
     return '<?xml version="1.0"?>\n' + etree.tostring(tree, encoding="unicode") + "\n", f
 
 
@@ -326,9 +386,14 @@ SITTING_HEIGHT_RANGE = (0.25, 1.4)
 """Erect sitting heights :func:`write_scaled` accepts [m]."""
 
 
-def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None = None,
-                 sitting_height: float | None = None,
-                 source: str | Path | None = None) -> tuple[Path, Path]:
+def write_scaled(
+    out: str | Path,
+    stature: float,
+    mass: float,
+    sex: str | None = None,
+    sitting_height: float | None = None,
+    source: str | Path | None = None,
+) -> tuple[Path, Path]:
     """Write a scaled occupant URDF and its scaled joint laws next to it.
 
     Args:
@@ -350,22 +415,32 @@ def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None =
             before anything is written.
     """
     for name, value, (low, high), unit in (
-            ("stature", stature, STATURE_RANGE, "m"), ("mass", mass, MASS_RANGE, "kg"),
-            ("sitting height", sitting_height, SITTING_HEIGHT_RANGE, "m")):
+        ("stature", stature, STATURE_RANGE, "m"),
+        ("mass", mass, MASS_RANGE, "kg"),
+        ("sitting height", sitting_height, SITTING_HEIGHT_RANGE, "m"),
+    ):
         if value is not None and not low <= value <= high:
-            raise ModelError(f"{name} = {value:g} {unit}; allowed: a human "
-                             f"{name} from {low:g} to {high:g} {unit}")
+            raise ModelError(
+                f"{name} = {value:g} {unit}; allowed: a human "
+                f"{name} from {low:g} to {high:g} {unit}"
+            )
     out = check_file(out, "--out", inputs=() if source is None else (source,))
-    joints = check_file(out.with_name(f"{out.stem}.joints.toml"), "--out (joint laws)",
-                        inputs=() if source is None else (source,))
+    joints = check_file(
+        out.with_name(f"{out.stem}.joints.toml"),
+        "--out (joint laws)",
+        inputs=() if source is None else (source,),
+    )
     if source is not None:
         if sex is not None or sitting_height is not None:
-            raise ModelError("--sex and --sitting-height apply to generated occupants; with "
-                             "--from the source file's proportions are scaled")
+            raise ModelError(
+                "--sex and --sitting-height apply to generated occupants; with "
+                "--from the source file's proportions are scaled"
+            )
         text, _ = scale_urdf(source, stature, mass)
     else:
-        text = urdf_text(scaled_anthropometry(stature, mass, sex or "male", sitting_height,
-                                              out.stem))
+        text = urdf_text(
+            scaled_anthropometry(stature, mass, sex or "male", sitting_height, out.stem)
+        )
     law_factors = factors(stature, mass)
 
     def write_checked(staged: Path) -> None:
@@ -373,12 +448,17 @@ def write_scaled(out: str | Path, stature: float, mass: float, sex: str | None =
         try:
             load_occupant(staged)
         except ModelError as exc:
-            raise ModelError(f"stature {stature} m and mass {mass} kg give a non-physical "
-                             f"model, not written: {exc}") from None
+            raise ModelError(
+                f"stature {stature} m and mass {mass} kg give a non-physical "
+                f"model, not written: {exc}"
+            ) from None
 
     write_file(out, write_checked, "--out")
-    write_text(joints, joint_laws_text(law_factors, note=f"Joint laws for {out.name}."),
-               "--out (joint laws)")
+    write_text(
+        joints,
+        joint_laws_text(law_factors, note=f"Joint laws for {out.name}."),
+        "--out (joint laws)",
+    )
     return out, joints
 
 
@@ -389,8 +469,10 @@ def main() -> None:
         out = folder / f"{a.name}.urdf"
         out.write_text(urdf_text(a), encoding="utf-8")
         joints = folder / f"{a.name}.joints.toml"
-        joints.write_text(joint_laws_text(factors(a.stature, a.mass),
-                                          note=f"Joint laws for {out.name}."), encoding="utf-8")
+        joints.write_text(
+            joint_laws_text(factors(a.stature, a.mass), note=f"Joint laws for {out.name}."),
+            encoding="utf-8",
+        )
         print(f"wrote {out} and {joints}")
 
 

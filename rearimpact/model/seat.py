@@ -132,15 +132,22 @@ def pan_plane(seat: SeatSpec) -> Plane:
     u = np.array([np.cos(a), 0.0, np.sin(a)])
     normal = np.array([-np.sin(a), 0.0, np.cos(a)])
     centre = u * (seat.pan_length - PAN_BEHIND) / 2
-    return Plane(centre, normal, u, (seat.pan_length + PAN_BEHIND) / 2, seat.width / 2,
-                 seat.edge_taper)
+    return Plane(
+        centre, normal, u, (seat.pan_length + PAN_BEHIND) / 2, seat.width / 2, seat.edge_taper
+    )
 
 
 def back_plane(seat: SeatSpec) -> Plane:
     """The seatback rectangle."""
     up = seatback_up(seat)
-    return Plane(up * seat.back_height / 2, seatback_normal(seat), up,
-                 seat.back_height / 2, seat.width / 2, seat.edge_taper)
+    return Plane(
+        up * seat.back_height / 2,
+        seatback_normal(seat),
+        up,
+        seat.back_height / 2,
+        seat.width / 2,
+        seat.edge_taper,
+    )
 
 
 def headrest_plane(seat: SeatSpec, head_back: float) -> Plane:
@@ -153,14 +160,21 @@ def headrest_plane(seat: SeatSpec, head_back: float) -> Plane:
     up = seatback_up(seat)
     offset = head_back - seat.backset * np.cos(np.radians(seat.back_angle_deg))
     centre = up * (seat.headrest_top - seat.headrest_length / 2) + seatback_normal(seat) * offset
-    return Plane(centre, seatback_normal(seat), up, seat.headrest_length / 2,
-                 seat.headrest_width / 2, seat.edge_taper)
+    return Plane(
+        centre,
+        seatback_normal(seat),
+        up,
+        seat.headrest_length / 2,
+        seat.headrest_width / 2,
+        seat.edge_taper,
+    )
 
 
 def floor_plane(height: float) -> Plane:
     """A horizontal floor at z = ``height`` [m], 2 m square around x = 0.5 m."""
-    return Plane(np.array([0.5, 0.0, height]), np.array([0.0, 0.0, 1.0]),
-                 np.array([1.0, 0.0, 0.0]), 1.0, 1.0)
+    return Plane(
+        np.array([0.5, 0.0, height]), np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), 1.0, 1.0
+    )
 
 
 @dataclass(frozen=True)
@@ -183,21 +197,21 @@ class Posture:
         if isinstance(level, bool):
             level = float(level)
         elif level not in HEAD_LEVEL:
-            raise FieldError("posture", "head_level", level,
-                             f"true, false or {HEAD_LEVEL}")
+            raise FieldError("posture", "head_level", level, f"true, false or {HEAD_LEVEL}")
         object.__setattr__(self, "head_level", float(level))
         if not isinstance(self.rotations, dict):
-            raise FieldError("posture", "rotations", self.rotations,
-                             "a table of joint rotations")
-        object.__setattr__(self, "rotations", {
-            joint: _rotation(joint, value) for joint, value in self.rotations.items()})
+            raise FieldError("posture", "rotations", self.rotations, "a table of joint rotations")
+        object.__setattr__(
+            self,
+            "rotations",
+            {joint: _rotation(joint, value) for joint, value in self.rotations.items()},
+        )
 
 
 def _rotation(joint: Any, value: Any) -> tuple[float, ...]:
     """Return a posture entry as a tuple: an angle in :data:`ROTATION` or 3 numbers [deg]."""
     if not is_name(joint):
-        raise FieldError("posture", str(joint), value,
-                         f"keys that are joint names ({NAME_RULE})")
+        raise FieldError("posture", str(joint), value, f"keys that are joint names ({NAME_RULE})")
     if is_number(value) or (isinstance(value, tuple) and len(value) == 1):
         angle = value[0] if isinstance(value, tuple) else value
         return (check_number("posture", joint, angle, ROTATION),)
@@ -215,13 +229,14 @@ def set_rotation(model: pin.Model, q: np.ndarray, joint: str, rotvec: np.ndarray
     i = model.idx_qs[j]
     if model.nqs[j] == 4:
         current = pin.Quaternion(q[i + 3], q[i], q[i + 1], q[i + 2]).matrix()
-        q[i:i + 4] = pin.Quaternion(current @ pin.exp3(rotvec)).coeffs()
+        q[i : i + 4] = pin.Quaternion(current @ pin.exp3(rotvec)).coeffs()
     else:
         q[i] += float(model.joints[j].extract().axis @ rotvec)
 
 
-def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
-                        source: Path | None = None) -> np.ndarray:
+def posed_configuration(
+    occupant: Occupant, seat: SeatSpec, posture: Posture, source: Path | None = None
+) -> np.ndarray:
     """Return the initial configuration before the pelvis is placed against the seat.
 
     Args:
@@ -240,8 +255,14 @@ def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
     pan = np.radians(seat.pan_angle_deg)
     q[3:7] = pin.Quaternion(rot_y(-back)).coeffs()
     names = set(model.names)
-    flex = {"hip_left": back - pan, "hip_right": back - pan, "knee_left": pan, "knee_right": pan,
-            "elbow_left": back - pan, "elbow_right": back - pan}
+    flex = {
+        "hip_left": back - pan,
+        "hip_right": back - pan,
+        "knee_left": pan,
+        "knee_right": pan,
+        "elbow_left": back - pan,
+        "elbow_right": back - pan,
+    }
     if posture.head_level:
         neck = posture.head_level * back / 2
         flex.update({"lower_neck": neck, "upper_neck": neck})
@@ -252,8 +273,9 @@ def posed_configuration(occupant: Occupant, seat: SeatSpec, posture: Posture,
     return apply_posture_rotations(occupant, q, posture, source)
 
 
-def apply_posture_rotations(occupant: Occupant, q: np.ndarray, posture: Posture,
-                            source: Path | None = None) -> np.ndarray:
+def apply_posture_rotations(
+    occupant: Occupant, q: np.ndarray, posture: Posture, source: Path | None = None
+) -> np.ndarray:
     """Return ``q`` with the ``posture`` joint rotations applied on top.
 
     Raises:
@@ -296,8 +318,11 @@ def _gap(plane: Plane, centres: np.ndarray, radii: np.ndarray) -> float:
 
 
 def place_in_seat(
-    occupant: Occupant, q: np.ndarray, seat: SeatSpec,
-    pan_links: tuple[str, ...], back_links: tuple[str, ...],
+    occupant: Occupant,
+    q: np.ndarray,
+    seat: SeatSpec,
+    pan_links: tuple[str, ...],
+    back_links: tuple[str, ...],
 ) -> np.ndarray:
     """Translate the pelvis so the pan and back spheres just touch the pan and seatback.
 
@@ -316,8 +341,10 @@ def place_in_seat(
     return q
 
 
-ARMS = {"shoulder_left": ("upper_arm_left", "elbow_left"),
-        "shoulder_right": ("upper_arm_right", "elbow_right")}
+ARMS = {
+    "shoulder_left": ("upper_arm_left", "elbow_left"),
+    "shoulder_right": ("upper_arm_right", "elbow_right"),
+}
 """Shoulder joint role: the upper-arm link role whose spheres :func:`rest_arms` lays on
 the seatback, and the elbow joint role that keeps the forearm's direction meanwhile."""
 
@@ -362,8 +389,7 @@ def rest_arms(occupant: Occupant, q: np.ndarray, seat: SeatSpec, posture: Postur
     for shoulder, (upper_arm, elbow_role) in ARMS.items():
         joint, link = occupant.roles.joint(shoulder), occupant.roles.link(upper_arm)
         elbow = occupant.roles.joint(elbow_role)
-        if (joint in posed or link not in occupant.link_joint
-                or not occupant.spheres_on((link,))):
+        if joint in posed or link not in occupant.link_joint or not occupant.spheres_on((link,)):
             continue
 
         def gap(phi: float, joint: str = joint, link: str = link) -> float:

@@ -47,8 +47,7 @@ MAX_SIZE = 10.0
 MAX_INERTIA = 1000.0
 """Largest magnitude of a moment or product of inertia [kg m^2]."""
 INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-VISUAL_KINDS = {"box": ("size", 3), "cylinder": ("radius", 1, "length", 1),
-                "sphere": ("radius", 1)}
+VISUAL_KINDS = {"box": ("size", 3), "cylinder": ("radius", 1, "length", 1), "sphere": ("radius", 1)}
 """Visual primitive tags and their size attributes (name, count), in ``size`` order."""
 
 _PARSER = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
@@ -161,11 +160,15 @@ def parse_xml(path: Path, data: bytes | None = None) -> etree._ElementTree:
         source = str(path) if data is None else io.BytesIO(data)
         tree = etree.parse(source, _PARSER)
     except (etree.XMLSyntaxError, OSError) as exc:
-        raise ModelError(f"{path}: cannot parse URDF ({_one_line(str(exc))}); allowed: a "
-                         "well-formed URDF (XML) file") from None
+        raise ModelError(
+            f"{path}: cannot parse URDF ({_one_line(str(exc))}); allowed: a "
+            "well-formed URDF (XML) file"
+        ) from None
     if tree.docinfo.internalDTD is not None or tree.docinfo.doctype:
-        raise ModelError(f"{path}: <!DOCTYPE> = {tree.docinfo.doctype!r}; allowed: a URDF "
-                         "without one (entities are refused)")
+        raise ModelError(
+            f"{path}: <!DOCTYPE> = {tree.docinfo.doctype!r}; allowed: a URDF "
+            "without one (entities are refused)"
+        )
     return tree
 
 
@@ -178,11 +181,13 @@ def _rotation_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
     si, sj, sk = math.sin(roll), math.sin(pitch), math.sin(yaw)
     ci, cj, ck = math.cos(roll), math.cos(pitch), math.cos(yaw)
     cc, cs, sc, ss = ci * ck, ci * sk, si * ck, si * sk
-    return np.array([
-        [cj * ck, sj * sc - cs, sj * cc + ss],
-        [cj * sk, sj * ss + cc, sj * cs - sc],
-        [-sj, cj * si, cj * ci],
-    ])
+    return np.array(
+        [
+            [cj * ck, sj * sc - cs, sj * cc + ss],
+            [cj * sk, sj * ss + cc, sj * cs - sc],
+            [-sj, cj * si, cj * ci],
+        ]
+    )
 
 
 class _Reader:
@@ -207,13 +212,25 @@ class _Reader:
         if not value or not value.strip():
             raise self.fail(where, f"missing or empty '{attribute}' attribute")
         if not value.isprintable():
-            raise self.fail(where, f"'{attribute}' attribute {value[:80]!r} has a control "
-                            "character or line break; allowed: printable text")
+            raise self.fail(
+                where,
+                f"'{attribute}' attribute {value[:80]!r} has a control "
+                "character or line break; allowed: printable text",
+            )
         return value
 
-    def numbers(self, element: etree._Element, attribute: str, count: int, where: str,
-                default: str | None = None, lo: float = -math.inf, hi: float = math.inf,
-                lo_open: bool = False, unit: str = "m") -> list[float]:
+    def numbers(
+        self,
+        element: etree._Element,
+        attribute: str,
+        count: int,
+        where: str,
+        default: str | None = None,
+        lo: float = -math.inf,
+        hi: float = math.inf,
+        lo_open: bool = False,
+        unit: str = "m",
+    ) -> list[float]:
         """Return ``count`` numbers of ``attribute``, each in ``[lo, hi]`` (``(lo, hi]``)."""
         raw = element.get(attribute, default)
         where = f"{where} {attribute}"
@@ -238,13 +255,17 @@ class _Reader:
         if element is None:
             return pose
         where = f"{where} <origin>"
-        pose[:3, 3] = self.numbers(element, "xyz", 3, where, "0 0 0",
-                                   -MAX_COORDINATE, MAX_COORDINATE)
+        pose[:3, 3] = self.numbers(
+            element, "xyz", 3, where, "0 0 0", -MAX_COORDINATE, MAX_COORDINATE
+        )
         rpy = self.numbers(element, "rpy", 3, where, "0 0 0", unit="rad")
         if not rotation and any(rpy):
-            raise self.fail(f"{where} rpy", f"{element.get('rpy')!r}; only \"0 0 0\" is "
-                            "allowed (link frames are parallel in the zero posture, "
-                            "urdf/README.md)")
+            raise self.fail(
+                f"{where} rpy",
+                f'{element.get("rpy")!r}; only "0 0 0" is '
+                "allowed (link frames are parallel in the zero posture, "
+                "urdf/README.md)",
+            )
         pose[:3, :3] = _rotation_rpy(*rpy)
         return pose
 
@@ -261,16 +282,25 @@ class _Reader:
         if inertia_element is None:
             raise self.fail(where, "no <inertia>; every link with <inertial> needs one")
         values = {
-            key: self.numbers(inertia_element, key, 1, f"{where} <inertia>",
-                              None if key in ("ixx", "iyy", "izz") else "0",
-                              -MAX_INERTIA, MAX_INERTIA, unit="kg m^2")[0]
+            key: self.numbers(
+                inertia_element,
+                key,
+                1,
+                f"{where} <inertia>",
+                None if key in ("ixx", "iyy", "izz") else "0",
+                -MAX_INERTIA,
+                MAX_INERTIA,
+                unit="kg m^2",
+            )[0]
             for key in INERTIA_KEYS
         }
-        inertia = np.array([
-            [values["ixx"], values["ixy"], values["ixz"]],
-            [values["ixy"], values["iyy"], values["iyz"]],
-            [values["ixz"], values["iyz"], values["izz"]],
-        ])
+        inertia = np.array(
+            [
+                [values["ixx"], values["ixy"], values["ixz"]],
+                [values["ixy"], values["iyy"], values["iyz"]],
+                [values["ixz"], values["iyz"], values["izz"]],
+            ]
+        )
         return Inertial(self.origin(element, where), mass, inertia)
 
     def geometry(self, parent: etree._Element, where: str) -> etree._Element:
@@ -288,8 +318,10 @@ class _Reader:
         where = f"collision '{name}' of link '{link}'"
         shape = self.geometry(collision, where)
         if shape.tag != "sphere":
-            raise ModelError(f"{self.path}: {where} is not a sphere (<{shape.tag}>); contact "
-                             "primitives must be <sphere>")
+            raise ModelError(
+                f"{self.path}: {where} is not a sphere (<{shape.tag}>); contact "
+                "primitives must be <sphere>"
+            )
         radius = self.numbers(shape, "radius", 1, f"{where} <sphere>")[0]
         return Sphere(name, self.origin(collision, where), radius)
 
@@ -297,19 +329,23 @@ class _Reader:
         where = f"link '{link}' visual {index + 1}"
         shape = self.geometry(visual, where)
         if shape.tag not in VISUAL_KINDS:
-            raise self.fail(where, f"<{shape.tag}> is not allowed; visuals are primitives: "
-                            f"{', '.join(VISUAL_KINDS)}")
+            raise self.fail(
+                where,
+                f"<{shape.tag}> is not allowed; visuals are primitives: {', '.join(VISUAL_KINDS)}",
+            )
         spec = VISUAL_KINDS[shape.tag]
         size: list[float] = []
         for attribute, count in zip(spec[::2], spec[1::2], strict=True):
-            size += self.numbers(shape, attribute, count, f"{where} <{shape.tag}>", lo=0.0,
-                                 hi=MAX_SIZE, lo_open=True)
+            size += self.numbers(
+                shape, attribute, count, f"{where} <{shape.tag}>", lo=0.0, hi=MAX_SIZE, lo_open=True
+            )
         rgba = None
         material = self.only(visual, "material", where)
         color = None if material is None else self.only(material, "color", where)
         if color is not None:
-            rgba = tuple(self.numbers(color, "rgba", 4, f"{where} <color>", lo=0.0, hi=1.0,
-                                      unit="-"))
+            rgba = tuple(
+                self.numbers(color, "rgba", 4, f"{where} <color>", lo=0.0, hi=1.0, unit="-")
+            )
         return Visual(self.origin(visual, where), shape.tag, tuple(size), rgba)
 
     def link(self, element: etree._Element) -> Link:
@@ -330,9 +366,15 @@ class _Reader:
                 raise self.fail(where, f"no <{tag} link=...>")
             ends.append(self.name(end, f"{where} <{tag}>", "link"))
         axis_element = self.only(element, "axis", where)
-        axis = np.array([1.0, 0.0, 0.0]) if axis_element is None else np.array(
-            self.numbers(axis_element, "xyz", 3, f"{where} <axis>", "1 0 0", -1.0, 1.0,
-                         unit="-"))
+        axis = (
+            np.array([1.0, 0.0, 0.0])
+            if axis_element is None
+            else np.array(
+                self.numbers(
+                    axis_element, "xyz", 3, f"{where} <axis>", "1 0 0", -1.0, 1.0, unit="-"
+                )
+            )
+        )
         return Joint(name, kind, *ends, self.origin(element, where, rotation=False), axis)
 
     def robot(self) -> Robot:
@@ -342,18 +384,21 @@ class _Reader:
             raise ModelError(f"{self.path}: cannot read the URDF ({exc.strerror})") from None
         root = parse_xml(self.path, data).getroot()
         if root.tag != "robot":
-            raise ModelError(f"{self.path}: the root element is <{root.tag}>; a URDF's root "
-                             "element must be <robot>")
+            raise ModelError(
+                f"{self.path}: the root element is <{root.tag}>; a URDF's root "
+                "element must be <robot>"
+            )
         links = tuple(self.link(e) for e in root.findall("link"))
         if not links:
-            raise ModelError(f"{self.path}: <robot> has no <link>; an occupant needs at least "
-                             "one")
+            raise ModelError(f"{self.path}: <robot> has no <link>; an occupant needs at least one")
         joints = tuple(self.joint(e) for e in root.findall("joint"))
         roles = self.only(root, "roles", "<robot>")
-        entries = () if roles is None else tuple(
-            self.role(e) for e in roles if isinstance(e.tag, str))
-        return Robot(root.get("name") or "", links, joints, entries,
-                     hashlib.sha256(data).hexdigest())
+        entries = (
+            () if roles is None else tuple(self.role(e) for e in roles if isinstance(e.tag, str))
+        )
+        return Robot(
+            root.get("name") or "", links, joints, entries, hashlib.sha256(data).hexdigest()
+        )
 
     def role(self, element: etree._Element) -> tuple[str, str, str]:
         """Return ``(role, kind, name)`` of a ``<role name link>`` or ``<role name joint>``."""
@@ -363,9 +408,10 @@ class _Reader:
         role = self.name(element, "<roles> <role>")
         kinds = [k for k in ("link", "joint") if element.get(k) is not None]
         if len(kinds) != 1 or set(element.keys()) != {"name", *kinds}:
-            raise self.fail(f"<roles> <role name=\"{role}\">",
-                            f"attributes {sorted(element.keys())}; {allowed}")
-        return role, kinds[0], self.name(element, f"<roles> <role name=\"{role}\">", kinds[0])
+            raise self.fail(
+                f'<roles> <role name="{role}">', f"attributes {sorted(element.keys())}; {allowed}"
+            )
+        return role, kinds[0], self.name(element, f'<roles> <role name="{role}">', kinds[0])
 
 
 def read_urdf(path: str | Path) -> Robot:

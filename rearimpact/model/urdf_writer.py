@@ -44,13 +44,27 @@ class Writer:
         ET.SubElement(inertial, "origin", xyz=fmt(*body.cm), rpy="0 0 0")
         ET.SubElement(inertial, "mass", value=f"{body.mass:.5f}")
         ixx, iyy, izz = body.inertia
-        ET.SubElement(inertial, "inertia", ixx=fmt_inertia(ixx), ixy="0", ixz="0",
-                      iyy=fmt_inertia(iyy), iyz="0", izz=fmt_inertia(izz))
+        ET.SubElement(
+            inertial,
+            "inertia",
+            ixx=fmt_inertia(ixx),
+            ixy="0",
+            ixz="0",
+            iyy=fmt_inertia(iyy),
+            iyz="0",
+            izz=fmt_inertia(izz),
+        )
         return link
 
     @staticmethod
-    def visual(link: ET.Element, shape: str, size: dict[str, str], xyz: tuple[float, ...],
-               colour: str, rpy: str = "0 0 0") -> None:
+    def visual(
+        link: ET.Element,
+        shape: str,
+        size: dict[str, str],
+        xyz: tuple[float, ...],
+        colour: str,
+        rpy: str = "0 0 0",
+    ) -> None:
         """Append a visual primitive (box, cylinder, sphere) with an inline colour."""
         visual = ET.SubElement(link, "visual")
         ET.SubElement(visual, "origin", xyz=fmt(*xyz), rpy=rpy)
@@ -72,8 +86,16 @@ class Writer:
         geometry = ET.SubElement(collision, "geometry")
         ET.SubElement(geometry, "sphere", radius=fmt(radius))
 
-    def joint(self, name: str, kind: str, parent: str, child: str, xyz: tuple[float, ...],
-              limits: tuple[float, float] | None = None, note: str = "") -> None:
+    def joint(
+        self,
+        name: str,
+        kind: str,
+        parent: str,
+        child: str,
+        xyz: tuple[float, ...],
+        limits: tuple[float, float] | None = None,
+        note: str = "",
+    ) -> None:
         """Append a joint; revolute joints get the y axis and a limit element [rad]."""
         if note:
             self.comment(note)
@@ -83,8 +105,14 @@ class Writer:
         ET.SubElement(joint, "origin", xyz=fmt(*xyz), rpy="0 0 0")
         if kind == "revolute":
             ET.SubElement(joint, "axis", xyz="0 1 0")
-            ET.SubElement(joint, "limit", lower=fmt(limits[0]), upper=fmt(limits[1]),
-                          effort="1000", velocity="100")
+            ET.SubElement(
+                joint,
+                "limit",
+                lower=fmt(limits[0]),
+                upper=fmt(limits[1]),
+                effort="1000",
+                velocity="100",
+            )
 
     def text(self) -> str:
         """Return the document as text."""

@@ -107,21 +107,27 @@ def meaning(study: Study, cases: int) -> tuple[str, str]:
     method = study.sampling.method if study.sampling else study.design
     if method in ("lhs", "sobol"):
         sample = "a Latin hypercube" if method == "lhs" else "a Sobol (Saltelli)"
-        return (f"5-95 % of {cases} {method.upper() if method == 'lhs' else 'Sobol'} runs",
-                f"{cases} runs from {sample} sample of the input distributions: the 5-95 % "
-                "band estimates the output's 90 % interval under those distributions")
+        return (
+            f"5-95 % of {cases} {method.upper() if method == 'lhs' else 'Sobol'} runs",
+            f"{cases} runs from {sample} sample of the input distributions: the 5-95 % "
+            "band estimates the output's 90 % interval under those distributions",
+        )
     design = "a Morris screening design" if method == "morris" else f"a {method} design"
-    return (f"5-95 % spread of {cases} {method} runs (not a probability interval)",
-            f"{cases} runs of {design}: the 5-95 % band is the spread of the design's "
-            "points, not a probability interval (the points are not a sample of the input "
-            "distributions)")
+    return (
+        f"5-95 % spread of {cases} {method} runs (not a probability interval)",
+        f"{cases} runs of {design}: the 5-95 % band is the spread of the design's "
+        "points, not a probability interval (the points are not a sample of the input "
+        "distributions)",
+    )
 
 
 def _fail(directory: Path, what: str) -> ResultError:
-    return ResultError(f"--bands {directory}: {what}; allowed: the --out directory of a "
-                       "finished rearimpact sweep or sensitivity run of a study with "
-                       f"[curves] channels = [\"{CHANNEL}\"] and a Fig 14-15 base scenario "
-                       f"({', '.join(PAPER_MAXIMA)})")
+    return ResultError(
+        f"--bands {directory}: {what}; allowed: the --out directory of a "
+        "finished rearimpact sweep or sensitivity run of a study with "
+        f'[curves] channels = ["{CHANNEL}"] and a Fig 14-15 base scenario '
+        f"({', '.join(PAPER_MAXIMA)})"
+    )
 
 
 def _study(directory: Path) -> Study:
@@ -132,8 +138,7 @@ def _study(directory: Path) -> Study:
     if not table.is_file():
         raise _fail(directory, f"not a study run (no {TABLE})")
     if not manifest.is_file():
-        raise _fail(directory, f"a study run without stored curves (no {MANIFEST} beside "
-                    f"{TABLE})")
+        raise _fail(directory, f"a study run without stored curves (no {MANIFEST} beside {TABLE})")
     try:
         record = json.loads(manifest.read_text(encoding="utf-8"))
         study_path, keys = Path(record["study"]), dict(record["design_keys"])
@@ -143,8 +148,10 @@ def _study(directory: Path) -> Study:
         study = load_study(study_path, keys or None)
         recorded_rows(study, table)
     except RearImpactError as exc:
-        raise _fail(directory, f"its study {study_path} does not load or no longer matches "
-                    f"its table ({exc})") from None
+        raise _fail(
+            directory,
+            f"its study {study_path} does not load or no longer matches its table ({exc})",
+        ) from None
     if study.curves is None or CHANNEL not in study.curves.channels:
         stored = "no curves" if study.curves is None else ", ".join(study.curves.channels)
         raise _fail(directory, f"no stored {CHANNEL} curves (stored: {stored})")
@@ -174,18 +181,21 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
     study = _study(directory)
     stems = [b.stem for b in study.bases]
     if not set(stems) & set(PAPER_MAXIMA):
-        raise _fail(directory, f"its curves are of {', '.join(stems)}, none a Fig 14-15 "
-                    "scenario")
+        raise _fail(directory, f"its curves are of {', '.join(stems)}, none a Fig 14-15 scenario")
     for base in study.bases:
         mine = Path(scenario_dir or "") / base.name
         if scenario_dir is None or base.stem not in PAPER_MAXIMA:
             continue
         if not mine.is_file():
-            raise _fail(directory, f"the reproduced scenario {mine} does not exist (its "
-                        f"curves are of {base}; give reproduce --scenarios the folder)")
+            raise _fail(
+                directory,
+                f"the reproduced scenario {mine} does not exist (its "
+                f"curves are of {base}; give reproduce --scenarios the folder)",
+            )
         if not _same_file(base, mine):
-            raise _fail(directory, f"its curves are of {base}, another scenario than the "
-                        f"reproduced {mine}")
+            raise _fail(
+                directory, f"its curves are of {base}, another scenario than the reproduced {mine}"
+            )
     columns, rows = read_table(directory / TABLE)
     status = columns.index("status")
     ids = {case.id: case for case in study.cases}
@@ -196,13 +206,25 @@ def load_bands(directory: str | Path, scenario_dir: str | Path | None = None) ->
         mine = [row for row in rows if ids[row[0]].base == b]
         done = [row for row in mine if row[status] == "ok"]
         if not done:
-            raise _fail(directory, f"no finished case of {stem} ({len(mine)} recorded, "
-                        f"{len(study.cases) // len(stems)} in the design)")
+            raise _fail(
+                directory,
+                f"no finished case of {stem} ({len(mine)} recorded, "
+                f"{len(study.cases) // len(stems)} in the design)",
+            )
         time, curves = read_curves(directory, [row[0] for row in done], CHANNEL)
-        bands[stem] = Band(stem, CHANNEL, time, *percentiles(curves), len(done),
-                           len(mine) - len(done), meaning(study, len(done))[0])
-        metrics[stem] = {m.name: np.array([float(row[columns.index(m.name)] or "nan")
-                                           for row in done]) for m in study.metrics}
+        bands[stem] = Band(
+            stem,
+            CHANNEL,
+            time,
+            *percentiles(curves),
+            len(done),
+            len(mine) - len(done),
+            meaning(study, len(done))[0],
+        )
+        metrics[stem] = {
+            m.name: np.array([float(row[columns.index(m.name)] or "nan") for row in done])
+            for m in study.metrics
+        }
     cases = sum(band.cases for band in bands.values())
     return StudyBands(directory, study, bands, metrics, meaning(study, cases)[1])
 
@@ -223,9 +245,12 @@ def check_duration(bands: StudyBands, durations: Mapping[str, float]) -> None:
     for name, band in bands.bands.items():
         end, duration = float(band.time[-1]), durations[name]
         if end < duration - interval * (1 + 1e-9):
-            raise _fail(bands.directory, f"its {name} curves end at {end * 1e3:g} ms, before "
-                        f"the reproduced run's end at {duration * 1e3:g} ms (a study run "
-                        "as long as the reproduced runs is needed)")
+            raise _fail(
+                bands.directory,
+                f"its {name} curves end at {end * 1e3:g} ms, before "
+                f"the reproduced run's end at {duration * 1e3:g} ms (a study run "
+                "as long as the reproduced runs is needed)",
+            )
 
 
 def _nominal(metric: Metric, run: Any) -> float:
@@ -251,12 +276,24 @@ def table_rows(bands: StudyBands, runs: Mapping[str, Any]) -> list[dict[str, Any
         for metric in bands.study.metrics:
             finite = values[metric.name][np.isfinite(values[metric.name])]
             p = np.percentile(finite, PERCENTILES) if finite.size else [math.nan] * 3
-            paper = (PAPER_MAXIMA[scenario] if metric.channel == CHANNEL
-                     and metric.stat == "max" else math.nan)
-            rows.append({"scenario": scenario, "metric": metric.name, "cases": int(finite.size),
-                         "failed": band.failed, "p5": float(p[0]), "p50": float(p[1]),
-                         "p95": float(p[2]), "nominal": float(_nominal(metric, runs[scenario])),
-                         "paper": paper})
+            paper = (
+                PAPER_MAXIMA[scenario]
+                if metric.channel == CHANNEL and metric.stat == "max"
+                else math.nan
+            )
+            rows.append(
+                {
+                    "scenario": scenario,
+                    "metric": metric.name,
+                    "cases": int(finite.size),
+                    "failed": band.failed,
+                    "p5": float(p[0]),
+                    "p50": float(p[1]),
+                    "p95": float(p[2]),
+                    "nominal": float(_nominal(metric, runs[scenario])),
+                    "paper": paper,
+                }
+            )
     return rows
 
 
@@ -283,17 +320,25 @@ def write_bands(bands: StudyBands, runs: Mapping[str, Any], out_dir: Path) -> Pa
             writer.writerows({k: _text(v) for k, v in row.items()} for row in rows)
 
     path = write_file(Path(out_dir) / CSV_FILE, write_csv)
-    lines = ["## Uncertainty bands (rearimpact.paper.bands)", "",
-             f"Study {bands.study.name} ({bands.study.path.name}), run {bands.directory}: "
-             f"{bands.meaning}. Failed cases are left out (column failed). The maxima "
-             "columns come from the full-rate channel, not the 1 ms stored curves.", "",
-             "| scenario | metric | cases | failed | 5 % | 50 % | 95 % | nominal | paper |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        "## Uncertainty bands (rearimpact.paper.bands)",
+        "",
+        f"Study {bands.study.name} ({bands.study.path.name}), run {bands.directory}: "
+        f"{bands.meaning}. Failed cases are left out (column failed). The maxima "
+        "columns come from the full-rate channel, not the 1 ms stored curves.",
+        "",
+        "| scenario | metric | cases | failed | 5 % | 50 % | 95 % | nominal | paper |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for row in rows:
-        cells = [f"{row[k]:.3g}" if not math.isnan(row[k]) else "n/a"
-                 for k in ("p5", "p50", "p95", "nominal", "paper")]
-        lines.append(f"| {row['scenario']} | {row['metric']} | {row['cases']} | "
-                     f"{row['failed']} | " + " | ".join(cells) + " |")
+        cells = [
+            f"{row[k]:.3g}" if not math.isnan(row[k]) else "n/a"
+            for k in ("p5", "p50", "p95", "nominal", "paper")
+        ]
+        lines.append(
+            f"| {row['scenario']} | {row['metric']} | {row['cases']} | "
+            f"{row['failed']} | " + " | ".join(cells) + " |"
+        )
     summary = Path(out_dir) / "summary.md"
     with summary.open("a", encoding="utf-8") as handle:
         handle.write("\n" + "\n".join(lines) + "\n")

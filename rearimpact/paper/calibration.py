@@ -126,10 +126,13 @@ def parameters_named(names: Iterable[str]) -> tuple[Parameter, ...]:
     known = {p.name: p for p in PARAMETERS}
     bad = [n for n in names if n not in known]
     if not names or bad or len(set(names)) != len(names):
-        what = (f"unknown {', '.join(map(repr, bad))}" if bad
-                else "repeated names" if names else "none")
-        raise CalibrationError(f"calibrate --parameters {','.join(names)!r}: {what}; allowed: "
-                               f"distinct names from {', '.join(known)}")
+        what = (
+            f"unknown {', '.join(map(repr, bad))}" if bad else "repeated names" if names else "none"
+        )
+        raise CalibrationError(
+            f"calibrate --parameters {','.join(names)!r}: {what}; allowed: "
+            f"distinct names from {', '.join(known)}"
+        )
     return tuple(known[n] for n in names)
 
 
@@ -143,10 +146,12 @@ def shipped_values(report: Path = SHIPPED_REPORT) -> dict[str, float]:
         values = tomllib.loads(Path(report).read_text(encoding="utf-8"))["parameters"]
         return {p.name: float(values[p.name]) for p in PARAMETERS}
     except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError, ValueError) as exc:
-        raise CalibrationError(f"{report}: cannot read [parameters] ({type(exc).__name__}: "
-                               f"{exc}); allowed: a calibration.toml written by "
-                               f"'rearimpact calibrate' giving "
-                               f"{', '.join(p.name for p in PARAMETERS)}") from None
+        raise CalibrationError(
+            f"{report}: cannot read [parameters] ({type(exc).__name__}: "
+            f"{exc}); allowed: a calibration.toml written by "
+            f"'rearimpact calibrate' giving "
+            f"{', '.join(p.name for p in PARAMETERS)}"
+        ) from None
 
 
 @functools.cache
@@ -171,8 +176,11 @@ def neck_laws(joints_file: Path, scale: float, stop_deg: float) -> dict:
     laws = dict(_joint_laws(joints_file))
     for joint in NECK_JOINTS:
         x, y, z = laws[joint]
-        laws[joint] = (x, dataclasses.replace(y, k1_neg=y.k1_neg * scale,
-                                              lower=-math.radians(stop_deg)), z)
+        laws[joint] = (
+            x,
+            dataclasses.replace(y, k1_neg=y.k1_neg * scale, lower=-math.radians(stop_deg)),
+            z,
+        )
     return laws
 
 
@@ -187,8 +195,9 @@ def peak_rotation(case: Path, values: Mapping[str, float]) -> float:
         seat=dataclasses.replace(scenario.seat, backset=values["backset"]),
         posture=dataclasses.replace(scenario.posture, head_level=values["head_level"]),
     )
-    laws = neck_laws(DEFAULT_JOINTS_FILE, values["neck_extension_scale"],
-                     values["neck_extension_stop_deg"])
+    laws = neck_laws(
+        DEFAULT_JOINTS_FILE, values["neck_extension_scale"], values["neck_extension_stop_deg"]
+    )
     sim = build(scenario).with_joint_laws(laws)
     return float(np.max(simulate(sim).channel("head_chest_rotation_deg")))
 
@@ -228,8 +237,7 @@ def _stage_cap(max_evaluations: int) -> int:
     return max(1, max_evaluations // 2)
 
 
-def evaluation_budget(max_evaluations: int = 30,
-                      parameters: int = len(DEFAULT_PARAMETERS)) -> int:
+def evaluation_budget(max_evaluations: int = 30, parameters: int = len(DEFAULT_PARAMETERS)) -> int:
     """Return the most evaluations :func:`calibrate` makes with ``max_evaluations``.
 
     Each stage's solver evaluations are capped at half of ``max_evaluations``; each may be
@@ -255,22 +263,31 @@ class _Runs:
     column of a Jacobian runs only the headrest cases.
     """
 
-    def __init__(self, scenario_dir: Path, pool: Executor,
-                 log: Callable[[str], None] | None,
-                 progress: Callable[[int, float], None] | None) -> None:
+    def __init__(
+        self,
+        scenario_dir: Path,
+        pool: Executor,
+        log: Callable[[str], None] | None,
+        progress: Callable[[int, float], None] | None,
+    ) -> None:
         self.cases = {name: Path(scenario_dir) / f"{name}.toml" for name in PAPER_MAXIMA}
-        self.headrest = {name: load_scenario(path).seat.headrest
-                         for name, path in self.cases.items()}
+        self.headrest = {
+            name: load_scenario(path).seat.headrest for name, path in self.cases.items()
+        }
         self.pool, self.log, self.progress = pool, log, progress
         self.peaks: dict[tuple[str, Point], float] = {}
         self.evaluations = 0
 
     def _key(self, name: str, values: Mapping[str, float]) -> tuple[str, Point]:
-        return name, tuple(sorted((k, float(v)) for k, v in values.items()
-                                  if k != "backset" or self.headrest[name]))
+        return name, tuple(
+            sorted(
+                (k, float(v)) for k, v in values.items() if k != "backset" or self.headrest[name]
+            )
+        )
 
-    def maxima(self, points: Sequence[Mapping[str, float]],
-               names: Sequence[str]) -> list[dict[str, float]]:
+    def maxima(
+        self, points: Sequence[Mapping[str, float]], names: Sequence[str]
+    ) -> list[dict[str, float]]:
         """Return the peak of each case of ``names`` [deg] at each point.
 
         The runs not made before go to the pool at once; each point that needed one is
@@ -285,8 +302,10 @@ class _Runs:
                 key = self._key(name, values)
                 if key not in self.peaks and key not in todo:
                     todo[key] = (name, dict(values))
-        futures = {key: self.pool.submit(_run, (self.cases[name], values))
-                   for key, (name, values) in todo.items()}
+        futures = {
+            key: self.pool.submit(_run, (self.cases[name], values))
+            for key, (name, values) in todo.items()
+        }
         for key, future in futures.items():
             try:
                 self.peaks[key] = future.result()
@@ -296,8 +315,9 @@ class _Runs:
                 name, values = todo[key]
                 named = ", ".join(f"{p.name} = {values[p.name]:.4g}" for p in PARAMETERS)
                 message = " ".join(f"{type(exc).__name__}: {exc}".split())
-                raise RearImpactError(f"calibrate: case {name} ({self.cases[name]}) failed "
-                                      f"with {named}: {message}") from exc
+                raise RearImpactError(
+                    f"calibrate: case {name} ({self.cases[name]}) failed with {named}: {message}"
+                ) from exc
         out, counted = [], set()
         for values in points:
             keys = {name: self._key(name, values) for name in names}
@@ -313,15 +333,22 @@ class _Runs:
         self.evaluations += 1
         if self.log:
             shown = [round(values[p.name], 4) for p in PARAMETERS]
-            self.log(f"evaluation {self.evaluations}: {shown} -> residuals "
-                     f"{np.round(res, 2).tolist()} deg")
+            self.log(
+                f"evaluation {self.evaluations}: {shown} -> residuals "
+                f"{np.round(res, 2).tolist()} deg"
+            )
         if self.progress:
             self.progress(self.evaluations, float(res[np.argmax(np.abs(res))]))
 
 
-def _fit(runs: _Runs, fitted: Sequence[str], parameters: Sequence[Parameter],
-         held: Mapping[str, float], start: Mapping[str, float],
-         max_evaluations: int) -> Calibration:
+def _fit(
+    runs: _Runs,
+    fitted: Sequence[str],
+    parameters: Sequence[Parameter],
+    held: Mapping[str, float],
+    start: Mapping[str, float],
+    max_evaluations: int,
+) -> Calibration:
     """Fit ``parameters`` to the ``fitted`` maxima from ``start`` (Σ r², then Σ r⁴).
 
     ``held`` gives every other parameter. scipy's finite differences hand their points to
@@ -333,8 +360,10 @@ def _fit(runs: _Runs, fitted: Sequence[str], parameters: Sequence[Parameter],
     first = (runs.evaluations, len(runs.peaks))
 
     def point(u: np.ndarray) -> dict[str, float]:
-        return {**held, **{p.name: float(v) for p, v in
-                           zip(parameters, lower + u * scale, strict=True)}}
+        return {
+            **held,
+            **{p.name: float(v) for p, v in zip(parameters, lower + u * scale, strict=True)},
+        }
 
     def linear(u: np.ndarray) -> np.ndarray:
         return residuals(runs.maxima([point(u)], fitted)[0])
@@ -356,9 +385,14 @@ def _fit(runs: _Runs, fitted: Sequence[str], parameters: Sequence[Parameter],
     fit = least_squares(quartic, stage.x, **options)
     values = point(fit.x)
     model = runs.maxima([values], FITTED)[0]
-    return Calibration(values, model, tuple(fitted),
-                       runs.evaluations - first[0], tuple(p.name for p in parameters),
-                       len(runs.peaks) - first[1])
+    return Calibration(
+        values,
+        model,
+        tuple(fitted),
+        runs.evaluations - first[0],
+        tuple(p.name for p in parameters),
+        len(runs.peaks) - first[1],
+    )
 
 
 @dataclass(frozen=True)
@@ -390,37 +424,58 @@ class LeaveOneOut:
         about = {
             "date": datetime.date.today().isoformat(),
             "model": f"rearimpact {__version__} ({self.revision}), scenario folder "
-                     f"{Path(scenario_dir)}, neck laws from {DEFAULT_JOINTS_FILE.name}",
+            f"{Path(scenario_dir)}, neck laws from {DEFAULT_JOINTS_FILE.name}",
             "fitted parameters": ", ".join(free),
-            "held": ", ".join(f"{k} = {v:.6g}" for k, v in everything.values.items()
-                              if k not in free) or "none",
+            "held": ", ".join(
+                f"{k} = {v:.6g}" for k, v in everything.values.items() if k not in free
+            )
+            or "none",
             "fitted on all six": ", ".join(f"{k} = {everything.values[k]:.6g}" for k in free),
-            "evaluations": str(everything.evaluations
-                               + sum(c.evaluations for c in self.left_out.values())),
+            "evaluations": str(
+                everything.evaluations + sum(c.evaluations for c in self.left_out.values())
+            ),
         }
-        rows = tuple(Row(case, PAPER_MAXIMA[case], everything.model[case],
-                         self.prediction(case),
-                         {k: self.left_out[case].values[k] for k in free})
-                     for case in FITTED)
+        rows = tuple(
+            Row(
+                case,
+                PAPER_MAXIMA[case],
+                everything.model[case],
+                self.prediction(case),
+                {k: self.left_out[case].values[k] for k in free},
+            )
+            for case in FITTED
+        )
         return Table(rows, about)
 
 
 def source_revision() -> str:
     """Return the git revision of the source tree (``git describe --dirty``), if any."""
     try:
-        done = subprocess.run(["git", "describe", "--always", "--dirty"], capture_output=True,
-                              text=True, cwd=Path(__file__).parent, timeout=10, check=True)
+        done = subprocess.run(
+            ["git", "describe", "--always", "--dirty"],
+            capture_output=True,
+            text=True,
+            cwd=Path(__file__).parent,
+            timeout=10,
+            check=True,
+        )
     except (OSError, subprocess.SubprocessError):
         return "not a git checkout"
     return f"git {done.stdout.strip()}"
 
 
 @contextlib.contextmanager
-def _session(scenario_dir: Path, fitted: Sequence[str], parameters: Sequence[str],
-             held: Mapping[str, float] | None, fits: int, max_evaluations: int,
-             workers: int | None, log: Callable[[str], None] | None,
-             progress: Callable[[int, int, float], None] | None,
-             ) -> Iterator[tuple[_Runs, tuple[Parameter, ...], dict[str, float]]]:
+def _session(
+    scenario_dir: Path,
+    fitted: Sequence[str],
+    parameters: Sequence[str],
+    held: Mapping[str, float] | None,
+    fits: int,
+    max_evaluations: int,
+    workers: int | None,
+    log: Callable[[str], None] | None,
+    progress: Callable[[int, int, float], None] | None,
+) -> Iterator[tuple[_Runs, tuple[Parameter, ...], dict[str, float]]]:
     """Check the names (raising before any run), then yield the runs, parameters and held.
 
     ``progress`` counts against ``fits`` times the :func:`evaluation_budget`.
@@ -432,16 +487,18 @@ def _session(scenario_dir: Path, fitted: Sequence[str], parameters: Sequence[str
     free = parameters_named(parameters)
     unknown = [c for c in fitted if c not in PAPER_MAXIMA]
     if not fitted or unknown:
-        raise CalibrationError(f"calibrate: fitted cases {list(fitted)}; allowed: one or "
-                               f"more of {', '.join(PAPER_MAXIMA)}")
+        raise CalibrationError(
+            f"calibrate: fitted cases {list(fitted)}; allowed: one or "
+            f"more of {', '.join(PAPER_MAXIMA)}"
+        )
     held = dict(shipped_values() if held is None else held)
     missing = [p.name for p in PARAMETERS if p not in free and p.name not in held]
     if missing:
-        raise CalibrationError(f"calibrate: no value for {', '.join(missing)}; allowed: fit "
-                               "it or give its held value")
+        raise CalibrationError(
+            f"calibrate: no value for {', '.join(missing)}; allowed: fit it or give its held value"
+        )
     budget = fits * evaluation_budget(max_evaluations, len(free))
-    report = None if progress is None else (
-        lambda done, worst: progress(done, budget, worst))
+    report = None if progress is None else (lambda done, worst: progress(done, budget, worst))
     with process_pool(workers) as pool:
         yield _Runs(scenario_dir, pool, log, report), free, held
 
@@ -478,10 +535,10 @@ def calibrate(
             energy balance off by more than 1 %); the one-line message names the case and
             the parameter values.
     """
-    with _session(scenario_dir, fitted, parameters, held, 1, max_evaluations, workers, log,
-                  progress) as (runs, free, held):
-        return _fit(runs, fitted, free, held, {p.name: p.start for p in free},
-                    max_evaluations)
+    with _session(
+        scenario_dir, fitted, parameters, held, 1, max_evaluations, workers, log, progress
+    ) as (runs, free, held):
+        return _fit(runs, fitted, free, held, {p.name: p.start for p in free}, max_evaluations)
 
 
 def leave_one_out(
@@ -502,27 +559,41 @@ def leave_one_out(
         As :func:`calibrate`.
     """
     revision = source_revision()
-    with _session(scenario_dir, FITTED, parameters, held, 7, max_evaluations, workers, log,
-                  progress) as (runs, free, held):
-        everything = _fit(runs, FITTED, free, held, {p.name: p.start for p in free},
-                          max_evaluations)
-        left_out = {case: _fit(runs, tuple(c for c in FITTED if c != case), free, held,
-                               everything.values, max_evaluations)
-                    for case in FITTED}
+    with _session(
+        scenario_dir, FITTED, parameters, held, 7, max_evaluations, workers, log, progress
+    ) as (runs, free, held):
+        everything = _fit(
+            runs, FITTED, free, held, {p.name: p.start for p in free}, max_evaluations
+        )
+        left_out = {
+            case: _fit(
+                runs,
+                tuple(c for c in FITTED if c != case),
+                free,
+                held,
+                everything.values,
+                max_evaluations,
+            )
+            for case in FITTED
+        }
     return LeaveOneOut(everything, left_out, revision)
 
 
 def copy_instructions(calibration: Calibration, scenario_dir: Path) -> list[str]:
     """Return one line per :data:`SCENARIO_HOMES` value: what to write, in which file."""
-    return [f"set {key} = {calibration.values[key]:.3f} in [{table}] of "
-            f"{Path(scenario_dir) / base}"
-            for key, (base, table) in SCENARIO_HOMES.items()]
+    return [
+        f"set {key} = {calibration.values[key]:.3f} in [{table}] of {Path(scenario_dir) / base}"
+        for key, (base, table) in SCENARIO_HOMES.items()
+    ]
 
 
 def write_joint_set(calibration: Calibration, joints_file: Path, path: Path) -> None:
     """Write the literature joint set with the calibrated neck values as TOML."""
-    laws = neck_laws(joints_file, calibration.values["neck_extension_scale"],
-                     calibration.values["neck_extension_stop_deg"])
+    laws = neck_laws(
+        joints_file,
+        calibration.values["neck_extension_scale"],
+        calibration.values["neck_extension_stop_deg"],
+    )
     lines = [
         "# Joint set calibrated by `rearimpact calibrate` on "
         f"{datetime.date.today().isoformat()}: {joints_file.name} with the neck extension",
@@ -534,8 +605,10 @@ def write_joint_set(calibration: Calibration, joints_file: Path, path: Path) -> 
         axes = zip("xyz", law, strict=True) if isinstance(law, tuple) else [(None, law)]
         for axis, axis_law in axes:
             lines.append(f"\n[{joint}.{axis}]" if axis else f"\n[{joint}]")
-            lines.extend(f"{f.name} = {float(getattr(axis_law, f.name))!r}"
-                         for f in dataclasses.fields(axis_law))
+            lines.extend(
+                f"{f.name} = {float(getattr(axis_law, f.name))!r}"
+                for f in dataclasses.fields(axis_law)
+            )
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -551,12 +624,17 @@ def write_report(calibration: Calibration, path: Path) -> None:
         "\n[parameters]",
     ]
     units = {p.name: p.unit for p in PARAMETERS}
-    lines += [f"{k} = {v!r}  # [{units[k]}]"
-              + ("" if k in calibration.parameters else ", held")
-              for k, v in calibration.values.items()]
+    lines += [
+        f"{k} = {v!r}  # [{units[k]}]" + ("" if k in calibration.parameters else ", held")
+        for k, v in calibration.values.items()
+    ]
     for case, paper in PAPER_MAXIMA.items():
         role = "fitted" if case in calibration.fitted else "predicted"
-        lines += [f"\n[cases.{case}]", f'role = "{role}"', f"paper_deg = {paper}",
-                  f"model_deg = {calibration.model[case]:.3f}",
-                  f"residual_deg = {calibration.residual(case):.3f}"]
+        lines += [
+            f"\n[cases.{case}]",
+            f'role = "{role}"',
+            f"paper_deg = {paper}",
+            f"model_deg = {calibration.model[case]:.3f}",
+            f"residual_deg = {calibration.residual(case):.3f}",
+        ]
     path.write_text("\n".join(lines) + "\n")

@@ -74,8 +74,16 @@ def table_text(table: Table) -> str:
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow([*COLUMNS, *names])
     for r in table.rows:
-        writer.writerow([r.case, f"{r.paper:g}", f"{r.fitted_on_all:.3f}", f"{r.prediction:.3f}",
-                         f"{r.error:.3f}", *(f"{r.values[n]:.6g}" for n in names)])
+        writer.writerow(
+            [
+                r.case,
+                f"{r.paper:g}",
+                f"{r.fitted_on_all:.3f}",
+                f"{r.prediction:.3f}",
+                f"{r.error:.3f}",
+                *(f"{r.values[n]:.6g}" for n in names),
+            ]
+        )
     return out.getvalue()
 
 
@@ -97,8 +105,9 @@ def _number(path: Path, line: int, column: str, text: str) -> float:
     except ValueError:
         value = math.nan
     if not math.isfinite(value):
-        raise CalibrationError(f"{path}: line {line}: {column} = {text!r}; allowed: a finite "
-                               "number")
+        raise CalibrationError(
+            f"{path}: line {line}: {column} = {text!r}; allowed: a finite number"
+        )
     return value
 
 
@@ -123,39 +132,56 @@ def read_table(path: Path = SHIPPED_TABLE) -> Table:
     first = len(about) + 1
     missing = [k for k in REQUIRED if not about.get(k)]
     if missing:
-        raise CalibrationError(f"{path}: no '# {missing[0]}: ...' line; allowed: a table "
-                               f"starting with '# key: value' lines giving {', '.join(REQUIRED)}")
+        raise CalibrationError(
+            f"{path}: no '# {missing[0]}: ...' line; allowed: a table "
+            f"starting with '# key: value' lines giving {', '.join(REQUIRED)}"
+        )
     records = list(csv.reader(lines))
     header = records[0] if records else []
-    names = header[len(COLUMNS):]
-    if tuple(header[:len(COLUMNS)]) != COLUMNS or not all(n.isidentifier() for n in names) \
-            or len(set(names)) != len(names):
-        raise CalibrationError(f"{path}: line {first}: columns {','.join(header)!r}; allowed: "
-                               f"{','.join(COLUMNS)} then distinct parameter names")
+    names = header[len(COLUMNS) :]
+    if (
+        tuple(header[: len(COLUMNS)]) != COLUMNS
+        or not all(n.isidentifier() for n in names)
+        or len(set(names)) != len(names)
+    ):
+        raise CalibrationError(
+            f"{path}: line {first}: columns {','.join(header)!r}; allowed: "
+            f"{','.join(COLUMNS)} then distinct parameter names"
+        )
     rows = {}
     for k, record in enumerate(records[1:], first + 1):
         if len(record) != len(header):
-            raise CalibrationError(f"{path}: line {k}: {len(record)} fields; allowed: "
-                                   f"{len(header)}, one per column")
+            raise CalibrationError(
+                f"{path}: line {k}: {len(record)} fields; allowed: {len(header)}, one per column"
+            )
         case = record[0]
         if case not in PAPER_MAXIMA or case in rows:
-            raise CalibrationError(f"{path}: line {k}: case {case!r} "
-                                   f"{'repeated' if case in rows else 'unknown'}; allowed: "
-                                   f"each of {', '.join(PAPER_MAXIMA)} once")
+            raise CalibrationError(
+                f"{path}: line {k}: case {case!r} "
+                f"{'repeated' if case in rows else 'unknown'}; allowed: "
+                f"each of {', '.join(PAPER_MAXIMA)} once"
+            )
         paper, on_all, prediction, error, *values = (
-            _number(path, k, column, text) for column, text in zip(header[1:], record[1:],
-                                                                   strict=True))
+            _number(path, k, column, text)
+            for column, text in zip(header[1:], record[1:], strict=True)
+        )
         if paper != PAPER_MAXIMA[case]:
-            raise CalibrationError(f"{path}: line {k}: paper_deg = {paper:g} for {case}; "
-                                   f"allowed: the paper's {PAPER_MAXIMA[case]:g}")
+            raise CalibrationError(
+                f"{path}: line {k}: paper_deg = {paper:g} for {case}; "
+                f"allowed: the paper's {PAPER_MAXIMA[case]:g}"
+            )
         if abs(error - (prediction - paper)) > ERROR_TOLERANCE:
-            raise CalibrationError(f"{path}: line {k}: error_deg = {error:g}; allowed: left_"
-                                   f"out_prediction_deg - paper_deg = {prediction - paper:.3f}")
+            raise CalibrationError(
+                f"{path}: line {k}: error_deg = {error:g}; allowed: left_"
+                f"out_prediction_deg - paper_deg = {prediction - paper:.3f}"
+            )
         rows[case] = Row(case, paper, on_all, prediction, dict(zip(names, values, strict=True)))
     if set(rows) != set(PAPER_MAXIMA):
         absent = [c for c in PAPER_MAXIMA if c not in rows]
-        raise CalibrationError(f"{path}: no row for {', '.join(absent)}; allowed: one row for "
-                               f"each of {', '.join(PAPER_MAXIMA)}")
+        raise CalibrationError(
+            f"{path}: no row for {', '.join(absent)}; allowed: one row for "
+            f"each of {', '.join(PAPER_MAXIMA)}"
+        )
     return Table(tuple(rows[c] for c in PAPER_MAXIMA), about)
 
 
@@ -168,15 +194,18 @@ def summary_lines(table: Table, path: Path) -> list[str]:
         "runs above may use a newer model). Each published maximum was left out of the "
         "calibration in turn, the other five fitted, and the left-out case run with those "
         "values: its error is how well the model *predicts* a case it was not fitted to "
-        f"(worst {worst:.1f}°). \"Fitted on all\" is the model with all six fitted, "
+        f'(worst {worst:.1f}°). "Fitted on all" is the model with all six fitted, '
         "which no case tests. The last columns are the values of the fit that left the "
         "row's case out.",
         "",
         "| case | paper [deg] | fitted on all [deg] | left-out prediction [deg] | error [deg] | "
-        + " | ".join(names) + " |",
+        + " | ".join(names)
+        + " |",
         "|---|---:|---:|---:|---:|" + "---:|" * len(names),
     ]
-    lines += [f"| {r.case} | {r.paper:.1f} | {r.fitted_on_all:.1f} | {r.prediction:.1f} | "
-              f"{r.error:+.1f} | " + " | ".join(f"{r.values[n]:.4g}" for n in names) + " |"
-              for r in table.rows]
+    lines += [
+        f"| {r.case} | {r.paper:.1f} | {r.fitted_on_all:.1f} | {r.prediction:.1f} | "
+        f"{r.error:+.1f} | " + " | ".join(f"{r.values[n]:.4g}" for n in names) + " |"
+        for r in table.rows
+    ]
     return lines

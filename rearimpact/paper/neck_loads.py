@@ -40,42 +40,76 @@ class PublishedRange:
 
 
 PUBLISHED = (
-    PublishedRange("upper neck Fx", "30 → 190 N (medium pulse), 30 → 210 N (high)",
-                   "Euro NCAP 2026 sliding scale, higher → lower performance limit",
-                   "§5 'Euro NCAP 2026 sliding scales' [R6], M"),
-    PublishedRange("upper neck Fz", "360 → 750 N (medium), 470 → 770 N (high)",
-                   "Euro NCAP 2026 sliding scale, higher → lower performance limit",
-                   "§5 'Euro NCAP 2026 sliding scales' [R6], M"),
-    PublishedRange("upper neck Fx, Fz, My", "Fx 290 / −360 N, Fz 900 N, My 30 N·m "
-                   "(medium); Nkm 0.78, Fz 1024 N (high)", "Euro NCAP capping limits",
-                   "§5 'Capping limits' [R6], M"),
-    PublishedRange("upper neck Fx, My", "BASt: Fx 360 N, My 30 N·m; Japan: Fx 640 N, "
-                   "My 34 N·m", "UN GTR 7 proposals", "§5 'GTR7 proposals' [R33], H"),
-    PublishedRange("upper neck Fx, Fz", "Fx 137 N, Fz 678 N", "IIHS 16 km/h test example "
-                   "(2005 Impreza)", "§5 'IIHS 16 km/h example' [R17], H"),
-    PublishedRange("Nkm", "1 at flexion 88.1 N·m, extension 47.5 N·m, shear ±845 N",
-                   "Nkm intercepts (Euro NCAP CP 005 §3.2.7)", "§3 'Nkm intercepts' [R6], M"),
-    PublishedRange("neck My (extension)", "57 N·m", "UN R94 Hybrid III 50th neck "
-                   "extension limit", "§3 'Extension limit 57 N·m' [R6], M"),
-    PublishedRange("neck M_OC (extension)", "−53 to −80 N·m at 81–106° rotation",
-                   "Hybrid III 50th neck extension certification corridor (49 CFR 572.33)",
-                   "§3 'HIII-50 extension' [R20], H"),
-    PublishedRange("neck My", "extension 51 ± 11 N·m, flexion 30 ± 6 N·m",
-                   "volunteer isometric maxima (9 men)",
-                   "§3 'Volunteer isometric maxima (9 M)' [R21], H"),
-    PublishedRange("neck My, Fz (Nij)", "extension 135, flexion 310 N·m; tension 6806, "
-                   "compression 6160 N", "Nij intercepts, Hybrid III 50th (FMVSS 208)",
-                   "§3 'Nij intercepts HIII-50' [R6], M"),
+    PublishedRange(
+        "upper neck Fx",
+        "30 → 190 N (medium pulse), 30 → 210 N (high)",
+        "Euro NCAP 2026 sliding scale, higher → lower performance limit",
+        "§5 'Euro NCAP 2026 sliding scales' [R6], M",
+    ),
+    PublishedRange(
+        "upper neck Fz",
+        "360 → 750 N (medium), 470 → 770 N (high)",
+        "Euro NCAP 2026 sliding scale, higher → lower performance limit",
+        "§5 'Euro NCAP 2026 sliding scales' [R6], M",
+    ),
+    PublishedRange(
+        "upper neck Fx, Fz, My",
+        "Fx 290 / −360 N, Fz 900 N, My 30 N·m (medium); Nkm 0.78, Fz 1024 N (high)",
+        "Euro NCAP capping limits",
+        "§5 'Capping limits' [R6], M",
+    ),
+    PublishedRange(
+        "upper neck Fx, My",
+        "BASt: Fx 360 N, My 30 N·m; Japan: Fx 640 N, My 34 N·m",
+        "UN GTR 7 proposals",
+        "§5 'GTR7 proposals' [R33], H",
+    ),
+    PublishedRange(
+        "upper neck Fx, Fz",
+        "Fx 137 N, Fz 678 N",
+        "IIHS 16 km/h test example (2005 Impreza)",
+        "§5 'IIHS 16 km/h example' [R17], H",
+    ),
+    PublishedRange(
+        "Nkm",
+        "1 at flexion 88.1 N·m, extension 47.5 N·m, shear ±845 N",
+        "Nkm intercepts (Euro NCAP CP 005 §3.2.7)",
+        "§3 'Nkm intercepts' [R6], M",
+    ),
+    PublishedRange(
+        "neck My (extension)",
+        "57 N·m",
+        "UN R94 Hybrid III 50th neck extension limit",
+        "§3 'Extension limit 57 N·m' [R6], M",
+    ),
+    PublishedRange(
+        "neck M_OC (extension)",
+        "−53 to −80 N·m at 81–106° rotation",
+        "Hybrid III 50th neck extension certification corridor (49 CFR 572.33)",
+        "§3 'HIII-50 extension' [R20], H",
+    ),
+    PublishedRange(
+        "neck My",
+        "extension 51 ± 11 N·m, flexion 30 ± 6 N·m",
+        "volunteer isometric maxima (9 men)",
+        "§3 'Volunteer isometric maxima (9 M)' [R21], H",
+    ),
+    PublishedRange(
+        "neck My, Fz (Nij)",
+        "extension 135, flexion 310 N·m; tension 6806, compression 6160 N",
+        "Nij intercepts, Hybrid III 50th (FMVSS 208)",
+        "§3 'Nij intercepts HIII-50' [R6], M",
+    ),
 )
 """The published ranges the summary quotes, from :data:`REFERENCE` (nothing added)."""
 SOURCES = {
     "R6": "vsk1729/crashmetrics, docs/guides/whiplash.md and src/crashmetrics (citing the "
-          "Euro NCAP/ANCAP Rear Impact Protocol v1.2 and CP 005 v1.4.1; not checked against "
-          "the PDFs)",
+    "Euro NCAP/ANCAP Rear Impact Protocol v1.2 and CP 005 v1.4.1; not checked against "
+    "the PDFs)",
     "R17": "IIHS rating of the 2005 Subaru Impreza WRX 4-door sedan (iihs.org)",
     "R20": "49 CFR 572.33 (Hybrid III 50th neck certification)",
     "R21": "Prediction of three-dimensional maximum isometric neck strength (ABME 2014; "
-           "litmetric.com/detail/24893597)",
+    "litmetric.com/detail/24893597)",
     "R33": "UN GTR 7 head-restraint meeting documents (globalautoregs.com/documents/10411)",
 }
 """The sources the :data:`PUBLISHED` rows cite, as :data:`REFERENCE` lists them."""
@@ -83,13 +117,20 @@ SOURCES = {
 
 def criterion_names() -> list[str]:
     """Return the injury-criteria names the table shows, in column order."""
-    return [f"{section} {comp} {end}" for section in SECTIONS for comp, _ in COMPONENTS
-            for end in ("min", "max")] + ["Nkm"]
+    return [
+        f"{section} {comp} {end}"
+        for section in SECTIONS
+        for comp, _ in COMPONENTS
+        for end in ("min", "max")
+    ] + ["Nkm"]
 
 
 def _header() -> list[str]:
-    cells = [f"{section.replace('_', ' ')} {comp.capitalize()} [{unit}] min / max"
-             for section in SECTIONS for comp, unit in COMPONENTS]
+    cells = [
+        f"{section.replace('_', ' ')} {comp.capitalize()} [{unit}] min / max"
+        for section in SECTIONS
+        for comp, unit in COMPONENTS
+    ]
     return ["| run | " + " | ".join(cells) + " | Nkm |", "|---|" + "---:|" * (len(cells) + 1)]
 
 
@@ -99,6 +140,7 @@ def neck_load_lines(criteria: Mapping[str, Mapping[str, float]]) -> list[str]:
     Args:
         criteria: each run's injury criteria by name, by run name.
     """
+
     def cell(values: Mapping[str, float], name: str) -> str:
         return f"{values[name]:.4g}" if name in values else "n/a"
 
@@ -111,8 +153,10 @@ def neck_load_lines(criteria: Mapping[str, Mapping[str, float]]) -> list[str]:
     ]
     names = criterion_names()
     for run, values in criteria.items():
-        pairs = [f"{cell(values, lo)} / {cell(values, hi)}"
-                 for lo, hi in zip(names[:-1:2], names[1:-1:2], strict=True)]
+        pairs = [
+            f"{cell(values, lo)} / {cell(values, hi)}"
+            for lo, hi in zip(names[:-1:2], names[1:-1:2], strict=True)
+        ]
         lines.append(f"| {run} | " + " | ".join(pairs) + f" | {cell(values, 'Nkm')} |")
     lines += [
         "",
@@ -125,8 +169,8 @@ def neck_load_lines(criteria: Mapping[str, Mapping[str, float]]) -> list[str]:
         "| quantity | published | context | cited from |",
         "|---|---|---|---|",
     ]
-    lines += [f"| {r.quantity} | {r.value} | {r.context} | {REFERENCE} {r.citation} |"
-              for r in PUBLISHED]
-    lines += ["", "Sources: " + "; ".join(f"[{tag}] {text}" for tag, text in SOURCES.items())
-              + "."]
+    lines += [
+        f"| {r.quantity} | {r.value} | {r.context} | {REFERENCE} {r.citation} |" for r in PUBLISHED
+    ]
+    lines += ["", "Sources: " + "; ".join(f"[{tag}] {text}" for tag, text in SOURCES.items()) + "."]
     return lines

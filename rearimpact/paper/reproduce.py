@@ -88,32 +88,40 @@ class FigureSpec:
         if self.channel not in CHANNELS:
             raise ValueError(f"FigureSpec.channel {self.channel!r}; allowed: {CHANNELS}")
         if not 1 <= len(self.runs) <= len(COLOURS):
-            raise ValueError(f"FigureSpec.runs holds {len(self.runs)} curves; "
-                             f"allowed 1 to {len(COLOURS)}")
+            raise ValueError(
+                f"FigureSpec.runs holds {len(self.runs)} curves; allowed 1 to {len(COLOURS)}"
+            )
 
 
 def _seatback_figures(first: int, part: str, channel: str) -> tuple[FigureSpec, ...]:
     return tuple(
-        FigureSpec(first + k, f"fig{first + k:02d}_{channel.removesuffix('_deg')}_{deg:02d}deg",
-                   f"Huang (1998) Fig. {first + k}: {part} rotation, seatback {deg}°, 10 g",
-                   channel, ((f"viano_{deg:02d}deg", f"model, seatback {deg}°"),))
+        FigureSpec(
+            first + k,
+            f"fig{first + k:02d}_{channel.removesuffix('_deg')}_{deg:02d}deg",
+            f"Huang (1998) Fig. {first + k}: {part} rotation, seatback {deg}°, 10 g",
+            channel,
+            ((f"viano_{deg:02d}deg", f"model, seatback {deg}°"),),
+        )
         for k, deg in enumerate((9, 22, 35))
     )
 
 
 def _delta_v_figure(number: int, part: str, channel: str) -> FigureSpec:
     return FigureSpec(
-        number, f"fig{number}_{channel.removesuffix('_g')}",
-        f"Huang (1998) Fig. {number}: {part} acceleration, seatback 22°", channel,
+        number,
+        f"fig{number}_{channel.removesuffix('_g')}",
+        f"Huang (1998) Fig. {number}: {part} acceleration, seatback 22°",
+        channel,
         tuple((f"dv_{dv}", f"ΔV = {dv} m/s") for dv in ("4.2", "6.4", "9.6")),
     )
 
 
 def _seatback_sweep(number: int, prefix: str, case: str) -> FigureSpec:
     return FigureSpec(
-        number, f"fig{number}_head_chest_rotation_{prefix}",
-        f"Huang (1998) Fig. {number}: head rotation relative to chest,\n"
-        f"ΔV = 4.2 m/s, {case}", "head_chest_rotation_deg",
+        number,
+        f"fig{number}_head_chest_rotation_{prefix}",
+        f"Huang (1998) Fig. {number}: head rotation relative to chest,\nΔV = 4.2 m/s, {case}",
+        "head_chest_rotation_deg",
         tuple((f"{prefix}_{deg:02d}deg", f"seatback {deg}°") for deg in (35, 22, 9)),
     )
 
@@ -130,6 +138,7 @@ FIGURES: tuple[FigureSpec, ...] = (
 
 RUNS: tuple[str, ...] = tuple(dict.fromkeys(name for f in FIGURES for name, _ in f.runs))
 """The twelve scenario names (files ``<name>.toml`` in the scenario directory)."""
+
 
 @dataclass(frozen=True)
 class Run:
@@ -168,24 +177,33 @@ def _simulate_one(path: Path, overrides: dict | None) -> Run:
     result = simulate(scenario)
     channels = {name: np.asarray(result.channel(name), dtype=float) for name in CHANNELS}
     criteria = injury_criteria(result).as_dict()
-    return Run(path.stem, np.asarray(result.time, dtype=float), channels,
-               time.perf_counter() - start, criteria)
+    return Run(
+        path.stem,
+        np.asarray(result.time, dtype=float),
+        channels,
+        time.perf_counter() - start,
+        criteria,
+    )
 
 
-def _durations(scenario_dir: Path, names: Iterable[str],
-               overrides: dict | None) -> dict[str, float]:
+def _durations(
+    scenario_dir: Path, names: Iterable[str], overrides: dict | None
+) -> dict[str, float]:
     """Return the duration [s] each scenario ``names`` runs for with ``overrides``."""
     from rearimpact.config.scenario import load_scenario
 
     if overrides and "duration" in overrides:
         return dict.fromkeys(names, float(overrides["duration"]))
-    return {name: load_scenario(Path(scenario_dir) / f"{name}.toml").duration
-            for name in names}
+    return {name: load_scenario(Path(scenario_dir) / f"{name}.toml").duration for name in names}
 
 
-def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | None = None,
-            log: Callable[[str], None] | None = None,
-            progress: Callable[[int, int], None] | None = None) -> dict[str, Run]:
+def run_all(
+    scenario_dir: Path,
+    workers: int | None = None,
+    overrides: dict | None = None,
+    log: Callable[[str], None] | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> dict[str, Run]:
     """Run every scenario of :data:`RUNS` in parallel processes.
 
     Args:
@@ -207,20 +225,26 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
     paths = {name: Path(scenario_dir) / f"{name}.toml" for name in RUNS}
     missing = [str(p) for p in paths.values() if not p.is_file()]
     if missing:
-        raise ScenarioError(f"reproduce needs scenario files missing from {scenario_dir}: "
-                            f"{', '.join(missing)}")
+        raise ScenarioError(
+            f"reproduce needs scenario files missing from {scenario_dir}: {', '.join(missing)}"
+        )
     runs: dict[str, Run] = {}
     with process_pool(workers) as pool:
-        futures = {pool.submit(_simulate_one, path, overrides): name
-                   for name, path in paths.items()}
+        futures = {
+            pool.submit(_simulate_one, path, overrides): name for name, path in paths.items()
+        }
         for future in as_completed(futures):
             if future.exception() is not None:
                 pool.shutdown(wait=True, cancel_futures=True)
-                name, exc = next((futures[f], f.exception()) for f in futures
-                                 if not f.cancelled() and f.exception() is not None)
+                name, exc = next(
+                    (futures[f], f.exception())
+                    for f in futures
+                    if not f.cancelled() and f.exception() is not None
+                )
                 message = " ".join(f"{type(exc).__name__}: {exc}".split())
-                raise RearImpactError(f"reproduce: scenario {name} ({paths[name]}) failed: "
-                                      f"{message}") from exc
+                raise RearImpactError(
+                    f"reproduce: scenario {name} ({paths[name]}) failed: {message}"
+                ) from exc
             name = futures[future]
             runs[name] = future.result()
             if log is not None:
@@ -230,9 +254,13 @@ def run_all(scenario_dir: Path, workers: int | None = None, overrides: dict | No
     return {name: runs[name] for name in RUNS}
 
 
-def plot_figure(spec: FigureSpec, runs: dict[str, Run], path: Path,
-                curves: Sequence[ValidationCurve] = (),
-                bands: Mapping[str, Band] | None = None) -> None:
+def plot_figure(
+    spec: FigureSpec,
+    runs: dict[str, Run],
+    path: Path,
+    curves: Sequence[ValidationCurve] = (),
+    bands: Mapping[str, Band] | None = None,
+) -> None:
     """Draw one of the paper's figures from finished runs into a PNG file.
 
     Digitised experimental ``curves`` of this figure's runs and channel are overlaid; the
@@ -246,18 +274,42 @@ def plot_figure(spec: FigureSpec, runs: dict[str, Run], path: Path,
         run = runs[name]
         band = (bands or {}).get(name)
         if band is not None and band.channel == spec.channel:
-            ax.fill_between(band.time * 1e3, band.low, band.high, color=colour, alpha=0.2,
-                            linewidth=0, label=band.label)
-            ax.plot(band.time * 1e3, band.median, color=colour, linestyle=(0, (1, 1)),
-                    linewidth=1.0, label="median of the band")
+            ax.fill_between(
+                band.time * 1e3,
+                band.low,
+                band.high,
+                color=colour,
+                alpha=0.2,
+                linewidth=0,
+                label=band.label,
+            )
+            ax.plot(
+                band.time * 1e3,
+                band.median,
+                color=colour,
+                linestyle=(0, (1, 1)),
+                linewidth=1.0,
+                label="median of the band",
+            )
         ax.plot(run.time * 1e3, run.channels[spec.channel], color=colour, label=label)
         if name in PAPER_MAXIMA:
-            ax.axhline(PAPER_MAXIMA[name], color=colour, linestyle="--", linewidth=1.0,
-                       label=f"paper max {PAPER_MAXIMA[name]:.1f}°")
+            ax.axhline(
+                PAPER_MAXIMA[name],
+                color=colour,
+                linestyle="--",
+                linewidth=1.0,
+                label=f"paper max {PAPER_MAXIMA[name]:.1f}°",
+            )
         for curve in curves:
             if curve.scenario == name and curve.channel == spec.channel:
-                ax.plot(curve.time * 1e3, curve.value, color=colour, linestyle=":",
-                        linewidth=2.0, label=f"experiment ({curve.header['source']})")
+                ax.plot(
+                    curve.time * 1e3,
+                    curve.value,
+                    color=colour,
+                    linestyle=":",
+                    linewidth=2.0,
+                    label=f"experiment ({curve.header['source']})",
+                )
     ax.set_xlabel("time [ms]")
     ax.set_ylabel(AXIS_LABELS[spec.channel])
     ax.set_title(spec.title, fontsize=10)
@@ -273,32 +325,49 @@ def _peak_header() -> list[str]:
 MAXIMA_HEADING = "## Published maxima of head rotation relative to chest (Figs 14-15)"
 """The heading of ``summary.md``'s first table, the paper's maxima beside the model's."""
 
-SUMMARY_CRITERIA = ("NIC", "Nkm", "Nij", "HIC15", "T1 x-acceleration",
-                    "head-to-torso rotation", "upper_neck fx max", "upper_neck fz max",
-                    "upper_neck my min")
+SUMMARY_CRITERIA = (
+    "NIC",
+    "Nkm",
+    "Nij",
+    "HIC15",
+    "T1 x-acceleration",
+    "head-to-torso rotation",
+    "upper_neck fx max",
+    "upper_neck fz max",
+    "upper_neck my min",
+)
 
 
 def _criteria_table(runs: dict[str, Run]) -> list[str]:
-    rows = ["| scenario | " + " | ".join(SUMMARY_CRITERIA) + " |",
-            "|---|" + "---:|" * len(SUMMARY_CRITERIA)]
+    rows = [
+        "| scenario | " + " | ".join(SUMMARY_CRITERIA) + " |",
+        "|---|" + "---:|" * len(SUMMARY_CRITERIA),
+    ]
     for run in runs.values():
-        cells = [f"{run.criteria[c]:.3g}" if c in run.criteria else "n/a"
-                 for c in SUMMARY_CRITERIA]
+        cells = [f"{run.criteria[c]:.3g}" if c in run.criteria else "n/a" for c in SUMMARY_CRITERIA]
         rows.append(f"| {run.name} | " + " | ".join(cells) + " |")
     return rows
 
 
 def _validation_table(runs: dict[str, Run], curves: Sequence[ValidationCurve]) -> list[str]:
-    rows = ["| curve | scenario | channel | ISO/TS 18571 rating | peak error | "
-            "time-of-peak error [ms] |", "|---|---|---|---:|---:|---:|"]
+    rows = [
+        "| curve | scenario | channel | ISO/TS 18571 rating | peak error | "
+        "time-of-peak error [ms] |",
+        "|---|---|---|---:|---:|---:|",
+    ]
     for curve in curves:
         run = runs[curve.scenario]
         score = compare(curve, run.time, run.channels[curve.channel])
-        rating = "n/a (pip install objective-rating-metrics)" if score.rating is None \
+        rating = (
+            "n/a (pip install objective-rating-metrics)"
+            if score.rating is None
             else f"{score.rating:.3f}"
-        rows.append(f"| {curve.path.name} | {curve.scenario} | {curve.channel} | {rating} | "
-                    f"{score.peak_error:+.2f} {curve.header['units']} | "
-                    f"{score.peak_time_error * 1e3:+.1f} |")
+        )
+        rows.append(
+            f"| {curve.path.name} | {curve.scenario} | {curve.channel} | {rating} | "
+            f"{score.peak_error:+.2f} {curve.header['units']} | "
+            f"{score.peak_time_error * 1e3:+.1f} |"
+        )
     return rows if curves else ["No digitised curves in the validation folder."]
 
 
@@ -308,29 +377,34 @@ def check_curves(curves: Sequence[ValidationCurve]) -> None:
         if curve.scenario not in RUNS or curve.channel not in CHANNELS:
             raise ChannelError(
                 f"{curve.path}: scenario '{curve.scenario}' / channel '{curve.channel}' is not "
-                f"reproduced; scenarios: {', '.join(RUNS)}; channels: {', '.join(CHANNELS)}")
+                f"reproduced; scenarios: {', '.join(RUNS)}; channels: {', '.join(CHANNELS)}"
+            )
 
 
-def write_summary(runs: dict[str, Run], out_dir: Path,
-                  curves: Sequence[ValidationCurve] = (),
-                  leave_one_out: tuple[Table, Path] | None = None) -> list[str]:
+def write_summary(
+    runs: dict[str, Run],
+    out_dir: Path,
+    curves: Sequence[ValidationCurve] = (),
+    leave_one_out: tuple[Table, Path] | None = None,
+) -> list[str]:
     """Write ``summary.csv`` and ``summary.md``; return the comparison table's lines.
 
     ``leave_one_out`` is a table and the file it was read from, shown after the maxima.
     """
+
     def write_csv(path: Path) -> None:
         with path.open("w", newline="") as handle:
             writer = csv.writer(handle)
             writer.writerow([*_peak_header(), "wall_s"])
             for run in runs.values():
-                cells = [f"{v:.6g}" for c in CHANNELS
-                         for v in (run.peak(c)[0], run.peak(c)[1] * 1e3)]
+                cells = [
+                    f"{v:.6g}" for c in CHANNELS for v in (run.peak(c)[0], run.peak(c)[1] * 1e3)
+                ]
                 writer.writerow([run.name, *cells, f"{run.wall:.2f}"])
 
     write_file(out_dir / "summary.csv", write_csv)
     comparison = [
-        "| figure | scenario | paper max [deg] | model max [deg] | at [ms] "
-        "| model − paper [deg] |",
+        "| figure | scenario | paper max [deg] | model max [deg] | at [ms] | model − paper [deg] |",
         "|---|---|---:|---:|---:|---:|",
     ]
     for spec in FIGURES:
@@ -338,8 +412,10 @@ def write_summary(runs: dict[str, Run], out_dir: Path,
             if name in PAPER_MAXIMA:
                 value, at = runs[name].peak(spec.channel)
                 paper = PAPER_MAXIMA[name]
-                comparison.append(f"| {spec.number} | {name} | {paper:.1f} | {value:.1f} "
-                                  f"| {at * 1e3:.1f} | {value - paper:+.1f} |")
+                comparison.append(
+                    f"| {spec.number} | {name} | {paper:.1f} | {value:.1f} "
+                    f"| {at * 1e3:.1f} | {value - paper:+.1f} |"
+                )
     peaks = [
         "| scenario | " + " | ".join(AXIS_LABELS[c] for c in CHANNELS) + " |",
         "|---|" + "---:|" * len(CHANNELS),
@@ -389,17 +465,21 @@ def overview_lines(out_dir: Path) -> list[str]:
     text = path.read_text(encoding="utf-8").split("\n")
     start = text.index(MAXIMA_HEADING)
     end = next(k for k in range(start + 1, len(text)) if text[k].startswith("## "))
-    table = [line for line in text[start + 1:end] if line]
+    table = [line for line in text[start + 1 : end] if line]
     return [MAXIMA_HEADING.removeprefix("## ") + ":", *table, f"full summary: {path}"]
 
 
-def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
-              overrides: dict | None = None,
-              log: Callable[[str], None] | None = None,
-              validation_dir: Path | None = None,
-              progress: Callable[[int, int], None] | None = None,
-              bands_dir: Path | None = None,
-              leave_one_out: Path | None = SHIPPED_TABLE) -> Path:
+def reproduce(
+    out_dir: Path,
+    scenario_dir: Path,
+    workers: int | None = None,
+    overrides: dict | None = None,
+    log: Callable[[str], None] | None = None,
+    validation_dir: Path | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    bands_dir: Path | None = None,
+    leave_one_out: Path | None = SHIPPED_TABLE,
+) -> Path:
     """Run the paper's twelve scenarios and write Figs 6-15 and the summary.
 
     Args:
@@ -439,8 +519,9 @@ def reproduce(out_dir: Path, scenario_dir: Path, workers: int | None = None,
     runs = run_all(scenario_dir, workers, overrides, log, progress)
     out_dir.mkdir(parents=True, exist_ok=True)
     for spec in FIGURES:
-        plot_figure(spec, runs, out_dir / f"{spec.stem}.png", curves,
-                    bands.bands if bands else None)
+        plot_figure(
+            spec, runs, out_dir / f"{spec.stem}.png", curves, bands.bands if bands else None
+        )
     write_summary(runs, out_dir, curves, table)
     if bands is not None:
         write_bands(bands, runs, out_dir)

@@ -76,8 +76,10 @@ def read_curve(path: Path) -> ValidationCurve:
         header[key.strip()] = value.strip()
     missing = [k for k in HEADER_KEYS if not header.get(k)]
     if missing:
-        raise ChannelError(f"{path}: header lacks {missing}; every curve needs "
-                           f"'# key: value' lines for {', '.join(HEADER_KEYS)}")
+        raise ChannelError(
+            f"{path}: header lacks {missing}; every curve needs "
+            f"'# key: value' lines for {', '.join(HEADER_KEYS)}"
+        )
     reader = csv.reader(lines[body_start:])
     try:
         columns = next(reader, None)
@@ -91,8 +93,7 @@ def read_curve(path: Path) -> ValidationCurve:
     except (ValueError, csv.Error) as exc:
         raise ChannelError(f"{path}: a row is not two numbers ({exc})") from None
     if len(data) < 2 or not np.all(np.isfinite(data)) or np.any(np.diff(data[:, 0]) <= 0):
-        raise ChannelError(f"{path}: needs at least 2 finite rows with strictly increasing "
-                           "time_s")
+        raise ChannelError(f"{path}: needs at least 2 finite rows with strictly increasing time_s")
     return ValidationCurve(path, header, data[:, 0], data[:, 1])
 
 
@@ -124,11 +125,14 @@ def compare(curve: ValidationCurve, time: np.ndarray, model: np.ndarray) -> Comp
     """
     start, end = max(curve.time[0], time[0]), min(curve.time[-1], time[-1])
     if end - start < 10 * RATING_DT:
-        raise ChannelError(f"{curve.path}: overlaps the model run only from {start:.4f} s to "
-                           f"{end:.4f} s; it needs at least {10 * RATING_DT:.4f} s")
+        raise ChannelError(
+            f"{curve.path}: overlaps the model run only from {start:.4f} s to "
+            f"{end:.4f} s; it needs at least {10 * RATING_DT:.4f} s"
+        )
     grid = np.arange(start, end + 0.5 * RATING_DT, RATING_DT)
     exp = np.interp(grid, curve.time, curve.value)
     sim = np.interp(grid, time, model)
     ke, km = int(np.argmax(exp)), int(np.argmax(sim))
-    return Comparison(iso18571_rating(grid, exp, sim), float(sim[km] - exp[ke]),
-                      float(grid[km] - grid[ke]))
+    return Comparison(
+        iso18571_rating(grid, exp, sim), float(sim[km] - exp[ke]), float(grid[km] - grid[ke])
+    )

@@ -47,8 +47,9 @@ class HalfSine(Pulse):
 
     def __post_init__(self) -> None:
         check_fields(self, "HalfSine", {"peak_accel": PEAK, "pulse_duration": LENGTH})
-        check_physical("HalfSine", peak_g=self.peak / G, duration=self.duration,
-                        delta_v=self.delta_v)
+        check_physical(
+            "HalfSine", peak_g=self.peak / G, duration=self.duration, delta_v=self.delta_v
+        )
 
     @property
     def duration(self) -> float:
@@ -92,6 +93,7 @@ class HalfSine(Pulse):
         inside = self.peak_accel / w * (tau - np.sin(w * tau) / w)
         return as_output(inside + self.delta_v * np.maximum(t - big_t, 0.0))
 
+
 @dataclass(frozen=True)
 class Triangle(PiecewiseLinear):
     """Linear rise from 0 to the peak at ``peak_fraction · duration``, linear fall to 0.
@@ -108,8 +110,11 @@ class Triangle(PiecewiseLinear):
     peak_fraction: float = 0.5
 
     def __post_init__(self) -> None:
-        check_fields(self, "Triangle", {"peak_accel": PEAK, "pulse_duration": LENGTH,
-                                        "peak_fraction": FRACTION})
+        check_fields(
+            self,
+            "Triangle",
+            {"peak_accel": PEAK, "pulse_duration": LENGTH, "peak_fraction": FRACTION},
+        )
         check_physical("Triangle", peak_g=self.peak_accel / G, duration=self.pulse_duration)
         check_physical("Triangle", delta_v=self.delta_v)
 
@@ -140,14 +145,14 @@ class Trapezoid(PiecewiseLinear):
     fall: float
 
     def __post_init__(self) -> None:
-        check_fields(self, "Trapezoid", {"peak_accel": PEAK, "rise": PHASE, "plateau": PHASE,
-                                         "fall": PHASE})
+        check_fields(
+            self, "Trapezoid", {"peak_accel": PEAK, "rise": PHASE, "plateau": PHASE, "fall": PHASE}
+        )
         if self.rise + self.plateau + self.fall <= 0.0:
-            raise ScenarioError(
-                "Trapezoid: rise + plateau + fall = 0; allowed: > 0 [s]"
-            )
-        check_physical("Trapezoid", peak_g=self.peak_accel / G,
-                        duration=self.rise + self.plateau + self.fall)
+            raise ScenarioError("Trapezoid: rise + plateau + fall = 0; allowed: > 0 [s]")
+        check_physical(
+            "Trapezoid", peak_g=self.peak_accel / G, duration=self.rise + self.plateau + self.fall
+        )
         check_physical("Trapezoid", delta_v=self.delta_v)
 
     def _knot_values(self) -> tuple[np.ndarray, np.ndarray]:
@@ -162,6 +167,7 @@ class Trapezoid(PiecewiseLinear):
             else:
                 acc[-1] = ai
         return np.array(t), np.array(acc)
+
 
 @dataclass(frozen=True)
 class _ShapeSpec:

@@ -19,7 +19,9 @@ from rearimpact.toml_reader import BOM, is_file, printable, show
 
 
 def read_csv(
-    path: str | Path, required: tuple[str, ...], one_of: tuple[str, ...] = (),
+    path: str | Path,
+    required: tuple[str, ...],
+    one_of: tuple[str, ...] = (),
     peaks: dict[str, tuple[float, str]] | None = None,
 ) -> tuple[dict[str, np.ndarray], list[str]]:
     """Read numeric columns of a CSV file with a header row; lines starting '#' are comments.
@@ -50,8 +52,13 @@ def read_csv(
         raise ScenarioError(f"pulse file {path}: cannot read ({exc.strerror or exc})") from None
 
 
-def _read_rows(path: Path, handle, required: tuple[str, ...], one_of: tuple[str, ...],
-               peaks: dict[str, tuple[float, str]]) -> tuple[dict[str, np.ndarray], list[str]]:
+def _read_rows(
+    path: Path,
+    handle,
+    required: tuple[str, ...],
+    one_of: tuple[str, ...],
+    peaks: dict[str, tuple[float, str]],
+) -> tuple[dict[str, np.ndarray], list[str]]:
     """The body of :func:`read_csv`, on an open binary file."""
     names: list[str] = []
     index: dict[str, int] = {}
@@ -102,8 +109,10 @@ def _lines(path: Path, handle) -> Iterator[tuple[int, str]]:
             text = raw.decode("utf-8")
         except UnicodeDecodeError as exc:
             line = n + 1 + raw.count(b"\r", 0, exc.start)
-            raise ScenarioError(f"{path}: line {line}: byte 0x{raw[exc.start]:02x} is not "
-                                "UTF-8 text; allowed: a UTF-8 file") from None
+            raise ScenarioError(
+                f"{path}: line {line}: byte 0x{raw[exc.start]:02x} is not "
+                "UTF-8 text; allowed: a UTF-8 file"
+            ) from None
         if n == 0:
             text = text.removeprefix(BOM)
         for part in text.replace("\r\n", "\n").split("\r"):
@@ -112,8 +121,9 @@ def _lines(path: Path, handle) -> Iterator[tuple[int, str]]:
                 yield n, part
 
 
-def _header(path: Path, row: list[str], required: tuple[str, ...],
-            one_of: tuple[str, ...]) -> tuple[list[str], dict[str, int]]:
+def _header(
+    path: Path, row: list[str], required: tuple[str, ...], one_of: tuple[str, ...]
+) -> tuple[list[str], dict[str, int]]:
     """Return the columns read and their positions in the header ``row``, or raise."""
     header = [name.strip() for name in row]
     allowed = ", ".join(required) + (f" and one of {', '.join(one_of)}" if one_of else "")

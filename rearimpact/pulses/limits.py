@@ -54,8 +54,9 @@ PULSE_LIMITS: dict[str, Limit] = {
     "delta_v": Limit(0.0, 30.0, "m/s", lo_open=True),
 }
 """Physical range of each pulse quantity (see the module docstring for why)."""
-PULSE_SPANS = {key: Span(lim.lo, lim.hi, lim.unit, lo_open=lim.lo_open)
-               for key, lim in PULSE_LIMITS.items()}
+PULSE_SPANS = {
+    key: Span(lim.lo, lim.hi, lim.unit, lo_open=lim.lo_open) for key, lim in PULSE_LIMITS.items()
+}
 """:data:`PULSE_LIMITS` as the spans :func:`~rearimpact.pulses.analytic.make_pulse` checks the
 two given quantities in."""
 MIN_TIME_STEP = 1e-6
@@ -73,8 +74,11 @@ def check_physical(owner: str, **values: float) -> None:
     for key, value in values.items():
         limit = PULSE_LIMITS[key]
         if not (math.isfinite(value) and limit.lo <= value <= limit.hi):
-            frontal = (" (a net deceleration: a frontal impact, which the model does not cover)"
-                       if key == "delta_v" and value < 0 else "")
+            frontal = (
+                " (a net deceleration: a frontal impact, which the model does not cover)"
+                if key == "delta_v" and value < 0
+                else ""
+            )
             raise ScenarioError(
                 f"{owner}: {key} = {value:.4g} {limit.unit} is not allowed{frontal}; "
                 f"allowed: {limit.span(closed=True)}"
@@ -103,13 +107,12 @@ def check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[st
     steps = np.flatnonzero(~(np.diff(time) >= TIME_STEP_FLOOR))
     if steps.size:
         i = steps[0] + 1
-        raise ScenarioError(_step_message(f"{where}: {labels[i]}", float(time[i]),
-                                          float(time[i - 1])))
+        raise ScenarioError(
+            _step_message(f"{where}: {labels[i]}", float(time[i]), float(time[i - 1]))
+        )
 
 
-def check_peak(
-    where: str, name: str, values: np.ndarray, labels: Sequence[str], unit: str
-) -> None:
+def check_peak(where: str, name: str, values: np.ndarray, labels: Sequence[str], unit: str) -> None:
     """Raise unless every sample's magnitude is within the peak limit (``unit``: g or m/s²)."""
     hi_g = PULSE_LIMITS["peak_g"].hi
     hi = hi_g if unit == "g" else hi_g * G
@@ -123,8 +126,9 @@ def check_peak(
         )
 
 
-def check_cell(where: str, name: str, value: float, before: list[float],
-               peaks: dict[str, tuple[float, str]]) -> None:
+def check_cell(
+    where: str, name: str, value: float, before: list[float], peaks: dict[str, tuple[float, str]]
+) -> None:
     """Check one cell as it is read: the rules of :func:`check_series` and :func:`check_peak`."""
     if not math.isfinite(value):
         raise ScenarioError(f"{where}: {name} = {value!r}; allowed: a finite number")
@@ -132,11 +136,14 @@ def check_cell(where: str, name: str, value: float, before: list[float],
         raise ScenarioError(_step_message(where, value, before[-1]))
     if name in peaks and abs(value) > peaks[name][0]:
         limit, unit = peaks[name]
-        raise ScenarioError(f"{where}: {name} = {value!r}; allowed: a "
-                            f"magnitude <= {limit:g} {unit}")
+        raise ScenarioError(
+            f"{where}: {name} = {value!r}; allowed: a magnitude <= {limit:g} {unit}"
+        )
 
 
 def _step_message(where: str, time: float, previous: float) -> str:
-    return (f"{where}: time_s = {time!r} is not greater than the previous time "
-            f"{previous!r} by {MIN_TIME_STEP:g} s or more; allowed: strictly increasing "
-            f"times, at least {MIN_TIME_STEP:g} s apart")
+    return (
+        f"{where}: time_s = {time!r} is not greater than the previous time "
+        f"{previous!r} by {MIN_TIME_STEP:g} s or more; allowed: strictly increasing "
+        f"times, at least {MIN_TIME_STEP:g} s apart"
+    )

@@ -56,8 +56,12 @@ class Tabulated(PiecewiseLinear):
         check_physical(where, delta_v=self.delta_v)
 
     @classmethod
-    def from_csv(cls, path: str | Path, columns: tuple[str, str] | None = None,
-                 units: tuple[str, str] | None = None) -> Tabulated:
+    def from_csv(
+        cls,
+        path: str | Path,
+        columns: tuple[str, str] | None = None,
+        units: tuple[str, str] | None = None,
+    ) -> Tabulated:
         """Load a pulse from a CSV file.
 
         Format: optional comment lines starting with ``#`` (provenance), then a header
@@ -76,16 +80,23 @@ class Tabulated(PiecewiseLinear):
         if columns is not None:
             time_unit, accel_unit = units
             read, _ = read_csv(path, tuple(columns))
-            return cls(read[columns[0]] * TIME_UNITS[time_unit],
-                       read[columns[1]] * ACCEL_UNITS[accel_unit], source=str(path))
+            return cls(
+                read[columns[0]] * TIME_UNITS[time_unit],
+                read[columns[1]] * ACCEL_UNITS[accel_unit],
+                source=str(path),
+            )
         hi_g = PULSE_LIMITS["peak_g"].hi
-        columns, labels = read_csv(path, ("time_s",), ("accel_g", "accel_m_s2"),
-                                    {"accel_g": (hi_g, "g"),
-                                     "accel_m_s2": (hi_g * G, f"m/s² ({hi_g:g} g)")})
+        columns, labels = read_csv(
+            path,
+            ("time_s",),
+            ("accel_g", "accel_m_s2"),
+            {"accel_g": (hi_g, "g"), "accel_m_s2": (hi_g * G, f"m/s² ({hi_g:g} g)")},
+        )
         check_series(f"pulse file {path}", columns, labels)
         name = "accel_g" if "accel_g" in columns else "accel_m_s2"
-        check_peak(f"pulse file {path}", name, columns[name], labels,
-                    "g" if name == "accel_g" else "m/s²")
+        check_peak(
+            f"pulse file {path}", name, columns[name], labels, "g" if name == "accel_g" else "m/s²"
+        )
         accel = columns["accel_g"] * G if "accel_g" in columns else columns["accel_m_s2"]
         return cls(columns["time_s"], accel, source=str(path))
 

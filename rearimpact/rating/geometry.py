@@ -46,8 +46,11 @@ class SeatGeometry:
 
     def as_dict(self) -> dict[str, float]:
         """Return the values by measure name."""
-        return {"backset": self.backset, "effective_height": self.effective_height,
-                "below_head_top": self.below_head_top}
+        return {
+            "backset": self.backset,
+            "effective_height": self.effective_height,
+            "below_head_top": self.below_head_top,
+        }
 
 
 def seat_geometry(result: Result, source: str = "the result") -> SeatGeometry:
@@ -60,15 +63,25 @@ def seat_geometry(result: Result, source: str = "the result") -> SeatGeometry:
     drawing = result.metadata.get("drawing", {})
     planes = drawing.get("planes", {})
     if HEADREST not in planes:
-        raise ProtocolError(f"{source}: the seat has no head restraint ([seat] headrest = "
-                            "false); a rating protocol needs one")
+        raise ProtocolError(
+            f"{source}: the seat has no head restraint ([seat] headrest = "
+            "false); a rating protocol needs one"
+        )
     plane = planes[HEADREST]
     body = drawing.get("plane_bodies", {}).get(HEADREST)
-    origin, normal = (x[0] for x in placed_plane(result.body_rotation[:1],
-                                                  result.joint_position[:1], body,
-                                                  plane["origin"], plane["normal"]))
-    u = placed_plane(result.body_rotation[:1], result.joint_position[:1], body,
-                     np.zeros(3), plane["u"])[1][0]
+    origin, normal = (
+        x[0]
+        for x in placed_plane(
+            result.body_rotation[:1],
+            result.joint_position[:1],
+            body,
+            plane["origin"],
+            plane["normal"],
+        )
+    )
+    u = placed_plane(
+        result.body_rotation[:1], result.joint_position[:1], body, np.zeros(3), plane["u"]
+    )[1][0]
     top = origin + u * plane["half_u"]
     roles = Roles.from_metadata(result.metadata)
     head = roles.link("head")
@@ -81,9 +94,11 @@ def seat_geometry(result: Result, source: str = "the result") -> SeatGeometry:
     hips = [result.joint_position[0, joints.index(roles.joint(j))] for j in HIPS]
     h_point = np.mean(hips, axis=0)
     head_top = float(np.max(centres[:, 2] + radii))
-    return SeatGeometry(backset=float(point[0] - face_x) * 1e3,
-                        effective_height=float((top - h_point) @ u) * 1e3,
-                        below_head_top=(head_top - float(top[2])) * 1e3)
+    return SeatGeometry(
+        backset=float(point[0] - face_x) * 1e3,
+        effective_height=float((top - h_point) @ u) * 1e3,
+        below_head_top=(head_top - float(top[2])) * 1e3,
+    )
 
 
 def _spheres(result: Result, drawing: dict, link: str) -> tuple[np.ndarray, np.ndarray]:
@@ -91,7 +106,11 @@ def _spheres(result: Result, drawing: dict, link: str) -> tuple[np.ndarray, np.n
     spheres = [s for s in drawing.get("spheres", []) if s["link"] == link]
     if not spheres:
         raise ProtocolError(f"the result has no collision spheres on the head link {link!r}")
-    centres = np.array([result.joint_position[0, s["joint_id"] - 1]
-                        + result.body_rotation[0, s["joint_id"] - 1] @ np.asarray(s["center"])
-                        for s in spheres])
+    centres = np.array(
+        [
+            result.joint_position[0, s["joint_id"] - 1]
+            + result.body_rotation[0, s["joint_id"] - 1] @ np.asarray(s["center"])
+            for s in spheres
+        ]
+    )
     return centres, np.array([s["radius"] for s in spheres])

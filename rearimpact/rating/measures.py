@@ -143,8 +143,11 @@ class Run:
         force = result.channels.get(HEADREST_CHANNEL)
         self.contact = None if force is None else head_restraint_contact(self.t, force)
         t0 = float(self.t[0])
-        end = self.contact[1] if self.contact is not None and self.contact[1] > t0 else (
-            t0 + NIC_DEFAULT_DURATION)
+        end = (
+            self.contact[1]
+            if self.contact is not None and self.contact[1] > t0
+            else (t0 + NIC_DEFAULT_DURATION)
+        )
         self.hrc_window = (t0, min(end, float(self.t[-1])))
 
     def window(self, name: str) -> tuple[float, float]:
@@ -155,8 +158,7 @@ class Run:
         """Return ``channel`` filtered with CFC ``cfc``."""
         return cfc_filter(self.result.channels[channel], self.dt, cfc)
 
-    def measure(self, name: str, cfc: int | None, window: str,
-                frame: str | None = None) -> Value:
+    def measure(self, name: str, cfc: int | None, window: str, frame: str | None = None) -> Value:
         """Return measure ``name`` (:data:`MEASURES`) with filter ``cfc`` over ``window``.
 
         ``frame`` (:data:`FRAMES`) is the frame of a framed measure's accelerations. The
@@ -165,9 +167,13 @@ class Run:
         value = self._measure(name, cfc, window, frame)
         at_end = value.time is not None and value.time >= self.t[-1] - 0.5 * self.dt
         if value.flag is None and at_end:
-            return Value(value.value, value.time, value.series,
-                         f"extreme at the record's end (t = {1e3 * self.t[-1]:.1f} ms): the "
-                         "true extreme may lie after it")
+            return Value(
+                value.value,
+                value.time,
+                value.series,
+                f"extreme at the record's end (t = {1e3 * self.t[-1]:.1f} ms): the "
+                "true extreme may lie after it",
+            )
         return value
 
     def _measure(self, name: str, cfc: int | None, window: str, frame: str | None) -> Value:
@@ -182,8 +188,12 @@ class Run:
             value, at = nic(self.t, head, t1, window=span)
             return Value(max(value, 0.0), at, 0.2 * rel + v_rel * v_rel)
         if name == "nkm":
-            modes = nkm(self.t, self.filtered("upper_neck_fx_N", cfc),
-                        self.filtered("upper_neck_my_Nm", cfc), window=span)
+            modes = nkm(
+                self.t,
+                self.filtered("upper_neck_fx_N", cfc),
+                self.filtered("upper_neck_my_Nm", cfc),
+                window=span,
+            )
             return Value(modes["max"][0], modes["max"][1])
         if name == "t1_x_acceleration":
             return _peak(self.t, self.filtered(FRAMES[frame][1], cfc) / G, mask)
@@ -194,8 +204,10 @@ class Run:
         if name == "head_rebound_velocity":
             return self._rebound()
         if name == "t_hrc_start":
-            return Value(None if self.contact is None else self.contact[0] * 1e3,
-                         None if self.contact is None else self.contact[0])
+            return Value(
+                None if self.contact is None else self.contact[0] * 1e3,
+                None if self.contact is None else self.contact[0],
+            )
         if name == "seatback_deflection":
             rotation = self.result.channels.get("seatback_rotation_deg")
             if rotation is None:
@@ -208,12 +220,17 @@ class Run:
         names = list(result.body_names)
         b = names.index(Roles.from_metadata(result.metadata).link("head"))
         try:
-            value, at = head_rebound_velocity(self.t, result.com_position[:, b, 0],
-                                              result.com_velocity[:, b, 0])
+            value, at = head_rebound_velocity(
+                self.t, result.com_position[:, b, 0], result.com_velocity[:, b, 0]
+            )
         except ChannelError:
-            return Value(0.0, float(self.t[-1]), None,
-                         f"no rebound: the head is still moving rearward at the record's end "
-                         f"(t = {1e3 * self.t[-1]:.1f} ms)")
+            return Value(
+                0.0,
+                float(self.t[-1]),
+                None,
+                f"no rebound: the head is still moving rearward at the record's end "
+                f"(t = {1e3 * self.t[-1]:.1f} ms)",
+            )
         return Value(max(value, 0.0), at)
 
 

@@ -225,8 +225,9 @@ def load_protocol(name_or_path: str | Path) -> Protocol:
     path = PROTOCOL_DIR / f"{name}.toml" if name in protocol_names() else Path(text)
     if not (path.suffix == ".toml" and path.is_file()):
         known = ", ".join((*protocol_names(), *ALIASES))
-        raise ProtocolError(f"--protocol {text}: no such protocol; allowed: {known}, or a "
-                            "protocol TOML file")
+        raise ProtocolError(
+            f"--protocol {text}: no such protocol; allowed: {known}, or a protocol TOML file"
+        )
     with _as_protocol_error():
         return _read(path.resolve())
 
@@ -239,15 +240,17 @@ def _as_protocol_error() -> Iterator[None]:
         raise ProtocolError(str(exc)) from None
 
 
-def _number(table: Table, key: str, default: Any = MISSING,
-            low: float | None = None) -> float | None:
+def _number(
+    table: Table, key: str, default: Any = MISSING, low: float | None = None
+) -> float | None:
     """Read a finite number (at least ``low``); ``None`` when absent and the default is None."""
     value = table.raw(key, default)
     if value is None and default is None:
         return None
     if not is_number(value) or (low is not None and value < low):
-        raise table.fail(key, value, "allowed: a finite number" +
-                         ("" if low is None else f" >= {low:g}"))
+        raise table.fail(
+            key, value, "allowed: a finite number" + ("" if low is None else f" >= {low:g}")
+        )
     return float(value)
 
 
@@ -255,8 +258,9 @@ def _provenance(table: Table) -> Provenance:
     source = table.string("source")
     checked = table.raw("checked")
     if not isinstance(checked, bool):
-        raise table.fail("checked", checked, "allowed: true or false (read in the protocol "
-                         "document itself?)")
+        raise table.fail(
+            "checked", checked, "allowed: true or false (read in the protocol document itself?)"
+        )
     return Provenance(source, checked)
 
 
@@ -273,8 +277,9 @@ def _read(path: Path) -> Protocol:
     head = top.table("protocol")
     name = head.string("name")
     if name != path.stem:
-        raise head.fail("name", name, f"allowed: the file's stem {path.stem!r} (the name "
-                        "selects the file)")
+        raise head.fail(
+            "name", name, f"allowed: the file's stem {path.stem!r} (the name selects the file)"
+        )
     title, document = head.string("title"), head.string("document")
     kind = head.string("kind", choices=KINDS)
     max_points = _number(head, "max_points", low=0.0) if kind == "points" else None
@@ -291,8 +296,9 @@ def _read(path: Path) -> Protocol:
     else:
         extra["rules"] = _rating_rules(top, pulses, criteria)
     top.done()
-    return Protocol(path, name, title, document, kind, max_points, provenance, pulses,
-                    criteria, **extra)
+    return Protocol(
+        path, name, title, document, kind, max_points, provenance, pulses, criteria, **extra
+    )
 
 
 def _pulses(table: Table, kind: str) -> dict[str, PulseSpec]:
@@ -308,8 +314,11 @@ def _pulses(table: Table, kind: str) -> dict[str, PulseSpec]:
         shape = sub.string("scenario_pulse", choices=tuple(STANDARD_PULSES))
         twin = next((p.name for p in out.values() if p.scenario_pulse == shape), None)
         if twin is not None:
-            raise sub.fail("scenario_pulse", shape, f"allowed: a shape no other pulse runs "
-                           f"(pulses.{twin} runs it)")
+            raise sub.fail(
+                "scenario_pulse",
+                shape,
+                f"allowed: a shape no other pulse runs (pulses.{twin} runs it)",
+            )
         points = _number(sub, "max_points", low=0.0) if kind == "points" else None
         out[name] = PulseSpec(name, shape, points, _provenance(sub))
         sub.done()
@@ -324,8 +333,7 @@ def _criterion(table: Table, pulses: dict[str, PulseSpec], kind: str) -> Criteri
     if MEASURES[measure].filtered:
         cfc = table.raw("cfc")
         if cfc not in FILTER_CLASSES or isinstance(cfc, bool):
-            raise table.fail("cfc", cfc, "allowed: one of " +
-                             ", ".join(map(str, FILTER_CLASSES)))
+            raise table.fail("cfc", cfc, "allowed: one of " + ", ".join(map(str, FILTER_CLASSES)))
     else:
         cfc = table.raw("cfc", None)
         if cfc is not None:
@@ -336,13 +344,17 @@ def _criterion(table: Table, pulses: dict[str, PulseSpec], kind: str) -> Criteri
         frame = table.string("frame", choices=tuple(FRAMES))
         frame_source = table.string("frame_source")
     elif table.raw("frame", None) is not None:
-        raise table.fail("frame", table.raw("frame"), f"allowed: none (measure {measure} "
-                         "reads no acceleration)")
+        raise table.fail(
+            "frame", table.raw("frame"), f"allowed: none (measure {measure} reads no acceleration)"
+        )
     higher = _number(table, "higher_limit", None)
     lower = _number(table, "lower_limit", None)
     if (higher is None) != (lower is None):
-        raise table.fail("higher_limit" if higher is None else "lower_limit", None,
-                         "allowed: both higher_limit and lower_limit, or neither")
+        raise table.fail(
+            "higher_limit" if higher is None else "lower_limit",
+            None,
+            "allowed: both higher_limit and lower_limit, or neither",
+        )
     if higher is not None and not higher < lower:
         raise table.fail("lower_limit", lower, f"allowed: a number > higher_limit = {higher:g}")
     capping = _number(table, "capping_limit", None)
@@ -353,10 +365,26 @@ def _criterion(table: Table, pulses: dict[str, PulseSpec], kind: str) -> Criteri
         raise table.fail("capping_group", group, "allowed: only with a capping_limit")
     points = _number(table, "max_points", 0.0, low=0.0)
     if (points > 0.0) != (higher is not None) and kind == "points":
-        raise table.fail("max_points", points, "allowed: > 0 exactly when the criterion has "
-                         "higher and lower limits")
-    criterion = Criterion(pulse, name, measure, cfc, window, higher, lower, capping, group,
-                          points, _provenance(table), frame, frame_source)
+        raise table.fail(
+            "max_points",
+            points,
+            "allowed: > 0 exactly when the criterion has higher and lower limits",
+        )
+    criterion = Criterion(
+        pulse,
+        name,
+        measure,
+        cfc,
+        window,
+        higher,
+        lower,
+        capping,
+        group,
+        points,
+        _provenance(table),
+        frame,
+        frame_source,
+    )
     table.done()
     return criterion
 
@@ -365,8 +393,10 @@ def _check_groups(path: Path, criteria: tuple[Criterion, ...]) -> None:
     seen: set[tuple[str, str]] = set()
     for c in criteria:
         if (c.pulse, c.name) in seen:
-            raise ProtocolError(f"{path}: criteria: {c.name!r} twice on pulse {c.pulse!r}; "
-                                "allowed: one entry per criterion and pulse")
+            raise ProtocolError(
+                f"{path}: criteria: {c.name!r} twice on pulse {c.pulse!r}; "
+                "allowed: one entry per criterion and pulse"
+            )
         seen.add((c.pulse, c.name))
     groups: dict[tuple[str, str], int] = {}
     for c in criteria:
@@ -374,23 +404,34 @@ def _check_groups(path: Path, criteria: tuple[Criterion, ...]) -> None:
             groups[(c.pulse, c.capping_group)] = groups.get((c.pulse, c.capping_group), 0) + 1
     lonely = [key for key, count in groups.items() if count < 2]
     if lonely:
-        raise ProtocolError(f"{path}: criteria: capping_group {lonely[0][1]!r} on pulse "
-                            f"{lonely[0][0]!r} has one member; allowed: two or more")
+        raise ProtocolError(
+            f"{path}: criteria: capping_group {lonely[0][1]!r} on pulse "
+            f"{lonely[0][0]!r} has one member; allowed: two or more"
+        )
 
 
-def _check_points(path: Path, max_points: float, pulses: dict[str, PulseSpec],
-                  criteria: tuple[Criterion, ...], geometry: float) -> None:
+def _check_points(
+    path: Path,
+    max_points: float,
+    pulses: dict[str, PulseSpec],
+    criteria: tuple[Criterion, ...],
+    geometry: float,
+) -> None:
     """Each pulse's criteria add up to its points, and the pulses and geometry to the total."""
     for pulse in pulses.values():
         total = sum(c.max_points for c in criteria if c.pulse == pulse.name)
         if abs(total - pulse.max_points) > 1e-9:
-            raise ProtocolError(f"{path}: pulses.{pulse.name}.max_points = "
-                                f"{pulse.max_points:g}; allowed: the sum of its criteria's "
-                                f"max_points, {total:g}")
+            raise ProtocolError(
+                f"{path}: pulses.{pulse.name}.max_points = "
+                f"{pulse.max_points:g}; allowed: the sum of its criteria's "
+                f"max_points, {total:g}"
+            )
     total = sum(p.max_points for p in pulses.values()) + geometry
     if abs(total - max_points) > 1e-9:
-        raise ProtocolError(f"{path}: protocol.max_points = {max_points:g}; allowed: the "
-                            f"pulses' and the geometry's max_points together, {total:g}")
+        raise ProtocolError(
+            f"{path}: protocol.max_points = {max_points:g}; allowed: the "
+            f"pulses' and the geometry's max_points together, {total:g}"
+        )
 
 
 def _points_geometry(table: Table) -> PointsGeometry:
@@ -398,8 +439,9 @@ def _points_geometry(table: Table) -> PointsGeometry:
     rules = []
     positions = _array(table, "test_position")
     if not positions:
-        raise table.fail("test_position", [], "allowed: one or more [[geometry.test_position]] "
-                         "rules")
+        raise table.fail(
+            "test_position", [], "allowed: one or more [[geometry.test_position]] rules"
+        )
     for sub in positions:
         name = sub.string("name")
         measure = sub.string("measure", choices=("effective_height", "backset"))
@@ -410,8 +452,13 @@ def _points_geometry(table: Table) -> PointsGeometry:
     seats = low.raw("front_seats")
     if not isinstance(seats, int) or isinstance(seats, bool) or seats < 1:
         raise low.fail("front_seats", seats, "allowed: an integer >= 1")
-    lowest = LowestRearmost(_number(low, "height_at_least"), _number(low, "backset_at_most"),
-                            _number(low, "credit", low=0.0), seats, _provenance(low))
+    lowest = LowestRearmost(
+        _number(low, "height_at_least"),
+        _number(low, "backset_at_most"),
+        _number(low, "credit", low=0.0),
+        seats,
+        _provenance(low),
+    )
     low.done()
     geometry = PointsGeometry(max_points, tuple(rules), lowest, _provenance(table))
     table.done()
@@ -419,17 +466,20 @@ def _points_geometry(table: Table) -> PointsGeometry:
 
 
 def _modifier(table: Table) -> Modifier:
-    modifier = Modifier(table.string("name"), _number(table, "points"), table.string("rule"),
-                        _provenance(table))
+    modifier = Modifier(
+        table.string("name"), _number(table, "points"), table.string("rule"), _provenance(table)
+    )
     table.done()
     return modifier
 
 
-def _rating_rules(top: Table, pulses: dict[str, PulseSpec],
-                  criteria: tuple[Criterion, ...]) -> RatingRules:
+def _rating_rules(
+    top: Table, pulses: dict[str, PulseSpec], criteria: tuple[Criterion, ...]
+) -> RatingRules:
     if len(pulses) != 1:
-        raise ProtocolError(f"{top.path}: [pulses] has {len(pulses)} pulses; allowed: one for "
-                            "kind = \"rating\"")
+        raise ProtocolError(
+            f'{top.path}: [pulses] has {len(pulses)} pulses; allowed: one for kind = "rating"'
+        )
     names = tuple(c.name for c in criteria)
     design = top.table("seat_design")
     tests = []
@@ -442,12 +492,18 @@ def _rating_rules(top: Table, pulses: dict[str, PulseSpec],
     shear, tension = neck.string("shear", choices=names), neck.string("tension", choices=names)
     classes = []
     for sub in _array(neck, "classes"):
-        classes.append((sub.string("name", choices=NECK_CLASSES),
-                        _number(sub, "shear_at_most"), _number(sub, "tension_at_most")))
+        classes.append(
+            (
+                sub.string("name", choices=NECK_CLASSES),
+                _number(sub, "shear_at_most"),
+                _number(sub, "tension_at_most"),
+            )
+        )
         sub.done()
     otherwise = neck.string("otherwise", choices=NECK_CLASSES)
-    _check_ladder(neck, "classes", [c[0] for c in classes], otherwise, NECK_CLASSES,
-                  [c[1:] for c in classes])
+    _check_ladder(
+        neck, "classes", [c[0] for c in classes], otherwise, NECK_CLASSES, [c[1:] for c in classes]
+    )
     neck_provenance = _provenance(neck)
     neck.done()
     table = top.table("dynamic_rating")
@@ -461,12 +517,18 @@ def _rating_rules(top: Table, pulses: dict[str, PulseSpec],
     geometry = top.table("geometry")
     zones = []
     for sub in _array(geometry, "zones"):
-        zones.append((sub.string("rating", choices=RATINGS), _number(sub, "backset_at_most"),
-                      _number(sub, "below_head_top_at_most")))
+        zones.append(
+            (
+                sub.string("rating", choices=RATINGS),
+                _number(sub, "backset_at_most"),
+                _number(sub, "below_head_top_at_most"),
+            )
+        )
         sub.done()
     zone_otherwise = geometry.string("otherwise", choices=RATINGS)
-    _check_ladder(geometry, "zones", [z[0] for z in zones], zone_otherwise, RATINGS,
-                  [z[1:] for z in zones])
+    _check_ladder(
+        geometry, "zones", [z[0] for z in zones], zone_otherwise, RATINGS, [z[1:] for z in zones]
+    )
     zones_provenance = _provenance(geometry)
     geometry.done()
     overall = top.table("overall")
@@ -477,14 +539,33 @@ def _rating_rules(top: Table, pulses: dict[str, PulseSpec],
     overall.string("rule", choices=("worse of geometry and dynamic",))
     overall_provenance = _provenance(overall)
     overall.done()
-    return RatingRules(tuple(tests), design_provenance, shear, tension, tuple(classes),
-                       otherwise, neck_provenance, dynamic, dynamic_provenance, tuple(zones),
-                       zone_otherwise, zones_provenance, tuple(tested), untested,
-                       overall_provenance)
+    return RatingRules(
+        tuple(tests),
+        design_provenance,
+        shear,
+        tension,
+        tuple(classes),
+        otherwise,
+        neck_provenance,
+        dynamic,
+        dynamic_provenance,
+        tuple(zones),
+        zone_otherwise,
+        zones_provenance,
+        tuple(tested),
+        untested,
+        overall_provenance,
+    )
 
 
-def _check_ladder(table: Table, key: str, names: list[str], otherwise: str,
-                  order: tuple[str, ...], limits: list[tuple[float, ...]]) -> None:
+def _check_ladder(
+    table: Table,
+    key: str,
+    names: list[str],
+    otherwise: str,
+    order: tuple[str, ...],
+    limits: list[tuple[float, ...]],
+) -> None:
     """Check IIHS classes or zones: each of ``order`` once, in order, limits increasing.
 
     ``otherwise`` is the last of ``order``; every limit rises from one entry to the next.
@@ -494,9 +575,15 @@ def _check_ladder(table: Table, key: str, names: list[str], otherwise: str,
     """
     wanted = list(order)
     if names + [otherwise] != wanted:
-        raise table.fail(key, names + [otherwise], f"allowed: each of {', '.join(order)} "
-                         f"once, in that order ({key} then otherwise)")
+        raise table.fail(
+            key,
+            names + [otherwise],
+            f"allowed: each of {', '.join(order)} once, in that order ({key} then otherwise)",
+        )
     for k in range(1, len(limits)):
         if not all(a < b for a, b in zip(limits[k - 1], limits[k], strict=True)):
-            raise table.fail(f"{key}[{k}]", list(limits[k]), "allowed: every limit above "
-                             f"the one of {key}[{k - 1}], {list(limits[k - 1])}")
+            raise table.fail(
+                f"{key}[{k}]",
+                list(limits[k]),
+                f"allowed: every limit above the one of {key}[{k - 1}], {list(limits[k - 1])}",
+            )

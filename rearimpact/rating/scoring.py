@@ -52,8 +52,12 @@ def score_criterion(criterion: Criterion, value: float | None, time: float | Non
     """Return ``criterion``'s points (None if unscored) and whether it reaches its capping limit."""
     points = None
     if criterion.scored:
-        points = sliding_points(0.0 if value is None else value, criterion.higher_limit,
-                                criterion.lower_limit, criterion.max_points)
+        points = sliding_points(
+            0.0 if value is None else value,
+            criterion.higher_limit,
+            criterion.lower_limit,
+            criterion.max_points,
+        )
     capping = criterion.capping_limit is not None and reaches(value, criterion.capping_limit)
     return Scored(criterion, value, time, points, capping)
 
@@ -76,8 +80,9 @@ class PulseScore:
 def score_pulse(scored: tuple[Scored, ...], max_points: float) -> PulseScore:
     """Return the score of one pulse from its criteria's outcomes (module docstring)."""
     raw = sum(s.points for s in scored if s.points is not None)
-    capped = [s.criterion.name for s in scored
-              if s.reaches_capping and s.criterion.capping_group is None]
+    capped = [
+        s.criterion.name for s in scored if s.reaches_capping and s.criterion.capping_group is None
+    ]
     groups: dict[str, list[bool]] = {}
     for s in scored:
         if s.criterion.capping_group is not None:
@@ -102,13 +107,16 @@ def points_geometry(geometry: PointsGeometry, measured: dict[str, float]) -> Geo
     The simulated seat has one head-restraint position: it is the test position and the
     lowest, rearmost one, and every front seat is this seat.
     """
-    rules = {rule.name: sliding_points(measured[rule.measure], rule.higher_limit,
-                                       rule.lower_limit, 1.0)
-             for rule in geometry.test_position}
+    rules = {
+        rule.name: sliding_points(measured[rule.measure], rule.higher_limit, rule.lower_limit, 1.0)
+        for rule in geometry.test_position
+    }
     test = min(rules.values())
     low = geometry.lowest_rearmost
-    meets = (measured["effective_height"] >= low.height_at_least
-             and measured["backset"] <= low.backset_at_most)
+    meets = (
+        measured["effective_height"] >= low.height_at_least
+        and measured["backset"] <= low.backset_at_most
+    )
     credit = low.credit if meets else 0.0
     return GeometryScore(rules, test, credit, min(geometry.max_points, test + credit))
 
@@ -127,18 +135,23 @@ class IihsRating:
 
 def neck_class(rules: RatingRules, shear: float, tension: float) -> str:
     """Return the first neck-force class whose limits both values meet, else the last."""
-    return next((name for name, fx, fz in rules.neck_classes if shear <= fx and tension <= fz),
-                rules.neck_otherwise)
+    return next(
+        (name for name, fx, fz in rules.neck_classes if shear <= fx and tension <= fz),
+        rules.neck_otherwise,
+    )
 
 
 def geometry_zone(rules: RatingRules, backset: float, below_head_top: float) -> str:
     """Return the first geometry zone whose limits both values meet, else the last."""
-    return next((rating for rating, b, h in rules.zones
-                 if backset <= b and below_head_top <= h), rules.zone_otherwise)
+    return next(
+        (rating for rating, b, h in rules.zones if backset <= b and below_head_top <= h),
+        rules.zone_otherwise,
+    )
 
 
-def iihs_rating(rules: RatingRules, values: dict[str, float | None], backset: float,
-                below_head_top: float) -> IihsRating:
+def iihs_rating(
+    rules: RatingRules, values: dict[str, float | None], backset: float, below_head_top: float
+) -> IihsRating:
     """Return the IIHS rating of a seat.
 
     Args:
@@ -147,8 +160,9 @@ def iihs_rating(rules: RatingRules, values: dict[str, float | None], backset: fl
         backset: measured backset [mm].
         below_head_top: measured distance from the head top down to the restraint top [mm].
     """
-    passed = any(values[name] is not None and values[name] <= at_most
-                 for name, at_most in rules.seat_design)
+    passed = any(
+        values[name] is not None and values[name] <= at_most for name, at_most in rules.seat_design
+    )
     neck = neck_class(rules, values[rules.shear] or 0.0, values[rules.tension] or 0.0)
     dynamic = rules.dynamic[passed][neck]
     zone = geometry_zone(rules, backset, below_head_top)

@@ -92,8 +92,7 @@ def quantity(name: str) -> str:
     return name
 
 
-def refined(scenario: Scenario, factor: float = 4, tighten: float = DOPRI5_TIGHTENING
-            ) -> Scenario:
+def refined(scenario: Scenario, factor: float = 4, tighten: float = DOPRI5_TIGHTENING) -> Scenario:
     """Return ``scenario`` with a finer integrator, everything else unchanged.
 
     Args:
@@ -112,8 +111,9 @@ def refined(scenario: Scenario, factor: float = 4, tighten: float = DOPRI5_TIGHT
     if settings.method == "rk4":
         finer = dataclasses.replace(settings, step=settings.step / factor)
     elif settings.method == "dopri5":
-        finer = dataclasses.replace(settings, rtol=settings.rtol / tighten,
-                                    atol=settings.atol / tighten)
+        finer = dataclasses.replace(
+            settings, rtol=settings.rtol / tighten, atol=settings.atol / tighten
+        )
     else:  # pragma: no cover - IntegratorSettings admits no other method
         raise ScenarioError(f"refined: no refinement for integrator {settings.method!r}")
     return scenario.replace(integrator=finer)
@@ -161,8 +161,12 @@ def _available(value: float | None) -> bool:
     return value is not None and math.isfinite(value)
 
 
-def compare(coarse: Mapping[str, float] | Result, fine: Mapping[str, float] | Result,
-            rel: float = 0.01, deg: float = 0.1) -> list[Deviation]:
+def compare(
+    coarse: Mapping[str, float] | Result,
+    fine: Mapping[str, float] | Result,
+    rel: float = 0.01,
+    deg: float = 0.1,
+) -> list[Deviation]:
     """Return the deviation of every figure between a coarse and a fine run.
 
     The rule: a rotation (:func:`figure_kind`, in degrees) may differ by ``deg`` degrees;
@@ -215,14 +219,23 @@ def compare(coarse: Mapping[str, float] | Result, fine: Mapping[str, float] | Re
         else:
             difference = math.nan
             ok = not (_available(a) or _available(b))
-        out.append(Deviation(
-            name, float(a) if _available(a) else math.nan,
-            float(b) if _available(b) else math.nan, difference, allowed, ok, kind))
+        out.append(
+            Deviation(
+                name,
+                float(a) if _available(a) else math.nan,
+                float(b) if _available(b) else math.nan,
+                difference,
+                allowed,
+                ok,
+                kind,
+            )
+        )
     return out
 
 
-def check(scenario: Scenario | str | Path, factor: float = 4, rel: float = 0.01,
-          deg: float = 0.1) -> list[Deviation]:
+def check(
+    scenario: Scenario | str | Path, factor: float = 4, rel: float = 0.01, deg: float = 0.1
+) -> list[Deviation]:
     """Run ``scenario`` as shipped and :func:`refined`, and :func:`compare` the figures.
 
     Args:
@@ -251,14 +264,17 @@ def _number(x: float) -> str:
 
 def format_table(deviations: Iterable[Deviation], only_failures: bool = False) -> list[str]:
     """Return a text table of deviations: name, coarse, fine, diff, allowed, used, ok."""
-    lines = [f"{'figure':<32} {'coarse':>12} {'fine':>12} {'diff':>12} {'allowed':>12} "
-             f"{'used':>7}  ok"]
+    lines = [
+        f"{'figure':<32} {'coarse':>12} {'fine':>12} {'diff':>12} {'allowed':>12} {'used':>7}  ok"
+    ]
     for d in deviations:
         if only_failures and d.ok:
             continue
         unit = " deg" if d.kind == ROTATION else ""
         used = f"{100 * d.ratio:6.0f}%" if math.isfinite(d.ratio) else f"{'inf':>7}"
-        lines.append(f"{d.name:<32} {_number(d.coarse)} {_number(d.fine)} "
-                     f"{_number(d.difference)} {_number(d.allowed)} {used}  "
-                     f"{'ok' if d.ok else 'FAIL'}{unit}")
+        lines.append(
+            f"{d.name:<32} {_number(d.coarse)} {_number(d.fine)} "
+            f"{_number(d.difference)} {_number(d.allowed)} {used}  "
+            f"{'ok' if d.ok else 'FAIL'}{unit}"
+        )
     return lines

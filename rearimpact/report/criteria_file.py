@@ -48,10 +48,17 @@ def criteria_data(criteria: InjuryCriteria, metadata: dict) -> dict:
         "scenario": metadata.get("name"),
         "rearimpact_version": metadata.get("rearimpact_version"),
         "whiplash_window_s": window(criteria.window),
-        "criteria": {name: {"value": _number(c.value), "unit": c.unit,
-                            "time_s": _number(c.time), "filter": c.filter,
-                            "window_s": window(c.window), "note": c.note}
-                     for name, c in criteria.values.items()},
+        "criteria": {
+            name: {
+                "value": _number(c.value),
+                "unit": c.unit,
+                "time_s": _number(c.time),
+                "filter": c.filter,
+                "window_s": window(c.window),
+                "note": c.note,
+            }
+            for name, c in criteria.values.items()
+        },
         "unavailable": dict(criteria.unavailable),
     }
 
@@ -65,6 +72,7 @@ def write_criteria(directory: str | Path, criteria: InjuryCriteria, metadata: di
     Raises:
         OutputError: the file cannot be written there.
     """
-    text = json.dumps(criteria_data(criteria, metadata), indent=2, ensure_ascii=False,
-                      allow_nan=False)
+    text = json.dumps(
+        criteria_data(criteria, metadata), indent=2, ensure_ascii=False, allow_nan=False
+    )
     return write_text(Path(directory) / CRITERIA_FILE, text + "\n", "--out")

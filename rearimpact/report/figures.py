@@ -25,8 +25,11 @@ from rearimpact.results.result import Result
 __all__ = ["SUMMARY_CHANNELS", "ChannelPeak", "RunFigures", "run_figures"]
 
 SUMMARY_CHANNELS = (
-    "chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg",
-    "head_accel_g", "chest_accel_g",
+    "chest_rotation_deg",
+    "neck_rotation_deg",
+    "head_chest_rotation_deg",
+    "head_accel_g",
+    "chest_accel_g",
 )
 """The channels whose peaks a run reports, before each force element's force."""
 

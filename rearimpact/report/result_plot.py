@@ -18,8 +18,11 @@ from rearimpact.outputs import write_file
 from rearimpact.results.result import Result
 
 PANELS = (
-    ("Sagittal rotation", "deg",
-     ("chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg")),
+    (
+        "Sagittal rotation",
+        "deg",
+        ("chest_rotation_deg", "neck_rotation_deg", "head_chest_rotation_deg"),
+    ),
     ("Acceleration", "g", ("head_accel_g", "chest_accel_g")),
     ("Contact and belt force", "N", None),
     ("Upper neck force (SAE J211)", "N", ("upper_neck_fx_N", "upper_neck_fz_N")),
@@ -63,8 +66,7 @@ def plot_result(result: Result, path: str | Path) -> Path:
         if curves:
             ax.legend(fontsize=7, loc="best")
         else:
-            ax.text(0.5, 0.5, "no such channel in this result", ha="center",
-                    transform=ax.transAxes)
+            ax.text(0.5, 0.5, "no such channel in this result", ha="center", transform=ax.transAxes)
         ax.set_title(title, fontsize=10)
         ax.set_ylabel(f"[{unit}]")
         ax.grid(alpha=0.3)
@@ -73,7 +75,8 @@ def plot_result(result: Result, path: str | Path) -> Path:
     name = result.metadata.get("name", "result")
     figure.suptitle(f"{name}: {result.metadata.get('pulse', '')}", fontsize=11)
     try:
-        return write_file(path, lambda staged: figure.savefig(staged, dpi=110, format="png"),
-                          "--out")
+        return write_file(
+            path, lambda staged: figure.savefig(staged, dpi=110, format="png"), "--out"
+        )
     finally:
         plt.close(figure)

@@ -32,10 +32,14 @@ def summary_lines(result: Result, figures: RunFigures | None = None) -> list[str
     lines += figures.criteria.summary_lines()
     residual = np.max(np.abs(result.energy["residual"]))
     scale = max(np.max(np.abs(result.energy["pulse_work"])), 1.0)
-    lines.append(f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
-                 f"the pulse work); dissipated {result.energy['dissipated'][-1]:.1f} J")
-    lines.append(f"integrator: {meta['integrator']}, {meta['steps']} steps, "
-                 f"{meta['rhs_evaluations']} right-hand-side evaluations")
+    lines.append(
+        f"energy residual: max {residual:.3g} J ({100 * residual / scale:.3g} % of "
+        f"the pulse work); dissipated {result.energy['dissipated'][-1]:.1f} J"
+    )
+    lines.append(
+        f"integrator: {meta['integrator']}, {meta['steps']} steps, "
+        f"{meta['rhs_evaluations']} right-hand-side evaluations"
+    )
     if "settling" in meta:
         lines.append(Rest.from_json(meta["settling"]).summary_line())
     return lines + seatback_lines(result)
@@ -54,12 +58,16 @@ def seatback_lines(result: Result) -> list[str]:
     lines = []
     k = int(np.argmax(rotation))
     if rotation[k] > PLAUSIBLE_ROTATION_DEG:
-        lines.append(f"warning: the seatback turned {rotation[k]:.1f} deg rearward (at "
-                     f"{result.time[k] * 1e3:.0f} ms), beyond the {PLAUSIBLE_ROTATION_DEG:g} "
-                     "deg at which Euro NCAP caps a seat: not a plausible production seat")
+        lines.append(
+            f"warning: the seatback turned {rotation[k]:.1f} deg rearward (at "
+            f"{result.time[k] * 1e3:.0f} ms), beyond the {PLAUSIBLE_ROTATION_DEG:g} "
+            "deg at which Euro NCAP caps a seat: not a plausible production seat"
+        )
     stop = result.channels.get(f"{RECLINER}_stop_moment_Nm")
     if stop is not None and np.max(stop) > 0:
         j = int(np.argmax(stop))
-        lines.append(f"warning: the seatback reached its end stop (peak {stop[j]:.0f} N·m at "
-                     f"{result.time[j] * 1e3:.0f} ms): the recliner did not hold it")
+        lines.append(
+            f"warning: the seatback reached its end stop (peak {stop[j]:.0f} N·m at "
+            f"{result.time[j] * 1e3:.0f} ms): the recliner did not hold it"
+        )
     return lines

@@ -43,12 +43,17 @@ ARRAY_FIELDS = (
 RESULT_FILE = "result.npz"
 CSV_FILE = "channels.csv"
 NAME_KEYS = ("body_names", "joint_names", "channels_names", "energy_names")
-REQUIRED_KEYS = (*ARRAY_FIELDS, "channels_names", "channels_values", "energy_names",
-                 "energy_values", "metadata")
+REQUIRED_KEYS = (
+    *ARRAY_FIELDS,
+    "channels_names",
+    "channels_values",
+    "energy_names",
+    "energy_values",
+    "metadata",
+)
 CSV_CHUNK = 2000
 """Rows of ``channels.csv`` formatted at once (:meth:`Result.write_csv`)."""
-TARGET_ALLOWED = ("a new or empty directory, or one holding only an older result rearimpact "
-                  "wrote")
+TARGET_ALLOWED = "a new or empty directory, or one holding only an older result rearimpact wrote"
 FORMAT_KEY = "format"
 FORMAT = 2
 """The layout of ``result.npz``: 2 stores every real array but ``time`` as float32,
@@ -156,8 +161,9 @@ class Result:
         """
         if name in self.channels:
             return self.channels[name]
-        raise ChannelError(f"channel = '{name}' is not in the result; allowed: "
-                           f"{', '.join(sorted(self.channels))}")
+        raise ChannelError(
+            f"channel = '{name}' is not in the result; allowed: {', '.join(sorted(self.channels))}"
+        )
 
     def body_index(self, link: str) -> int:
         """Index of a body (link name) in the per-body arrays."""
@@ -191,9 +197,14 @@ class Result:
             for k, x in enumerate((self.com_position, self.com_velocity, self.com_acceleration))
         )
 
-    def save(self, directory: str | Path, option: str = "result directory",
-             inputs: tuple[str | Path, ...] = (), clean_staging: bool = True,
-             with_csv: bool = False) -> Path:
+    def save(
+        self,
+        directory: str | Path,
+        option: str = "result directory",
+        inputs: tuple[str | Path, ...] = (),
+        clean_staging: bool = True,
+        with_csv: bool = False,
+    ) -> Path:
         """Write ``result.npz`` (and ``channels.csv`` if ``with_csv``) as all of ``directory``.
 
         The files are written into a temporary sibling directory that then replaces
@@ -240,12 +251,12 @@ class Result:
             if with_csv:
                 self.write_csv(staging / CSV_FILE)
 
-        return replace_directory(directory, write, option, TARGET_ALLOWED, inputs,
-                                 clean_staging)
+        return replace_directory(directory, write, option, TARGET_ALLOWED, inputs, clean_staging)
 
     @staticmethod
-    def check_target(directory: str | Path, option: str = "result directory",
-                     inputs: tuple[str | Path, ...] = ()) -> Path:
+    def check_target(
+        directory: str | Path, option: str = "result directory", inputs: tuple[str | Path, ...] = ()
+    ) -> Path:
         """Check before a run that :meth:`save` may write ``directory``; return it absolute.
 
         Raises:
@@ -270,7 +281,7 @@ class Result:
         with tmp.open("w", newline="") as handle:
             handle.write(header.getvalue())
             for start in range(0, len(table), CSV_CHUNK):
-                handle.write(_csv_rows(table[start:start + CSV_CHUNK]))
+                handle.write(_csv_rows(table[start : start + CSV_CHUNK]))
         tmp.replace(path)
 
     @classmethod
@@ -288,16 +299,22 @@ class Result:
         """
         path = Path(directory) / RESULT_FILE
         if Path(directory).is_file():
-            raise ResultError(f"{directory}: a file, not a result folder; allowed: the folder "
-                              f"holding {RESULT_FILE} (the --out of rearimpact run)")
+            raise ResultError(
+                f"{directory}: a file, not a result folder; allowed: the folder "
+                f"holding {RESULT_FILE} (the --out of rearimpact run)"
+            )
         if not path.is_file():
-            raise ResultError(f"{path}: no saved result here; allowed: the folder holding "
-                              f"{RESULT_FILE} (the --out of rearimpact run)")
+            raise ResultError(
+                f"{path}: no saved result here; allowed: the folder holding "
+                f"{RESULT_FILE} (the --out of rearimpact run)"
+            )
         z = _read_npz(path)
         version = z.pop(FORMAT_KEY, np.asarray(1))
         if version.shape != () or version.dtype.kind not in "iu" or int(version) > FORMAT:
-            raise ResultError(f"{path}: result format {version!s}; allowed: 1 to {FORMAT} "
-                              "(a newer rearimpact wrote it)")
+            raise ResultError(
+                f"{path}: result format {version!s}; allowed: 1 to {FORMAT} "
+                "(a newer rearimpact wrote it)"
+            )
         missing = [key for key in REQUIRED_KEYS if key not in z]
         if missing:
             raise ResultError(f"{path}: not a complete result: missing {', '.join(missing)}")
@@ -306,8 +323,10 @@ class Result:
             names = _checked(path, f"{group}_names", z[f"{group}_names"])
             values = _checked(path, f"{group}_values", z[f"{group}_values"])
             if values.ndim != 2 or len(values) != len(names):
-                raise ResultError(f"{path}: {group}_values has shape {values.shape}; expected "
-                                  f"({len(names)}, samples) for {len(names)} names")
+                raise ResultError(
+                    f"{path}: {group}_values has shape {values.shape}; expected "
+                    f"({len(names)}, samples) for {len(names)} names"
+                )
             kwargs[group] = dict(zip(names.tolist(), values, strict=True))
         kwargs["metadata"] = _metadata(path, z["metadata"])
         try:
@@ -361,8 +380,9 @@ def _write_npz(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
 
     The arrays named in :data:`FULL_PRECISION` keep their type.
     """
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED,
-                         compresslevel=COMPRESSION_LEVEL) as archive:
+    with zipfile.ZipFile(
+        path, "w", zipfile.ZIP_DEFLATED, compresslevel=COMPRESSION_LEVEL
+    ) as archive:
         for key, value in arrays.items():
             array = np.asarray(value)
             if array.dtype.kind == "f" and key not in FULL_PRECISION:
@@ -383,16 +403,20 @@ def _read_npz(path: Path) -> dict[str, np.ndarray]:
         reason = " ".join(str(exc).split()) or type(exc).__name__
         if "pickle" in reason:
             reason = "neither a zip of .npy arrays nor a .npy array"
-        raise ResultError(f"{path}: not a readable result file ({reason}); allowed: the "
-                          "result.npz written by rearimpact run or Result.save") from None
+        raise ResultError(
+            f"{path}: not a readable result file ({reason}); allowed: the "
+            "result.npz written by rearimpact run or Result.save"
+        ) from None
 
 
 def _checked(path: Path, key: str, array: np.ndarray) -> np.ndarray:
     """Check the element type of a stored array: text for names, real numbers otherwise."""
     if key in NAME_KEYS:
         if array.dtype.kind != "U" or array.ndim != 1:
-            raise ResultError(f"{path}: {key} holds {array.dtype} of shape {array.shape}; "
-                              "expected a 1-D array of text")
+            raise ResultError(
+                f"{path}: {key} holds {array.dtype} of shape {array.shape}; "
+                "expected a 1-D array of text"
+            )
     elif array.dtype.kind not in "fiu":
         raise ResultError(f"{path}: {key} holds {array.dtype}; expected real numbers")
     elif array.dtype.kind == "f":
@@ -402,16 +426,17 @@ def _checked(path: Path, key: str, array: np.ndarray) -> np.ndarray:
 
 def _metadata(path: Path, array: np.ndarray) -> dict:
     if array.dtype.kind != "U" or array.ndim != 0:
-        raise ResultError(f"{path}: metadata holds {array.dtype} of shape {array.shape}; "
-                          "expected JSON text")
+        raise ResultError(
+            f"{path}: metadata holds {array.dtype} of shape {array.shape}; expected JSON text"
+        )
     try:
         metadata = json.loads(str(array))
     except ValueError as exc:
         raise ResultError(f"{path}: metadata is not valid JSON ({exc})") from None
     except RecursionError:
-        raise ResultError(f"{path}: metadata nests too deep to read; expected the JSON "
-                          "object rearimpact writes") from None
+        raise ResultError(
+            f"{path}: metadata nests too deep to read; expected the JSON object rearimpact writes"
+        ) from None
     if not isinstance(metadata, dict):
-        raise ResultError(f"{path}: metadata is {type(metadata).__name__}; expected a JSON "
-                          "object")
+        raise ResultError(f"{path}: metadata is {type(metadata).__name__}; expected a JSON object")
     return metadata

@@ -91,8 +91,9 @@ def _measure(result, metrics: tuple[Metric, ...]) -> dict[str, float]:
             value, at = math.nan, math.nan
         else:
             known = [*criteria.values, *criteria.unavailable]
-            raise ScenarioError(f"criterion = '{m.criterion}' is not computed; allowed: "
-                                f"{', '.join(known)}")
+            raise ScenarioError(
+                f"criterion = '{m.criterion}' is not computed; allowed: {', '.join(known)}"
+            )
         out.update(zip(m.columns, (float(value), float(at)), strict=True))
     return out
 
@@ -107,15 +108,26 @@ def run_case(task: CaseTask) -> CaseOutcome:
         try:
             result = simulate(scenario_from_data(task.data, task.scenario_path))
             values = _measure(result, task.metrics)
-            curves = {} if task.curves is None else resample(
-                np.asarray(result.time), {c: result.channel(c) for c in task.curves.channels},
-                task.curves)
+            curves = (
+                {}
+                if task.curves is None
+                else resample(
+                    np.asarray(result.time),
+                    {c: result.channel(c) for c in task.curves.channels},
+                    task.curves,
+                )
+            )
             if task.save_dir is not None:
-                keep_channels(result, task.saved_channels).save(task.save_dir,
-                                                                clean_staging=False)
+                keep_channels(result, task.saved_channels).save(task.save_dir, clean_staging=False)
         except Exception as exc:
             message = " ".join(f"{type(exc).__name__}: {exc}".split())
-            return CaseOutcome(task.index, {}, message, time.perf_counter() - start,
-                               warnings=tuple(dict.fromkeys(raised)))
-    return CaseOutcome(task.index, values, "", time.perf_counter() - start, curves,
-                       tuple(dict.fromkeys(raised)))
+            return CaseOutcome(
+                task.index,
+                {},
+                message,
+                time.perf_counter() - start,
+                warnings=tuple(dict.fromkeys(raised)),
+            )
+    return CaseOutcome(
+        task.index, values, "", time.perf_counter() - start, curves, tuple(dict.fromkeys(raised))
+    )

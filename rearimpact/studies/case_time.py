@@ -47,13 +47,17 @@ def simulated_seconds(data: dict) -> float:
     """The time a case's scenario tables simulate, settling included [s]."""
     run = data.get("simulation", {})
     return float(run.get("settle_time", Scenario.settle_time)) + float(
-        run.get("duration", Scenario.duration))
+        run.get("duration", Scenario.duration)
+    )
 
 
 def rate_of(walls: Iterable[tuple[float, float]]) -> float | None:
     """The median wall time per simulated second of ``(wall [s], simulated [s])`` pairs."""
-    rates = [wall / simulated for wall, simulated in walls
-             if simulated > 0 and wall > 0 and math.isfinite(wall / simulated)]
+    rates = [
+        wall / simulated
+        for wall, simulated in walls
+        if simulated > 0 and wall > 0 and math.isfinite(wall / simulated)
+    ]
     return statistics.median(rates) if rates else None
 
 
@@ -77,8 +81,7 @@ def _stored() -> dict[str, float]:
         return {}
     if not isinstance(found, dict):
         return {}
-    return {k: v for k, v in found.items()
-            if isinstance(v, float) and math.isfinite(v) and v > 0}
+    return {k: v for k, v in found.items() if isinstance(v, float) and math.isfinite(v) and v > 0}
 
 
 def stored_rate(study: Path) -> float | None:
@@ -100,8 +103,9 @@ def store_rate(study: Path, rate: float | None) -> None:
         pass
 
 
-def long_design_line(case_wall: float, cases: int, parallel: int,
-                     source: str = "the first case") -> str | None:
+def long_design_line(
+    case_wall: float, cases: int, parallel: int, source: str = "the first case"
+) -> str | None:
     """The warning for ``cases`` cases of ``case_wall`` [s] each on ``parallel`` workers.
 
     Args:
@@ -116,9 +120,11 @@ def long_design_line(case_wall: float, cases: int, parallel: int,
     estimate = case_wall * math.ceil(cases / parallel)
     if not estimate > LONG_DESIGN:
         return None
-    return (f"rearimpact: warning: at the rate of {source} ({case_wall:.1f} s a case, "
-            f"{parallel} at a time) the {cases} cases take about {estimate / 3600:.1f} h; "
-            "Ctrl-C stops the sweep and --resume continues it")
+    return (
+        f"rearimpact: warning: at the rate of {source} ({case_wall:.1f} s a case, "
+        f"{parallel} at a time) the {cases} cases take about {estimate / 3600:.1f} h; "
+        "Ctrl-C stops the sweep and --resume continues it"
+    )
 
 
 def hung_after(slowest: float | None) -> float:
@@ -135,8 +141,12 @@ def hung_after(slowest: float | None) -> float:
 
 def hung_message(waited: float, slowest: float | None) -> str:
     """The error recorded for a case that was taken as hung after ``waited`` [s]."""
-    basis = ("no case time was known" if slowest is None else
-             f"{HUNG_FACTOR:g} x the slowest case, {slowest:.1f} s, at least "
-             f"{HUNG_MINIMUM:g} s")
-    return (f"hung: no case finished for {waited:.0f} s ({basis}); its worker is alive but "
-            "not answering; the sweep stopped waiting for it (--retry-failed runs it again)")
+    basis = (
+        "no case time was known"
+        if slowest is None
+        else f"{HUNG_FACTOR:g} x the slowest case, {slowest:.1f} s, at least {HUNG_MINIMUM:g} s"
+    )
+    return (
+        f"hung: no case finished for {waited:.0f} s ({basis}); its worker is alive but "
+        "not answering; the sweep stopped waiting for it (--retry-failed runs it again)"
+    )

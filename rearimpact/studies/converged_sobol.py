@@ -73,11 +73,14 @@ def design(study: Study, runs: int) -> Study:
     seed = study.sampling.seed
     names = study.parameters
     unit = qmc.Sobol(len(names), scramble=True, seed=seed).random_base2(
-        math.ceil(math.log2(MAX_RUNS)))[:runs]
+        math.ceil(math.log2(MAX_RUNS))
+    )[:runs]
     dists = [study.distributions[name] for name in names]
     columns = [dist.ppf(unit[:, j]) for j, dist in enumerate(dists)]
-    cases = tuple(Case(i, dict(zip(names, map(float, row), strict=True)))
-                  for i, row in enumerate(zip(*columns, strict=True)))
+    cases = tuple(
+        Case(i, dict(zip(names, map(float, row), strict=True)))
+        for i, row in enumerate(zip(*columns, strict=True))
+    )
     return replace(study, cases=cases, sampling=Sampling(METHOD, runs, seed, unit))
 
 
@@ -86,24 +89,34 @@ def fit_all(study: Study, out: Path) -> dict[str, tuple[ChaosIndices, int]]:
     fitted = {}
     for metric, y in metric_values(study, out / TABLE).items():
         ok = np.isfinite(y)
-        fitted[metric] = (chaos_indices(study.sampling.unit[ok], y[ok],
-                                        seed=study.sampling.seed), int((~ok).sum()))
+        fitted[metric] = (
+            chaos_indices(study.sampling.unit[ok], y[ok], seed=study.sampling.seed),
+            int((~ok).sum()),
+        )
     return fitted
 
 
-def round_line(study: Study, fitted: dict[str, tuple[ChaosIndices, int]], target: float,
-               seconds_per_run: float | None) -> str:
+def round_line(
+    study: Study,
+    fitted: dict[str, tuple[ChaosIndices, int]],
+    target: float,
+    seconds_per_run: float | None,
+) -> str:
     """The line printed after a round: the widths against the target, per metric."""
     parts = []
     for metric, (chaos, left_out) in fitted.items():
         j = chaos.widest
-        part = (f"{metric} {2 * chaos.ST_conf[j]:.3f} ({study.parameters[j]}; degree "
-                f"{chaos.degree} q={chaos.truncation:g}, {chaos.terms} terms, "
-                f"Q2 {chaos.q2:.3f}")
+        part = (
+            f"{metric} {2 * chaos.ST_conf[j]:.3f} ({study.parameters[j]}; degree "
+            f"{chaos.degree} q={chaos.truncation:g}, {chaos.terms} terms, "
+            f"Q2 {chaos.q2:.3f}"
+        )
         parts.append(part + (f", {left_out} runs without a value)" if left_out else ")"))
     rate = "" if seconds_per_run is None else f"; {seconds_per_run:.2f} s wall per run"
-    return (f"sobol-pce, {len(study.cases)} runs{rate}: widest ST interval (target "
-            f"< {target:g}): " + "; ".join(parts))
+    return (
+        f"sobol-pce, {len(study.cases)} runs{rate}: widest ST interval (target "
+        f"< {target:g}): " + "; ".join(parts)
+    )
 
 
 def widest(fitted: dict[str, tuple[ChaosIndices, int]]) -> float:
@@ -123,9 +136,13 @@ def rows(study: Study, fitted: dict[str, tuple[ChaosIndices, int]]) -> list[dict
     out = []
     for metric, (chaos, _) in fitted.items():
         for j, name in enumerate(study.parameters):
-            out.append({"parameter": name, "metric": metric,
-                        **{c: float(getattr(chaos, c)[j])
-                           for c in ("S1", "S1_conf", "ST", "ST_conf")}})
+            out.append(
+                {
+                    "parameter": name,
+                    "metric": metric,
+                    **{c: float(getattr(chaos, c)[j]) for c in ("S1", "S1_conf", "ST", "ST_conf")},
+                }
+            )
     return out
 
 
@@ -144,8 +161,7 @@ def recorded_size(table: Path) -> int:
     if not table.exists():
         return 0
     ids = [row[0] for row in read_table(table)[1]]
-    return max((int(i.removeprefix("case_")) + 1 for i in ids if i.startswith("case_")),
-               default=0)
+    return max((int(i.removeprefix("case_")) + 1 for i in ids if i.startswith("case_")), default=0)
 
 
 def first_size(study: Study) -> int:
@@ -185,8 +201,9 @@ def run_converged_sobol(
             grown = design(study, runs)
             bar = SweepProgress() if progress else None
             try:
-                summary = run_sweep(grown, out, executor, resume, on_case=bar,
-                                    on_start=bar and bar.start)
+                summary = run_sweep(
+                    grown, out, executor, resume, on_case=bar, on_start=bar and bar.start
+                )
             finally:
                 if bar is not None:
                     bar.close()
@@ -196,20 +213,27 @@ def run_converged_sobol(
             on_round(round_line(grown, fitted, target, rate))
             width = widest(fitted)
             if width < target:
-                notes.append(f"converged: every total index's 95 % interval is narrower "
-                             f"than {target:g} after {runs} runs (widest {width:.3f})")
+                notes.append(
+                    f"converged: every total index's 95 % interval is narrower "
+                    f"than {target:g} after {runs} runs (widest {width:.3f})"
+                )
                 break
             if runs >= MAX_RUNS:
-                notes.append(f"not converged: the widest total-index interval is "
-                             f"{width:.3f} after {runs} runs (the most this design grows "
-                             f"to); target {target:g}")
+                notes.append(
+                    f"not converged: the widest total-index interval is "
+                    f"{width:.3f} after {runs} runs (the most this design grows "
+                    f"to); target {target:g}"
+                )
                 break
             runs = next_size(runs, width, target)
     table = rows(grown, fitted)
     write_indices(out / INDICES, table)
     shutil.copyfile(out / TABLE, out / SAMPLES)
     charts = plot_indices(grown, table, out)
-    notes += [f"{metric}: Q2 {chaos.q2:.3f} (the surrogate's cross-validated share of the "
-              "variance explained; its indices cover only that share)"
-              for metric, (chaos, _) in fitted.items() if chaos.q2 < 0.9]
+    notes += [
+        f"{metric}: Q2 {chaos.q2:.3f} (the surrogate's cross-validated share of the "
+        "variance explained; its indices cover only that share)"
+        for metric, (chaos, _) in fitted.items()
+        if chaos.q2 < 0.9
+    ]
     return SensitivityReport(summary, (out / INDICES, out / SAMPLES, *charts), tuple(notes))

@@ -32,8 +32,9 @@ CURVES = "curves"
 """Directory of the stored curves inside a study's output directory."""
 
 
-def resample(time: np.ndarray, channels: dict[str, np.ndarray], curves: Curves
-             ) -> dict[str, np.ndarray]:
+def resample(
+    time: np.ndarray, channels: dict[str, np.ndarray], curves: Curves
+) -> dict[str, np.ndarray]:
     """Return ``time`` [s] every ``curves.interval`` from 0 and each curve channel there.
 
     Args:
@@ -43,8 +44,10 @@ def resample(time: np.ndarray, channels: dict[str, np.ndarray], curves: Curves
     """
     count = int(np.floor(time[-1] / curves.interval * (1 + 1e-9))) + 1
     grid = np.arange(count) * curves.interval
-    return {"time": grid, **{name: np.interp(grid, time, channels[name])
-                             for name in curves.channels}}
+    return {
+        "time": grid,
+        **{name: np.interp(grid, time, channels[name]) for name in curves.channels},
+    }
 
 
 def curve_path(out: Path, case_id: str) -> Path:
@@ -83,28 +86,42 @@ def read_curves(out: Path, case_ids: list[str], channel: str) -> tuple[np.ndarra
         if time is None:
             time = t
         elif t.shape != time.shape or not np.array_equal(t, time):
-            raise ResultError(f"{path}: times differ from those of {case_ids[0]}; allowed: "
-                              "the curves of one study run")
+            raise ResultError(
+                f"{path}: times differ from those of {case_ids[0]}; allowed: "
+                "the curves of one study run"
+            )
         rows.append(x)
     return (np.zeros(0) if time is None else time), np.array(rows, dtype=float)
 
 
 def _stored_curve(path: Path, case_id: str, channel: str) -> tuple[np.ndarray, np.ndarray]:
     """Read and check one case's ``time`` and ``channel`` from its curve file."""
-    allowed = ("allowed: a curve file written by rearimpact sweep or sensitivity (run it "
-               "again with --resume)")
+    allowed = (
+        "allowed: a curve file written by rearimpact sweep or sensitivity (run it "
+        "again with --resume)"
+    )
     try:
         with np.load(path, allow_pickle=False) as data:
             t, x = data["time"], data[channel]
-    except (OSError, KeyError, ValueError, EOFError, zipfile.BadZipFile, TypeError,
-            AttributeError) as exc:
+    except (
+        OSError,
+        KeyError,
+        ValueError,
+        EOFError,
+        zipfile.BadZipFile,
+        TypeError,
+        AttributeError,
+    ) as exc:
         reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise ResultError(f"{path}: no stored curve {channel!r} of {case_id} ({reason}); "
-                          f"{allowed}") from None
+        raise ResultError(
+            f"{path}: no stored curve {channel!r} of {case_id} ({reason}); {allowed}"
+        ) from None
     for name, array in (("time", t), (channel, x)):
         if array.ndim != 1 or array.dtype.kind not in "iuf" or array.shape != t.shape:
-            raise ResultError(f"{path}: {name} holds {array.dtype} of shape {array.shape}; "
-                              f"allowed: one real number per stored time; {allowed}")
+            raise ResultError(
+                f"{path}: {name} holds {array.dtype} of shape {array.shape}; "
+                f"allowed: one real number per stored time; {allowed}"
+            )
     if t.size < 1 or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         raise ResultError(f"{path}: time is not finite and increasing; {allowed}")
     return t, x

@@ -75,15 +75,19 @@ def _open_locked(path: Path, what: str) -> int:
     """
     while True:
         if path.is_symlink() or (path.exists() and not path.is_file()):
-            raise RearImpactError(f"--out {path.parent}: {path.name} is not the lock file "
-                                  "rearimpact makes (a link or not a regular file), so it is "
-                                  "never written; allowed: a directory without it (remove it)")
+            raise RearImpactError(
+                f"--out {path.parent}: {path.name} is not the lock file "
+                "rearimpact makes (a link or not a regular file), so it is "
+                "never written; allowed: a directory without it (remove it)"
+            )
         fd = os.open(path, os.O_RDWR | os.O_CREAT | NO_FOLLOW, 0o644)
         if not _try_lock(fd):
             with os.fdopen(fd, encoding="utf-8", errors="replace") as handle:
                 holder = " ".join(handle.read().split()) or "a process that is starting"
-            raise DirectoryLocked(f"{path.parent}: in use by another {what} ({holder}); "
-                                  f"allowed: wait for it to end, or another --out")
+            raise DirectoryLocked(
+                f"{path.parent}: in use by another {what} ({holder}); "
+                f"allowed: wait for it to end, or another --out"
+            )
         try:
             same = os.path.samestat(os.fstat(fd), os.stat(path))
         except FileNotFoundError:
@@ -113,9 +117,11 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
     except (DirectoryLocked, RearImpactError):
         raise
     except OSError as exc:
-        raise RearImpactError(f"--out {directory}: cannot use it as an output directory "
-                              f"({exc.strerror or exc}); allowed: a writable directory "
-                              "path") from None
+        raise RearImpactError(
+            f"--out {directory}: cannot use it as an output directory "
+            f"({exc.strerror or exc}); allowed: a writable directory "
+            "path"
+        ) from None
     _held.add(fd)
     try:
         os.ftruncate(fd, 0)

@@ -78,8 +78,9 @@ class DaskExecutor(Executor):
         try:
             workers = len(self.client.scheduler_info()["workers"])
         except (OSError, TimeoutError) as exc:
-            raise RearImpactError(f"lost the Dask scheduler {self.client.scheduler.address}: "
-                                  f"{exc}") from None
+            raise RearImpactError(
+                f"lost the Dask scheduler {self.client.scheduler.address}: {exc}"
+            ) from None
         now = time.monotonic()
         if workers:
             self.without_workers_since = None
@@ -87,9 +88,11 @@ class DaskExecutor(Executor):
         if self.without_workers_since is None:
             self.without_workers_since = now
         if now - self.without_workers_since >= LOST_WORKER_GRACE:
-            raise RearImpactError(f"the Dask cluster at {self.client.scheduler.address} has "
-                                  f"had no worker for {LOST_WORKER_GRACE:g} s (its workers "
-                                  "died or left); start workers on it")
+            raise RearImpactError(
+                f"the Dask cluster at {self.client.scheduler.address} has "
+                f"had no worker for {LOST_WORKER_GRACE:g} s (its workers "
+                "died or left); start workers on it"
+            )
 
 
 def check_scheduler_address(address: str) -> None:
@@ -101,18 +104,23 @@ def check_scheduler_address(address: str) -> None:
     try:
         from distributed.comm import get_address_host_port
     except ImportError:
-        raise RearImpactError("--scheduler needs the optional 'distributed' package: "
-                              "pip install 'rearimpact[dask]'") from None
+        raise RearImpactError(
+            "--scheduler needs the optional 'distributed' package: pip install 'rearimpact[dask]'"
+        ) from None
     scheme = address.split("://", 1)[0] if "://" in address else "tcp"
     if scheme not in SCHEDULER_SCHEMES:
-        raise RearImpactError(f"--scheduler {address!r}: the protocol {scheme}:// is not "
-                              f"supported; allowed: {', '.join(SCHEDULER_SCHEMES)}, e.g. "
-                              "tcp://127.0.0.1:8786 or tls://host:8786")
+        raise RearImpactError(
+            f"--scheduler {address!r}: the protocol {scheme}:// is not "
+            f"supported; allowed: {', '.join(SCHEDULER_SCHEMES)}, e.g. "
+            "tcp://127.0.0.1:8786 or tls://host:8786"
+        )
     try:
         get_address_host_port(address)
     except ValueError as exc:
-        raise RearImpactError(f"--scheduler {address!r}: {exc}; allowed: an address such as "
-                              "tcp://127.0.0.1:8786 or tcp://[::1]:8786") from None
+        raise RearImpactError(
+            f"--scheduler {address!r}: {exc}; allowed: an address such as "
+            "tcp://127.0.0.1:8786 or tcp://[::1]:8786"
+        ) from None
     if scheme == "tls":
         _check_tls(address)
 
@@ -129,15 +137,18 @@ def _check_tls(address: str) -> None:
     try:
         context = Security().get_connection_args("client")["ssl_context"]
     except (OSError, ValueError, TypeError) as exc:
-        raise RearImpactError(f"--scheduler {address!r}: the Dask TLS configuration cannot be "
-                              f"used ({' '.join(str(exc).split())}); allowed: valid "
-                              "distributed.comm.tls settings") from None
+        raise RearImpactError(
+            f"--scheduler {address!r}: the Dask TLS configuration cannot be "
+            f"used ({' '.join(str(exc).split())}); allowed: valid "
+            "distributed.comm.tls settings"
+        ) from None
     if context is None:
         raise RearImpactError(
             f"--scheduler {address!r}: a tls:// scheduler needs the client's certificates, "
             "and Dask's configuration names none; allowed: set distributed.comm.tls.ca-file, "
             "distributed.comm.tls.client.cert and .key (a Dask YAML file or "
-            "DASK_DISTRIBUTED__COMM__TLS__CA_FILE and the like), or a tcp:// address")
+            "DASK_DISTRIBUTED__COMM__TLS__CA_FILE and the like), or a tcp:// address"
+        )
 
 
 @contextmanager
@@ -157,8 +168,9 @@ def dask_executor(address: str) -> Iterator[DaskExecutor]:
     try:
         client = Client(address, timeout="10s")
     except (OSError, TimeoutError, TypeError, ValueError) as exc:
-        raise RearImpactError(f"cannot reach the Dask scheduler at {address}: "
-                              f"{' '.join(str(exc).split())}") from None
+        raise RearImpactError(
+            f"cannot reach the Dask scheduler at {address}: {' '.join(str(exc).split())}"
+        ) from None
     try:
         yield DaskExecutor(client)
     finally:

@@ -109,8 +109,10 @@ def level_curves(path: Path = NIGHTINGALE) -> dict[tuple[str, str], tuple[np.nda
     lines = path.read_text().splitlines()
     modes, curves = lines[0].split(";"), lines[1].split(";")
     values = np.array([[float(x) for x in line.split(";")] for line in lines[3:] if line])
-    return {(modes[i], curves[i]): (np.abs(values[:, i]), np.abs(values[:, i + 1]))
-            for i in range(0, values.shape[1], 2)}
+    return {
+        (modes[i], curves[i]): (np.abs(values[:, i]), np.abs(values[:, i + 1]))
+        for i in range(0, values.shape[1], 2)
+    }
 
 
 def joint_rotation(mode: str, joint: str, path: Path = NIGHTINGALE) -> np.ndarray:
@@ -130,11 +132,16 @@ def fit_side(rotation: np.ndarray) -> SideFit:
 
     def residuals(p: np.ndarray) -> np.ndarray:
         law = SideFit(*p, rms=0.0)
-        return np.r_[law.moment(rotation) - MOMENT_GRID,
-                     3.0 * MOMENT_GRID[-1] * (law.moment(anchor)[0] - failure) / failure]
+        return np.r_[
+            law.moment(rotation) - MOMENT_GRID,
+            3.0 * MOMENT_GRID[-1] * (law.moment(anchor)[0] - failure) / failure,
+        ]
 
-    fit = least_squares(residuals, [2.0, 5.0, 0.8 * rotation[-1], 100.0],
-                        bounds=([0.0, 0.0, 0.01, 0.0], [np.inf, np.inf, math.pi / 2, np.inf]))
+    fit = least_squares(
+        residuals,
+        [2.0, 5.0, 0.8 * rotation[-1], 100.0],
+        bounds=([0.0, 0.0, 0.01, 0.0], [np.inf, np.inf, math.pi / 2, np.inf]),
+    )
     law = SideFit(*fit.x, rms=0.0)
     rms = float(np.sqrt(np.mean((law.moment(rotation) - MOMENT_GRID) ** 2)))
     return SideFit(*fit.x, rms=rms)
@@ -149,10 +156,18 @@ def neck_tables(damping: dict[str, float]) -> dict[str, dict[str, float]]:
     out = {}
     for joint in JOINT_LEVELS:
         flexion, extension = (fit_side(joint_rotation(m, joint)) for m in ("FLEX", "EXT"))
-        out[joint] = {"k1_neg": extension.k1, "k1_pos": flexion.k1, "k3_neg": extension.k3,
-                      "k3_pos": flexion.k3, "c": damping[joint], "lower": -extension.stop,
-                      "upper": flexion.stop, "k_stop_lower": extension.k_stop,
-                      "k_stop_upper": flexion.k_stop, "e_stop": E_STOP}
+        out[joint] = {
+            "k1_neg": extension.k1,
+            "k1_pos": flexion.k1,
+            "k3_neg": extension.k3,
+            "k3_pos": flexion.k3,
+            "c": damping[joint],
+            "lower": -extension.stop,
+            "upper": flexion.stop,
+            "k_stop_lower": extension.k_stop,
+            "k_stop_upper": flexion.k_stop,
+            "e_stop": E_STOP,
+        }
     return out
 
 
@@ -160,8 +175,9 @@ def joint_set_text(damping: dict[str, float], note: str) -> str:
     """Return ``joints_human.toml``: the literature set with the neck's y axes replaced."""
     text = DEFAULT_JOINTS_FILE.read_text()
     for joint, keys in neck_tables(damping).items():
-        body = "".join(f"{k} = {float(f'{v:.6g}') if abs(v) > 1e-9 else 0.0!r}\n"
-                       for k, v in keys.items())
+        body = "".join(
+            f"{k} = {float(f'{v:.6g}') if abs(v) > 1e-9 else 0.0!r}\n" for k, v in keys.items()
+        )
         table = f"[{joint}.y]  # human: θ < 0 extension, θ > 0 flexion\n{body}\n"
         text, count = re.subn(rf"\[{joint}\.y\][^\[]*", table, text, count=1)
         if count != 1:
@@ -173,7 +189,8 @@ def joint_set_text(damping: dict[str, float], note: str) -> str:
         " C2-T1 in lower_neck,\n# reaching the segments' failure level 10 deg past the data;"
         " damping fitted on Stemper\n# 2004 at 1.8 m/s only (docs/neck.md). Every other"
         " joint and axis: joints.toml,\n# whose comments follow (its neck comments describe"
-        " the Hybrid III law it replaces).\n#\n")
+        " the Hybrid III law it replaces).\n#\n"
+    )
     return header + text
 
 
@@ -216,29 +233,39 @@ def calibrate(max_evaluations: int = 20) -> tuple[dict[str, float], dict, list[s
             return value
 
         start = np.log([START_DAMPING[j] for j in JOINT_LEVELS])
-        fit = minimize(objective, start, method="Nelder-Mead",
-                       options={"maxfev": max_evaluations, "xatol": 0.05, "fatol": 1e-3})
-    damping = dict(zip(JOINT_LEVELS, np.clip(np.exp(fit.x), *DAMPING_BOUNDS).tolist(),
-                       strict=True))
+        fit = minimize(
+            objective,
+            start,
+            method="Nelder-Mead",
+            options={"maxfev": max_evaluations, "xatol": 0.05, "fatol": 1e-3},
+        )
+    damping = dict(zip(JOINT_LEVELS, np.clip(np.exp(fit.x), *DAMPING_BOUNDS).tolist(), strict=True))
     return damping, fit, log
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Refit the damping (``--out DIR``) or score the shipped set (``--score``)."""
-    parser = argparse.ArgumentParser(prog="python -m rearimpact.studies.human_neck",
-                                     description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m rearimpact.studies.human_neck", description=__doc__.splitlines()[0]
+    )
     parser.add_argument("--out", type=Path, help="folder for joints_human.toml and the report")
     parser.add_argument("--max-evaluations", type=int, default=20)
-    parser.add_argument("--score", action="store_true",
-                        help="score the shipped joints_human.toml on both Stemper speeds")
+    parser.add_argument(
+        "--score",
+        action="store_true",
+        help="score the shipped joints_human.toml on both Stemper speeds",
+    )
     args = parser.parse_args(argv)
     if args.score:
         for speed in EXPERIMENTS:
             role = "calibration" if speed == CALIBRATION_SPEED else "prediction"
-            for kind, (inside, iso) in scores(run_experiment(JOINT_SETS["human"], speed),
-                                              speed).items():
-                print(f"stemper2004_{speed} ({role}) {kind}: inside {100 * inside:.0f} %, "
-                      f"ISO/TS 18571 {iso:.3f}")
+            for kind, (inside, iso) in scores(
+                run_experiment(JOINT_SETS["human"], speed), speed
+            ).items():
+                print(
+                    f"stemper2004_{speed} ({role}) {kind}: inside {100 * inside:.0f} %, "
+                    f"ISO/TS 18571 {iso:.3f}"
+                )
         return 0
     if args.out is None:
         parser.error("give --out DIR or --score")
@@ -246,10 +273,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         check_file(args.out / name, "--out")
     damping, fit, log = calibrate(args.max_evaluations)
     today = datetime.date.today().isoformat()
-    write_text(args.out / "joints_human.toml", joint_set_text(damping, f"fitted {today}"),
-               "--out")
-    lines = [f'date = "{today}"', f'fitted_on = "stemper2004_{CALIBRATION_SPEED}"',
-             f"evaluations = {fit.nfev}", f"objective = {fit.fun:.6g}", "", "[damping]"]
+    write_text(args.out / "joints_human.toml", joint_set_text(damping, f"fitted {today}"), "--out")
+    lines = [
+        f'date = "{today}"',
+        f'fitted_on = "stemper2004_{CALIBRATION_SPEED}"',
+        f"evaluations = {fit.nfev}",
+        f"objective = {fit.fun:.6g}",
+        "",
+        "[damping]",
+    ]
     lines += [f"{joint} = {c:.6g}  # [N·m·s/rad]" for joint, c in damping.items()]
     lines += ["", "# trials:"] + [f"# {entry}" for entry in log]
     write_text(args.out / "human_neck_calibration.toml", "\n".join(lines) + "\n", "--out")

@@ -98,8 +98,9 @@ def multi_indices(dimensions: int, degree: int, truncation: float) -> np.ndarray
     """The exponents (terms x dimensions) of an expansion, the constant first (chaospy)."""
     import chaospy
 
-    return chaospy.glexindex(start=0, stop=degree + 1, dimensions=dimensions,
-                             cross_truncation=truncation)
+    return chaospy.glexindex(
+        start=0, stop=degree + 1, dimensions=dimensions, cross_truncation=truncation
+    )
 
 
 def term_count(dimensions: int, degree: int, truncation: float) -> int:
@@ -150,8 +151,9 @@ def _indices(coef: np.ndarray, involves: np.ndarray) -> tuple[np.ndarray, np.nda
     return s1, st
 
 
-def pursuit(psi: np.ndarray, y: np.ndarray, most: int,
-            held_out: np.ndarray | None = None) -> tuple[list[int], list[np.ndarray]]:
+def pursuit(
+    psi: np.ndarray, y: np.ndarray, most: int, held_out: np.ndarray | None = None
+) -> tuple[list[int], list[np.ndarray]]:
     """Orthogonal matching pursuit of ``y`` on the columns of ``psi`` (column 0 first).
 
     Each step adds the column most correlated (after normalising) with the residual and
@@ -241,8 +243,10 @@ def _choose(unit: np.ndarray, y: np.ndarray) -> tuple[int, float, np.ndarray, np
     """The sparse expansion of least cross-validated error: degree, q, terms, involves, error."""
     n, d = unit.shape
     if n < smallest_runs(d):
-        raise ValueError(f"{n} runs support no expansion in {d} parameters; allowed: at "
-                         f"least {smallest_runs(d)} runs")
+        raise ValueError(
+            f"{n} runs support no expansion in {d} parameters; allowed: at "
+            f"least {smallest_runs(d)} runs"
+        )
     best = None
     for q in TRUNCATIONS:
         least, stale = np.inf, 0
@@ -265,8 +269,9 @@ def _choose(unit: np.ndarray, y: np.ndarray) -> tuple[int, float, np.ndarray, np
     return degree, q, psi[:, chosen], exponents[chosen] > 0, error
 
 
-def chaos_indices(unit: np.ndarray, y: np.ndarray, seed: int = 1,
-                  resamples: int = RESAMPLES) -> ChaosIndices:
+def chaos_indices(
+    unit: np.ndarray, y: np.ndarray, seed: int = 1, resamples: int = RESAMPLES
+) -> ChaosIndices:
     """Fit an expansion to the runs ``(unit, y)`` and return its Sobol indices.
 
     Args:

@@ -34,11 +34,11 @@ def end_with(parent: int) -> None:
     read with ``os.getppid()`` here: a parent that died before this process started would
     otherwise be mistaken for its new parent.
     """
-    threading.Thread(target=_watch, args=(parent,), name="orphan-watchdog",
-                     daemon=True).start()
+    threading.Thread(target=_watch, args=(parent,), name="orphan-watchdog", daemon=True).start()
 
 
 def process_pool(workers: int | None = None) -> ProcessPoolExecutor:
     """A pool of ``workers`` processes (default: the number of CPUs) that die with it."""
-    return ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
-                               initializer=end_with, initargs=(os.getpid(),))
+    return ProcessPoolExecutor(
+        max_workers=workers or os.cpu_count(), initializer=end_with, initargs=(os.getpid(),)
+    )

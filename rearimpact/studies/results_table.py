@@ -23,8 +23,15 @@ TABLE = "results.csv"
 def header(study: Study) -> list[str]:
     """The columns of the results table."""
     metric_columns = [c for m in study.metrics for c in m.columns]
-    return ["case", *_base_column(study), *study.parameters, *metric_columns, "status",
-            "wall_s", "error"]
+    return [
+        "case",
+        *_base_column(study),
+        *study.parameters,
+        *metric_columns,
+        "status",
+        "wall_s",
+        "error",
+    ]
 
 
 def _base_column(study: Study, case: Case | None = None) -> list[str]:
@@ -52,9 +59,14 @@ def table_row(study: Study, outcome: CaseOutcome) -> list[str]:
     """The table row of a case's outcome (the columns of :func:`header`)."""
     case = study.cases[outcome.index]
     metric_columns = [c for m in study.metrics for c in m.columns]
-    return [case.id, *_case_cells(study, case),
-            *(cell_text(outcome.values.get(c, math.nan)) for c in metric_columns),
-            "ok" if outcome.ok else "failed", f"{outcome.wall:.3f}", outcome.error]
+    return [
+        case.id,
+        *_case_cells(study, case),
+        *(cell_text(outcome.values.get(c, math.nan)) for c in metric_columns),
+        "ok" if outcome.ok else "failed",
+        f"{outcome.wall:.3f}",
+        outcome.error,
+    ]
 
 
 def read_table(path: Path) -> tuple[list[str], list[list[str]]]:
@@ -70,13 +82,16 @@ def read_table(path: Path) -> tuple[list[str], list[list[str]]]:
             text = text[: text.rfind("\n") + 1]
         rows = list(csv.reader(text.splitlines(keepends=True)))
     except (UnicodeDecodeError, csv.Error, OSError) as exc:
-        raise ScenarioError(f"{path}: not a results table ({exc}); allowed: the UTF-8 CSV "
-                            "table written by rearimpact sweep") from None
+        raise ScenarioError(
+            f"{path}: not a results table ({exc}); allowed: the UTF-8 CSV "
+            "table written by rearimpact sweep"
+        ) from None
     return (rows[0], rows[1:]) if rows else ([], [])
 
 
 def write_table(path: Path, columns: list[str], rows: list[list[str]]) -> None:
     """Write the table ``columns`` then ``rows`` to ``path`` whole (``--out``)."""
+
     def write(staged: Path) -> None:
         with staged.open("w", newline="", encoding="utf-8") as handle:
             writer = csv.writer(handle)
@@ -91,16 +106,20 @@ def recorded_rows(study: Study, path: Path) -> dict[int, list[str]]:
     columns, rows = read_table(path)
     expected = header(study)
     if columns != expected:
-        raise ScenarioError(f"{path}: columns {columns} differ from this study's {expected}; "
-                            "allowed: a table written by the same study (or another --out)")
+        raise ScenarioError(
+            f"{path}: columns {columns} differ from this study's {expected}; "
+            "allowed: a table written by the same study (or another --out)"
+        )
     ids = {case.id: case for case in study.cases}
     recorded: dict[int, list[str]] = {}
     for row in rows:
         case = ids.get(row[0]) if len(row) == len(expected) else None
         cells = _case_cells(study, case) if case else None
-        if case is None or row[1:1 + len(cells)] != cells or case.index in recorded:
-            raise ScenarioError(f"{path}: row {row} is not a case of {study.path} (or is "
-                                "repeated); allowed: a table written by the same study")
+        if case is None or row[1 : 1 + len(cells)] != cells or case.index in recorded:
+            raise ScenarioError(
+                f"{path}: row {row} is not a case of {study.path} (or is "
+                "repeated); allowed: a table written by the same study"
+            )
         recorded[case.index] = row
     return recorded
 
@@ -111,4 +130,5 @@ def holds_finished_case(study: Study, path: Path) -> bool:
         return False
     columns, rows = read_table(path)
     return columns == header(study) and any(
-        len(row) == len(columns) and row[columns.index("status")] == "ok" for row in rows)
+        len(row) == len(columns) and row[columns.index("status")] == "ok" for row in rows
+    )

@@ -41,8 +41,10 @@ from rearimpact.studies.sweep import SweepProgress, SweepSummary, run_sweep
 
 INDICES = "indices.csv"
 SAMPLES = "samples.csv"
-COLUMNS = {"morris": ("mu_star", "mu_star_conf", "mu", "sigma"),
-           "sobol": ("S1", "S1_conf", "ST", "ST_conf")}
+COLUMNS = {
+    "morris": ("mu_star", "mu_star_conf", "mu", "sigma"),
+    "sobol": ("S1", "S1_conf", "ST", "ST_conf"),
+}
 """The index columns of ``indices.csv`` for each method."""
 RESAMPLES = 1000
 """Bootstrap resamples of the confidence intervals."""
@@ -71,40 +73,63 @@ def indices(study: Study, metrics: dict[str, np.ndarray]) -> tuple[list[dict], l
             keep = ~bad.reshape(-1, d + 1).any(axis=1)
             if keep.sum() >= 2:
                 if not keep.all():
-                    notes.append(f"{metric}: {int((~keep).sum())} of {keep.size} trajectories "
-                                 "dropped (a case failed or has no value)")
+                    notes.append(
+                        f"{metric}: {int((~keep).sum())} of {keep.size} trajectories "
+                        "dropped (a case failed or has no value)"
+                    )
                 from SALib.analyze import morris
 
                 rows_kept = np.repeat(keep, d + 1)
-                result = morris.analyze(problem, sampling.unit[rows_kept], y[rows_kept],
-                                        num_resamples=RESAMPLES, conf_level=CONFIDENCE,
-                                        num_levels=MORRIS_LEVELS, seed=sampling.seed)
+                result = morris.analyze(
+                    problem,
+                    sampling.unit[rows_kept],
+                    y[rows_kept],
+                    num_resamples=RESAMPLES,
+                    conf_level=CONFIDENCE,
+                    num_levels=MORRIS_LEVELS,
+                    seed=sampling.seed,
+                )
         elif not bad.any():
             from SALib.analyze import sobol
 
-            result = sobol.analyze(problem, y, calc_second_order=False,
-                                   num_resamples=RESAMPLES, conf_level=CONFIDENCE,
-                                   seed=sampling.seed)
+            result = sobol.analyze(
+                problem,
+                y,
+                calc_second_order=False,
+                num_resamples=RESAMPLES,
+                conf_level=CONFIDENCE,
+                seed=sampling.seed,
+            )
         if result is None:
-            notes.append(f"{metric}: no {sampling.method} indices ({int(bad.sum())} of "
-                         f"{y.size} cases failed or have no value)")
+            notes.append(
+                f"{metric}: no {sampling.method} indices ({int(bad.sum())} of "
+                f"{y.size} cases failed or have no value)"
+            )
         for j, name in enumerate(names):
-            values = {c: math.nan if result is None else float(result[c][j])
-                      for c in COLUMNS[sampling.method]}
+            values = {
+                c: math.nan if result is None else float(result[c][j])
+                for c in COLUMNS[sampling.method]
+            }
             rows.append({"parameter": name, "metric": metric, **values})
     return rows, notes
 
 
 def write_indices(path: Path, rows: list[dict]) -> None:
     """Write ``rows`` (from :func:`indices`) as CSV; NaN as an empty cell."""
+
     def write(staged: Path) -> None:
         with staged.open("w", newline="", encoding="utf-8") as handle:
             writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
             writer.writeheader()
             for row in rows:
-                writer.writerow({k: "" if isinstance(v, float) and math.isnan(v) else
-                                 (repr(v) if isinstance(v, float) else v)
-                                 for k, v in row.items()})
+                writer.writerow(
+                    {
+                        k: ""
+                        if isinstance(v, float) and math.isnan(v)
+                        else (repr(v) if isinstance(v, float) else v)
+                        for k, v in row.items()
+                    }
+                )
 
     write_file(path, write, "--out")
 
@@ -128,21 +153,26 @@ class Ranking:
     def line(self, study: Study) -> str:
         """The line printed for this metric."""
         if not self.unresolved:
-            return (f"{self.metric}: the total indices' 95 % intervals rank the parameters "
-                    f"(those whose intervals lie below ST = {INFLUENTIAL:g} need no ranking)")
+            return (
+                f"{self.metric}: the total indices' 95 % intervals rank the parameters "
+                f"(those whose intervals lie below ST = {INFLUENTIAL:g} need no ranking)"
+            )
         pairs = ", ".join(f"{a} / {b}" for a, b in self.unresolved)
         if self.samples_needed < 0:
-            return (f"{self.metric}: cannot rank {pairs}: their total indices are equal "
-                    "within 0.001")
+            return f"{self.metric}: cannot rank {pairs}: their total indices are equal within 0.001"
         runs = case_count("sobol", self.samples_needed, len(study.parameters))
-        return (f"{self.metric}: the total indices' 95 % intervals do not rank {pairs}; "
-                f"about --samples {self.samples_needed} ({runs} runs) would")
+        return (
+            f"{self.metric}: the total indices' 95 % intervals do not rank {pairs}; "
+            f"about --samples {self.samples_needed} ({runs} runs) would"
+        )
 
 
 def ranking(study: Study, rows: list[dict], metric: str) -> Ranking:
     """Check the Sobol total indices of ``metric`` in ``rows`` rank the parameters."""
-    mine = sorted((r for r in rows if r["metric"] == metric and not math.isnan(r["ST"])),
-                  key=lambda r: -r["ST"])
+    mine = sorted(
+        (r for r in rows if r["metric"] == metric and not math.isnan(r["ST"])),
+        key=lambda r: -r["ST"],
+    )
     unresolved, factor = [], 1.0
     for a, b in zip(mine, mine[1:], strict=False):
         overlap = a["ST"] - a["ST_conf"] <= b["ST"] + b["ST_conf"]
@@ -151,8 +181,7 @@ def ranking(study: Study, rows: list[dict], metric: str) -> Ranking:
             continue
         unresolved.append((a["parameter"], b["parameter"]))
         gap = a["ST"] - b["ST"]
-        factor = math.inf if gap < 1e-3 else max(factor,
-                                                 ((a["ST_conf"] + b["ST_conf"]) / gap) ** 2)
+        factor = math.inf if gap < 1e-3 else max(factor, ((a["ST_conf"] + b["ST_conf"]) / gap) ** 2)
     if not unresolved:
         return Ranking(metric, (), 0)
     if math.isinf(factor):
@@ -171,8 +200,9 @@ def plot_indices(study: Study, rows: list[dict], out: Path) -> list[Path]:
     written = []
     for metric in dict.fromkeys(r["metric"] for r in rows):
         mine = [r for r in rows if r["metric"] == metric]
-        labels = [f"{r['parameter']}\n{study.distributions[r['parameter']].describe()}"
-                  for r in mine]
+        labels = [
+            f"{r['parameter']}\n{study.distributions[r['parameter']].describe()}" for r in mine
+        ]
         fig = Figure(figsize=(7.5, 1.2 + 0.55 * len(mine)), dpi=DPI, layout="constrained")
         ax = fig.add_subplot()
         y = np.arange(len(mine))
@@ -185,8 +215,14 @@ def plot_indices(study: Study, rows: list[dict], out: Path) -> list[Path]:
         height = 0.38
         for k, (column, conf, label) in enumerate(bars):
             err = None if conf is None else [r[conf] for r in mine]
-            ax.barh(y + (k - 0.5) * height, [r[column] for r in mine], height, xerr=err,
-                    capsize=3, label=label + (" ± 95 % interval" if conf else ""))
+            ax.barh(
+                y + (k - 0.5) * height,
+                [r[column] for r in mine],
+                height,
+                xerr=err,
+                capsize=3,
+                label=label + (" ± 95 % interval" if conf else ""),
+            )
         ax.set_yticks(y, labels, fontsize=7)
         ax.invert_yaxis()
         ax.axvline(0.0, color="black", linewidth=0.6)
@@ -208,9 +244,14 @@ def metric_values(study: Study, table: Path) -> dict[str, np.ndarray]:
     out = {}
     for m in study.metrics:
         k = columns.index(m.name)
-        out[m.name] = np.array([
-            float(by_case[c.id][k]) if c.id in by_case and by_case[c.id][status] == "ok"
-            and by_case[c.id][k] else math.nan for c in study.cases])
+        out[m.name] = np.array(
+            [
+                float(by_case[c.id][k])
+                if c.id in by_case and by_case[c.id][status] == "ok" and by_case[c.id][k]
+                else math.nan
+                for c in study.cases
+            ]
+        )
     return out
 
 
@@ -224,8 +265,7 @@ class SensitivityReport:
 
     def lines(self) -> list[str]:
         """The summary printed by ``rearimpact sensitivity``."""
-        return [*self.sweep.lines(), *self.notes,
-                *(f"wrote {path}" for path in self.written)]
+        return [*self.sweep.lines(), *self.notes, *(f"wrote {path}" for path in self.written)]
 
 
 def analyse(study: Study, out: Path) -> tuple[tuple[Path, ...], tuple[str, ...]]:
@@ -239,20 +279,27 @@ def analyse(study: Study, out: Path) -> tuple[tuple[Path, ...], tuple[str, ...]]
     return (out / INDICES, out / SAMPLES, *charts), tuple(notes)
 
 
-def load(study_path: str | Path, method: str | None = None, samples: int | None = None,
-         seed: int | None = None) -> Study:
+def load(
+    study_path: str | Path,
+    method: str | None = None,
+    samples: int | None = None,
+    seed: int | None = None,
+) -> Study:
     """Load a study with a ``sensitivity`` design; the arguments replace its design keys.
 
     Raises:
         ScenarioError: the study is not a sensitivity design, or any value is not allowed.
     """
-    keys = {k: v for k, v in (("method", method), ("samples", samples), ("seed", seed))
-            if v is not None}
+    keys = {
+        k: v for k, v in (("method", method), ("samples", samples), ("seed", seed)) if v is not None
+    }
     study = load_study(study_path, keys)
     if study.sampling is None:
-        raise ScenarioError(f"{study.path}: design.type = {study.design!r}; allowed: "
-                            "'sensitivity' (parameters with ranges or distributions, see "
-                            "rearimpact/config/study.py)")
+        raise ScenarioError(
+            f"{study.path}: design.type = {study.design!r}; allowed: "
+            "'sensitivity' (parameters with ranges or distributions, see "
+            "rearimpact/config/study.py)"
+        )
     return study
 
 
@@ -280,11 +327,11 @@ def run_sensitivity(
     context = executor_for(scheduler, workers)
     try:
         with context as executor:
-            summary = run_sweep(study, out, executor, resume, on_case=bar,
-                                on_start=bar and bar.start)
+            summary = run_sweep(
+                study, out, executor, resume, on_case=bar, on_start=bar and bar.start
+            )
     finally:
         if bar is not None:
             bar.close()
     written, notes = analyse(study, out)
     return SensitivityReport(summary, written, notes)
-

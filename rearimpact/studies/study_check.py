@@ -28,8 +28,11 @@ def _probe(study: Study):
     """
     from rearimpact.engine import simulation
 
-    short = {"simulation.duration": PROBE_SAMPLES * PROBE_STEP, "simulation.settle_time": 0.0,
-             "simulation.output_interval": PROBE_STEP}
+    short = {
+        "simulation.duration": PROBE_SAMPLES * PROBE_STEP,
+        "simulation.settle_time": 0.0,
+        "simulation.output_interval": PROBE_STEP,
+    }
     first: tuple[str, ScenarioError] | None = None
     for case in study.cases:
         data = with_overrides(study.case_data(case), short)
@@ -41,8 +44,10 @@ def _probe(study: Study):
             continue
         return simulation.simulate(scenario)
     case_id, exc = first
-    raise ScenarioError(f"{study.path}: every one of its {len(study.cases)} cases is refused, "
-                        f"so none is run; the first, {case_id}: {exc}") from None
+    raise ScenarioError(
+        f"{study.path}: every one of its {len(study.cases)} cases is refused, "
+        f"so none is run; the first, {case_id}: {exc}"
+    ) from None
 
 
 def check_metrics(study: Study) -> None:
@@ -66,8 +71,11 @@ def check_metrics(study: Study) -> None:
         found = injury_criteria(result)
         criteria = [*found.values, *found.unavailable]
     for m in study.metrics:
-        kind, name, known = (("channel", m.channel, sorted(result.channels)) if m.channel
-                             else ("criterion", m.criterion, criteria))
+        kind, name, known = (
+            ("channel", m.channel, sorted(result.channels))
+            if m.channel
+            else ("criterion", m.criterion, criteria)
+        )
         if name not in known:
             close = difflib.get_close_matches(name, known, n=3)
             hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
@@ -75,11 +83,13 @@ def check_metrics(study: Study) -> None:
             where = "[curves] channels entry" if curve else f"[[metrics]] {kind} ="
             raise ScenarioError(
                 f"{study.path}: {where} {name!r} is not a {kind} of "
-                f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}")
+                f"{study.base.name}'s results{hint}; allowed: {', '.join(known)}"
+            )
     for name in study.output_channels or ():
         if name not in result.channels:
             close = difflib.get_close_matches(name, result.channels, n=3)
             hint = f" (did you mean {', '.join(map(repr, close))}?)" if close else ""
             raise ScenarioError(
                 f"{study.path}: [output] channels entry {name!r} is not a channel of "
-                f"{study.base.name}'s results{hint}; allowed: {', '.join(sorted(result.channels))}")
+                f"{study.base.name}'s results{hint}; allowed: {', '.join(sorted(result.channels))}"
+            )

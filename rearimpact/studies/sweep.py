@@ -107,9 +107,11 @@ class SweepSummary:
 
     def lines(self) -> list[str]:
         """The summary printed by ``rearimpact sweep``."""
-        lines = [f"{len(self.ran)} cases run in {self.wall:.1f} s wall time "
-                 f"({self.case_wall:.1f} s of case time), {self.skipped} already done; "
-                 f"{self.total - len(self.failed)} of {self.total} ok, {len(self.failed)} failed"]
+        lines = [
+            f"{len(self.ran)} cases run in {self.wall:.1f} s wall time "
+            f"({self.case_wall:.1f} s of case time), {self.skipped} already done; "
+            f"{self.total - len(self.failed)} of {self.total} ok, {len(self.failed)} failed"
+        ]
         by_error: dict[str, list[str]] = {}
         for case, error in self.failed.items():
             by_error.setdefault(error, []).append(case)
@@ -152,8 +154,10 @@ class SweepProgress:
         elapsed = time.perf_counter() - self.started
         eta = elapsed / self.done * (self.total - self.done)
         state = "ok" if outcome.ok else f"failed: {outcome.error}"
-        self.bar.write(f"{case.id} {state} ({outcome.wall:.1f} s); {self.done}/{self.total} "
-                       f"cases, {self.failed} failed, {elapsed:.0f} s elapsed, ETA {eta:.0f} s")
+        self.bar.write(
+            f"{case.id} {state} ({outcome.wall:.1f} s); {self.done}/{self.total} "
+            f"cases, {self.failed} failed, {elapsed:.0f} s elapsed, ETA {eta:.0f} s"
+        )
 
     def close(self) -> None:
         """End the bar's line."""
@@ -164,8 +168,10 @@ class SweepProgress:
 def _stopped(study: Study, table: Path, recorded: dict, exc: Exception) -> RearImpactError:
     """The error ending a sweep whose executor failed; the rows so far stay for resume."""
     reason = " ".join(f"{type(exc).__name__}: {exc}".split())
-    return RearImpactError(f"sweep of {study.path} stopped: {reason}; {len(recorded)} cases "
-                           f"are in {table}; run again with --resume")
+    return RearImpactError(
+        f"sweep of {study.path} stopped: {reason}; {len(recorded)} cases "
+        f"are in {table}; run again with --resume"
+    )
 
 
 def run_sweep(
@@ -225,31 +231,50 @@ def run_sweep(
         for folder in (out, out / CASES, out / CURVES):
             remove_stale_staging(folder)
         if study.curves is not None:
-            recorded = {i: row for i, row in recorded.items() if row[status] != "ok"
-                        or curve_path(out, row[0]).is_file()}
+            recorded = {
+                i: row
+                for i, row in recorded.items()
+                if row[status] != "ok" or curve_path(out, row[0]).is_file()
+            }
             _write_manifest(study, out)
         write_table(table, columns, list(recorded.values()))
         pending = [case for case in study.cases if case.index not in recorded]
         if on_start is not None:
             on_start(len(pending))
-        tasks = [CaseTask(case.index, study.base_of(case), study.case_data(case), study.metrics,
-                          out / CASES / case.id if save_results else None, study.curves,
-                          saved_channels(study))
-                 for case in pending]
+        tasks = [
+            CaseTask(
+                case.index,
+                study.base_of(case),
+                study.case_data(case),
+                study.metrics,
+                out / CASES / case.id if save_results else None,
+                study.curves,
+                saved_channels(study),
+            )
+            for case in pending
+        ]
         rate, source = _known_rate(study, recorded, status)
         parallel = parallel_cases(executor) if tasks else 1
         if rate is not None and tasks:
             longest = max(case_time.simulated_seconds(t.data) for t in tasks)
             _warn(case_time.long_design_line(rate * longest, len(tasks), parallel, source))
-        ran, case_wall, walls = _stream_rows(study, table, executor, tasks, recorded, on_case,
-                                             rate, parallel)
+        ran, case_wall, walls = _stream_rows(
+            study, table, executor, tasks, recorded, on_case, rate, parallel
+        )
         case_time.store_rate(study.path, case_time.rate_of(walls))
         write_table(table, columns, [recorded[i] for i in sorted(recorded)])
         if plot:
             plot_sweep(study, out)
     failed = {row[0]: row[-1] for _, row in sorted(recorded.items()) if row[status] != "ok"}
-    return SweepSummary(table, len(study.cases), len(study.cases) - len(pending), tuple(ran),
-                        failed, time.perf_counter() - start, case_wall)
+    return SweepSummary(
+        table,
+        len(study.cases),
+        len(study.cases) - len(pending),
+        tuple(ran),
+        failed,
+        time.perf_counter() - start,
+        case_wall,
+    )
 
 
 def _check_outputs(study: Study, out: Path, resume: bool, plot: bool) -> None:
@@ -270,17 +295,29 @@ def _check_outputs(study: Study, out: Path, resume: bool, plot: bool) -> None:
 
 def _write_manifest(study: Study, out: Path) -> None:
     """Write ``study.json``: what reads the run back needs to load its study again."""
-    keys = {} if study.sampling is None else {
-        "method": study.sampling.method, "samples": study.sampling.samples,
-        "seed": study.sampling.seed}
-    manifest = {"study": str(study.path), "design_keys": keys, "name": study.name,
-                "design": study.design, "bases": [b.stem for b in study.bases],
-                "curves": None if study.curves is None else list(study.curves.channels)}
+    keys = (
+        {}
+        if study.sampling is None
+        else {
+            "method": study.sampling.method,
+            "samples": study.sampling.samples,
+            "seed": study.sampling.seed,
+        }
+    )
+    manifest = {
+        "study": str(study.path),
+        "design_keys": keys,
+        "name": study.name,
+        "design": study.design,
+        "bases": [b.stem for b in study.bases],
+        "curves": None if study.curves is None else list(study.curves.channels),
+    }
     write_text(out / MANIFEST, json.dumps(manifest, indent=1) + "\n", "--out")
 
 
-def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
-               status: int) -> dict[int, list[str]]:
+def _kept_rows(
+    study: Study, table: Path, resume: bool, retry_failed: bool, status: int
+) -> dict[int, list[str]]:
     """Return the rows of ``table`` a run keeps, by case index (none for a new table).
 
     Raises:
@@ -289,20 +326,23 @@ def _kept_rows(study: Study, table: Path, resume: bool, retry_failed: bool,
     if not table.exists():
         return {}
     if not resume:
-        raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or "
-                            "another --out")
+        raise ScenarioError(f"{table} exists; allowed: --resume to continue it, or another --out")
     recorded = recorded_rows(study, table)
     if retry_failed:
         recorded = {i: row for i, row in recorded.items() if row[status] == "ok"}
     return recorded
 
 
-def _known_rate(study: Study, recorded: dict[int, list[str]], status: int
-                ) -> tuple[float | None, str]:
+def _known_rate(
+    study: Study, recorded: dict[int, list[str]], status: int
+) -> tuple[float | None, str]:
     """The rate [s/s] of the table's finished rows, else the stored one, and its source."""
     wall = header(study).index("wall_s")
-    rate = case_time.rate_of((_number(row[wall]), case_time.simulated_seconds(
-        study.case_data(study.cases[i]))) for i, row in recorded.items() if row[status] == "ok")
+    rate = case_time.rate_of(
+        (_number(row[wall]), case_time.simulated_seconds(study.case_data(study.cases[i])))
+        for i, row in recorded.items()
+        if row[status] == "ok"
+    )
     if rate is not None:
         return rate, "the cases already in the table"
     return case_time.stored_rate(study.path), "an earlier sweep of this study"
@@ -363,8 +403,11 @@ def _stream_rows(
     walls: list[tuple[float, float]] = []
     check = getattr(executor, "check", None)
     warn_long = rate is None and len(tasks) > 1
-    slowest = None if rate is None else rate * max(
-        (case_time.simulated_seconds(t.data) for t in tasks), default=0.0)
+    slowest = (
+        None
+        if rate is None
+        else rate * max((case_time.simulated_seconds(t.data) for t in tasks), default=0.0)
+    )
     with table.open("a", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
         out = table.parent
@@ -378,7 +421,8 @@ def _stream_rows(
                     if not done and check is not None:
                         check()
                     outcomes: list[CaseOutcome] = sorted(
-                        (future.result() for future in done), key=lambda o: o.index)
+                        (future.result() for future in done), key=lambda o: o.index
+                    )
                 except Exception as exc:
                     raise _stopped(study, table, recorded, exc) from exc
                 now = time.monotonic()
@@ -386,8 +430,10 @@ def _stream_rows(
                     last = now
                 elif now - last > case_time.hung_after(slowest):
                     message = case_time.hung_message(now - last, slowest)
-                    outcomes = [CaseOutcome(pending[f].index, {}, message, now - last)
-                                for f in sorted(waiting, key=lambda f: pending[f].index)]
+                    outcomes = [
+                        CaseOutcome(pending[f].index, {}, message, now - last)
+                        for f in sorted(waiting, key=lambda f: pending[f].index)
+                    ]
                     waiting = set()
                     abandon(executor)
                 for outcome in outcomes:
@@ -404,8 +450,14 @@ def _stream_rows(
                     case_wall += outcome.wall
                     if outcome.ok:
                         slowest = max(slowest or 0.0, outcome.wall)
-                        walls.append((outcome.wall, case_time.simulated_seconds(
-                            study.case_data(study.cases[outcome.index]))))
+                        walls.append(
+                            (
+                                outcome.wall,
+                                case_time.simulated_seconds(
+                                    study.case_data(study.cases[outcome.index])
+                                ),
+                            )
+                        )
                     if warn_long:
                         warn_long = False
                         _warn(case_time.long_design_line(outcome.wall, len(tasks), parallel))
@@ -449,8 +501,17 @@ def run_study(
     context = executor_for(scheduler, workers)
     try:
         with context as executor:
-            return run_sweep(study, Path(out), executor, resume, save_results, bar,
-                             retry_failed, bar and bar.start, plot)
+            return run_sweep(
+                study,
+                Path(out),
+                executor,
+                resume,
+                save_results,
+                bar,
+                retry_failed,
+                bar and bar.start,
+                plot,
+            )
     finally:
         if bar is not None:
             bar.close()

@@ -23,20 +23,24 @@ def _numeric(values: list[Value]) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
 
 
-def _metric_values(study: Study, table: Path
-                   ) -> tuple[list[Case], np.ndarray, dict[str, np.ndarray]]:
+def _metric_values(
+    study: Study, table: Path
+) -> tuple[list[Case], np.ndarray, dict[str, np.ndarray]]:
     """Return the table's cases, which failed, and each metric's values (NaN if none)."""
     columns, rows = read_table(table)
     ids = {case.id: case for case in study.cases}
     cases = [ids[row[0]] for row in rows]
     failed = np.array([row[columns.index("status")] != "ok" for row in rows], dtype=bool)
-    values = {m.name: np.array([float(row[columns.index(m.name)] or "nan") for row in rows])
-              for m in study.metrics}
+    values = {
+        m.name: np.array([float(row[columns.index(m.name)] or "nan") for row in rows])
+        for m in study.metrics
+    }
     return cases, failed, values
 
 
-def _heatmap(study: Study, cases: list[Case], failed: np.ndarray, metric: Metric,
-             y: np.ndarray, path: Path) -> None:
+def _heatmap(
+    study: Study, cases: list[Case], failed: np.ndarray, metric: Metric, y: np.ndarray, path: Path
+) -> None:
     from matplotlib import colormaps
     from matplotlib.figure import Figure
 
@@ -56,8 +60,15 @@ def _heatmap(study: Study, cases: list[Case], failed: np.ndarray, metric: Metric
     finite = grid[np.isfinite(grid)]
     middle = (finite.min() + finite.max()) / 2 if finite.size else 0.0
     for (i, j), value in np.ndenumerate(grid):
-        ax.text(j, i, labels[i, j], ha="center", va="center", fontsize=8,
-                color="white" if math.isnan(value) or value < middle else "black")
+        ax.text(
+            j,
+            i,
+            labels[i, j],
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="white" if math.isnan(value) or value < middle else "black",
+        )
     ax.set_xticks(range(len(xs)), [cell_text(v) for v in xs])
     ax.set_yticks(range(len(ys)), [cell_text(v) for v in ys])
     ax.set_xlabel(kx)
@@ -67,8 +78,15 @@ def _heatmap(study: Study, cases: list[Case], failed: np.ndarray, metric: Metric
     write_file(path, fig.savefig, "--out")
 
 
-def _against(study: Study, cases: list[Case], failed: np.ndarray, metric: Metric,
-             y: np.ndarray, key: str, path: Path) -> None:
+def _against(
+    study: Study,
+    cases: list[Case],
+    failed: np.ndarray,
+    metric: Metric,
+    y: np.ndarray,
+    key: str,
+    path: Path,
+) -> None:
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -84,14 +102,29 @@ def _against(study: Study, cases: list[Case], failed: np.ndarray, metric: Metric
             members.sort(key=lambda i: cases[i].values[key])
         x = [cases[i].values[key] if numeric else cell_text(cases[i].values[key]) for i in members]
         text = ", ".join(f"{k} = {cell_text(v)}" for k, v in zip(others, label, strict=True))
-        ax.plot(x, y[members], "o-" if lines else "o", label=text if lines and others else None,
-                color=None if lines else "tab:blue", markersize=4)
-    missing = [f"{n} {what}" for n, what in ((int(failed.sum()), "failed"),
-               (int((np.isnan(y) & ~failed).sum()), "without a value")) if n]
+        ax.plot(
+            x,
+            y[members],
+            "o-" if lines else "o",
+            label=text if lines and others else None,
+            color=None if lines else "tab:blue",
+            markersize=4,
+        )
+    missing = [
+        f"{n} {what}"
+        for n, what in (
+            (int(failed.sum()), "failed"),
+            (int((np.isnan(y) & ~failed).sum()), "without a value"),
+        )
+        if n
+    ]
     ax.set_xlabel(key)
     ax.set_ylabel(metric.name)
-    ax.set_title(f"{study.name}: {metric.name}" + (f"\n(not shown: {', '.join(missing)})"
-                                                     if missing else ""), fontsize=10)
+    ax.set_title(
+        f"{study.name}: {metric.name}"
+        + (f"\n(not shown: {', '.join(missing)})" if missing else ""),
+        fontsize=10,
+    )
     ax.grid(alpha=0.3)
     if lines and others:
         ax.legend(fontsize=7)
@@ -126,8 +159,11 @@ def plot_sweep(study: Study, out: Path) -> list[Path]:
 
 def _plot_name(metric: Metric, key: str | None = None) -> str:
     """The PNG of a metric against a key, or its heatmap (``key`` None)."""
-    return f"{metric.name}_heatmap.png" if key is None else \
-        f"{metric.name}_vs_{key.replace('.', '-')}.png"
+    return (
+        f"{metric.name}_heatmap.png"
+        if key is None
+        else f"{metric.name}_vs_{key.replace('.', '-')}.png"
+    )
 
 
 def _has_heatmap(study: Study) -> bool:

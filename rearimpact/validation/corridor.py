@@ -79,18 +79,23 @@ def _increasing(where: str, time: np.ndarray, value: np.ndarray):
         if step > 0:
             keep.append(k)
         elif step < -TIME_NOISE:
-            raise ChannelError(f"{where}: time goes back from {time[keep[-1]]:.6g} s to "
-                               f"{time[k]:.6g} s at point {k + 1} of the bound; allowed: "
-                               f"increasing time (steps back of at most {TIME_NOISE:g} s "
-                               "are dropped as digitising noise)")
+            raise ChannelError(
+                f"{where}: time goes back from {time[keep[-1]]:.6g} s to "
+                f"{time[k]:.6g} s at point {k + 1} of the bound; allowed: "
+                f"increasing time (steps back of at most {TIME_NOISE:g} s "
+                "are dropped as digitising noise)"
+            )
     if len(keep) < 2:
-        raise ChannelError(f"{where}: a bound has fewer than 2 points; allowed: a closed "
-                           "outline of at least 4 points")
+        raise ChannelError(
+            f"{where}: a bound has fewer than 2 points; allowed: a closed "
+            "outline of at least 4 points"
+        )
     return time[keep], value[keep]
 
 
-def read_outline(path: Path, select: tuple[str, ...], time_scale: float,
-                 value_scale: float = 1.0) -> Corridor:
+def read_outline(
+    path: Path, select: tuple[str, ...], time_scale: float, value_scale: float = 1.0
+) -> Corridor:
     """Read a corridor given as a closed outline (module docstring).
 
     Args:
@@ -110,16 +115,24 @@ def read_outline(path: Path, select: tuple[str, ...], time_scale: float,
     rows = list(csv.reader(io.StringIO(decode_text(path, read_bytes(path))), delimiter=";"))
     depth = len(select)
     if len(rows) <= depth + 1:
-        raise ChannelError(f"corridor file {path}: has {len(rows)} rows; allowed: {depth + 1} "
-                           "header rows, then the outline")
-    header, body = rows[:depth + 1], rows[depth + 1:]
+        raise ChannelError(
+            f"corridor file {path}: has {len(rows)} rows; allowed: {depth + 1} "
+            "header rows, then the outline"
+        )
+    header, body = rows[: depth + 1], rows[depth + 1 :]
     width = min(len(r) for r in header)
-    starts = [k for k in range(width - 1)
-              if all(header[r][k].strip() == select[r] for r in range(depth))
-              and header[depth][k].strip() == "X" and header[depth][k + 1].strip() == "Y"]
+    starts = [
+        k
+        for k in range(width - 1)
+        if all(header[r][k].strip() == select[r] for r in range(depth))
+        and header[depth][k].strip() == "X"
+        and header[depth][k + 1].strip() == "Y"
+    ]
     if len(starts) != 1:
-        raise ChannelError(f"corridor file {path}: {len(starts)} column pairs (X, Y) have the "
-                           f"header {list(select)}; allowed: exactly one")
+        raise ChannelError(
+            f"corridor file {path}: {len(starts)} column pairs (X, Y) have the "
+            f"header {list(select)}; allowed: exactly one"
+        )
     where = f"corridor file {path}, columns {list(select)}"
     columns = []
     for k in (starts[0], starts[0] + 1):
@@ -130,15 +143,19 @@ def read_outline(path: Path, select: tuple[str, ...], time_scale: float,
             columns.append(np.array([float(c) for c in cells]))
         except ValueError:
             bad = next(c for c in cells if not _is_float(c))
-            raise ChannelError(f"{where}: cell {bad!r} is not a number; allowed: numbers, "
-                               "the column ending in empty cells") from None
+            raise ChannelError(
+                f"{where}: cell {bad!r} is not a number; allowed: numbers, "
+                "the column ending in empty cells"
+            ) from None
     x, y = columns
     if len(x) != len(y) or len(x) < 4 or not np.all(np.isfinite(x) & np.isfinite(y)):
-        raise ChannelError(f"{where}: {len(x)} times and {len(y)} values; allowed: as many "
-                           "finite times as values, at least 4")
+        raise ChannelError(
+            f"{where}: {len(x)} times and {len(y)} values; allowed: as many "
+            "finite times as values, at least 4"
+        )
     turn = int(np.argmax(x))
     x, y = x * time_scale, y * value_scale
-    forward = _increasing(where, x[:turn + 1], y[:turn + 1])
+    forward = _increasing(where, x[: turn + 1], y[: turn + 1])
     back = _increasing(where, x[turn:][::-1], y[turn:][::-1])
     return Corridor(f"{path.name} {'/'.join(select)}", (forward, back))
 

@@ -53,8 +53,14 @@ ROLES = ("calibration", "prediction")
 FORMATS = ("outline",)
 TIME_UNITS = {"s": 1.0, "ms": 1e-3}
 """Time units a curve may state, and their size [s]."""
-UNITS = {("deg", "deg"): 1.0, ("rad", "deg"): 57.29577951308232, ("mm", "mm"): 1.0,
-         ("m", "mm"): 1e3, ("m/s²", "m/s²"): 1.0, ("g", "m/s²"): G}
+UNITS = {
+    ("deg", "deg"): 1.0,
+    ("rad", "deg"): 57.29577951308232,
+    ("mm", "mm"): 1.0,
+    ("m", "mm"): 1e3,
+    ("m/s²", "m/s²"): 1.0,
+    ("g", "m/s²"): G,
+}
 """Factor from a curve's unit to its channel's, by (curve unit, channel unit)."""
 
 
@@ -107,8 +113,11 @@ def _curve(table: Table) -> tuple[str, str, str, Corridor]:
     table.string("format", choices=FORMATS)
     columns = table.raw("columns")
     if not (isinstance(columns, list) and columns and all(isinstance(c, str) for c in columns)):
-        raise table.fail("columns", columns, "allowed: the header cells naming the curve's "
-                         "columns, a list of strings")
+        raise table.fail(
+            "columns",
+            columns,
+            "allowed: the header cells naming the curve's columns, a list of strings",
+        )
     time_unit = table.string("time_unit", choices=tuple(TIME_UNITS))
     unit = table.string("unit", choices=tuple(sorted({u for u, _ in UNITS})))
     table.done()
@@ -129,13 +138,17 @@ def shipped_occupant() -> Path:
         ScenarioError: neither place holds it (a broken install); names both.
     """
     package = Path(__file__).resolve().parents[1]
-    places = (package / "_shipped" / "urdf" / SHIPPED_OCCUPANT,
-              package.parent / "urdf" / SHIPPED_OCCUPANT)
+    places = (
+        package / "_shipped" / "urdf" / SHIPPED_OCCUPANT,
+        package.parent / "urdf" / SHIPPED_OCCUPANT,
+    )
     found = next((p for p in places if p.is_file()), None)
     if found is None:
-        raise ScenarioError(f"the shipped occupant {SHIPPED_OCCUPANT} is missing (looked in "
-                            f"{places[0]} and {places[1]}); allowed: an installed rearimpact "
-                            "or a checkout of the repository")
+        raise ScenarioError(
+            f"the shipped occupant {SHIPPED_OCCUPANT} is missing (looked in "
+            f"{places[0]} and {places[1]}); allowed: an installed rearimpact "
+            "or a checkout of the repository"
+        )
     return found
 
 
@@ -181,8 +194,9 @@ def load_experiment(folder: str | Path) -> Experiment:
         names.add(name)
         curves.append((name, channel, unit, corridor))
     top.done()
-    return Experiment(folder, ident, title, role, scenario, conditions, source,
-                      tuple(Curve(*c) for c in curves))
+    return Experiment(
+        folder, ident, title, role, scenario, conditions, source, tuple(Curve(*c) for c in curves)
+    )
 
 
 def check_channels(experiment: Experiment, recorded: dict[str, str]) -> tuple[Curve, ...]:
@@ -201,16 +215,26 @@ def check_channels(experiment: Experiment, recorded: dict[str, str]) -> tuple[Cu
     for curve in experiment.curves:
         where = f"{experiment.folder / EXPERIMENT_FILE}: curve {curve.name!r}"
         if curve.channel not in recorded:
-            raise ChannelError(f"{where}: channel {curve.channel!r} is not recorded by the run "
-                               f"of {experiment.scenario.path.name}; see rearimpact channels "
-                               f"{experiment.scenario.path}")
+            raise ChannelError(
+                f"{where}: channel {curve.channel!r} is not recorded by the run "
+                f"of {experiment.scenario.path.name}; see rearimpact channels "
+                f"{experiment.scenario.path}"
+            )
         factor = UNITS.get((curve.unit, recorded[curve.channel]))
         if factor is None:
-            raise ChannelError(f"{where}: unit {curve.unit!r} does not convert to the unit "
-                               f"{recorded[curve.channel]!r} of channel {curve.channel!r}")
+            raise ChannelError(
+                f"{where}: unit {curve.unit!r} does not convert to the unit "
+                f"{recorded[curve.channel]!r} of channel {curve.channel!r}"
+            )
         bounds = tuple((t, v * factor) for t, v in curve.corridor.bounds)
-        out.append(Curve(curve.name, curve.channel, recorded[curve.channel],
-                         Corridor(curve.corridor.name, bounds)))
+        out.append(
+            Curve(
+                curve.name,
+                curve.channel,
+                recorded[curve.channel],
+                Corridor(curve.corridor.name, bounds),
+            )
+        )
     return tuple(out)
 
 
@@ -232,6 +256,8 @@ def catalogue(root: str | Path | None = None, only: str | None = None) -> tuple[
         return folders
     chosen = tuple(f for f in folders if f.name == only)
     if not chosen:
-        raise ScenarioError(f"--only {only}: no such experiment in {root}; allowed: "
-                            f"{', '.join(f.name for f in folders)}")
+        raise ScenarioError(
+            f"--only {only}: no such experiment in {root}; allowed: "
+            f"{', '.join(f.name for f in folders)}"
+        )
     return chosen

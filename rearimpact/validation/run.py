@@ -31,11 +31,22 @@ from rearimpact.validation.experiment import Curve, Experiment, check_channels, 
 from rearimpact.validation.scoring import ISO_PARTS, Score, score
 
 SUMMARY = "summary.csv"
-ALLOWED = ("a new or empty directory, or one holding only an earlier rearimpact validate "
-           "output")
-COLUMNS = ("experiment", "role", "curve", "channel", "unit", "window_ms", "inside_pct",
-           "iso18571", *ISO_PARTS, "peak_model", "peak_corridor", "peak_error",
-           "peak_time_error_ms")
+ALLOWED = "a new or empty directory, or one holding only an earlier rearimpact validate output"
+COLUMNS = (
+    "experiment",
+    "role",
+    "curve",
+    "channel",
+    "unit",
+    "window_ms",
+    "inside_pct",
+    "iso18571",
+    *ISO_PARTS,
+    "peak_model",
+    "peak_corridor",
+    "peak_error",
+    "peak_time_error_ms",
+)
 """The summary's columns: the scoring window [ms], the share of it inside the corridor
 [%], ISO/TS 18571 overall and parts against the midline, the extreme value of the model
 and of the midline and their difference (channel unit), and the error of its time [ms]."""
@@ -50,8 +61,11 @@ class Prepared:
     curves: tuple[Curve, ...]
 
 
-def prepare(folders: Sequence[Path], out: Path, duration: float | None = None,
-            ) -> tuple[Prepared, ...]:
+def prepare(
+    folders: Sequence[Path],
+    out: Path,
+    duration: float | None = None,
+) -> tuple[Prepared, ...]:
     """Read and check every experiment and the output directory; run nothing.
 
     Args:
@@ -72,8 +86,7 @@ def prepare(folders: Sequence[Path], out: Path, duration: float | None = None,
             try:
                 scenario = scenario.replace(duration=duration)
             except ScenarioError as exc:
-                raise ScenarioError(f"--duration {duration:g} for {experiment.id}: "
-                                    f"{exc}") from None
+                raise ScenarioError(f"--duration {duration:g} for {experiment.id}: {exc}") from None
         units = {c.name: c.unit for c in channel_catalogue(build(scenario))}
         prepared.append(Prepared(experiment, scenario, check_channels(experiment, units)))
     return tuple(prepared)
@@ -96,13 +109,23 @@ class Row:
     def cells(self) -> tuple:
         """Return the row's values in :data:`COLUMNS` order (ratings to 3 digits)."""
         s, iso = self.score, self.score.iso
-        parts = ((iso.overall, *(getattr(iso, p) for p in ISO_PARTS)) if iso is not None
-                 else (None,) * 5)
-        return (self.experiment, self.role, self.curve.name, self.curve.channel,
-                self.curve.unit, f"{1e3 * s.start:.1f}-{1e3 * s.end:.1f}",
-                round(100 * s.inside, 1), *(None if p is None else round(p, 3) for p in parts),
-                round(s.peak_model, 2), round(s.peak_corridor, 2), round(s.peak_error, 2),
-                round(1e3 * s.peak_time_error, 1))
+        parts = (
+            (iso.overall, *(getattr(iso, p) for p in ISO_PARTS)) if iso is not None else (None,) * 5
+        )
+        return (
+            self.experiment,
+            self.role,
+            self.curve.name,
+            self.curve.channel,
+            self.curve.unit,
+            f"{1e3 * s.start:.1f}-{1e3 * s.end:.1f}",
+            round(100 * s.inside, 1),
+            *(None if p is None else round(p, 3) for p in parts),
+            round(s.peak_model, 2),
+            round(s.peak_corridor, 2),
+            round(s.peak_error, 2),
+            round(1e3 * s.peak_time_error, 1),
+        )
 
 
 def score_result(prepared: Prepared, result: Result) -> tuple[Row, ...]:
@@ -110,13 +133,23 @@ def score_result(prepared: Prepared, result: Result) -> tuple[Row, ...]:
 
     For a calibration that runs the experiment itself (e.g. with other joint laws).
     """
-    return tuple(Row(prepared.experiment.id, prepared.experiment.role, curve,
-                     score(curve.corridor, result.time, result.channels[curve.channel]))
-                 for curve in prepared.curves)
+    return tuple(
+        Row(
+            prepared.experiment.id,
+            prepared.experiment.role,
+            curve,
+            score(curve.corridor, result.time, result.channels[curve.channel]),
+        )
+        for curve in prepared.curves
+    )
 
 
-def validate(prepared: Sequence[Prepared], out: Path, executor: Executor | None = None,
-             log: Callable[[str], None] = print) -> tuple[Row, ...]:
+def validate(
+    prepared: Sequence[Prepared],
+    out: Path,
+    executor: Executor | None = None,
+    log: Callable[[str], None] = print,
+) -> tuple[Row, ...]:
     """Run the prepared experiments and write ``out`` (module docstring); return the rows.
 
     Args:
@@ -140,10 +173,14 @@ def validate(prepared: Sequence[Prepared], out: Path, executor: Executor | None 
             scored = score_result(p, result)
             plot(p.experiment, result, scored, staging / f"{p.experiment.id}.png")
             rows.extend(scored)
-            log(f"{p.experiment.id} ({p.experiment.role}): " + "; ".join(
-                f"{r.curve.name} {100 * r.score.inside:.0f} % inside, ISO "
-                f"{'n/a' if r.score.iso is None else f'{r.score.iso.overall:.3f}'}"
-                for r in scored))
+            log(
+                f"{p.experiment.id} ({p.experiment.role}): "
+                + "; ".join(
+                    f"{r.curve.name} {100 * r.score.inside:.0f} % inside, ISO "
+                    f"{'n/a' if r.score.iso is None else f'{r.score.iso.overall:.3f}'}"
+                    for r in scored
+                )
+            )
         (staging / SUMMARY).write_text(summary_csv(rows), encoding="utf-8")
         (staging / "summary.md").write_text(summary_markdown(rows), encoding="utf-8")
 
@@ -163,15 +200,22 @@ def summary_csv(rows: Sequence[Row]) -> str:
 
 def summary_markdown(rows: Sequence[Row]) -> str:
     """Return the summary table as markdown, with what its columns mean."""
-    lines = ["# Validation against human experiments (rearimpact validate)", "",
-             "Inside: share of the scoring window (the corridor's span within the run, 0.1 ms "
-             "grid) between the corridor's bounds. ISO/TS 18571 (objective-rating-metrics, "
-             "defaults) against the corridor midline: overall and its corridor, phase, "
-             "magnitude and slope parts. Peak: the extreme of the midline (largest magnitude) "
-             "and the model's extreme on the same side; errors model minus corridor.", "",
-             "| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
-    lines += ["| " + " | ".join("n/a" if c is None else str(c) for c in row.cells()) + " |"
-              for row in rows]
+    lines = [
+        "# Validation against human experiments (rearimpact validate)",
+        "",
+        "Inside: share of the scoring window (the corridor's span within the run, 0.1 ms "
+        "grid) between the corridor's bounds. ISO/TS 18571 (objective-rating-metrics, "
+        "defaults) against the corridor midline: overall and its corridor, phase, "
+        "magnitude and slope parts. Peak: the extreme of the midline (largest magnitude) "
+        "and the model's extreme on the same side; errors model minus corridor.",
+        "",
+        "| " + " | ".join(COLUMNS) + " |",
+        "|" + "---|" * len(COLUMNS),
+    ]
+    lines += [
+        "| " + " | ".join("n/a" if c is None else str(c) for c in row.cells()) + " |"
+        for row in rows
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -185,14 +229,17 @@ def plot(experiment: Experiment, result: Result, rows: Sequence[Row], path: Path
         corridor = row.curve.corridor
         grid = np.linspace(corridor.start, corridor.end, 600)
         lower, upper, mid = corridor.at(grid)
-        ax.fill_between(1e3 * grid, lower, upper, color="0.8", linewidth=0,
-                        label=f"corridor ({corridor.name})")
+        ax.fill_between(
+            1e3 * grid, lower, upper, color="0.8", linewidth=0, label=f"corridor ({corridor.name})"
+        )
         ax.plot(1e3 * grid, mid, color="0.4", linestyle="--", linewidth=1, label="midline")
-        ax.plot(1e3 * result.time, result.channels[row.curve.channel], color="C0",
-                label="rearimpact")
+        ax.plot(
+            1e3 * result.time, result.channels[row.curve.channel], color="C0", label="rearimpact"
+        )
         iso = "n/a" if row.score.iso is None else f"{row.score.iso.overall:.2f}"
-        ax.set_title(f"{row.curve.name}: {100 * row.score.inside:.0f} % inside, ISO {iso}",
-                     fontsize=10)
+        ax.set_title(
+            f"{row.curve.name}: {100 * row.score.inside:.0f} % inside, ISO {iso}", fontsize=10
+        )
         ax.set_xlabel("time [ms]")
         ax.set_ylabel(f"{row.curve.channel} [{row.curve.unit}]")
         ax.set_xlim(0, 1e3 * max(corridor.end, result.time[-1]))

@@ -51,8 +51,11 @@ def rating_grid(start: float, end: float) -> np.ndarray:
     return RATING_DT * np.arange(first, last + 1)
 
 
-def iso18571(time: np.ndarray, reference: np.ndarray, comparison: np.ndarray,
-             ) -> IsoRating | None:
+def iso18571(
+    time: np.ndarray,
+    reference: np.ndarray,
+    comparison: np.ndarray,
+) -> IsoRating | None:
     """ISO/TS 18571 rating of ``comparison`` against ``reference``, both on ``time`` [s].
 
     Both curves are resampled linearly to the 10 kHz grid over ``time``'s span. Returns
@@ -63,15 +66,25 @@ def iso18571(time: np.ndarray, reference: np.ndarray, comparison: np.ndarray,
     except ImportError:
         return None
     grid = rating_grid(time[0], time[-1])
-    rating = ISO18571(np.column_stack([grid, np.interp(grid, time, reference)]),
-                      np.column_stack([grid, np.interp(grid, time, comparison)]), dt=RATING_DT)
-    return IsoRating(float(rating.overall_rating()), float(rating.corridor_rating()),
-                     float(rating.phase_rating()), float(rating.magnitude_rating()),
-                     float(rating.slope_rating()))
+    rating = ISO18571(
+        np.column_stack([grid, np.interp(grid, time, reference)]),
+        np.column_stack([grid, np.interp(grid, time, comparison)]),
+        dt=RATING_DT,
+    )
+    return IsoRating(
+        float(rating.overall_rating()),
+        float(rating.corridor_rating()),
+        float(rating.phase_rating()),
+        float(rating.magnitude_rating()),
+        float(rating.slope_rating()),
+    )
 
 
-def iso18571_rating(time: np.ndarray, reference: np.ndarray, comparison: np.ndarray,
-                    ) -> float | None:
+def iso18571_rating(
+    time: np.ndarray,
+    reference: np.ndarray,
+    comparison: np.ndarray,
+) -> float | None:
     """The overall ISO/TS 18571 rating of :func:`iso18571` (``None`` without the package)."""
     rating = iso18571(time, reference, comparison)
     return None if rating is None else rating.overall
@@ -119,9 +132,11 @@ def score(corridor: Corridor, time: np.ndarray, model: np.ndarray) -> Score:
     """
     start, end = max(corridor.start, time[0]), min(corridor.end, time[-1])
     if not end - start >= MIN_WINDOW:
-        raise ChannelError(f"{corridor.name}: the corridor ({corridor.start:.4g}-"
-                           f"{corridor.end:.4g} s) overlaps the run ({time[0]:.4g}-"
-                           f"{time[-1]:.4g} s) by less than {MIN_WINDOW:g} s")
+        raise ChannelError(
+            f"{corridor.name}: the corridor ({corridor.start:.4g}-"
+            f"{corridor.end:.4g} s) overlaps the run ({time[0]:.4g}-"
+            f"{time[-1]:.4g} s) by less than {MIN_WINDOW:g} s"
+        )
     grid = rating_grid(start, end)
     lower, upper, mid = corridor.at(grid)
     values = np.interp(grid, time, model)
@@ -129,7 +144,13 @@ def score(corridor: Corridor, time: np.ndarray, model: np.ndarray) -> Score:
     k_mid = int(np.argmax(np.where(before_closing, np.abs(mid), -np.inf)))
     sign = 1.0 if mid[k_mid] >= 0 else -1.0
     k_model = int(np.argmax(sign * values))
-    return Score(float(grid[0]), float(grid[-1]),
-                 float(np.mean((values >= lower) & (values <= upper))),
-                 iso18571(grid, mid, values), float(values[k_model]), float(mid[k_mid]),
-                 float(values[k_model] - mid[k_mid]), float(grid[k_model] - grid[k_mid]))
+    return Score(
+        float(grid[0]),
+        float(grid[-1]),
+        float(np.mean((values >= lower) & (values <= upper))),
+        iso18571(grid, mid, values),
+        float(values[k_model]),
+        float(mid[k_mid]),
+        float(values[k_model] - mid[k_mid]),
+        float(grid[k_model] - grid[k_mid]),
+    )

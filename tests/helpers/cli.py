@@ -8,7 +8,8 @@ ROOT = Path(__file__).resolve().parents[2]
 URDF = ROOT / "urdf" / "occupant_50m.urdf"
 LAP = "[belts.lap]"
 SHORT = (
-    (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml").read_text()
+    (ROOT / "tests/corpus/paper_scenarios_before/viano_22deg.toml")
+    .read_text()
     .replace('urdf = "../../../urdf/occupant_50m.urdf"', f'urdf = "{URDF.as_posix()}"')
     .replace("\nduration = 0.3\n", "\nduration = 0.02\n")
     .replace("settle_time = 0.4", "settle_time = 0.05")

@@ -10,8 +10,13 @@ import tomllib
 from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
-FUZZ = settings(max_examples=200, deadline=None, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.too_slow])
+FUZZ = settings(
+    max_examples=200,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 def toml_value(value) -> str:
@@ -49,20 +54,68 @@ def paths(node, prefix=()):
 
 
 TEXT = st.text(st.characters(exclude_categories=["Cs"]), max_size=12)
-KEYS = st.sampled_from(["name", "shape", "file", "peak_g", "duration", "delta_v", "links",
-                        "joints", "urdf", "path", "anchor", "link", "point", "method",
-                        "head_level", "knee_left", "neck", "K0", "x"]) | TEXT
-LEAVES = (
-    st.integers() | st.integers(300, 500).map(lambda d: 3 * 10**d * (-1) ** d)
-    | st.floats() | st.booleans() | TEXT
-    | st.sampled_from(["table", "half_sine", "triangle", "trapezoid", "euroncap_low", "rk4",
-                       "dopri5", "literature", "calibrated", "pelvis", "head", "../x", "/",
-                       ".", "..", "sled.csv", "viano.toml"])
+KEYS = (
+    st.sampled_from(
+        [
+            "name",
+            "shape",
+            "file",
+            "peak_g",
+            "duration",
+            "delta_v",
+            "links",
+            "joints",
+            "urdf",
+            "path",
+            "anchor",
+            "link",
+            "point",
+            "method",
+            "head_level",
+            "knee_left",
+            "neck",
+            "K0",
+            "x",
+        ]
+    )
+    | TEXT
 )
-VALUES = LEAVES | LEAVES | st.recursive(
-    LEAVES,
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(KEYS, inner, max_size=3),
-    max_leaves=8,
+LEAVES = (
+    st.integers()
+    | st.integers(300, 500).map(lambda d: 3 * 10**d * (-1) ** d)
+    | st.floats()
+    | st.booleans()
+    | TEXT
+    | st.sampled_from(
+        [
+            "table",
+            "half_sine",
+            "triangle",
+            "trapezoid",
+            "euroncap_low",
+            "rk4",
+            "dopri5",
+            "literature",
+            "calibrated",
+            "pelvis",
+            "head",
+            "../x",
+            "/",
+            ".",
+            "..",
+            "sled.csv",
+            "viano.toml",
+        ]
+    )
+)
+VALUES = (
+    LEAVES
+    | LEAVES
+    | st.recursive(
+        LEAVES,
+        lambda inner: st.lists(inner, max_size=4) | st.dictionaries(KEYS, inner, max_size=3),
+        max_leaves=8,
+    )
 )
 """Mostly single values (a number where a number belongs tests its range), some nested."""
 
@@ -99,10 +152,14 @@ def byte_mutations(draw, seeds: dict[str, bytes]) -> bytes:
         at = draw(st.integers(0, len(data)))
         action = draw(st.sampled_from(["insert", "delete", "truncate", "bom", "nest"]))
         if action == "insert":
-            data[at:at] = draw(st.binary(min_size=1, max_size=6) | st.sampled_from(
-                [b"\xff", b"\xc3", b"\x00", b'"', b"\r", b"\n", b"#", b",", b"1e308", b"-"]))
+            data[at:at] = draw(
+                st.binary(min_size=1, max_size=6)
+                | st.sampled_from(
+                    [b"\xff", b"\xc3", b"\x00", b'"', b"\r", b"\n", b"#", b",", b"1e308", b"-"]
+                )
+            )
         elif action == "delete":
-            del data[at:at + draw(st.integers(1, 8))]
+            del data[at : at + draw(st.integers(1, 8))]
         elif action == "truncate":
             del data[at:]
         elif action == "bom":

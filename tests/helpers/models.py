@@ -28,10 +28,19 @@ JOINT = """
   </joint>"""
 
 
-def link(name, mass=1.0, com="0 0 0", ixx=0.01, iyy=0.01, izz=0.01, extra="", ixy=0, ixz=0,
-         iyz=0):
-    return LINK.format(name=name, mass=mass, com=com, ixx=ixx, iyy=iyy, izz=izz, ixy=ixy,
-                       ixz=ixz, iyz=iyz, extra=extra)
+def link(name, mass=1.0, com="0 0 0", ixx=0.01, iyy=0.01, izz=0.01, extra="", ixy=0, ixz=0, iyz=0):
+    return LINK.format(
+        name=name,
+        mass=mass,
+        com=com,
+        ixx=ixx,
+        iyy=iyy,
+        izz=izz,
+        ixy=ixy,
+        ixz=ixz,
+        iyz=iyz,
+        extra=extra,
+    )
 
 
 def joint(name, parent, child, type="revolute", xyz="0 0 0", axis="0 1 0"):

@@ -10,9 +10,16 @@ from rearimpact.model.occupant import load_occupant
 
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 YIELDING = SCENARIOS / "euroncap_medium_yielding.toml"
-SPEC = ReclinerSpec("recliner", ReclinerLaw(yield_moment=100.0, stiffness=2000.0,
-                                            unloading_stiffness=5000.0, hardening=200.0,
-                                            damping=50.0))
+SPEC = ReclinerSpec(
+    "recliner",
+    ReclinerLaw(
+        yield_moment=100.0,
+        stiffness=2000.0,
+        unloading_stiffness=5000.0,
+        hardening=200.0,
+        damping=50.0,
+    ),
+)
 """A weak recliner that the seatback's own inertia makes yield under a few g."""
 BACK_ANGLE = 25.0  # [deg]
 RK4 = IntegratorSettings(method="rk4", step=2e-4)

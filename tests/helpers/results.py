@@ -26,7 +26,8 @@ def bump(t: np.ndarray, amplitude: float, start: float, length: float):
     a = np.where((t >= start) & (t <= start + length), amplitude * np.sin(w * u), 0.0)
     v = amplitude / w * (1.0 - np.cos(w * u))
     x = amplitude / w * (u - np.sin(w * u) / w) + (2 * amplitude / w) * np.clip(
-        t - start - length, 0.0, None)
+        t - start - length, 0.0, None
+    )
     return a, v, x
 
 
@@ -38,15 +39,22 @@ def with_sample(result: Result, name: str, index: int, value: float) -> Result:
     return Result(**{**fields, "channels": {**result.channels, name: changed}})
 
 
-def synthetic(dt: float = 1e-4, duration: float = 0.2, headrest: bool = True,
-              constant_head_g: float | None = None) -> Result:
+def synthetic(
+    dt: float = 1e-4,
+    duration: float = 0.2,
+    headrest: bool = True,
+    constant_head_g: float | None = None,
+) -> Result:
     t = np.arange(round(duration / dt) + 1) * dt
     n = t.size
     a1, v1, x1 = bump(t, A_T1, 0.0, T_T1)
     ah, vh, xh = bump(t, A_HEAD, S_HEAD, T_HEAD)
     if constant_head_g is not None:
-        ah, vh, xh = np.full(n, constant_head_g * G), constant_head_g * G * t, 0.5 * (
-            constant_head_g * G) * t**2
+        ah, vh, xh = (
+            np.full(n, constant_head_g * G),
+            constant_head_g * G * t,
+            0.5 * (constant_head_g * G) * t**2,
+        )
     zeros = np.zeros(n)
     pos = np.zeros((n, 2, 3))
     vel = np.zeros((n, 2, 3))
@@ -55,7 +63,8 @@ def synthetic(dt: float = 1e-4, duration: float = 0.2, headrest: bool = True,
     pos[:, 1, 0], vel[:, 1, 0], acc[:, 1, 0] = xh, vh, ah
     load, _, _ = bump(t, 1.0, S_LOAD, T_LOAD)
     channels = {
-        "upper_neck_fx_N": F0 * load, "upper_neck_fz_N": 0.5 * F0 * load,
+        "upper_neck_fx_N": F0 * load,
+        "upper_neck_fz_N": 0.5 * F0 * load,
         "upper_neck_my_Nm": -M0 * load,
         "head_chest_rotation_deg": bump(t, 10.0, 0.02, 0.1)[0],
     }
@@ -65,12 +74,21 @@ def synthetic(dt: float = 1e-4, duration: float = 0.2, headrest: bool = True,
     if headrest:
         channels["headrest_force_N"] = np.clip(100.0 * (1 - np.abs(t - 0.07) / 0.02), 0, None)
     result = Result(
-        time=t, q=np.zeros((n, 1)), v=np.zeros((n, 1)), a=np.zeros((n, 1)),
-        body_names=np.array(["neck", "head"]), joint_names=np.array(["lower_neck", "upper_neck"]),
-        joint_position=pos, joint_velocity=vel, joint_acceleration=acc,
-        com_position=pos, com_velocity=vel, com_acceleration=acc,
+        time=t,
+        q=np.zeros((n, 1)),
+        v=np.zeros((n, 1)),
+        a=np.zeros((n, 1)),
+        body_names=np.array(["neck", "head"]),
+        joint_names=np.array(["lower_neck", "upper_neck"]),
+        joint_position=pos,
+        joint_velocity=vel,
+        joint_acceleration=acc,
+        com_position=pos,
+        com_velocity=vel,
+        com_acceleration=acc,
         body_rotation=np.broadcast_to(np.eye(3), (n, 2, 3, 3)).copy(),
-        sled=np.column_stack([zeros, zeros, zeros]), channels=channels,
+        sled=np.column_stack([zeros, zeros, zeros]),
+        channels=channels,
         metadata={"name": "synthetic"},
     )
     return result.with_channels(criteria_channels(result))

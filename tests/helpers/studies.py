@@ -11,10 +11,14 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[2]
 BASE = ROOT / "scenarios" / "headrest_22deg.toml"
 SHIPPED = ROOT / "scenarios" / "studies" / "paper_unknowns.toml"
-SHORT = ('[fixed]\n"simulation.duration" = 0.02\n"simulation.settle_time" = 0.02\n'
-         '"simulation.output_interval" = 1e-3\n')
-GRID = '[design]\ntype = "grid"\n[design.parameters]\n"seat.back_angle_deg" = {angles}\n' \
-       '"seat.backset" = [0.0, 0.1]\n'
+SHORT = (
+    '[fixed]\n"simulation.duration" = 0.02\n"simulation.settle_time" = 0.02\n'
+    '"simulation.output_interval" = 1e-3\n'
+)
+GRID = (
+    '[design]\ntype = "grid"\n[design.parameters]\n"seat.back_angle_deg" = {angles}\n'
+    '"seat.backset" = [0.0, 0.1]\n'
+)
 ISHIGAMI_S1 = np.array([0.3139, 0.4424, 0.0])
 ISHIGAMI_ST = np.array([0.5576, 0.4424, 0.2437])
 """Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008,
@@ -23,8 +27,9 @@ as SALib.test_functions.Ishigami states them)."""
 
 def write_study(tmp_path: Path, angles: str, metrics: str) -> Path:
     path = tmp_path / "study.toml"
-    path.write_text(f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}'
-                    f'{GRID.format(angles=angles)}{metrics}')
+    path.write_text(
+        f'name = "t"\nbase = "{BASE.as_posix()}"\n{SHORT}{GRID.format(angles=angles)}{metrics}'
+    )
     return path
 
 

@@ -54,10 +54,13 @@ def register(criterion: Criterion) -> Criterion:
         ValueError: a criterion of that name is registered already.
     """
     if criterion.name in {c.name for c in registered()}:
-        raise ValueError(f"register: criterion name = {criterion.name!r} is taken; allowed: "
-                         "a name no registered criterion has")
+        raise ValueError(
+            f"register: criterion name = {criterion.name!r} is taken; allowed: "
+            "a name no registered criterion has"
+        )
     _ADDED.append(criterion)
     return criterion
+
 
 __all__ = [
     "FAMILIES",

@@ -180,21 +180,45 @@ def _head_rebound(c: Criterion, run: Inputs) -> Iterator[CriterionValue]:
     if head not in names:
         raise ChannelError(f"the result has no body '{head}' (role '{HEAD_LINK}')")
     b = names.index(head)
-    value, at = head_rebound_velocity(run.t, result.com_position[:, b, 0],
-                                      result.com_velocity[:, b, 0])
+    value, at = head_rebound_velocity(
+        run.t, result.com_position[:, b, 0], result.com_velocity[:, b, 0]
+    )
     yield c.value(run, value, at)
 
 
 _HEAD_AXES = ("head_cg_ax_m_s2", "head_cg_ay_m_s2", "head_cg_az_m_s2")
 CRITERIA = (
-    Criterion("HIC15", "", _HEAD_AXES, 1000, RECORD, _hic15,
-              "FMVSS 208; interval {t1:.1f}-{t2:.1f} ms", limit="700 (FMVSS 208 S6.2)"),
-    Criterion("HIC36", "", _HEAD_AXES, 1000, RECORD, _hic36,
-              "FMVSS 208; interval {t1:.1f}-{t2:.1f} ms"),
-    Criterion("head-to-torso rotation", "deg", ("head_chest_rotation_deg",), None, RECORD,
-              _head_torso_rotation, "rearward positive; FMVSS 202a limit 12°",
-              limit="12° (FMVSS 202a dynamic option, Hybrid III 50th male)"),
-    Criterion("head rebound velocity", "m/s", (), None, RECORD, _head_rebound,
-              "head CG, relative to the vehicle, after the rearmost excursion"),
+    Criterion(
+        "HIC15",
+        "",
+        _HEAD_AXES,
+        1000,
+        RECORD,
+        _hic15,
+        "FMVSS 208; interval {t1:.1f}-{t2:.1f} ms",
+        limit="700 (FMVSS 208 S6.2)",
+    ),
+    Criterion(
+        "HIC36", "", _HEAD_AXES, 1000, RECORD, _hic36, "FMVSS 208; interval {t1:.1f}-{t2:.1f} ms"
+    ),
+    Criterion(
+        "head-to-torso rotation",
+        "deg",
+        ("head_chest_rotation_deg",),
+        None,
+        RECORD,
+        _head_torso_rotation,
+        "rearward positive; FMVSS 202a limit 12°",
+        limit="12° (FMVSS 202a dynamic option, Hybrid III 50th male)",
+    ),
+    Criterion(
+        "head rebound velocity",
+        "m/s",
+        (),
+        None,
+        RECORD,
+        _head_rebound,
+        "head CG, relative to the vehicle, after the rearmost excursion",
+    ),
 )
 """The criteria of this family, in the order a run lists them."""

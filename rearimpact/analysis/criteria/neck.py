@@ -49,8 +49,7 @@ def _check_intercepts(intercepts: NkmIntercepts | NijIntercepts) -> None:
         number = isinstance(value, int | float) and not isinstance(value, bool)
         if not (number and math.isfinite(value) and value > 0.0):
             raise ScenarioError(
-                f"{type(intercepts).__name__}.{name} = {value!r}; allowed: a finite "
-                "number > 0"
+                f"{type(intercepts).__name__}.{name} = {value!r}; allowed: a finite number > 0"
             )
 
 
@@ -272,11 +271,33 @@ def _nij(c: Criterion, run: Inputs) -> Iterator[CriterionValue]:
 
 
 CRITERIA = (
-    Criterion("NIC", "m²/s²", ("head_cg_ax_vehicle_m_s2", "t1_ax_vehicle_m_s2"), 60, WHIPLASH,
-              _nic, "Boström et al. 1996; v_rel integrated from t0"),
-    Criterion("Nkm", "", ("upper_neck_fx_N", "upper_neck_my_Nm"), 600, WHIPLASH, _nkm,
-              "Schmitt et al. 2002, mode {mode}, intercepts 845 N, 88.1 / 47.5 N·m"),
-    Criterion("Nij", "", ("upper_neck_fz_N", "upper_neck_my_Nm"), 600, RECORD, _nij,
-              "FMVSS 208 HIII 50M intercepts, mode {mode}", limit="1.0 (FMVSS 208 S6.6)"),
+    Criterion(
+        "NIC",
+        "m²/s²",
+        ("head_cg_ax_vehicle_m_s2", "t1_ax_vehicle_m_s2"),
+        60,
+        WHIPLASH,
+        _nic,
+        "Boström et al. 1996; v_rel integrated from t0",
+    ),
+    Criterion(
+        "Nkm",
+        "",
+        ("upper_neck_fx_N", "upper_neck_my_Nm"),
+        600,
+        WHIPLASH,
+        _nkm,
+        "Schmitt et al. 2002, mode {mode}, intercepts 845 N, 88.1 / 47.5 N·m",
+    ),
+    Criterion(
+        "Nij",
+        "",
+        ("upper_neck_fz_N", "upper_neck_my_Nm"),
+        600,
+        RECORD,
+        _nij,
+        "FMVSS 208 HIII 50M intercepts, mode {mode}",
+        limit="1.0 (FMVSS 208 S6.6)",
+    ),
 )
 """The criteria of this family, in the order a run lists them."""

@@ -61,8 +61,11 @@ class CriterionValue:
     def line(self) -> str:
         """One formatted summary line."""
         at = "" if self.time is None else f" at {self.time * 1e3:6.1f} ms"
-        span = "record" if self.window is None else (
-            f"{self.window[0] * 1e3:.0f}-{self.window[1] * 1e3:.1f} ms")
+        span = (
+            "record"
+            if self.window is None
+            else (f"{self.window[0] * 1e3:.0f}-{self.window[1] * 1e3:.1f} ms")
+        )
         unit = f" {self.unit}" if self.unit else ""
         detail = f"{self.filter}, {span}" + (f"; {self.note}" if self.note else "")
         return f"  {self.name:<26} {self.value:10.4g}{unit:<7}{at:<12} ({detail})"
@@ -130,8 +133,10 @@ class Criterion:
 
     def __post_init__(self) -> None:
         if self.window not in (WHIPLASH, RECORD):
-            raise ValueError(f"Criterion {self.name!r}: window = {self.window!r}; allowed: "
-                             f"{WHIPLASH!r}, {RECORD!r}")
+            raise ValueError(
+                f"Criterion {self.name!r}: window = {self.window!r}; allowed: "
+                f"{WHIPLASH!r}, {RECORD!r}"
+            )
 
     @property
     def listed_as(self) -> tuple[str, ...]:
@@ -146,12 +151,26 @@ class Criterion:
         """The window searched: W, or None for the whole record."""
         return run.window if self.window == WHIPLASH else None
 
-    def value(self, run: Inputs, value: float, time: float | None, *, name: str | None = None,
-              unit: str | None = None, note: str | None = None) -> CriterionValue:
+    def value(
+        self,
+        run: Inputs,
+        value: float,
+        time: float | None,
+        *,
+        name: str | None = None,
+        unit: str | None = None,
+        note: str | None = None,
+    ) -> CriterionValue:
         """Return a value of this criterion, with its filter and window.
 
         ``name``, ``unit`` and ``note`` default to the criterion's own.
         """
-        return CriterionValue(name or self.name, value, self.unit if unit is None else unit,
-                              time, "none" if self.cfc is None else f"CFC {self.cfc}",
-                              self.span(run), self.note if note is None else note)
+        return CriterionValue(
+            name or self.name,
+            value,
+            self.unit if unit is None else unit,
+            time,
+            "none" if self.cfc is None else f"CFC {self.cfc}",
+            self.span(run),
+            self.note if note is None else note,
+        )

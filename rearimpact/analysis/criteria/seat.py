@@ -115,12 +115,33 @@ def _permanent_set(c: Criterion, run: Inputs) -> Iterator[CriterionValue]:
 
 
 CRITERIA = (
-    Criterion("T-HRC", "s", (HEADREST_CHANNEL,), None, RECORD, _contact_times,
-              "first head-restraint contact, force > 1 N",
-              unavailable_as=("T-HRC start", "T-HRC end")),
-    Criterion("seatback dynamic opening", "deg", (OPENING_CHANNEL,), None, RECORD,
-              _opening, "peak rotation from the settled angle, rearward"),
-    Criterion("seatback permanent set", "deg", (SET_CHANNEL,), None, RECORD,
-              _permanent_set, "the recliner law's set of the largest rotation"),
+    Criterion(
+        "T-HRC",
+        "s",
+        (HEADREST_CHANNEL,),
+        None,
+        RECORD,
+        _contact_times,
+        "first head-restraint contact, force > 1 N",
+        unavailable_as=("T-HRC start", "T-HRC end"),
+    ),
+    Criterion(
+        "seatback dynamic opening",
+        "deg",
+        (OPENING_CHANNEL,),
+        None,
+        RECORD,
+        _opening,
+        "peak rotation from the settled angle, rearward",
+    ),
+    Criterion(
+        "seatback permanent set",
+        "deg",
+        (SET_CHANNEL,),
+        None,
+        RECORD,
+        _permanent_set,
+        "the recliner law's set of the largest rotation",
+    ),
 )
 """The criteria of this family, in the order a run lists them."""

@@ -38,9 +38,15 @@ def _section_loads(c: Criterion, run: Inputs) -> Iterator[CriterionValue]:
 
 
 CRITERIA = tuple(
-    Criterion(f"{section} loads", "N, N·m",
-              tuple(f"{section}_{comp}_{unit.replace('·', '')}" for comp, unit in COMPONENTS),
-              600, WHIPLASH, _section_loads, "J211 axes, load on the distal part")
+    Criterion(
+        f"{section} loads",
+        "N, N·m",
+        tuple(f"{section}_{comp}_{unit.replace('·', '')}" for comp, unit in COMPONENTS),
+        600,
+        WHIPLASH,
+        _section_loads,
+        "J211 axes, load on the distal part",
+    )
     for section in SECTION_LOADS
 )
 """One group per section, in :data:`SECTION_LOADS` order."""

@@ -46,7 +46,14 @@ def _t1_acceleration(c: Criterion, run: Inputs) -> Iterator[CriterionValue]:
 
 
 CRITERIA = (
-    Criterion("T1 x-acceleration", "g", ("t1_ax_vehicle_m_s2",), 60, WHIPLASH,
-              _t1_acceleration, "Euro NCAP whiplash"),
+    Criterion(
+        "T1 x-acceleration",
+        "g",
+        ("t1_ax_vehicle_m_s2",),
+        60,
+        WHIPLASH,
+        _t1_acceleration,
+        "Euro NCAP whiplash",
+    ),
 )
 """The criteria of this family, in the order a run lists them."""
