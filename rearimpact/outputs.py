@@ -20,14 +20,15 @@ The rule every command that writes follows, kept here in one place:
 - **Nothing partial is left where a reader looks.** A folder or file is written into a
   staging folder beside its target (``.rearimpact-<name>-<hex>``, same file system) and
   renamed onto it when complete. The staging folder's owner holds an OS lock
-  (``flock``) on a sibling file ``<staging>.owner`` for its whole life; the kernel drops
-  it when the owner dies, even by SIGKILL, so a later write into the same folder removes
-  the staging folders whose owner is gone (:func:`remove_stale_staging`) and only those:
-  one whose owner still holds the lock is left alone. Versions before the owner file
-  left staging folders without one; such a folder is removed only when its name is
-  exactly this module's pattern (``.rearimpact-<tag>-<8 hex digits>``, a real folder)
-  and nothing in it has changed for :data:`ORPHAN_AGE` (a save lasts seconds, so such a
-  folder is a killed run's, not a live one's).
+  (:mod:`rearimpact.file_locks`) on a sibling file ``<staging>.owner`` for its whole
+  life; the kernel drops it when the owner dies, even by SIGKILL, so a later write into
+  the same folder removes the staging folders whose owner is gone
+  (:func:`remove_stale_staging`) and only those: one whose owner still holds the lock is
+  left alone (on Windows as well, where the lock is ``msvcrt``'s). Versions before the
+  owner file left staging folders without one; such a folder is removed only when its
+  name is exactly this module's pattern (``.rearimpact-<tag>-<8 hex digits>``, a real
+  folder) and nothing in it has changed for :data:`ORPHAN_AGE` (a save lasts seconds, so
+  such a folder is a killed run's, not a live one's).
 
 Checks raise :class:`~rearimpact.exceptions.OutputError` (one line: the option, the path,
 what is wrong, what is allowed) before anything is simulated or written.
@@ -48,6 +49,7 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from rearimpact.exceptions import OutputError
+from rearimpact.file_locks import hold, release, try_lock
 
 STAGING_PREFIX = ".rearimpact-"
 MANIFEST = ".rearimpact-written"
@@ -62,36 +64,6 @@ ORPHAN_NAME = re.compile(r"\.rearimpact-.+-[0-9a-f]{8}")
 """The name of a staging folder (:func:`_staging`), the only kind removed without an owner."""
 HIDDEN_OWN = (MANIFEST,)
 """Entries of a folder that belong to this module's bookkeeping, never to a user."""
-
-try:
-    import fcntl
-
-    def _try_lock(fd: int) -> bool:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            return False
-        return True
-
-except ImportError:  # Windows: no stale-staging proof; staging folders are left alone
-
-    def _try_lock(fd: int) -> bool:
-        return False
-
-
-_owned: set[int] = set()
-"""File descriptors of the owner locks this process holds on its staging folders."""
-
-
-def _close_inherited() -> None:
-    for fd in _owned:
-        with suppress(OSError):
-            os.close(fd)
-    _owned.clear()
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_close_inherited)
 
 
 def _blocking_file(path: Path) -> Path | None:
@@ -512,9 +484,9 @@ def _staging(parent: Path, tag: str):
     path = parent / f"{STAGING_PREFIX}{tag}-{secrets.token_hex(4)}"
     owner = path.with_name(path.name + OWNER_SUFFIX)
     fd = os.open(owner, os.O_RDWR | os.O_CREAT | os.O_EXCL, 0o644)
-    _owned.add(fd)
+    hold(fd)
     try:
-        _try_lock(fd)
+        try_lock(fd)
         os.write(fd, f"pid {os.getpid()} on {socket.gethostname()}\n".encode())
         path.mkdir()
         yield path
@@ -522,8 +494,7 @@ def _staging(parent: Path, tag: str):
         shutil.rmtree(path, ignore_errors=True)
         with suppress(OSError):
             owner.unlink()
-        _owned.discard(fd)
-        os.close(fd)
+        release(fd)
 
 
 def remove_stale_staging(parent: str | Path) -> list[Path]:
@@ -557,7 +528,7 @@ def _remove_unlocked(owners: list[Path]) -> list[Path]:
         except OSError:
             continue
         try:
-            if not _try_lock(fd):
+            if not try_lock(fd):
                 continue
             folder = owner.with_name(owner.name[: -len(OWNER_SUFFIX)])
             if folder.is_dir() and not folder.is_symlink():

@@ -1,13 +1,11 @@
 """An exclusive, advisory lock on an output directory, held by one process at a time.
 
-The lock is an operating-system lock (``flock`` on POSIX, ``msvcrt.locking`` on Windows)
-on the hidden file :data:`LOCK_FILE` in the directory, which records the holder (process
-id, host and start time) so that a refused process can name it. The kernel drops the lock
-when its holder dies, even by SIGKILL, so a stale file never blocks a later run (a forked
-child, such as a pool worker, closes its copy of the lock at once, so that it cannot keep
-the lock of a dead parent); the file
-is removed when the lock is released (on Windows, where an open file cannot be removed,
-it stays). No result reader looks at dot-files.
+The lock is an operating-system lock (:mod:`rearimpact.file_locks`) on the hidden file
+:data:`LOCK_FILE` in the directory, which records the holder (process id, host and start
+time) so that a refused process can name it. The kernel drops the lock when its holder
+dies, even by SIGKILL, so a stale file never blocks a later run; the file is removed when
+the lock is released (on Windows, where an open file cannot be removed, it stays). No
+result reader looks at dot-files.
 """
 
 from __future__ import annotations
@@ -20,42 +18,9 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from rearimpact.exceptions import RearImpactError
+from rearimpact.file_locks import hold, release, try_lock
 
 LOCK_FILE = ".rearimpact.lock"
-
-try:
-    import fcntl
-
-    def _try_lock(fd: int) -> bool:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            return False
-        return True
-
-except ImportError:  # Windows
-    import msvcrt
-
-    def _try_lock(fd: int) -> bool:
-        try:
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-        except OSError:
-            return False
-        return True
-
-
-_held: set[int] = set()
-"""File descriptors of the locks this process holds."""
-
-
-def _close_inherited() -> None:
-    for fd in _held:
-        os.close(fd)
-    _held.clear()
-
-
-if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_close_inherited)
 
 
 class DirectoryLocked(RearImpactError):
@@ -81,7 +46,7 @@ def _open_locked(path: Path, what: str) -> int:
                 "never written; allowed: a directory without it (remove it)"
             )
         fd = os.open(path, os.O_RDWR | os.O_CREAT | NO_FOLLOW, 0o644)
-        if not _try_lock(fd):
+        if not try_lock(fd):
             with os.fdopen(fd, encoding="utf-8", errors="replace") as handle:
                 holder = " ".join(handle.read().split()) or "a process that is starting"
             raise DirectoryLocked(
@@ -122,7 +87,7 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
             f"({exc.strerror or exc}); allowed: a writable directory "
             "path"
         ) from None
-    _held.add(fd)
+    hold(fd)
     try:
         os.ftruncate(fd, 0)
         stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
@@ -131,5 +96,4 @@ def locked(directory: Path, what: str = "sweep") -> Iterator[Path]:
     finally:
         with suppress(OSError):
             path.unlink()
-        _held.discard(fd)
-        os.close(fd)
+        release(fd)
