@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from rearimpact.cli import main
 from rearimpact.exceptions import ChannelError, ScenarioError
 from rearimpact.validation.corridor import read_outline
 from rearimpact.validation.experiment import CATALOGUE, catalogue, load_experiment
-from rearimpact.validation.run import COLUMNS, prepare, validate
+from rearimpact.validation.run import COLUMNS, ISO_MISSING, prepare, validate
 from rearimpact.validation.scoring import RATING_DT, score
 
 CORPUS = Path(__file__).resolve().parent / "corpus" / "safer_hbm_v11"
@@ -223,3 +224,14 @@ def test_validate_short_form_writes_results_figure_and_summary(tmp_path):
     m = np.interp(grid, time, model)
     inside = 100 * np.mean((m >= np.minimum(a, b)) & (m <= np.maximum(a, b)))
     assert float(table[0]["inside_pct"]) == pytest.approx(inside, abs=0.5)
+
+
+def test_validate_says_once_how_to_get_the_iso_rating_when_it_is_missing(tmp_path, monkeypatch):
+    """Without objective-rating-metrics the summary has no ISO rating, and the log says so
+    once, with the extra that installs it."""
+    monkeypatch.setitem(sys.modules, "objective_rating_metrics.rating", None)
+    out, lines = tmp_path / "v", []
+    prepared = prepare(catalogue(only="stemper2004_2.6"), out, duration=0.01)
+    rows = validate(prepared, out, log=lines.append)
+    assert all(r.score.iso is None for r in rows)
+    assert lines.count(ISO_MISSING) == 1 and "rearimpact[validation]" in ISO_MISSING

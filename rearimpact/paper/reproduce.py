@@ -359,7 +359,7 @@ def _validation_table(runs: dict[str, Run], curves: Sequence[ValidationCurve]) -
         run = runs[curve.scenario]
         score = compare(curve, run.time, run.channels[curve.channel])
         rating = (
-            "n/a (pip install objective-rating-metrics)"
+            "n/a (pip install 'rearimpact[validation]')"
             if score.rating is None
             else f"{score.rating:.3f}"
         )

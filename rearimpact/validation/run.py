@@ -61,6 +61,13 @@ class Prepared:
     curves: tuple[Curve, ...]
 
 
+ISO_MISSING = (
+    "ISO/TS 18571 ratings: n/a, objective-rating-metrics is not installed "
+    "(pip install 'rearimpact[validation]')"
+)
+"""Told once by :func:`validate` when the ISO/TS 18571 rating could not be computed."""
+
+
 def prepare(
     folders: Sequence[Path],
     out: Path,
@@ -183,6 +190,8 @@ def validate(
             )
         (staging / SUMMARY).write_text(summary_csv(rows), encoding="utf-8")
         (staging / "summary.md").write_text(summary_markdown(rows), encoding="utf-8")
+        if any(r.score.iso is None for r in rows):
+            log(ISO_MISSING)
 
     replace_directory(out, write, "--out", ALLOWED, [p.experiment.folder for p in prepared])
     return tuple(rows)
