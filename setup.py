@@ -1,11 +1,20 @@
-"""Build hook: the wheel carries the top-level ``urdf/``, ``scenarios/`` and ``viz/``.
+"""Build hook: the shipped folders and the kernels compiled ahead of time.
 
-They stay at the top of the repository, where they are edited; here each is mapped to the
-package ``rearimpact._shipped.<folder>``, so ``pip install`` puts them inside the
-installed package, where :func:`rearimpact.shipped.shipped` finds them. Which of their
-files ship, and everything else, is declared in ``pyproject.toml``.
+The wheel carries the top-level ``urdf/``, ``scenarios/`` and ``viz/``. They stay at the
+top of the repository, where they are edited; here each is mapped to the package
+``rearimpact._shipped.<folder>``, so ``pip install`` puts them inside the installed
+package, where :func:`rearimpact.shipped.shipped` finds them. Which of their files ship,
+and everything else, is declared in ``pyproject.toml``.
+
+The numba kernels of ``rearimpact.forces.compiled_kernels.SIGNATURES`` are compiled with
+``numba.pycc`` into the extension ``rearimpact.forces._kernels`` (so the wheel is a
+platform wheel); without a C compiler the build goes on without it and the kernels are
+compiled by numba at run time.
 """
 
+import os
+import sys
+import tempfile
 from pathlib import Path
 
 from setuptools import find_namespace_packages, setup
@@ -20,7 +29,43 @@ SHIPPED = {
 }
 """Each shipped folder and subfolder (``scenarios/bases``) as the package it becomes."""
 
+
+def compiled_kernels():
+    """Return the setuptools extension holding every kernel of the table, compiled by pycc.
+
+    The kernels are imported as numba dispatchers (``REARIMPACT_JIT=1``) with an empty
+    numba cache, so that what they call is compiled afresh into the module, for a
+    generic CPU of the platform (pycc's default).
+    """
+    os.environ["REARIMPACT_JIT"] = "1"
+    os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="rearimpact-build-numba-")
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import importlib
+
+    from numba.pycc import CC
+
+    from rearimpact.forces import compiled_kernels as table
+
+    package, name = table.EXTENSION.rsplit(".", 1)
+    cc = CC(name, source_module=table.__name__)
+    for qualified, (result, arguments) in table.SIGNATURES.items():
+        module, function = qualified.rsplit(".", 1)
+        func = getattr(importlib.import_module(module), function)
+        func = getattr(func, "py_func", func)  # a dispatcher, or the filter's plain stage
+        cc.export(table.export_name(qualified), f"{result}({', '.join(arguments)})")(func)
+    digest = table.source_digest()
+
+    def source_digest():
+        return digest
+
+    cc.export(table.DIGEST_FUNCTION, "i8()")(source_digest)
+    extension = cc.distutils_extension(optional=True)
+    assert extension.name == table.EXTENSION, extension.name
+    return extension
+
+
 setup(
+    ext_modules=[compiled_kernels()],
     packages=[
         *find_namespace_packages(include=["rearimpact*"], exclude=["*__pycache__"]),
         *SHIPPED,

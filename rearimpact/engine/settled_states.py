@@ -55,12 +55,17 @@ def cache_directory() -> Path | None:
 
 @functools.cache
 def _code_digest() -> bytes:
-    """Digest of rearimpact's source and data files and the numerical libraries' versions."""
-    import numba
+    """Digest of rearimpact's source and data files and the numerical libraries' versions.
+
+    numba's version is read from its metadata: with the kernels compiled ahead of time a
+    run does not import numba.
+    """
+    import importlib.metadata
+
     import pinocchio
 
     digest = hashlib.sha256(
-        f"{np.__version__} {pinocchio.__version__} {numba.__version__}".encode()
+        f"{np.__version__} {pinocchio.__version__} {importlib.metadata.version('numba')}".encode()
     )
     package = Path(__file__).resolve().parents[1]
     for path in sorted(package.rglob("*")):

@@ -12,14 +12,16 @@ Elements with history (the maximum penetration Smax of a contact, say) keep it i
 :meth:`ForceElement.advance_memory` returns the new memory after each accepted step.
 
 The right-hand side runs ~10^4 times per simulation on arrays of a few rows, where each
-numpy call costs more than the arithmetic, so the force laws are numba kernels (compiled
-on first use and cached on disk). :func:`kernel` compiles them with numpy's floating-point
-semantics, :func:`helper_kernel` the small functions only kernels call;
+numpy call costs more than the arithmetic, so the force laws are numba kernels: compiled
+ahead of time into an extension module when the package was built with it
+(:mod:`rearimpact.forces.compiled_kernels`), else on first use and cached on disk.
+:func:`kernel` compiles them with numpy's floating-point semantics, :func:`helper_kernel`
+the small functions only kernels call;
 :func:`rigid_points` and :func:`rigid_velocities` are the shared point kinematics,
 callable from Python and from other kernels, :func:`point_velocity` (one point),
 :func:`add_point_force` and :func:`clip` kernel helpers.
 
-The first run after installation compiles every kernel, so they are scalar loops over
+A first run with numba compiling every kernel is slow, so they are scalar loops over
 explicit indices: numba takes several times longer to compile array expressions, array
 temporaries (``np.empty``, ``.copy()``, slices) and the builtins ``min``/``max`` than the
 same arithmetic on scalars (the shape-mismatch error of one broadcasting assignment alone
@@ -36,17 +38,26 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar, TypeVar
 
-import numba
 import numpy as np
 
 from rearimpact.exceptions import UnboundElementError
+from rearimpact.forces.compiled_kernels import ahead_of_time, compiled_module
 
 EMPTY = np.zeros(0)
 _F = TypeVar("_F", bound=Callable)
 
 
 def kernel(func: _F) -> _F:
-    """Compile ``func`` with numba, cached on disk, dividing by zero as numpy does (inf/nan)."""
+    """Return ``func`` compiled, dividing by zero as numpy does (inf/nan).
+
+    Its ahead-of-time compiled version if there is one, else ``func`` compiled by numba
+    on first use and cached on disk (numba is imported then, not before).
+    """
+    compiled = ahead_of_time(func)
+    if compiled is not None:
+        return compiled
+    import numba
+
     return numba.njit(cache=True, error_model="numpy")(func)
 
 
@@ -54,7 +65,13 @@ def helper_kernel(func: _F) -> _F:
     """Compile ``func`` as :func:`kernel` does, callable from kernels only.
 
     Numba then builds no Python wrapper for it, a good part of a small function's compile.
+    With the kernels compiled ahead of time (which contain their helpers) ``func`` is
+    returned as it is.
     """
+    if compiled_module() is not None:
+        return func
+    import numba
+
     return numba.njit(cache=True, error_model="numpy", no_cpython_wrapper=True)(func)
 
 
