@@ -53,7 +53,9 @@ print(json.dumps(compiled))
 
 
 def test_own_kernels_compile_only_own_code_once(tmp_path):
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    env = dict(
+        os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"), REARIMPACT_JIT="1"
+    )  # numba's compile, even beside a module of kernels compiled ahead of time
     proc = subprocess.run(
         [sys.executable, "-c", PROBE, str(ROOT / "scenarios" / "viano_22deg.toml")],
         capture_output=True,

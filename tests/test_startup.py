@@ -121,3 +121,23 @@ def test_run_loads_no_study_plot_or_viewer_library(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "out" / "result.npz").is_file()
     assert proc.stdout.splitlines()[-1] == ""
+
+
+def test_with_the_compiled_kernels_no_module_imports_numba():
+    """With the extension module present (here a stand-in with the right digest), every
+    kernel comes from it: numba, which costs a run about 1.5 s of imports and loading of
+    its cache (scipy.linalg among them), is not imported."""
+    code = (
+        "import sys, types\n"
+        "from rearimpact.forces import compiled_kernels as ck\n"
+        "fake = types.ModuleType(ck.EXTENSION)\n"
+        "setattr(fake, ck.DIGEST_FUNCTION, ck.source_digest)\n"
+        "for key in ck.SIGNATURES:\n"
+        "    setattr(fake, ck.export_name(key), print)\n"
+        "sys.modules[ck.EXTENSION] = fake\n"
+        "import rearimpact.engine.simulation, rearimpact.forces.registry\n"
+        "import rearimpact.analysis.filters as f\n"
+        "from rearimpact.engine.dynamics import _gather\n"
+        "assert _gather is print and f._compiled_stage() is print\n"
+    )
+    assert imported_after(code) == ["pinocchio"]

@@ -19,6 +19,7 @@ import venv
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import rearimpact
@@ -177,6 +178,51 @@ def test_installed_wheel_runs_shipped_scenarios_by_name_from_another_folder(inst
     )
     assert validate.returncode == 0, validate.stderr
     assert (tmp_path / "v" / "summary.md").is_file()
+
+
+@pytest.mark.slow
+def test_installed_wheel_runs_its_compiled_kernels_with_the_doubles_of_numba_jit(
+    installed, tmp_path
+):
+    """The wheel's kernels compiled ahead of time are used (numba is not even imported)
+    and give every array of a run bit for bit as numba's JIT does in the checkout."""
+    scenario = tmp_path / "short.toml"
+    scenario.write_text(
+        f"base = {str(ROOT / 'scenarios' / 'viano_22deg.toml')!r}\nname = 'short'\n"
+        "[simulation]\nduration = 0.06\nsettle_time = 0.05\n"
+    )
+    probe = (
+        "import sys\nfrom rearimpact.cli import main\n"
+        "from rearimpact.forces.compiled_kernels import compiled_module\n"
+        f"main(['run', {str(scenario)!r}, '--out', sys.argv[1]])\n"
+        "print(compiled_module() is not None, 'numba' in sys.modules)"
+    )
+    wheel = run_in(tmp_path, installed / "python", "-c", probe, "wheel")
+    assert wheel.returncode == 0, wheel.stderr
+    assert wheel.stdout.splitlines()[-1] == "True False", wheel.stdout
+    environ = dict(os.environ, PYTHONPATH=str(ROOT), REARIMPACT_JIT="1")
+    checkout = subprocess.run(
+        [sys.executable, "-c", probe, "checkout"],
+        cwd=tmp_path,
+        env=environ,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert checkout.returncode == 0, checkout.stderr
+    assert checkout.stdout.splitlines()[-1] == "False True", checkout.stdout
+    with (
+        np.load(tmp_path / "wheel" / "result.npz", allow_pickle=True) as a,
+        np.load(tmp_path / "checkout" / "result.npz", allow_pickle=True) as b,
+    ):
+        assert a.files == b.files
+        arrays = [k for k in a.files if k != "metadata"]  # which holds the paths
+        assert len(arrays) > 10
+        assert [k for k in arrays if not np.array_equal(a[k], b[k])] == []
+    for name in ("channels.csv", "criteria.json"):
+        assert (tmp_path / "wheel" / name).read_bytes() == (
+            tmp_path / "checkout" / name
+        ).read_bytes()
 
 
 @pytest.mark.slow
