@@ -12,7 +12,9 @@ platform wheel); without a C compiler the build goes on without it and the kerne
 compiled by numba at run time.
 """
 
+import atexit
 import os
+import shutil
 import sys
 import tempfile
 from pathlib import Path
@@ -33,21 +35,28 @@ SHIPPED = {
 def compiled_kernels():
     """Return the setuptools extension holding every kernel of the table, compiled by pycc.
 
+    ``None`` if numba has no pycc any more: the package then compiles with numba's JIT.
+
     The kernels are imported as numba dispatchers (``REARIMPACT_JIT=1``) with an empty
     numba cache, so that what they call is compiled afresh into the module, for a
     generic CPU of the platform (pycc's default).
     """
     os.environ["REARIMPACT_JIT"] = "1"
-    os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="rearimpact-build-numba-")
+    numba_cache = tempfile.mkdtemp(prefix="rearimpact-build-numba-")
+    atexit.register(shutil.rmtree, numba_cache, ignore_errors=True)
+    os.environ["NUMBA_CACHE_DIR"] = numba_cache
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import importlib
 
-    from numba.pycc import CC
+    try:
+        from numba.pycc import CC
+    except ImportError as error:  # pycc is deprecated in numba: a numba without it
+        print(f"rearimpact: kernels not compiled ahead of time ({error})", file=sys.stderr)
+        return None
 
     from rearimpact.forces import compiled_kernels as table
 
-    package, name = table.EXTENSION.rsplit(".", 1)
-    cc = CC(name, source_module=table.__name__)
+    cc = CC(table.EXTENSION.rsplit(".", 1)[1], source_module=table.__name__)
     for qualified, (result, arguments) in table.SIGNATURES.items():
         module, function = qualified.rsplit(".", 1)
         func = getattr(importlib.import_module(module), function)
@@ -65,7 +74,7 @@ def compiled_kernels():
 
 
 setup(
-    ext_modules=[compiled_kernels()],
+    ext_modules=[extension for extension in [compiled_kernels()] if extension is not None],
     packages=[
         *find_namespace_packages(include=["rearimpact*"], exclude=["*__pycache__"]),
         *SHIPPED,

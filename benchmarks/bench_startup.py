@@ -32,10 +32,15 @@ import time
 from pathlib import Path
 
 
-def timed(command: list[str], env: dict) -> tuple[float, float]:
-    """Run ``command``; return its (CPU user + sys, wall) seconds; fail if it fails."""
+def timed(command: list[str], env: dict, cwd: Path) -> tuple[float, float]:
+    """Run ``command`` in ``cwd``; return its (CPU user + sys, wall) seconds; fail if it fails.
+
+    ``cwd`` is not a tree: ``python -m`` puts the working folder first on ``sys.path``.
+    """
     start = time.perf_counter()
-    proc = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(
+        command, env=env, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - start
     stderr = proc.stderr.read().decode()
@@ -56,7 +61,7 @@ def environment(tree: Path, numba_cache: Path, settled_cache: Path) -> dict:
     return env
 
 
-def kernels_of(tree: Path) -> str:
+def kernels_of(tree: Path, cwd: Path) -> str:
     probe = (
         "try:\n    from rearimpact.forces.compiled_kernels import compiled_module\n"
         "except ImportError:\n    print('numba JIT')\n"
@@ -64,7 +69,7 @@ def kernels_of(tree: Path) -> str:
     )
     env = dict(os.environ, PYTHONPATH=str(tree))
     return subprocess.run(
-        [sys.executable, "-c", probe], env=env, capture_output=True, text=True, check=True
+        [sys.executable, "-c", probe], env=env, cwd=cwd, capture_output=True, text=True, check=True
     ).stdout.strip()
 
 
@@ -99,7 +104,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="bench-startup-") as scratch:
         scratch = Path(scratch)
         for tree in trees:
-            print(f"{tree}: kernels {kernels_of(tree)}")
+            print(f"{tree}: kernels {kernels_of(tree, scratch)}")
 
         def command(tree: Path) -> list[str]:
             scenario = tree / "scenarios" / f"{args.scenario}.toml"
@@ -111,17 +116,17 @@ def main() -> None:
             for i, tree in enumerate(trees)
         }
         for tree in trees:
-            timed(command(tree), warm_env[tree])  # warm-up: bytecode, numba, settled state
+            timed(command(tree), warm_env[tree], scratch)  # warm-up: bytecode, numba, settled state
         warm = {tree: [] for tree in trees}
         for _ in range(args.runs):
             for tree in trees:
-                warm[tree].append(timed(command(tree), warm_env[tree]))
+                warm[tree].append(timed(command(tree), warm_env[tree], scratch))
         first = {tree: [] for tree in trees}
         for run in range(args.first):
             for i, tree in enumerate(trees):
                 fresh = scratch / f"first{run}-{i}"
                 env = environment(tree, fresh / "numba", fresh / "settled")
-                first[tree].append(timed(command(tree), env))
+                first[tree].append(timed(command(tree), env, scratch))
     report(f"warm `rearimpact run {args.scenario}` ({args.runs} runs per tree)", warm)
     report(f"first `rearimpact run {args.scenario}`, caches empty ({args.first} runs)", first)
 
