@@ -21,8 +21,20 @@ class SimulationError(RearImpactError):
     """The integration diverged or could not proceed."""
 
 
-class UnboundElementError(RearImpactError):
-    """A force element was called out of order (before ``bind``, or record before apply)."""
+class ElementCallError(RearImpactError):
+    """A force element was called out of order or with arguments of the wrong size."""
+
+
+class UnboundElementError(ElementCallError):
+    """A force element that loads bodies was evaluated before ``bind`` gave it their slots."""
+
+
+class NotAppliedError(ElementCallError):
+    """``record``, ``booked_power`` or ``advance_memory`` without ``apply`` at the same state."""
+
+
+class MemorySizeError(ElementCallError):
+    """A force element was given a ``memory`` array of another length than its own."""
 
 
 class ChannelError(RearImpactError):

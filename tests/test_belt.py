@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from helpers.kinematics import kin_for as kinematics
 
-from rearimpact.exceptions import ScenarioError, UnboundElementError
+from rearimpact.exceptions import NotAppliedError, ScenarioError
 from rearimpact.forces.belt import Belt, BeltLaw
 from rearimpact.forces.element_type import BodyPoint
 
@@ -185,5 +185,5 @@ def test_recording_before_any_apply_is_a_named_error():
     """record() writes what the last apply() computed; before the first there is nothing to
     write: a named error, not an AttributeError from the missing scratch."""
     belt = straight()
-    with pytest.raises(UnboundElementError, match=r"Belt 'lap': recorded before apply\(\)"):
+    with pytest.raises(NotAppliedError, match=r"Belt 'lap': record\(\) without apply\(\)"):
         belt.record(kin_for([1.0, 0, 0]), np.zeros(0), np.zeros(3))

@@ -34,7 +34,7 @@ from rearimpact.engine.simulation import (
     energy_failure,
 )
 from rearimpact.exceptions import SimulationError
-from rearimpact.forces.base import Contribution, ForceElement
+from rearimpact.forces.base import Contribution, ForceElement, read_only
 from rearimpact.forces.belt import DAMPING as BELT_DAMPING
 from rearimpact.forces.contact_layout import LAW_C, LAW_MU
 from rearimpact.forces.element_type import BodyPoint
@@ -67,6 +67,20 @@ def short_run(name: str, law_per: str = "segment", elastic: bool = False, **shor
 
 def contact(sim, name: str) -> PlaneContact:
     return next(e for e in sim.elements if e.name == name)
+
+
+def with_law_flipped(sim, name: str, column: int) -> None:
+    """Put in place of contact ``name`` a new element whose law's ``column`` changes sign.
+
+    The law's checks refuse a negative damping or friction, and the element's packed
+    plane is read-only, so the broken law goes into a copy of the packed row.
+    """
+    old = contact(sim, name)
+    packed = old.packed_plane.copy()
+    packed[column] *= -1.0
+    new = copy.copy(old)
+    new.packed_plane = read_only(packed)
+    sim.elements[sim.elements.index(old)] = new
 
 
 @pytest.mark.parametrize("law_per", ["segment", "sphere"])
@@ -109,7 +123,7 @@ def refusal(sim, settled) -> str:
 
 def test_a_flipped_damping_sign_is_refused_naming_the_element_not_the_step():
     sim, settled = short_run("euroncap_medium")
-    contact(sim, "seatback").packed_plane[LAW_C] *= -1.0
+    with_law_flipped(sim, "seatback", LAW_C)
     message = refusal(sim, settled)
     assert "element 'seatback' gave back energy its damping had dissipated" in message
     assert "the cause is not the step" in message and "creates energy in its damping" in message
@@ -117,7 +131,7 @@ def test_a_flipped_damping_sign_is_refused_naming_the_element_not_the_step():
 
 def test_a_flipped_friction_sign_is_refused_naming_the_element_not_the_step():
     sim, settled = short_run("euroncap_medium")
-    contact(sim, "seat_pan").packed_plane[LAW_MU] *= -1.0
+    with_law_flipped(sim, "seat_pan", LAW_MU)
     message = refusal(sim, settled)
     assert "element 'seat_pan' gave back energy its friction had dissipated" in message
     assert "the cause is not the step" in message

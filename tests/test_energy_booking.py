@@ -43,8 +43,10 @@ def booked_energy(element, kinematics_at, memory, duration: float) -> np.ndarray
     """Integrate each of ``element``'s booked powers [W] over ``[0, duration]`` [J].
 
     ``kinematics_at(t)`` gives the prescribed state at time ``t``; the element is applied
-    there and then asked for its booked powers, as the simulator does.
+    there and then asked for its booked powers, as the simulator does. ``memory`` ``None``:
+    the element's initial memory.
     """
+    memory = element.initial_memory() if memory is None else memory
     times = np.linspace(0.0, duration, SAMPLES)
     terms = len(element.dissipation_terms) + len(element.active_terms)
     powers = np.empty((SAMPLES, terms))
@@ -197,7 +199,9 @@ def test_a_stop_at_rest_stores_its_rest_branch():
     element = stop_element()
     kin = generalised(np.array([-0.7]), np.array([0.0]))
     expected = K_STOP * (1 - E_STOP / 2) * 0.2**3 / 3
-    assert element.stored_energy(kin, None) == pytest.approx(expected, rel=1e-12)
+    assert element.stored_energy(kin, element.initial_memory()) == pytest.approx(
+        expected, rel=1e-12
+    )
 
 
 def test_muscle_tone_books_its_work_as_active_work_m_times_the_rotation():

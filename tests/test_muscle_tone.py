@@ -137,8 +137,9 @@ def test_the_work_of_the_tone_is_its_active_work_less_the_servos_stored_energy(
             tone.stored_energy(generalised(ahead, zero), memory)
             - tone.stored_energy(generalised(behind, zero), memory)
         ) / (2 * eps)
-        tone.apply(generalised(q, dv), memory, None, np.zeros(model.nv))
-        tone.booked_power(generalised(q, dv), memory, active)
+        moving = generalised(q, dv)
+        tone.apply(moving, memory, None, np.zeros(model.nv))
+        tone.booked_power(moving, memory, active)
         # Central differences of smooth functions of size ~10: error ~eps² and rounding
         # ~1e-16·10/eps = 1e-9.
         tone_work = float(memory[1:] @ rotation)

@@ -9,8 +9,10 @@ the one the changed posture settles to.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 
+import numpy as np
 import pinocchio as pin
 import pytest
 
@@ -72,8 +74,33 @@ def change_elements(sim):
     sim.elements.append(sim.elements.pop(0))
 
 
+def change_contact_array(sim):
+    """A contact's packed plane and law, spheres and radii refuse the change in place (the
+    key counts elements by identity); a new element in its place changes the key."""
+    seatback = next(e for e in sim.elements if e.name == "seatback")
+    for array in (seatback.packed_plane, seatback.centers, seatback.radii):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] += 0.01
+    sim.elements[sim.elements.index(seatback)] = copy.copy(seatback)
+
+
+def change_scenario(sim):
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        sim.scenario.settle_time = 0.3
+    sim.scenario = sim.scenario.replace(settle_time=0.3)
+
+
 @pytest.mark.parametrize(
-    "change", [change_plane, change_plane_array, change_model, change_laws, change_elements]
+    "change",
+    [
+        change_plane,
+        change_plane_array,
+        change_model,
+        change_laws,
+        change_elements,
+        change_contact_array,
+        change_scenario,
+    ],
 )
 def test_each_part_changed_in_place_changes_the_key(sim, change):
     before = sim.settling_key()
@@ -85,3 +112,15 @@ def test_an_unchanged_simulation_keeps_its_key_across_runs(sim):
     before = sim.settling_key()
     rearimpact.simulate(sim)
     assert before is not None and sim.settling_key() == before
+
+
+def test_every_array_an_element_is_built_or_bound_with_refuses_a_change_in_place(sim):
+    """Each public array of each built element, after the simulator has bound it."""
+    sim.dynamics(sim.scenario.pulse)
+    writeable = [
+        f"{element.name}.{name}"
+        for element in sim.elements
+        for name, value in vars(element).items()
+        if isinstance(value, np.ndarray) and not name.startswith("_") and value.flags.writeable
+    ]
+    assert writeable == []

@@ -10,6 +10,8 @@ Pinocchio ``fext`` and integrates the work each element does on the occupant.
 Elements with history (the maximum penetration Smax of a contact, say) keep it in a
 ``memory`` array that the simulator owns: it is passed in read-only, and
 :meth:`ForceElement.advance_memory` returns the new memory after each accepted step.
+What an element must define, what it may, and the order the simulator calls it in are
+listed in one place, the :class:`ForceElement` docstring.
 
 The right-hand side runs ~10^4 times per simulation on arrays of a few rows, where each
 numpy call costs more than the arithmetic, so the force laws are numba kernels (compiled
@@ -39,10 +41,20 @@ from typing import ClassVar, TypeVar
 import numba
 import numpy as np
 
-from rearimpact.exceptions import UnboundElementError
+from rearimpact.exceptions import MemorySizeError, NotAppliedError, UnboundElementError
 
 EMPTY = np.zeros(0)
 _F = TypeVar("_F", bound=Callable)
+
+
+def read_only(array: np.ndarray) -> np.ndarray:
+    """Return ``array`` with writing refused, so a change in place raises ``ValueError``.
+
+    For the arrays an element is built from (a contact's spheres and packed plane): the
+    settled-state key counts an element by identity, so a change in place would go unseen.
+    """
+    array.flags.writeable = False
+    return array
 
 
 def kernel(func: _F) -> _F:
@@ -315,39 +327,94 @@ class ChannelPattern:
         return self.unit, self.frame, self.description.format(**fields)
 
 
-class ForceElement(ABC):
+class _CallOrder:
+    """The state of the last ``apply``, for the calls that reuse what it computed.
+
+    The shipped elements compute everything in ``apply`` (one kernel call) and let
+    ``booked_power``, ``advance_memory`` and ``record`` read the results; called at another
+    state, those would return the last state's values.
+    """
+
+    _applied_at: tuple | None = None
+
+    def _mark_applied(self, kin: BodyKinematics) -> None:
+        """Note that ``apply`` ran at ``kin`` (its object and its ``t``, ``q``, ``v``)."""
+        self._applied_at = (kin, kin.t, kin.q, kin.v)
+
+    def _require_applied(self, kin: BodyKinematics, call: str) -> None:
+        """Refuse ``call`` unless the last ``apply`` ran at this very ``kin``.
+
+        Raises:
+            NotAppliedError: no ``apply`` yet, or the last one at another state.
+        """
+        at = self._applied_at
+        if (
+            at is None
+            or at[0] is not kin
+            or at[1] != kin.t
+            or at[2] is not kin.q
+            or at[3] is not kin.v
+        ):
+            raise NotAppliedError(
+                f"{self._label()}: {call}() without apply() at this state; allowed: after "
+                "apply(kin, memory, ...) at the same kin, the order the simulator calls them in"
+            )
+
+    def _label(self) -> str:
+        """Return the element's type and name, for messages."""
+        return f"{type(self).__name__} '{self.name}'"
+
+
+class ForceElement(_CallOrder, ABC):
     """One physical force element (a joint set, a contact plane, a belt).
 
-    Subclasses set ``name`` (unique in a scenario; channel names start with it) and
-    ``bodies`` (Pinocchio joint ids whose kinematics they read or load), and implement
-    :meth:`evaluate`, :meth:`stored_energy`, :meth:`channels` and
-    :attr:`channel_names`, and describe those channels in :attr:`channel_patterns`
-    (the first pattern a name matches gives its unit, frame and meaning; see
-    :mod:`rearimpact.engine.channel_catalogue`). That is all an element needs; the
-    simulator's hot path calls :meth:`apply` and :meth:`record`, whose defaults go
-    through those methods. The
-    shipped elements override the two with one compiled kernel call each, and
-    :meth:`group` lets a type evaluate all its instances in one call.
+    The contract, in one place (``docs/extending.md`` walks through an example):
 
-    An element books the power its law dissipates from its own state, term by term
-    (:attr:`dissipation_terms`, :meth:`booked_power`; an active one what it delivers,
-    :attr:`active_terms`), so that the run's energy account checks its work against its
-    law rather than defining its loss as what the work leaves.
+    **Must define.** ``name`` (unique in a scenario; channel names start with it) in the
+    constructor, and :meth:`evaluate` (the loads, a :class:`Contribution`) and
+    :meth:`stored_energy` [J]. An element that loads bodies sets ``bodies`` (Pinocchio
+    joint ids) in the constructor too; :meth:`bind` then gives it their :attr:`slots`.
 
-    The protocol of one simulator evaluation at a state ``kin``: :meth:`apply` first, then
-    :meth:`booked_power` if the element has terms; then, at the same state and before any
-    other evaluation, possibly :meth:`advance_memory` (at the end of an accepted step) or
-    :meth:`record` (at an output sample). Both may reuse what :meth:`apply` computed. The
-    force an element applies at the end state of a step must not depend on whether it is
-    given the memory before or after :meth:`advance_memory` of that step (true of a running
-    maximum used as ``max(memory, current)``), so the simulator never evaluates a state
-    twice.
+    **May define** (each has a default): :attr:`channel_names` with :meth:`channels`
+    (default: no channels) and :attr:`channel_patterns` describing them (unit, frame and
+    meaning; :mod:`rearimpact.engine.channel_catalogue`); :attr:`dissipation_terms` or
+    :attr:`active_terms` with :meth:`booked_power` (the power its law dissipates or
+    delivers, term by term, from its own state, so that the run's energy account checks
+    its work against its law rather than defining its loss as what the work leaves);
+    :meth:`initial_memory`, :meth:`advance_memory` and :meth:`settled` for history;
+    :meth:`drawing` for playback. For speed, :meth:`apply` and :meth:`record` (default:
+    through :meth:`evaluate`, :meth:`channels` and :meth:`stored_energy`) and
+    :meth:`group`; the shipped elements run one compiled kernel in :meth:`apply` and
+    let :meth:`evaluate`, :meth:`channels` and :meth:`stored_energy` go through that same
+    call, so what a caller evaluates is what the simulator applies (one path).
+
+    **The simulator's calls, in order.** :meth:`bind` once, :meth:`initial_memory` once;
+    then, at each evaluation at a state ``kin``: :meth:`apply`, then :meth:`booked_power`
+    if the element has terms, then at most one of :meth:`advance_memory` (at the end of an
+    accepted step) or :meth:`record` (at an output sample), all at the same ``kin``;
+    :meth:`settled` once between settling and the event. The three after :meth:`apply`
+    may reuse what it computed. The force an element applies at the end state of a step
+    must not depend on whether it is given the memory before or after
+    :meth:`advance_memory` of that step (true of a running maximum used as
+    ``max(memory, current)``), so the simulator never evaluates a state twice.
+    :meth:`evaluate`, :meth:`channels` and :meth:`stored_energy` evaluate afresh and may
+    be called in any order after :meth:`bind`.
+
+    **Named errors for a call out of order** (:mod:`rearimpact.exceptions`):
+    :class:`~rearimpact.exceptions.UnboundElementError`, an element with bodies evaluated
+    before :meth:`bind`; :class:`~rearimpact.exceptions.NotAppliedError`,
+    :meth:`booked_power`, :meth:`advance_memory` or :meth:`record` of an element that
+    reuses :meth:`apply`'s results without an :meth:`apply` at that ``kin``;
+    :class:`~rearimpact.exceptions.MemorySizeError`, a ``memory`` of another length than
+    :meth:`initial_memory`'s.
     """
 
     name: str
     bodies: tuple[int, ...] = ()
     slots: np.ndarray | None = None
     """The slot of each of :attr:`bodies`, from :meth:`bind`; ``None`` before."""
+    channel_names: tuple[str, ...] = ()
+    """Names of :meth:`channels`, in the order :meth:`record` writes them (default: none)."""
     channel_patterns: ClassVar[tuple[ChannelPattern, ...]] = ()
     dissipation_terms: ClassVar[tuple[str, ...]] = ()
     """The terms in which :meth:`booked_power` books the power the element's law
@@ -366,9 +433,9 @@ class ForceElement(ABC):
         Called once by the simulator before integration. The default stores
         ``self.slots`` as an int array aligned with ``self.bodies``.
         """
-        self.slots = np.array([slots[b] for b in self.bodies], dtype=int)
+        self.slots = read_only(np.array([slots[b] for b in self.bodies], dtype=int))
 
-    def require_bound(self, call: str) -> None:
+    def _require_bound(self, call: str) -> None:
         """Refuse a call that needs the body slots before :meth:`bind` gave them.
 
         Args:
@@ -379,9 +446,21 @@ class ForceElement(ABC):
         """
         if self.bodies and self.slots is None:
             raise UnboundElementError(
-                f"{type(self).__name__} '{self.name}': {call} before bind(); allowed: after "
+                f"{self._label()}: {call} before bind(); allowed: after "
                 "element.bind(slots), which OccupantDynamics (the simulator) calls for "
                 "every element it is given"
+            )
+
+    def _require_memory(self, memory: np.ndarray, size: int) -> None:
+        """Refuse a ``memory`` whose length is not the element's ``size``.
+
+        Raises:
+            MemorySizeError: ``len(memory) != size``.
+        """
+        if len(memory) != size:
+            raise MemorySizeError(
+                f"{self._label()}: len(memory) = {len(memory)}; allowed: {size}, the length "
+                "of element.initial_memory() (what the simulator passes)"
             )
 
     def initial_memory(self) -> np.ndarray:
@@ -409,14 +488,19 @@ class ForceElement(ABC):
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """Return the elastic energy [J] the element would give back if released now."""
 
-    @abstractmethod
     def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
-        """Return output channels, named ``<name>_<quantity>_<unit>`` (e.g. ``lap_force_N``)."""
+        """Return output channels, named ``<name>_<quantity>_<unit>`` (e.g. ``lap_force_N``).
 
-    @property
-    @abstractmethod
-    def channel_names(self) -> tuple[str, ...]:
-        """Names of :meth:`channels`, in the order :meth:`record` writes them."""
+        The default, for an element without :attr:`channel_names`: none.
+
+        Raises:
+            NotImplementedError: the element names channels but does not give them.
+        """
+        if self.channel_names:
+            raise NotImplementedError(
+                f"{self._label()} names channels {self.channel_names} but has no channels()"
+            )
+        return {}
 
     def apply(
         self, kin: BodyKinematics, memory: np.ndarray, wrench: np.ndarray, tau: np.ndarray
@@ -477,18 +561,20 @@ class ForceElement(ABC):
     def group(cls, elements: list[ForceElement]) -> list[ElementGroup]:
         """Return how the simulator evaluates ``elements`` (all of this type, in order).
 
-        The default evaluates each on its own (:class:`SingleElement`). A type may return
+        The default evaluates each on its own (:class:`_SingleElement`). A type may return
         groups that each evaluate a run of consecutive elements in one call (see
         :class:`~rearimpact.forces.plane_contact.PlaneContact`).
         """
-        return [SingleElement(e) for e in elements]
+        return [_SingleElement(e) for e in elements]
 
 
-class ElementGroup(ABC):
+class ElementGroup(_CallOrder, ABC):
     """Consecutive force elements evaluated together, memories and powers concatenated.
 
     ``memory`` holds the elements' memories one after the other, ``power`` gets one entry
-    per element; the call order is that of :class:`ForceElement`. A group may also own
+    per element; the call order and its named errors are those of :class:`ForceElement`
+    (a group that reuses :meth:`apply`'s results calls :meth:`_mark_applied` there and
+    :meth:`_require_applied` in the calls that reuse them). A group may also own
     continuous states (``state``, e.g. friction bristles) that the integrator advances
     with the motion, from the rates :meth:`apply` writes.
 
@@ -503,6 +589,10 @@ class ElementGroup(ABC):
     active_terms: tuple[str, ...] = ()
     """The terms in which :meth:`booked_power` books each element's active power (see
     :attr:`ForceElement.active_terms`)."""
+
+    def _label(self) -> str:
+        """Return the group's type and its elements' names, for messages."""
+        return f"{type(self).__name__} of {', '.join(repr(e.name) for e in self.elements)}"
 
     def initial_state(self) -> np.ndarray:
         """Return the continuous states at the start of a run (default: none)."""
@@ -546,7 +636,7 @@ class ElementGroup(ABC):
         """Write the elements' channels (concatenated) and stored energies [J]."""
 
 
-class SingleElement(ElementGroup):
+class _SingleElement(ElementGroup):
     """One element on its own."""
 
     def __init__(self, element: ForceElement) -> None:

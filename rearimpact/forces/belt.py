@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rearimpact.checks import NAME_RULE, FieldError, Span, check_fields, check_number, is_name
-from rearimpact.exceptions import ScenarioError, UnboundElementError
+from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     EMPTY,
     BodyKinematics,
@@ -302,8 +302,8 @@ class Belt(ForceElement):
         self._vectors = np.zeros((3, len(rows), 3))
         self._point_slots: np.ndarray | None = None
         self._booked = (0.0, 0.0)
-        self._path_length: float | None = None
-        """Path length [m] of the last :meth:`apply`; ``None`` before the first."""
+        self._tension = self._path_length = 0.0
+        """Tension [N] and path length [m] of the last :meth:`apply`."""
 
     @classmethod
     def measured(
@@ -345,33 +345,47 @@ class Belt(ForceElement):
         return self._keys
 
     def apply(self, kin, memory, wrench, tau) -> float:
-        """Add the webbing forces to ``wrench``; return their power [W]."""
+        """Add the webbing forces to ``wrench``; return their power [W].
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+            MemorySizeError: ``memory`` is not empty (the belt keeps no history).
+        """
+        self._require_memory(memory, 0)
         self._tension, self._path_length, power, *booked = self._state(kin, wrench)
+        self._mark_applied(kin)
         self._booked = booked
         return power
 
     def booked_power(self, kin, memory, out) -> None:
-        """Write the hysteresis's and the damper's dissipated power [W] (last :meth:`apply`)."""
+        """Write the hysteresis's and the damper's dissipated power [W] (last :meth:`apply`).
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "booked_power")
         out[0], out[1] = self._booked
 
     def record(self, kin, memory, out) -> float:
         """Write the channels from the last :meth:`apply`; return the stored energy [J].
 
         Raises:
-            UnboundElementError: called before any :meth:`apply`.
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
         """
-        if self._path_length is None:
-            raise UnboundElementError(
-                f"Belt '{self.name}': recorded before apply(); allowed: record after apply "
-                "at the same state, the order the simulator calls them in"
-            )
+        self._require_applied(kin, "record")
         l0 = self.rest_length
         strain = self._path_length / l0 - 1.0
         out[:] = (self._tension, self._path_length, strain)
         return 0.5 * self.law.unloading * self.law.k_strain * l0 * max(strain, 0.0) ** 2
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
-        """Return the webbing force at each body-fixed point."""
+        """Return the webbing force at each body-fixed point.
+
+        Raises:
+            UnboundElementError: called before :meth:`bind`.
+            MemorySizeError: ``memory`` is not empty (the belt keeps no history).
+        """
+        self._require_memory(memory, 0)
         self._state(kin, np.zeros((len(kin.position), 6)))
         return Contribution.point_forces(self._point_slots, self._vectors.copy())
 
@@ -397,7 +411,7 @@ class Belt(ForceElement):
         Raises:
             UnboundElementError: called before :meth:`bind`.
         """
-        self.require_bound("evaluated")
+        self._require_bound("evaluated")
         return _belt_kernel(
             kin.rotation,
             kin.position,

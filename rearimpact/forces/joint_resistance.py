@@ -286,7 +286,7 @@ def _record_kernel(
 
     Args:
         axes: (2, n) angle from the reference [rad] and resistance moment [N·m] of
-            each axis (:attr:`JointResistance.axes` after an evaluation).
+            each axis (what the element's last :meth:`~JointResistance.apply` wrote).
         flexion_axes: (m,) the axes whose moments are channels.
         laws: (15, n) the axis laws as :func:`_joint_kernel` takes them.
         out: (n + m,) output: the angles, then the negated flexion-axis moments.
@@ -462,7 +462,7 @@ class JointResistance(ForceElement):
         self._set_laws(_axis_laws(name, model, laws, spherical, revolute))
         self._set_indices(model, spherical, revolute, q_reference)
         self._set_names(names, len(spherical))
-        self.axes = np.zeros((2, len(self._v_index)))
+        self._axes = np.zeros((2, len(self._v_index)))
         self._booked = np.zeros(len(DISSIPATION_TERMS))
         self._nv = model.nv
 
@@ -511,10 +511,6 @@ class JointResistance(ForceElement):
         ] + [f"{n}_flexion_deg" for n in names[n_spherical:]]
         self._channel_names = tuple(angles) + tuple(f"{n}_flexion_moment_Nm" for n in names)
 
-    def _resistance(self, kin: BodyKinematics, tau: np.ndarray) -> float:
-        """Run :func:`_joint_kernel` into :attr:`axes`, adding to ``tau``; return the power."""
-        return self._run_kernel(kin.q, kin.v, self.axes, tau, self._booked)
-
     def _run_kernel(
         self, q: np.ndarray, v: np.ndarray, axes: np.ndarray, tau: np.ndarray, booked: np.ndarray
     ) -> float:
@@ -543,7 +539,7 @@ class JointResistance(ForceElement):
             One line per violating axis, e.g. ``"lower_neck.y at 25.0° (stops -22.5°..
             22.5° from the URDF zero pose)"``; empty when every axis is within its range.
         """
-        axes, rest = np.empty_like(self.axes), np.zeros(self._nv)
+        axes, rest = np.empty_like(self._axes), np.zeros(self._nv)
         self._run_kernel(
             np.ascontiguousarray(q, dtype=float),
             rest,
@@ -566,21 +562,37 @@ class JointResistance(ForceElement):
         return self._channel_names
 
     def apply(self, kin, memory, wrench, tau) -> float:
-        """Add the joint moments to ``tau``; return their power [W]."""
-        return self._resistance(kin, tau)
+        """Add the joint moments to ``tau``; return their power [W].
+
+        Raises:
+            MemorySizeError: ``memory`` is not empty (the element keeps no history).
+        """
+        self._require_memory(memory, 0)
+        self._mark_applied(kin)
+        return self._run_kernel(kin.q, kin.v, self._axes, tau, self._booked)
 
     def booked_power(self, kin, memory, out) -> None:
-        """Write the dampers' and the stops' dissipated power [W] from the last :meth:`apply`."""
+        """Write the dampers' and the stops' dissipated power [W] from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "booked_power")
         out[:] = self._booked
 
     def record(self, kin, memory, out) -> float:
-        """Write the channels from the last :meth:`apply`; return the stored energy [J]."""
-        return _record_kernel(self.axes, self._flexion_axes, self._laws, out)
+        """Write the channels from the last :meth:`apply`; return the stored energy [J].
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "record")
+        return _record_kernel(self._axes, self._flexion_axes, self._laws, out)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
         """Return the joint moments as generalised forces ``tau`` (nv,) [N·m]."""
         tau = np.zeros(len(kin.v))
-        self._resistance(kin, tau)
+        self.apply(kin, memory, None, tau)
         return Contribution(
             tau=tau,
             slots=_EMPTY_SLOTS,
@@ -609,6 +621,6 @@ class JointResistance(ForceElement):
         self, kin: BodyKinematics, memory: np.ndarray
     ) -> tuple[np.ndarray, float]:
         """Evaluate at ``kin`` and return the channel row and the stored energy [J]."""
-        self._resistance(kin, np.zeros(len(kin.v)))
+        self.apply(kin, memory, None, np.zeros(len(kin.v)))
         out = np.empty(len(self._channel_names))
         return out, self.record(kin, memory, out)

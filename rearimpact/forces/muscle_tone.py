@@ -244,7 +244,7 @@ class MuscleTone(ForceElement):
         self._flexion = np.r_[
             3 * np.arange(len(spherical)) + 1, np.arange(3 * len(spherical), len(self._v_index))
         ].astype(int)
-        self.axes = np.zeros((3, len(self._v_index)))
+        self._axes = np.zeros((3, len(self._v_index)))
         self._booked = np.zeros(1)
         self._nv = model.nv
         self._held = self.angles(np.asarray(q_held, dtype=float))
@@ -268,7 +268,7 @@ class MuscleTone(ForceElement):
 
     def angles(self, q: np.ndarray) -> np.ndarray:
         """Return every axis's angle ``θ`` from the reference at ``q`` [rad]."""
-        axes, rest = np.zeros_like(self.axes), np.zeros(self._nv)
+        axes, rest = np.zeros_like(self._axes), np.zeros(self._nv)
         _tone_kernel(
             np.ascontiguousarray(q, dtype=float),
             rest,
@@ -302,14 +302,25 @@ class MuscleTone(ForceElement):
         return np.r_[1.0, self._start]
 
     def settled(self, kin: BodyKinematics, memory: np.ndarray) -> np.ndarray:
-        """Return the memory at t = 0: the tone plus the servo's moment becomes the tone."""
+        """Return the memory at t = 0: the tone plus the servo's moment becomes the tone.
+
+        Raises:
+            MemorySizeError: ``memory`` is not the layout of :meth:`initial_memory`.
+        """
+        self._require_memory(memory, 1 + len(self._v_index))
         if not memory[0]:
             return memory
         theta = self.angles(kin.q)
         return np.r_[0.0, memory[1:] - self._stiffness * (theta - self._held)]
 
     def apply(self, kin, memory, wrench, tau) -> float:
-        """Add the tone's generalised forces to ``tau``; return their power [W]."""
+        """Add the tone's generalised forces to ``tau``; return their power [W].
+
+        Raises:
+            MemorySizeError: ``memory`` is not the layout of :meth:`initial_memory`.
+        """
+        self._require_memory(memory, 1 + len(self._v_index))
+        self._mark_applied(kin)
         return _tone_kernel(
             kin.q,
             kin.v,
@@ -320,21 +331,31 @@ class MuscleTone(ForceElement):
             self._held,
             self._stiffness,
             memory,
-            self.axes,
+            self._axes,
             tau,
             self._booked,
         )
 
     def booked_power(self, kin, memory, out) -> None:
-        """Write the tone's active power ``Σ m·dθ/dt`` [W] from the last :meth:`apply`."""
+        """Write the tone's active power ``Σ m·dθ/dt`` [W] from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "booked_power")
         out[0] = self._booked[0]
 
     def record(self, kin, memory, out) -> float:
-        """Write the channels from the last :meth:`apply`; return the servo's energy [J]."""
+        """Write the channels from the last :meth:`apply`; return the servo's energy [J].
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "record")
         n = len(self.joint_names)
-        out[:n] = self.axes[2, self._flexion]
+        out[:n] = self._axes[2, self._flexion]
         out[n:] = memory[1 + self._flexion]
-        theta = self.axes[0]
+        theta = self._axes[0]
         return float(
             0.5 * np.sum(self._stiffness * (theta - self._held) ** 2) if memory[0] else 0.0
         )

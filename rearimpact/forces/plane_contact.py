@@ -32,6 +32,7 @@ from rearimpact.forces.base import (
     Contribution,
     ElementGroup,
     ForceElement,
+    read_only,
 )
 from rearimpact.forces.contact_kernel import contact_channels, contact_kernel
 from rearimpact.forces.contact_law import ContactLaw
@@ -75,7 +76,7 @@ class PlaneContactGroup(ElementGroup):
     def __init__(self, elements: Sequence[PlaneContact]) -> None:
         self.elements = tuple(elements)
         for element in self.elements:
-            element.require_bound("grouped")
+            element._require_bound("grouped")
         sizes = np.cumsum([0, *[len(e.radii) for e in self.elements]])
         self._pairs = np.concatenate(
             [
@@ -109,6 +110,7 @@ class PlaneContactGroup(ElementGroup):
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
+        self._mark_applied(kin)
         contact_kernel(
             kin.rotation,
             kin.position,
@@ -134,15 +136,29 @@ class PlaneContactGroup(ElementGroup):
 
         Hysteresis, damping and friction (:data:`DISSIPATION_TERMS`) from the law's own
         terms (see :class:`PlaneContact`), not from the work the forces did.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
         """
+        self._require_applied(kin, "booked_power")
         out[:] = self._dissipation
 
     def advance_memory(self, kin, memory) -> np.ndarray:
-        """Return ``max(Smax, Y)`` per pair [m] from the last :meth:`apply`."""
+        """Return ``max(Smax, Y)`` per pair [m] from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "advance_memory")
         return np.maximum(memory, self.out[:, PAIR_Y])
 
     def record(self, kin, memory, channels, stored) -> None:
-        """Write each plane's channels and stored energy from the last :meth:`apply`."""
+        """Write each plane's channels and stored energy from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "record")
         contact_channels(self.out, self._ranges, self._located, channels, stored)
 
 
@@ -182,7 +198,7 @@ def _checked_spheres(
             f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
             f"it must be {k} unique nonempty strings"
         )
-    return ids, ctr, rad, names
+    return ids, read_only(ctr), read_only(rad), names
 
 
 def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str, ...]:
@@ -440,8 +456,8 @@ class PlaneContact(ForceElement):
                 for label in self.pair_names
             ]
         )
-        self.pair_order = np.array([i for m in members for i in m])
-        self.pair_bounds = np.cumsum([0, *map(len, members)])
+        self.pair_order = read_only(np.array([i for m in members for i in m]))
+        self.pair_bounds = read_only(np.cumsum([0, *map(len, members)]))
         self.pair_slots: np.ndarray | None = None
         """Body slot of each pair, from :meth:`bind`."""
         self.plane_slot: int | None = None
@@ -449,7 +465,9 @@ class PlaneContact(ForceElement):
         self._sphere_slots: np.ndarray | None = None
         self._alone: PlaneContactGroup | None = None
         self._pair_body_index = np.searchsorted(np.array(self.bodies), [ids[m[0]] for m in members])
-        self.packed_plane = _packed(plane, law)
+        self.packed_plane = read_only(_packed(plane, law))
+        """The plane and its law as the kernel reads them (read-only: build another
+        element for another plane or law)."""
         located = (
             ()
             if self.segments is None
@@ -498,7 +516,7 @@ class PlaneContact(ForceElement):
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the body slots and map each pair (and the plane) to its body's slot."""
         super().bind(slots)
-        self.pair_slots = self.slots[self._pair_body_index]
+        self.pair_slots = read_only(self.slots[self._pair_body_index])
         self._sphere_slots = np.repeat(self.pair_slots, np.diff(self.pair_bounds))
         self.plane_slot = (
             -1 if self.plane_body is None else int(self.slots[self.bodies.index(self.plane_body)])
@@ -597,8 +615,10 @@ class PlaneContact(ForceElement):
 
         Raises:
             UnboundElementError: called before :meth:`bind`.
+            MemorySizeError: ``memory`` is not one ``Smax`` per pair.
         """
-        self.require_bound("evaluated")
+        self._require_bound("evaluated")
+        self._require_memory(memory, len(self.pair_names))
         wrench = np.zeros((len(kin.position), 6))
         state = self.initial_state() if state is None else np.asarray(state, dtype=float)
         if state.shape != (STATE_COLUMNS * len(self.pair_names),):

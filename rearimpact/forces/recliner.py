@@ -300,6 +300,10 @@ class ReclinerSpec:
         )
 
 
+MEMORY_SIZE = 4
+"""Length of a :class:`Recliner`'s memory ``[holding, φ0, P, φm]``."""
+
+
 class Recliner(ForceElement):
     """The recliner moment on the seatback body (see the module docstring).
 
@@ -360,7 +364,7 @@ class Recliner(ForceElement):
         return self._keys
 
     def initial_memory(self) -> np.ndarray:
-        """Holding, no reference angle, no preload, no rotation yet."""
+        """Holding, no reference angle, no preload, no rotation yet (:data:`MEMORY_SIZE`)."""
         return np.array([1.0, 0.0, 0.0, 0.0])
 
     def angle(self, kin: BodyKinematics) -> tuple[float, float]:
@@ -369,13 +373,18 @@ class Recliner(ForceElement):
         Raises:
             UnboundElementError: called before :meth:`bind`.
         """
-        self.require_bound("evaluated")
+        self._require_bound("evaluated")
         s = self.slots[0]
         rotation = kin.rotation[s]
         return (math.atan2(-rotation[0, 2], rotation[2, 2]), -float(kin.angular[s, 1]))
 
     def moment(self, kin: BodyKinematics, memory: np.ndarray) -> tuple[float, float]:
-        """Return the moment ``M`` [N·m] and the stored energy [J] in state ``kin``."""
+        """Return the moment ``M`` [N·m] and the stored energy [J] in state ``kin``.
+
+        Raises:
+            MemorySizeError: ``memory`` is not the layout of :meth:`initial_memory`.
+        """
+        self._require_memory(memory, MEMORY_SIZE)
         angle, rate = self.angle(kin)
         if memory[0]:
             return (
@@ -395,7 +404,11 @@ class Recliner(ForceElement):
         """Write the yield's, the damper's and the end stop's dissipated power [W].
 
         While the occupant settles, the hold spring's damper (``HOLD_DAMPING·φ̇²``).
+
+        Raises:
+            MemorySizeError: ``memory`` is not the layout of :meth:`initial_memory`.
         """
+        self._require_memory(memory, MEMORY_SIZE)
         angle, rate = self.angle(kin)
         if memory[0]:
             out[:] = (0.0, HOLD_DAMPING * rate * rate, 0.0)

@@ -31,7 +31,6 @@ class SettlingDamper(ForceElement):
         mass_matrix = pin.crba(model, model.createData(), q)
         self.coefficients = np.diag(mass_matrix) / time_constant
 
-    channel_names = ()
     dissipation_terms = ("damping",)
 
     def evaluate(self, kin: BodyKinematics, memory: np.ndarray) -> Contribution:
@@ -45,7 +44,3 @@ class SettlingDamper(ForceElement):
     def stored_energy(self, kin: BodyKinematics, memory: np.ndarray) -> float:
         """A damper stores nothing [J]."""
         return 0.0
-
-    def channels(self, kin: BodyKinematics, memory: np.ndarray) -> dict[str, float]:
-        """No output channels."""
-        return {}

@@ -204,7 +204,7 @@ class Spring(ForceElement):
         Raises:
             UnboundElementError: called before :meth:`bind`.
         """
-        self.require_bound("evaluated")
+        self._require_bound("evaluated")
         points = np.array([p.position for p in self.ends])
         velocities = np.zeros((2, 3))
         points[self._on_body] = kin.points(self._slots, self._local)
