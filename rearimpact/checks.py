@@ -90,6 +90,17 @@ class Span:
         return f"a number in {left}{self.lo:g}, {self.hi:g}{right}{unit}"
 
 
+def bad_value(key: str, value: Any, allowed: str) -> str:
+    """Return the one message shape after its owner: ``"key = value; allowed: ..."``.
+
+    Args:
+        key: what holds the value (a field, ``"link 'head' mass"``).
+        value: the bad value, shown by :func:`show`.
+        allowed: what is allowed, e.g. ``"a number in [0, 60] [deg]"``.
+    """
+    return f"{key} = {show(value)}; allowed: {allowed}"
+
+
 class FieldError(ScenarioError):
     """A record field holds a value its record does not allow.
 
@@ -101,13 +112,12 @@ class FieldError(ScenarioError):
     """
 
     def __init__(self, owner: str, key: str, value: Any, allowed: str) -> None:
-        self.key = key
-        self.tail = f"= {show(value)}; allowed: {allowed}"
-        super().__init__(f"{owner}: {key} {self.tail}")
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"{owner}: {bad_value(key, value, allowed)}")
 
     def at(self, where: str, key: str) -> ScenarioError:
         """Return the same error named as a file names it: ``where: key = ...``."""
-        return ScenarioError(f"{where}: {key} {self.tail}")
+        return ScenarioError(f"{where}: {bad_value(key, self.value, self.allowed)}")
 
 
 def check_number(owner: str, key: str, value: Any, span: Span) -> float:

@@ -171,7 +171,7 @@ def test_belt_rejects_bad_paths():
     anchor = BodyPoint((0, 0, 0))
     with pytest.raises(ScenarioError, match="at least 2"):
         Belt("lap", BeltLaw(), [BodyPoint((0, 0, 0), body=4)], 1.0)
-    with pytest.raises(ScenarioError, match="vehicle-fixed"):
+    with pytest.raises(ScenarioError, match=r"path bodies = \[None, None\]; allowed: at least one"):
         Belt("lap", BeltLaw(), [anchor, BodyPoint((1, 0, 0))], 1.0)
     with pytest.raises(ScenarioError, match="body"):
         BodyPoint((0, 0, 0), body=0)

@@ -92,7 +92,7 @@ def test_broken_occupant_exits_2_with_model_error(tmp_path, capsys):
     status = main(["run", str(scenario), "--occupant", str(urdf), "--out", str(out)])
     message = assert_clean_failure(tmp_path, out, status, capsys.readouterr())
     assert message.startswith(f"{urdf}:"), message
-    assert "'pelvis' has mass 0.0; it must be > 0 [kg]" in message
+    assert "link 'pelvis' mass = 0.0; allowed: a number in (0, 1000] [kg]" in message
 
 
 def test_unparsable_occupant_exits_2(tmp_path, capsys):

@@ -124,7 +124,7 @@ def test_unknown_class_is_rejected(cfc):
 
 @pytest.mark.parametrize("dt", [0.0, -1e-4, math.nan, math.inf])
 def test_bad_step_is_rejected(dt):
-    with pytest.raises(ChannelError, match="sample interval must be a finite number > 0"):
+    with pytest.raises(ChannelError, match=r"dt = .*; allowed: a finite number > 0 \[s\]"):
         cfc_filter(np.zeros(100), dt, 60)
 
 

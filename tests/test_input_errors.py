@@ -358,7 +358,7 @@ BUILD_ERRORS = {
     ),
     "coincident belt points": (
         ("{ anchor = [-0.10, -0.25, -0.12] }", '{ link = "pelvis", point = [0.10, -0.14, 0.02] }'),
-        "belt 'lap': path points 2 and 3 coincide",
+        "belt 'lap': distance of path points 2 and 3 = 0.0; allowed: at least 1e-06 [m]",
     ),
 }
 

@@ -445,9 +445,13 @@ def test_law_for_missing_joint_and_joint_without_law_raise() -> None:
         JointResistance("joints", model, {"neck": (law,) * 3, "knee": law, "elbow": law}, q0)
     with pytest.raises(ScenarioError, match=r"no joint law for model joint\(s\) \['knee'\]"):
         JointResistance("joints", model, {"neck": (law,) * 3}, q0)
-    with pytest.raises(ScenarioError, match="spherical joint 'neck' needs a tuple of three"):
+    with pytest.raises(
+        ScenarioError, match=r"law of spherical joint 'neck' = .*; allowed: 3 AxisLaw \(x, y, z\)"
+    ):
         JointResistance("joints", model, {"neck": law, "knee": law}, q0)
-    with pytest.raises(ScenarioError, match="revolute joint 'knee' needs one AxisLaw"):
+    with pytest.raises(
+        ScenarioError, match=r"law of revolute joint 'knee' = .*; allowed: one AxisLaw"
+    ):
         JointResistance("joints", model, {"neck": (law,) * 3, "knee": (law,) * 3}, q0)
     with pytest.raises(ScenarioError, match="q_reference"):
         JointResistance("joints", model, {"neck": (law,) * 3, "knee": law}, q0[:-1])

@@ -248,10 +248,13 @@ BAD_CASES = {
         r"link 'b'.*no <inertial> mass",
     ),
     "root_no_inertial": ('<link name="a"/>', r"link 'a'.*no <inertial>"),
-    "zero_mass": (link("a") + link("b", mass=0) + joint("j", "a", "b"), r"link 'b'.*mass 0"),
+    "zero_mass": (
+        link("a") + link("b", mass=0) + joint("j", "a", "b"),
+        r"link 'b' mass = 0.0; allowed: a number in \(0, ",
+    ),
     "negative_mass": (
         link("a") + link("b", mass=-1.5) + joint("j", "a", "b"),
-        r"link 'b'.*mass -1.5",
+        r"link 'b' mass = -1.5; allowed: a number in \(0, ",
     ),
     "negative_moment": (
         link("a") + link("b", ixx=-0.01) + joint("j", "a", "b"),
@@ -287,28 +290,31 @@ BAD_CASES = {
     ),
     "duplicate_link": (
         CHAIN + link("b", mass=2.0) + joint("j", "a", "b"),
-        r"duplicate link name 'b'",
+        r"duplicate link name = 'b'; allowed: a name no other link has",
     ),
     "duplicate_joint": (
         CHAIN + link("c") + joint("j", "a", "b") + joint("j", "b", "c"),
-        r"duplicate joint name 'j'",
+        r"duplicate joint name = 'j'; allowed: a name no other joint has",
     ),
     "unknown_link": (link("a") + joint("j", "a", "ghost"), r"joint 'j'.*unknown link 'ghost'"),
     "box_collision": (
         link(
             "a", extra='<collision name="slab"><geometry><box size="1 1 1"/></geometry></collision>'
         ),
-        r"collision 'slab' of link 'a' is not a sphere",
+        r"collision 'slab' of link 'a': geometry = 'box'; allowed: 'sphere'",
     ),
     "duplicate_collision": (
         link("a", extra=sphere("pad")) + link("b", extra=sphere("pad")) + joint("j", "a", "b"),
-        r"duplicate collision names \['pad'\]",
+        r"duplicate collision names = \['pad'\]; allowed: a name no other",
     ),
     "unnamed_collision": (
         link("a", extra='<collision><geometry><sphere radius="0.1"/></geometry></collision>'),
         r"collision of link 'a' has no name",
     ),
-    "zero_radius": (link("a", extra=sphere("pad", radius=0.0)), r"collision 'pad'.*radius 0"),
+    "zero_radius": (
+        link("a", extra=sphere("pad", radius=0.0)),
+        r"collision 'pad' \(link 'a'\) radius = 0.0; allowed",
+    ),
     "zero_axis": (CHAIN + joint("j", "a", "b", axis="0 0 0"), r"joint 'j'.*axis"),
 }
 

@@ -296,7 +296,9 @@ def test_corridor_rejects_pulses_outside_it():
 
 
 def test_corridor_validation(tmp_path):
-    with pytest.raises(ScenarioError, match=r"index 1: lower 2\.0 > upper 1\.0"):
+    with pytest.raises(
+        ScenarioError, match=r"index 1: lower = 2\.0; allowed: at most upper = 1\.0"
+    ):
         Corridor(np.array([0.0, 0.1]), np.array([0.0, 2.0]), np.array([1.0, 1.0]), "test")
     path = write_csv(tmp_path, "time_s,lower_g\n0,0\n0.1,1\n", "corr.csv")
     with pytest.raises(ScenarioError, match="corr.csv: header .* needs time_s, lower_g, upper_g"):

@@ -163,7 +163,9 @@ def test_bad_scale_inputs_are_rejected(tmp_path, stature, mass, message):
 
 
 def test_bad_scale_factor_is_rejected():
-    with pytest.raises(ModelError, match="scale factor length = -1.0: must be a finite"):
+    with pytest.raises(
+        ModelError, match="scale factor: length = -1.0; allowed: a finite number > 0"
+    ):
         ScaleFactors(-1.0, 1.0)
 
 
@@ -201,7 +203,7 @@ def test_urdf_without_a_head_names_the_missing_role_and_the_links(tmp_path):
 
 def test_urdf_with_zero_mass_is_rejected(tmp_path):
     path = _edited_50m(tmp_path, '<mass value="4.22566" />', '<mass value="0" />')
-    with pytest.raises(ModelError, match="link 'head' has mass 0.0; it must be > 0"):
+    with pytest.raises(ModelError, match=r"link 'head' mass = 0.0; allowed: a number in \(0, "):
         load_occupant(path)
 
 
@@ -209,7 +211,7 @@ def test_urdf_with_a_negative_length_is_rejected(tmp_path):
     # what a negative scale factor would write: a negative sphere radius
     path = _edited_50m(tmp_path, '<sphere radius="0.08500" />', '<sphere radius="-0.08500" />')
     with pytest.raises(
-        ModelError, match="collision 'buttock_left' has radius -0.085; it must be > 0"
+        ModelError, match=r"collision 'buttock_left' \(link 'pelvis'\) radius = -0.085; allowed"
     ):
         load_occupant(path)
 

@@ -225,7 +225,9 @@ def test_one_friction_state_per_pair():
 
 
 def test_segments_must_be_one_body_each_and_one_label_per_sphere():
-    with pytest.raises(ScenarioError, match="segment 'pelvis' has spheres on bodies"):
+    with pytest.raises(
+        ScenarioError, match=r"bodies of segment 'pelvis' = \[\d+, \d+\]; allowed: one body"
+    ):
         PlaneContact(
             "pan",
             FLOOR,

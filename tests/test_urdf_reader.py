@@ -298,16 +298,15 @@ BAD_50M = {
             r'(<link name="head">.*?<visual>.*?<geometry>).*?(</geometry>)',
             r'\1<mesh filename="head.stl"/>\2',
         ),
-        "link 'head' visual 1: <mesh> is not allowed; visuals are primitives: box, cylinder, "
-        "sphere",
+        "link 'head' visual 1: geometry = 'mesh'; allowed: a primitive: box, cylinder, sphere",
     ),
     "100_m_sphere": (
         first(r'(<collision name="head_back">.*?<sphere radius=")[^"]*', r"\g<1>100"),
-        "collision 'head_back' has radius 100.0; it must be > 0 [m] and at most 0.5",
+        "collision 'head_back' (link 'head') radius = 100.0; allowed: a number in (0, 0.5] [m]",
     ),
     "0.6_m_sphere": (
         first(r'(<collision name="buttock_left">.*?<sphere radius=")[^"]*', r"\g<1>0.6"),
-        "collision 'buttock_left' has radius 0.6; it must be > 0 [m] and at most 0.5",
+        "collision 'buttock_left' (link 'pelvis') radius = 0.6; allowed: a number in (0, 0.5] [m]",
     ),
     "empty_robot": (
         '<?xml version="1.0"?>\n<robot name="empty"/>\n',
@@ -315,7 +314,7 @@ BAD_50M = {
     ),
     "not_robot_root": (
         TEXT_50M.replace("<robot name", "<model name").replace("</robot>", "</model>"),
-        "the root element is <model>; a URDF's root element must be <robot>",
+        "root element = 'model'; allowed: 'robot' (a URDF's root is <robot>)",
     ),
     "doctype_entity": (
         TEXT_50M.replace(

@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ChannelError
 
 __all__ = [
@@ -163,7 +164,7 @@ def _check_class_and_step(dt: float, cfc: int) -> None:
     if cfc not in CFC_CLASSES or isinstance(cfc, bool):
         raise ChannelError(f"cfc is {cfc!r}; allowed channel frequency classes: {CFC_CLASSES}")
     if not (isinstance(dt, int | float | np.floating) and math.isfinite(dt) and dt > 0.0):
-        raise ChannelError(f"dt is {dt!r}; the sample interval must be a finite number > 0 [s]")
+        raise ChannelError(bad_value("dt", dt, "a finite number > 0 [s] (the sample interval)"))
     if 1.0 / dt < MIN_SAMPLE_RATE_FACTOR * cfc * (1.0 - 1e-9):
         raise ChannelError(
             f"sample rate {1.0 / dt:.6g} Hz (dt = {dt:.6g} s) is too low for CFC {cfc}: "

@@ -14,7 +14,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rearimpact.checks import NAME_RULE, FieldError, Span, check_fields, check_number, is_name
+from rearimpact.checks import (
+    NAME_RULE,
+    FieldError,
+    Span,
+    bad_value,
+    check_fields,
+    check_number,
+    is_name,
+)
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     EMPTY,
@@ -103,15 +111,19 @@ def _checked_path(
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"belt: name = {name!r}; allowed: a nonempty string")
     if not isinstance(law, BeltLaw):
-        raise ScenarioError(f"belt '{name}': law must be a BeltLaw, got {type(law).__name__}")
+        raise ScenarioError(f"belt '{name}': {bad_value('law', law, 'a BeltLaw')}")
     path = tuple(path)
     if len(path) < 2 or not all(isinstance(p, BodyPoint) for p in path):
         raise ScenarioError(
-            f"belt '{name}': path has {len(path)} entries; it must be at least 2 BodyPoints"
+            f"belt '{name}': "
+            + bad_value("path", [type(p).__name__ for p in path], "at least 2 BodyPoints")
         )
     if all(p.body is None for p in path):
         raise ScenarioError(
-            f"belt '{name}': every path point is vehicle-fixed; at least one must be on a body"
+            f"belt '{name}': "
+            + bad_value(
+                "path bodies", [p.body for p in path], "at least one point on a body (not None)"
+            )
         )
     return name, path
 
@@ -319,8 +331,12 @@ class Belt(ForceElement):
         short = int(np.argmin(lengths))
         if lengths[short] < _MIN_SEGMENT:
             raise ScenarioError(
-                f"belt '{name}': path points {short} and {short + 1} coincide "
-                f"({lengths[short]:.3g} m apart); they must be >= {_MIN_SEGMENT} m apart"
+                f"belt '{name}': "
+                + bad_value(
+                    f"distance of path points {short} and {short + 1}",
+                    float(lengths[short]),
+                    f"at least {_MIN_SEGMENT:g} [m] (the points coincide)",
+                )
             )
         return cls(name, law, path, float(lengths.sum()))
 

@@ -37,7 +37,7 @@ from typing import ClassVar, TypeVar
 
 import numpy as np
 
-from rearimpact.checks import NAME_RULE, FieldError, is_name, is_number
+from rearimpact.checks import NAME_RULE, FieldError, bad_value, is_name, is_number
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import BodyKinematics, ForceElement
 from rearimpact.model.mounted import MountedBody
@@ -81,8 +81,7 @@ class BodyPoint:
         pos = np.array(self.position, dtype=float)
         if pos.shape != (3,) or not np.all(np.isfinite(pos)):
             raise ScenarioError(
-                f"body point: position = {self.position!r} is not allowed; "
-                "it must be 3 finite numbers [m]"
+                f"body point: {bad_value('position', self.position, '3 finite numbers [m]')}"
             )
         body = self.body
         if body is not None and (

@@ -41,6 +41,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ModelError, ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -368,21 +369,28 @@ def _axis_laws(
         law = laws[model.names[j]]
         if not (isinstance(law, tuple) and len(law) == 3):
             raise ScenarioError(
-                f"{name}: spherical joint {model.names[j]!r} needs a tuple of three "
-                f"AxisLaw (x, y, z), got {law!r}"
+                f"{name}: "
+                + bad_value(
+                    f"law of spherical joint {model.names[j]!r}", law, "3 AxisLaw (x, y, z)"
+                )
             )
         for axis, axis_law in zip("xyz", law, strict=True):
             if max(-axis_law.lower, axis_law.upper) >= math.pi:
                 raise ScenarioError(
-                    f"{name}: {model.names[j]}.{axis} stops ({axis_law.lower}, "
-                    f"{axis_law.upper}) must lie inside (-pi, pi) [rad]"
+                    f"{name}: "
+                    + bad_value(
+                        f"{model.names[j]}.{axis} stops",
+                        (axis_law.lower, axis_law.upper),
+                        "inside (-pi, pi) [rad]",
+                    )
                 )
         axis_laws.extend(law)
     for j in revolute:
         law = laws[model.names[j]]
         if not isinstance(law, AxisLaw):
             raise ScenarioError(
-                f"{name}: revolute joint {model.names[j]!r} needs one AxisLaw, got {law!r}"
+                f"{name}: "
+                + bad_value(f"law of revolute joint {model.names[j]!r}", law, "one AxisLaw")
             )
         axis_laws.append(law)
     return axis_laws
@@ -453,8 +461,10 @@ class JointResistance(ForceElement):
         q_reference = np.asarray(q_reference, dtype=float)
         if q_reference.shape != (model.nq,) or not np.all(np.isfinite(q_reference)):
             raise ScenarioError(
-                f"{name}: q_reference must be a finite vector of length nq = {model.nq}, "
-                f"got shape {q_reference.shape}"
+                f"{name}: "
+                + bad_value(
+                    "q_reference shape", q_reference.shape, f"({model.nq},) = (nq,), finite values"
+                )
             )
         spherical, revolute = resisted_joints(name, model, free)
         names = [model.names[j] for j in spherical + revolute]

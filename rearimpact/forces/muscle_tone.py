@@ -61,6 +61,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -226,8 +227,8 @@ class MuscleTone(ForceElement):
         ):
             if np.shape(config) != (size,) or not np.all(np.isfinite(config)):
                 raise ScenarioError(
-                    f"{name}: {label} must be a finite vector of length "
-                    f"{size}, got shape {np.shape(config)}"
+                    f"{name}: "
+                    + bad_value(f"{label} shape", np.shape(config), f"({size},), finite values")
                 )
         spherical, revolute = resisted_joints(name, model, free)
         joints = spherical + revolute

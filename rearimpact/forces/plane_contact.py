@@ -25,6 +25,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -184,19 +185,20 @@ def _checked_spheres(
     ctr = np.array(centers, dtype=float)
     if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):
         raise ScenarioError(
-            f"plane contact '{name}': centers has shape {ctr.shape}; it must be ({k}, 3) finite [m]"
+            f"plane contact '{name}': "
+            + bad_value("centers", ctr.tolist(), f"{k} rows of 3 finite numbers [m]")
         )
     rad = np.array(radii, dtype=float)
     if rad.shape != (k,) or not np.all(np.isfinite(rad)) or np.any(rad <= 0.0):
         raise ScenarioError(
-            f"plane contact '{name}': radii = {rad.tolist()} is not allowed; "
-            f"it must be {k} finite values > 0 [m]"
+            f"plane contact '{name}': "
+            + bad_value("radii", rad.tolist(), f"{k} finite numbers > 0 [m]")
         )
     names = tuple(sphere_names)
     if len(names) != k or len(set(names)) != k or not all(isinstance(s, str) and s for s in names):
         raise ScenarioError(
-            f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
-            f"it must be {k} unique nonempty strings"
+            f"plane contact '{name}': "
+            + bad_value("sphere_names", list(names), f"{k} unique nonempty strings")
         )
     return ids, read_only(ctr), read_only(rad), names
 
@@ -217,8 +219,12 @@ def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str
         bodies = sorted({int(b) for b, s in zip(ids, labels, strict=True) if s == label})
         if len(bodies) > 1:
             raise ScenarioError(
-                f"plane contact '{name}': segment '{label}' has spheres on bodies {bodies}; "
-                "the spheres of one segment must be fixed to one body"
+                f"plane contact '{name}': "
+                + bad_value(
+                    f"bodies of segment '{label}'",
+                    bodies,
+                    "one body (the spheres of a segment are fixed to one body)",
+                )
             )
     return labels
 
@@ -432,10 +438,12 @@ class PlaneContact(ForceElement):
         if not isinstance(name, str) or not name:
             raise ScenarioError(f"plane contact: name = {name!r}; allowed: a nonempty string")
         if not isinstance(plane, Plane) or not isinstance(law, ContactLaw):
-            raise ScenarioError(
-                f"plane contact '{name}': plane and law must be a Plane and a ContactLaw, "
-                f"got {type(plane).__name__} and {type(law).__name__}"
+            bad = (
+                ("plane", plane, "a Plane")
+                if not isinstance(plane, Plane)
+                else ("law", law, "a ContactLaw")
             )
+            raise ScenarioError(f"plane contact '{name}': {bad_value(*bad)}")
         ids, ctr, rad, names = _checked_spheres(name, body_ids, centers, radii, sphere_names)
         self.name = name
         self.plane = plane
@@ -623,8 +631,12 @@ class PlaneContact(ForceElement):
         state = self.initial_state() if state is None else np.asarray(state, dtype=float)
         if state.shape != (STATE_COLUMNS * len(self.pair_names),):
             raise ScenarioError(
-                f"plane contact '{self.name}': state has shape {state.shape}; it must be "
-                f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair"
+                f"plane contact '{self.name}': "
+                + bad_value(
+                    "state shape",
+                    state.shape,
+                    f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair",
+                )
             )
         rate = np.empty_like(state)
         self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)

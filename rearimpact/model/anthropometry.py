@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ModelError
 from rearimpact.model.segment_tables import TABLES, SegmentTable
 
@@ -87,13 +88,21 @@ class Anthropometry:
             value = getattr(self, key)
             if not (math.isfinite(value) and value > 0.0):
                 raise ModelError(
-                    f"{self.name}: {key} = {value!r} would give zero or negative lengths or "
-                    "masses; it must be a finite number > 0"
+                    f"{self.name}: "
+                    + bad_value(
+                        key,
+                        value,
+                        "a finite number > 0 (zero or negative lengths or masses are not physical)",
+                    )
                 )
         if not self.sitting_height < self.stature:
             raise ModelError(
-                f"{self.name}: sitting_height = {self.sitting_height} m must be less than "
-                f"stature = {self.stature} m"
+                f"{self.name}: "
+                + bad_value(
+                    "sitting_height",
+                    self.sitting_height,
+                    f"a number below stature = {self.stature:g} [m]",
+                )
             )
 
     @property

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ModelError
 from rearimpact.model.roles import Roles, declared_roles
 from rearimpact.model.urdf_reader import Joint, Link, Robot, Sphere, Visual, read_urdf
@@ -175,8 +176,7 @@ def _link_inertia(path: Path, link: Link) -> pin.Inertia:
     mass = link.inertial.mass
     if not 0.0 < mass <= MAX_MASS:
         raise _fail(
-            path,
-            f"link '{link.name}' has mass {mass}; it must be > 0 [kg] and at most {MAX_MASS:g}",
+            path, bad_value(f"link '{link.name}' mass", mass, f"a number in (0, {MAX_MASS:g}] [kg]")
         )
     origin = link.inertial.origin
     rotation = origin[:3, :3]
@@ -206,12 +206,17 @@ def _check_tree(path: Path, robot: Robot) -> str:
         seen: set[str] = set()
         for name in names:
             if name in seen:
-                raise _fail(path, f"duplicate {kind} name '{name}'; names must be unique")
+                raise _fail(
+                    path, bad_value(f"duplicate {kind} name", name, f"a name no other {kind} has")
+                )
             seen.add(name)
     collision_names = [s.name for link in robot.links for s in link.spheres]
     dup = {n for n in collision_names if collision_names.count(n) > 1}
     if dup:
-        raise _fail(path, f"duplicate collision names {sorted(dup)}; names must be unique")
+        raise _fail(
+            path,
+            bad_value("duplicate collision names", sorted(dup), "a name no other collision has"),
+        )
     links = set(link_names)
     parent_of: dict[str, str] = {}
     for joint in robot.joints:
@@ -258,7 +263,7 @@ def _joint_model(path: Path, joint: Joint) -> pin.JointModel:
     norm = np.linalg.norm(joint.axis)
     if norm < 1e-9:
         raise _fail(
-            path, f"joint '{joint.name}' has axis {joint.axis.tolist()}; it must be non-zero"
+            path, bad_value(f"joint '{joint.name}' axis", joint.axis.tolist(), "a non-zero vector")
         )
     return pin.JointModelRevoluteUnaligned(joint.axis / norm)
 
@@ -354,9 +359,11 @@ class _TreeBuilder:
         if not 0.0 < sphere.radius <= MAX_SPHERE_RADIUS:
             raise _fail(
                 self.path,
-                f"collision '{sphere.name}' has radius {sphere.radius}; it "
-                f"must be > 0 [m] and at most {MAX_SPHERE_RADIUS:g} (link "
-                f"'{link_name}')",
+                bad_value(
+                    f"collision '{sphere.name}' (link '{link_name}') radius",
+                    sphere.radius,
+                    f"a number in (0, {MAX_SPHERE_RADIUS:g}] [m]",
+                ),
             )
         centre = (pose @ sphere.origin)[:3, 3].copy()
         frame = pin.Frame(

@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ModelError
 from rearimpact.model.anthropometry import REFERENCE, Anthropometry
 from rearimpact.model.joint_laws import (
@@ -80,8 +81,12 @@ class ScaleFactors:
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ModelError(
-                    f"scale factor {name} = {value!r}: must be a finite number > 0 "
-                    "(zero or negative lengths and masses are not physical)"
+                    "scale factor: "
+                    + bad_value(
+                        name,
+                        value,
+                        "a finite number > 0 (zero or negative lengths or masses are not physical)",
+                    )
                 )
 
     @property
@@ -123,7 +128,7 @@ def factors(
         ("reference mass", ref_mass),
     ):
         if not (math.isfinite(value) and value > 0.0):
-            raise ModelError(f"{name} = {value!r}: must be a finite number > 0")
+            raise ModelError(f"scaling: {bad_value(name, value, 'a finite number > 0')}")
     return ScaleFactors(stature / ref_stature, mass / ref_mass)
 
 

@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ModelError
 
 MAX_COORDINATE = 10.0
@@ -318,9 +319,8 @@ class _Reader:
         where = f"collision '{name}' of link '{link}'"
         shape = self.geometry(collision, where)
         if shape.tag != "sphere":
-            raise ModelError(
-                f"{self.path}: {where} is not a sphere (<{shape.tag}>); contact "
-                "primitives must be <sphere>"
+            raise self.fail(
+                where, bad_value("geometry", shape.tag, "'sphere' (contact primitives are spheres)")
             )
         radius = self.numbers(shape, "radius", 1, f"{where} <sphere>")[0]
         return Sphere(name, self.origin(collision, where), radius)
@@ -331,7 +331,7 @@ class _Reader:
         if shape.tag not in VISUAL_KINDS:
             raise self.fail(
                 where,
-                f"<{shape.tag}> is not allowed; visuals are primitives: {', '.join(VISUAL_KINDS)}",
+                bad_value("geometry", shape.tag, f"a primitive: {', '.join(VISUAL_KINDS)}"),
             )
         spec = VISUAL_KINDS[shape.tag]
         size: list[float] = []
@@ -385,8 +385,8 @@ class _Reader:
         root = parse_xml(self.path, data).getroot()
         if root.tag != "robot":
             raise ModelError(
-                f"{self.path}: the root element is <{root.tag}>; a URDF's root "
-                "element must be <robot>"
+                f"{self.path}: "
+                + bad_value("root element", root.tag, "'robot' (a URDF's root is <robot>)")
             )
         links = tuple(self.link(e) for e in root.findall("link"))
         if not links:

@@ -6,7 +6,7 @@ loads Fx, Fz, My, filtered CFC 600, extremes within the whiplash window W, in SA
 axes on the distal part (``Fx > 0`` head pushed forward, ``Fz > 0`` tension, ``My > 0``
 flexion, so extension moments are negative), and Nkm. The published values
 (:data:`PUBLISHED`) are quoted from ``seat-neck-data.md`` (the project's reference
-collection of 2026-12-16, copied into ``docs/``), each with its section, row, source and
+collection, copied into ``docs/``), each with its section, row, source and
 confidence mark (H read in the primary text, M credible secondary, U unconfirmed); they
 are ranges and limits for other loadings (dummy certification, sled tests at 16-24 km/h,
 volunteers' isometric strength), so they place the model's loads, they do not validate them.

@@ -9,7 +9,7 @@ Figs 6-11, are not public in digital form. A user who digitises one drops a CSV 
     # scenario: viano_22deg
     # channel: chest_rotation_deg
     # units: deg
-    # digitiser: A. Person, WebPlotDigitizer 4.6, 2026-12-01
+    # digitiser: name, tool and date
     time_s,value
     0.000,0.0
     ...

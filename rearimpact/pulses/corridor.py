@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rearimpact.checks import bad_value
 from rearimpact.constants import G
 from rearimpact.exceptions import ScenarioError
 from rearimpact.pulses.csv_file import read_csv
@@ -47,8 +48,12 @@ class Corridor:
         if crossed.size:
             i = crossed[0]
             raise ScenarioError(
-                f"{where}: {labels[i]}: lower {float(cols['lower'][i])!r} > "
-                f"upper {float(cols['upper'][i])!r}; lower must be <= upper"
+                f"{where}: {labels[i]}: "
+                + bad_value(
+                    "lower",
+                    float(cols["lower"][i]),
+                    f"at most upper = {float(cols['upper'][i])!r}",
+                )
             )
         for name, values in cols.items():
             values.flags.writeable = False

@@ -80,7 +80,7 @@ def check_physical(owner: str, **values: float) -> None:
                 else ""
             )
             raise ScenarioError(
-                f"{owner}: {key} = {value:.4g} {limit.unit} is not allowed{frontal}; "
+                f"{owner}: {key} = {value:.4g} {limit.unit}{frontal}; "
                 f"allowed: {limit.span(closed=True)}"
             )
 
@@ -94,7 +94,9 @@ def check_series(where: str, columns: dict[str, np.ndarray], labels: Sequence[st
     time = columns["time_s"]
     if time.ndim != 1 or any(c.shape != time.shape for c in columns.values()):
         shapes = ", ".join(f"{k} {c.shape}" for k, c in columns.items())
-        raise ScenarioError(f"{where}: columns must be 1-D and of equal length; got {shapes}")
+        raise ScenarioError(
+            f"{where}: column shapes = {shapes}; allowed: 1-D columns of equal length"
+        )
     if time.size < 2:
         raise ScenarioError(f"{where}: has {time.size} row(s); allowed: at least 2 rows")
     for name, values in columns.items():

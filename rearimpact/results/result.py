@@ -57,7 +57,7 @@ TARGET_ALLOWED = "a new or empty directory, or one holding only an older result 
 FORMAT_KEY = "format"
 FORMAT = 2
 """The layout of ``result.npz``: 2 stores every real array but ``time`` as float32,
-deflated; 1 (no ``format`` key, before 2026-12-24) stored float64, uncompressed. Both load."""
+deflated; 1 (no ``format`` key, earlier versions) stored float64, uncompressed. Both load."""
 FULL_PRECISION = ("time",)
 """Arrays stored as float64: the sample times, whose differences set every derivative."""
 STORED_FLOAT = np.float32
