@@ -84,6 +84,12 @@ def change_contact_array(sim):
     sim.elements[sim.elements.index(seatback)] = copy.copy(seatback)
 
 
+def change_element_attribute(sim):
+    """An attribute of a built element rebound in place counts by content."""
+    seatback = next(e for e in sim.elements if e.name == "seatback")
+    seatback.law = dataclasses.replace(seatback.law, mu=seatback.law.mu / 2)
+
+
 def change_scenario(sim):
     with pytest.raises(dataclasses.FrozenInstanceError):
         sim.scenario.settle_time = 0.3
@@ -99,6 +105,7 @@ def change_scenario(sim):
         change_laws,
         change_elements,
         change_contact_array,
+        change_element_attribute,
         change_scenario,
     ],
 )
@@ -124,3 +131,12 @@ def test_every_array_an_element_is_built_or_bound_with_refuses_a_change_in_place
         if isinstance(value, np.ndarray) and not name.startswith("_") and value.flags.writeable
     ]
     assert writeable == []
+
+
+def test_binding_the_elements_leaves_the_key_as_it_was():
+    """What bind sets (slots) is not in the key, for every shipped element type (the
+    typical modern seat adds a belt and a recliner to the contacts and joints)."""
+    sim = rearimpact.build(rearimpact.load_scenario("scenarios/typical_modern.toml"))
+    before = sim.settling_key()
+    sim.dynamics(sim.scenario.pulse)
+    assert before is not None and sim.settling_key() == before

@@ -20,6 +20,7 @@ added to the occupant's model, and the seat planes it carries move with it
 from __future__ import annotations
 
 import dataclasses
+import pickle
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -138,7 +139,10 @@ class Simulation:
         joint laws: a part changed in place gives another key. ``None`` (settle afresh,
         keep nothing) when the elements are no longer the ones built from the scenario
         (the key could not describe them; their inner state changes as they run, so they
-        count by identity, and an element changed in place is not seen).
+        count by identity). The built elements count by their public attributes too
+        (:func:`_public_state`), so one rebound in place (``belt.rest_length = ...``) gives
+        another key; their arrays refuse a change in place. ``None`` too when an element's
+        public attribute does not pickle (an element type of a user's own).
         """
         if _identity(self.elements) != self.built:
             return None
@@ -153,10 +157,14 @@ class Simulation:
             np.shape(self.q_initial),
             dict(self.planes),
             self.occupant.model,
+            tuple(map(_public_state, self.elements)),
         )
-        return settled_states.settling_key(
-            self.occupant.digest, self.joint_laws, (setup, SETTLE_INTEGRATOR, content)
-        )
+        try:
+            return settled_states.settling_key(
+                self.occupant.digest, self.joint_laws, (setup, SETTLE_INTEGRATOR, content)
+            )
+        except (pickle.PicklingError, TypeError, AttributeError):
+            return None
 
     @property
     def link_of_joint(self) -> dict[int, str]:
@@ -188,6 +196,22 @@ class Simulation:
         return dataclasses.replace(
             self, elements=elements, joint_laws=dict(laws), built=_identity(elements)
         )
+
+
+BOUND_ATTRIBUTES = frozenset({"slots", "pair_slots", "plane_slot"})
+"""The public attributes of an element that ``bind`` sets from the simulator's body slots,
+not from the scenario: not in the settling key, which must not change once a run bound them."""
+
+
+def _public_state(element: ForceElement) -> tuple:
+    """Return an element's type and its public attributes, but :data:`BOUND_ATTRIBUTES`."""
+    attributes = vars(element).items()
+    return (
+        type(element).__qualname__,
+        sorted(
+            (k, v) for k, v in attributes if not k.startswith("_") and k not in BOUND_ATTRIBUTES
+        ),
+    )
 
 
 def _identity(elements) -> tuple:

@@ -50,8 +50,10 @@ _F = TypeVar("_F", bound=Callable)
 def read_only(array: np.ndarray) -> np.ndarray:
     """Return ``array`` with writing refused, so a change in place raises ``ValueError``.
 
-    For the arrays an element is built from (a contact's spheres and packed plane): the
-    settled-state key counts an element by identity, so a change in place would go unseen.
+    For the arrays an element is built from (a contact's spheres and packed plane), so that
+    a built element is changed only by building another: the simulator and the
+    settled-state key (:meth:`~rearimpact.engine.simulation.Simulation.settling_key`) read
+    an element as it was when the run began.
     """
     array.flags.writeable = False
     return array
@@ -374,6 +376,9 @@ class ForceElement(_CallOrder, ABC):
     constructor, and :meth:`evaluate` (the loads, a :class:`Contribution`) and
     :meth:`stored_energy` [J]. An element that loads bodies sets ``bodies`` (Pinocchio
     joint ids) in the constructor too; :meth:`bind` then gives it their :attr:`slots`.
+    Public attributes are set in the constructor (and :meth:`bind`) and keep their values
+    after it: the settled-state key counts them; scratch values of the last evaluation go
+    in private ones.
 
     **May define** (each has a default): :attr:`channel_names` with :meth:`channels`
     (default: no channels) and :attr:`channel_patterns` describing them (unit, frame and
