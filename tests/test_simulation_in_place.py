@@ -17,6 +17,8 @@ import pinocchio as pin
 import pytest
 
 import rearimpact
+from rearimpact.forces.joint_resistance import JointResistance
+from rearimpact.forces.muscle_tone import MuscleTone
 
 SCENARIO = "scenarios/viano_22deg.toml"
 SHORT = dict(duration=0.002, output_interval=1e-3)  # the shipped 0.4 s of settling
@@ -140,3 +142,15 @@ def test_binding_the_elements_leaves_the_key_as_it_was():
     before = sim.settling_key()
     sim.dynamics(sim.scenario.pulse)
     assert before is not None and sim.settling_key() == before
+
+
+def test_new_joint_laws_leave_the_mounted_seatback_free():
+    """with_joint_laws rebuilds the joints and the tone without the recliner's seatback
+    joint (a body mounted on the vehicle), as build did."""
+    sim = rearimpact.build(rearimpact.load_scenario("scenarios/typical_modern.toml"))
+    again = sim.with_joint_laws(sim.joint_laws)
+    for kind in (JointResistance, MuscleTone):
+        built, rebuilt = (next(e for e in s.elements if isinstance(e, kind)) for s in (sim, again))
+        assert rebuilt is not built and rebuilt.joint_names == built.joint_names
+        assert not set(built.joint_names) & sim.mounted_joints
+    assert sim.mounted_joints  # the seatback's joint

@@ -116,6 +116,8 @@ class Simulation:
         q_initial: the posed configuration before settling; the element types' build
             hooks measure in it (belt and spring rest lengths).
         joint_laws: the joint laws the joint resistance was built with.
+        mounted_joints: the joints of the bodies the elements mount on the vehicle (the
+            seatback), which get no joint law and no tone.
     """
 
     scenario: Scenario
@@ -124,6 +126,7 @@ class Simulation:
     elements: list[ForceElement]
     q_initial: np.ndarray
     joint_laws: dict[str, JointLaw]
+    mounted_joints: frozenset[str] = frozenset()
     built: tuple = dataclasses.field(default=(), repr=False, compare=False)
     """The identities of ``elements`` (the list and each element) as :func:`build` (or
     :meth:`with_joint_laws`) made them, so that :meth:`settling_key` knows when a caller
@@ -187,8 +190,9 @@ class Simulation:
         Raises:
             ScenarioError: the initial posture lies beyond a stop of ``laws``.
         """
-        mounted = frozenset(body.name for body in mounted_bodies(self.scenario))
-        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial, mounted)
+        joints, tone = _joint_elements(
+            self.scenario, self.occupant, laws, self.q_initial, self.mounted_joints
+        )
         elements = [
             joints if isinstance(e, JointResistance) else tone if isinstance(e, MuscleTone) else e
             for e in self.elements
@@ -250,6 +254,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         elements,
         assembly.configuration,
         laws,
+        assembly.mounted_joints,
         _identity(elements),
     )
 
