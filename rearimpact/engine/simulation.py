@@ -20,6 +20,7 @@ added to the occupant's model, and the seat planes it carries move with it
 from __future__ import annotations
 
 import dataclasses
+import pickle
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -115,6 +116,8 @@ class Simulation:
         q_initial: the posed configuration before settling; the element types' build
             hooks measure in it (belt and spring rest lengths).
         joint_laws: the joint laws the joint resistance was built with.
+        mounted_joints: the joints of the bodies the elements mount on the vehicle (the
+            seatback), which get no joint law and no tone.
     """
 
     scenario: Scenario
@@ -123,6 +126,7 @@ class Simulation:
     elements: list[ForceElement]
     q_initial: np.ndarray
     joint_laws: dict[str, JointLaw]
+    mounted_joints: frozenset[str] = frozenset()
     built: tuple = dataclasses.field(default=(), repr=False, compare=False)
     """The identities of ``elements`` (the list and each element) as :func:`build` (or
     :meth:`with_joint_laws`) made them, so that :meth:`settling_key` knows when a caller
@@ -138,7 +142,10 @@ class Simulation:
         joint laws: a part changed in place gives another key. ``None`` (settle afresh,
         keep nothing) when the elements are no longer the ones built from the scenario
         (the key could not describe them; their inner state changes as they run, so they
-        count by identity, and an element changed in place is not seen).
+        count by identity). The built elements count by their public attributes too
+        (:func:`_public_state`), so one rebound in place (``belt.rest_length = ...``) gives
+        another key; their arrays refuse a change in place. ``None`` too when an element's
+        public attribute does not pickle (an element type of a user's own).
         """
         if _identity(self.elements) != self.built:
             return None
@@ -153,10 +160,14 @@ class Simulation:
             np.shape(self.q_initial),
             dict(self.planes),
             self.occupant.model,
+            tuple(map(_public_state, self.elements)),
         )
-        return settled_states.settling_key(
-            self.occupant.digest, self.joint_laws, (setup, SETTLE_INTEGRATOR, content)
-        )
+        try:
+            return settled_states.settling_key(
+                self.occupant.digest, self.joint_laws, (setup, SETTLE_INTEGRATOR, content)
+            )
+        except (pickle.PicklingError, TypeError, AttributeError):
+            return None
 
     @property
     def link_of_joint(self) -> dict[int, str]:
@@ -179,8 +190,9 @@ class Simulation:
         Raises:
             ScenarioError: the initial posture lies beyond a stop of ``laws``.
         """
-        mounted = frozenset(body.name for body in mounted_bodies(self.scenario))
-        joints, tone = _joint_elements(self.scenario, self.occupant, laws, self.q_initial, mounted)
+        joints, tone = _joint_elements(
+            self.scenario, self.occupant, laws, self.q_initial, self.mounted_joints
+        )
         elements = [
             joints if isinstance(e, JointResistance) else tone if isinstance(e, MuscleTone) else e
             for e in self.elements
@@ -188,6 +200,22 @@ class Simulation:
         return dataclasses.replace(
             self, elements=elements, joint_laws=dict(laws), built=_identity(elements)
         )
+
+
+BOUND_ATTRIBUTES = frozenset({"slots", "pair_slots", "plane_slot"})
+"""The public attributes of an element that ``bind`` sets from the simulator's body slots,
+not from the scenario: not in the settling key, which must not change once a run bound them."""
+
+
+def _public_state(element: ForceElement) -> tuple:
+    """Return an element's type and its public attributes, but :data:`BOUND_ATTRIBUTES`."""
+    attributes = vars(element).items()
+    return (
+        type(element).__qualname__,
+        sorted(
+            (k, v) for k, v in attributes if not k.startswith("_") and k not in BOUND_ATTRIBUTES
+        ),
+    )
 
 
 def _identity(elements) -> tuple:
@@ -226,6 +254,7 @@ def build(scenario: Scenario, occupant_path: Path | None = None) -> Simulation:
         elements,
         assembly.configuration,
         laws,
+        assembly.mounted_joints,
         _identity(elements),
     )
 

@@ -25,6 +25,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rearimpact.checks import bad_value
 from rearimpact.exceptions import ScenarioError
 from rearimpact.forces.base import (
     BodyKinematics,
@@ -32,6 +33,7 @@ from rearimpact.forces.base import (
     Contribution,
     ElementGroup,
     ForceElement,
+    read_only,
 )
 from rearimpact.forces.contact_kernel import contact_channels, contact_kernel
 from rearimpact.forces.contact_law import ContactLaw
@@ -75,7 +77,7 @@ class PlaneContactGroup(ElementGroup):
     def __init__(self, elements: Sequence[PlaneContact]) -> None:
         self.elements = tuple(elements)
         for element in self.elements:
-            element.require_bound("grouped")
+            element._require_bound("grouped")
         sizes = np.cumsum([0, *[len(e.radii) for e in self.elements]])
         self._pairs = np.concatenate(
             [
@@ -109,6 +111,7 @@ class PlaneContactGroup(ElementGroup):
 
     def apply(self, kin, memory, state, wrench, tau, power, rate) -> None:
         """Evaluate every pair; add the forces to ``wrench``, write powers and rates."""
+        self._mark_applied(kin)
         contact_kernel(
             kin.rotation,
             kin.position,
@@ -134,15 +137,29 @@ class PlaneContactGroup(ElementGroup):
 
         Hysteresis, damping and friction (:data:`DISSIPATION_TERMS`) from the law's own
         terms (see :class:`PlaneContact`), not from the work the forces did.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
         """
+        self._require_applied(kin, "booked_power")
         out[:] = self._dissipation
 
     def advance_memory(self, kin, memory) -> np.ndarray:
-        """Return ``max(Smax, Y)`` per pair [m] from the last :meth:`apply`."""
+        """Return ``max(Smax, Y)`` per pair [m] from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "advance_memory")
         return np.maximum(memory, self.out[:, PAIR_Y])
 
     def record(self, kin, memory, channels, stored) -> None:
-        """Write each plane's channels and stored energy from the last :meth:`apply`."""
+        """Write each plane's channels and stored energy from the last :meth:`apply`.
+
+        Raises:
+            NotAppliedError: no :meth:`apply` at ``kin`` before.
+        """
+        self._require_applied(kin, "record")
         contact_channels(self.out, self._ranges, self._located, channels, stored)
 
 
@@ -168,21 +185,22 @@ def _checked_spheres(
     ctr = np.array(centers, dtype=float)
     if ctr.shape != (k, 3) or not np.all(np.isfinite(ctr)):
         raise ScenarioError(
-            f"plane contact '{name}': centers has shape {ctr.shape}; it must be ({k}, 3) finite [m]"
+            f"plane contact '{name}': "
+            + bad_value("centers", ctr.tolist(), f"{k} rows of 3 finite numbers [m]")
         )
     rad = np.array(radii, dtype=float)
     if rad.shape != (k,) or not np.all(np.isfinite(rad)) or np.any(rad <= 0.0):
         raise ScenarioError(
-            f"plane contact '{name}': radii = {rad.tolist()} is not allowed; "
-            f"it must be {k} finite values > 0 [m]"
+            f"plane contact '{name}': "
+            + bad_value("radii", rad.tolist(), f"{k} finite numbers > 0 [m]")
         )
     names = tuple(sphere_names)
     if len(names) != k or len(set(names)) != k or not all(isinstance(s, str) and s for s in names):
         raise ScenarioError(
-            f"plane contact '{name}': sphere_names = {list(names)} is not allowed; "
-            f"it must be {k} unique nonempty strings"
+            f"plane contact '{name}': "
+            + bad_value("sphere_names", list(names), f"{k} unique nonempty strings")
         )
-    return ids, ctr, rad, names
+    return ids, read_only(ctr), read_only(rad), names
 
 
 def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str, ...]:
@@ -201,8 +219,12 @@ def _checked_segments(name: str, ids: np.ndarray, segments: object) -> tuple[str
         bodies = sorted({int(b) for b, s in zip(ids, labels, strict=True) if s == label})
         if len(bodies) > 1:
             raise ScenarioError(
-                f"plane contact '{name}': segment '{label}' has spheres on bodies {bodies}; "
-                "the spheres of one segment must be fixed to one body"
+                f"plane contact '{name}': "
+                + bad_value(
+                    f"bodies of segment '{label}'",
+                    bodies,
+                    "one body (the spheres of a segment are fixed to one body)",
+                )
             )
     return labels
 
@@ -416,10 +438,12 @@ class PlaneContact(ForceElement):
         if not isinstance(name, str) or not name:
             raise ScenarioError(f"plane contact: name = {name!r}; allowed: a nonempty string")
         if not isinstance(plane, Plane) or not isinstance(law, ContactLaw):
-            raise ScenarioError(
-                f"plane contact '{name}': plane and law must be a Plane and a ContactLaw, "
-                f"got {type(plane).__name__} and {type(law).__name__}"
+            bad = (
+                ("plane", plane, "a Plane")
+                if not isinstance(plane, Plane)
+                else ("law", law, "a ContactLaw")
             )
+            raise ScenarioError(f"plane contact '{name}': {bad_value(*bad)}")
         ids, ctr, rad, names = _checked_spheres(name, body_ids, centers, radii, sphere_names)
         self.name = name
         self.plane = plane
@@ -440,8 +464,8 @@ class PlaneContact(ForceElement):
                 for label in self.pair_names
             ]
         )
-        self.pair_order = np.array([i for m in members for i in m])
-        self.pair_bounds = np.cumsum([0, *map(len, members)])
+        self.pair_order = read_only(np.array([i for m in members for i in m]))
+        self.pair_bounds = read_only(np.cumsum([0, *map(len, members)]))
         self.pair_slots: np.ndarray | None = None
         """Body slot of each pair, from :meth:`bind`."""
         self.plane_slot: int | None = None
@@ -449,7 +473,9 @@ class PlaneContact(ForceElement):
         self._sphere_slots: np.ndarray | None = None
         self._alone: PlaneContactGroup | None = None
         self._pair_body_index = np.searchsorted(np.array(self.bodies), [ids[m[0]] for m in members])
-        self.packed_plane = _packed(plane, law)
+        self.packed_plane = read_only(_packed(plane, law))
+        """The plane and its law as the kernel reads them (read-only: build another
+        element for another plane or law)."""
         located = (
             ()
             if self.segments is None
@@ -498,7 +524,7 @@ class PlaneContact(ForceElement):
     def bind(self, slots: dict[int, int]) -> None:
         """Learn the body slots and map each pair (and the plane) to its body's slot."""
         super().bind(slots)
-        self.pair_slots = self.slots[self._pair_body_index]
+        self.pair_slots = read_only(self.slots[self._pair_body_index])
         self._sphere_slots = np.repeat(self.pair_slots, np.diff(self.pair_bounds))
         self.plane_slot = (
             -1 if self.plane_body is None else int(self.slots[self.bodies.index(self.plane_body)])
@@ -597,14 +623,20 @@ class PlaneContact(ForceElement):
 
         Raises:
             UnboundElementError: called before :meth:`bind`.
+            MemorySizeError: ``memory`` is not one ``Smax`` per pair.
         """
-        self.require_bound("evaluated")
+        self._require_bound("evaluated")
+        self._require_memory(memory, len(self.pair_names))
         wrench = np.zeros((len(kin.position), 6))
         state = self.initial_state() if state is None else np.asarray(state, dtype=float)
         if state.shape != (STATE_COLUMNS * len(self.pair_names),):
             raise ScenarioError(
-                f"plane contact '{self.name}': state has shape {state.shape}; it must be "
-                f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair"
+                f"plane contact '{self.name}': "
+                + bad_value(
+                    "state shape",
+                    state.shape,
+                    f"({STATE_COLUMNS * len(self.pair_names)},), q [N] (3) and N_f [N] per pair",
+                )
             )
         rate = np.empty_like(state)
         self._alone.apply(kin, memory, state, wrench, None, np.zeros(1), rate)
