@@ -209,6 +209,7 @@ class OccupantDynamics:
         """The kinematics of the last evaluation (overwritten by the next)."""
         self._wrench = np.zeros((n, 6))
         self._tau = np.zeros(self.model.nv)
+        self._rates = np.empty(self.n_states + self.n_power)
         self._vcom = self.data.vcom[0]
         self._field = self.model.gravity.linear
         self._field[:] = self.gravity
@@ -296,24 +297,55 @@ class OccupantDynamics:
             elements book (:attr:`booked_terms`: dissipated and active) and, last, the
             power of the fictitious force -m·a(t)·x̂ in B1 [W].
         """
+        state = self.initial_state() if z is None else z
+        rates = np.empty(self.n_states + self.n_power)
+        power = rates[self.n_states :]
+        sled = self._apply(t, q, v, memory, state, rates)
+        kin, booked = self.kin, power[len(self.elements) : -1]
+        for group, memory_at, at in self._booking:
+            group.booked_power(kin, memory[memory_at], booked[at].reshape(len(group.elements), -1))
+        pin.centerOfMass(self.model, self.data, pin.KinematicLevel.VELOCITY, False)
+        power[-1] = -self.mass * sled * self._vcom[0]
+        return pin.aba(self.model, self.data, q, v, self._tau, self.fext), rates
+
+    def acceleration(
+        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray, z: np.ndarray
+    ) -> np.ndarray:
+        """Return the generalised acceleration of :meth:`evaluate`, without the rates.
+
+        The same doubles as ``evaluate(t, q, v, memory, z)[0]``, with the same elements'
+        state left for :meth:`record` and :attr:`fext` for an RNEA; the booked powers
+        and the pulse's power (which need the mass centre's velocity) are not computed.
+        """
+        self._apply(t, q, v, memory, z, self._rates)
+        return pin.aba(self.model, self.data, q, v, self._tau, self.fext)
+
+    def _apply(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        memory: np.ndarray,
+        state: np.ndarray,
+        rates: np.ndarray,
+    ) -> float:
+        """Apply every element at (t, q, v): fill the joint torques, :attr:`fext` and the field.
+
+        Leaves :attr:`kin` at that state, writes the element state rates and the elements'
+        powers into ``rates`` (its layout as :meth:`evaluate` returns it) and into
+        ``model.gravity`` the pseudo-gravity at ``t``; returns the sled's acceleration a(t)
+        [m/s²].
+        """
         kin = self.kinematics(t, q, v)
         wrench, tau = self._wrench, self._tau
         wrench[:] = 0.0
         tau[:] = 0.0
-        state = self.initial_state() if z is None else z
-        rates = np.empty(self.n_states + self.n_power)
         power = rates[self.n_states :]
         for group, at, power_at, _, state_at in self._plan:
             group.apply(
                 kin, memory[at], state[state_at], wrench, tau, power[power_at], rates[state_at]
             )
-        booked = power[len(self.elements) : -1]
-        for group, memory_at, at in self._booking:
-            group.booked_power(kin, memory[memory_at], booked[at].reshape(len(group.elements), -1))
         _write_wrenches(wrench, kin.rotation, self._fext)
         sled = self.pulse.acceleration(t)
         self._field[0] = self.gravity[0] - sled
-        pin.centerOfMass(self.model, self.data, pin.KinematicLevel.VELOCITY, False)
-        power[-1] = -self.mass * sled * self._vcom[0]
-        a = pin.aba(self.model, self.data, q, v, tau, self.fext)
-        return a, rates
+        return sled

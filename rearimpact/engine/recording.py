@@ -196,6 +196,7 @@ def _sample(
         loads=np.empty((n, len(sections), 6)),
     )
     every = max(n // 100, 1)
+    fext = dynamics.fext
     for k, (t, q, v, memory, state) in enumerate(
         zip(
             trajectory.time,
@@ -206,9 +207,9 @@ def _sample(
             strict=True,
         )
     ):
-        out.acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
+        a = out.acc[k] = dynamics.acceleration(t, q, v, memory, state)
         dynamics.record(memory, out.element_rows[k], out.stored[k])
-        out.loads[k] = sections.evaluate(model, data, q, v, out.acc[k], dynamics.fext)
+        out.loads[k] = sections.evaluate(model, data, q, v, a, fext)
         out.placements[k] = dynamics.placements
         out.velocity[k] = dynamics.velocities
         out.acceleration[k] = dynamics.accelerations
