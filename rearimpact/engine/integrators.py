@@ -111,10 +111,16 @@ def _hermite_basis(theta: np.ndarray, h: float) -> np.ndarray:
 
     A step of length ``h`` interpolated at ``theta`` in [0, 1] is ``basis @ [y0, dy0, y1,
     dy1]``; one basis serves every quantity sampled at those times.
+
+    The weights are computed in Python floats (a step holds a few samples, for which
+    numpy's per-call cost exceeds the arithmetic): the same IEEE operations in the same
+    order as the elementwise array expressions, so the same doubles.
     """
-    t = theta[:, None]
-    t2, t3 = t * t, t * t * t
-    return np.hstack([2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2, (t3 - t2) * h])
+    rows = []
+    for t in theta.tolist():
+        t2, t3 = t * t, t * t * t
+        rows.append((2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2, (t3 - t2) * h))
+    return np.array(rows)
 
 
 def _combination(row: np.ndarray) -> Callable[[np.ndarray, int], np.ndarray]:

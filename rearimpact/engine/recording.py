@@ -26,7 +26,7 @@ from rearimpact.pulses.pulse import Pulse
 from rearimpact.results.result import Result
 
 
-def _point_kinematics(rotation, position, velocity, acceleration, offset):
+def _point_kinematics(rotation, position, velocity, acceleration, offset=None):
     """Classical kinematics of body-fixed points from joint-frame spatial quantities.
 
     Args:
@@ -34,17 +34,20 @@ def _point_kinematics(rotation, position, velocity, acceleration, offset):
         position: (n, nb, 3) joint origins [m].
         velocity: (n, nb, 6) local spatial velocity (linear, angular).
         acceleration: (n, nb, 6) local spatial acceleration.
-        offset: (nb, 3) point in each joint frame [m].
+        offset: (nb, 3) point in each joint frame [m]; ``None`` for the joint origins,
+            whose terms in the offset (exact zeros) are left out.
 
     Returns:
         B1 position [m], velocity [m/s] and classical acceleration [m/s^2] of the points.
     """
     vo, w = velocity[..., :3], velocity[..., 3:]
     ao, alpha = acceleration[..., :3], acceleration[..., 3:]
+    to_world = lambda x: np.einsum("tbij,tbj->tbi", rotation, x)  # noqa: E731
+    if offset is None:
+        return position.copy(), to_world(vo), to_world(ao + np.cross(w, vo))
     c = np.broadcast_to(offset, vo.shape)
     v_local = vo + np.cross(w, c)
     a_local = ao + np.cross(alpha, c) + np.cross(w, v_local)
-    to_world = lambda x: np.einsum("tbij,tbj->tbi", rotation, x)  # noqa: E731
     return position + to_world(c), to_world(v_local), to_world(a_local)
 
 
@@ -139,7 +142,7 @@ def record(
     position = samples.placements[:, 1:, 9:]
     velocity, acceleration = samples.velocity[:, 1:], samples.acceleration[:, 1:]
     levers = np.array([model.inertias[b + 1].lever for b in range(nb)])
-    joint_pva = _point_kinematics(rotation, position, velocity, acceleration, np.zeros((nb, 3)))
+    joint_pva = _point_kinematics(rotation, position, velocity, acceleration)
     com_pva = _point_kinematics(rotation, position, velocity, acceleration, levers)
     energy, dissipated, defect = _energy_balance(
         dynamics, trajectory, samples.stored, velocity, com_pva[0]

@@ -1,0 +1,151 @@
+"""Recording's per-sample evaluation against the integrator's right-hand side, double for double.
+
+:func:`~rearimpact.engine.recording.record` takes each sample's acceleration from
+:meth:`OccupantDynamics.acceleration`, which skips the booked and pulse powers that
+:meth:`OccupantDynamics.evaluate` also computes, then the elements' channels, the RNEA's
+section loads and the joint frames' kinematics of that state. The reference here is the
+plain per-sample loop of the right-hand side the integrator calls: ``evaluate`` at each
+sample's time, state and memory, then ``record`` and ``SectionForces.evaluate``, on a
+dynamics of its own. Every family is compared with ``numpy.array_equal``: an evaluation
+taken at another sample (or with another sample's memory), a family left out or filled
+from elsewhere changes at least one double.
+"""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rearimpact
+from rearimpact.engine.integrators import _hermite_basis, integrate
+from rearimpact.engine.recording import _point_kinematics, _sections, record
+from rearimpact.model.roles import Roles
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(name: str):
+    """A 6 ms run of a shipped scenario (no settling): samples every 0.1 ms, inside its steps.
+
+    Each sample's element memory is then scaled by its own factor (contacts' largest
+    penetrations, the muscle tone's moments), so that an evaluation with another sample's
+    memory gives other forces.
+    """
+    scenario = rearimpact.load_scenario(ROOT / "scenarios" / f"{name}.toml").replace(
+        duration=0.006, settle_time=0.0
+    )
+    sim = rearimpact.build(scenario)
+    dynamics = sim.dynamics(scenario.pulse)
+    times = np.linspace(0.0, scenario.duration, scenario.samples + 1)
+    trajectory = integrate(
+        dynamics,
+        scenario.integrator,
+        sim.q_initial,
+        np.zeros(dynamics.model.nv),
+        times,
+    )
+    scales = 1.0 + 0.01 * np.arange(len(times))[:, None]
+    trajectory = dataclasses.replace(trajectory, memory=trajectory.memory * scales)
+    metadata = {
+        "elements": [e.name for e in sim.elements],
+        "roles": sim.occupant.roles.to_json(),
+    }
+    return sim, scenario, trajectory, metadata
+
+
+def _reference(sim, scenario, trajectory, metadata):
+    """The plain loop: the integrator's right-hand side at every sample, then the RNEA."""
+    dynamics = sim.dynamics(scenario.pulse)
+    model, data = dynamics.model, dynamics.data
+    sections = _sections(model, Roles.from_metadata(metadata))
+    n = len(trajectory.time)
+    acc = np.empty((n, model.nv))
+    rows = np.empty((n, len(dynamics.channel_names)))
+    stored = np.empty((n, len(dynamics.elements)))
+    loads = np.empty((n, len(sections), 6))
+    placements = np.empty((n, model.njoints, 12))
+    for k in range(n):
+        t, q, v = trajectory.time[k], trajectory.q[k], trajectory.v[k]
+        memory, state = trajectory.memory[k], trajectory.state[k]
+        acc[k] = dynamics.evaluate(t, q, v, memory, state)[0]
+        dynamics.record(memory, rows[k], stored[k])
+        loads[k] = sections.evaluate(model, data, q, v, acc[k], dynamics.fext)
+        placements[k] = dynamics.placements
+    return dynamics, acc, rows, stored, loads, sections.channel_names, placements
+
+
+@pytest.mark.parametrize("name", ["viano_22deg", "euroncap_medium_yielding"])
+def test_recorded_families_equal_the_right_hand_side_at_every_sample(name):
+    sim, scenario, trajectory, metadata = _run(name)
+    dynamics = sim.dynamics(scenario.pulse)
+    result = record(dynamics, trajectory, sim.link_of_joint, metadata, scenario.seat)
+    ref, acc, rows, stored, loads, load_names, placements = _reference(
+        sim, scenario, trajectory, metadata
+    )
+    assert trajectory.n_steps < len(trajectory.time) - 1  # most samples lie inside steps
+    assert np.array_equal(result.a, acc)
+    for j, channel in enumerate(ref.channel_names):
+        assert np.array_equal(result.channels[channel], rows[:, j]), channel
+    for j, channel in enumerate(load_names):
+        assert np.array_equal(result.channels[channel], loads.reshape(len(loads), -1)[:, j])
+    assert np.array_equal(result.energy["elastic"], stored.sum(axis=1))
+    nb = dynamics.model.njoints - 1
+    rotation = placements[:, 1:, :9].reshape(-1, nb, 3, 3).transpose(0, 1, 3, 2)
+    assert np.array_equal(result.body_rotation, rotation)
+    assert np.array_equal(result.joint_position, placements[:, 1:, 9:])
+
+
+def test_acceleration_is_the_evaluations_and_leaves_the_same_state_to_record():
+    """At states off the trajectory too, with memories that differ between samples."""
+    sim, scenario, trajectory, _ = _run("viano_22deg")
+    full, bare = sim.dynamics(scenario.pulse), sim.dynamics(scenario.pulse)
+    rng = np.random.default_rng(3)
+    for k in (0, 17, 60):
+        t = trajectory.time[k] + 1e-5
+        q, memory, state = trajectory.q[k], trajectory.memory[k], trajectory.state[k]
+        v = trajectory.v[k] + rng.normal(scale=0.05, size=len(trajectory.v[k]))
+        a = full.evaluate(t, q, v, memory, state)[0]
+        assert np.array_equal(bare.acceleration(t, q, v, memory, state), a)
+        rows = [np.empty(len(full.channel_names)) for _ in range(2)]
+        stored = [np.empty(len(full.elements)) for _ in range(2)]
+        full.record(memory, rows[0], stored[0])
+        bare.record(memory, rows[1], stored[1])
+        assert np.array_equal(rows[0], rows[1]) and np.array_equal(stored[0], stored[1])
+        fext = [np.array([f.vector for f in d.fext]) for d in (full, bare)]
+        assert np.array_equal(*fext)
+
+
+def test_joint_origin_kinematics_leave_out_only_exact_zeros():
+    """Origins' kinematics (no offset) against the general formula with zero offsets, and
+    against the rigid-body formulas by hand: x = p, v = R·v_o, a = R·(a_o + ω × v_o)."""
+    rng = np.random.default_rng(11)
+    n, nb = 7, 4
+    rotation = np.array([np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(n * nb)])
+    rotation = rotation.reshape(n, nb, 3, 3)
+    position, velocity, acceleration = (rng.normal(size=(n, nb, k)) for k in (3, 6, 6))
+    origins = _point_kinematics(rotation, position, velocity, acceleration)
+    general = _point_kinematics(rotation, position, velocity, acceleration, np.zeros((nb, 3)))
+    for x, y in zip(origins, general, strict=True):
+        assert np.array_equal(x, y)
+    t, b = 3, 2
+    vo, w, ao = velocity[t, b, :3], velocity[t, b, 3:], acceleration[t, b, :3]
+    r = rotation[t, b]
+    np.testing.assert_allclose(origins[1][t, b], r @ vo, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(origins[2][t, b], r @ (ao + np.cross(w, vo)), rtol=0, atol=1e-14)
+
+
+def test_hermite_weights_are_the_array_expressions_doubles():
+    """The Python-float weights against the elementwise numpy expressions they replace,
+    and the interpolant's end values by hand (theta 0: y0; theta 1: y1)."""
+    theta = np.concatenate([[0.0, 1.0, 0.25, 0.5, 0.75], np.random.default_rng(5).random(200)])
+    h = 4e-4
+    t = theta[:, None]
+    t2, t3 = t * t, t * t * t
+    expected = np.hstack(
+        [2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * h, -2 * t3 + 3 * t2, (t3 - t2) * h]
+    )
+    basis = _hermite_basis(theta, h)
+    assert basis.shape == (len(theta), 4) and np.array_equal(basis, expected)
+    assert basis[0].tolist() == [1.0, 0.0, 0.0, 0.0]
+    assert basis[1].tolist() == [0.0, 0.0, 1.0, 0.0]
