@@ -20,6 +20,7 @@ import pytest
 import rearimpact
 from rearimpact.engine.integrators import _hermite_basis, integrate
 from rearimpact.engine.recording import _point_kinematics, _sections, record
+from rearimpact.exceptions import ResultError
 from rearimpact.model.roles import Roles
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -149,3 +150,52 @@ def test_hermite_weights_are_the_array_expressions_doubles():
     assert basis.shape == (len(theta), 4) and np.array_equal(basis, expected)
     assert basis[0].tolist() == [1.0, 0.0, 0.0, 0.0]
     assert basis[1].tolist() == [0.0, 0.0, 1.0, 0.0]
+
+
+@pytest.mark.parametrize("name", ["viano_22deg", "euroncap_medium_yielding"])
+def test_kinematics_only_keeps_the_full_recordings_doubles_less_the_dynamic_families(
+    name, tmp_path
+):
+    """Every array and channel a kinematics-only recording holds is the full one's; it
+    lacks exactly the section loads and the acceleration channels, and cannot be saved."""
+    sim, scenario, trajectory, metadata = _run(name)
+    full, kinematic = (
+        record(
+            sim.dynamics(scenario.pulse),
+            trajectory,
+            sim.link_of_joint,
+            metadata,
+            scenario.seat,
+            kinematics_only=only,
+        )
+        for only in (False, True)
+    )
+    for field in (
+        "time",
+        "q",
+        "v",
+        "body_rotation",
+        "joint_position",
+        "joint_velocity",
+        "com_position",
+        "com_velocity",
+        "sled",
+    ):
+        assert np.array_equal(getattr(kinematic, field), getattr(full, field)), field
+    for field in ("a", "joint_acceleration", "com_acceleration"):
+        assert np.isnan(getattr(kinematic, field)).all(), field
+    assert list(kinematic.energy) == list(full.energy)
+    for term, values in full.energy.items():
+        assert np.array_equal(kinematic.energy[term], values), term
+    loads = set(
+        _sections(sim.dynamics(scenario.pulse).model, Roles.from_metadata(metadata)).channel_names
+    )
+    accelerations = {c for c in full.channels if c.endswith(("_m_s2", "_accel_g", "_accel_x_b1_g"))}
+    assert loads and accelerations and "head_chest_rotation_deg" in kinematic.channels
+    assert set(full.channels) - set(kinematic.channels) == loads | accelerations
+    assert list(kinematic.channels) == [c for c in full.channels if c in kinematic.channels]
+    for channel, values in kinematic.channels.items():
+        assert np.array_equal(values, full.channels[channel]), channel
+    with pytest.raises(ResultError, match="recorded with kinematics only"):
+        kinematic.save(tmp_path / "out")
+    assert not (tmp_path / "out").exists()

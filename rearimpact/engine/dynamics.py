@@ -317,8 +317,18 @@ class OccupantDynamics:
         state left for :meth:`record` and :attr:`fext` for an RNEA; the booked powers
         and the pulse's power (which need the mass centre's velocity) are not computed.
         """
-        self._apply(t, q, v, memory, z, self._rates)
+        self.apply_elements(t, q, v, memory, z)
         return pin.aba(self.model, self.data, q, v, self._tau, self.fext)
+
+    def apply_elements(
+        self, t: float, q: np.ndarray, v: np.ndarray, memory: np.ndarray, z: np.ndarray
+    ) -> None:
+        """Evaluate every element at (t, q, v), for :meth:`record`, without the acceleration.
+
+        Leaves :attr:`kin`, the placements and velocities of every joint frame and the
+        elements' state of that evaluation, as :meth:`evaluate` does.
+        """
+        self._apply(t, q, v, memory, z, self._rates)
 
     def _apply(
         self,

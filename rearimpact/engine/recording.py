@@ -6,6 +6,10 @@ gives the section loads (:mod:`rearimpact.engine.section_forces`) and, on the wa
 frame's placement, spatial velocity and acceleration, copied in one piece from Pinocchio's
 storage. Joint-centre and mass-centre kinematics and the kinetic and potential energies
 are then computed for all samples at once with numpy.
+
+A caller that reads only positions, rotations and the elements' channels (a calibration
+of peak rotations) may record with ``kinematics_only``: each sample then costs the
+elements' evaluation alone, no ABA and no RNEA, and the energy account is the same.
 """
 
 from __future__ import annotations
@@ -23,7 +27,7 @@ from rearimpact.forces.base import ForceElement
 from rearimpact.model.roles import Roles
 from rearimpact.model.seat import SeatSpec
 from rearimpact.pulses.pulse import Pulse
-from rearimpact.results.result import Result
+from rearimpact.results.result import KINEMATICS_ONLY, RECORDED_KEY, Result
 
 
 def _point_kinematics(rotation, position, velocity, acceleration, offset=None):
@@ -116,6 +120,7 @@ def record(
     metadata: dict,
     seat: SeatSpec,
     progress: Callable[[float], None] | None = None,
+    kinematics_only: bool = False,
 ) -> Result:
     """Build the result of a run.
 
@@ -123,6 +128,14 @@ def record(
     elements book in each term (dissipated or active), those elements' energy
     defects (see :func:`_energy_balance`), the section loads, then the derived channels
     (:func:`~rearimpact.analysis.derived.derived_channels`).
+
+    With ``kinematics_only`` each sample costs the elements' evaluation alone (about half
+    of a full one): no ABA and no RNEA. The result then holds the state, the positions,
+    velocities and rotations, the elements' channels and the energy account (the same
+    doubles as a full recording's), but no accelerations (``a``, ``joint_acceleration``
+    and ``com_acceleration`` are NaN), no section loads and no channel computed from
+    them; its metadata says so (:data:`~rearimpact.results.result.RECORDED_KEY`) and
+    :meth:`~rearimpact.results.result.Result.save` refuses it.
 
     Args:
         dynamics: the ODE that produced the trajectory.
@@ -133,11 +146,12 @@ def record(
             loads are taken at and which links the standard channels follow.
         seat: the seat the occupant sat on (for ``pelvis_ramp_mm``).
         progress: called with the fraction of samples recorded, now and then.
+        kinematics_only: record without the accelerations and section loads (above).
     """
     model = dynamics.model
     n, nb = len(trajectory.time), model.njoints - 1
     sections = _sections(model, Roles.from_metadata(metadata))
-    samples = _sample(dynamics, trajectory, sections, progress)
+    samples = _sample(dynamics, trajectory, sections, progress, kinematics_only)
     rotation = samples.placements[:, 1:, :9].reshape(n, nb, 3, 3).transpose(0, 1, 3, 2)
     position = samples.placements[:, 1:, 9:]
     velocity, acceleration = samples.velocity[:, 1:], samples.acceleration[:, 1:]
@@ -157,7 +171,10 @@ def record(
         channels[term_channel(elements[i], term, kind)] = trajectory.work[:, ne + k]
     for i in _booking_elements(dynamics):
         channels[defect_channel(elements[i])] = defect[:, i]
-    channels.update(sections.channels(samples.loads))
+    if kinematics_only:
+        metadata = {**metadata, RECORDED_KEY: KINEMATICS_ONLY}
+    else:
+        channels.update(sections.channels(samples.loads))
     recorded = Result(
         time=trajectory.time,
         q=trajectory.q,
@@ -177,7 +194,10 @@ def record(
         energy=energy,
         metadata=metadata,
     )
-    return recorded.with_channels(derived_channels(recorded, seat))
+    derived = derived_channels(recorded, seat)
+    if kinematics_only:
+        derived = {name: x for name, x in derived.items() if not np.isnan(x).any()}
+    return recorded.with_channels(derived)
 
 
 def _sample(
@@ -185,18 +205,27 @@ def _sample(
     trajectory: Trajectory,
     sections: SectionForces,
     progress: Callable[[float], None] | None,
+    kinematics_only: bool,
 ) -> _Samples:
-    """Evaluate the right-hand side and the section loads at every output sample."""
+    """Evaluate the right-hand side and the section loads at every output sample.
+
+    With ``kinematics_only`` only the elements are evaluated: the accelerations and
+    section loads are left NaN.
+    """
     model, data = dynamics.model, dynamics.data
     n, nb = len(trajectory.time), model.njoints - 1
+
+    def dynamic(*shape: int) -> np.ndarray:
+        return np.full(shape, np.nan) if kinematics_only else np.empty(shape)
+
     out = _Samples(
-        acc=np.empty((n, model.nv)),
+        acc=dynamic(n, model.nv),
         placements=np.empty((n, nb + 1, 12)),
         velocity=np.empty((n, nb + 1, 6)),
-        acceleration=np.empty((n, nb + 1, 6)),
+        acceleration=dynamic(n, nb + 1, 6),
         stored=np.empty((n, len(dynamics.elements))),
         element_rows=np.empty((n, len(dynamics.channel_names))),
-        loads=np.empty((n, len(sections), 6)),
+        loads=dynamic(n, len(sections), 6),
     )
     every = max(n // 100, 1)
     fext = dynamics.fext
@@ -210,12 +239,16 @@ def _sample(
             strict=True,
         )
     ):
-        a = out.acc[k] = dynamics.acceleration(t, q, v, memory, state)
-        dynamics.record(memory, out.element_rows[k], out.stored[k])
-        out.loads[k] = sections.evaluate(model, data, q, v, a, fext)
+        if kinematics_only:
+            dynamics.apply_elements(t, q, v, memory, state)
+            dynamics.record(memory, out.element_rows[k], out.stored[k])
+        else:
+            a = out.acc[k] = dynamics.acceleration(t, q, v, memory, state)
+            dynamics.record(memory, out.element_rows[k], out.stored[k])
+            out.loads[k] = sections.evaluate(model, data, q, v, a, fext)
+            out.acceleration[k] = dynamics.accelerations
         out.placements[k] = dynamics.placements
         out.velocity[k] = dynamics.velocities
-        out.acceleration[k] = dynamics.accelerations
         if progress is not None and k % every == 0:
             progress(k / n)
     if progress is not None:

@@ -620,6 +620,7 @@ def check_energy(result: Result, finer: Callable[[], Result] | None = None) -> N
 def simulate(
     scenario: Scenario | Simulation,
     progress: Callable[[str, float], None] | None = None,
+    kinematics_only: bool = False,
 ) -> Result:
     """Run a scenario (or a built simulation) and return its result.
 
@@ -627,6 +628,10 @@ def simulate(
         scenario: what to run.
         progress: called as ``progress(phase, fraction)`` now and then, ``phase`` one of
             ``"settling"``, ``"event"``, ``"recording"`` and ``fraction`` in [0, 1].
+        kinematics_only: record without accelerations and section loads, in about half
+            the recording time (:func:`~rearimpact.engine.recording.record`): for a
+            caller that reads positions, rotations or element channels only. The energy
+            account is checked as in full; the result cannot be saved.
 
     Raises:
         RearImpactError: bad input (ScenarioError, ModelError), divergence, an energy
@@ -635,8 +640,11 @@ def simulate(
     """
     sim = scenario if isinstance(scenario, Simulation) else build(scenario)
     settled = _settle(sim, progress)
-    result = _event(sim, sim.scenario.integrator, settled, progress)
-    check_energy(result, lambda: _event(sim, _finer(sim.scenario.integrator), settled))
+    result = _event(sim, sim.scenario.integrator, settled, progress, kinematics_only)
+    check_energy(
+        result,
+        lambda: _event(sim, _finer(sim.scenario.integrator), settled, None, kinematics_only),
+    )
     return result
 
 
@@ -645,8 +653,12 @@ def _event(
     integrator: IntegratorSettings,
     settled: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
     progress: Callable[[str, float], None] | None = None,
+    kinematics_only: bool = False,
 ) -> Result:
-    """Integrate the event from the settled state with ``integrator``; record the result."""
+    """Integrate the event from the settled state with ``integrator``; record the result.
+
+    ``kinematics_only``: see :func:`simulate`.
+    """
     sc = sim.scenario
     q0, v0, memory, state = settled
     rest = check_rest(sim.occupant.model, q0, v0, sc.settle_time, str(sc.path))
@@ -691,4 +703,5 @@ def _event(
         metadata,
         sc.seat,
         None if progress is None else lambda f: progress("recording", f),
+        kinematics_only,
     )

@@ -199,7 +199,8 @@ def peak_rotation(case: Path, values: Mapping[str, float]) -> float:
         DEFAULT_JOINTS_FILE, values["neck_extension_scale"], values["neck_extension_stop_deg"]
     )
     sim = build(scenario).with_joint_laws(laws)
-    return float(np.max(simulate(sim).channel("head_chest_rotation_deg")))
+    rotation = simulate(sim, kinematics_only=True).channel("head_chest_rotation_deg")
+    return float(np.max(rotation))
 
 
 def _run(args: tuple[Path, dict[str, float]]) -> float:

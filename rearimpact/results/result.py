@@ -63,6 +63,13 @@ FULL_PRECISION = ("time",)
 STORED_FLOAT = np.float32
 COMPRESSION_LEVEL = 1
 """zlib level of the deflated arrays: level 6 saves 2 % more space at 2.5 times the time."""
+RECORDED_KEY = "recorded"
+"""The metadata key of a result recorded with less than every family of arrays."""
+KINEMATICS_ONLY = "kinematics only"
+"""Its value for a result without accelerations and section loads
+(:func:`rearimpact.engine.recording.record` ``kinematics_only``): ``a``,
+``joint_acceleration`` and ``com_acceleration`` are NaN and the channels computed from
+them are absent, so :meth:`Result.save` refuses it."""
 
 
 @dataclass(frozen=True)
@@ -229,9 +236,16 @@ class Result:
             with_csv: also write ``channels.csv``.
 
         Raises:
+            ResultError: the result was recorded with kinematics only (:data:`KINEMATICS_ONLY`).
             OutputError: ``directory`` is a file, holds an entry rearimpact did not write,
                 is or holds an input, or is not writable.
         """
+        if self.metadata.get(RECORDED_KEY) == KINEMATICS_ONLY:
+            raise ResultError(
+                f"{option} {directory}: the result was recorded with kinematics only (no "
+                "accelerations, no section loads); allowed: a result simulated in full "
+                "(simulate without kinematics_only)"
+            )
         arrays = {key: getattr(self, key) for key in ARRAY_FIELDS}
         arrays["body_names"] = np.asarray(self.body_names, dtype=str)
         arrays["joint_names"] = np.asarray(self.joint_names, dtype=str)
