@@ -13,9 +13,10 @@ speed only. MuJoCo steps RK4 at 0.1 ms over the event from a Python loop and kee
 of its Python bindings would.
 
 Printed, as the best and median of several alternating runs: ``rearimpact.simulate``
-with the settled state reused (a sweep, a rerun, the disk cache) and computed (the first
-run of a seat and posture), the event's integration alone (no recording), MuJoCo's run,
-and the ratios, run by run.
+with the settled state reused (a sweep, a rerun, the disk cache), the same recorded with
+``kinematics_only`` (no accelerations or section loads: a calibration's run), with
+settling computed (the first run of a seat and posture), the event's integration alone
+(no recording), MuJoCo's run, and the ratios, run by run.
 
 Needs ``pip install mujoco`` (the ``bench`` extra). Run from the repository root:
 ``python benchmarks/bench_mujoco.py [SCENARIO]``.
@@ -172,12 +173,15 @@ def main() -> None:
         f"{at_start} contacts at t = 0, {data.ncon} at the end; "
         f"finite: {bool(np.isfinite(kept).all())}"
     )
-    walls = {"reused": [], "computed": [], "integration": [], "mujoco": []}
+    walls = {"reused": [], "kinematics": [], "computed": [], "integration": [], "mujoco": []}
     times = np.linspace(0.0, scenario.duration, scenario.samples + 1)
     for _ in range(REPEATS):
         t = time.perf_counter()
         rearimpact.simulate(sim)
         walls["reused"].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        rearimpact.simulate(sim, kinematics_only=True)
+        walls["kinematics"].append(time.perf_counter() - t)
         settled_states._memory.clear()
         t = time.perf_counter()
         rearimpact.simulate(sim)
@@ -191,13 +195,14 @@ def main() -> None:
         walls["mujoco"].append(time.perf_counter() - t)
     for name, label in (
         ("reused", "rearimpact.simulate, settled state reused"),
+        ("kinematics", "  the same, kinematics_only=True"),
         ("computed", "rearimpact.simulate, settling computed"),
         ("integration", "rearimpact's event integration alone"),
         ("mujoco", f"MuJoCo RK4 at {STEP:g} s, Python loop"),
     ):
         print(f"  {label:<44} best {min(walls[name]):.3f} s, median {np.median(walls[name]):.3f} s")
     mujoco = np.array(walls["mujoco"])
-    for name in ("reused", "computed", "integration"):
+    for name in ("reused", "kinematics", "computed", "integration"):
         ratio = np.array(walls[name]) / mujoco
         print(
             f"  ratio to MuJoCo, {name:<12}: median {np.median(ratio):.2f} "

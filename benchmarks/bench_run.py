@@ -3,7 +3,8 @@
 For scenarios/viano_22deg.toml as shipped (settling, 300 ms event, every channel recorded
 at 10 kHz) prints the best of several in-process runs (numba warm) of each phase: build,
 settle (computed, then reused from memory: :mod:`rearimpact.engine.settled_states`; the disk
-cache is off here), integrate, record, criteria and write; then ``rearimpact.simulate``
+cache is off here), integrate, record (with the energy check), record with
+``kinematics_only``, criteria and write; then ``rearimpact.simulate``
 as a whole, with settling computed and reused.
 Last it runs the scenario at a quarter of its step and prints the worst deviation of every
 figure the run summary prints (:mod:`rearimpact.report.convergence`).
@@ -51,11 +52,14 @@ def phases(scenario) -> dict[str, float]:
     )
     times["integrate"] = time.perf_counter() - t
     t = time.perf_counter()
-    result = record(
-        dyn, traj, sim.link_of_joint, {"elements": [e.name for e in sim.elements]}, scenario.seat
-    )
+    metadata = {"elements": [e.name for e in sim.elements]}
+    result = record(dyn, traj, sim.link_of_joint, metadata, scenario.seat)
     check_energy(result)
     times["record"] = time.perf_counter() - t
+    t = time.perf_counter()
+    kinematic = record(dyn, traj, sim.link_of_joint, metadata, scenario.seat, kinematics_only=True)
+    check_energy(kinematic)
+    times["record kinematics only"] = time.perf_counter() - t
     t = time.perf_counter()
     injury_criteria(result)
     times["criteria"] = time.perf_counter() - t
@@ -78,7 +82,10 @@ def main() -> None:
         f"best of {REPEATS} in-process runs"
     )
     for phase in runs[0]:
-        print(f"  {phase:<10} {min(r[phase] for r in runs):7.3f} s")
+        print(f"  {phase:<23} {min(r[phase] for r in runs):7.3f} s")
+    for phase in ("record", "record kinematics only"):
+        share = [r[phase] / r["integrate"] for r in runs]
+        print(f"  {phase} / integrate, run by run: median {np.median(share):.2f} (goal 0.15)")
     best = min(sum(r[p] for p in ("settle", "integrate", "record")) for r in runs)
     print(f"  settle + integrate + record: {best:.3f} s")
     for reuse in (False, True):

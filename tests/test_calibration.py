@@ -160,7 +160,8 @@ def energy_failure(monkeypatch):
     ``simulate`` is replaced where peak_rotation looks it up; the pool forks after this.
     """
 
-    def simulate(sim):
+    def simulate(sim, kinematics_only):
+        assert kinematics_only  # a calibration reads the peak rotation only
         if sim.scenario.name == "headrest_22deg":
             raise SimulationError(f"{sim.scenario.path}: {ENERGY_MESSAGE}")
         return PeakResult()
