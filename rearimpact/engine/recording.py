@@ -1,7 +1,9 @@
 """Turn an integrated trajectory into a :class:`~rearimpact.results.result.Result`.
 
-For each sample the right-hand side is evaluated once more to get the accelerations (and,
-from the same evaluation, the element channels and stored energies). One RNEA per sample
+For each sample the right-hand side's acceleration is evaluated once more
+(:meth:`~rearimpact.engine.dynamics.OccupantDynamics.acceleration`: the elements and the
+ABA, without the powers the integrator books) and, from the same evaluation, the element
+channels and stored energies. One RNEA per sample
 gives the section loads (:mod:`rearimpact.engine.section_forces`) and, on the way, every joint
 frame's placement, spatial velocity and acceleration, copied in one piece from Pinocchio's
 storage. Joint-centre and mass-centre kinematics and the kinetic and potential energies
