@@ -18,9 +18,10 @@ import numpy as np
 import pytest
 
 import rearimpact
+from rearimpact.config.integrator_settings import IntegratorSettings
 from rearimpact.engine.integrators import _hermite_basis, integrate
 from rearimpact.engine.recording import _point_kinematics, _sections, record
-from rearimpact.exceptions import ResultError
+from rearimpact.exceptions import ResultError, SimulationError
 from rearimpact.model.roles import Roles
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -199,3 +200,20 @@ def test_kinematics_only_keeps_the_full_recordings_doubles_less_the_dynamic_fami
     with pytest.raises(ResultError, match="recorded with kinematics only"):
         kinematic.save(tmp_path / "out")
     assert not (tmp_path / "out").exists()
+
+
+def test_kinematics_only_refuses_the_runs_a_full_recording_refuses():
+    """RK4 at 2.5 ms over 40 ms without settling breaks headrest_22deg's energy account
+    (tests/test_energy_failures.py); the kinematics-only run is refused with the same line."""
+    scenario = rearimpact.load_scenario(ROOT / "scenarios" / "headrest_22deg.toml").replace(
+        duration=0.04,
+        output_interval=0.01,
+        settle_time=0.0,
+        integrator=IntegratorSettings("rk4", 2.5e-3),
+    )
+    messages = []
+    for only in (False, True):
+        with pytest.raises(SimulationError) as info:
+            rearimpact.simulate(scenario, kinematics_only=only)
+        messages.append(str(info.value))
+    assert "% of the pulse work" in messages[0] and messages[1] == messages[0]
