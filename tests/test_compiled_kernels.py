@@ -137,8 +137,8 @@ for path in sys.argv[1:]:
     name = path.rsplit("/", 1)[1][:-5]
     short = f"{name}.short.toml"
     open(short, "w").write(
-        f"base = {path!r}\\nname = {name!r}\\n[simulation]\\nduration = 0.002\\n"
-        "settle_time = 0.0\\noutput_interval = 1e-3\\n"
+        f"base = {path!r}\\nname = {name!r}\\n[simulation]\\nduration = 0.005\\n"
+        "settle_time = 0.0\\noutput_interval = 1e-4\\n"
     )
     main(["run", short, "--out", f"out_{name}"])
 values = [filters._compiled_stage()]

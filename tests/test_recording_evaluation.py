@@ -107,11 +107,11 @@ def test_acceleration_is_the_evaluations_and_leaves_the_same_state_to_record():
         t = trajectory.time[k] + 1e-5
         q, memory, state = trajectory.q[k], trajectory.memory[k], trajectory.state[k]
         v = trajectory.v[k] + rng.normal(scale=0.05, size=len(trajectory.v[k]))
-        a = full.evaluate(t, q, v, memory, state)[0]
-        assert np.array_equal(bare.acceleration(t, q, v, memory, state), a)
         rows = [np.empty(len(full.channel_names)) for _ in range(2)]
         stored = [np.empty(len(full.elements)) for _ in range(2)]
-        full.record(memory, rows[0], stored[0])
+        a = full.evaluate(t, q, v, memory, state)[0]
+        full.record(memory, rows[0], stored[0])  # the elements are shared: record at once
+        assert np.array_equal(bare.acceleration(t, q, v, memory, state), a)
         bare.record(memory, rows[1], stored[1])
         assert np.array_equal(rows[0], rows[1]) and np.array_equal(stored[0], stored[1])
         fext = [np.array([f.vector for f in d.fext]) for d in (full, bare)]
