@@ -27,6 +27,7 @@ from rearimpact.studies.converged_sobol import (
     recorded_size,
 )
 from rearimpact.studies.polynomial_chaos import basis, chaos_indices, multi_indices
+from rearimpact.studies.surrogate_monte_carlo import surrogate_indices
 
 ROOT = Path(__file__).resolve().parents[1]
 """Analytic Sobol indices of the Ishigami function (A = 7, B = 0.1; Saltelli et al. 2008)."""
@@ -257,3 +258,78 @@ def test_the_command_grows_the_design_and_dask_gives_the_same_indices(tmp_path, 
         )
     pool, dask = ((tmp_path / d / "indices.csv").read_text() for d in ("pool", "dask"))
     assert pool == dask
+
+
+def reciprocal_reference(c: float, a1: float, a2: float) -> tuple[np.ndarray, np.ndarray]:
+    """Sobol indices of y = 1/(c + a1 u1 + a2 u2) (+ two inert inputs), by hand and 1-D
+    quadrature: E[y | u1] = ln((c + a1 u1 + a2)/(c + a1 u1))/a2 (and u1, u2 swapped),
+    E[y^2] = int (1/(c + a1 u1) - 1/(c + a1 u1 + a2))/a2 du1; with two acting inputs
+    ST1 = 1 - S1_2 and ST2 = 1 - S1_1."""
+    from scipy.integrate import quad
+
+    def given(x: float, a: float, b: float) -> float:
+        return math.log((c + a * x + b) / (c + a * x)) / b
+
+    mean = quad(given, 0.0, 1.0, args=(a1, a2), epsabs=1e-13)[0]
+    square = quad(lambda x: (1 / (c + a1 * x) - 1 / (c + a1 * x + a2)) / a2, 0.0, 1.0)[0]
+    variance = square - mean**2
+    v1 = quad(lambda x: given(x, a1, a2) ** 2, 0.0, 1.0, epsabs=1e-13)[0] - mean**2
+    v2 = quad(lambda x: given(x, a2, a1) ** 2, 0.0, 1.0, epsabs=1e-13)[0] - mean**2
+    s1 = np.array([v1, v2, 0.0, 0.0]) / variance
+    return s1, np.array([1.0 - s1[1], 1.0 - s1[0], 0.0, 0.0])
+
+
+RECIPROCAL = (0.2, 2.0, 1.0)
+"""c, a1, a2: y from 0.31 to 5; S1 = 0.611, 0.188 and ST = 0.812, 0.389, where the
+indices of 1/y (linear) are 0.8 and 0.2, both orders: a missing back-transform fails."""
+
+
+def reciprocal(unit: np.ndarray) -> np.ndarray:
+    c, a1, a2 = RECIPROCAL
+    return 1.0 / (c + a1 * unit[:, 0] + a2 * unit[:, 1])
+
+
+def test_a_metric_whose_inverse_is_linear_gets_its_own_indices_not_its_inverse_s():
+    """y = 1/(c + 2 u1 + u2): the expansion of 1/y holds it exactly (degree 1; the pursuit
+    adds terms of round-off coefficients), so the inverse is chosen and the indices come
+    from the quasi-Monte Carlo of 1/expansion: within 0.005 of the quadrature reference
+    (measured 7e-4; the stated Monte Carlo error 4e-4), each inside its interval, inert
+    inputs 0. A wrong estimator (Jansen without its 1/2) or the indices of 1/y (0.8, 0.2)
+    miss by more than 0.18. The identity's expansion alone, from 128 runs: 0.013 off."""
+    s1, st = reciprocal_reference(*RECIPROCAL)
+    assert abs(s1[0] - 0.8) > 0.18 and abs(st[1] - 0.2) > 0.18  # the check can fail
+    u = sobol_points(4, 128)
+    chaos = chaos_indices(u, reciprocal(u))
+    assert chaos.transform == "inverse" and chaos.q2 > 0.999, chaos
+    assert 0.0 < chaos.mc_error < 0.002, chaos
+    assert np.abs(chaos.S1 - s1).max() < 0.005, (chaos, s1)
+    assert np.abs(chaos.ST - st).max() < 0.005, (chaos, st)
+    assert np.all(np.abs(chaos.ST - st) <= chaos.ST_conf + 0.001), (chaos, st)
+    assert chaos.ST[2:].max() < 0.001
+
+
+def test_a_metric_whose_log_is_linear_gets_the_closed_form_indices():
+    """y = exp(3 u1 + 1.5 u2) = X1 X2: with m_i = (e^a - 1)/a, s_i = (e^2a - 1)/(2a),
+    Var y = s1 s2 - m1^2 m2^2, V_1 = (s1 - m1^2) m2^2 (and 1, 2 swapped), ST1 = 1 - V_2/V.
+    The log is chosen; every index within 0.005."""
+    m = np.array([(math.exp(a) - 1) / a for a in (3.0, 1.5)])
+    s = np.array([(math.exp(2 * a) - 1) / (2 * a) for a in (3.0, 1.5)])
+    variance = s.prod() - (m**2).prod()
+    first = (s - m**2) * (m[::-1] ** 2) / variance
+    u = sobol_points(3, 64)
+    chaos = chaos_indices(u, np.exp(3.0 * u[:, 0] + 1.5 * u[:, 1]))
+    assert chaos.transform == "log", chaos
+    np.testing.assert_allclose(chaos.S1, [*first, 0.0], atol=0.005)
+    np.testing.assert_allclose(chaos.ST, [1 - first[1], 1 - first[0], 0.0], atol=0.005)
+
+
+def test_the_surrogate_monte_carlo_gives_ishigami_s_indices_within_its_stated_error():
+    """The estimator alone, on the Ishigami function itself (no expansion): within 4
+    standard errors of the analytic indices, and the standard error is below 0.005 (measured
+    ~0.001); a sign slip in S1 or a missing 1/2 in ST would miss by more than 0.2."""
+    s1, st, s1_error, st_error = surrogate_indices(
+        lambda p: ishigami(p.reshape(-1, 3)).reshape(p.shape[:-1]), 3
+    )
+    assert np.all(np.abs(s1 - ISHIGAMI_S1) <= 4 * s1_error + 1e-4), (s1, s1_error)
+    assert np.all(np.abs(st - ISHIGAMI_ST) <= 4 * st_error + 1e-4), (st, st_error)
+    assert st_error.max() < 0.005 and s1_error.max() < 0.005

@@ -106,11 +106,14 @@ def round_line(
     parts = []
     for metric, (chaos, left_out) in fitted.items():
         j = chaos.widest
+        output = "" if chaos.transform == "identity" else f"{chaos.transform} of the metric, "
         part = (
-            f"{metric} {2 * chaos.ST_conf[j]:.3f} ({study.parameters[j]}; degree "
+            f"{metric} {2 * chaos.ST_conf[j]:.3f} ({study.parameters[j]}; {output}degree "
             f"{chaos.degree} q={chaos.truncation:g}, {chaos.terms} terms, "
             f"Q2 {chaos.q2:.3f}"
         )
+        if chaos.transform != "identity":
+            part += f", Monte Carlo error of ST <= {chaos.mc_error:.4f}"
         parts.append(part + (f", {left_out} runs without a value)" if left_out else ")"))
     rate = "" if seconds_per_run is None else f"; {seconds_per_run:.2f} s wall per run"
     return (

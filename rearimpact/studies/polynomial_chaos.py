@@ -37,9 +37,17 @@ error (which ``Q²`` measures).
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
+from statistics import NormalDist
 
 import numpy as np
+
+from rearimpact.studies.surrogate_monte_carlo import (
+    resampled_indices,
+    saltelli_points,
+    surrogate_indices,
+)
 
 OVERSAMPLING = 2.0
 """Fewest runs per kept term (and per term of the first design's degree-2 expansion)."""
@@ -53,6 +61,10 @@ FOLDS = 5
 """Folds of the cross-validation that chooses the terms."""
 PATIENCE = 2
 """Degrees without a smaller cross-validated error after which a truncation stops."""
+EARLY_STOP = 0.5
+EARLY_STOP_STEPS = 20
+"""A pursuit of the cross-validation stops once its least error is this share of its steps
+old (and at least this many steps)."""
 RESAMPLES = 300
 """Bootstrap resamples of the intervals."""
 CONFIDENCE = 0.95
@@ -73,8 +85,13 @@ class ChaosIndices:
         degree: total degree of the candidate terms the chosen ones were taken from.
         truncation: their hyperbolic truncation exponent ``q``.
         terms: number of chosen terms (with the constant).
-        q2: cross-validated ``Q²`` [-] (1: the expansion predicts every left-out run).
+        q2: cross-validated ``Q²`` [-] of the metric itself (1: the expansion predicts
+            every left-out run).
         runs: runs fitted.
+        transform: the output transform whose expansion it is (``identity``, ``log``,
+            ``inverse``).
+        mc_error: largest standard error [-] of a total index from the quasi-Monte Carlo
+            of a transformed surrogate (0: indices from the coefficients).
     """
 
     S1: np.ndarray
@@ -86,6 +103,8 @@ class ChaosIndices:
     terms: int
     q2: float
     runs: int
+    transform: str = "identity"
+    mc_error: float = 0.0
 
     @property
     def widest(self) -> int:
@@ -151,77 +170,142 @@ def _indices(coef: np.ndarray, involves: np.ndarray) -> tuple[np.ndarray, np.nda
     return s1, st
 
 
-def pursuit(
-    psi: np.ndarray, y: np.ndarray, most: int, held_out: np.ndarray | None = None
-) -> tuple[list[int], list[np.ndarray]]:
-    """Orthogonal matching pursuit of ``y`` on the columns of ``psi`` (column 0 first).
+@dataclass(frozen=True)
+class OutputTransform:
+    """A map ``g`` of the metric whose expansion is fitted (the surrogate is ``g^-1``).
 
-    Each step adds the column most correlated (after normalising) with the residual and
-    refits every chosen column by least squares (a Gram-Schmidt column of the chosen
-    ones). Stops at ``most`` columns or when no column is left independent of the chosen.
+    Attributes:
+        name: as printed (``identity``, ``log``, ``inverse``).
+        forward: ``g``, metric -> the fitted output.
+        backward: ``g^-1``, the expansion's value -> the metric (NaN where it has none).
+        positive: ``g`` admits only metrics > 0 at every run.
+    """
+
+    name: str
+    forward: Callable[[np.ndarray], np.ndarray]
+    backward: Callable[[np.ndarray], np.ndarray]
+    positive: bool
+
+    def admits(self, y: np.ndarray) -> bool:
+        """Whether every run's metric is in the transform's domain."""
+        return not self.positive or bool(np.all(y > 0.0))
+
+
+def _reciprocal(value: np.ndarray) -> np.ndarray:
+    """``1/value`` of a positive metric's inverse; NaN where the expansion is not > 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(value > 0.0, 1.0 / value, np.nan)
+
+
+def _exponential(value: np.ndarray) -> np.ndarray:
+    with np.errstate(over="ignore"):
+        return np.exp(value)
+
+
+IDENTITY = OutputTransform("identity", np.asarray, np.asarray, positive=False)
+TRANSFORMS = (
+    IDENTITY,
+    OutputTransform("log", np.log, _exponential, positive=True),
+    OutputTransform("inverse", np.reciprocal, _reciprocal, positive=True),
+)
+"""Output transforms tried; the one of least cross-validated error in the metric's units
+is kept (ties to the first). Indices are analytic for the identity only."""
+
+
+def pursuit(
+    psi: np.ndarray, targets: np.ndarray, train: np.ndarray, most: int
+) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Orthogonal matching pursuits, one per column of ``targets``, in lockstep.
+
+    Each step adds, for each pursuit, the column of ``psi`` most correlated (after
+    normalising on its training runs) with its residual, and refits every column it chose
+    by least squares on its training runs (a Gram-Schmidt column of the chosen ones, two
+    passes for round-off). Column 0 is chosen first. A pursuit whose best column is
+    dependent on those it chose (to 1e-8) discards it and takes the next. The pursuits
+    share the correlation product ``psi.T @ residuals`` (one pass over ``psi`` a step for
+    every fold and output transform).
 
     Args:
-        psi: (runs, candidates) the candidate terms at the runs.
-        y: (runs,) the metric.
+        psi: (runs, candidates) the candidate terms at every run.
+        targets: (runs, pursuits) the output each pursuit fits.
+        train: (runs, pursuits) the runs each pursuit fits (the others it predicts).
         most: most columns to choose.
-        held_out: (other runs, candidates) the terms at runs left out of the fit, or None.
 
-    Returns:
-        The chosen columns in order and, with ``held_out``, the predictions at those runs
-        of the fit on the first 1, 2, ... chosen columns.
+    Yields:
+        After each step, the columns chosen at this step (pursuits,) and the fitted value
+        (pursuits, runs) of each pursuit's least-squares fit on all its columns so far, at
+        every run (at a left-out run, its prediction). Stops at ``most`` columns or once a
+        pursuit has no column left independent of those it chose.
     """
-    norms = np.linalg.norm(psi, axis=0)
-    q = np.zeros((len(y), most))
-    q_out = None if held_out is None else np.zeros((len(held_out), most))
-    free = np.ones(psi.shape[1], dtype=bool)
-    residual = np.array(y, dtype=float)
-    chosen: list[int] = []
-    predictions: list[np.ndarray] = []
-    while len(chosen) < most and free.any():
-        k = len(chosen)
+    runs, candidates = psi.shape
+    count = targets.shape[1]
+    weight = train.astype(float)
+    norms = np.maximum(np.sqrt((psi**2).T @ weight), 1e-300)
+    q = np.zeros((count, runs, most))
+    free = np.ones((candidates, count), dtype=bool)
+    residual = targets * weight
+    fitted = np.zeros((count, runs))
+    for k in range(most):
         if k == 0:
-            j = 0
+            picks = np.zeros(count, dtype=int)
         else:
-            score = np.abs(psi.T @ residual) / np.maximum(norms, 1e-300)
-            j = int(np.argmax(np.where(free, score, -1.0)))
-        free[j] = False
-        proj = q[:, :k].T @ psi[:, j]
-        v = psi[:, j] - q[:, :k] @ proj
-        again = q[:, :k].T @ v  # a second Gram-Schmidt pass for round-off
-        v -= q[:, :k] @ again
-        length = float(np.linalg.norm(v))
-        if length < 1e-8 * norms[j]:
-            continue
-        q[:, k] = v / length
-        weight = float(q[:, k] @ y)
-        residual -= weight * q[:, k]
-        if q_out is not None:
-            q_out[:, k] = (held_out[:, j] - q_out[:, :k] @ (proj + again)) / length
-            previous = predictions[-1] if predictions else np.zeros(len(held_out))
-            predictions.append(previous + weight * q_out[:, k])
-        chosen.append(j)
-    return chosen, predictions
+            score = np.where(free, np.abs(psi.T @ residual), -1.0) / norms
+            picks = np.argmax(score, axis=0)
+        for b in range(count):
+            basis_b, mask = q[b, :, :k], weight[:, b]
+            while True:
+                j = picks[b]
+                free[j, b] = False
+                v = psi[:, j] - basis_b @ (basis_b.T @ (psi[:, j] * mask))
+                v -= basis_b @ (basis_b.T @ (v * mask))
+                length = float(np.linalg.norm(v * mask))
+                if length >= 1e-8 * norms[j, b]:
+                    break
+                if not free[:, b].any():
+                    return
+                score = np.where(free[:, b], np.abs(psi.T @ residual[:, b]), -1.0)
+                picks[b] = int(np.argmax(score / norms[:, b]))
+            q[b, :, k] = v / length
+            coefficient = float(q[b, :, k] @ (targets[:, b] * mask))
+            residual[:, b] -= coefficient * q[b, :, k] * mask
+            fitted[b] += coefficient * q[b, :, k]
+        yield picks.copy(), fitted
 
 
-def cross_validated_errors(psi: np.ndarray, y: np.ndarray, seed: int = 0) -> np.ndarray:
+def cross_validated_errors(
+    psi: np.ndarray, y: np.ndarray, transforms: Sequence[OutputTransform], seed: int = 0
+) -> np.ndarray:
     """Mean squared error [y²] on left-out runs of the pursuit's first 1, 2, ... terms.
 
-    :data:`FOLDS` folds (runs assigned at random, ``seed``); on each, the pursuit is run
-    on the other folds' runs (at most :data:`OVERSAMPLING` runs per term) and predicts the
-    fold's.
+    :data:`FOLDS` folds (runs assigned at random, ``seed``); on each, the pursuit of each
+    transformed output is run on the other folds' runs (at most :data:`OVERSAMPLING` runs
+    per term) and predicts the fold's, transformed back to the metric's units (a
+    prediction outside the transform's range: an infinite error). The pursuit stops early
+    once no transform's error has reached a new least for :data:`EARLY_STOP` of its steps
+    (at least :data:`EARLY_STOP_STEPS`).
+
+    Returns:
+        (transforms, steps) the errors.
     """
     n = len(y)
     fold = np.random.default_rng(seed).permutation(n) % FOLDS
     most = min(psi.shape[1], int(np.sum(fold != 0) / OVERSAMPLING))
-    squared = np.zeros(most)
-    reached = most
-    for f in range(FOLDS):
-        train = fold != f
-        _, predictions = pursuit(psi[train], y[train], most, psi[~train])
-        reached = min(reached, len(predictions))
-        for k, prediction in enumerate(predictions[:reached]):
-            squared[k] += np.sum((y[~train] - prediction) ** 2)
-    return squared[:reached] / n
+    held = np.tile(fold[:, None] == np.arange(FOLDS), (1, len(transforms)))
+    targets = np.repeat(np.column_stack([t.forward(y) for t in transforms]), FOLDS, axis=1)
+    errors: list[np.ndarray] = []
+    best, best_step = np.inf, 0
+    for k, (_, fitted) in enumerate(pursuit(psi, targets, ~held, most)):
+        squared = np.zeros(len(transforms))
+        for i, transform in enumerate(transforms):
+            block = slice(i * FOLDS, (i + 1) * FOLDS)
+            predicted = transform.backward(fitted[block].T[held[:, block]])  # run by run
+            squared[i] = np.sum((y - predicted) ** 2)
+        errors.append(np.where(np.isfinite(squared), squared, np.inf) / n)
+        if errors[-1].min() < best:
+            best, best_step = errors[-1].min(), k
+        elif k - best_step >= max(EARLY_STOP_STEPS, EARLY_STOP * k):
+            break
+    return np.array(errors).T
 
 
 def _weighted_fit(psi: np.ndarray, y: np.ndarray, weight: np.ndarray) -> np.ndarray:
@@ -239,15 +323,29 @@ def _weighted_fit(psi: np.ndarray, y: np.ndarray, weight: np.ndarray) -> np.ndar
         return np.linalg.lstsq(psi[rows], y[rows], rcond=None)[0]
 
 
-def _choose(unit: np.ndarray, y: np.ndarray) -> tuple[int, float, np.ndarray, np.ndarray, float]:
-    """The sparse expansion of least cross-validated error: degree, q, terms, involves, error."""
+@dataclass(frozen=True)
+class _Choice:
+    """A candidate expansion: its truncation, transform, number of terms and CV error."""
+
+    degree: int
+    truncation: float
+    transform: OutputTransform
+    terms: int
+    error: float
+
+
+def _choose(
+    unit: np.ndarray, y: np.ndarray, transforms: Sequence[OutputTransform]
+) -> list[_Choice]:
+    """Per transform, the sparse expansion of least cross-validated error; best first."""
     n, d = unit.shape
     if n < smallest_runs(d):
         raise ValueError(
             f"{n} runs support no expansion in {d} parameters; allowed: at "
             f"least {smallest_runs(d)} runs"
         )
-    best = None
+    transforms = [t for t in transforms if t.admits(y)]
+    best: dict[str, _Choice] = {}
     for q in TRUNCATIONS:
         least, stale = np.inf, 0
         for degree in range(1, MAX_DEGREE + 1):
@@ -256,21 +354,39 @@ def _choose(unit: np.ndarray, y: np.ndarray) -> tuple[int, float, np.ndarray, np
                 break
             if q < 1.0 and size == term_count(d, degree, 1.0):
                 continue
-            exponents = multi_indices(d, degree, q)
-            psi = basis(unit, exponents)
-            errors = cross_validated_errors(psi, y)
-            k = int(np.argmin(errors))
-            stale = 0 if errors[k] < least else stale + 1
-            least = min(least, errors[k])
-            if best is None or errors[k] < best[4]:
-                best = (degree, q, psi, exponents, errors[k], k + 1)
-    degree, q, psi, exponents, error, terms = best
-    chosen, _ = pursuit(psi, y, terms)
-    return degree, q, psi[:, chosen], exponents[chosen] > 0, error
+            errors = cross_validated_errors(basis(unit, multi_indices(d, degree, q)), y, transforms)
+            lowest = float(errors.min())
+            stale = 0 if lowest < least else stale + 1
+            least = min(least, lowest)
+            for transform, path in zip(transforms, errors, strict=True):
+                k = int(np.argmin(path))
+                if transform.name not in best or path[k] < best[transform.name].error:
+                    best[transform.name] = _Choice(degree, q, transform, k + 1, float(path[k]))
+    return sorted(best.values(), key=lambda c: c.error)
+
+
+def _fit(unit: np.ndarray, y: np.ndarray, choice: _Choice) -> tuple[np.ndarray, np.ndarray]:
+    """The pursuit of ``choice`` on every run: its terms' exponents and the transformed output."""
+    d = unit.shape[1]
+    exponents = multi_indices(d, choice.degree, choice.truncation)
+    target = choice.transform.forward(y)[:, None]
+    steps = pursuit(basis(unit, exponents), target, np.ones_like(target, dtype=bool), choice.terms)
+    return exponents[[int(picks[0]) for picks, _ in steps]], target[:, 0]
+
+
+def _half_widths(draws: np.ndarray) -> np.ndarray:
+    """Half-widths of the central :data:`CONFIDENCE` of ``draws`` (resamples first)."""
+    tail = 100.0 * (1.0 - CONFIDENCE) / 2.0
+    low, high = np.nanpercentile(draws, [tail, 100.0 - tail], axis=0)
+    return (high - low) / 2.0
 
 
 def chaos_indices(
-    unit: np.ndarray, y: np.ndarray, seed: int = 1, resamples: int = RESAMPLES
+    unit: np.ndarray,
+    y: np.ndarray,
+    seed: int = 1,
+    resamples: int = RESAMPLES,
+    transforms: Sequence[OutputTransform] = TRANSFORMS,
 ) -> ChaosIndices:
     """Fit an expansion to the runs ``(unit, y)`` and return its Sobol indices.
 
@@ -279,28 +395,54 @@ def chaos_indices(
         y: (runs,) the metric at each run (finite).
         seed: seed of the bootstrap resampling.
         resamples: bootstrap resamples.
+        transforms: the output transforms to choose from (:data:`TRANSFORMS`).
 
-    A metric constant to :data:`CONSTANT` gets indices 0 (degree 0, one term).
+    The expansion of the identity gives its indices from its coefficients; that of another
+    transform ``g`` from the surrogate ``g^-1(expansion)`` by quasi-Monte Carlo
+    (:mod:`rearimpact.studies.surrogate_monte_carlo`; each bootstrap resample refitted and
+    evaluated on the same points), its standard error ``e`` added to the bootstrap's
+    half-width ``h`` as ``sqrt(h^2 + (z e)^2)`` (``z`` = 1.96 at 95 %). A transform whose
+    surrogate is not finite everywhere in the cube (``1/x`` of an expansion that reaches 0)
+    is passed over for the next best. A metric constant to :data:`CONSTANT` gets indices 0
+    (degree 0, one term).
 
     Raises:
         ValueError: fewer runs than :func:`smallest_runs`.
     """
     unit, y = np.asarray(unit, dtype=float), np.asarray(y, dtype=float)
+    n, d = unit.shape
     if np.ptp(y) <= CONSTANT * np.max(np.abs(y)):
-        zero = np.zeros(unit.shape[1])
-        return ChaosIndices(zero, zero, zero, zero, 0, 1.0, 1, 1.0, len(y))
-    degree, q, psi, involves, error = _choose(unit, y)
-    coef = np.linalg.lstsq(psi, y, rcond=None)[0]
-    s1, st = _indices(coef, involves)
+        zero = np.zeros(d)
+        return ChaosIndices(zero, zero, zero, zero, 0, 1.0, 1, 1.0, n)
     rng = np.random.default_rng(seed)
-    n = len(y)
-    draws = np.empty((resamples, 2, unit.shape[1]))
-    for k in range(resamples):
-        weight = np.bincount(rng.integers(0, n, n), minlength=n).astype(float)
-        draws[k] = _indices(_weighted_fit(psi, y, weight), involves)
-    tail = 100.0 * (1.0 - CONFIDENCE) / 2.0
-    low, high = np.percentile(draws, [tail, 100.0 - tail], axis=0)
-    half = (high - low) / 2.0
+    weights = np.array([np.bincount(rng.integers(0, n, n), minlength=n) for _ in range(resamples)])
     variance = float(np.var(y))
-    q2 = 1.0 - error / variance if variance > 0.0 else 1.0
-    return ChaosIndices(s1, half[0], st, half[1], degree, q, psi.shape[1], q2, n)
+    for choice in _choose(unit, y, transforms):
+        exponents, target = _fit(unit, y, choice)
+        psi = basis(unit, exponents)
+        coef = np.linalg.lstsq(psi, target, rcond=None)[0]
+        resampled = np.array([_weighted_fit(psi, target, w.astype(float)) for w in weights])
+        q2 = 1.0 - choice.error / variance if variance > 0.0 else 1.0
+        found = (choice.degree, choice.truncation, len(exponents), q2, n, choice.transform.name)
+        involves = exponents > 0
+        if choice.transform is IDENTITY:
+            s1, st = _indices(coef, involves)
+            half = _half_widths(np.array([_indices(c, involves) for c in resampled]))
+            return ChaosIndices(s1, half[0], st, half[1], *found)
+
+        def surrogate(points, coef=coef, exponents=exponents, backward=choice.transform.backward):
+            flat = basis(points.reshape(-1, d), exponents) @ coef
+            return backward(flat).reshape(points.shape[:-1])
+
+        if not np.isfinite(surrogate(saltelli_points(d, 0))).all():
+            continue
+        s1, st, s1_error, st_error = surrogate_indices(surrogate, d)
+        draws = resampled_indices(
+            lambda points, e=exponents: basis(points, e), choice.transform.backward, resampled.T, d
+        )
+        half = _half_widths(draws)
+        z = NormalDist().inv_cdf(0.5 + CONFIDENCE / 2.0)
+        s1_conf = np.hypot(half[0], z * s1_error)
+        st_conf = np.hypot(half[1], z * st_error)
+        return ChaosIndices(s1, s1_conf, st, st_conf, *found, float(st_error.max()))
+    raise AssertionError("the identity's expansion is always admitted")  # pragma: no cover
