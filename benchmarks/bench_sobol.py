@@ -6,7 +6,7 @@ into OUT with ``--out OUT`` (then ``--resume`` continues it), and prints each ro
 as it goes, then the figures: total runs, wall time, wall time per run, the widest
 total-index interval of each metric, and whether every one is below the target. With
 ``--refit DIR`` it runs nothing: it fits the finished table of DIR again and prints the
-widths (e.g. to compare a run of another machine).
+widths and the fits' CPU time (e.g. to compare a run of another machine).
 
 Run from the repository root: ``python benchmarks/bench_sobol.py [STUDY] [--workers N]``.
 """
@@ -41,7 +41,10 @@ def main() -> None:
     if args.refit:
         runs = len(read_table(args.refit / TABLE)[1])
         grown = design(study, runs)
-        print(round_line(grown, fit_all(grown, args.refit), TARGET_WIDTH, None))
+        start = time.process_time()
+        fitted = fit_all(grown, args.refit)
+        print(round_line(grown, fitted, TARGET_WIDTH, None))
+        print(f"fit of {len(fitted)} metrics: {time.process_time() - start:.1f} s CPU")
         return
     with tempfile.TemporaryDirectory() as tmp:
         out = args.out or Path(tmp) / "sobol"

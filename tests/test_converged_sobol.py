@@ -141,6 +141,19 @@ def test_the_basis_is_chaospy_s_orthonormal_legendre_expansion():
     assert distance.min(axis=1).max() < 1e-12
 
 
+@pytest.mark.parametrize("dimensions, top", [(2, 20), (3, 12), (13, 7)])
+def test_the_exponents_are_chaospy_s_in_chaospy_s_order(dimensions, top):
+    """Every degree and truncation the fit tries (13 parameters: up to 3 589 terms) gives
+    chaospy.glexindex's exponents, the same rows in the same order (the pursuit's ties go
+    to the first column, so the order is part of what it chooses)."""
+    import chaospy
+
+    for q in (0.75, 1.0):
+        for degree in range(1, top + 1):
+            theirs = chaospy.glexindex(0, degree + 1, dimensions, cross_truncation=q)
+            np.testing.assert_array_equal(multi_indices(dimensions, degree, q), theirs)
+
+
 def test_a_linear_metric_has_the_hand_indices():
     """y = 3 u1 + u2 on uniform u: Var = 9/12 + 1/12, so S1 = ST = (0.9, 0.1, 0) exactly
     (a degree-1 expansion holds it; the intervals collapse to round-off)."""

@@ -4,7 +4,7 @@ The runs' points are quantiles ``u`` in the unit cube (each parameter's value is
 distribution's quantile function of ``u``, so the parameters are independent and ``u``
 is uniform). The metric is expanded in orthonormal Legendre polynomials of ``u`` (those
 of ``chaospy.generate_expansion`` for the uniform distribution on [0, 1], the terms'
-exponents from ``chaospy.glexindex``), the coefficients fitted by least squares. With an
+exponents in ``chaospy.glexindex``'s order), the coefficients fitted by least squares. With an
 orthonormal basis the variance is the sum of the squared coefficients of the non-constant
 terms, so the Sobol indices follow from the coefficients alone
 (Sudret 2008, Reliab. Eng. Syst. Saf. 93:964): the first-order index ``S1`` of a parameter
@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from statistics import NormalDist
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from rearimpact.studies.surrogate_monte_carlo import (
     resampled_indices,
@@ -114,12 +115,28 @@ class ChaosIndices:
 
 @functools.lru_cache(maxsize=64)
 def multi_indices(dimensions: int, degree: int, truncation: float) -> np.ndarray:
-    """The exponents (terms x dimensions) of an expansion, the constant first (chaospy)."""
-    import chaospy
+    """The exponents (terms x dimensions) of an expansion, the constant first.
 
-    return chaospy.glexindex(
-        start=0, stop=degree + 1, dimensions=dimensions, cross_truncation=truncation
-    )
+    Every ``alpha`` with ``(sum (alpha_i / degree)^q)^(1/q) <= 1`` (to ``1e-12 d``), in
+    ``chaospy.glexindex``'s order (lexicographic, the last dimension first), as
+    ``glexindex(0, degree + 1, dimensions, cross_truncation=q)`` gives them, without
+    chaospy's import. Read-only (cached).
+    """
+    scale = max(degree, 1)
+    nudge = 1.0 + 1e-12 * dimensions
+    steps = (np.arange(degree + 1) / scale) ** truncation
+    exponents = np.zeros((1, 0), dtype=int)
+    partial = np.zeros(1)
+    for _ in range(dimensions):
+        grown = partial[:, None] + steps
+        row, col = np.nonzero(grown <= nudge**truncation * (1.0 + 1e-9))  # a loose prune
+        exponents = np.column_stack([exponents[row], col])
+        partial = grown[row, col]
+    norm = np.sum((exponents / scale) ** truncation, axis=-1) ** (1.0 / truncation)
+    exponents = exponents[norm <= nudge]
+    exponents = exponents[np.lexsort(exponents.T)]
+    exponents.setflags(write=False)
+    return exponents
 
 
 def term_count(dimensions: int, degree: int, truncation: float) -> int:
@@ -149,11 +166,17 @@ def legendre(unit: np.ndarray, degree: int) -> np.ndarray:
 
 
 def basis(unit: np.ndarray, exponents: np.ndarray) -> np.ndarray:
-    """The terms (products of orthonormal Legendre polynomials) at ``unit``: runs x terms."""
+    """The terms (products of orthonormal Legendre polynomials) at ``unit``: runs x terms.
+
+    A factor of exponent 0 is 1 and is not multiplied in (a term of a sparse expansion
+    involves a few of the parameters).
+    """
     table = legendre(unit, int(exponents.max(initial=0)))
     psi = np.ones((unit.shape[0], len(exponents)))
     for j in range(unit.shape[1]):
-        psi *= table[:, j, exponents[:, j]]
+        (acting,) = np.nonzero(exponents[:, j])
+        if len(acting):
+            psi[:, acting] *= table[:, j, exponents[acting, j]]
     return psi
 
 
@@ -209,7 +232,10 @@ TRANSFORMS = (
     OutputTransform("inverse", np.reciprocal, _reciprocal, positive=True),
 )
 """Output transforms tried; the one of least cross-validated error in the metric's units
-is kept (ties to the first). Indices are analytic for the identity only."""
+is kept (:data:`MARGIN`). Indices are analytic for the identity only."""
+MARGIN = 0.02
+"""A transform is kept over the identity only if its cross-validated error is smaller by
+more than this share (its indices then carry a Monte Carlo error and cost a sampling)."""
 
 
 def pursuit(
@@ -362,7 +388,9 @@ def _choose(
                 k = int(np.argmin(path))
                 if transform.name not in best or path[k] < best[transform.name].error:
                     best[transform.name] = _Choice(degree, q, transform, k + 1, float(path[k]))
-    return sorted(best.values(), key=lambda c: c.error)
+    return sorted(
+        best.values(), key=lambda c: c.error * (1.0 if c.transform is IDENTITY else 1.0 + MARGIN)
+    )
 
 
 def _fit(unit: np.ndarray, y: np.ndarray, choice: _Choice) -> tuple[np.ndarray, np.ndarray]:
@@ -381,6 +409,7 @@ def _half_widths(draws: np.ndarray) -> np.ndarray:
     return (high - low) / 2.0
 
 
+@threadpool_limits.wrap(limits=1, user_api="blas")
 def chaos_indices(
     unit: np.ndarray,
     y: np.ndarray,
@@ -404,7 +433,8 @@ def chaos_indices(
     half-width ``h`` as ``sqrt(h^2 + (z e)^2)`` (``z`` = 1.96 at 95 %). A transform whose
     surrogate is not finite everywhere in the cube (``1/x`` of an expansion that reaches 0)
     is passed over for the next best. A metric constant to :data:`CONSTANT` gets indices 0
-    (degree 0, one term).
+    (degree 0, one term). BLAS runs on one thread here: the products are small, and
+    OpenBLAS' threads on a loaded machine spent many times their work's CPU time waiting.
 
     Raises:
         ValueError: fewer runs than :func:`smallest_runs`.
