@@ -64,8 +64,8 @@ PATIENCE = 2
 """Degrees without a smaller cross-validated error after which a truncation stops."""
 EARLY_STOP = 0.5
 EARLY_STOP_STEPS = 20
-"""A pursuit of the cross-validation stops once its least error is this share of its steps
-old (and at least this many steps)."""
+"""The cross-validation's pursuits stop once every transform's least error is this share
+of the steps old (and at least this many steps)."""
 RESAMPLES = 300
 """Bootstrap resamples of the intervals."""
 CONFIDENCE = 0.95
@@ -306,9 +306,9 @@ def cross_validated_errors(
     :data:`FOLDS` folds (runs assigned at random, ``seed``); on each, the pursuit of each
     transformed output is run on the other folds' runs (at most :data:`OVERSAMPLING` runs
     per term) and predicts the fold's, transformed back to the metric's units (a
-    prediction outside the transform's range: an infinite error). The pursuit stops early
-    once no transform's error has reached a new least for :data:`EARLY_STOP` of its steps
-    (at least :data:`EARLY_STOP_STEPS`).
+    prediction outside the transform's range: an infinite error). The pursuits stop early
+    once every transform's least error is :data:`EARLY_STOP` of the steps old (and at
+    least :data:`EARLY_STOP_STEPS` steps).
 
     Returns:
         (transforms, steps) the errors.
@@ -319,7 +319,7 @@ def cross_validated_errors(
     held = np.tile(fold[:, None] == np.arange(FOLDS), (1, len(transforms)))
     targets = np.repeat(np.column_stack([t.forward(y) for t in transforms]), FOLDS, axis=1)
     errors: list[np.ndarray] = []
-    best, best_step = np.inf, 0
+    best, best_step = np.full(len(transforms), np.inf), np.zeros(len(transforms))
     for k, (_, fitted) in enumerate(pursuit(psi, targets, ~held, most)):
         squared = np.zeros(len(transforms))
         for i, transform in enumerate(transforms):
@@ -327,9 +327,9 @@ def cross_validated_errors(
             predicted = transform.backward(fitted[block].T[held[:, block]])  # run by run
             squared[i] = np.sum((y - predicted) ** 2)
         errors.append(np.where(np.isfinite(squared), squared, np.inf) / n)
-        if errors[-1].min() < best:
-            best, best_step = errors[-1].min(), k
-        elif k - best_step >= max(EARLY_STOP_STEPS, EARLY_STOP * k):
+        better = errors[-1] < best
+        best[better], best_step[better] = errors[-1][better], k
+        if np.all(k - best_step >= max(EARLY_STOP_STEPS, EARLY_STOP * k)):
             break
     return np.array(errors).T
 
