@@ -346,3 +346,14 @@ def test_the_surrogate_monte_carlo_gives_ishigami_s_indices_within_its_stated_er
     assert np.all(np.abs(s1 - ISHIGAMI_S1) <= 4 * s1_error + 1e-4), (s1, s1_error)
     assert np.all(np.abs(st - ISHIGAMI_ST) <= 4 * st_error + 1e-4), (st, st_error)
     assert st_error.max() < 0.005 and s1_error.max() < 0.005
+
+
+def test_an_inverse_whose_expansion_reaches_zero_in_the_cube_is_passed_over():
+    """Runs only where u1 > 0.05 of y = 1/(u1 - 0.02): the expansion of 1/y (exact, the best
+    in cross-validation) is <= 0 for u1 < 0.02, where 1/x has no metric; the next best
+    transform is kept and every index is finite."""
+    u = sobol_points(3, 64)
+    u[:, 0] = 0.05 + 0.95 * u[:, 0]
+    chaos = chaos_indices(u, 1.0 / (u[:, 0] - 0.02))
+    assert chaos.transform != "inverse", chaos
+    assert np.all(np.isfinite(chaos.ST)) and np.all(np.isfinite(chaos.ST_conf)), chaos
